@@ -1,0 +1,38 @@
+# BI Clouds build (SCons).  Usage:
+#   scons                      release build into build/release
+#   scons variant=debug        debug build (-O0 -g) into build/debug
+#   scons variant=asan         AddressSanitizer + UBSan into build/asan
+#   scons -j2 variant=...      parallel
+# Each variant is a file in scons_overrides/ that adjusts the environment.
+# Outputs (build/<variant>/):
+#   lib/libbiclouds.so   the render library loaded by the Blender add-on
+#   lib/libbiclouds.a    the same as a static library (linked into the tools)
+#   bin/biclouds         the command line renderer
+#   bin/test_*           C test programs (driven by pytest in tests/)
+import os
+
+vars = Variables(None, ARGUMENTS)
+vars.Add(EnumVariable('variant', 'build variant', 'release',
+                      allowed_values=[f[:-3] for f in sorted(os.listdir('scons_overrides'))
+                                      if f.endswith('.py')]))
+env = Environment(variables=vars, ENV=os.environ)
+Help(vars.GenerateHelpText(env))
+
+env.Replace(CC=os.environ.get('CC', 'gcc'))
+env.Append(CCFLAGS=['-std=c11', '-Wall', '-Wextra', '-Wno-unused-parameter', '-Wno-missing-field-initializers',
+                    '-fPIC', '-pthread', '-D_GNU_SOURCE'],
+           CPPPATH=['#source/render/extern/include', '#source/render/intern/include'],
+           LINKFLAGS=['-pthread'])
+
+variant = env['variant']
+with open(os.path.join('scons_overrides', variant + '.py')) as f:
+    exec(f.read(), {'env': env})
+
+build = os.path.join('build', variant)
+env['BUILD'] = build
+env.Append(LIBS=['embree3', 'OpenEXRCore', 'png', 'jansson', 'm'],
+           CPPPATH=['/usr/include/OpenEXR'])
+
+Export('env')
+SConscript('source/SConscript', variant_dir=build + '/source', duplicate=0)
+SConscript('tests/c/SConscript', variant_dir=build + '/tests', duplicate=0)

@@ -1,0 +1,74 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The scene's datablocks as the renderer stores them.  Every field that a
+ * user can set is listed in a props_*.c table; fields below a "derived"
+ * comment are filled in when a render is prepared. */
+#ifndef RENDER_TYPES_H
+#define RENDER_TYPES_H
+
+#include "RE_types.h"
+#include "lamp_types.h"
+#include "material_types.h"
+#include "texture_types.h"
+
+enum { ALPHA_SKY = 0, ALPHA_PREMUL, ALPHA_KEY };
+enum { FILTER_BOX = 0, FILTER_TENT, FILTER_QUAD, FILTER_CUBIC, FILTER_GAUSS,
+       FILTER_CATROM, FILTER_MITCH };
+enum { CAM_PERSP = 0, CAM_ORTHO };
+enum { SENSOR_FIT_AUTO = 0, SENSOR_FIT_HORIZONTAL, SENSOR_FIT_VERTICAL };
+
+typedef struct RenderSettings {
+  int resolution_x, resolution_y, percentage;
+  float pixel_aspect_x, pixel_aspect_y;
+  int osa;           /* 0 (off), 5, 8, 11, 16 samples per pixel */
+  int filter;        /* FILTER_* */
+  float filter_size; /* 0.5 .. 1.5 pixels */
+  int tile_x, tile_y;
+  int threads;       /* 0 = all cores */
+  int alpha_mode;    /* ALPHA_* */
+  int use_shadows, use_raytrace, use_clouds, use_halo;
+  int frame;
+} RenderSettings;
+
+typedef struct Camera {
+  int type; /* CAM_* */
+  float lens, sensor_width, sensor_height;
+  int sensor_fit;
+  float ortho_scale, shift_x, shift_y, clip_start, clip_end;
+  float matrix[4][4]; /* camera to world */
+} Camera;
+
+typedef struct World {
+  float horizon[3], zenith[3], ambient[3];
+  int sky_blend, sky_real, sky_paper;
+  int use_mist;
+  float mist_start, mist_depth, mist_height, mist_intensity;
+  int mist_falloff; /* 0 quadratic, 1 linear, 2 inverse quadratic (BI order) */
+} World;
+
+typedef struct Mesh {
+  char name[RE_MAX_NAME];
+  int auto_texspace;          /* texture space from the bounds of the vertices */
+  float texspace_location[3]; /* used when auto_texspace is 0 (Blender's texspace) */
+  float texspace_size[3];
+  /* geometry, set by RE_scene_set_mesh */
+  int totvert, tottri;
+  float *co;       /* totvert * 3 */
+  int *tris;       /* tottri * 3 */
+  int *mat_index;  /* tottri */
+} Mesh;
+
+typedef struct Object {
+  char name[RE_MAX_NAME];
+  char mesh[RE_MAX_NAME]; /* "" for an Empty (used by Object texture mapping) */
+  float matrix[4][4];     /* object to world */
+  int visible;            /* seen by camera and shadow rays */
+  /* material slots, set by RE_scene_set_object_materials */
+  int totmat;
+  char materials[RE_MAX_OBJECT_MATERIALS][RE_MAX_NAME];
+  /* derived */
+  int mesh_id;
+  int material_ids[RE_MAX_OBJECT_MATERIALS]; /* -1 = default material */
+  float imat[4][4];
+} Object;
+
+#endif

@@ -1,0 +1,55 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Field tables: lookup and defaults (see props.h). */
+#include <string.h>
+
+#include "props.h"
+
+const PropTable *prop_table(RE_DataType type)
+{
+  switch (type) {
+    case RE_DATA_SETTINGS: return &prop_table_settings;
+    case RE_DATA_CAMERA: return &prop_table_camera;
+    case RE_DATA_WORLD: return &prop_table_world;
+    case RE_DATA_TEXTURE: return &prop_table_texture;
+    case RE_DATA_MATERIAL: return &prop_table_material;
+    case RE_DATA_MTEX: return &prop_table_mtex;
+    case RE_DATA_MESH: return &prop_table_mesh;
+    case RE_DATA_OBJECT: return &prop_table_object;
+    case RE_DATA_LAMP: return &prop_table_lamp;
+    default: return NULL;
+  }
+}
+
+const PropDef *prop_find(const PropTable *table, const char *name)
+{
+  for (int i = 0; i < table->count; i++) {
+    if (strcmp(table->defs[i].name, name) == 0) {
+      return &table->defs[i];
+    }
+  }
+  return NULL;
+}
+
+void prop_init_defaults(const PropTable *table, void *data)
+{
+  memset(data, 0, table->size);
+  for (int i = 0; i < table->count; i++) {
+    const PropDef *d = &table->defs[i];
+    char *p = (char *)data + d->offset;
+    switch (d->kind) {
+      case PROP_FLOAT: *(float *)p = (float)d->def[0]; break;
+      case PROP_INT:
+      case PROP_BOOL:
+      case PROP_ENUM: *(int *)p = (int)d->def[0]; break;
+      case PROP_VEC3:
+      case PROP_COLOR:
+        for (int k = 0; k < 3; k++) ((float *)p)[k] = (float)d->def[k];
+        break;
+      case PROP_MATRIX:
+        for (int k = 0; k < 16; k++) ((float *)p)[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+        break;
+      case PROP_REF: ((char *)p)[0] = '\0'; break;
+      case PROP_FLOATS: *(int *)((char *)data + d->count_offset) = 0; break;
+    }
+  }
+}
