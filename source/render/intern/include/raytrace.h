@@ -1,0 +1,51 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Ray casting (Embree 3): the list of every face a ray crosses, front to back,
+ * up to the first opaque one (BI's ZTransp face list).  Used by camera rays
+ * and by shadow rays alike. */
+#ifndef RAYTRACE_H
+#define RAYTRACE_H
+
+#include "scene.h"
+
+typedef struct RayHit {
+  float t;        /* distance along the (normalised) ray direction */
+  float u, v;     /* barycentrics: P = (1-u-v) v0 + u v1 + v v2 */
+  int object;     /* object id */
+  int face;       /* triangle index in the object's mesh */
+  int material;   /* material id, -1 = default material */
+  int entering;   /* 1: the ray enters the closed mesh here (faces it from outside) */
+} RayHit;
+
+/* Decides whether a hit ends the list (an opaque surface).  `user` as given. */
+typedef int (*RayOpaqueFn)(const RayHit *hit, void *user);
+
+typedef struct RayTracer RayTracer;
+
+/* Build the acceleration structure of every visible object with a mesh
+ * (objects are flattened into world space).  NULL on failure with the message
+ * in the scene's error. */
+RayTracer *ray_build(RE_Scene *scene);
+void ray_free(RayTracer *rt);
+
+/* Maximum number of hits one face list holds.  Deeper lists are cut at the
+ * nearest RAY_MAX_HITS crossings (and counted in *r_overflow). */
+#define RAY_MAX_HITS 256
+
+/* Collect the faces crossed by orig + t * dir (dir normalised) for
+ * tmin < t <= tmax, sorted by t (ties: object, then face, so coincident faces
+ * come in a fixed order), ending with the first hit for which `opaque` returns
+ * true (included; NULL: every hit is opaque, the list is the nearest hit).
+ * A ray through a shared edge or vertex reports the crossing once.  Returns
+ * the number of hits written to `hits` (capacity RAY_MAX_HITS).  Thread-safe. */
+int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow);
+
+/* World-space position, geometric normal (unit, outward: (v1-v0)x(v2-v0))
+ * and object-space position of a hit. */
+void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], float r_ng[3],
+                      float r_local[3]);
+
+/* Number of triangles in the structure. */
+long ray_triangle_count(const RayTracer *rt);
+
+#endif

@@ -1,0 +1,52 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The render behind RE_Render: everything prepared once per frame and shared
+ * read-only by the worker threads, and the image buffers.  There is no global
+ * render state: every stage receives the Render (and the per-thread
+ * ShadeInput of shading.h) explicitly. */
+#ifndef RENDER_H
+#define RENDER_H
+
+#include "RE_render.h"
+#include "camera.h"
+#include "lamp.h"
+#include "raytrace.h"
+#include "scene.h"
+#include "texture.h"
+
+/* Per-material data prepared for shading. */
+typedef struct MaterialRen {
+  const Material *ma; /* the scene's material (or the default material) */
+  TexStack *stack;    /* compiled texture slots, NULL when none is used */
+} MaterialRen;
+
+/* The passes of a render, in buffer order. */
+enum { PASS_COMBINED = 0, PASS_DEPTH, PASS_TOT };
+
+typedef struct Pass {
+  const char *name;
+  const char *chan; /* channel letters */
+  int channels;
+  float *rect;      /* width * height * channels, bottom row first */
+} Pass;
+
+struct RE_Render {
+  RE_Scene *scene;
+  const RenderSettings *rs;
+  int width, height;
+  CameraRen cam;
+  RayTracer *tracer;
+  MaterialRen *mats;   /* one per scene material, then the default material at [totmat] */
+  int totmat;
+  Material default_material;
+  LampRen *lamps;
+  int totlamp;
+  /* OSA */
+  int osa;              /* samples per pixel (1 when OSA is off) */
+  float jit[16][2];     /* sample positions in the pixel, 0..1 */
+  float filt[16][3][3]; /* weight of sample s for pixel offset (dx+1, dy+1), normalised */
+  Pass passes[PASS_TOT];
+  RE_Stats stats;
+  char error[1024];
+};
+
+#endif

@@ -1,0 +1,33 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Shading input: what one camera sample (or one shading point) carries through
+ * the pipeline.  One per worker thread, reused sample after sample; it also
+ * holds the thread's counters, summed into RE_Stats at the end. */
+#ifndef SHADING_H
+#define SHADING_H
+
+#include "render.h"
+
+typedef struct ShadeInput {
+  const RE_Render *re;
+  RE_Stats stats;       /* this thread's counters */
+  /* the sample */
+  int px, py;           /* pixel */
+  int sample;           /* OSA sample index */
+  float orig[3], view[3]; /* camera ray origin and unit direction (world) */
+  /* the surface hit being shaded */
+  const RayHit *hit;
+  float co[3];          /* world position */
+  float ng[3];          /* geometric normal, unit, facing the viewer */
+  float local[3];       /* object-space position */
+  const Material *ma;
+  const MaterialRen *mr;
+} ShadeInput;
+
+/* Shade the surface hit in shi: straight colour in r_col[0..2], alpha in
+ * r_col[3].  (shade_surface.c) */
+void shade_surface(ShadeInput *shi, float r_col[4]);
+
+/* Sky colour seen along the camera ray in shi (world.c). */
+void shade_sky(const ShadeInput *shi, float r_col[3]);
+
+#endif
