@@ -1,0 +1,356 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Export of an evaluated depsgraph to an RE_Scene (the C API).
+
+Fields are copied generically: for each field of a C datablock table
+(RE_scene_field_*), the value comes from, in order, an explicit rule of this
+module (native Blender data under another name), the add-on's property group
+(properties.py, named as the C fields), or Blender's datablock when it has an
+attribute of that name.  A field found nowhere keeps the library's BI default.
+"""
+
+import hashlib
+import os
+import time
+
+import numpy as np
+
+from . import capi
+from .capi import CAMERA, LAMP, MATERIAL, MESH, MTEX, OBJECT, SETTINGS, TEXTURE, WORLD
+from .properties import CLOUD_TEXCO
+
+GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT"}
+MAP_VALUES = {"OFF": 0, "ON": 1, "NEGATIVE": -1}
+# |det| of an object's 3x3 matrix below which it is treated as zero-scale:
+# such an object has no volume and no inverse (Object mapping needs one).
+ZERO_SCALE_DET = 1e-18
+DEBUG = bool(os.environ.get("BI_CLOUDS_DEBUG"))
+
+
+class ExportError(RuntimeError):
+    """Export failed; the message names the Blender datablock and the setting."""
+
+
+def _debug(msg):
+    if DEBUG:
+        print(f"BI_CLOUDS debug: {msg}")
+
+
+def cname(s):
+    """A C datablock name (1..63 bytes) for a Blender name, unique by hash if cut."""
+    b = s.encode()
+    if len(b) <= capi.MAX_NAME - 1:
+        return s
+    h = hashlib.md5(b).hexdigest()[:8]
+    return b[:capi.MAX_NAME - 11].decode(errors="ignore") + "~" + h
+
+
+def matrix_rows(m):
+    """Row-major 16 floats of a mathutils.Matrix (object -> world)."""
+    return [v for row in m for v in row]
+
+
+def _convert(kind, value):
+    """A Blender value as the C setter of `kind` takes it."""
+    if kind == "ref":
+        return "" if value is None else cname(value.name) if hasattr(value, "name") else str(value)
+    if kind == "int" and isinstance(value, str) and value in MAP_VALUES:
+        return MAP_VALUES[value]
+    if kind in ("vec3", "color"):
+        return [float(v) for v in value][:3]
+    if kind == "matrix":
+        return matrix_rows(value) if hasattr(value, "row") else [float(v) for v in value]
+    if kind == "floats":
+        return [float(v) for v in value]
+    if kind == "enum":
+        return str(value)
+    if isinstance(value, bool):
+        return 1.0 if value else 0.0
+    return value
+
+
+class Exporter:
+    """Builds one RE_Scene from a depsgraph.  `warn(msg)` receives warnings."""
+
+    def __init__(self, depsgraph, warn=None, L=None):
+        self.depsgraph = depsgraph
+        self.scene = depsgraph.scene
+        self.warn = warn or (lambda msg: print(f"BI_CLOUDS warning: {msg}"))
+        self.sc = capi.Scene(L)
+        self.materials = {}      # C name -> bpy material
+        self.textures = {}       # C name -> bpy texture
+        self.mesh_ids = {}       # key -> C mesh id
+        self.object_names = set()
+        self.referenced_objects = {}  # C name -> bpy object (Object mapping)
+        self.info = {"objects": 0, "instances": 0, "meshes": 0, "triangles": 0,
+                     "vertices": 0, "lamps": 0, "materials": 0, "textures": 0,
+                     "mesh_time": 0.0, "time": 0.0}
+
+    # -- generic field copy ---------------------------------------------------
+    def copy_fields(self, dtype, idx, what, sources, rules=None):
+        """Set every C field of datablock (dtype, idx) found in `rules`
+        (field -> value or callable) or as an attribute of one of `sources`."""
+        rules = rules or {}
+        for field, (kind, _doc) in self.sc.fields(dtype).items():
+            if field in rules:
+                value = rules[field]
+                if callable(value):
+                    value = value()
+                if value is None:
+                    continue
+            else:
+                for src in sources:
+                    if src is not None and hasattr(src, field):
+                        value = getattr(src, field)
+                        break
+                else:
+                    _debug(f"{what}: no Blender setting for field '{field}', default kept")
+                    continue
+            self.set(dtype, idx, field, _convert(kind, value), what)
+
+    def set(self, dtype, idx, field, value, what):
+        try:
+            self.sc.set(dtype, idx, field, value)
+        except capi.SceneError as e:
+            raise ExportError(f"{what}, setting '{field}': {e}") from None
+
+    # -- datablocks -------------------------------------------------------------
+    def export_settings(self):
+        scene, r, bs = self.scene, self.scene.render, self.scene.bi_clouds
+        rules = {
+            "resolution_x": r.resolution_x, "resolution_y": r.resolution_y,
+            "percentage": r.resolution_percentage,
+            "pixel_aspect_x": r.pixel_aspect_x, "pixel_aspect_y": r.pixel_aspect_y,
+            "frame": scene.frame_current,
+            "threads": r.threads if r.threads_mode == "FIXED" else 0,
+            "osa": int(bs.osa_samples) if bs.use_osa else 0,
+        }
+        self.copy_fields(SETTINGS, 0, f'scene "{scene.name}" render settings', [bs], rules)
+
+    def export_camera(self):
+        ob = self.scene.camera
+        if ob is None:
+            raise ExportError(f'scene "{self.scene.name}" has no camera')
+        ob = ob.evaluated_get(self.depsgraph)
+        cam = ob.data
+        if cam.type not in ("PERSP", "ORTHO"):
+            raise ExportError(f'camera "{ob.name}": type {cam.type} is not supported '
+                              "(use Perspective or Orthographic)")
+        # Blender's camera view ignores the camera object's scale.
+        rules = {"type": cam.type, "matrix": ob.matrix_world.normalized()}
+        self.copy_fields(CAMERA, 0, f'camera "{ob.name}"', [cam], rules)
+
+    def export_world(self):
+        world = self.scene.world
+        if world is None:
+            return
+        ms = world.mist_settings
+        rules = {"horizon": world.color, "use_mist": ms.use_mist}
+        for field in self.sc.fields(WORLD):
+            if field.startswith("mist_") and hasattr(ms, field[5:]):
+                rules[field] = getattr(ms, field[5:])
+        self.copy_fields(WORLD, 0, f'world "{world.name}"', [world.bi_clouds], rules)
+
+    def export_texture(self, tex):
+        name = cname(tex.name)
+        if name in self.textures:
+            return name
+        i = self.sc.add(TEXTURE, name)
+        self.textures[name] = tex
+        ramp = tex.color_ramp if getattr(tex, "use_color_ramp", False) else None
+        rules = {}
+        for field, (kind, doc) in self.sc.fields(TEXTURE).items():
+            if not field.startswith("color_ramp_"):
+                continue
+            attr = field[len("color_ramp_"):]
+            if ramp is None:
+                rules[field] = None
+            elif attr == "positions":
+                rules[field] = [e.position for e in ramp.elements]
+            elif attr == "colors":
+                rules[field] = [c for e in ramp.elements for c in e.color]  # RGBA
+            elif attr == "count":
+                rules[field] = len(ramp.elements)
+            elif hasattr(ramp, attr):
+                rules[field] = getattr(ramp, attr)
+            else:
+                rules[field] = None
+        if "use_color_ramp" in self.sc.fields(TEXTURE):
+            rules["use_color_ramp"] = ramp is not None
+        self.copy_fields(TEXTURE, i, f'texture "{tex.name}"', [tex], rules)
+        return name
+
+    def export_material(self, mat):
+        name = cname(mat.name)
+        if name in self.materials:
+            return name
+        i = self.sc.add(MATERIAL, name)
+        self.materials[name] = mat
+        bc = mat.bi_clouds
+        what = f'material "{mat.name}"'
+        rules = {"color": mat.diffuse_color, "spec_color": mat.specular_color}
+        self.copy_fields(MATERIAL, i, what, [bc], rules)
+        slots = bc.texture_slots
+        if len(slots) > capi.MAX_MTEX:
+            self.warn(f"{what} has {len(slots)} texture slots; only the first "
+                      f"{capi.MAX_MTEX} are rendered")
+        for s, slot in enumerate(list(slots)[:capi.MAX_MTEX]):
+            swhat = f"{what} texture slot {s + 1}"
+            if slot.texture is None:
+                if slot.use:
+                    self.warn(f"{swhat} has no texture: slot skipped")
+                continue
+            if bc.type == "CLOUD" and slot.texture_coords not in CLOUD_TEXCO:
+                self.warn(f"{swhat}: {slot.texture_coords} coordinates are not defined "
+                          "inside a cloud (use Orco, Glob or Object)")
+            if slot.texture_coords == "OBJECT" and slot.object is not None:
+                self.referenced_objects[cname(slot.object.name)] = slot.object
+            tex_name = self.export_texture(slot.texture)
+            rules = {"texture": tex_name,
+                     "object": (cname(slot.object.name) if slot.object else "")}
+            self.copy_fields(MTEX, i * capi.MAX_MTEX + s, swhat, [slot], rules)
+        return name
+
+    def _mesh(self, key, ob, what):
+        """The C mesh id of an evaluated geometry object (exported once per key)."""
+        if key in self.mesh_ids:
+            return self.mesh_ids[key]
+        t0 = time.perf_counter()
+        me = ob.to_mesh(preserve_all_data_layers=False, depsgraph=self.depsgraph)
+        try:
+            if me is None:
+                return None
+            me.calc_loop_triangles()
+            nv, nt = len(me.vertices), len(me.loop_triangles)
+            co = np.empty(nv * 3, dtype=np.float32)
+            me.vertices.foreach_get("co", co)
+            tris = np.empty(nt * 3, dtype=np.int32)
+            me.loop_triangles.foreach_get("vertices", tris)
+            mi = np.empty(nt, dtype=np.int32)
+            me.loop_triangles.foreach_get("material_index", mi)
+        finally:
+            ob.to_mesh_clear()
+        nslots = len(ob.material_slots)
+        if nt and nslots:
+            np.clip(mi, 0, nslots - 1, out=mi)
+        mesh_id = self.sc.add(MESH, cname(key))
+        try:
+            self.sc.set_mesh(mesh_id, co.reshape(-1, 3), tris.reshape(-1, 3), mi)
+        except capi.SceneError as e:
+            raise ExportError(f"{what}: {e}") from None
+        orig = getattr(ob.original, "data", None)
+        if orig is not None and hasattr(orig, "texspace_location"):
+            # Orco is the texture space of the ORIGINAL data (BI: undeformed mesh).
+            self.set(MESH, mesh_id, "auto_texspace", 0.0, what)
+            self.set(MESH, mesh_id, "texspace_location", list(orig.texspace_location), what)
+            self.set(MESH, mesh_id, "texspace_size", list(orig.texspace_size), what)
+        self.mesh_ids[key] = mesh_id
+        self.info["meshes"] += 1
+        self.info["triangles"] += nt
+        self.info["vertices"] += nv
+        self.info["mesh_time"] += time.perf_counter() - t0
+        return mesh_id
+
+    def _unique_object_name(self, base):
+        name = cname(base)
+        k = 1
+        while name in self.object_names:
+            name = cname(f"{base}#{k}")
+            k += 1
+        self.object_names.add(name)
+        return name
+
+    def export_object(self, ob, matrix, name, mesh_key, show):
+        what = f'object "{name}"'
+        if ob.type == "LIGHT":
+            self.export_lamp(ob, matrix, name)
+            return
+        geometry = show and ob.type in GEOMETRY_TYPES
+        if geometry and abs(matrix.to_3x3().determinant()) < ZERO_SCALE_DET:
+            self.warn(f"{what} has zero scale: not rendered")
+            return
+        oid = self.sc.add(OBJECT, name)
+        self.object_names.add(name)
+        self.set(OBJECT, oid, "matrix", matrix_rows(matrix), what)
+        self.info["objects"] += 1
+        if not geometry:
+            return
+        names = []
+        for slot in ob.material_slots:
+            names.append(self.export_material(slot.material) if slot.material else "")
+        mesh_id = self._mesh(mesh_key, ob, what)
+        if mesh_id is None:
+            return
+        self.set(OBJECT, oid, "mesh", self.sc.L.RE_scene_name(self.sc.ptr, MESH,
+                                                               mesh_id).decode(), what)
+        if names:
+            try:
+                self.sc.set_object_materials(oid, names[:capi.MAX_OBJECT_MATERIALS])
+            except capi.SceneError as e:
+                raise ExportError(f"{what}: {e}") from None
+
+    def export_lamp(self, ob, matrix, name):
+        light = ob.data
+        what = f'light "{name}"'
+        lid = self.sc.add(LAMP, name)
+        self.info["lamps"] += 1
+        bc = light.bi_clouds
+        ltype = {"POINT": "LOCAL", "SUN": "SUN", "SPOT": "SPOT", "AREA": "AREA"}[light.type]
+        if ltype == "SUN" and bc.use_hemi:
+            ltype = "HEMI"
+        rules = {"type": ltype, "matrix": matrix_rows(matrix)}
+        falloff = getattr(light, "falloff_type", None)
+        if falloff in ("INVERSE_COEFFICIENTS", "CUSTOM_CURVE"):
+            self.warn(f"{what}: falloff {falloff} is not a BI falloff, Inverse Square used")
+            rules["falloff_type"] = "INVERSE_SQUARE"
+        shape = getattr(light, "shape", None)
+        if shape in ("DISK", "ELLIPSE"):
+            rules["shape"] = "SQUARE" if shape == "DISK" else "RECTANGLE"
+        self.copy_fields(LAMP, lid, what, [bc, light], rules)
+
+    def export_objects(self):
+        for inst in self.depsgraph.object_instances:
+            ob = inst.object
+            if inst.is_instance:
+                parent = inst.parent
+                base = f"{parent.name}>{ob.name}" if parent else ob.name
+                name = self._unique_object_name(base)
+                key = f"{ob.original.name}|{ob.data.name if ob.data else ''}"
+                show = True
+                self.info["instances"] += 1
+            else:
+                name = self._unique_object_name(ob.name)
+                key = ob.original.name
+                show = inst.show_self
+            self.export_object(ob, inst.matrix_world.copy(), name, key, show)
+        # Objects named by Object mapping but not rendered (hidden Empties...).
+        for name, ob in self.referenced_objects.items():
+            if name not in self.object_names:
+                oid = self.sc.add(OBJECT, name)
+                self.object_names.add(name)
+                obe = ob.evaluated_get(self.depsgraph)
+                self.set(OBJECT, oid, "matrix", matrix_rows(obe.matrix_world),
+                         f'object "{name}"')
+                self.set(OBJECT, oid, "visible", 0.0, f'object "{name}"')
+
+    def run(self):
+        t0 = time.perf_counter()
+        self.export_settings()
+        self.export_camera()
+        self.export_world()
+        self.export_objects()
+        self.info["materials"] = len(self.materials)
+        self.info["textures"] = len(self.textures)
+        self.info["time"] = time.perf_counter() - t0
+        return self.sc
+
+
+def export_scene(depsgraph, warn=None, L=None):
+    """(RE_Scene wrapper, info dict) for an evaluated depsgraph.  Raises
+    ExportError (message naming the datablock and setting) or LibraryError."""
+    ex = Exporter(depsgraph, warn, L)
+    try:
+        sc = ex.run()
+    except BaseException:
+        ex.sc.free()
+        raise
+    return sc, ex.info

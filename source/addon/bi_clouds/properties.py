@@ -1,0 +1,283 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Properties of BI Clouds, where Blender 3.4 has no native setting.
+
+Every property here is named as the C library's field it feeds (see
+source/render/intern/source/props_*.c), so export.py can copy them
+generically: a C field with a property of the same name in the group is
+taken from the group, otherwise from Blender's own datablock.
+Enum identifiers are the C enum item names.
+"""
+
+import bpy
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       FloatVectorProperty, IntProperty, PointerProperty)
+from bpy.types import PropertyGroup
+
+MAX_TEXTURE_SLOTS = 18  # RE_MAX_MTEX, as BI 2.5+
+
+_TIME = " Render time grows roughly as 1 / step"
+
+MATERIAL_TYPES = [
+    ("NORMAL", "Surface", "Shaded surface (BI Normal material)", "MATERIAL", 0),
+    ("HALO", "Halo", "Each vertex is a glowing halo sprite", "LIGHT_POINT", 1),
+    ("CLOUD", "Cloud", "The closed mesh bounds a participating medium whose density comes "
+     "from the texture stack's alpha (thesis chapter 6)", "OUTLINER_DATA_VOLUME", 2),
+]
+DIFFUSE_SHADERS = [("LAMBERT", "Lambert", ""), ("OREN_NAYAR", "Oren-Nayar", ""),
+                   ("TOON", "Toon", ""), ("MINNAERT", "Minnaert", ""),
+                   ("FRESNEL", "Fresnel", "")]
+SPECULAR_SHADERS = [("COOKTORR", "CookTorr", ""), ("PHONG", "Phong", ""),
+                    ("BLINN", "Blinn", ""), ("TOON", "Toon", ""),
+                    ("WARDISO", "WardIso", "")]
+PHASES = [("ISOTROPIC", "Isotropic", "Scatters equally in all directions"),
+          ("RAYLEIGH", "Rayleigh", "Small particles (clear sky)"),
+          ("HENYEY_GREENSTEIN", "Henyey-Greenstein", "Forward/back scattering by Asymmetry"),
+          ("SCHLICK", "Schlick", "Fast approximation of Henyey-Greenstein")]
+
+
+def _map_enum(name, default="OFF", negative=True):
+    items = [("OFF", "Off", "Not mapped"), ("ON", "On", "Mapped")]
+    if negative:
+        items.append(("NEGATIVE", "Neg", "Mapped inverted"))
+    return EnumProperty(name=name, items=items, default=default,
+                        description=f"Map the texture to {name}")
+
+
+TEXCO = [("ORCO", "Orco", "Original coordinates in the mesh's texture space (-1..1)"),
+         ("GLOBAL", "Glob", "World coordinates in Blender units"),
+         ("OBJECT", "Object", "Coordinates in the space of another object"),
+         ("UV", "UV", "UV map (surfaces only)"),
+         ("NORMAL", "Nor", "Normal (surfaces only)"),
+         ("WINDOW", "Win", "Screen coordinates (surfaces only)")]
+PROJ = [("NONE", "", ""), ("X", "X", ""), ("Y", "Y", ""), ("Z", "Z", "")]
+BLENDS = [(b, b.title(), "") for b in ("MIX", "ADD", "SUBTRACT", "MULTIPLY", "SCREEN",
+                                       "OVERLAY", "DIVIDE", "DIFFERENCE", "DARKEN",
+                                       "LIGHTEN", "HUE", "SATURATION", "VALUE", "COLOR")]
+# Texture coordinates the thesis supports on Cloud materials (appendix 3).
+CLOUD_TEXCO = {"ORCO", "GLOBAL", "OBJECT"}
+MAP_CHANNELS = ("color", "alpha", "emit", "ref", "spec", "hard", "amb", "normal")
+
+
+class BIClouds_TextureSlot(PropertyGroup):
+    texture: PointerProperty(name="Texture", type=bpy.types.Texture,
+                             description="Texture of the slot (bpy.data.textures)")
+    use: BoolProperty(name="Use", default=True, description="Slot enabled")
+    texture_coords: EnumProperty(name="Coordinates", items=TEXCO, default="ORCO")
+    object: PointerProperty(name="Object", type=bpy.types.Object,
+                            description="Object whose space gives the coordinates")
+    offset: FloatVectorProperty(name="Offset", size=3, default=(0, 0, 0), subtype='XYZ',
+                                description="ofs: added to the coordinates before size")
+    scale: FloatVectorProperty(name="Size", size=3, default=(1, 1, 1), subtype='XYZ',
+                               description="size: multiplies the coordinates")
+    mapping_x: EnumProperty(name="X", items=PROJ, default="X")
+    mapping_y: EnumProperty(name="Y", items=PROJ, default="Y")
+    mapping_z: EnumProperty(name="Z", items=PROJ, default="Z")
+    blend_type: EnumProperty(name="Blend", items=BLENDS, default="MIX")
+    map_color: _map_enum("Col", "ON", negative=False)
+    map_alpha: _map_enum("Alpha")
+    map_emit: _map_enum("Emit")
+    map_ref: _map_enum("Ref")
+    map_spec: _map_enum("Spec")
+    map_hard: _map_enum("Hard")
+    map_amb: _map_enum("Amb")
+    map_normal: _map_enum("Nor")
+    color: FloatVectorProperty(name="Color", size=3, subtype='COLOR', default=(1, 0, 1),
+                               min=0, description="Colour blended by intensity textures")
+    default_value: FloatProperty(name="DVar", default=1, min=0, max=1,
+                                 description="Value blended into scalar channels")
+    color_factor: FloatProperty(name="Col", default=1, soft_min=0, soft_max=1)
+    alpha_factor: FloatProperty(name="Alpha", default=1, soft_min=0, soft_max=1)
+    emit_factor: FloatProperty(name="Emit", default=1, soft_min=0, soft_max=1)
+    ref_factor: FloatProperty(name="Ref", default=1, soft_min=0, soft_max=1)
+    spec_factor: FloatProperty(name="Spec", default=1, soft_min=0, soft_max=1)
+    hard_factor: FloatProperty(name="Hard", default=1, soft_min=0, soft_max=1)
+    amb_factor: FloatProperty(name="Amb", default=1, soft_min=0, soft_max=1)
+    normal_factor: FloatProperty(name="Nor", default=0.5, soft_min=0, soft_max=1)
+    invert: BoolProperty(name="Neg", default=False, description="Use 1 - texture")
+    use_rgb_to_intensity: BoolProperty(name="No RGB", default=False,
+                                       description="Use a colour texture as intensity")
+    use_stencil: BoolProperty(name="Stencil", default=False,
+                              description="Mask the slots below by this one's intensity")
+
+
+class BIClouds_MaterialSettings(PropertyGroup):
+    texture_slots: CollectionProperty(type=BIClouds_TextureSlot)
+    active_texture_index: IntProperty(name="Active Slot", default=0, min=0)
+    type: EnumProperty(name="Type", items=MATERIAL_TYPES, default="NORMAL",
+                       description="BI material type")
+    diffuse_shader: EnumProperty(name="Diffuse Shader", items=DIFFUSE_SHADERS,
+                                 default="LAMBERT")
+    specular_shader: EnumProperty(name="Specular Shader", items=SPECULAR_SHADERS,
+                                  default="COOKTORR")
+    ref: FloatProperty(name="Ref", default=0.8, min=0, max=1,
+                       description="Diffuse reflectivity")
+    spec: FloatProperty(name="Spec", default=0.5, min=0, max=2,
+                        description="Specular intensity")
+    hard: IntProperty(name="Hard", default=50, min=1, max=511,
+                      description="Specular hardness")
+    alpha: FloatProperty(name="Alpha", default=1, min=0, max=1,
+                         description="Opacity (needs ZTransp)")
+    emit: FloatProperty(name="Emit", default=0, min=0, soft_max=2,
+                        description="Light emitted by the surface")
+    amb: FloatProperty(name="Amb", default=0.5, min=0, max=1,
+                       description="How much world ambient light the material receives")
+    roughness: FloatProperty(name="Rough", default=0.5, min=0, max=3.14,
+                             description="Oren-Nayar roughness")
+    diffuse_toon_size: FloatProperty(name="Size", default=0.5, min=0, max=3.14)
+    diffuse_toon_smooth: FloatProperty(name="Smooth", default=0.1, min=0, max=1)
+    darkness: FloatProperty(name="Dark", default=1, min=0, max=2,
+                            description="Minnaert darkness")
+    diffuse_fresnel: FloatProperty(name="Fresnel", default=0.5, min=0, max=5)
+    diffuse_fresnel_factor: FloatProperty(name="Factor", default=0.5, min=0, max=5)
+    specular_ior: FloatProperty(name="IOR", default=4, min=1, max=10,
+                                description="Blinn index of refraction")
+    specular_toon_size: FloatProperty(name="Size", default=0.5, min=0, max=1.53)
+    specular_toon_smooth: FloatProperty(name="Smooth", default=0.1, min=0, max=1)
+    specular_slope: FloatProperty(name="rms", default=0.1, min=0, max=0.4,
+                                  description="WardIso rms slope")
+    shadeless: BoolProperty(name="Shadeless", default=False,
+                            description="No lighting: the colour as is")
+    ztransp: BoolProperty(name="ZTransp", default=False,
+                          description="Alpha transparency through face lists")
+    traceable: BoolProperty(name="Traceable", default=True,
+                            description="Seen by shadow rays")
+    receive_shadow: BoolProperty(name="Shadow", default=True,
+                                 description="Receives shadows")
+    transparent_shadow: BoolProperty(name="TraShadow", default=False,
+                                     description="Receives coloured transparent shadows")
+    only_shadow: BoolProperty(name="OnlyShadow", default=False,
+                              description="Renders only the shadow it receives")
+    cast_shadow: BoolProperty(name="Cast Shadow", default=True,
+                              description="Casts shadows")
+    halo_size: FloatProperty(name="HaloSize", default=0.5, min=0, max=100, unit='LENGTH',
+                             description="Halo radius in Blender units")
+    halo_hard: IntProperty(name="Hard", default=50, min=1, max=127,
+                           description="Halo hardness")
+    halo_add: FloatProperty(name="Add", default=0, min=0, max=1,
+                            description="Additive blending of the halo")
+    # Cloud (thesis appendix 3)
+    density: FloatProperty(
+        name="Density", default=1, min=0, soft_max=50,
+        description="Extinction per Blender unit where the texture alpha is 1: higher is "
+        "more opaque. Costs no time by itself")
+    samp_step: FloatProperty(
+        name="SampStep", default=0.1, min=1e-6, soft_min=0.001, soft_max=1, precision=4,
+        unit='LENGTH',
+        description="Ray-march step along camera rays, in Blender units: smaller is "
+        "more accurate; halving it doubles the cloud's render time")
+    shad_density: FloatProperty(
+        name="ShadDensity", default=1, min=0, soft_max=50,
+        description="Extinction per Blender unit on shadow rays (how dark the cloud's "
+        "shadows are, on itself and on other objects)")
+    shad_step: FloatProperty(
+        name="ShadStep", default=0.1, min=1e-6, soft_min=0.001, soft_max=1, precision=4,
+        unit='LENGTH',
+        description="Ray-march step along shadow rays, in Blender units: halving it "
+        "doubles the shadow time (usually most of a cloud render)")
+    phase: EnumProperty(name="Phase", items=PHASES, default="ISOTROPIC",
+                        description="Phase function (normalised to mean 1)")
+    asymmetry: FloatProperty(name="Asymmetry", default=0, min=-0.999, max=0.999,
+                             description="Phase asymmetry g: > 0 scatters forward "
+                             "(bright towards the light), < 0 backward")
+    emission: FloatProperty(name="Emission", default=1, min=0, soft_max=10,
+                            description="Factor of the cloud's Emit texture channel (fire)")
+    jitter: BoolProperty(name="Jitter", default=False,
+                         description="Per-pixel random march offset: noise instead of "
+                         "banding, same time")
+    depth_cutoff: FloatProperty(name="Depth Cutoff", default=0, min=0, max=1,
+                                description="Stop marching once the transmittance falls "
+                                "below this: saves time in dense clouds (0: never)")
+
+
+class BIClouds_LightSettings(PropertyGroup):
+    use_sphere: BoolProperty(name="Sphere", default=False,
+                             description="Light ends at the falloff distance")
+    use_negative: BoolProperty(name="Negative", default=False,
+                               description="The lamp removes light")
+    no_diffuse: BoolProperty(name="No Diffuse", default=False)
+    no_specular: BoolProperty(name="No Specular", default=False)
+    use_hemi: BoolProperty(name="Hemi", default=False,
+                           description="Sun lights only: render as a BI Hemi lamp")
+    shadow_ray_samples: IntProperty(
+        name="Samples", default=1, min=1, max=64,
+        description="Shadow samples N (N x N rays per shading point): smoother soft "
+        "shadows; time grows with N squared")
+    shadow_ray_samples_y: IntProperty(name="Samples Y", default=1, min=1, max=64,
+                                      description="Rectangular area lamps: samples along Y")
+    shadow_ray_sample_method: EnumProperty(
+        name="Method", default="ADAPTIVE_QMC",
+        items=[("CONSTANT_QMC", "Constant QMC", "Hammersley samples, all rays cast"),
+               ("ADAPTIVE_QMC", "Adaptive QMC", "Halton samples, stops early where the "
+                "point is clearly lit or shadowed"),
+               ("CONSTANT_JITTERED", "Constant Jittered", "Area lamps only")])
+    shadow_adaptive_threshold: FloatProperty(
+        name="Threshold", default=0.001, min=0, max=1, precision=4,
+        description="Adaptive QMC: stop when the lit fraction is this close to 0 or 1 "
+        "(higher is faster and noisier)")
+
+
+class BIClouds_WorldSettings(PropertyGroup):
+    zenith: FloatVectorProperty(name="Zenith", size=3, subtype='COLOR', min=0,
+                                default=(0, 0, 0))
+    ambient: FloatVectorProperty(name="Ambient", size=3, subtype='COLOR', min=0,
+                                 default=(0, 0, 0),
+                                 description="Ambient light colour (times material Amb)")
+    sky_blend: BoolProperty(name="Blend", default=False,
+                            description="Blend horizon to zenith")
+    sky_real: BoolProperty(name="Real", default=False,
+                           description="Real horizon: blend by elevation")
+    sky_paper: BoolProperty(name="Paper", default=False,
+                            description="Paper sky: blend over the image")
+
+
+OSA_ITEMS = [(str(n), str(n), f"{n} samples per pixel") for n in (5, 8, 11, 16)]
+FILTERS = [("BOX", "Box", ""), ("TENT", "Tent", ""), ("QUAD", "Quad", ""),
+           ("CUBIC", "Cubic", ""), ("GAUSS", "Gauss", ""), ("CATROM", "CatRom", ""),
+           ("MITCH", "Mitch", "")]
+
+
+class BIClouds_SceneSettings(PropertyGroup):
+    use_osa: BoolProperty(name="OSA", default=False,
+                          description="Oversampling (anti-aliasing): time grows with "
+                          "the samples")
+    osa_samples: EnumProperty(name="OSA Samples", items=OSA_ITEMS, default="8")
+    filter: EnumProperty(name="Filter", items=FILTERS, default="GAUSS",
+                         description="Reconstruction filter of the OSA samples")
+    filter_size: FloatProperty(name="Filter Size", default=1, min=0.5, max=1.5,
+                               description="Filter width in pixels")
+    tile_x: IntProperty(name="Tile X", default=64, min=8, max=65536,
+                        description="Tile width in pixels (the image does not depend on "
+                        "it)")
+    tile_y: IntProperty(name="Tile Y", default=64, min=8, max=65536)
+    alpha_mode: EnumProperty(
+        name="Alpha", default="SKY",
+        items=[("SKY", "Sky", "The sky under the image, alpha 1"),
+               ("PREMUL", "Premul", "Transparent sky, premultiplied colour"),
+               ("KEY", "Key", "Transparent sky, colour divided by alpha")])
+    use_shadows: BoolProperty(name="Shadows", default=True)
+    use_raytrace: BoolProperty(name="Ray", default=True,
+                               description="Ray tracing (ray shadows)")
+    use_clouds: BoolProperty(name="Clouds", default=True,
+                             description="Render Cloud materials")
+    use_halo: BoolProperty(name="Halo", default=True, description="Render Halo materials")
+
+
+CLASSES = (BIClouds_TextureSlot, BIClouds_MaterialSettings,
+           BIClouds_LightSettings, BIClouds_WorldSettings, BIClouds_SceneSettings)
+
+
+def register():
+    for c in CLASSES:
+        bpy.utils.register_class(c)
+    bpy.types.Material.bi_clouds = PointerProperty(type=BIClouds_MaterialSettings)
+    bpy.types.Light.bi_clouds = PointerProperty(type=BIClouds_LightSettings)
+    bpy.types.World.bi_clouds = PointerProperty(type=BIClouds_WorldSettings)
+    bpy.types.Scene.bi_clouds = PointerProperty(type=BIClouds_SceneSettings)
+
+
+def unregister():
+    for t, a in ((bpy.types.Material, "bi_clouds"), (bpy.types.Light, "bi_clouds"), (bpy.types.World, "bi_clouds"),
+                 (bpy.types.Scene, "bi_clouds")):
+        delattr(t, a)
+    for c in reversed(CLASSES):
+        bpy.utils.unregister_class(c)

@@ -1,0 +1,222 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Image output: OpenEXR through OpenEXR's C API (OpenEXRCore) and PNG
+ * through libpng.  Files are written under a temporary name and renamed, so
+ * a failed write never leaves a half-written image behind. */
+#include <OpenEXR/openexr.h>
+#include <math.h>
+#include <png.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "RE_imageio.h"
+#include "RE_render.h"
+#include "render.h"
+
+static RE_StatusCode io_fail(char *errbuf, int errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static RE_StatusCode io_fail(char *errbuf, int errlen, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  if (errbuf && errlen > 0) vsnprintf(errbuf, (size_t)errlen, fmt, ap);
+  va_end(ap);
+  return RE_ERROR_IO;
+}
+
+/* IEEE 754 binary32 -> binary16, round to nearest even; overflow -> Inf. */
+static uint16_t float_to_half(float f)
+{
+  uint32_t x;
+  memcpy(&x, &f, 4);
+  const uint32_t sign = (x >> 16) & 0x8000u;
+  const uint32_t absx = x & 0x7FFFFFFFu;
+  if (absx >= 0x7F800000u) return (uint16_t)(sign | 0x7C00u | (absx > 0x7F800000u ? 0x200u : 0));
+  if (absx >= 0x477FF000u) return (uint16_t)(sign | 0x7C00u); /* rounds above 65504 */
+  if (absx < 0x38800000u) {                                  /* subnormal half or zero */
+    if (absx < 0x33000000u) return (uint16_t)sign;
+    const uint32_t mant = (absx & 0x007FFFFFu) | 0x00800000u;
+    const int shift = 126 - (int)(absx >> 23);                /* 14..24 */
+    uint32_t h = mant >> shift;
+    const uint32_t rem = mant & ((1u << shift) - 1), half = 1u << (shift - 1);
+    if (rem > half || (rem == half && (h & 1u))) h++;
+    return (uint16_t)(sign | h);
+  }
+  uint32_t h = ((absx - 0x38000000u) >> 13);
+  const uint32_t rem = absx & 0x1FFFu;
+  if (rem > 0x1000u || (rem == 0x1000u && (h & 1u))) h++;
+  return (uint16_t)(sign | h);
+}
+
+typedef struct ExrChannel {
+  char name[96];
+  void *plane; /* width * height values, top row first */
+} ExrChannel;
+
+static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, int half, char *errbuf,
+                               int errlen)
+{
+  const int w = re->width, h = re->height;
+  const size_t npix = (size_t)w * h, esize = half ? 2 : 4;
+  ExrChannel chans[64];
+  int nch = 0;
+  for (int p = 0; p < PASS_TOT && nch < 64; p++) {
+    const Pass *pass = &re->passes[p];
+    for (int c = 0; c < pass->channels && nch < 64; c++) {
+      ExrChannel *ch = &chans[nch];
+      if (p == PASS_COMBINED) snprintf(ch->name, sizeof(ch->name), "%c", pass->chan[c]);
+      else if (p == PASS_DEPTH) snprintf(ch->name, sizeof(ch->name), "Z");
+      else snprintf(ch->name, sizeof(ch->name), "%s.%c", pass->name, pass->chan[c]);
+      ch->plane = malloc(npix * esize);
+      if (!ch->plane) {
+        for (int i = 0; i < nch; i++) free(chans[i].plane);
+        return io_fail(errbuf, errlen, "out of memory writing EXR");
+      }
+      for (int y = 0; y < h; y++) {
+        const float *src = &pass->rect[(size_t)(h - 1 - y) * w * pass->channels];
+        for (int x = 0; x < w; x++) {
+          const float v = src[(size_t)x * pass->channels + c];
+          if (half) ((uint16_t *)ch->plane)[(size_t)y * w + x] = float_to_half(v);
+          else ((float *)ch->plane)[(size_t)y * w + x] = v;
+        }
+      }
+      nch++;
+    }
+  }
+
+  exr_context_t ctx = NULL;
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  exr_result_t rv = exr_start_write(&ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
+  int part = 0;
+  if (rv == EXR_ERR_SUCCESS) rv = exr_add_part(ctx, "", EXR_STORAGE_SCANLINE, &part);
+  if (rv == EXR_ERR_SUCCESS) rv = exr_initialize_required_attr_simple(ctx, part, w, h, EXR_COMPRESSION_ZIP);
+  for (int c = 0; c < nch && rv == EXR_ERR_SUCCESS; c++)
+    rv = exr_add_channel(ctx, part, chans[c].name, half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
+                         EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
+  if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(ctx);
+  int32_t lines = 1;
+  if (rv == EXR_ERR_SUCCESS) rv = exr_get_scanlines_per_chunk(ctx, part, &lines);
+  exr_encode_pipeline_t enc;
+  memset(&enc, 0, sizeof(enc));
+  int enc_init = 0;
+  for (int y = 0; y < h && rv == EXR_ERR_SUCCESS; y += lines) {
+    exr_chunk_info_t cinfo;
+    rv = exr_write_scanline_chunk_info(ctx, part, y, &cinfo);
+    if (rv != EXR_ERR_SUCCESS) break;
+    rv = enc_init ? exr_encoding_update(ctx, part, &cinfo, &enc)
+                  : exr_encoding_initialize(ctx, part, &cinfo, &enc);
+    if (rv != EXR_ERR_SUCCESS) break;
+    /* the library orders channels by name: match them to our planes */
+    for (int c = 0; c < enc.channel_count; c++) {
+      exr_coding_channel_info_t *ci = &enc.channels[c];
+      const ExrChannel *src = NULL;
+      for (int k = 0; k < nch; k++) {
+        if (strcmp(chans[k].name, ci->channel_name) == 0) src = &chans[k];
+      }
+      if (!src) {
+        rv = EXR_ERR_INVALID_ARGUMENT;
+        break;
+      }
+      ci->encode_from_ptr = (const uint8_t *)src->plane + (size_t)y * w * esize;
+      ci->user_pixel_stride = (int32_t)esize;
+      ci->user_line_stride = (int32_t)(w * esize);
+      ci->user_data_type = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
+      ci->user_bytes_per_element = (int16_t)esize;
+    }
+    if (rv != EXR_ERR_SUCCESS) break;
+    if (!enc_init) rv = exr_encoding_choose_default_routines(ctx, part, &enc);
+    enc_init = 1;
+    if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(ctx, part, &enc);
+  }
+  if (enc_init) exr_encoding_destroy(ctx, &enc);
+  const exr_result_t frv = ctx ? exr_finish(&ctx) : EXR_ERR_SUCCESS;
+  for (int i = 0; i < nch; i++) free(chans[i].plane);
+  if (rv != EXR_ERR_SUCCESS || frv != EXR_ERR_SUCCESS)
+    return io_fail(errbuf, errlen, "OpenEXR: %s", exr_get_default_error_message(rv ? rv : frv));
+  return RE_OK;
+}
+
+/* sRGB transfer function (IEC 61966-2-1) */
+static float srgb_encode(float v)
+{
+  if (!(v > 0.0f)) return 0.0f;
+  if (v >= 1.0f) return 1.0f;
+  return v <= 0.0031308f ? 12.92f * v : 1.055f * powf(v, 1.0f / 2.4f) - 0.055f;
+}
+
+static RE_StatusCode write_png(const RE_Render *re, const char *tmp, int bits16, char *errbuf,
+                               int errlen)
+{
+  const int w = re->width, h = re->height;
+  const float *rect = re->passes[PASS_COMBINED].rect;
+  const int premul = re->rs->alpha_mode != ALPHA_KEY;
+  const size_t bpr = (size_t)w * 4 * (bits16 ? 2 : 1);
+  unsigned char *row = malloc(bpr);
+  FILE *f = fopen(tmp, "wb");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+  png_infop info = png ? png_create_info_struct(png) : NULL;
+  if (!row || !f || !png || !info) {
+    free(row);
+    if (f) fclose(f);
+    png_destroy_write_struct(&png, &info);
+    return io_fail(errbuf, errlen, "could not open '%s' for writing", tmp);
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    free(row);
+    fclose(f);
+    png_destroy_write_struct(&png, &info);
+    return io_fail(errbuf, errlen, "libpng failed writing '%s'", tmp);
+  }
+  png_init_io(png, f);
+  png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, bits16 ? 16 : 8, PNG_COLOR_TYPE_RGBA,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_write_info(png, info);
+  for (int y = 0; y < h; y++) {
+    const float *src = &rect[(size_t)(h - 1 - y) * w * 4];
+    for (int x = 0; x < w; x++) {
+      const float a = src[4 * x + 3];
+      for (int k = 0; k < 4; k++) {
+        float v = src[4 * x + k];
+        if (k < 3) v = srgb_encode((premul && a > 0.0f) ? v / a : v);
+        else v = v < 0.0f ? 0.0f : v > 1.0f ? 1.0f : v;
+        if (bits16) {
+          const unsigned q = (unsigned)lrintf(v * 65535.0f);
+          row[8 * x + 2 * k] = (unsigned char)(q >> 8);
+          row[8 * x + 2 * k + 1] = (unsigned char)(q & 0xFF);
+        }
+        else {
+          row[4 * x + k] = (unsigned char)lrintf(v * 255.0f);
+        }
+      }
+    }
+    png_write_row(png, row);
+  }
+  png_write_end(png, NULL);
+  png_destroy_write_struct(&png, &info);
+  free(row);
+  if (fclose(f) != 0) return io_fail(errbuf, errlen, "could not finish writing '%s'", tmp);
+  return RE_OK;
+}
+
+RE_StatusCode RE_image_write(const RE_Render *re, const char *path, RE_ImageFormat format,
+                             char *errbuf, int errlen)
+{
+  char tmp[4096];
+  if (snprintf(tmp, sizeof(tmp), "%s.tmp%ld", path, (long)getpid()) >= (int)sizeof(tmp))
+    return io_fail(errbuf, errlen, "output path too long");
+  RE_StatusCode st;
+  switch (format) {
+    case RE_IMAGE_EXR_FLOAT:
+    case RE_IMAGE_EXR_HALF: st = write_exr(re, tmp, format == RE_IMAGE_EXR_HALF, errbuf, errlen); break;
+    case RE_IMAGE_PNG8:
+    case RE_IMAGE_PNG16: st = write_png(re, tmp, format == RE_IMAGE_PNG16, errbuf, errlen); break;
+    default: return io_fail(errbuf, errlen, "unknown image format %d", (int)format);
+  }
+  if (st == RE_OK && rename(tmp, path) != 0) st = io_fail(errbuf, errlen, "could not write '%s'", path);
+  if (st != RE_OK) unlink(tmp);
+  return st;
+}

@@ -1,0 +1,292 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Ray casting with Embree 3.  Objects are flattened into world space (one
+ * Embree triangle geometry per object, geometry id = object id), built in
+ * robust (watertight) mode so rays through edges and vertices never slip
+ * between triangles.  Face lists are gathered by an intersection filter that
+ * records every crossing and rejects the transparent ones, so traversal goes
+ * on behind them; opaque crossings are accepted and shrink the ray. */
+#include <embree3/rtcore.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "raytrace.h"
+
+typedef struct RayObject {
+  int object, mesh;
+  int flip;       /* negative-determinant matrix: the winding is mirrored */
+  float *co;      /* world-space vertices, 3 per vertex (+1 float of padding for Embree) */
+  const int *tris;
+  const int *mat_index;
+  int tottri;
+  const Object *ob;
+} RayObject;
+
+struct RayTracer {
+  RTCDevice device;
+  RTCScene scene;
+  RayObject *objects; /* indexed by object id; tottri 0 when not traced */
+  int totobject;
+  long tottri;
+};
+
+/* The intersection context the filter sees: Embree's context first. */
+typedef struct FilterContext {
+  struct RTCIntersectContext base;
+  const RayTracer *rt;
+  const float *dir;
+  RayOpaqueFn opaque;
+  void *user;
+  RayHit *hits;
+  int tothit;
+  int overflow;
+} FilterContext;
+
+static void tri_normal(const RayObject *ro, int f, float r_n[3])
+{
+  const int *t = &ro->tris[3 * f];
+  const float *a = &ro->co[3 * t[0]], *b = &ro->co[3 * t[1]], *c = &ro->co[3 * t[2]];
+  const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  r_n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  r_n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  r_n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  if (ro->flip) {
+    r_n[0] = -r_n[0];
+    r_n[1] = -r_n[1];
+    r_n[2] = -r_n[2];
+  }
+}
+
+static void filter_fn(const struct RTCFilterFunctionNArguments *args)
+{
+  FilterContext *ctx = (FilterContext *)args->context;
+  if (args->valid[0] == 0) return;
+  const RayTracer *rt = ctx->rt;
+  RayHit h;
+  /* Only rtcIntersect1 is used, so N is 1 and the SoA arrays are plain
+   * RTCRay / RTCHit; Embree has written the candidate's distance in tfar. */
+  const struct RTCHit *hit = (const struct RTCHit *)args->hit;
+  const struct RTCRay *ray = (const struct RTCRay *)args->ray;
+  h.object = (int)hit->geomID;
+  h.face = (int)hit->primID;
+  h.u = hit->u;
+  h.v = hit->v;
+  h.t = ray->tfar;
+  const RayObject *ro = &rt->objects[h.object];
+  const int slot = ro->mat_index[h.face];
+  h.material = ro->ob->material_ids[slot < RE_MAX_OBJECT_MATERIALS ? slot : 0];
+  float n[3];
+  tri_normal(ro, h.face, n);
+  h.entering = (n[0] * ctx->dir[0] + n[1] * ctx->dir[1] + n[2] * ctx->dir[2]) < 0.0f;
+  const int opaque = ctx->opaque ? ctx->opaque(&h, ctx->user) : 1;
+
+  /* Store the hit; when full keep the nearest ones (replace the farthest). */
+  if (ctx->tothit < RAY_MAX_HITS) {
+    ctx->hits[ctx->tothit++] = h;
+  }
+  else {
+    int far = 0;
+    for (int i = 1; i < ctx->tothit; i++) {
+      if (ctx->hits[i].t > ctx->hits[far].t) far = i;
+    }
+    ctx->overflow++;
+    if (h.t < ctx->hits[far].t) ctx->hits[far] = h;
+  }
+  if (!opaque) args->valid[0] = 0; /* reject: traversal goes on behind it */
+}
+
+static int hit_cmp(const void *pa, const void *pb)
+{
+  const RayHit *a = pa, *b = pb;
+  if (a->t != b->t) return a->t < b->t ? -1 : 1;
+  if (a->object != b->object) return a->object - b->object;
+  return a->face - b->face;
+}
+
+/* Two triangles of one mesh share a vertex. */
+static int share_vertex(const RayObject *ro, int f1, int f2)
+{
+  const int *a = &ro->tris[3 * f1], *b = &ro->tris[3 * f2];
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) {
+      if (a[i] == b[j]) return 1;
+    }
+  }
+  return 0;
+}
+
+/* Crossings of one mesh closer than this (relative to the distance) through
+ * triangles that share a vertex are one crossing through an edge or vertex.
+ * Embree's watertight test reports such a crossing on each triangle around
+ * the edge; their t differ only by rounding (a few ulps). */
+#define EDGE_MERGE_REL_EPS 1e-5f
+
+int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow)
+{
+  FilterContext ctx;
+  rtcInitIntersectContext(&ctx.base);
+  ctx.rt = rt;
+  ctx.dir = dir;
+  ctx.opaque = opaque;
+  ctx.user = user;
+  ctx.hits = hits;
+  ctx.tothit = 0;
+  ctx.overflow = 0;
+
+  struct RTCRayHit rh;
+  rh.ray.org_x = orig[0];
+  rh.ray.org_y = orig[1];
+  rh.ray.org_z = orig[2];
+  rh.ray.dir_x = dir[0];
+  rh.ray.dir_y = dir[1];
+  rh.ray.dir_z = dir[2];
+  rh.ray.tnear = tmin;
+  rh.ray.tfar = tmax;
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  if (rt->tottri > 0) rtcIntersect1(rt->scene, &ctx.base, &rh);
+
+  const float tend = rh.ray.tfar; /* nearest accepted (opaque) hit, or tmax */
+  int n = 0;
+  for (int i = 0; i < ctx.tothit; i++) {
+    if (hits[i].t <= tend) hits[n++] = hits[i];
+  }
+  qsort(hits, (size_t)n, sizeof(RayHit), hit_cmp);
+
+  /* Merge duplicate reports (same triangle twice, or one edge/vertex
+   * crossing on neighbouring triangles) and cut after the first opaque hit. */
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    const RayHit *h = &hits[i];
+    int dup = 0;
+    for (int j = m - 1; j >= 0; j--) {
+      const RayHit *p = &hits[j];
+      if (h->t - p->t > EDGE_MERGE_REL_EPS * fmaxf(fabsf(h->t), 1.0f)) break;
+      if (p->object == h->object && p->entering == h->entering &&
+          (p->face == h->face || share_vertex(&rt->objects[h->object], p->face, h->face))) {
+        dup = 1;
+        break;
+      }
+    }
+    if (dup) continue;
+    hits[m++] = *h;
+    if (!opaque || opaque(h, user)) break;
+  }
+  if (r_overflow) *r_overflow = ctx.overflow;
+  return m;
+}
+
+void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], float r_ng[3],
+                      float r_local[3])
+{
+  const RayObject *ro = &rt->objects[hit->object];
+  const int *t = &ro->tris[3 * hit->face];
+  const float *a = &ro->co[3 * t[0]], *b = &ro->co[3 * t[1]], *c = &ro->co[3 * t[2]];
+  const float w = 1.0f - hit->u - hit->v;
+  float co[3];
+  for (int k = 0; k < 3; k++) co[k] = w * a[k] + hit->u * b[k] + hit->v * c[k];
+  if (r_co) memcpy(r_co, co, sizeof(co));
+  if (r_ng) {
+    tri_normal(ro, hit->face, r_ng);
+    const float l = sqrtf(r_ng[0] * r_ng[0] + r_ng[1] * r_ng[1] + r_ng[2] * r_ng[2]);
+    if (l > 0.0f) {
+      for (int k = 0; k < 3; k++) r_ng[k] /= l;
+    }
+  }
+  if (r_local) mat4_mul_point(r_local, ro->ob->imat, co);
+}
+
+long ray_triangle_count(const RayTracer *rt) { return rt->tottri; }
+
+static float mat3_det(const float m[4][4])
+{
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+         m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+         m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
+static void ray_error(void *user, enum RTCError code, const char *str)
+{
+  (void)user;
+  (void)code;
+  (void)str;
+}
+
+RayTracer *ray_build(RE_Scene *scene)
+{
+  RayTracer *rt = calloc(1, sizeof(*rt));
+  if (!rt) return NULL;
+  rt->totobject = scene->lists[RE_DATA_OBJECT].count;
+  rt->objects = calloc((size_t)(rt->totobject ? rt->totobject : 1), sizeof(RayObject));
+  rt->device = rtcNewDevice(NULL);
+  if (!rt->objects || !rt->device) {
+    scene_error(scene, RE_ERROR_INTERNAL, "ray tracer: could not start Embree");
+    ray_free(rt);
+    return NULL;
+  }
+  rtcSetDeviceErrorFunction(rt->device, ray_error, NULL);
+  rt->scene = rtcNewScene(rt->device);
+  rtcSetSceneFlags(rt->scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(rt->scene, RTC_BUILD_QUALITY_MEDIUM);
+
+  const Object *obs = SCENE_OBJECTS(scene);
+  const Mesh *meshes = SCENE_MESHES(scene);
+  for (int o = 0; o < rt->totobject; o++) {
+    const Object *ob = &obs[o];
+    RayObject *ro = &rt->objects[o];
+    ro->object = o;
+    ro->ob = ob;
+    ro->mesh = ob->mesh_id;
+    if (ob->mesh_id < 0 || !ob->visible) continue;
+    const Mesh *me = &meshes[ob->mesh_id];
+    if (me->tottri == 0) continue;
+    ro->co = malloc(sizeof(float) * (3 * (size_t)me->totvert + 1));
+    if (!ro->co) {
+      scene_error(scene, RE_ERROR_NOMEM, "object '%s': out of memory for ray tracing", ob->name);
+      ray_free(rt);
+      return NULL;
+    }
+    for (int v = 0; v < me->totvert; v++) mat4_mul_point(&ro->co[3 * v], ob->matrix, &me->co[3 * v]);
+    ro->co[3 * me->totvert] = 0.0f;
+    ro->tris = me->tris;
+    ro->mat_index = me->mat_index;
+    ro->tottri = me->tottri;
+    ro->flip = mat3_det(ob->matrix) < 0.0f;
+
+    RTCGeometry geom = rtcNewGeometry(rt->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, ro->co, 0,
+                               3 * sizeof(float), (size_t)me->totvert);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, me->tris, 0,
+                               3 * sizeof(int), (size_t)me->tottri);
+    rtcSetGeometryIntersectFilterFunction(geom, filter_fn);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(rt->scene, geom, (unsigned)o);
+    rtcReleaseGeometry(geom);
+    rt->tottri += me->tottri;
+  }
+  rtcCommitScene(rt->scene);
+  if (rtcGetDeviceError(rt->device) != RTC_ERROR_NONE) {
+    scene_error(scene, RE_ERROR_INTERNAL, "ray tracer: Embree failed to build the scene");
+    ray_free(rt);
+    return NULL;
+  }
+  return rt;
+}
+
+void ray_free(RayTracer *rt)
+{
+  if (!rt) return;
+  if (rt->scene) rtcReleaseScene(rt->scene);
+  if (rt->device) rtcReleaseDevice(rt->device);
+  if (rt->objects) {
+    for (int o = 0; o < rt->totobject; o++) free(rt->objects[o].co);
+  }
+  free(rt->objects);
+  free(rt);
+}

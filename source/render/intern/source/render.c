@@ -1,0 +1,436 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * RE_Render: preparation, the tile queue and its worker threads, OSA
+ * reconstruction, passes and statistics.
+ *
+ * Frame -> tiles -> pixels -> OSA samples (DESIGN pipeline steps 1-2).  Each
+ * tile traces the samples of its pixels and of a one-pixel border around it,
+ * then gathers every pixel from the samples of its 3x3 neighbourhood with the
+ * filter weights; so a pixel's value depends on nothing but its position and
+ * the image is bitwise identical for any tile size and thread count. */
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "osa.h"
+#include "props.h"
+#include "sample.h"
+
+#define RE_VERSION_STRING "0.1.0"
+
+/* How often the caller's thread wakes to ask the cancel callback (seconds). */
+#define CANCEL_POLL_SECONDS 0.05
+
+const char *RE_version(void) { return RE_VERSION_STRING; }
+
+static double now_seconds(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int render_fail(RE_Render *re, const char *msg)
+{
+  snprintf(re->error, sizeof(re->error), "%s", msg);
+  return 0;
+}
+
+static int prepare_passes(RE_Render *re)
+{
+  static const struct { const char *name, *chan; } defs[PASS_TOT] = {
+      {"Combined", "RGBA"}, {"Depth", "Z"}};
+  const size_t npix = (size_t)re->width * (size_t)re->height;
+  for (int p = 0; p < PASS_TOT; p++) {
+    Pass *pass = &re->passes[p];
+    pass->name = defs[p].name;
+    pass->chan = defs[p].chan;
+    pass->channels = (int)strlen(defs[p].chan);
+    pass->rect = calloc(npix * (size_t)pass->channels, sizeof(float));
+    if (!pass->rect) return render_fail(re, "out of memory for the image buffers");
+  }
+  return 1;
+}
+
+static void clear_passes(RE_Render *re)
+{
+  const size_t npix = (size_t)re->width * (size_t)re->height;
+  for (int p = 0; p < PASS_TOT; p++) {
+    float *r = re->passes[p].rect;
+    const float v = (p == PASS_DEPTH) ? SAMPLE_DEPTH_NONE : 0.0f;
+    for (size_t i = 0; i < npix * (size_t)re->passes[p].channels; i++) r[i] = v;
+  }
+}
+
+RE_Render *RE_render_new(RE_Scene *scene)
+{
+  const double t0 = now_seconds();
+  if (!scene) return NULL;
+  if (RE_scene_validate(scene) != RE_OK) return NULL;
+  RE_Render *re = calloc(1, sizeof(*re));
+  if (!re) {
+    scene_error(scene, RE_ERROR_NOMEM, "out of memory preparing the render");
+    return NULL;
+  }
+  re->scene = scene;
+  re->rs = &scene->settings;
+  re->width = scene->settings.resolution_x * scene->settings.percentage / 100;
+  re->height = scene->settings.resolution_y * scene->settings.percentage / 100;
+  camera_prepare(&re->cam, &scene->camera, re->rs, re->width, re->height);
+
+  /* materials: the scene's, then the default one for faces without */
+  re->totmat = scene->lists[RE_DATA_MATERIAL].count;
+  prop_init_defaults(&prop_table_material, &re->default_material);
+  strcpy(re->default_material.name, "(default)");
+  re->mats = calloc((size_t)re->totmat + 1, sizeof(MaterialRen));
+  if (!re->mats) {
+    scene_error(scene, RE_ERROR_NOMEM, "out of memory preparing materials");
+    RE_render_free(re);
+    return NULL;
+  }
+  for (int m = 0; m < re->totmat; m++) re->mats[m].ma = &SCENE_MATERIALS(scene)[m];
+  re->mats[re->totmat].ma = &re->default_material;
+
+  re->tracer = ray_build(scene);
+  if (!re->tracer) {
+    RE_render_free(re);
+    return NULL;
+  }
+
+  const int use_osa = re->rs->osa > 0;
+  re->osa = use_osa ? re->rs->osa : 1;
+  osa_jitter(re->osa, re->jit);
+  if (use_osa) osa_filter_table(re->rs->filter, re->rs->filter_size, re->osa, re->jit, re->filt);
+
+  if (!prepare_passes(re)) {
+    scene_error(scene, RE_ERROR_NOMEM, "%s", re->error);
+    RE_render_free(re);
+    return NULL;
+  }
+  re->stats.time_prepare = now_seconds() - t0;
+  return re;
+}
+
+void RE_render_free(RE_Render *re)
+{
+  if (!re) return;
+  ray_free(re->tracer);
+  free(re->mats);
+  free(re->lamps);
+  for (int p = 0; p < PASS_TOT; p++) free(re->passes[p].rect);
+  free(re);
+}
+
+int RE_render_width(const RE_Render *re) { return re->width; }
+int RE_render_height(const RE_Render *re) { return re->height; }
+int RE_render_pass_count(const RE_Render *re) { return PASS_TOT; }
+const char *RE_render_pass_name(const RE_Render *re, int i)
+{
+  return (i >= 0 && i < PASS_TOT) ? re->passes[i].name : NULL;
+}
+const char *RE_render_pass_channels(const RE_Render *re, int i)
+{
+  return (i >= 0 && i < PASS_TOT) ? re->passes[i].chan : NULL;
+}
+const float *RE_render_pass(const RE_Render *re, const char *name, int *r_channels)
+{
+  for (int p = 0; p < PASS_TOT; p++) {
+    if (name && strcmp(re->passes[p].name, name) == 0) {
+      if (r_channels) *r_channels = re->passes[p].channels;
+      return re->passes[p].rect;
+    }
+  }
+  return NULL;
+}
+void RE_render_stats(const RE_Render *re, RE_Stats *r_stats) { *r_stats = re->stats; }
+const char *RE_render_error(const RE_Render *re) { return re ? re->error : ""; }
+
+void RE_render_world_to_camera_view(const RE_Render *re, const float co[3], float r_co[3])
+{
+  const CameraRen *cam = &re->cam;
+  float l[3];
+  mat4_mul_point(l, cam->imat, co);
+  const float z = -l[2];
+  float x = l[0], y = l[1];
+  if (!cam->ortho) {
+    /* project onto the plane z = -1 where the view plane is given */
+    x = (z != 0.0f) ? x / z : 0.0f;
+    y = (z != 0.0f) ? y / z : 0.0f;
+  }
+  r_co[0] = (x - cam->viewplane[0]) / (cam->viewplane[1] - cam->viewplane[0]);
+  r_co[1] = (y - cam->viewplane[2]) / (cam->viewplane[3] - cam->viewplane[2]);
+  r_co[2] = z;
+}
+
+void RE_render_camera_ray(const RE_Render *re, float px, float py, float r_orig[3],
+                          float r_dir[3])
+{
+  float tmax;
+  camera_ray(&re->cam, px, py, r_orig, r_dir, &tmax);
+}
+
+/* ---- tiles and threads ---- */
+
+typedef struct Tile {
+  int x, y, w, h;
+} Tile;
+
+typedef struct TileQueue {
+  RE_Render *re;
+  Tile *tiles;
+  int tottile;
+  int next;          /* next tile to take (under lock) */
+  int *done;         /* finished tile indices, in order of completion */
+  int totdone;       /* written by workers */
+  int reported;      /* read by the caller */
+  volatile int cancel;
+  int failed;
+  pthread_mutex_t lock;
+  pthread_cond_t cond;
+} TileQueue;
+
+/* One worker thread: the queue it serves and its own shading input. */
+typedef struct Worker {
+  TileQueue *q;
+  ShadeInput shi;
+} Worker;
+
+static int max_tile_pixels(const RE_Render *re)
+{
+  const int tw = re->rs->tile_x < re->width ? re->rs->tile_x : re->width;
+  const int th = re->rs->tile_y < re->height ? re->rs->tile_y : re->height;
+  return (tw + 2) * (th + 2);
+}
+
+/* Write one finished pixel; no NaN or Inf may leave the renderer. */
+static void store_pixel(RE_Render *re, int x, int y, const float rgba[4], float depth)
+{
+  const size_t i = (size_t)y * re->width + x;
+  float *c = &re->passes[PASS_COMBINED].rect[4 * i];
+  for (int k = 0; k < 4; k++) c[k] = isfinite(rgba[k]) ? rgba[k] : 0.0f;
+  if (re->rs->alpha_mode == ALPHA_KEY && c[3] > 0.0f) {
+    for (int k = 0; k < 3; k++) c[k] /= c[3];
+  }
+  re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
+}
+
+/* Render one tile.  `buf` holds (w+2)*(h+2)*osa samples of 5 floats. */
+static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf)
+{
+  RE_Render *re = q->re;
+  const int osa = re->osa;
+  if (re->rs->osa == 0) {
+    for (int y = t->y; y < t->y + t->h && !q->cancel; y++) {
+      for (int x = t->x; x < t->x + t->w; x++) {
+        float rgba[4], depth;
+        shi->px = x;
+        shi->py = y;
+        shi->sample = 0;
+        sample_shade(shi, x + 0.5f, y + 0.5f, rgba, &depth);
+        store_pixel(re, x, y, rgba, depth);
+      }
+    }
+    return;
+  }
+  /* samples of the tile and its one-pixel border */
+  const int bw = t->w + 2;
+  for (int by = 0; by < t->h + 2 && !q->cancel; by++) {
+    for (int bx = 0; bx < bw; bx++) {
+      const int x = t->x + bx - 1, y = t->y + by - 1;
+      for (int s = 0; s < osa; s++) {
+        float *o = &buf[5 * ((size_t)(by * bw + bx) * osa + s)];
+        shi->px = x;
+        shi->py = y;
+        shi->sample = s;
+        sample_shade(shi, x + re->jit[s][0], y + re->jit[s][1], o, &o[4]);
+      }
+    }
+  }
+  if (q->cancel) return;
+  for (int y = 0; y < t->h; y++) {
+    for (int x = 0; x < t->w; x++) {
+      float acc[4] = {0, 0, 0, 0}, depth = SAMPLE_DEPTH_NONE;
+      /* gather from the 3x3 neighbourhood: the sample of the pixel at
+       * offset (ox, oy) from this one is weighted for offset (-ox, -oy) */
+      for (int oy = -1; oy <= 1; oy++) {
+        for (int ox = -1; ox <= 1; ox++) {
+          const float *src = &buf[5 * ((size_t)((y + 1 + oy) * bw + (x + 1 + ox)) * osa)];
+          for (int s = 0; s < osa; s++) {
+            const float w = re->filt[s][1 - oy][1 - ox];
+            for (int k = 0; k < 4; k++) acc[k] += w * src[5 * s + k];
+            if (ox == 0 && oy == 0 && src[5 * s + 4] < depth) depth = src[5 * s + 4];
+          }
+        }
+      }
+      store_pixel(re, t->x + x, t->y + y, acc, depth);
+    }
+  }
+}
+
+static void *worker(void *arg)
+{
+  Worker *wk = arg;
+  TileQueue *q = wk->q;
+  ShadeInput *shi = &wk->shi;
+  float *buf = malloc(sizeof(float) * 5 * (size_t)max_tile_pixels(q->re) * (size_t)q->re->osa);
+  if (!buf) {
+    pthread_mutex_lock(&q->lock);
+    q->failed = 1;
+    q->cancel = 1;
+    pthread_cond_signal(&q->cond);
+    pthread_mutex_unlock(&q->lock);
+    return NULL;
+  }
+  for (;;) {
+    pthread_mutex_lock(&q->lock);
+    const int i = (q->cancel || q->next >= q->tottile) ? -1 : q->next++;
+    pthread_mutex_unlock(&q->lock);
+    if (i < 0) break;
+    render_tile(q, shi, &q->tiles[i], buf);
+    pthread_mutex_lock(&q->lock);
+    if (!q->cancel) q->done[q->totdone++] = i;
+    pthread_cond_signal(&q->cond);
+    pthread_mutex_unlock(&q->lock);
+  }
+  free(buf);
+  return NULL;
+}
+
+static int cpu_count(void)
+{
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? (int)n : 1;
+}
+
+static void stats_add(RE_Stats *a, const RE_Stats *b)
+{
+  a->camera_samples += b->camera_samples;
+  a->facelist_hits += b->facelist_hits;
+  a->surface_shades += b->surface_shades;
+  a->cloud_segments += b->cloud_segments;
+  a->volume_samples += b->volume_samples;
+  a->lit_samples += b->lit_samples;
+  a->empty_samples_skipped += b->empty_samples_skipped;
+  a->texture_evals += b->texture_evals;
+  a->shadow_rays += b->shadow_rays;
+  a->shadow_march_samples += b->shadow_march_samples;
+  a->halo_shades += b->halo_shades;
+}
+
+/* Report newly finished tiles to the caller (on the caller's thread). */
+static void report_tiles(TileQueue *q, const RE_Callbacks *cb)
+{
+  for (;;) {
+    pthread_mutex_lock(&q->lock);
+    const int i = q->reported < q->totdone ? q->done[q->reported++] : -1;
+    const int reported = q->reported;
+    pthread_mutex_unlock(&q->lock);
+    if (i < 0) break;
+    const Tile *t = &q->tiles[i];
+    if (cb && cb->tile_done) cb->tile_done(cb->user, t->x, t->y, t->w, t->h);
+    if (cb && cb->progress) cb->progress(cb->user, (float)reported / (float)q->tottile);
+  }
+}
+
+RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
+{
+  const double t0 = now_seconds();
+  const RE_Stats keep = re->stats;
+  memset(&re->stats, 0, sizeof(re->stats));
+  re->stats.time_prepare = keep.time_prepare;
+  re->error[0] = '\0';
+  clear_passes(re);
+
+  TileQueue q;
+  memset(&q, 0, sizeof(q));
+  q.re = re;
+  const int tw = re->rs->tile_x, th = re->rs->tile_y;
+  const int nx = (re->width + tw - 1) / tw, ny = (re->height + th - 1) / th;
+  q.tottile = nx * ny;
+  q.tiles = malloc(sizeof(Tile) * (size_t)q.tottile);
+  q.done = malloc(sizeof(int) * (size_t)q.tottile);
+  int threads = re->rs->threads > 0 ? re->rs->threads : cpu_count();
+  if (threads > q.tottile) threads = q.tottile;
+  Worker *workers = calloc((size_t)threads, sizeof(Worker));
+  pthread_t *tids = calloc((size_t)threads, sizeof(pthread_t));
+  if (!q.tiles || !q.done || !workers || !tids) {
+    free(q.tiles);
+    free(q.done);
+    free(workers);
+    free(tids);
+    snprintf(re->error, sizeof(re->error), "out of memory starting the render");
+    return RE_ERROR_NOMEM;
+  }
+  /* tiles row by row from the bottom, as Blender fills the image */
+  for (int j = 0; j < ny; j++) {
+    for (int i = 0; i < nx; i++) {
+      Tile *t = &q.tiles[j * nx + i];
+      t->x = i * tw;
+      t->y = j * th;
+      t->w = (t->x + tw <= re->width) ? tw : re->width - t->x;
+      t->h = (t->y + th <= re->height) ? th : re->height - t->y;
+    }
+  }
+  pthread_mutex_init(&q.lock, NULL);
+  pthread_cond_init(&q.cond, NULL);
+  int started = 0;
+  for (int i = 0; i < threads; i++) {
+    workers[i].q = &q;
+    workers[i].shi.re = re;
+    if (pthread_create(&tids[i], NULL, worker, &workers[i]) == 0) started++;
+    else break;
+  }
+  if (started == 0) {
+    q.failed = 1;
+  }
+
+  /* The caller's thread: report tiles, ask to cancel, until all are done. */
+  int cancelled = 0;
+  for (;;) {
+    report_tiles(&q, cb);
+    if (!cancelled && cb && cb->cancel && cb->cancel(cb->user)) {
+      cancelled = 1;
+      q.cancel = 1;
+    }
+    pthread_mutex_lock(&q.lock);
+    const int finished = q.totdone >= q.tottile || q.cancel || q.failed;
+    if (!finished) {
+      struct timespec ts;
+      clock_gettime(CLOCK_REALTIME, &ts);
+      ts.tv_nsec += (long)(CANCEL_POLL_SECONDS * 1e9);
+      if (ts.tv_nsec >= 1000000000L) {
+        ts.tv_sec++;
+        ts.tv_nsec -= 1000000000L;
+      }
+      pthread_cond_timedwait(&q.cond, &q.lock, &ts);
+    }
+    pthread_mutex_unlock(&q.lock);
+    if (finished) break;
+  }
+  for (int i = 0; i < started; i++) pthread_join(tids[i], NULL);
+  report_tiles(&q, cb);
+
+  for (int i = 0; i < started; i++) stats_add(&re->stats, &workers[i].shi.stats);
+  re->stats.threads = started;
+  re->stats.tiles = q.totdone;
+  re->stats.time_render = now_seconds() - t0;
+  const int failed = q.failed;
+  pthread_mutex_destroy(&q.lock);
+  pthread_cond_destroy(&q.cond);
+  free(q.tiles);
+  free(q.done);
+  free(workers);
+  free(tids);
+  if (failed) {
+    snprintf(re->error, sizeof(re->error), "could not start the render threads or allocate tiles");
+    return RE_ERROR_NOMEM;
+  }
+  if (cancelled) {
+    snprintf(re->error, sizeof(re->error), "render cancelled");
+    return RE_ERROR_CANCELLED;
+  }
+  return RE_OK;
+}
