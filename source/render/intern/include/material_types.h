@@ -57,10 +57,10 @@ typedef struct Material {
   float specular_slope;            /* WardIso rms */
   int shadeless, ztransp, traceable, receive_shadow, transparent_shadow, only_shadow;
   int cast_shadow;
-  /* Halo */
-  float halo_size;
-  int halo_hard, halo_add_on;
-  float halo_add;
+  /* Halo: a sprite at each vertex (halo.c) */
+  float halo_size; /* radius in Blender units */
+  int halo_hard;   /* falloff steepness 1..127 */
+  float halo_add;  /* 0: the halo covers what is behind; 1: it only adds light */
   /* Cloud */
   float density, samp_step, shad_density, shad_step;
   int phase;

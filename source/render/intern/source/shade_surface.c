@@ -1,13 +1,194 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * Surface shading.  Placeholder (shadeless colour and alpha) until the BI
- * shading module lands. */
-#include "shading.h"
+ * BI's Normal material on a surface hit: the lamp loop (BI_FACTS.md,
+ * "Materials"):
+ *   diffuse  += is * visifac * Ref * shadow * lampcol * matcol   per lamp
+ *   specular += shadow * Spec * visifac * specfac * lampcol * speccol
+ *   colour    = matcol * Emit + diffuse + specular + Amb * world ambient * matcol
+ * with is the diffuse shader's value, visifac the lamp's falloff and spot
+ * cone (lamp.c), shadow the ray-traced light fraction (shadow.c). */
+#include <math.h>
+
+#include "shaders.h"
+#include "shadow.h"
+
+/* The material values shading uses, after textures (BI's ShadeInput r, g, b,
+ * alpha, emit, refl, spec, har, amb).  TEXTURE HOOK: the texture stack
+ * blends into these. */
+typedef struct SurfaceChannels {
+  float col[3], spec_col[3];
+  float alpha, emit, ref, spec, amb;
+  float hard;
+} SurfaceChannels;
+
+static float dot3(const float a[3], const float b[3])
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void channels_init(const Material *ma, SurfaceChannels *ch)
+{
+  for (int k = 0; k < 3; k++) {
+    ch->col[k] = ma->color[k];
+    ch->spec_col[k] = ma->spec_color[k];
+  }
+  ch->alpha = ma->alpha;
+  ch->emit = ma->emit;
+  ch->ref = ma->ref;
+  ch->spec = ma->spec;
+  ch->amb = ma->amb;
+  ch->hard = (float)ma->hard;
+}
+
+/* Diffuse shader value for one lamp (before visifac, Ref, shadow).
+ * `inp` is n.l, or the area lamp's energy for area lamps (BI passes it to
+ * the nl-based shaders in place of n.l). */
+static float diffuse_shader(const Material *ma, const LampRen *lr, const float n[3],
+                            const float l[3], const float v[3], float nl, float inp)
+{
+  float is;
+  switch (ma->diffuse_shader) {
+    case MA_DIFF_ORENNAYAR:
+      is = shade_diffuse_orennayar(n, l, v, ma->roughness);
+      if (lr->type == LA_AREA) is = nl > 0.0f ? is * inp / nl : 0.0f;
+      break;
+    case MA_DIFF_TOON:
+      is = shade_diffuse_toon(n, l, ma->diffuse_toon_size, ma->diffuse_toon_smooth);
+      break;
+    case MA_DIFF_MINNAERT:
+      is = shade_diffuse_minnaert(n, l, v, ma->darkness);
+      if (lr->type == LA_AREA) is = nl > 0.0f ? is * inp / nl : 0.0f;
+      break;
+    case MA_DIFF_FRESNEL:
+      is = shade_diffuse_fresnel(n, l, ma->diffuse_fresnel, ma->diffuse_fresnel_factor);
+      break;
+    default:
+      is = shade_diffuse_lambert(inp);
+      break;
+  }
+  return is;
+}
+
+static float specular_shader(const Material *ma, const float n[3], const float l[3],
+                             const float v[3], float hard)
+{
+  switch (ma->specular_shader) {
+    case MA_SPEC_PHONG: return shade_spec_phong(n, l, v, hard);
+    case MA_SPEC_BLINN: return shade_spec_blinn(n, l, v, ma->specular_ior, hard);
+    case MA_SPEC_TOON:
+      return shade_spec_toon(n, l, v, ma->specular_toon_size, ma->specular_toon_smooth);
+    case MA_SPEC_WARDISO: return shade_spec_wardiso(n, l, v, ma->specular_slope);
+    default: return shade_spec_cooktorr(n, l, v, hard);
+  }
+}
+
+/* BI's OnlyShadow: no colour; alpha = Alpha * (mean shadowed fraction over
+ * the shadow-casting lamps that light the point). */
+static void shade_only_shadow(ShadeInput *shi, const SurfaceChannels *ch, const float vn[3],
+                              float r_col[4])
+{
+  const RE_Render *re = shi->re;
+  float lit_sum = 0.0f;
+  int count = 0;
+  for (int li = 0; li < re->totlamp; li++) {
+    const LampRen *lr = &re->lamps[li];
+    if (!shadow_enabled(shi, lr)) continue;
+    float lv[3], dist;
+    float vis = lamp_visibility(lr, shi->co, lv, &dist);
+    if (vis <= 0.0f || dot3(vn, lv) <= 0.0f) continue;
+    float sh[3];
+    shadow_lamp(shi, lr, shi->co, shi->ng, sh);
+    lit_sum += (sh[0] + sh[1] + sh[2]) / 3.0f;
+    count++;
+  }
+  r_col[0] = r_col[1] = r_col[2] = 0.0f;
+  r_col[3] = count > 0 ? ch->alpha * (1.0f - lit_sum / (float)count) : 0.0f;
+}
 
 void shade_surface(ShadeInput *shi, float r_col[4])
 {
-  const Material *ma = shi->ma;
-  r_col[0] = ma->color[0];
-  r_col[1] = ma->color[1];
-  r_col[2] = ma->color[2];
-  r_col[3] = ma->ztransp ? ma->alpha : 1.0f;
+  const RE_Render *re = shi->re;
+  const Material *ma = shi->ma ? shi->ma : &re->default_material;
+  SurfaceChannels ch;
+  channels_init(ma, &ch);
+
+  /* TEXTURE HOOK: when shi->mr->stack is set, the texture engineer's
+   * tex_stack_eval() blends the mapped textures into ch (col, alpha, emit,
+   * ref, spec, hard, amb) here, before any lighting. */
+
+  if (ma->shadeless) {
+    for (int k = 0; k < 3; k++) r_col[k] = ch.col[k];
+    r_col[3] = ch.alpha;
+    return;
+  }
+
+  /* flat shading: the shading normal is the geometric one, facing the viewer */
+  const float *vn = shi->ng;
+  const float v[3] = {-shi->view[0], -shi->view[1], -shi->view[2]};
+
+  if (ma->only_shadow) {
+    shade_only_shadow(shi, &ch, vn, r_col);
+    return;
+  }
+
+  float diff[3], spec[3] = {0.0f, 0.0f, 0.0f};
+  for (int k = 0; k < 3; k++) diff[k] = ch.col[k] * ch.emit;
+
+  for (int li = 0; li < re->totlamp; li++) {
+    const LampRen *lr = &re->lamps[li];
+    const Lamp *la = lr->la;
+    float lv[3], dist;
+    float visifac = lamp_visibility(lr, shi->co, lv, &dist);
+    if (visifac <= 0.0f) continue;
+    float nl = dot3(vn, lv);
+    float inp = lr->type == LA_AREA ? lamp_area_energy(lr, shi->co, vn) : nl;
+
+    /* diffuse intensity */
+    float i = 0.0f;
+    if (!la->no_diffuse) {
+      float is = lr->type == LA_HEMI ? 0.5f * nl + 0.5f
+                                     : diffuse_shader(ma, lr, vn, lv, v, nl, inp);
+      i = is * visifac * ch.ref;
+    }
+
+    /* specular factor (before shadow) */
+    float t = 0.0f;
+    if (!la->no_specular && ch.spec != 0.0f) {
+      if (lr->type == LA_HEMI) {
+        /* BI: hemi lamps use a plain power of n.h, no specular shader */
+        float h[3] = {lv[0] + v[0], lv[1] + v[1], lv[2] + v[2]};
+        float hl = sqrtf(dot3(h, h));
+        float nh = hl > 0.0f ? dot3(vn, h) / hl : 0.0f;
+        t = nh > 0.0f ? ch.spec * powf(nh, ch.hard) : 0.0f;
+      }
+      else {
+        float sf = specular_shader(ma, vn, lv, v, ch.hard);
+        if (lr->type == LA_AREA) sf *= inp;
+        t = ch.spec * visifac * sf;
+      }
+    }
+    if (i <= 0.0f && t <= 0.0f) continue;
+
+    /* the shadow only where this lamp contributes something */
+    float sh[3] = {1.0f, 1.0f, 1.0f};
+    shadow_lamp(shi, lr, shi->co, shi->ng, sh);
+
+    if (i > 0.0f) {
+      for (int k = 0; k < 3; k++) {
+        float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * la->shadow_color[k];
+        diff[k] += i * lc * ch.col[k];
+      }
+    }
+    if (t > 0.0f) {
+      float shm = (sh[0] + sh[1] + sh[2]) / 3.0f;
+      for (int k = 0; k < 3; k++) spec[k] += shm * t * lr->col[k] * ch.spec_col[k];
+    }
+  }
+
+  /* ambient: Amb * world ambient, lighting the material colour */
+  const float *amb = re->scene->world.ambient;
+  for (int k = 0; k < 3; k++) {
+    diff[k] += ch.amb * amb[k] * ch.col[k];
+    r_col[k] = diff[k] + spec[k];
+  }
+  r_col[3] = ch.alpha;
 }

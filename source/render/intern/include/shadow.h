@@ -1,0 +1,58 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * THE shadow query: the fraction of a lamp's light that reaches a point,
+ * per colour channel.  Every light path that needs shadowing goes through
+ * shadow_lamp (surfaces, and cloud samples later), so everything that
+ * attenuates light along a shadow ray is handled in one place.
+ *
+ * Along each shadow ray (ray_facelist from the point toward a sample on the
+ * lamp) the face crossings are walked front to back and every crossing
+ * multiplies a per-ray RGB transmittance (shadow_hit_transmittance):
+ *  - opaque surfaces (any traceable Normal material that casts shadows,
+ *    except ZTransp ones seen by a TraShadow receiver) block: 0;
+ *  - ZTransp surfaces, when the receiver has TraShadow: (1 - alpha) * colour;
+ *  - traceable = 0 or cast_shadow = 0 materials, Halo faces and Cloud
+ *    boundaries: 1 (clouds attenuate in the segment hook, see shadow.c).
+ * Soft lamps are sampled with QMC (qmc.h): Constant QMC (Hammersley + a
+ * per-pixel rotation), Adaptive QMC (rotated Halton, early exit), Constant
+ * Jittered (area lamps). */
+#ifndef SHADOW_H
+#define SHADOW_H
+
+#include "shading.h"
+
+/* Relative self-hit bias: shadow rays start this fraction of the coordinate
+ * magnitude (of the point, its triangle's vertices and the camera distance)
+ * off the surface along the geometric normal.  Float positions carry about
+ * 1.2e-7 relative error; 1e-5 is ~80 ulps: no acne, and invisible in contact
+ * shadows (1 mm at 100 units). */
+#define SHADOW_BIAS_REL 1e-5f
+/* Adaptive QMC only starts testing for early exit when a point casts more
+ * than this many rays (BI: fewer give no useful estimate of the variance). */
+#define SHADOW_ADAPT_MIN_TOTAL 4
+/* Sun rays run to this distance (the sun is infinitely far). */
+#define SHADOW_SUN_TMAX 1e30f
+
+/* Whether points shaded with shi's material cast any shadow ray toward lr:
+ * render settings use_shadows and use_raytrace on, a ray tracer present, the
+ * lamp casts shadows, the material receives them (receive_shadow). */
+int shadow_enabled(const ShadeInput *shi, const LampRen *lr);
+
+/* Light fraction of lamp lr reaching co, per channel, in r_shadow (1 = fully
+ * lit, 0 = fully shadowed).  ng: the geometric normal of the surface at co
+ * (any orientation; the ray origin is pushed to the side facing the lamp
+ * sample) or NULL for points inside media (no offset).  The receiver
+ * material is shi->ma (TraShadow flag); shi->hit, when set, must be the hit
+ * at co (it sizes the bias).  Casts lamp_shadow_samples(lr) rays or fewer
+ * (Adaptive QMC), each counted in shi->stats.shadow_rays; casts none and
+ * returns 1 when !shadow_enabled(shi, lr).  Deterministic for given shi px,
+ * py, sample. */
+void shadow_lamp(ShadeInput *shi, const LampRen *lr, const float co[3], const float ng[3],
+                 float r_shadow[3]);
+
+/* Transmittance of a single shadow ray from `orig` along unit `dir` up to
+ * tmax, multiplied into r_trans (RGB); returns 0 as soon as it is 0.  One ray
+ * is counted.  Exposed for tests and for callers that aim rays themselves. */
+int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
+                             float tmax, float r_trans[3]);
+
+#endif

@@ -1,0 +1,219 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Ray-traced shadows (see shadow.h).  BI_FACTS.md, "Ray shadows":
+ * N samples = N^2 rays; Constant QMC = Hammersley with a per-pixel offset;
+ * Adaptive QMC = Halton (2, 3) with a per-pixel start, stopping once more
+ * than a third of the rays are cast and the lit fraction is within the
+ * threshold of 0 or 1; Constant Jittered for area lamps. */
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+
+#include "qmc.h"
+#include "shadow.h"
+
+/* A transmittance this small counts as full shadow: stop walking the ray. */
+#define SHADOW_TRANS_EPS 1e-6f
+
+/* What one shadow ray walk knows: the receiver, the ray, where the walk is. */
+typedef struct ShadowWalk {
+  ShadeInput *shi;
+  const RE_Render *re;
+  const Material *receiver; /* shading material of the receiving point */
+  float orig[3], dir[3];
+  float t_prev;             /* ray distance of the previous crossing (0 at start) */
+} ShadowWalk;
+
+static const Material *hit_material(const RE_Render *re, const RayHit *hit)
+{
+  int idx = (hit->material < 0 || hit->material >= re->totmat) ? re->totmat : hit->material;
+  return re->mats[idx].ma;
+}
+
+/* Whether a face crossing stops the light completely. */
+static int shadow_blocks(const ShadowWalk *w, const Material *ma)
+{
+  if (ma->type != MA_TYPE_NORMAL) return 0; /* halo faces, cloud boundaries */
+  if (!ma->traceable || !ma->cast_shadow) return 0;
+  if (ma->ztransp && w->receiver->transparent_shadow) return 0;
+  return 1;
+}
+
+static int shadow_opaque_fn(const RayHit *hit, void *user)
+{
+  const ShadowWalk *w = user;
+  return shadow_blocks(w, hit_material(w->re, hit));
+}
+
+/* ---- CLOUD HOOK (segment) -------------------------------------------------
+ * Attenuation through media open between two crossings of the shadow ray,
+ * t in [t0, t1].  The cloud module multiplies r_trans by
+ * exp(-sum ShadDensity * A(x) * ShadStep) for every cloud slot open on the
+ * segment (slots opened/closed by shadow_hit_transmittance at Cloud
+ * boundaries).  Until then: nothing attenuates between crossings. */
+static void shadow_segment_transmittance(ShadowWalk *w, float t0, float t1, float r_trans[3])
+{
+  (void)w;
+  (void)t0;
+  (void)t1;
+  (void)r_trans;
+}
+
+/* Transmittance of one face crossing, multiplied into r_trans.  Returns 0
+ * when the light is stopped. */
+static int shadow_hit_transmittance(ShadowWalk *w, const RayHit *hit, float r_trans[3])
+{
+  const Material *ma = hit_material(w->re, hit);
+  if (ma->type == MA_TYPE_CLOUD) {
+    /* CLOUD HOOK (boundary): open or close the cloud's slot here
+     * (hit->entering says which), so the following segments attenuate. */
+    return 1;
+  }
+  if (ma->type != MA_TYPE_NORMAL || !ma->traceable || !ma->cast_shadow) return 1;
+  if (!(ma->ztransp && w->receiver->transparent_shadow)) {
+    r_trans[0] = r_trans[1] = r_trans[2] = 0.0f;
+    return 0;
+  }
+  /* TraShadow through a ZTransp surface: (1 - alpha) * colour.
+   * (TEXTURE HOOK: textured alpha/colour of the shadowing surface would be
+   * evaluated here; the material values are used.) */
+  float f = 1.0f - ma->alpha;
+  for (int k = 0; k < 3; k++) r_trans[k] *= f * ma->color[k];
+  return (r_trans[0] > SHADOW_TRANS_EPS || r_trans[1] > SHADOW_TRANS_EPS ||
+          r_trans[2] > SHADOW_TRANS_EPS);
+}
+
+int shadow_enabled(const ShadeInput *shi, const LampRen *lr)
+{
+  const RE_Render *re = shi->re;
+  return re->rs->use_shadows && re->rs->use_raytrace && re->tracer != NULL && lr->shadow &&
+         shi->ma != NULL && shi->ma->receive_shadow;
+}
+
+int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
+                             float tmax, float r_trans[3])
+{
+  ShadowWalk w = {shi, shi->re, shi->ma, {orig[0], orig[1], orig[2]},
+                  {dir[0], dir[1], dir[2]}, 0.0f};
+  RayHit hits[RAY_MAX_HITS];
+  int overflow = 0;
+  shi->stats.shadow_rays++;
+  int n = ray_facelist(shi->re->tracer, orig, dir, 0.0f, tmax, shadow_opaque_fn, &w, hits,
+                       &overflow);
+  for (int i = 0; i < n; i++) {
+    shadow_segment_transmittance(&w, w.t_prev, hits[i].t, r_trans);
+    if (!shadow_hit_transmittance(&w, &hits[i], r_trans)) return 0;
+    w.t_prev = hits[i].t;
+  }
+  /* the last segment, up to the lamp (a lamp inside a cloud) */
+  shadow_segment_transmittance(&w, w.t_prev, tmax, r_trans);
+  return (r_trans[0] > SHADOW_TRANS_EPS || r_trans[1] > SHADOW_TRANS_EPS ||
+          r_trans[2] > SHADOW_TRANS_EPS);
+}
+
+static float max_abs3(const float v[3])
+{
+  float m = fabsf(v[0]);
+  if (fabsf(v[1]) > m) m = fabsf(v[1]);
+  if (fabsf(v[2]) > m) m = fabsf(v[2]);
+  return m;
+}
+
+/* Coordinate magnitude the position co was computed from: co itself, the
+ * vertices of its triangle (barycentric interpolation errors scale with
+ * them) and the camera distance (if co came from orig + t dir). */
+static float shadow_bias(const ShadeInput *shi, const float co[3])
+{
+  float m = max_abs3(co);
+  const RayHit *hit = shi->hit;
+  if (hit != NULL) {
+    if (hit->t > m) m = hit->t;
+    const RE_Scene *sc = shi->re->scene;
+    const Object *ob = scene_data(sc, RE_DATA_OBJECT, hit->object);
+    const Mesh *me = ob ? scene_data(sc, RE_DATA_MESH, ob->mesh_id) : NULL;
+    if (me && hit->face >= 0 && hit->face < me->tottri) {
+      for (int c = 0; c < 3; c++) {
+        float w[3];
+        mat4_mul_point(w, ob->matrix, &me->co[3 * me->tris[3 * hit->face + c]]);
+        float a = max_abs3(w);
+        if (a > m) m = a;
+      }
+    }
+  }
+  return SHADOW_BIAS_REL * m + FLT_MIN;
+}
+
+/* One shadow ray toward the lamp sample s from co; adds its RGB light to r_sum. */
+static void shadow_sample(ShadeInput *shi, const LampRen *lr, const float co[3],
+                          const float ng[3], float bias, const float s[2], float r_sum[3])
+{
+  float dir[3], orig[3];
+  float dist = lamp_shadow_target(lr, co, s, dir);
+  float off = 0.0f;
+  if (ng != NULL) {
+    float d = ng[0] * dir[0] + ng[1] * dir[1] + ng[2] * dir[2];
+    off = d >= 0.0f ? bias : -bias;
+  }
+  for (int k = 0; k < 3; k++) orig[k] = co[k] + (ng ? off * ng[k] : 0.0f);
+  float tmax;
+  if (dist >= FLT_MAX) {
+    tmax = SHADOW_SUN_TMAX;
+  }
+  else {
+    /* stop short of the lamp by its own coordinate precision */
+    tmax = dist - SHADOW_BIAS_REL * (max_abs3(lr->co) + dist) - (ng ? bias : 0.0f);
+    if (tmax <= 0.0f) {
+      r_sum[0] += 1.0f;
+      r_sum[1] += 1.0f;
+      r_sum[2] += 1.0f;
+      return;
+    }
+  }
+  float t[3] = {1.0f, 1.0f, 1.0f};
+  shadow_ray_transmittance(shi, orig, dir, tmax, t);
+  for (int k = 0; k < 3; k++) r_sum[k] += t[k];
+}
+
+void shadow_lamp(ShadeInput *shi, const LampRen *lr, const float co[3], const float ng[3],
+                 float r_shadow[3])
+{
+  r_shadow[0] = r_shadow[1] = r_shadow[2] = 1.0f;
+  if (!shadow_enabled(shi, lr)) return;
+  float bias = ng ? shadow_bias(shi, co) : 0.0f;
+  float sum[3] = {0.0f, 0.0f, 0.0f};
+  int total = lamp_shadow_samples(lr), cast = 0;
+  if (total <= 1 || !lr->soft) {
+    const float s[2] = {0.5f, 0.5f};
+    shadow_sample(shi, lr, co, ng, bias, s, sum);
+    cast = 1;
+  }
+  else {
+    float ofs[2];
+    qmc_pixel_offset(shi->px, shi->py, shi->sample, lr->seed, ofs);
+    for (int i = 0; i < total; i++) {
+      float s[2], q[2];
+      switch (lr->method) {
+        case LA_SAMP_ADAPTIVE_QMC:
+          qmc_halton((uint32_t)i, q);
+          qmc_rotate(q, ofs, s);
+          break;
+        case LA_SAMP_CONSTANT_JITTERED:
+          qmc_jittered((uint32_t)i, (uint32_t)lr->samp_x, (uint32_t)lr->samp_y, lr->seed, s);
+          break;
+        default:
+          qmc_hammersley((uint32_t)i, (uint32_t)total, q);
+          qmc_rotate(q, ofs, s);
+          break;
+      }
+      shadow_sample(shi, lr, co, ng, bias, s, sum);
+      cast++;
+      /* Adaptive QMC: stop once more than a third of the rays are cast and
+       * the lit fraction is within the threshold of 0 or 1 (BI) */
+      if (lr->method == LA_SAMP_ADAPTIVE_QMC && total > SHADOW_ADAPT_MIN_TOTAL &&
+          3 * cast > total) {
+        float lit = (sum[0] + sum[1] + sum[2]) / (3.0f * (float)cast);
+        if (lit < lr->threshold || lit > 1.0f - lr->threshold) break;
+      }
+    }
+  }
+  for (int k = 0; k < 3; k++) r_shadow[k] = sum[k] / (float)cast;
+}
