@@ -204,9 +204,10 @@ float lamp_area_energy(const LampRen *lr, const float co[3], const float n[3])
     float ang = atan2f(len, dot3(a, b));
     sum += ang * dot3(n, cr) / len;
   }
-  /* corners run counter-clockwise seen from the lit side; the orientation
-   * makes the sum negative for a lamp above the surface */
-  float ff = -sum / (2.0f * (float)M_PI);
+  /* the corners run clockwise seen from the lit side (-Z), which makes the
+   * sum positive for a lamp in front of the surface.  Like BI, a rectangle
+   * partly below the point's horizon is not clipped. */
+  float ff = sum / (2.0f * (float)M_PI);
   if (ff <= 0.0f) return 0.0f;
   return (float)M_PI * ff * lr->areasize;
 }
