@@ -1,10 +1,136 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * Texture stack compiled per material.  Placeholder until the texture module lands. */
+ * BI procedural textures and the MTex stack.
+ *
+ *   texture_noise.c       noise bases, turbulence, Voronoi, Musgrave fractals
+ *   texture_procedural.c  the ten texture types (tex_eval)
+ *   texture_colorband.c   BRICONT, RGB factors, saturation, colour ramp
+ *   texture_stack.c       MTex slots compiled per material, blended into channels
+ *
+ * Everything here agrees with Blender 3.4.1's Texture.evaluate (tests/test_textures.py).
+ * All functions are pure (no global state) and thread-safe. */
 #ifndef TEXTURE_H
 #define TEXTURE_H
 
 #include "scene.h"
 
-typedef struct TexStack TexStack;
+/* ---------------------------------------------------------------- noise */
+
+/* Unsigned noise of `basis` (NOISE_*) at p, as Blender's generic noise uses it:
+ * Perlin bases remapped 0.5 + 0.5 n, Blender Original clamped to 0..1, Voronoi
+ * bases the distance F_i (Euclidean), Crackle min(1, 10 (F2 - F1)), cell noise 0..1. */
+float tex_noise_basis(int basis, float x, float y, float z);
+/* Signed noise of `basis` (about -1..1), as the Musgrave fractals and Distorted
+ * Noise use it: 2u - 1 of the unsigned bases, the raw Perlin noises. */
+float tex_noise_basis_signed(int basis, float x, float y, float z);
+/* One octave: coordinates times 1/size (Blender Original first offset by +1),
+ * hard: |2n - 1|.  BI's BLI_gNoise. */
+float tex_noise_generic(float size, float x, float y, float z, int hard, int basis);
+/* Turbulence: sum_{i=0..depth} n(2^i p) / 2^i times 2^depth / (2^(depth+1) - 1)
+ * (BI_FACTS "Textures"), with p = coordinates / size. */
+float tex_turbulence(float size, float x, float y, float z, int depth, int hard, int basis);
+/* Voronoi at p: the four nearest feature-point distances in r_da (ascending)
+ * and those points in r_pa (xyz each).  metric VOR_*, mexp the Minkowski exponent. */
+void tex_voronoi(float x, float y, float z, int metric, float mexp, float r_da[4],
+                 float r_pa[12]);
+/* Cell noise 0..1 of the unit cell containing p. */
+float tex_cell_noise(float x, float y, float z);
+/* Random colour 0..1 of the unit cell containing p (Voronoi colour modes). */
+void tex_cell_noise_v3(float x, float y, float z, float r_col[3]);
+/* Musgrave fractals on the signed basis `basis` (BI's mg_* functions):
+ * H = "dimension_max", lac = "lacunarity", oct = "octaves" (fractional part used). */
+float tex_mg_fbm(float x, float y, float z, float H, float lac, float oct, int basis);
+float tex_mg_multi_fractal(float x, float y, float z, float H, float lac, float oct, int basis);
+float tex_mg_hetero_terrain(float x, float y, float z, float H, float lac, float oct,
+                            float offset, int basis);
+float tex_mg_hybrid_multi_fractal(float x, float y, float z, float H, float lac, float oct,
+                                  float offset, float gain, int basis);
+float tex_mg_ridged_multi_fractal(float x, float y, float z, float H, float lac, float oct,
+                                  float offset, float gain, int basis);
+/* Distorted noise: basis `basis` sampled at p displaced by `distortion` times a
+ * random vector made of basis `dist_basis`. */
+float tex_mg_distorted(float x, float y, float z, float distortion, int dist_basis, int basis);
+
+/* ------------------------------------------------------------- textures */
+
+/* Result of one texture evaluation (BI's TexResult). */
+typedef struct TexResult {
+  float tin;         /* intensity */
+  float tr, tg, tb;  /* colour (valid when TEX_RESULT_RGB is returned) */
+  float ta;          /* alpha of the colour (ramp alpha, else 1) */
+} TexResult;
+enum { TEX_RESULT_INT = 0, TEX_RESULT_RGB = 1 };
+
+/* Evaluate texture `tex` at texture coordinates `co` (after MTex mapping; the
+ * noise size is applied inside).  Fills r (rgb zero for intensity textures)
+ * and returns TEX_RESULT_RGB when the colour is meaningful.  BRICONT, the RGB
+ * factors, saturation and the colour ramp are applied, as Blender's multitex.
+ * `seed` feeds the Noise type (random per call in Blender; here a hash of the
+ * point and the seed, so renders are reproducible). */
+int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
+
+/* BRICONT on the intensity: (tin - 0.5) * contrast + bright - 0.5, clamped to
+ * 0..1 when use_clamp. */
+float tex_bricont(const Tex *tex, float tin);
+/* BRICONT with the RGB factors and saturation on rgb (clamped below 0 only). */
+void tex_bricont_rgb(const Tex *tex, float rgb[3]);
+/* Colour ramp of `tex` at position `in` into r_rgba; returns 0 if the texture
+ * has no usable ramp. */
+int tex_colorband_eval(const Tex *tex, float in, float r_rgba[4]);
+
+/* ---------------------------------------------------------------- stack */
+
+typedef struct TexStack TexStack; /* compiled slots of one material */
+
+typedef struct TexInput {    /* coordinates of one evaluation point */
+  float glob[3];   /* world position */
+  float orco[3];   /* generated coordinates: (object-space pos - texspace loc) / texspace size */
+  float normal[3]; /* surfaces only */
+  float uv[2];     /* surfaces only */
+  float window[2]; /* surfaces only: screen position mapped -1..1 as BI */
+} TexInput;
+
+typedef struct TexChannels { /* material channels the stack blends into */
+  float col[3], alpha, emit, ref, spec, hard, amb;
+} TexChannels;
+
+enum {
+  TEX_NEEDS_ORCO = 1 << 0,
+  TEX_NEEDS_GLOB = 1 << 1, /* Global and Object coordinates */
+  TEX_NEEDS_NORMAL = 1 << 2,
+  TEX_NEEDS_UV = 1 << 3,
+  TEX_NEEDS_WINDOW = 1 << 4,
+  TEX_MAPS_COL = 1 << 8,
+  TEX_MAPS_ALPHA = 1 << 9,
+  TEX_MAPS_EMIT = 1 << 10,
+  TEX_MAPS_REF = 1 << 11,
+  TEX_MAPS_SPEC = 1 << 12,
+  TEX_MAPS_HARD = 1 << 13,
+  TEX_MAPS_AMB = 1 << 14,
+};
+
+/* Compile material `ma`'s slots (after scene_resolve: mtex->texture_id /
+ * object_id are set).  Slots with use = 0, no texture, a texture of type NONE
+ * or zero factor on every mapped channel are dropped.  Object-mapped slots
+ * keep their object's inverse matrix (no object: Global).  Returns NULL with
+ * *r_failed = 0 when no slot is in use (nothing to do), NULL with *r_failed = 1
+ * and the scene error set (scene_error) on failure (out of memory, a singular
+ * mapping object). */
+TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed);
+/* Free a compiled stack (NULL allowed). */
+void tex_stack_free(TexStack *st);
+/* Number of slots kept by tex_stack_compile (0 for NULL). */
+int tex_stack_len(const TexStack *st);
+/* TEX_NEEDS_* | TEX_MAPS_* of the kept slots (0 for NULL). */
+unsigned tex_stack_flags(const TexStack *st);
+/* Blend the stack into ch, which the caller initialised with the material's own
+ * values (col, alpha, emit, ref, spec, hard, amb).  BI MTex semantics
+ * (BI_FACTS "MTex stack").  Thread-safe, no allocation, no string compares.
+ * st NULL: ch unchanged. */
+void tex_stack_eval(const TexStack *st, const TexInput *in, TexChannels *ch);
+
+/* Orco texture space of a mesh: with auto_texspace the centre and half size
+ * of the vertex bounds (an axis of zero extent, or a mesh without vertices,
+ * uses size 1, as Blender), otherwise the mesh's texspace_location/size. */
+void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3]);
 
 #endif

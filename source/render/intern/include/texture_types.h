@@ -1,13 +1,60 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * Procedural textures (BI's Tex).  Placeholder until the texture module lands. */
+ * Procedural textures (BI's Tex): every setting of the ten procedural types,
+ * BRICONT and the colour ramp.  Field names in props_texture.c are Blender's
+ * Python names (bpy.types.Texture and its subclasses). */
 #ifndef TEXTURE_TYPES_H
 #define TEXTURE_TYPES_H
 
 #include "RE_types.h"
 
+/* texture types (props "type") */
+enum { TEX_NONE = 0, TEX_CLOUDS, TEX_BLEND, TEX_WOOD, TEX_MARBLE, TEX_MAGIC, TEX_STUCCI,
+       TEX_NOISE, TEX_MUSGRAVE, TEX_VORONOI, TEX_DISTNOISE, TEX_TYPES };
+/* noise bases ("noise_basis", "noise_basis" of musgrave/distorted, "noise_distortion") */
+enum { NOISE_BLENDER = 0, NOISE_PERLIN, NOISE_IMPROVED, NOISE_VORONOI_F1, NOISE_VORONOI_F2,
+       NOISE_VORONOI_F3, NOISE_VORONOI_F4, NOISE_VORONOI_F2F1, NOISE_VORONOI_CRACKLE,
+       NOISE_CELL, NOISE_BASES };
+enum { TEX_CLOUD_GREY = 0, TEX_CLOUD_COLOR };
+enum { TEX_BLEND_LIN = 0, TEX_BLEND_QUAD, TEX_BLEND_EASE, TEX_BLEND_DIAG, TEX_BLEND_SPHERE,
+       TEX_BLEND_HALO, TEX_BLEND_RAD };
+enum { TEX_WOOD_BANDS = 0, TEX_WOOD_RINGS, TEX_WOOD_BANDNOISE, TEX_WOOD_RINGNOISE };
+enum { TEX_WAVE_SIN = 0, TEX_WAVE_SAW, TEX_WAVE_TRI };
+enum { TEX_MARBLE_SOFT = 0, TEX_MARBLE_SHARP, TEX_MARBLE_SHARPER };
+enum { TEX_STUCCI_PLASTIC = 0, TEX_STUCCI_WALLIN, TEX_STUCCI_WALLOUT };
+enum { TEX_MG_MULTI = 0, TEX_MG_RIDGED, TEX_MG_HYBRID, TEX_MG_FBM, TEX_MG_HETERO };
+enum { VOR_DIST = 0, VOR_DIST_SQUARED, VOR_MANHATTAN, VOR_CHEBYCHEV, VOR_MINK_HALF,
+       VOR_MINK_FOUR, VOR_MINKOVSKY };
+enum { VOR_COL_INTENSITY = 0, VOR_COL_POSITION, VOR_COL_OUTLINE, VOR_COL_OUTLINE_INTENSITY };
+enum { RAMP_LINEAR = 0, RAMP_EASE, RAMP_BSPLINE, RAMP_CARDINAL, RAMP_CONSTANT };
+
+#define TEX_MAX_RAMP 32 /* colour ramp elements, as Blender's MAXCOLORBAND */
+
 typedef struct Tex {
-  char name[RE_MAX_NAME];
-  int type;
+  char name[RE_MAX_NAME]; /* must stay first */
+  int type;               /* TEX_* */
+  /* colours (all types) */
+  float bright, contrast, saturation; /* "intensity", "contrast", "saturation" */
+  float rfac, gfac, bfac;             /* "factor_red/green/blue" */
+  int use_clamp;
+  /* colour ramp */
+  int use_ramp, ramp_interp, ramp_count, ramp_color_count;
+  float ramp_pos[TEX_MAX_RAMP];
+  float ramp_col[TEX_MAX_RAMP * 4]; /* rgba per element */
+  /* noise */
+  float noise_size;
+  int noise_depth, noise_basis, noise_hard;
+  /* per type */
+  int cloud_type, progression, flip_axis;
+  float turbulence;
+  int wood_type, wave;     /* wave = "noise_basis_2" of Wood and Marble */
+  int marble_type, stucci_type;
+  float vn_w[4], vn_mexp;  /* Voronoi weights, Minkowski exponent */
+  int vn_metric, vn_coltype;
+  float ns_outscale;       /* "noise_intensity" of Voronoi / Musgrave */
+  int mg_type;
+  float mg_H, mg_lacunarity, mg_octaves, mg_offset, mg_gain;
+  float dist_amount;       /* Distorted Noise "distortion" */
+  int dist_basis;          /* Distorted Noise "noise_distortion" */
 } Tex;
 
 #endif

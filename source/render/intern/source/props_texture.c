@@ -1,12 +1,79 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * Field table of textures.  Placeholder until the texture module lands. */
+ * Field table of textures.  Names, items and defaults are Blender 3.4's Python
+ * API (bpy.data.textures.new(name, type)), so the add-on copies them 1:1. */
 #include "props.h"
 #include "render_types.h"
 
-static const char *const type_items[] = {"NONE", NULL};
+#define F(fld) offsetof(Tex, fld)
+#define I PROP_INF
+
+static const char *const type_items[] = {"NONE", "CLOUDS", "BLEND", "WOOD", "MARBLE", "MAGIC",
+                                         "STUCCI", "NOISE", "MUSGRAVE", "VORONOI",
+                                         "DISTORTED_NOISE", NULL};
+static const char *const basis_items[] = {"BLENDER_ORIGINAL", "ORIGINAL_PERLIN",
+                                          "IMPROVED_PERLIN", "VORONOI_F1", "VORONOI_F2",
+                                          "VORONOI_F3", "VORONOI_F4", "VORONOI_F2_F1",
+                                          "VORONOI_CRACKLE", "CELL_NOISE", NULL};
+static const char *const noise_type_items[] = {"SOFT_NOISE", "HARD_NOISE", NULL};
+static const char *const cloud_items[] = {"GRAYSCALE", "COLOR", NULL};
+static const char *const prog_items[] = {"LINEAR", "QUADRATIC", "EASING", "DIAGONAL",
+                                         "SPHERICAL", "QUADRATIC_SPHERE", "RADIAL", NULL};
+static const char *const flip_items[] = {"HORIZONTAL", "VERTICAL", NULL};
+static const char *const wood_items[] = {"BANDS", "RINGS", "BANDNOISE", "RINGNOISE", NULL};
+static const char *const wave_items[] = {"SIN", "SAW", "TRI", NULL};
+static const char *const marble_items[] = {"SOFT", "SHARP", "SHARPER", NULL};
+static const char *const stucci_items[] = {"PLASTIC", "WALL_IN", "WALL_OUT", NULL};
+static const char *const metric_items[] = {"DISTANCE", "DISTANCE_SQUARED", "MANHATTAN",
+                                           "CHEBYCHEV", "MINKOVSKY_HALF", "MINKOVSKY_FOUR",
+                                           "MINKOVSKY", NULL};
+static const char *const vcol_items[] = {"INTENSITY", "POSITION", "POSITION_OUTLINE",
+                                         "POSITION_OUTLINE_INTENSITY", NULL};
+static const char *const mg_items[] = {"MULTIFRACTAL", "RIDGED_MULTIFRACTAL",
+                                       "HYBRID_MULTIFRACTAL", "FBM", "HETERO_TERRAIN", NULL};
+static const char *const interp_items[] = {"LINEAR", "EASE", "B_SPLINE", "CARDINAL",
+                                           "CONSTANT", NULL};
 
 static const PropDef texture_defs[] = {
-    {"type", PROP_ENUM, offsetof(Tex, type), {0}, 0, 0, type_items, 0, "texture type"},
+    {"type", PROP_ENUM, F(type), {TEX_CLOUDS}, 0, 0, type_items, 0, "texture type"},
+    {"intensity", PROP_FLOAT, F(bright), {1}, 0, 2, 0, 0, "brightness (1 neutral)"},
+    {"contrast", PROP_FLOAT, F(contrast), {1}, 0, 5, 0, 0, "contrast (1 neutral)"},
+    {"saturation", PROP_FLOAT, F(saturation), {1}, 0, 2, 0, 0, "colour saturation (1 neutral)"},
+    {"factor_red", PROP_FLOAT, F(rfac), {1}, 0, 2, 0, 0, "red factor"},
+    {"factor_green", PROP_FLOAT, F(gfac), {1}, 0, 2, 0, 0, "green factor"},
+    {"factor_blue", PROP_FLOAT, F(bfac), {1}, 0, 2, 0, 0, "blue factor"},
+    {"use_clamp", PROP_BOOL, F(use_clamp), {1}, 0, 1, 0, 0, "clamp intensity to 0..1 and colour below 0"},
+    {"use_color_ramp", PROP_BOOL, F(use_ramp), {0}, 0, 1, 0, 0, "map intensity through the colour ramp"},
+    {"color_ramp_interpolation", PROP_ENUM, F(ramp_interp), {RAMP_LINEAR}, 0, 0, interp_items, 0, "colour ramp interpolation"},
+    {"color_ramp_positions", PROP_FLOATS, F(ramp_pos), {0}, 0, 1, 0, 0, "colour ramp element positions 0..1 (none: Blender's default black-transparent to white ramp)", TEX_MAX_RAMP, F(ramp_count)},
+    {"color_ramp_colors", PROP_FLOATS, F(ramp_col), {0}, 0, I, 0, 0, "colour ramp element colours, rgba per element", TEX_MAX_RAMP * 4, F(ramp_color_count)},
+    {"noise_scale", PROP_FLOAT, F(noise_size), {0.25}, 0.0001, 2, 0, 0, "noise size: coordinates are divided by it"},
+    {"noise_depth", PROP_INT, F(noise_depth), {2}, 0, 30, 0, 0, "octaves of turbulence above the first"},
+    {"noise_basis", PROP_ENUM, F(noise_basis), {NOISE_BLENDER}, 0, 0, basis_items, 0, "noise basis"},
+    {"noise_type", PROP_ENUM, F(noise_hard), {0}, 0, 0, noise_type_items, 0, "soft or hard (|2n-1|) noise"},
+    {"cloud_type", PROP_ENUM, F(cloud_type), {TEX_CLOUD_GREY}, 0, 0, cloud_items, 0, "Clouds: greyscale or colour"},
+    {"progression", PROP_ENUM, F(progression), {TEX_BLEND_LIN}, 0, 0, prog_items, 0, "Blend: progression"},
+    {"use_flip_axis", PROP_ENUM, F(flip_axis), {0}, 0, 0, flip_items, 0, "Blend: HORIZONTAL along X, VERTICAL swaps X and Y"},
+    {"turbulence", PROP_FLOAT, F(turbulence), {5}, 0, 200, 0, 0, "Wood, Marble, Magic, Stucci: turbulence"},
+    {"wood_type", PROP_ENUM, F(wood_type), {TEX_WOOD_BANDS}, 0, 0, wood_items, 0, "Wood: type"},
+    {"noise_basis_2", PROP_ENUM, F(wave), {TEX_WAVE_SIN}, 0, 0, wave_items, 0, "Wood, Marble: wave shape"},
+    {"marble_type", PROP_ENUM, F(marble_type), {TEX_MARBLE_SOFT}, 0, 0, marble_items, 0, "Marble: type"},
+    {"stucci_type", PROP_ENUM, F(stucci_type), {TEX_STUCCI_PLASTIC}, 0, 0, stucci_items, 0, "Stucci: type"},
+    {"weight_1", PROP_FLOAT, F(vn_w[0]), {1}, -2, 2, 0, 0, "Voronoi: weight of F1"},
+    {"weight_2", PROP_FLOAT, F(vn_w[1]), {0}, -2, 2, 0, 0, "Voronoi: weight of F2"},
+    {"weight_3", PROP_FLOAT, F(vn_w[2]), {0}, -2, 2, 0, 0, "Voronoi: weight of F3"},
+    {"weight_4", PROP_FLOAT, F(vn_w[3]), {0}, -2, 2, 0, 0, "Voronoi: weight of F4"},
+    {"minkovsky_exponent", PROP_FLOAT, F(vn_mexp), {2.5}, 0.01, 10, 0, 0, "Voronoi: Minkowski exponent"},
+    {"distance_metric", PROP_ENUM, F(vn_metric), {VOR_DIST}, 0, 0, metric_items, 0, "Voronoi: distance metric"},
+    {"color_mode", PROP_ENUM, F(vn_coltype), {VOR_COL_INTENSITY}, 0, 0, vcol_items, 0, "Voronoi: colour mode"},
+    {"noise_intensity", PROP_FLOAT, F(ns_outscale), {1}, 0, 10, 0, 0, "Voronoi, Musgrave: output scale"},
+    {"musgrave_type", PROP_ENUM, F(mg_type), {TEX_MG_MULTI}, 0, 0, mg_items, 0, "Musgrave: type"},
+    {"dimension_max", PROP_FLOAT, F(mg_H), {1}, 0.0001, 2, 0, 0, "Musgrave: highest fractal dimension H"},
+    {"lacunarity", PROP_FLOAT, F(mg_lacunarity), {2}, 0, 6, 0, 0, "Musgrave: gap between octaves"},
+    {"octaves", PROP_FLOAT, F(mg_octaves), {2}, 0, 8, 0, 0, "Musgrave: number of octaves (fractional allowed)"},
+    {"offset", PROP_FLOAT, F(mg_offset), {1}, 0, 6, 0, 0, "Musgrave: offset (ridged, hybrid, hetero)"},
+    {"gain", PROP_FLOAT, F(mg_gain), {1}, 0, 6, 0, 0, "Musgrave: gain (ridged, hybrid)"},
+    {"distortion", PROP_FLOAT, F(dist_amount), {1}, 0, 10, 0, 0, "Distorted Noise: amount of distortion"},
+    {"noise_distortion", PROP_ENUM, F(dist_basis), {NOISE_BLENDER}, 0, 0, basis_items, 0, "Distorted Noise: basis of the distortion"},
 };
 
 const PropTable prop_table_texture = {RE_DATA_TEXTURE, "textures", sizeof(Tex), texture_defs,

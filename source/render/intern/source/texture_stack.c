@@ -1,0 +1,448 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The MTex stack: a material's texture slots compiled into one flat block and
+ * blended into the material channels (BI's do_material_tex; BI_FACTS "MTex stack").
+ *
+ * Per slot s, with running stencil S (1 at the start):
+ *   co      = Orco | Glob | Object (imat * Glob) | UV | Normal | Window
+ *   texvec  = size * (co[proj] + ofs)                (BI_FACTS "Conventions")
+ *   tex     = tex_eval(texvec): tin, rgb, ta
+ *   No RGB  : tin = 0.35 R + 0.45 G + 0.2 B, the texture becomes an intensity one
+ *   Neg     : tin = 1 - tin (and rgb = 1 - rgb)
+ *   Stencil : S *= tin (RGB textures: ta) after this slot's own blending factor is taken
+ *   Col     : rgb texture: factor ta, colour rgb; intensity: factor tin, slot colour
+ *             blended with f = factor * colfac * S (blend modes below)
+ *   scalars : t = tin (RGB: ramp alpha, else luminance), f = t * fac * S,
+ *             Map To -1 swaps f and 1 - f; value = blend(DVar, old, f)
+ *             Hard blends hard/128 and is clamped to 1..511 (truncated, as BI's int). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "RE_texture.h"
+#include "texture.h"
+
+typedef struct TexSlot {
+  Tex tex;            /* copy, ramp sorted */
+  float imat[4][4];   /* TEXCO_OBJECT */
+  float ofs[3], size[3];
+  int proj[3];        /* PROJ_* */
+  int texco, blend, neg, no_rgb, stencil, talpha;
+  float color[3], def_var;
+  /* per channel factor (0 = not mapped), negative = Map To -1 (flip) */
+  float colfac, alphafac, emitfac, reffac, specfac, hardfac, ambfac;
+  unsigned seed;
+} TexSlot;
+
+struct TexStack {
+  int len;
+  unsigned flags;
+  TexSlot slots[];
+};
+
+void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3])
+{
+  if (!me->auto_texspace) {
+    for (int k = 0; k < 3; k++) {
+      r_loc[k] = me->texspace_location[k];
+      r_size[k] = me->texspace_size[k];
+    }
+    return;
+  }
+  float mn[3] = {0, 0, 0}, mx[3] = {0, 0, 0};
+  for (int v = 0; v < me->totvert; v++) {
+    for (int k = 0; k < 3; k++) {
+      const float c = me->co[3 * v + k];
+      if (v == 0 || c < mn[k]) mn[k] = c;
+      if (v == 0 || c > mx[k]) mx[k] = c;
+    }
+  }
+  for (int k = 0; k < 3; k++) {
+    r_loc[k] = 0.5f * (mn[k] + mx[k]);
+    r_size[k] = 0.5f * (mx[k] - mn[k]);
+    if (r_size[k] == 0.0f) r_size[k] = 1.0f; /* flat axis: Blender uses 1 */
+  }
+}
+
+static float slot_fac(int map, float fac) { return map == 0 ? 0.0f : (map < 0 ? -fac : fac); }
+
+static int slot_maps_anything(const TexSlot *s)
+{
+  return s->colfac != 0.0f || s->alphafac != 0.0f || s->emitfac != 0.0f ||
+         s->reffac != 0.0f || s->specfac != 0.0f || s->hardfac != 0.0f || s->ambfac != 0.0f;
+}
+
+static void sort_ramp(Tex *t)
+{
+  int n = t->ramp_count;
+  if (t->ramp_color_count / 4 < n) n = t->ramp_color_count / 4;
+  t->ramp_count = n;
+  for (int i = 1; i < n; i++) {
+    float p = t->ramp_pos[i], c[4];
+    memcpy(c, &t->ramp_col[4 * i], sizeof(c));
+    int j = i;
+    while (j > 0 && t->ramp_pos[j - 1] > p) {
+      t->ramp_pos[j] = t->ramp_pos[j - 1];
+      memcpy(&t->ramp_col[4 * j], &t->ramp_col[4 * (j - 1)], sizeof(c));
+      j--;
+    }
+    t->ramp_pos[j] = p;
+    memcpy(&t->ramp_col[4 * j], c, sizeof(c));
+  }
+}
+
+TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
+{
+  *r_failed = 0;
+  TexSlot tmp[RE_MAX_MTEX];
+  int n = 0;
+  for (int i = 0; i < RE_MAX_MTEX; i++) {
+    const MTex *mt = &ma->mtex[i];
+    if (!mt->use || mt->texture_id < 0) continue;
+    const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
+    if (!tex || tex->type == TEX_NONE || tex->type >= TEX_TYPES) continue;
+    TexSlot *s = &tmp[n];
+    memset(s, 0, sizeof(*s));
+    s->colfac = slot_fac(mt->map_col, mt->colfac);
+    s->alphafac = slot_fac(mt->map_alpha, mt->alphafac);
+    s->emitfac = slot_fac(mt->map_emit, mt->emitfac);
+    s->reffac = slot_fac(mt->map_ref, mt->reffac);
+    s->specfac = slot_fac(mt->map_spec, mt->specfac);
+    s->hardfac = slot_fac(mt->map_hard, mt->hardfac);
+    s->ambfac = slot_fac(mt->map_amb, mt->ambfac);
+    s->stencil = mt->stencil;
+    if (!slot_maps_anything(s) && !s->stencil) continue;
+    s->tex = *tex;
+    sort_ramp(&s->tex);
+    s->talpha = tex->use_ramp;
+    s->texco = mt->texco;
+    if (s->texco == TEXCO_OBJECT) {
+      const Object *ob = mt->object_id >= 0 ? scene_data(scene, RE_DATA_OBJECT, mt->object_id)
+                                            : NULL;
+      if (!ob) {
+        s->texco = TEXCO_GLOBAL; /* no object named: treated as Global */
+      }
+      else if (!mat4_invert(s->imat, ob->matrix)) {
+        scene_error(scene, RE_ERROR_SCENE,
+                    "material '%s' texture slot %d: field 'object' names '%s', whose matrix "
+                    "is singular (zero scale?), so Object coordinates are undefined",
+                    ma->name, i, ob->name);
+        *r_failed = 1;
+        return NULL;
+      }
+    }
+    for (int k = 0; k < 3; k++) {
+      s->ofs[k] = mt->ofs[k];
+      s->size[k] = mt->size[k];
+      s->proj[k] = mt->proj[k];
+      s->color[k] = mt->color[k];
+    }
+    s->blend = mt->blend_type;
+    s->neg = mt->neg;
+    s->no_rgb = mt->no_rgb;
+    s->def_var = mt->def_var;
+    s->seed = (unsigned)i;
+    n++;
+  }
+  /* a stencil slot that maps nothing matters only if a slot follows it */
+  int keep = 0;
+  for (int i = n - 1; i >= 0; i--) {
+    if (slot_maps_anything(&tmp[i])) keep = 1;
+    else if (!keep) {
+      memmove(&tmp[i], &tmp[i + 1], sizeof(TexSlot) * (size_t)(n - i - 1));
+      n--;
+    }
+  }
+  if (n == 0) return NULL;
+  TexStack *st = malloc(sizeof(TexStack) + sizeof(TexSlot) * (size_t)n);
+  if (!st) {
+    scene_error(scene, RE_ERROR_NOMEM, "material '%s': out of memory compiling textures",
+                ma->name);
+    *r_failed = 1;
+    return NULL;
+  }
+  st->len = n;
+  st->flags = 0;
+  memcpy(st->slots, tmp, sizeof(TexSlot) * (size_t)n);
+  for (int i = 0; i < n; i++) {
+    const TexSlot *s = &st->slots[i];
+    static const unsigned need[] = {TEX_NEEDS_ORCO, TEX_NEEDS_GLOB,   TEX_NEEDS_GLOB,
+                                    TEX_NEEDS_UV,   TEX_NEEDS_NORMAL, TEX_NEEDS_WINDOW};
+    if (s->texco >= 0 && s->texco <= TEXCO_WINDOW) st->flags |= need[s->texco];
+    if (s->colfac != 0.0f) st->flags |= TEX_MAPS_COL;
+    if (s->alphafac != 0.0f) st->flags |= TEX_MAPS_ALPHA;
+    if (s->emitfac != 0.0f) st->flags |= TEX_MAPS_EMIT;
+    if (s->reffac != 0.0f) st->flags |= TEX_MAPS_REF;
+    if (s->specfac != 0.0f) st->flags |= TEX_MAPS_SPEC;
+    if (s->hardfac != 0.0f) st->flags |= TEX_MAPS_HARD;
+    if (s->ambfac != 0.0f) st->flags |= TEX_MAPS_AMB;
+  }
+  return st;
+}
+
+void tex_stack_free(TexStack *st) { free(st); }
+int tex_stack_len(const TexStack *st) { return st ? st->len : 0; }
+unsigned tex_stack_flags(const TexStack *st) { return st ? st->flags : 0u; }
+
+/* ---------------------------------------------------------------- blending */
+
+#define HSV_EPS 1e-20f
+
+static void rgb2hsv(const float c[3], float hsv[3])
+{
+  float r = c[0], g = c[1], b = c[2], k = 0.0f, t;
+  if (g < b) { t = g; g = b; b = t; k = -1.0f; }
+  float min_gb = b;
+  if (r < g) { t = r; r = g; g = t; k = -2.0f / 6.0f - k; min_gb = fminf(g, b); }
+  const float chroma = r - min_gb;
+  hsv[0] = fabsf(k + (g - b) / (6.0f * chroma + HSV_EPS));
+  hsv[1] = chroma / (r + HSV_EPS);
+  hsv[2] = r;
+}
+
+static inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+static void hsv2rgb(float h, float s, float v, float rgb[3])
+{
+  const float nr = clamp01(fabsf(h * 6.0f - 3.0f) - 1.0f);
+  const float ng = clamp01(2.0f - fabsf(h * 6.0f - 2.0f));
+  const float nb = clamp01(2.0f - fabsf(h * 6.0f - 4.0f));
+  rgb[0] = ((nr - 1.0f) * s + 1.0f) * v;
+  rgb[1] = ((ng - 1.0f) * s + 1.0f) * v;
+  rgb[2] = ((nb - 1.0f) * s + 1.0f) * v;
+}
+
+/* Colour blend of texture colour t into o: fact = texture factor (tin or ta),
+ * facg = the slot's factor (times stencil).  BI_FACTS "MTex stack". */
+static void blend_rgb(int mode, float o[3], const float t[3], float fact, float facg)
+{
+  const float f = fact * facg;
+  const float fm = 1.0f - f, gm = 1.0f - facg;
+  float h[3], oh[3], tmp[3];
+  switch (mode) {
+    case MTEX_BLEND_MUL:
+      for (int i = 0; i < 3; i++) o[i] = (gm + f * t[i]) * o[i];
+      break;
+    case MTEX_BLEND_SCREEN:
+      for (int i = 0; i < 3; i++) o[i] = 1.0f - (gm + f * (1.0f - t[i])) * (1.0f - o[i]);
+      break;
+    case MTEX_BLEND_OVERLAY:
+      for (int i = 0; i < 3; i++)
+        o[i] = o[i] < 0.5f ? o[i] * (gm + 2.0f * f * t[i])
+                           : 1.0f - (gm + 2.0f * f * (1.0f - t[i])) * (1.0f - o[i]);
+      break;
+    case MTEX_BLEND_SUB:
+      for (int i = 0; i < 3; i++) o[i] -= f * t[i];
+      break;
+    case MTEX_BLEND_ADD:
+      for (int i = 0; i < 3; i++) o[i] += f * t[i];
+      break;
+    case MTEX_BLEND_DIV:
+      for (int i = 0; i < 3; i++)
+        if (t[i] != 0.0f) o[i] = fm * o[i] + f * o[i] / t[i];
+      break;
+    case MTEX_BLEND_DIFF:
+      for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * fabsf(t[i] - o[i]);
+      break;
+    case MTEX_BLEND_DARK:
+      for (int i = 0; i < 3; i++) {
+        const float c = f * t[i];
+        if (c < o[i]) o[i] = c;
+      }
+      break;
+    case MTEX_BLEND_LIGHT:
+      for (int i = 0; i < 3; i++) {
+        const float c = f * t[i];
+        if (c > o[i]) o[i] = c;
+      }
+      break;
+    case MTEX_BLEND_HUE: /* texture hue, own saturation and value */
+      rgb2hsv(t, h);
+      if (h[1] != 0.0f) {
+        rgb2hsv(o, oh);
+        hsv2rgb(h[0], oh[1], oh[2], tmp);
+        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
+      }
+      break;
+    case MTEX_BLEND_SAT: /* saturation mixed towards the texture's */
+      rgb2hsv(o, oh);
+      if (oh[1] != 0.0f) {
+        rgb2hsv(t, h);
+        hsv2rgb(oh[0], fm * oh[1] + f * h[1], oh[2], o);
+      }
+      break;
+    case MTEX_BLEND_VAL: /* value mixed towards the texture's */
+      rgb2hsv(o, oh);
+      rgb2hsv(t, h);
+      hsv2rgb(oh[0], oh[1], fm * oh[2] + f * h[2], o);
+      break;
+    case MTEX_BLEND_COLOR: /* texture hue and saturation, own value */
+      rgb2hsv(t, h);
+      if (h[1] != 0.0f) {
+        rgb2hsv(o, oh);
+        hsv2rgb(h[0], h[1], oh[2], tmp);
+        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
+      }
+      break;
+    case MTEX_BLEND_MIX:
+    default:
+      for (int i = 0; i < 3; i++) o[i] = f * t[i] + fm * o[i];
+      break;
+  }
+}
+
+/* Scalar blend of DVar `tex` into `out`: fact = texture value, facg = factor
+ * (negative: Map To -1, swapping f and 1 - f).  Hue, Saturation and Color
+ * have no meaning for a scalar and leave it; Value mixes. */
+static float blend_value(int mode, float tex, float out, float fact, float facg)
+{
+  const int flip = facg < 0.0f;
+  facg = fabsf(facg);
+  float f = fact * facg, fm = 1.0f - f, c;
+  if (flip) {
+    c = f;
+    f = fm;
+    fm = c;
+  }
+  const float gm = 1.0f - facg;
+  switch (mode) {
+    case MTEX_BLEND_MUL: return (gm + f * tex) * out;
+    case MTEX_BLEND_SCREEN: return 1.0f - (gm + f * (1.0f - tex)) * (1.0f - out);
+    case MTEX_BLEND_OVERLAY:
+      return out < 0.5f ? out * (gm + 2.0f * f * tex)
+                        : 1.0f - (gm + 2.0f * f * (1.0f - tex)) * (1.0f - out);
+    case MTEX_BLEND_SUB: return out - f * tex;
+    case MTEX_BLEND_ADD: return out + f * tex;
+    case MTEX_BLEND_DIV: return tex != 0.0f ? fm * out + f * out / tex : out;
+    case MTEX_BLEND_DIFF: return fm * out + f * fabsf(tex - out);
+    case MTEX_BLEND_DARK: c = f * tex; return c < out ? c : out;
+    case MTEX_BLEND_LIGHT: c = f * tex; return c > out ? c : out;
+    case MTEX_BLEND_HUE:
+    case MTEX_BLEND_SAT:
+    case MTEX_BLEND_COLOR: return out;
+    case MTEX_BLEND_VAL:
+    case MTEX_BLEND_MIX:
+    default: return f * tex + fm * out;
+  }
+}
+
+/* Hardness is blended as hard / 128 (BI maps it to 0..1 around its usual range). */
+#define HARD_SCALE 128.0f
+#define HARD_MIN 1.0f
+#define HARD_MAX 511.0f
+
+void tex_stack_eval(const TexStack *st, const TexInput *in, TexChannels *ch)
+{
+  if (!st) return;
+  float stencil = 1.0f;
+  for (int si = 0; si < st->len; si++) {
+    const TexSlot *s = &st->slots[si];
+    float co[3], tv[3];
+    switch (s->texco) {
+      case TEXCO_GLOBAL: co[0] = in->glob[0], co[1] = in->glob[1], co[2] = in->glob[2]; break;
+      case TEXCO_OBJECT: mat4_mul_point(co, s->imat, in->glob); break;
+      case TEXCO_UV:
+        co[0] = 2.0f * in->uv[0] - 1.0f, co[1] = 2.0f * in->uv[1] - 1.0f, co[2] = 0.0f;
+        break;
+      case TEXCO_NORMAL:
+        co[0] = in->normal[0], co[1] = in->normal[1], co[2] = in->normal[2];
+        break;
+      case TEXCO_WINDOW: co[0] = in->window[0], co[1] = in->window[1], co[2] = 0.0f; break;
+      case TEXCO_ORCO:
+      default: co[0] = in->orco[0], co[1] = in->orco[1], co[2] = in->orco[2]; break;
+    }
+    for (int k = 0; k < 3; k++)
+      tv[k] = s->size[k] * ((s->proj[k] ? co[s->proj[k] - 1] : 0.0f) + s->ofs[k]);
+    TexResult r;
+    int rgb = tex_eval(&s->tex, tv, s->seed, &r);
+    if (rgb && s->no_rgb) {
+      r.tin = 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
+      rgb = 0;
+    }
+    if (s->neg) {
+      if (rgb) {
+        r.tr = 1.0f - r.tr;
+        r.tg = 1.0f - r.tg;
+        r.tb = 1.0f - r.tb;
+      }
+      r.tin = 1.0f - r.tin;
+    }
+    const float S = stencil;
+    if (s->stencil) stencil *= rgb ? r.ta : r.tin;
+    if (s->colfac != 0.0f) {
+      const float slotcol[3] = {s->color[0], s->color[1], s->color[2]};
+      const float tcol[3] = {r.tr, r.tg, r.tb};
+      blend_rgb(s->blend, ch->col, rgb ? tcol : slotcol, rgb ? r.ta : r.tin,
+                fabsf(s->colfac) * S);
+    }
+    float t = r.tin;
+    if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
+    if (s->alphafac != 0.0f)
+      ch->alpha = clamp01(blend_value(s->blend, s->def_var, ch->alpha, t, s->alphafac * S));
+    if (s->emitfac != 0.0f) {
+      ch->emit = blend_value(s->blend, s->def_var, ch->emit, t, s->emitfac * S);
+      if (ch->emit < 0.0f) ch->emit = 0.0f;
+    }
+    if (s->reffac != 0.0f) {
+      ch->ref = blend_value(s->blend, s->def_var, ch->ref, t, s->reffac * S);
+      if (ch->ref < 0.0f) ch->ref = 0.0f;
+    }
+    if (s->specfac != 0.0f) {
+      ch->spec = blend_value(s->blend, s->def_var, ch->spec, t, s->specfac * S);
+      if (ch->spec < 0.0f) ch->spec = 0.0f;
+    }
+    if (s->ambfac != 0.0f)
+      ch->amb = clamp01(blend_value(s->blend, s->def_var, ch->amb, t, s->ambfac * S));
+    if (s->hardfac != 0.0f) {
+      float h = HARD_SCALE * blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
+                                         s->hardfac * S);
+      ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)(int)h);
+    }
+  }
+}
+
+/* ------------------------------------------------------------- public API */
+
+RE_StatusCode RE_texture_evaluate(RE_Scene *scene, int texture_id, const float co[3],
+                                  float r_rgba[4])
+{
+  const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, texture_id);
+  if (!tex)
+    return scene_error(scene, RE_ERROR_ARGUMENT, "textures: no texture with id %d", texture_id);
+  Tex t = *tex;
+  sort_ramp(&t);
+  TexResult r;
+  const int rgb = tex_eval(&t, co, 0u, &r);
+  r_rgba[0] = rgb ? r.tr : 0.0f;
+  r_rgba[1] = rgb ? r.tg : 0.0f;
+  r_rgba[2] = rgb ? r.tb : 0.0f;
+  r_rgba[3] = r.tin;
+  return RE_OK;
+}
+
+RE_StatusCode RE_texture_stack_evaluate(RE_Scene *scene, int material_id,
+                                        const RE_TexPoint *pt, RE_TexChannels *ch)
+{
+  const Material *ma = scene_data(scene, RE_DATA_MATERIAL, material_id);
+  if (!ma)
+    return scene_error(scene, RE_ERROR_ARGUMENT, "materials: no material with id %d",
+                       material_id);
+  RE_StatusCode stc = scene_resolve(scene);
+  if (stc != RE_OK) return stc;
+  int failed;
+  TexStack *st = tex_stack_compile(scene, ma, &failed);
+  if (failed) return RE_ERROR_SCENE;
+  TexInput in;
+  memcpy(in.glob, pt->glob, sizeof(in.glob));
+  memcpy(in.orco, pt->orco, sizeof(in.orco));
+  memcpy(in.normal, pt->normal, sizeof(in.normal));
+  memcpy(in.uv, pt->uv, sizeof(in.uv));
+  memcpy(in.window, pt->window, sizeof(in.window));
+  TexChannels c = {{ch->col[0], ch->col[1], ch->col[2]}, ch->alpha, ch->emit, ch->ref,
+                   ch->spec, ch->hard, ch->amb};
+  tex_stack_eval(st, &in, &c);
+  tex_stack_free(st);
+  memcpy(ch->col, c.col, sizeof(c.col));
+  ch->alpha = c.alpha, ch->emit = c.emit, ch->ref = c.ref, ch->spec = c.spec;
+  ch->hard = c.hard, ch->amb = c.amb;
+  return RE_OK;
+}
