@@ -189,11 +189,11 @@ def lib(groups=("scene", "render")):
             raise LibraryError(
                 f"BI Clouds render library {L.path} lacks {', '.join(L.missing[g][:4])}"
                 f"{' ...' if len(L.missing[g]) > 4 else ''} (stale or incomplete): "
-                f"re{hint[1:]}")
+                f"re{hint}")
     if "render" in groups and L.version != EXPECTED_VERSION:
         raise LibraryError(
             f"BI Clouds render library {L.path} is version {L.version}, the add-on expects "
-            f"{EXPECTED_VERSION} (stale build): re{hint[1:]}")
+            f"{EXPECTED_VERSION} (stale build): re{hint}")
     return L
 
 

@@ -177,8 +177,11 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                             rp = layer.passes.get(name)
                         if rp is None:
                             continue
-                        tile = np.ascontiguousarray(img[y:y + h, x:x + w, :])
-                        rp.rect.foreach_set(tile.reshape(-1))
+                        # foreach_set takes the (pixels, channels) shape of rect:
+                        # a copy of the tile rows, C-contiguous float32.
+                        tile = np.empty((h, w, img.shape[2]), dtype=np.float32)
+                        tile[...] = img[y:y + h, x:x + w, :]
+                        rp.rect.foreach_set(tile.reshape(w * h, -1))
                 finally:
                     self.end_result(result)
             except Exception as e:
