@@ -37,10 +37,14 @@ typedef struct FilterContext {
   const float *dir;
   RayOpaqueFn opaque;
   void *user;
-  RayHit *hits;
+  RayHit *hits; /* RAY_RAW_HITS */
   int tothit;
   int overflow;
 } FilterContext;
+
+/* Raw reports before merging: an edge or vertex crossing is reported once per
+ * triangle around it, so keep room for about two reports per crossing. */
+#define RAY_RAW_HITS (2 * RAY_MAX_HITS)
 
 static void tri_normal(const RayObject *ro, int f, float r_n[3])
 {
@@ -82,7 +86,7 @@ static void filter_fn(const struct RTCFilterFunctionNArguments *args)
   const int opaque = ctx->opaque ? ctx->opaque(&h, ctx->user) : 1;
 
   /* Store the hit; when full keep the nearest ones (replace the farthest). */
-  if (ctx->tothit < RAY_MAX_HITS) {
+  if (ctx->tothit < RAY_RAW_HITS) {
     ctx->hits[ctx->tothit++] = h;
   }
   else {
@@ -122,8 +126,10 @@ static int share_vertex(const RayObject *ro, int f1, int f2)
  * the edge; their t differ only by rounding (a few ulps). */
 #define EDGE_MERGE_REL_EPS 1e-5f
 
-int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
-                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow)
+/* The Embree query: every report in (tmin, tend], sorted; returns the count.
+ * `opaque` NULL accepts (stops at) nothing when `all` is set. */
+static int facelist_raw(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                        float tmax, RayOpaqueFn opaque, void *user, RayHit *raw, int *r_overflow)
 {
   FilterContext ctx;
   rtcInitIntersectContext(&ctx.base);
@@ -131,7 +137,7 @@ int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], f
   ctx.dir = dir;
   ctx.opaque = opaque;
   ctx.user = user;
-  ctx.hits = hits;
+  ctx.hits = raw;
   ctx.tothit = 0;
   ctx.overflow = 0;
 
@@ -155,30 +161,125 @@ int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], f
   const float tend = rh.ray.tfar; /* nearest accepted (opaque) hit, or tmax */
   int n = 0;
   for (int i = 0; i < ctx.tothit; i++) {
-    if (hits[i].t <= tend) hits[n++] = hits[i];
+    if (raw[i].t <= tend) raw[n++] = raw[i];
   }
-  qsort(hits, (size_t)n, sizeof(RayHit), hit_cmp);
+  qsort(raw, (size_t)n, sizeof(RayHit), hit_cmp);
+  *r_overflow = ctx.overflow;
+  return n;
+}
 
-  /* Merge duplicate reports (same triangle twice, or one edge/vertex
-   * crossing on neighbouring triangles) and cut after the first opaque hit. */
-  int m = 0;
+static int pass_all(const RayHit *h, void *user) { return 0; }
+
+static float same_t_eps(float t) { return EDGE_MERGE_REL_EPS * fmaxf(fabsf(t), 1.0f); }
+
+/* A ray through a vertex or edge where Embree reports some of the triangles
+ * around it, or triangles facing both ways: it grazes the mesh or crosses
+ * it.  Settle it by asking whether the points just before and just after
+ * the crossing are inside the mesh, each by counting crossings along a ray in
+ * a fixed generic direction (no mesh edge lines up with it but by chance).
+ * Returns +1 (enters), -1 (leaves) or 0 (graze). */
+static int inside_object(const RayTracer *rt, const float p[3], int object)
+{
+  static const float generic[3] = {0.52186f, 0.31750f, 0.79174f};
+  RayHit raw[RAY_RAW_HITS];
+  int ovf;
+  const int n = facelist_raw(rt, p, generic, 0.0f, 1e30f, pass_all, NULL, raw, &ovf);
+  int net = 0;
   for (int i = 0; i < n; i++) {
-    const RayHit *h = &hits[i];
-    int dup = 0;
-    for (int j = m - 1; j >= 0; j--) {
-      const RayHit *p = &hits[j];
-      if (h->t - p->t > EDGE_MERGE_REL_EPS * fmaxf(fabsf(h->t), 1.0f)) break;
-      if (p->object == h->object && p->entering == h->entering &&
-          (p->face == h->face || share_vertex(&rt->objects[h->object], p->face, h->face))) {
-        dup = 1;
-        break;
+    if (raw[i].object == object) net += raw[i].entering ? -1 : 1;
+  }
+  return net > 0;
+}
+
+static int probe_crossing(const RayTracer *rt, const float orig[3], const float dir[3], float t0,
+                          float t1, int object)
+{
+  /* just outside the cluster's span [t0, t1] */
+  const float eps = 0.5f * same_t_eps(t1);
+  float before[3], after[3];
+  for (int k = 0; k < 3; k++) {
+    before[k] = orig[k] + dir[k] * (t0 - eps);
+    after[k] = orig[k] + dir[k] * (t1 + eps);
+  }
+  return inside_object(rt, after, object) - inside_object(rt, before, object);
+}
+
+/* Barycentrics this close to 0 put a hit on an edge or vertex of its
+ * triangle, where Embree may report some of the triangles around it and not
+ * others: such crossings are settled by probe_crossing.  Generic rays land
+ * there with probability ~1e-3; rays aimed at vertices (rounding ~3e-5) always. */
+#define BARY_EDGE_EPS 1e-4f
+
+static int on_boundary(const RayHit *h)
+{
+  return h->u < BARY_EDGE_EPS || h->v < BARY_EDGE_EPS || 1.0f - h->u - h->v < BARY_EDGE_EPS;
+}
+
+/* Whether raw report j belongs to the crossing cluster members[0..k-1]. */
+static int joins_cluster(const RayTracer *rt, const RayHit *raw, const int *members, int k, int j)
+{
+  const RayHit *h = &raw[j];
+  for (int i = 0; i < k; i++) {
+    const RayHit *p = &raw[members[i]];
+    if (p->object == h->object &&
+        (p->face == h->face || share_vertex(&rt->objects[h->object], p->face, h->face)))
+      return 1;
+  }
+  return 0;
+}
+
+int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow)
+{
+  RayHit raw[RAY_RAW_HITS];
+  unsigned char used[RAY_RAW_HITS];
+  int overflow;
+  const int n = facelist_raw(rt, orig, dir, tmin, tmax, opaque, user, raw, &overflow);
+  memset(used, 0, (size_t)n);
+
+  /* Merge the reports of one crossing: the same triangle twice, or an edge
+   * or vertex crossing reported on each triangle around it.  When those
+   * triangles face both ways the ray grazes or crosses: probe_crossing
+   * decides.  Then cut after the first opaque hit. */
+  int m = 0;
+  int members[RAY_RAW_HITS];
+  for (int i = 0; i < n; i++) {
+    if (used[i]) continue;
+    int k = 0, enter = 0, leave = 0;
+    members[k++] = i;
+    used[i] = 1;
+    for (int j = i + 1; j < n && raw[j].t - raw[i].t <= same_t_eps(raw[i].t); j++) {
+      if (!used[j] && joins_cluster(rt, raw, members, k, j)) {
+        members[k++] = j;
+        used[j] = 1;
       }
     }
-    if (dup) continue;
-    hits[m++] = *h;
-    if (!opaque || opaque(h, user)) break;
+    int boundary = 0;
+    for (int c = 0; c < k; c++) {
+      if (raw[members[c]].entering) enter = 1;
+      else leave = 1;
+      boundary |= on_boundary(&raw[members[c]]);
+    }
+    RayHit h = raw[i];
+    if ((enter && leave) || boundary) {
+      const int net = probe_crossing(rt, orig, dir, raw[i].t, raw[members[k - 1]].t, raw[i].object);
+      if (net == 0) continue;
+      h.entering = net > 0;
+      for (int c = 0; c < k; c++) {
+        if (raw[members[c]].entering == h.entering) {
+          h = raw[members[c]];
+          break;
+        }
+      }
+    }
+    if (m == RAY_MAX_HITS) {
+      overflow++;
+      continue;
+    }
+    hits[m++] = h;
+    if (!opaque || opaque(&h, user)) break;
   }
-  if (r_overflow) *r_overflow = ctx.overflow;
+  if (r_overflow) *r_overflow = overflow;
   return m;
 }
 
