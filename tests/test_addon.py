@@ -98,8 +98,9 @@ def _cases(out):
 
 
 def test_error_paths_reported_without_crash(tmp_path):
-    rc, out = R.script("addon_errors.py", tmp_path, tmp_path)
-    assert "ADDON_TEST OK" in out
+    # Blender ends with status 1 after a render reported an error: not a crash.
+    rc, out = R.script("addon_errors.py", tmp_path, tmp_path, check=False)
+    assert rc in (0, 1) and "ADDON_TEST OK" in out, out[-3000:]
     c = _cases(out)
     build = "scons -Q -j2"
     assert "BI_CLOUDS error: BI Clouds render library not found" in c["missing_lib"]
