@@ -133,3 +133,37 @@ def test_missing_library_command_line_exr(tmp_path):
     assert "BI_CLOUDS error: BI Clouds render library not found" in out
     assert "not available" not in out  # the add-on was enabled before the file loaded
     assert "Segmentation" not in out
+
+
+def test_cancel_stops_within_half_a_second(tmp_path):
+    """SIGINT is Blender's Esc in background mode (test_break); the engine
+    polls it through the library's cancel callback."""
+    import signal
+    import time
+    args = [R.BLENDER, "-b", "--factory-startup", "--addons", "bi_clouds",
+            "--python-exit-code", "1", "--python",
+            os.path.join(R.BLENDER_DIR, "addon_cancel.py"), "--", "800"]
+    p = subprocess.Popen(args, env=R.blender_env(tmp_path), stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True, bufsize=1, cwd=str(tmp_path))
+    out, t_sig, t_done = [], None, None
+    try:
+        for line in p.stdout:
+            out.append(line)
+            if t_sig is None and "BI Clouds: rendering" in line:
+                time.sleep(1.0)
+                t_sig = time.perf_counter()
+                p.send_signal(signal.SIGINT)
+            if line.startswith("BI_CLOUDS: cancelled after"):
+                t_done = time.perf_counter()
+            if line.startswith(R.ENGINE_LINE):
+                break
+        p.wait(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    text = "".join(out)
+    assert t_sig is not None, text[-3000:]
+    assert t_done is not None, "render was not cancelled:\n" + text[-3000:]
+    print(f"cancel latency {t_done - t_sig:.3f} s")
+    assert t_done - t_sig < 0.5, f"cancel took {t_done - t_sig:.3f} s"
+    assert R.lines(text, "BI_CLOUDS stats: ")
