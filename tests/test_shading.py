@@ -10,7 +10,8 @@ import pytest
 
 import relib
 
-PROGRAMS = ["test_shade_shaders", "test_shade_lamps", "test_qmc", "test_shade_shadow"]
+PROGRAMS = ["test_shade_shaders", "test_shade_lamps", "test_qmc", "test_shade_shadow",
+            "test_shade_halo"]
 
 
 @pytest.mark.parametrize("name", PROGRAMS)
