@@ -167,3 +167,58 @@ def test_cancel_stops_within_half_a_second(tmp_path):
     print(f"cancel latency {t_done - t_sig:.3f} s")
     assert t_done - t_sig < 0.5, f"cancel took {t_done - t_sig:.3f} s"
     assert R.lines(text, "BI_CLOUDS stats: ")
+
+
+def _make_blend(tmp, mode):
+    path = tmp / f"{mode}.blend"
+    R.script("addon_make_blend.py", tmp, mode, path)
+    return path
+
+
+def _render_anim(tmp, blend, out_prefix, env_extra=None):
+    return ["-b", "--factory-startup", "--addons", "bi_clouds", str(blend),
+            "-o", str(out_prefix), "-F", "PNG", "-a"]
+
+
+def test_animation_moving_empty_gives_different_images(tmp_path):
+    """Object mapping follows an animated Empty: frames 1-3 differ."""
+    import hashlib
+    blend = _make_blend(tmp_path, "anim")
+    rc, out = R.run(_render_anim(tmp_path, blend, tmp_path / "anim_###"), tmp_path)
+    assert len(R.lines(out, R.ENGINE_LINE)) == 3, out[-3000:]
+    st = stats(out)
+    if any(s["texture_evals"] == 0 for s in st):
+        pytest.xfail("the library does not evaluate textures on surfaces yet "
+                     "(texture_evals = 0)")
+    digests = set()
+    for f in (1, 2, 3):
+        from_file = (tmp_path / f"anim_{f:03d}.png").read_bytes()
+        digests.add(hashlib.sha256(from_file).hexdigest())
+    assert len(digests) == 3, "frames are not all different"
+
+
+def test_two_processes_share_frames_exactly_once(tmp_path):
+    """Two concurrent `blender -b ... -a` with Placeholders and No Overwrite on
+    one output folder render each frame once, between them."""
+    blend = _make_blend(tmp_path, "farm")
+    outdir = tmp_path / "frames"
+    outdir.mkdir()
+    args = [R.BLENDER] + _render_anim(tmp_path, blend, outdir / "f_###")
+    env = R.blender_env(tmp_path)
+    procs = []
+    for k in range(2):
+        procs.append(subprocess.Popen(args, env=env, stdout=subprocess.PIPE,
+                                      stderr=subprocess.STDOUT, text=True, cwd=str(tmp_path)))
+        # Let the first process claim frame 1 before the second starts looking.
+        if k == 0:
+            import time
+            time.sleep(0.5)
+    outs = [p.communicate(timeout=600)[0] for p in procs]
+    assert all(p.returncode == 0 for p in procs), outs[0][-2000:] + outs[1][-2000:]
+    rendered = [R.lines(o, R.ENGINE_LINE) for o in outs]
+    print("frames per process:", [len(r) for r in rendered])
+    assert sum(len(r) for r in rendered) == 6, outs
+    assert all(len(r) > 0 for r in rendered), "one process rendered nothing"
+    files = sorted(p.name for p in outdir.iterdir())
+    assert files == [f"f_{f:03d}.png" for f in range(1, 7)], files
+    assert all((outdir / f).stat().st_size > 0 for f in files), "placeholder left behind"

@@ -129,6 +129,50 @@ same(sc.get(capi.SETTINGS, 0, "osa"), 11, what="osa")
 same(sc.get(capi.SETTINGS, 0, "resolution_x"), 64, what="resx")
 sc.free()
 
+# Textures: every C texture field with a Blender attribute of that name is
+# exported with Blender's value; the colour ramp through the floats fields.
+tex = bpy.data.textures.new("Puff", "CLOUDS")
+tex.noise_scale, tex.noise_depth, tex.noise_basis = 0.7, 4, "IMPROVED_PERLIN"
+tex.contrast, tex.intensity = 1.3, 0.9
+tex.use_color_ramp = True
+tex.color_ramp.elements.new(0.4).color = (0.2, 0.3, 0.4, 0.5)
+slot = m2.bi_clouds.texture_slots.add()
+slot.texture = tex
+slot.texture_coords = "OBJECT"
+slot.object = bpy.data.objects["Holder1"]
+slot.map_alpha = "NEGATIVE"
+slot.alpha_factor = 0.25
+slot.scale = (2, 3, 4)
+m2.update_tag()
+dg = bpy.context.evaluated_depsgraph_get()
+sc2, info2 = export.export_scene(dg)
+ti = sc2.find(capi.TEXTURE, "Puff")
+check(ti >= 0 and info2["textures"] == 1, "texture exported")
+compared = 0
+for field, (kind, doc) in sc2.fields(capi.TEXTURE).items():
+    if field.startswith("color_ramp_") or not hasattr(tex, field):
+        continue
+    v, c = getattr(tex, field), sc2.get(capi.TEXTURE, ti, field)
+    if isinstance(v, str):
+        check(v == c, f"texture {field}: {v} != {c}")
+    else:
+        same(c, float(v), 1e-6, f"texture {field}")
+    compared += 1
+check(compared >= 8, f"only {compared} texture fields compared")
+n = len(tex.color_ramp.elements)
+same(sc2.get(capi.TEXTURE, ti, "color_ramp_positions", n), [e.position for e in tex.color_ramp.elements], 1e-6, "ramp positions")
+same(sc2.get(capi.TEXTURE, ti, "color_ramp_colors", 4 * n), [c for e in tex.color_ramp.elements for c in e.color], 1e-6, "ramp colours")
+check(sc2.get(capi.TEXTURE, ti, "color_ramp_interpolation") == tex.color_ramp.interpolation, "ramp interp")
+mt = sc2.find(capi.MATERIAL, "Blue") * capi.MAX_MTEX
+check(sc2.get(capi.MTEX, mt, "texture") == "Puff", "slot texture")
+check(sc2.get(capi.MTEX, mt, "texture_coords") == "OBJECT", "slot texco")
+check(sc2.get(capi.MTEX, mt, "object") == "Holder1", "slot object")
+same(sc2.get(capi.MTEX, mt, "map_alpha"), -1, what="map_alpha negative")
+same(sc2.get(capi.MTEX, mt, "alpha_factor"), 0.25, what="alpha factor")
+same(sc2.get(capi.MTEX, mt, "scale"), (2, 3, 4), what="slot size")
+print(f"texture fields compared: {compared}")
+sc2.free()
+
 
 def camera_check(label, w, h, cam_setup, asp=(1, 1)):
     s.render.resolution_x, s.render.resolution_y = w, h

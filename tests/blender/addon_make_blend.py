@@ -1,0 +1,46 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Save a .blend for command-line render tests: `-- anim <path>`: a cube whose
+Clouds texture uses Object coordinates of an Empty that moves over frames
+1-3; `-- farm <path>`: 6 frames of a slowish scene with Placeholders and No
+Overwrite, for concurrent `blender -b -a` processes."""
+import os
+import sys
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(__file__))
+from addon_lib import args, base_scene, done  # noqa: E402
+
+mode, path = args()[:2]
+s = base_scene(48, 36)
+cube = bpy.data.objects["Cube"]
+m = bpy.data.materials.new("Textured")
+cube.data.materials.append(m)
+if mode == "anim":
+    empty = bpy.data.objects.new("Mover", None)
+    s.collection.objects.link(empty)
+    for f, x in ((1, 0.0), (2, 0.6), (3, 1.2)):
+        empty.location = (x, 0.3 * x, 0.0)
+        empty.keyframe_insert("location", frame=f)
+    tex = bpy.data.textures.new("Puff", "CLOUDS")
+    tex.noise_scale = 0.4
+    slot = m.bi_clouds.texture_slots.add()
+    slot.texture = tex
+    slot.texture_coords = "OBJECT"
+    slot.object = empty
+    slot.color = (1.0, 0.5, 0.0)
+    s.frame_start, s.frame_end = 1, 3
+elif mode == "farm":
+    s.render.resolution_x, s.render.resolution_y = 160, 120
+    s.bi_clouds.use_osa = True
+    s.bi_clouds.osa_samples = "16"
+    m.bi_clouds.ztransp = True
+    m.bi_clouds.alpha = 0.05
+    arr = cube.modifiers.new("layers", "ARRAY")
+    arr.count = 30
+    arr.relative_offset_displace = (0.02, 0, 0)
+    s.frame_start, s.frame_end = 1, 6
+    s.render.use_placeholder = True
+    s.render.use_overwrite = False
+bpy.ops.wm.save_as_mainfile(filepath=path)
+done()

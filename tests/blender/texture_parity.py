@@ -1,0 +1,155 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+# Runs inside Blender 3.4:  blender -b --factory-startup --python tests/blender/texture_parity.py -- out.json
+# Creates many BI texture configurations with bpy.data.textures.new, evaluates each with
+# Texture.evaluate at a fixed set of points (negative and large coordinates included) and
+# writes {"configs": [{"name", "type", "props", "ramp", "points", "values"}]} as JSON.
+# The C program tests/c/test_texture_parity.c sets the same configurations through the
+# RE_scene API and compares.
+import json
+import random
+import sys
+
+import bpy
+
+BASES = ['BLENDER_ORIGINAL', 'ORIGINAL_PERLIN', 'IMPROVED_PERLIN', 'VORONOI_F1', 'VORONOI_F2',
+         'VORONOI_F3', 'VORONOI_F4', 'VORONOI_F2_F1', 'VORONOI_CRACKLE', 'CELL_NOISE']
+
+
+def points(seed, n_small=150, n_mid=40, n_large=30):
+    rnd = random.Random(seed)
+    pts = [[rnd.uniform(-2, 2) for _ in range(3)] for _ in range(n_small)]
+    pts += [[rnd.uniform(-20, 20) for _ in range(3)] for _ in range(n_mid)]
+    pts += [[rnd.uniform(-1000, 1000) for _ in range(3)] for _ in range(n_large)]
+    pts += [[0.0, 0.0, 0.0], [1.0, -1.0, 0.5], [-0.75, 0.25, 2.0]]
+    return pts
+
+
+def configs():
+    out = []
+
+    def add(name, ttype, props=None, ramp=None):
+        out.append({"name": name, "type": ttype, "props": props or {}, "ramp": ramp})
+
+    for b in BASES:
+        for d in (0, 1, 2, 3, 6):
+            add(f"clouds_{b}_d{d}", 'CLOUDS', {"noise_basis": b, "noise_depth": d})
+        add(f"clouds_{b}_hard", 'CLOUDS', {"noise_basis": b, "noise_type": 'HARD_NOISE',
+                                           "noise_depth": 2})
+        add(f"clouds_{b}_size1.3", 'CLOUDS', {"noise_basis": b, "noise_scale": 1.3,
+                                              "noise_depth": 1})
+        add(f"clouds_{b}_color", 'CLOUDS', {"noise_basis": b, "cloud_type": 'COLOR',
+                                            "noise_depth": 2, "saturation": 1.4,
+                                            "factor_red": 0.7, "factor_blue": 1.3})
+        add(f"wood_{b}", 'WOOD', {"noise_basis": b, "wood_type": 'RINGNOISE', "turbulence": 3.0})
+        add(f"marble_{b}", 'MARBLE', {"noise_basis": b, "noise_depth": 3})
+        add(f"stucci_{b}", 'STUCCI', {"noise_basis": b, "stucci_type": 'WALL_IN'})
+        add(f"musgrave_fbm_{b}", 'MUSGRAVE', {"noise_basis": b, "musgrave_type": 'FBM',
+                                              "octaves": 3.5})
+        add(f"distnoise_{b}", 'DISTORTED_NOISE', {"noise_basis": b,
+                                                   "noise_distortion": 'IMPROVED_PERLIN',
+                                                   "distortion": 2.0})
+        add(f"distnoise_dist_{b}", 'DISTORTED_NOISE', {"noise_distortion": b,
+                                                        "distortion": 1.5})
+    for s in (0.05, 0.25, 1.0, 2.0):
+        add(f"clouds_size{s}", 'CLOUDS', {"noise_scale": s, "noise_basis": 'IMPROVED_PERLIN'})
+    for bri, con in ((1.2, 1.0), (0.7, 2.5), (1.0, 0.3), (1.5, 4.0)):
+        add(f"clouds_bricont_{bri}_{con}", 'CLOUDS', {"intensity": bri, "contrast": con})
+        add(f"clouds_bricont_noclamp_{bri}_{con}", 'CLOUDS',
+            {"intensity": bri, "contrast": con, "use_clamp": False})
+    for prog in ('LINEAR', 'QUADRATIC', 'EASING', 'DIAGONAL', 'SPHERICAL', 'QUADRATIC_SPHERE',
+                 'RADIAL'):
+        for flip in ('HORIZONTAL', 'VERTICAL'):
+            add(f"blend_{prog}_{flip}", 'BLEND', {"progression": prog, "use_flip_axis": flip})
+    for wt in ('BANDS', 'RINGS', 'BANDNOISE', 'RINGNOISE'):
+        for w in ('SIN', 'SAW', 'TRI'):
+            add(f"wood_{wt}_{w}", 'WOOD', {"wood_type": wt, "noise_basis_2": w})
+    add("wood_hard", 'WOOD', {"wood_type": 'BANDNOISE', "noise_type": 'HARD_NOISE'})
+    for mt in ('SOFT', 'SHARP', 'SHARPER'):
+        for w in ('SIN', 'SAW', 'TRI'):
+            add(f"marble_{mt}_{w}", 'MARBLE', {"marble_type": mt, "noise_basis_2": w})
+    add("marble_hard", 'MARBLE', {"noise_type": 'HARD_NOISE', "turbulence": 8.0})
+    for d in range(0, 11):
+        add(f"magic_d{d}", 'MAGIC', {"noise_depth": d, "turbulence": 3.0 + d})
+    add("magic_bricont", 'MAGIC', {"intensity": 1.3, "contrast": 0.6, "saturation": 0.5})
+    for st in ('PLASTIC', 'WALL_IN', 'WALL_OUT'):
+        add(f"stucci_{st}", 'STUCCI', {"stucci_type": st})
+        add(f"stucci_{st}_hard", 'STUCCI', {"stucci_type": st, "noise_type": 'HARD_NOISE',
+                                            "turbulence": 20.0})
+    for mg in ('MULTIFRACTAL', 'RIDGED_MULTIFRACTAL', 'HYBRID_MULTIFRACTAL', 'FBM',
+               'HETERO_TERRAIN'):
+        add(f"musgrave_{mg}", 'MUSGRAVE', {"musgrave_type": mg})
+        add(f"musgrave_{mg}_params", 'MUSGRAVE',
+            {"musgrave_type": mg, "dimension_max": 0.6, "lacunarity": 2.5, "octaves": 4.3,
+             "offset": 0.8, "gain": 1.7, "noise_intensity": 0.8, "noise_basis": 'IMPROVED_PERLIN'})
+        add(f"musgrave_{mg}_noclamp", 'MUSGRAVE',
+            {"musgrave_type": mg, "octaves": 5.0, "use_clamp": False})
+    for metric in ('DISTANCE', 'DISTANCE_SQUARED', 'MANHATTAN', 'CHEBYCHEV', 'MINKOVSKY_HALF',
+                   'MINKOVSKY_FOUR', 'MINKOVSKY'):
+        for cm in ('INTENSITY', 'POSITION', 'POSITION_OUTLINE', 'POSITION_OUTLINE_INTENSITY'):
+            add(f"voronoi_{metric}_{cm}", 'VORONOI',
+                {"distance_metric": metric, "color_mode": cm, "weight_1": 0.8,
+                 "weight_2": -0.4, "weight_3": 0.3, "weight_4": 0.1,
+                 "minkovsky_exponent": 1.7})
+    add("voronoi_default", 'VORONOI', {})
+    add("voronoi_scaled", 'VORONOI', {"noise_scale": 0.7, "noise_intensity": 1.5,
+                                      "use_clamp": False})
+    ramp_elems = [[0.1, 1.0, 0.0, 0.0, 0.2], [0.35, 0.0, 1.0, 0.0, 1.0],
+                  [0.6, 0.0, 0.0, 1.0, 0.5], [0.9, 1.0, 1.0, 0.0, 0.9]]
+    for ip in ('LINEAR', 'EASE', 'B_SPLINE', 'CARDINAL', 'CONSTANT'):
+        add(f"ramp_{ip}", 'CLOUDS', {"noise_basis": 'IMPROVED_PERLIN', "noise_scale": 0.6,
+                                     "contrast": 2.0},
+            {"interpolation": ip, "elements": ramp_elems})
+        add(f"ramp2_{ip}", 'BLEND', {}, {"interpolation": ip,
+                                         "elements": [[0.3, 0.2, 0.4, 0.6, 0.0],
+                                                      [0.7, 0.9, 0.1, 0.3, 1.0]]})
+        add(f"ramp1_{ip}", 'BLEND', {"progression": 'EASING'},
+            {"interpolation": ip, "elements": [[0.5, 0.2, 0.4, 0.6, 0.7]]})
+    add("ramp_default", 'MARBLE', {}, {"interpolation": 'LINEAR', "elements": None})
+    add("ramp_voronoi_col", 'VORONOI', {"color_mode": 'POSITION'},
+        {"interpolation": 'LINEAR', "elements": ramp_elems})
+    return out
+
+
+def apply(tex, c):
+    for k, v in c["props"].items():
+        setattr(tex, k, v)
+    r = c["ramp"]
+    if r is not None:
+        tex.use_color_ramp = True
+        cr = tex.color_ramp
+        cr.interpolation = r["interpolation"]
+        els = r["elements"]
+        if els is not None:
+            while len(cr.elements) > 1:
+                cr.elements.remove(cr.elements[-1])
+            cr.elements[0].position = els[0][0]
+            cr.elements[0].color = els[0][1:]
+            for e in els[1:]:
+                ne = cr.elements.new(e[0])
+                ne.color = e[1:]
+
+
+def main():
+    argv = sys.argv[sys.argv.index('--') + 1:]
+    res = []
+    for i, c in enumerate(configs()):
+        tex = bpy.data.textures.new(c["name"], c["type"])
+        apply(tex, c)
+        pts = points(i)
+        vals = [list(tex.evaluate(p)) for p in pts]
+        c["points"] = pts
+        c["values"] = vals
+        res.append(c)
+        bpy.data.textures.remove(tex)
+    # Noise: random per call; its statistics over many calls
+    noise = []
+    for d in (2,):  # NoiseTexture exposes no noise_depth: Blender's default 2
+        tex = bpy.data.textures.new("noise", 'NOISE')
+        vals = [tex.evaluate((0.1 * k, 0.3, -0.2))[3] for k in range(20000)]
+        noise.append({"depth": d, "values": vals})
+        bpy.data.textures.remove(tex)
+    with open(argv[0], "w") as f:
+        json.dump({"configs": res, "noise": noise}, f)
+
+
+main()
