@@ -51,6 +51,8 @@ static uint16_t float_to_half(float f)
   return (uint16_t)(sign | h);
 }
 
+#define HALF_MAX 65504.0f
+
 typedef struct ExrChannel {
   char name[96];
   void *plane; /* width * height values, top row first */
@@ -79,7 +81,8 @@ static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, int half, c
         const float *src = &pass->rect[(size_t)(h - 1 - y) * w * pass->channels];
         for (int x = 0; x < w; x++) {
           const float v = src[(size_t)x * pass->channels + c];
-          if (half) ((uint16_t *)ch->plane)[(size_t)y * w + x] = float_to_half(v);
+          /* half's largest finite value: no Inf reaches a file (sky depth 1e10) */
+          if (half) ((uint16_t *)ch->plane)[(size_t)y * w + x] = float_to_half(fminf(fmaxf(v, -HALF_MAX), HALF_MAX));
           else ((float *)ch->plane)[(size_t)y * w + x] = v;
         }
       }
