@@ -11,7 +11,7 @@ import pytest
 import relib
 
 PROGRAMS = ["test_shade_shaders", "test_shade_lamps", "test_qmc", "test_shade_shadow",
-            "test_shade_halo"]
+            "test_shade_halo", "test_shade_surface"]
 
 
 @pytest.mark.parametrize("name", PROGRAMS)
