@@ -21,6 +21,10 @@ typedef struct ShadeInput {
   float local[3];       /* object-space position */
   const Material *ma;
   const MaterialRen *mr;
+  /* shade_surface scratch: the Orco texture space of the last mesh shaded,
+   * cached per thread (mesh id + 1; 0 = none yet, as calloc leaves it) */
+  int texspace_mesh1;
+  float texspace_loc[3], texspace_size[3];
 } ShadeInput;
 
 /* Shade the surface hit in shi: straight colour in r_col[0..2], alpha in

@@ -7,13 +7,13 @@
  * with is the diffuse shader's value, visifac the lamp's falloff and spot
  * cone (lamp.c), shadow the ray-traced light fraction (shadow.c). */
 #include <math.h>
+#include <string.h>
 
 #include "shaders.h"
 #include "shadow.h"
 
 /* The material values shading uses, after textures (BI's ShadeInput r, g, b,
- * alpha, emit, refl, spec, har, amb).  TEXTURE HOOK: the texture stack
- * blends into these. */
+ * alpha, emit, refl, spec, har, amb). */
 typedef struct SurfaceChannels {
   float col[3], spec_col[3];
   float alpha, emit, ref, spec, amb;
@@ -37,6 +37,60 @@ static void channels_init(const Material *ma, SurfaceChannels *ch)
   ch->spec = ma->spec;
   ch->amb = ma->amb;
   ch->hard = (float)ma->hard;
+}
+
+/* Texture coordinates of the hit (Orco, Global, Normal, Window; no UVs on
+ * our meshes) and the stack blended into ch (texture.h, tex_stack_eval). */
+static void shade_textures(ShadeInput *shi, SurfaceChannels *ch)
+{
+  const RE_Render *re = shi->re;
+  const TexStack *st = shi->mr->stack;
+  const unsigned flags = tex_stack_flags(st);
+  TexInput in;
+  memset(&in, 0, sizeof(in));
+  for (int k = 0; k < 3; k++) {
+    in.glob[k] = shi->co[k];
+    in.normal[k] = shi->ng[k];
+  }
+  if ((flags & TEX_NEEDS_ORCO) && shi->hit != NULL) {
+    const Object *ob = scene_data(re->scene, RE_DATA_OBJECT, shi->hit->object);
+    if (ob != NULL && ob->mesh_id >= 0) {
+      if (shi->texspace_mesh1 != ob->mesh_id + 1) {
+        tex_mesh_texspace(&SCENE_MESHES(re->scene)[ob->mesh_id], shi->texspace_loc,
+                          shi->texspace_size);
+        shi->texspace_mesh1 = ob->mesh_id + 1;
+      }
+      for (int k = 0; k < 3; k++) {
+        in.orco[k] = (shi->local[k] - shi->texspace_loc[k]) / shi->texspace_size[k];
+      }
+    }
+  }
+  if (flags & TEX_NEEDS_WINDOW) {
+    float jx = 0.5f, jy = 0.5f;
+    if (re->osa > 1 && shi->sample >= 0 && shi->sample < re->osa) {
+      jx = re->jit[shi->sample][0];
+      jy = re->jit[shi->sample][1];
+    }
+    in.window[0] = 2.0f * ((float)shi->px + jx) / (float)re->width - 1.0f;
+    in.window[1] = 2.0f * ((float)shi->py + jy) / (float)re->height - 1.0f;
+  }
+  TexChannels tc;
+  for (int k = 0; k < 3; k++) tc.col[k] = ch->col[k];
+  tc.alpha = ch->alpha;
+  tc.emit = ch->emit;
+  tc.ref = ch->ref;
+  tc.spec = ch->spec;
+  tc.hard = ch->hard;
+  tc.amb = ch->amb;
+  tex_stack_eval(st, &in, &tc);
+  shi->stats.texture_evals++;
+  for (int k = 0; k < 3; k++) ch->col[k] = tc.col[k];
+  ch->alpha = tc.alpha;
+  ch->emit = tc.emit;
+  ch->ref = tc.ref;
+  ch->spec = tc.spec;
+  ch->hard = tc.hard;
+  ch->amb = tc.amb;
 }
 
 /* Diffuse shader value for one lamp (before visifac, Ref, shadow).
@@ -111,9 +165,8 @@ void shade_surface(ShadeInput *shi, float r_col[4])
   SurfaceChannels ch;
   channels_init(ma, &ch);
 
-  /* TEXTURE HOOK: when shi->mr->stack is set, the texture engineer's
-   * tex_stack_eval() blends the mapped textures into ch (col, alpha, emit,
-   * ref, spec, hard, amb) here, before any lighting. */
+  /* textures blend into the channels before any lighting */
+  if (shi->mr != NULL && shi->mr->stack != NULL) shade_textures(shi, &ch);
 
   if (ma->shadeless) {
     for (int k = 0; k < 3; k++) r_col[k] = ch.col[k];
