@@ -75,6 +75,9 @@ def configs():
         add(f"stucci_{st}", 'STUCCI', {"stucci_type": st})
         add(f"stucci_{st}_hard", 'STUCCI', {"stucci_type": st, "noise_type": 'HARD_NOISE',
                                             "turbulence": 20.0})
+    add("stucci_bricont", 'STUCCI', {"intensity": 1.3, "contrast": 2.0})
+    add("stucci_bricont_noclamp", 'STUCCI', {"intensity": 1.3, "contrast": 2.0,
+                                             "use_clamp": False})
     for mg in ('MULTIFRACTAL', 'RIDGED_MULTIFRACTAL', 'HYBRID_MULTIFRACTAL', 'FBM',
                'HETERO_TERRAIN'):
         add(f"musgrave_{mg}", 'MUSGRAVE', {"musgrave_type": mg})

@@ -45,8 +45,7 @@ static int tex_clouds(const Tex *tex, const float v[3], TexResult *r)
     tex_bricont_rgb(tex, rgb);
     r->tr = rgb[0], r->tg = rgb[1], r->tb = rgb[2];
     r->ta = 1.0f;
-    r->tin = tex_bricont(tex, r->tin);
-    return TEX_RESULT_RGB;
+    return TEX_RESULT_RGB; /* the intensity of colour clouds gets no BRICONT (Blender) */
   }
   r->tin = tex_bricont(tex, r->tin);
   return TEX_RESULT_INT;
@@ -188,7 +187,7 @@ static int tex_stucci(const Tex *tex, const float v[3], TexResult *r)
   float tin = tex_noise_generic(sz, v[0], v[1], v[2] + ofs, h, b);
   if (tex->stucci_type == TEX_STUCCI_WALLOUT) tin = 1.0f - tin;
   if (tin < 0.0f) tin = 0.0f;
-  r->tin = tex_bricont(tex, tin);
+  r->tin = tin; /* Blender's Stucci has no BRICONT (measured: intensity/contrast ignored) */
   return TEX_RESULT_INT;
 }
 
@@ -280,8 +279,7 @@ static int tex_voronoi_type(const Tex *tex, const float v[3], TexResult *r)
   tex_bricont_rgb(tex, rgb);
   r->tr = rgb[0], r->tg = rgb[1], r->tb = rgb[2];
   r->ta = 1.0f;
-  r->tin = tex_bricont(tex, r->tin);
-  return TEX_RESULT_RGB;
+  return TEX_RESULT_RGB; /* colour modes: BRICONT on the colour only (Blender) */
 }
 
 static int tex_distnoise(const Tex *tex, const float v[3], TexResult *r)
