@@ -337,8 +337,96 @@ static void test_no_shadow_rays(void)
   CHECK(render_shadow_rays(1, 1, 1, 0) == 0, "receive_shadow 0: no shadow rays");
 }
 
-int main(void)
+/* ---- benchmark (not run by the tests): test_shade_shadow --bench [threads] ----
+ * Sphere (32 x 16 faces) on a plane under a soft point lamp, 320 x 240, OSA off,
+ * shadow samples 8 (64 rays): Constant QMC against Adaptive QMC. */
+static RE_Scene *bench_scene(const char *method, int threads)
 {
+  RE_Scene *sc = RE_scene_new();
+  RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "resolution_x", 320);
+  RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "resolution_y", 240);
+  RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "threads", threads);
+  /* camera at (0, -7, 3.5) looking at (0, 0, 0.6) */
+  const double ey = -7, ez = 3.5, ty = 0, tz = 0.6;
+  double fy = ty - ey, fz = tz - ez, fl = sqrt(fy * fy + fz * fz);
+  fy /= fl, fz /= fl;
+  float cm[16] = {1, 0, 0, 0, 0, (float)-fz, (float)-fy, (float)ey, 0, (float)fy, (float)-fz, (float)ez, 0, 0, 0, 1};
+  RE_scene_set_floatv(sc, RE_DATA_CAMERA, 0, "matrix", cm, 16);
+  ts_material(sc, "M");
+  ts_rect(sc, "Ground", -6, 6, -6, 6, 0, "M");
+  enum { SEG = 32, RINGS = 16 };
+  static float co[3 * (2 + SEG * (RINGS - 1))];
+  static int tris[3 * 2 * SEG * (RINGS - 1)];
+  int nv = 0, nt = 0;
+  co[nv++] = 0, co[nv++] = 0, co[nv++] = 2;
+  for (int i = 1; i < RINGS; i++)
+    for (int j = 0; j < SEG; j++) {
+      double th = M_PI * i / RINGS, ph = 2 * M_PI * j / SEG;
+      co[nv++] = (float)(sin(th) * cos(ph)), co[nv++] = (float)(sin(th) * sin(ph));
+      co[nv++] = (float)(1 + cos(th));
+    }
+  co[nv++] = 0, co[nv++] = 0, co[nv++] = 0;
+  const int last = nv / 3 - 1, base = 1 + (RINGS - 2) * SEG;
+  for (int j = 0; j < SEG; j++) tris[nt++] = 0, tris[nt++] = 1 + j, tris[nt++] = 1 + (j + 1) % SEG;
+  for (int i = 0; i < RINGS - 2; i++)
+    for (int j = 0; j < SEG; j++) {
+      int a = 1 + i * SEG + j, b = a + SEG, a1 = 1 + i * SEG + (j + 1) % SEG, b1 = a1 + SEG;
+      tris[nt++] = a, tris[nt++] = b, tris[nt++] = b1, tris[nt++] = a, tris[nt++] = b1, tris[nt++] = a1;
+    }
+  for (int j = 0; j < SEG; j++) tris[nt++] = base + j, tris[nt++] = last, tris[nt++] = base + (j + 1) % SEG;
+  int me = RE_scene_add(sc, RE_DATA_MESH, "Ball");
+  RE_scene_set_mesh(sc, me, nv / 3, co, nt / 3, tris, NULL);
+  int ob = RE_scene_add(sc, RE_DATA_OBJECT, "Ball");
+  RE_scene_set_string(sc, RE_DATA_OBJECT, ob, "mesh", "Ball");
+  const char *mn = "M";
+  RE_scene_set_object_materials(sc, ob, 1, &mn);
+  int la = ts_lamp(sc, "Lamp", "LOCAL", 3, -2, 5);
+  RE_scene_set_float(sc, RE_DATA_LAMP, la, "use_shadow", 1);
+  RE_scene_set_float(sc, RE_DATA_LAMP, la, "shadow_soft_size", 1.0);
+  RE_scene_set_float(sc, RE_DATA_LAMP, la, "shadow_ray_samples", 8);
+  RE_scene_set_string(sc, RE_DATA_LAMP, la, "shadow_ray_sample_method", method);
+  return sc;
+}
+
+static int bench(int threads)
+{
+  const char *methods[2] = {"CONSTANT_QMC", "ADAPTIVE_QMC"};
+  float *img[2];
+  uint64_t rays[2];
+  for (int m = 0; m < 2; m++) {
+    RE_Scene *sc = bench_scene(methods[m], threads);
+    RE_Render *re = ts_render_new(sc);
+    RE_Callbacks cb = {0};
+    RE_render_frame(re, &cb);
+    RE_Stats st;
+    RE_render_stats(re, &st);
+    int ch;
+    const float *px = RE_render_pass(re, "Combined", &ch);
+    img[m] = malloc(sizeof(float) * 4 * 320 * 240);
+    memcpy(img[m], px, sizeof(float) * 4 * 320 * 240);
+    rays[m] = st.shadow_rays;
+    printf("%-13s threads %d: %9llu shadow rays in %.3f s render = %.2f M rays/s (whole render time)\n",
+           methods[m], st.threads, (unsigned long long)st.shadow_rays, st.time_render,
+           st.shadow_rays / st.time_render * 1e-6);
+    RE_render_free(re);
+    RE_scene_free(sc);
+  }
+  double sum = 0, mx = 0;
+  for (int i = 0; i < 320 * 240; i++) {
+    double d = fabs(img[0][4 * i] - img[1][4 * i]);
+    sum += d;
+    if (d > mx) mx = d;
+  }
+  printf("Adaptive QMC casts %.1f%% of Constant QMC's rays (saves %.1f%%); image difference: mean %.5f max %.4f\n",
+         100.0 * rays[1] / rays[0], 100.0 - 100.0 * rays[1] / rays[0], sum / (320 * 240), mx);
+  free(img[0]);
+  free(img[1]);
+  return 0;
+}
+
+int main(int argc, char **argv)
+{
+  if (argc > 1 && strcmp(argv[1], "--bench") == 0) return bench(argc > 2 ? atoi(argv[2]) : 0);
   test_penumbra();
   test_adaptive();
   test_transparent();
