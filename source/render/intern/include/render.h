@@ -38,8 +38,9 @@ struct RE_Render {
   MaterialRen *mats;   /* one per scene material, then the default material at [totmat] */
   int totmat;
   Material default_material;
-  LampRen *lamps;
+  LampRen *lamps;      /* lamps that give light (dark ones are dropped) */
   int totlamp;
+  struct HaloSet *halos; /* NULL when the scene has no halos */
   /* OSA */
   int osa;              /* samples per pixel (1 when OSA is off) */
   float jit[16][2];     /* sample positions in the pixel, 0..1 */

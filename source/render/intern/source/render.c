@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "halo.h"
 #include "osa.h"
 #include "props.h"
 #include "sample.h"
@@ -91,8 +92,28 @@ RE_Render *RE_render_new(RE_Scene *scene)
     RE_render_free(re);
     return NULL;
   }
-  for (int m = 0; m < re->totmat; m++) re->mats[m].ma = &SCENE_MATERIALS(scene)[m];
+  for (int m = 0; m < re->totmat; m++) {
+    MaterialRen *mr = &re->mats[m];
+    int failed = 0;
+    mr->ma = &SCENE_MATERIALS(scene)[m];
+    mr->stack = tex_stack_compile(scene, mr->ma, &failed);
+    if (failed) {
+      RE_render_free(re);
+      return NULL;
+    }
+  }
   re->mats[re->totmat].ma = &re->default_material;
+
+  const int totlamp = scene->lists[RE_DATA_LAMP].count;
+  re->lamps = calloc((size_t)totlamp + 1, sizeof(LampRen));
+  if (!re->lamps) {
+    scene_error(scene, RE_ERROR_NOMEM, "out of memory preparing lamps");
+    RE_render_free(re);
+    return NULL;
+  }
+  for (int l = 0; l < totlamp; l++) {
+    if (lamp_prepare(re, &SCENE_LAMPS(scene)[l], &re->lamps[re->totlamp])) re->totlamp++;
+  }
 
   re->tracer = ray_build(scene);
   if (!re->tracer) {
@@ -104,6 +125,14 @@ RE_Render *RE_render_new(RE_Scene *scene)
   re->osa = use_osa ? re->rs->osa : 1;
   osa_jitter(re->osa, re->jit);
   if (use_osa) osa_filter_table(re->rs->filter, re->rs->filter_size, re->osa, re->jit, re->filt);
+
+  int nomem = 0;
+  re->halos = halo_prepare(re, &nomem);
+  if (nomem) {
+    scene_error(scene, RE_ERROR_NOMEM, "out of memory preparing halos");
+    RE_render_free(re);
+    return NULL;
+  }
 
   if (!prepare_passes(re)) {
     scene_error(scene, RE_ERROR_NOMEM, "%s", re->error);
@@ -118,6 +147,10 @@ void RE_render_free(RE_Render *re)
 {
   if (!re) return;
   ray_free(re->tracer);
+  halo_free(re->halos);
+  if (re->mats) {
+    for (int m = 0; m < re->totmat; m++) tex_stack_free(re->mats[m].stack);
+  }
   free(re->mats);
   free(re->lamps);
   for (int p = 0; p < PASS_TOT; p++) free(re->passes[p].rect);

@@ -3,6 +3,7 @@
  * ZTransp did: C += T * a * L, T *= 1 - a. */
 #include <string.h>
 
+#include "halo.h"
 #include "sample.h"
 
 /* BI stopped a ZTransp list once alpha passed 0.999: what lies behind adds
@@ -38,9 +39,27 @@ void sample_shade(ShadeInput *shi, float fx, float fy, float r_rgba[4], float *r
                              (void *)re, hits, NULL);
   shi->stats.facelist_hits += (uint64_t)n;
 
+  /* halos in front of the first opaque surface, merged with the faces by depth */
+  HaloHit halos[RAY_MAX_HITS];
+  int nhalo = 0;
+  if (re->halos) {
+    const float tend = (n > 0 && camera_opaque(&hits[n - 1], (void *)re)) ? hits[n - 1].t : tmax;
+    nhalo = halo_collect(re->halos, shi->orig, shi->view, tend, halos, RAY_MAX_HITS);
+  }
+
   float C[3] = {0.0f, 0.0f, 0.0f}, T = 1.0f;
   float depth = SAMPLE_DEPTH_NONE;
-  for (int i = 0; i < n && T > TRANSMITTANCE_EPS; i++) {
+  int hi = 0;
+  for (int i = 0; i <= n && T > TRANSMITTANCE_EPS; i++) {
+    /* halos nearer than the next face */
+    while (hi < nhalo && (i == n || halos[hi].t < hits[i].t) && T > TRANSMITTANCE_EPS) {
+      float col[4];
+      halo_shade(shi, re->halos, &halos[hi++], col);
+      shi->stats.halo_shades++;
+      for (int k = 0; k < 3; k++) C[k] += T * col[k];
+      T *= 1.0f - col[3];
+    }
+    if (i == n) break;
     const RayHit *h = &hits[i];
     const MaterialRen *mr;
     const Material *ma = hit_material(re, h, &mr);
