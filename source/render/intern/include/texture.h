@@ -130,7 +130,8 @@ void tex_stack_eval(const TexStack *st, const TexInput *in, TexChannels *ch);
 
 /* Orco texture space of a mesh: with auto_texspace the centre and half size
  * of the vertex bounds (an axis of zero extent, or a mesh without vertices,
- * uses size 1, as Blender), otherwise the mesh's texspace_location/size. */
+ * uses size 1; a half size below 1e-5 becomes 1e-5: both as Blender 3.4,
+ * tests/blender/texture_texspace.py), otherwise the mesh's texspace_location/size. */
 void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3]);
 
 #endif

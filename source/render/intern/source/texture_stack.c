@@ -39,6 +39,10 @@ struct TexStack {
   TexSlot slots[];
 };
 
+/* Smallest automatic half size of a non-flat axis (Blender 3.4 measured: a
+ * 1e-7 thick mesh gets 1e-5), so Orco stays finite on nearly flat meshes. */
+#define TEXSPACE_MIN_SIZE 1e-5f
+
 void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3])
 {
   if (!me->auto_texspace) {
@@ -60,6 +64,7 @@ void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3])
     r_loc[k] = 0.5f * (mn[k] + mx[k]);
     r_size[k] = 0.5f * (mx[k] - mn[k]);
     if (r_size[k] == 0.0f) r_size[k] = 1.0f; /* flat axis: Blender uses 1 */
+    else if (r_size[k] < TEXSPACE_MIN_SIZE) r_size[k] = TEXSPACE_MIN_SIZE;
   }
 }
 
