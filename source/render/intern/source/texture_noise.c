@@ -569,13 +569,22 @@ static const float noise_cellpoint[256][3] = {
 
 #define HASH(i) ((int)noise_hash[(i) & 255])
 
+/* floorf without the libm call (x86-64 without SSE4.1 has no floor
+ * instruction): identical for |x| < 2^31, the range where the (int) casts
+ * that follow are defined anyway. */
+static inline float ffloor(float x)
+{
+  const int i = (int)x;
+  return (float)(x < (float)i ? i - 1 : i);
+}
+
 /* ------------------------------------------------------ Blender Original */
 
 /* Gradient noise 0..1 with cubic weights 1 - 3t^2 + 2|t|^3 per axis, 0.5 at the
  * lattice points, clamped to 0..1. */
 static float noise_blender(float x, float y, float z)
 {
-  const float fx = floorf(x), fy = floorf(y), fz = floorf(z);
+  const float fx = ffloor(x), fy = ffloor(y), fz = ffloor(z);
   const float ox = x - fx, oy = y - fy, oz = z - fz;
   const float jx = ox - 1.0f, jy = oy - 1.0f, jz = oz - 1.0f;
   const int ix = (int)fx, iy = (int)fy, iz = (int)fz;
@@ -627,13 +636,13 @@ static float noise_perlin(float x, float y, float z)
   float t;
   t = x + PERLIN_OFFSET;
   const int bx0 = ((int)t) & 255, bx1 = (bx0 + 1) & 255;
-  const float rx0 = t - floorf(t), rx1 = rx0 - 1.0f;
+  const float rx0 = t - ffloor(t), rx1 = rx0 - 1.0f;
   t = y + PERLIN_OFFSET;
   const int by0 = ((int)t) & 255, by1 = (by0 + 1) & 255;
-  const float ry0 = t - floorf(t), ry1 = ry0 - 1.0f;
+  const float ry0 = t - ffloor(t), ry1 = ry0 - 1.0f;
   t = z + PERLIN_OFFSET;
   const int bz0 = ((int)t) & 255, bz1 = (bz0 + 1) & 255;
-  const float rz0 = t - floorf(t), rz1 = rz0 - 1.0f;
+  const float rz0 = t - ffloor(t), rz1 = rz0 - 1.0f;
   const int i = HASH(bx0), j = HASH(bx1);
   const int b00 = HASH(i + by0), b10 = HASH(j + by0), b01 = HASH(i + by1), b11 = HASH(j + by1);
   const float sx = scurve(rx0), sy = scurve(ry0), sz = scurve(rz0);
@@ -662,18 +671,24 @@ static float noise_perlin(float x, float y, float z)
 
 static inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
 
-/* Perlin 2002: the 12 edge gradients (plus 4 repeats) chosen by the low 4 bits. */
+/* Perlin 2002: the 12 edge gradients (plus 4 repeats) chosen by the low 4 bits
+ * of the hash, as a table (Perlin's grad() branches on the bits; the dot product
+ * with 0 / +-1 entries gives the same floats without mispredicted branches). */
+static const float improved_grad[16][3] = {
+    {1, 1, 0}, {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1}, {-1, 0, 1},
+    {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1}, {0, 1, -1}, {0, -1, -1},
+    {1, 1, 0}, {0, -1, 1}, {-1, 1, 0}, {0, -1, -1},
+};
+
 static inline float grad(int hash, float x, float y, float z)
 {
-  const int h = hash & 15;
-  const float u = h < 8 ? x : y;
-  const float v = h < 4 ? y : (h == 12 || h == 14 ? x : z);
-  return ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
+  const float *g = improved_grad[hash & 15];
+  return g[0] * x + g[1] * y + g[2] * z;
 }
 
 static float noise_improved(float x, float y, float z)
 {
-  const float fx = floorf(x), fy = floorf(y), fz = floorf(z);
+  const float fx = ffloor(x), fy = ffloor(y), fz = ffloor(z);
   const int X = ((int)fx) & 255, Y = ((int)fy) & 255, Z = ((int)fz) & 255;
   x -= fx;
   y -= fy;
@@ -732,7 +747,7 @@ static inline const float *cellpoint(int x, int y, int z)
 void tex_voronoi(float x, float y, float z, int metric, float mexp, float r_da[4],
                  float r_pa[12])
 {
-  const int xi = (int)floorf(x), yi = (int)floorf(y), zi = (int)floorf(z);
+  const int xi = (int)ffloor(x), yi = (int)ffloor(y), zi = (int)ffloor(z);
   r_da[0] = r_da[1] = r_da[2] = r_da[3] = VORONOI_FAR;
   for (int i = 0; i < 12; i++) r_pa[i] = 0.0f;
   for (int xx = xi - 1; xx <= xi + 1; xx++) {
@@ -771,7 +786,7 @@ float tex_cell_noise(float x, float y, float z)
   x = (x + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   y = (y + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   z = (z + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
-  const int xi = (int)floorf(x), yi = (int)floorf(y), zi = (int)floorf(z);
+  const int xi = (int)ffloor(x), yi = (int)ffloor(y), zi = (int)ffloor(z);
   /* integer hash of the cell (the classic 15731 / 789221 / 1376312589 lattice hash) */
   unsigned n = (unsigned)xi + (unsigned)yi * 1301u + (unsigned)zi * 314159u;
   n ^= n << 13;
@@ -783,7 +798,7 @@ void tex_cell_noise_v3(float x, float y, float z, float r_col[3])
   x = (x + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   y = (y + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   z = (z + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
-  const float *p = cellpoint((int)floorf(x), (int)floorf(y), (int)floorf(z));
+  const float *p = cellpoint((int)ffloor(x), (int)ffloor(y), (int)ffloor(z));
   r_col[0] = p[0];
   r_col[1] = p[1];
   r_col[2] = p[2];
