@@ -222,3 +222,12 @@ def test_two_processes_share_frames_exactly_once(tmp_path):
     files = sorted(p.name for p in outdir.iterdir())
     assert files == [f"f_{f:03d}.png" for f in range(1, 7)], files
     assert all((outdir / f).stat().st_size > 0 for f in files), "placeholder left behind"
+
+
+def test_export_throughput_at_least_1M_triangles_per_second(tmp_path):
+    """Benchmark (docs/benchmarks.md, "Add-on export")."""
+    rc, out = R.script("addon_bench_export.py", tmp_path)
+    line = R.lines(out, "EXPORT_BENCH")[0]
+    print(line)
+    rate = float(re.search(r"rate (\d+)", line).group(1))
+    assert rate >= 1e6, line

@@ -215,7 +215,11 @@ class Exporter:
         if key in self.mesh_ids:
             return self.mesh_ids[key]
         t0 = time.perf_counter()
-        me = ob.to_mesh(preserve_all_data_layers=False, depsgraph=self.depsgraph)
+        # An evaluated MESH object's data already is the evaluated mesh (modifiers
+        # applied): read it in place; other types convert through to_mesh.
+        owned = ob.type != "MESH"
+        me = ob.to_mesh(preserve_all_data_layers=False, depsgraph=self.depsgraph) \
+            if owned else ob.data
         try:
             if me is None:
                 return None
@@ -228,7 +232,8 @@ class Exporter:
             mi = np.empty(nt, dtype=np.int32)
             me.loop_triangles.foreach_get("material_index", mi)
         finally:
-            ob.to_mesh_clear()
+            if owned:
+                ob.to_mesh_clear()
         nslots = len(ob.material_slots)
         if nt and nslots:
             np.clip(mi, 0, nslots - 1, out=mi)
