@@ -25,4 +25,17 @@ for _ in range(3):
 n = info["triangles"]
 print(f"EXPORT_BENCH triangles {n} seconds {best:.4f} rate {n / best:.0f} "
       f"(mesh part {info['mesh_time']:.4f} s)")
+# For comparison: the same reads into mismatched dtypes (float64 / int64),
+# which foreach_get converts element by element.
+import numpy as np  # noqa: E402
+me = bpy.context.active_object.evaluated_get(dg).data
+me.calc_loop_triangles()
+for label, fd, idt in (("float32/int32", np.float32, np.int32),
+                       ("float64/int64", np.float64, np.int64)):
+    t0 = time.perf_counter()
+    co = np.empty(len(me.vertices) * 3, dtype=fd)
+    me.vertices.foreach_get("co", co)
+    tris = np.empty(len(me.loop_triangles) * 3, dtype=idt)
+    me.loop_triangles.foreach_get("vertices", tris)
+    print(f"EXPORT_DTYPE {label} foreach_get {time.perf_counter() - t0:.4f} s")
 done()
