@@ -225,6 +225,20 @@ def ortho(c):
     c.ortho_scale, c.sensor_fit, c.shift_x, c.shift_y = 5.0, "HORIZONTAL", 0.05, 0
 
 
+# File > Export > BI Clouds scene: the file reads back with the same content.
+path = os.path.join(bpy.app.tempdir or "/tmp", "bi_clouds_export_test.json")
+check(bpy.ops.export_scene.bi_clouds(filepath=path) == {"FINISHED"}, "export operator")
+rs = ctypes.c_void_p()
+err = ctypes.create_string_buffer(512)
+check(L.RE_scenefile_read(path.encode(), ctypes.byref(rs), err, 512) == capi.OK,
+      f"scene file does not read back: {err.value}")
+check(L.RE_scene_count(rs, O) == 8 and L.RE_scene_count(rs, capi.TEXTURE) == 1,
+      "scene file object/texture counts")
+check(L.RE_scene_find(rs, capi.MATERIAL, b"Blue") >= 0, "scene file material")
+L.RE_scene_free(rs)
+os.remove(path)
+print("export operator: scene file read back")
+
 camera_check("persp 64x48", 64, 48, persp)
 camera_check("persp portrait", 30, 50, persp)
 camera_check("vertical fit + shift, aspect 2:1", 60, 40, shifted, (2, 1))
