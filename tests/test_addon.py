@@ -84,6 +84,11 @@ def test_multilayer_exr_passes(tmp_path):
     chans = re.search(r"channel list: (.*)", info).group(1).split(", ")
     for c in ("Combined.R", "Combined.G", "Combined.B", "Combined.A", "Depth.Z"):
         assert f"ViewLayer.{c}" in chans, chans
+    extra = R.lines(out, "EXTRA_PASSES")[0].split(" ", 1)[1:]
+    for item in (extra[0].split(";") if extra and extra[0] else []):
+        name, letters = item.split(":")
+        for ch in letters:
+            assert f"ViewLayer.{name}.{ch}" in chans, (item, chans)
 
 
 def _cases(out):

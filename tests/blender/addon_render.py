@@ -36,4 +36,6 @@ elif mode == "exr":
     s.render.image_settings.color_depth = "32"
     s.view_layers[0].use_pass_z = True
     render_to(os.path.join(outdir, "passes.exr"))
+    from bi_clouds import engine
+    print("EXTRA_PASSES", ";".join(f"{n}:{c}" for n, _, c, _ in engine.extra_passes()))
 done()
