@@ -1,14 +1,12 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Blender side helpers of the add-on tests (imported by tests/blender/addon_*.py)."""
 
-import math
-import os
 import sys
 
 import bpy
 
 import bi_clouds
-from bi_clouds import capi, export
+from bi_clouds import capi, export  # noqa: F401  (re-exported to the test scripts)
 
 
 def args():

@@ -25,7 +25,6 @@ if "bpy" in locals():
 else:
     from . import capi, properties, export, engine, ui, operators
 
-import bpy  # noqa: E402
 
 _MODULES = (properties, engine, ui, operators)
 

@@ -5,7 +5,7 @@ import bpy
 from bpy.props import EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
-from . import capi, export
+from . import export
 from .properties import MAX_TEXTURE_SLOTS
 
 
