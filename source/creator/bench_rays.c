@@ -118,7 +118,7 @@ int main(int argc, char **argv)
   int o = RE_scene_add(s, RE_DATA_OBJECT, "Big");
   RE_scene_set_string(s, RE_DATA_OBJECT, o, "mesh", "Big");
   for (int i = 0; i < 8; i++) {
-    char name[16];
+    char name[32];
     snprintf(name, sizeof(name), "Small%d", i);
     float m[16];
     memcpy(m, ident, sizeof(m));

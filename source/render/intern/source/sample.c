@@ -5,6 +5,7 @@
 
 #include "halo.h"
 #include "sample.h"
+#include "world.h"
 
 /* BI stopped a ZTransp list once alpha passed 0.999: what lies behind adds
  * less than 1/1000 of a colour step. */
@@ -54,8 +55,7 @@ void sample_shade(ShadeInput *shi, float fx, float fy, float r_rgba[4], float *r
     /* halos nearer than the next face */
     while (hi < nhalo && (i == n || halos[hi].t < hits[i].t) && T > TRANSMITTANCE_EPS) {
       float col[4];
-      halo_shade(shi, re->halos, &halos[hi++], col);
-      shi->stats.halo_shades++;
+      halo_shade(shi, re->halos, &halos[hi++], col); /* counts itself */
       for (int k = 0; k < 3; k++) C[k] += T * col[k];
       T *= 1.0f - col[3];
     }
@@ -75,6 +75,8 @@ void sample_shade(ShadeInput *shi, float fx, float fy, float r_rgba[4], float *r
     float col[4];
     shade_surface(shi, col);
     shi->stats.surface_shades++;
+    /* mist fades surfaces into the sky through their alpha (BI) */
+    col[3] *= shade_mist_factor(re, shi->co, -1.0f);
     if (depth == SAMPLE_DEPTH_NONE) depth = camera_depth(&re->cam, shi->co);
     const float a = col[3];
     for (int k = 0; k < 3; k++) C[k] += T * a * col[k];
