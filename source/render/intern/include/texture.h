@@ -110,7 +110,7 @@ enum {
 
 /* Compile material `ma`'s slots (after scene_resolve: mtex->texture_id /
  * object_id are set).  Slots with use = 0, no texture, a texture of type NONE
- * or zero factor on every mapped channel are dropped.  Object-mapped slots
+ * or IMAGE (with a scene warning), or zero factor on every mapped channel are dropped.  Object-mapped slots
  * keep their object's inverse matrix (no object: Global).  Returns NULL with
  * *r_failed = 0 when no slot is in use (nothing to do), NULL with *r_failed = 1
  * and the scene error set (scene_error) on failure (out of memory, a singular

@@ -9,7 +9,9 @@
 
 /* texture types (props "type") */
 enum { TEX_NONE = 0, TEX_CLOUDS, TEX_BLEND, TEX_WOOD, TEX_MARBLE, TEX_MAGIC, TEX_STUCCI,
-       TEX_NOISE, TEX_MUSGRAVE, TEX_VORONOI, TEX_DISTNOISE, TEX_TYPES };
+       TEX_NOISE, TEX_MUSGRAVE, TEX_VORONOI, TEX_DISTNOISE,
+       TEX_IMAGE /* accepted from Blender, not evaluated: slots using it are skipped */,
+       TEX_TYPES };
 /* noise bases ("noise_basis", "noise_basis" of musgrave/distorted, "noise_distortion") */
 enum { NOISE_BLENDER = 0, NOISE_PERLIN, NOISE_IMPROVED, NOISE_VORONOI_F1, NOISE_VORONOI_F2,
        NOISE_VORONOI_F3, NOISE_VORONOI_F4, NOISE_VORONOI_F2F1, NOISE_VORONOI_CRACKLE,

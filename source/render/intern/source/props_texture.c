@@ -9,7 +9,7 @@
 
 static const char *const type_items[] = {"NONE", "CLOUDS", "BLEND", "WOOD", "MARBLE", "MAGIC",
                                          "STUCCI", "NOISE", "MUSGRAVE", "VORONOI",
-                                         "DISTORTED_NOISE", NULL};
+                                         "DISTORTED_NOISE", "IMAGE", NULL};
 static const char *const basis_items[] = {"BLENDER_ORIGINAL", "ORIGINAL_PERLIN",
                                           "IMPROVED_PERLIN", "VORONOI_F1", "VORONOI_F2",
                                           "VORONOI_F3", "VORONOI_F4", "VORONOI_F2_F1",
@@ -34,7 +34,7 @@ static const char *const interp_items[] = {"LINEAR", "EASE", "B_SPLINE", "CARDIN
                                            "CONSTANT", NULL};
 
 static const PropDef texture_defs[] = {
-    {"type", PROP_ENUM, F(type), {TEX_CLOUDS}, 0, 0, type_items, 0, "texture type"},
+    {"type", PROP_ENUM, F(type), {TEX_CLOUDS}, 0, 0, type_items, 0, "texture type (IMAGE is accepted but not rendered: its slots are skipped with a warning)"},
     {"intensity", PROP_FLOAT, F(bright), {1}, 0, 2, 0, 0, "brightness (1 neutral)"},
     {"contrast", PROP_FLOAT, F(contrast), {1}, 0, 5, 0, 0, "contrast (1 neutral)"},
     {"saturation", PROP_FLOAT, F(saturation), {1}, 0, 2, 0, 0, "colour saturation (1 neutral)"},

@@ -105,6 +105,11 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
     if (!mt->use || mt->texture_id < 0) continue;
     const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
     if (!tex || tex->type == TEX_NONE || tex->type >= TEX_TYPES) continue;
+    if (tex->type == TEX_IMAGE) {
+      scene_warning(scene, "material '%s' texture slot %d: texture '%s' is an IMAGE texture, "
+                    "which is not supported: slot skipped", ma->name, i, tex->name);
+      continue;
+    }
     TexSlot *s = &tmp[n];
     memset(s, 0, sizeof(*s));
     s->colfac = slot_fac(mt->map_col, mt->colfac);
