@@ -78,7 +78,7 @@ def _check(results, what):
 
 
 TYPES = ["clouds", "blend", "wood", "marble", "magic", "stucci", "musgrave", "voronoi",
-         "distnoise", "ramp"]
+         "distnoise", "ramp", "random"]
 BASES = ["BLENDER_ORIGINAL", "ORIGINAL_PERLIN", "IMPROVED_PERLIN", "VORONOI_F1", "VORONOI_F2",
          "VORONOI_F3", "VORONOI_F4", "VORONOI_F2_F1", "VORONOI_CRACKLE", "CELL_NOISE"]
 
@@ -102,7 +102,9 @@ def test_parity_noise_basis(parity, basis):
 
 def test_parity_covers_everything(parity):
     names = {r["name"] for r in parity["configs"]}
-    assert len(names) > 250
+    assert len(names) > 350
+    covered = [r for r in parity["configs"] if any(r["name"].startswith(f) for f in TYPES)]
+    assert len(covered) == len(parity["configs"]), "a configuration belongs to no family"
     for d in (0, 1, 2, 3, 6):
         assert f"clouds_IMPROVED_PERLIN_d{d}" in names
 

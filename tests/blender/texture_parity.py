@@ -108,6 +108,76 @@ def configs():
         add(f"ramp1_{ip}", 'BLEND', {"progression": 'EASING'},
             {"interpolation": ip, "elements": [[0.5, 0.2, 0.4, 0.6, 0.7]]})
     add("ramp_default", 'MARBLE', {}, {"interpolation": 'LINEAR', "elements": None})
+    for ip in ('LINEAR', 'EASE', 'B_SPLINE', 'CARDINAL', 'CONSTANT'):
+        # unclamped input outside 0..1, unsorted positions given in creation order
+        add(f"ramp_unclamped_{ip}", 'CLOUDS', {"use_clamp": False, "contrast": 3.0,
+                                               "intensity": 1.2},
+            {"interpolation": ip, "elements": [[0.8, 0.9, 0.9, 0.1, 1.0],
+                                               [0.05, 0.1, 0.0, 0.4, 0.3],
+                                               [0.5, 0.5, 0.2, 0.7, 0.6]]})
+    for mg in ('MULTIFRACTAL', 'RIDGED_MULTIFRACTAL', 'HYBRID_MULTIFRACTAL', 'HETERO_TERRAIN'):
+        for b in BASES:
+            add(f"musgrave_{mg}_{b}", 'MUSGRAVE', {"musgrave_type": mg, "noise_basis": b,
+                                                  "octaves": 3.3, "use_clamp": False})
+    # random combinations of everything
+    rnd = random.Random(4)
+    for k in range(60):
+        t = rnd.choice(['CLOUDS', 'WOOD', 'MARBLE', 'STUCCI', 'MUSGRAVE', 'VORONOI',
+                        'DISTORTED_NOISE', 'MAGIC', 'BLEND'])
+        pr = {"intensity": rnd.uniform(0.5, 1.5), "contrast": rnd.uniform(0.3, 3),
+              "use_clamp": rnd.random() < 0.7}
+        if t in ('CLOUDS', 'WOOD', 'MARBLE', 'STUCCI', 'MUSGRAVE', 'DISTORTED_NOISE'):
+            pr["noise_basis"] = rnd.choice(BASES)
+            pr["noise_scale"] = rnd.uniform(0.1, 2.0)
+        if t in ('CLOUDS', 'MARBLE', 'MAGIC'):
+            pr["noise_depth"] = rnd.randint(0, 6)
+        if t in ('CLOUDS', 'WOOD', 'MARBLE', 'STUCCI'):
+            pr["noise_type"] = rnd.choice(['SOFT_NOISE', 'HARD_NOISE'])
+        if t in ('WOOD', 'MARBLE', 'STUCCI', 'MAGIC'):
+            pr["turbulence"] = rnd.uniform(0.5, 20)
+        if t == 'CLOUDS':
+            pr["cloud_type"] = rnd.choice(['GRAYSCALE', 'COLOR'])
+        if t == 'WOOD':
+            pr["wood_type"] = rnd.choice(['BANDS', 'RINGS', 'BANDNOISE', 'RINGNOISE'])
+            pr["noise_basis_2"] = rnd.choice(['SIN', 'SAW', 'TRI'])
+        if t == 'MARBLE':
+            pr["marble_type"] = rnd.choice(['SOFT', 'SHARP', 'SHARPER'])
+            pr["noise_basis_2"] = rnd.choice(['SIN', 'SAW', 'TRI'])
+        if t == 'STUCCI':
+            pr["stucci_type"] = rnd.choice(['PLASTIC', 'WALL_IN', 'WALL_OUT'])
+        if t == 'MUSGRAVE':
+            pr.update(musgrave_type=rnd.choice(['MULTIFRACTAL', 'RIDGED_MULTIFRACTAL',
+                                                'HYBRID_MULTIFRACTAL', 'FBM', 'HETERO_TERRAIN']),
+                      dimension_max=rnd.uniform(0.1, 2), lacunarity=rnd.uniform(1.2, 4),
+                      octaves=rnd.uniform(0, 8), offset=rnd.uniform(0, 2),
+                      gain=rnd.uniform(0, 3), noise_intensity=rnd.uniform(0.2, 2))
+        if t == 'VORONOI':
+            pr.update(distance_metric=rnd.choice(['DISTANCE', 'DISTANCE_SQUARED', 'MANHATTAN',
+                                                  'CHEBYCHEV', 'MINKOVSKY_HALF',
+                                                  'MINKOVSKY_FOUR', 'MINKOVSKY']),
+                      color_mode=rnd.choice(['INTENSITY', 'POSITION', 'POSITION_OUTLINE',
+                                             'POSITION_OUTLINE_INTENSITY']),
+                      minkovsky_exponent=rnd.uniform(0.3, 5), noise_scale=rnd.uniform(0.1, 2),
+                      noise_intensity=rnd.uniform(0.2, 3),
+                      **{f"weight_{i}": rnd.uniform(-2, 2) for i in range(1, 5)})
+        if t == 'DISTORTED_NOISE':
+            pr["noise_distortion"] = rnd.choice(BASES)
+            pr["distortion"] = rnd.uniform(0, 10)
+        if t == 'BLEND':
+            pr["progression"] = rnd.choice(['LINEAR', 'QUADRATIC', 'EASING', 'DIAGONAL',
+                                            'SPHERICAL', 'QUADRATIC_SPHERE', 'RADIAL'])
+            pr["use_flip_axis"] = rnd.choice(['HORIZONTAL', 'VERTICAL'])
+        if rnd.random() < 0.3:
+            pr.update(saturation=rnd.uniform(0, 2), factor_red=rnd.uniform(0, 2),
+                      factor_green=rnd.uniform(0, 2), factor_blue=rnd.uniform(0, 2))
+        ramp = None
+        if rnd.random() < 0.3:
+            n = rnd.randint(1, 5)
+            ramp = {"interpolation": rnd.choice(['LINEAR', 'EASE', 'B_SPLINE', 'CARDINAL',
+                                                 'CONSTANT']),
+                    "elements": [[rnd.random()] + [rnd.random() for _ in range(4)]
+                                 for _ in range(n)]}
+        add(f"random{k}_{t}", t, pr, ramp)
     add("ramp_voronoi_col", 'VORONOI', {"color_mode": 'POSITION'},
         {"interpolation": 'LINEAR', "elements": ramp_elems})
     return out
