@@ -6,7 +6,7 @@
  * Terrains"); distorted noise.
  *
  * All arithmetic is single precision and ordered as Blender's, so values agree
- * with Blender 3.4.1's Texture.evaluate to ~1e-6 (tests/test_textures.py).
+ * with Blender 3.4.1's Texture.evaluate to < 1e-6, mostly bit for bit (tests/test_textures.py).
  *
  * The lattice tables below are not published anywhere we could read: they were
  * recovered by evaluating Blender 3.4.1 (tests/blender/texture_recover_tables.py):
