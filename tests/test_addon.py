@@ -76,6 +76,25 @@ def test_render_per_material_type(type_renders, index, mtype, counter):
     assert centre != corner
 
 
+def test_tiles_handed_over_live_with_progress(tmp_path):
+    """40x30 with 16x16 tiles: six tile results covering the image once, the
+    progress rising to 1, and the same picture as one 40x30 tile."""
+    rc, out = R.script("addon_render.py", tmp_path, "tiles", tmp_path)
+    assert len(R.lines(out, R.ENGINE_LINE)) == 2, out[-3000:]
+    assert stats(out)[1]["tiles"] == 6
+    rects = [tuple(map(int, r.split(","))) for r in R.lines(out, "TILES")[0].split()[1:]]
+    assert len(rects) == 6, rects
+    covered = [[0] * 40 for _ in range(30)]
+    for x, y, w, h in rects:
+        for yy in range(y, y + h):
+            for xx in range(x, x + w):
+                covered[yy][xx] += 1
+    assert all(c == 1 for row in covered for c in row), rects
+    fr = [float(v) for v in R.lines(out, "PROGRESS")[0].split()[1:]]
+    assert fr and fr == sorted(fr) and abs(fr[-1] - 1.0) < 1e-6 and fr[0] < 1.0, fr
+    assert float(R.lines(out, "TILED_VS_ONE max")[0].split()[-1]) == 0.0
+
+
 def test_multilayer_exr_passes(tmp_path):
     rc, out = R.script("addon_render.py", tmp_path, "exr", tmp_path)
     assert R.lines(out, R.ENGINE_LINE)
@@ -84,6 +103,10 @@ def test_multilayer_exr_passes(tmp_path):
     chans = re.search(r"channel list: (.*)", info).group(1).split(", ")
     for c in ("Combined.R", "Combined.G", "Combined.B", "Combined.A", "Depth.Z"):
         assert f"ViewLayer.{c}" in chans, chans
+    single = subprocess.run(["oiiotool", "--info", "-v", str(tmp_path / "single.exr")],
+                            stdout=subprocess.PIPE, text=True, check=True).stdout
+    assert re.search(r"channel list: R, G, B, A, Z\b", single), single
+    assert (tmp_path / "plain.png").stat().st_size > 0
     extra = R.lines(out, "EXTRA_PASSES")[0].split(" ", 1)[1:]
     for item in (extra[0].split(";") if extra and extra[0] else []):
         name, letters = item.split(":")
@@ -118,6 +141,8 @@ def test_error_paths_reported_without_crash(tmp_path):
     assert R.ENGINE_LINE in c["zero_scale"]
     assert re.search(r'BI_CLOUDS error: object "Cube".*not finite', c["nan"])
     assert re.search(r"BI_CLOUDS error: material \"Bad\", setting 'samp_step'", c["bad_value"])
+    assert ('warning: material "Bad" texture slot 1: UV coordinates are not defined '
+            'inside a cloud' in c["cloud_uv"]) and R.ENGINE_LINE in c["cloud_uv"]
     for k in ("missing_lib", "not_biclouds", "stale", "nan", "bad_value"):
         assert "OPERATOR" in c[k] and R.ENGINE_LINE not in c[k], k
 
@@ -174,6 +199,11 @@ def test_cancel_stops_within_half_a_second(tmp_path):
     assert R.lines(text, "BI_CLOUDS stats: ")
 
 
+# Smallest per-pixel change between two frames of the animated Empty scene
+# that counts as "the texture moved" (8-bit PNG steps are 1/255).
+ANIM_MIN_DIFF = 0.05
+
+
 def _make_blend(tmp, mode):
     path = tmp / f"{mode}.blend"
     R.script("addon_make_blend.py", tmp, mode, path)
@@ -186,20 +216,22 @@ def _render_anim(tmp, blend, out_prefix, env_extra=None):
 
 
 def test_animation_moving_empty_gives_different_images(tmp_path):
-    """Object mapping follows an animated Empty: frames 1-3 differ."""
-    import hashlib
+    """Object mapping follows an animated Empty: the texture on the cube's
+    faces moves, so frames 1-3 differ (by more than PNG rounding)."""
+    import numpy as np
+    from PIL import Image
     blend = _make_blend(tmp_path, "anim")
     rc, out = R.run(_render_anim(tmp_path, blend, tmp_path / "anim_###"), tmp_path)
     assert len(R.lines(out, R.ENGINE_LINE)) == 3, out[-3000:]
     st = stats(out)
-    if any(s["texture_evals"] == 0 for s in st):
-        pytest.xfail("the library does not evaluate textures on surfaces yet "
-                     "(texture_evals = 0)")
-    digests = set()
-    for f in (1, 2, 3):
-        from_file = (tmp_path / f"anim_{f:03d}.png").read_bytes()
-        digests.add(hashlib.sha256(from_file).hexdigest())
-    assert len(digests) == 3, "frames are not all different"
+    assert len(st) == 3 and all(s["texture_evals"] > 0 for s in st), st
+    frames = [np.asarray(Image.open(tmp_path / f"anim_{f:03d}.png"), dtype=np.float32) / 255
+              for f in (1, 2, 3)]
+    # Measured: the Empty's 0.6 BU steps change cube pixels by 0.12-0.15;
+    # a texture that stayed put would differ by 0.
+    for a, b in ((0, 1), (1, 2), (0, 2)):
+        d = np.abs(frames[a] - frames[b]).max()
+        assert d > ANIM_MIN_DIFF, f"frames {a + 1} and {b + 1} differ by only {d:.4f}"
 
 
 def test_two_processes_share_frames_exactly_once(tmp_path):

@@ -88,4 +88,15 @@ def bad_value():
 
 
 case("bad_value", bad_value)
+
+
+def cloud_uv():
+    m = bpy.data.materials["Bad"]
+    m.bi_clouds.samp_step = 0.2
+    slot = m.bi_clouds.texture_slots.add()
+    slot.texture = bpy.data.textures.new("Flat", "BLEND")
+    slot.texture_coords = "UV"  # not defined inside a cloud (thesis appendix 3)
+
+
+case("cloud_uv", cloud_uv)
 done()

@@ -9,19 +9,22 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(__file__))
-from addon_lib import args, base_scene, done  # noqa: E402
+from addon_lib import args, assign, base_scene, done  # noqa: E402
 
 mode, path = args()[:2]
 s = base_scene(48, 36)
 cube = bpy.data.objects["Cube"]
 m = bpy.data.materials.new("Textured")
-cube.data.materials.append(m)
+assign(cube, m)  # slot 0: the one the factory cube's faces use
 if mode == "anim":
     empty = bpy.data.objects.new("Mover", None)
     s.collection.objects.link(empty)
     for f, x in ((1, 0.0), (2, 0.6), (3, 1.2)):
         empty.location = (x, 0.3 * x, 0.0)
         empty.keyframe_insert("location", frame=f)
+    # BI's energy 1 (the factory 1000 W lamp would saturate the faces to white
+    # and hide the texture).
+    bpy.data.objects["Light"].data.energy = 1.0
     tex = bpy.data.textures.new("Puff", "CLOUDS")
     tex.noise_scale = 0.4
     slot = m.bi_clouds.texture_slots.add()

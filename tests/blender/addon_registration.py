@@ -64,7 +64,11 @@ check(compared >= 60, f"only {compared} defaults compared")
 for p in ("type", "density", "samp_step", "shad_density", "shad_step", "phase", "asymmetry",
           "emission", "jitter", "depth_cutoff"):
     check(p in mat.bi_clouds.bl_rna.properties, p)
-doc = mat.bi_clouds.bl_rna.properties["samp_step"].description
-check("Blender units" in doc and "time" in doc, "SampStep tooltip: unit and time")
+# Tooltips say the unit and the effect on render time (issue 6).
+for p, words in (("samp_step", ("Blender units", "time")), ("shad_step", ("Blender units", "time")),
+                 ("density", ("Blender unit", "time")), ("shad_density", ("Blender unit",)),
+                 ("depth_cutoff", ("time",)), ("jitter", ("time",))):
+    doc = mat.bi_clouds.bl_rna.properties[p].description
+    check(all(w in doc for w in words), f"{p} tooltip lacks {words}: {doc!r}")
 sc.free()
 done()

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Small renders through the engine: `-- types <outdir>` renders the cube as
-Normal, Halo and Cloud; `-- exr <outdir>` writes a multilayer EXR.
+Normal, Halo and Cloud; `-- exr <outdir>` writes a multilayer EXR, a
+single-layer EXR and a PNG; `-- tiles <outdir>` records the per-tile results
+and progress fractions the engine hands Blender.
 Prints "STATS <type> <line>" so pytest can check counters."""
 import os
 import sys
@@ -8,7 +10,8 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(__file__))
-from addon_lib import args, assign, base_scene, check, cloud_material, done, read_png, render_to  # noqa
+from addon_lib import (args, assign, base_scene, capi, cloud_material, done,  # noqa: E402
+                       read_png, render_to)
 
 mode, outdir = args()[:2]
 s = base_scene(40, 30)
@@ -31,11 +34,45 @@ if mode == "types":
         c = px[15, 20, :3].mean()
         corner = px[1, 1, :3].mean()
         print(f"PIXELS {mtype} centre {c:.4f} corner {corner:.4f} alpha {px[15, 20, 3]:.3f}")
+elif mode == "tiles":
+    # Record the tiles and progress fractions the library hands the engine
+    # (each tile becomes its own begin_result/end_result, so the image fills
+    # in live), by wrapping the callback types engine.py builds them with.
+    rects, fractions = [], []
+    tile_fn, progress_fn = capi.TileDoneFn, capi.ProgressFn
+
+    def tile_wrap(f):
+        def g(user, x, y, w, h):
+            rects.append((x, y, w, h))
+            f(user, x, y, w, h)
+        return tile_fn(g)
+
+    def progress_wrap(f):
+        def g(user, frac):
+            fractions.append(frac)
+            f(user, frac)
+        return progress_fn(g)
+
+    render_to(os.path.join(outdir, "one_tile.png"))
+    capi.TileDoneFn, capi.ProgressFn = tile_wrap, progress_wrap
+    s.bi_clouds.tile_x, s.bi_clouds.tile_y = 16, 16
+    render_to(os.path.join(outdir, "tiles.png"))
+    capi.TileDoneFn, capi.ProgressFn = tile_fn, progress_fn
+    one = read_png(os.path.join(outdir, "one_tile.png"))
+    tiled = read_png(os.path.join(outdir, "tiles.png"))
+    print("TILED_VS_ONE max", float(abs(one - tiled).max()))
+    print("TILES", " ".join(f"{x},{y},{w},{h}" for x, y, w, h in rects))
+    print("PROGRESS", " ".join(f"{f:.4f}" for f in fractions))
 elif mode == "exr":
     s.render.image_settings.file_format = "OPEN_EXR_MULTILAYER"
     s.render.image_settings.color_depth = "32"
     s.view_layers[0].use_pass_z = True
     render_to(os.path.join(outdir, "passes.exr"))
+    s.render.image_settings.file_format = "OPEN_EXR"  # single layer: RGBA (+ Z)
+    s.render.image_settings.use_zbuffer = True
+    render_to(os.path.join(outdir, "single.exr"))
+    s.render.image_settings.file_format = "PNG"
+    render_to(os.path.join(outdir, "plain.png"))
     from bi_clouds import engine
     print("EXTRA_PASSES", ";".join(f"{n}:{c}" for n, _, c, _ in engine.extra_passes()))
 done()
