@@ -45,6 +45,15 @@ int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], f
 void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], float r_ng[3],
                       float r_local[3]);
 
+/* Whether p lies inside the mesh of `object`: the parity of that object's
+ * crossings along a fixed generic direction from p (orientation does not
+ * matter; meaningful for closed meshes).  0 for objects not traced. */
+int ray_point_inside(const RayTracer *rt, const float p[3], int object);
+
+/* World-space bounds of the traced triangles of `object` (as flattened, so
+ * exactly what rays hit).  Returns 0 when the object is not traced. */
+int ray_object_bounds(const RayTracer *rt, int object, float r_min[3], float r_max[3]);
+
 /* Number of triangles in the structure. */
 long ray_triangle_count(const RayTracer *rt);
 

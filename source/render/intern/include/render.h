@@ -17,10 +17,11 @@
 typedef struct MaterialRen {
   const Material *ma; /* the scene's material (or the default material) */
   TexStack *stack;    /* compiled texture slots, NULL when none is used */
+  float samp_step, shad_step; /* Cloud: the march steps used (capped, clouds.h) */
 } MaterialRen;
 
 /* The passes of a render, in buffer order. */
-enum { PASS_COMBINED = 0, PASS_DEPTH, PASS_TOT };
+enum { PASS_COMBINED = 0, PASS_DEPTH, PASS_CLOUD, PASS_SHADOW, PASS_TOT };
 
 typedef struct Pass {
   const char *name;
@@ -41,6 +42,7 @@ struct RE_Render {
   LampRen *lamps;      /* lamps that give light (dark ones are dropped) */
   int totlamp;
   struct HaloSet *halos; /* NULL when the scene has no halos */
+  struct CloudSet *clouds; /* NULL when no cloud is rendered */
   /* OSA */
   int osa;              /* samples per pixel (1 when OSA is off) */
   float jit[16][2];     /* sample positions in the pixel, 0..1 */

@@ -1,17 +1,31 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * One camera sample: its face list shaded front to back. */
+ * One camera sample: its face list shaded front to back, with the clouds it
+ * passes through marched between the crossings. */
 #ifndef SAMPLE_H
 #define SAMPLE_H
 
 #include "shading.h"
 
-/* Shade the camera sample at image position (fx, fy) (pixels, (0,0) lower
- * left): trace its face list, shade and composite front to back
- * (C += T a L; T *= 1 - a), apply the alpha mode's sky.  Writes premultiplied
- * RGBA to r_rgba and the view-axis depth of the first surface (1e10: none). */
-void sample_shade(ShadeInput *shi, float fx, float fy, float r_rgba[4], float *r_depth);
-
 /* Depth written where a sample sees no surface. */
 #define SAMPLE_DEPTH_NONE 1e10f
+
+/* What one camera sample yields, as floats in this order: the combined
+ * premultiplied RGBA, the clouds' own RGBA (Cloud pass), the light fraction
+ * reaching the first surface (Shadow pass, 1 where no lamp or no surface),
+ * and the depth.  Everything but the depth is filtered by OSA. */
+enum {
+  SAMPLE_COMBINED = 0,
+  SAMPLE_CLOUD = 4,
+  SAMPLE_SHADOW = 8,
+  SAMPLE_DEPTH = 11,
+  SAMPLE_FLOATS = 12
+};
+
+/* Shade the camera sample at image position (fx, fy) (pixels, (0,0) lower
+ * left): trace its face list, march the clouds between its crossings, shade
+ * and composite front to back (C += T a L; T *= 1 - a), apply the alpha
+ * mode's sky.  Writes the SAMPLE_* floats to r_out; the depth is the
+ * view-axis depth of the first surface (SAMPLE_DEPTH_NONE: none). */
+void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS]);
 
 #endif

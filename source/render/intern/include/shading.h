@@ -21,6 +21,9 @@ typedef struct ShadeInput {
   float local[3];       /* object-space position */
   const Material *ma;
   const MaterialRen *mr;
+  /* shade_surface's diffuse lamp light at the hit, with and without shadows
+   * (the Shadow pass is their ratio) */
+  float light_lit[3], light_full[3];
   /* shade_surface scratch: the Orco texture space of the last mesh shaded,
    * cached per thread (mesh id + 1; 0 = none yet, as calloc leaves it) */
   int texspace_mesh1;

@@ -10,8 +10,10 @@
  *  - opaque surfaces (any traceable Normal material that casts shadows,
  *    except ZTransp ones seen by a TraShadow receiver) block: 0;
  *  - ZTransp surfaces, when the receiver has TraShadow: (1 - alpha) * colour;
- *  - traceable = 0 or cast_shadow = 0 materials, Halo faces and Cloud
- *    boundaries: 1 (clouds attenuate in the segment hook, see shadow.c).
+ *  - traceable = 0 or cast_shadow = 0 materials and Halo faces: 1;
+ *  - Cloud boundaries open and close the cloud's medium on the ray, which
+ *    attenuates by exp(-sum ShadDensity * A(x) * ShadStep) (clouds.h,
+ *    cloud_shadow_transmittance), whichever object the cloud belongs to.
  * Soft lamps are sampled with QMC (qmc.h): Constant QMC (Hammersley + a
  * per-pixel rotation), Adaptive QMC (rotated Halton, early exit), Constant
  * Jittered (area lamps). */

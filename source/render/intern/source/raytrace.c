@@ -23,6 +23,10 @@ typedef struct RayObject {
 } RayObject;
 
 struct RayTracer {
+  /* Vertices are stored relative to this world point (the camera position):
+   * float keeps ~1e-7 of the distance from it, so scenes far from the world
+   * origin (1e6) trace as precisely as near it.  Callers see world space. */
+  float origin[3];
   RTCDevice device;
   RTCScene scene;
   RayObject *objects; /* indexed by object id; tottri 0 when not traced */
@@ -142,9 +146,9 @@ static int facelist_raw(const RayTracer *rt, const float orig[3], const float di
   ctx.overflow = 0;
 
   struct RTCRayHit rh;
-  rh.ray.org_x = orig[0];
-  rh.ray.org_y = orig[1];
-  rh.ray.org_z = orig[2];
+  rh.ray.org_x = orig[0] - rt->origin[0];
+  rh.ray.org_y = orig[1] - rt->origin[1];
+  rh.ray.org_z = orig[2] - rt->origin[2];
   rh.ray.dir_x = dir[0];
   rh.ray.dir_y = dir[1];
   rh.ray.dir_z = dir[2];
@@ -291,7 +295,7 @@ void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], flo
   const float *a = &ro->co[3 * t[0]], *b = &ro->co[3 * t[1]], *c = &ro->co[3 * t[2]];
   const float w = 1.0f - hit->u - hit->v;
   float co[3];
-  for (int k = 0; k < 3; k++) co[k] = w * a[k] + hit->u * b[k] + hit->v * c[k];
+  for (int k = 0; k < 3; k++) co[k] = w * a[k] + hit->u * b[k] + hit->v * c[k] + rt->origin[k];
   if (r_co) memcpy(r_co, co, sizeof(co));
   if (r_ng) {
     tri_normal(ro, hit->face, r_ng);
@@ -301,6 +305,40 @@ void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], flo
     }
   }
   if (r_local) mat4_mul_point(r_local, ro->ob->imat, co);
+}
+
+int ray_point_inside(const RayTracer *rt, const float p[3], int object)
+{
+  static const float generic[3] = {0.31750f, 0.79174f, 0.52186f};
+  if (object < 0 || object >= rt->totobject || rt->objects[object].tottri == 0) return 0;
+  RayHit hits[RAY_MAX_HITS];
+  const int n = ray_facelist(rt, p, generic, 0.0f, 1e30f, pass_all, NULL, hits, NULL);
+  int count = 0;
+  for (int i = 0; i < n; i++) count += hits[i].object == object;
+  return count & 1;
+}
+
+int ray_object_bounds(const RayTracer *rt, int object, float r_min[3], float r_max[3])
+{
+  if (object < 0 || object >= rt->totobject || rt->objects[object].tottri == 0) return 0;
+  const RayObject *ro = &rt->objects[object];
+  for (int k = 0; k < 3; k++) {
+    r_min[k] = INFINITY;
+    r_max[k] = -INFINITY;
+  }
+  for (int f = 0; f < 3 * ro->tottri; f++) {
+    const float *v = &ro->co[3 * ro->tris[f]];
+    for (int k = 0; k < 3; k++) {
+      if (v[k] < r_min[k]) r_min[k] = v[k];
+      if (v[k] > r_max[k]) r_max[k] = v[k];
+    }
+  }
+  /* back to world space, rounded outward so the bounds still contain every face */
+  for (int k = 0; k < 3; k++) {
+    r_min[k] = nextafterf(r_min[k] + rt->origin[k], -INFINITY);
+    r_max[k] = nextafterf(r_max[k] + rt->origin[k], INFINITY);
+  }
+  return 1;
 }
 
 long ray_triangle_count(const RayTracer *rt) { return rt->tottri; }
@@ -324,6 +362,10 @@ RayTracer *ray_build(RE_Scene *scene)
   RayTracer *rt = calloc(1, sizeof(*rt));
   if (!rt) return NULL;
   rt->totobject = scene->lists[RE_DATA_OBJECT].count;
+  for (int k = 0; k < 3; k++) {
+    const float c = scene->camera.matrix[k][3];
+    rt->origin[k] = isfinite(c) ? c : 0.0f;
+  }
   rt->objects = calloc((size_t)(rt->totobject ? rt->totobject : 1), sizeof(RayObject));
   rt->device = rtcNewDevice(NULL);
   if (!rt->objects || !rt->device) {
@@ -353,7 +395,15 @@ RayTracer *ray_build(RE_Scene *scene)
       ray_free(rt);
       return NULL;
     }
-    for (int v = 0; v < me->totvert; v++) mat4_mul_point(&ro->co[3 * v], ob->matrix, &me->co[3 * v]);
+    for (int v = 0; v < me->totvert; v++) {
+      /* world position in double, then relative to the origin */
+      const float *p = &me->co[3 * v];
+      for (int i = 0; i < 3; i++) {
+        const double w = (double)ob->matrix[i][0] * p[0] + (double)ob->matrix[i][1] * p[1] +
+                         (double)ob->matrix[i][2] * p[2] + (double)ob->matrix[i][3];
+        ro->co[3 * v + i] = (float)(w - rt->origin[i]);
+      }
+    }
     ro->co[3 * me->totvert] = 0.0f;
     ro->tris = me->tris;
     ro->mat_index = me->mat_index;

@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "clouds.h"
 #include "halo.h"
 #include "osa.h"
 #include "props.h"
@@ -43,7 +44,7 @@ static int render_fail(RE_Render *re, const char *msg)
 static int prepare_passes(RE_Render *re)
 {
   static const struct { const char *name, *chan; } defs[PASS_TOT] = {
-      {"Combined", "RGBA"}, {"Depth", "Z"}};
+      {"Combined", "RGBA"}, {"Depth", "Z"}, {"Cloud", "RGBA"}, {"Shadow", "RGB"}};
   const size_t npix = (size_t)re->width * (size_t)re->height;
   for (int p = 0; p < PASS_TOT; p++) {
     Pass *pass = &re->passes[p];
@@ -61,7 +62,7 @@ static void clear_passes(RE_Render *re)
   const size_t npix = (size_t)re->width * (size_t)re->height;
   for (int p = 0; p < PASS_TOT; p++) {
     float *r = re->passes[p].rect;
-    const float v = (p == PASS_DEPTH) ? SAMPLE_DEPTH_NONE : 0.0f;
+    const float v = (p == PASS_DEPTH) ? SAMPLE_DEPTH_NONE : (p == PASS_SHADOW ? 1.0f : 0.0f);
     for (size_t i = 0; i < npix * (size_t)re->passes[p].channels; i++) r[i] = v;
   }
 }
@@ -127,6 +128,11 @@ RE_Render *RE_render_new(RE_Scene *scene)
   if (use_osa) osa_filter_table(re->rs->filter, re->rs->filter_size, re->osa, re->jit, re->filt);
 
   int nomem = 0;
+  re->clouds = cloud_prepare(re, &nomem);
+  if (nomem) {
+    RE_render_free(re);
+    return NULL;
+  }
   re->halos = halo_prepare(re, &nomem);
   if (nomem) {
     scene_error(scene, RE_ERROR_NOMEM, "out of memory preparing halos");
@@ -148,6 +154,7 @@ void RE_render_free(RE_Render *re)
   if (!re) return;
   ray_free(re->tracer);
   halo_free(re->halos);
+  cloud_free(re->clouds);
   if (re->mats) {
     for (int m = 0; m < re->totmat; m++) tex_stack_free(re->mats[m].stack);
   }
@@ -238,19 +245,25 @@ static int max_tile_pixels(const RE_Render *re)
   return (tw + 2) * (th + 2);
 }
 
-/* Write one finished pixel; no NaN or Inf may leave the renderer. */
-static void store_pixel(RE_Render *re, int x, int y, const float rgba[4], float depth)
+/* Write one finished pixel from its SAMPLE_* floats; no NaN or Inf may
+ * leave the renderer. */
+static void store_pixel(RE_Render *re, int x, int y, const float *v)
 {
   const size_t i = (size_t)y * re->width + x;
   float *c = &re->passes[PASS_COMBINED].rect[4 * i];
-  for (int k = 0; k < 4; k++) c[k] = isfinite(rgba[k]) ? rgba[k] : 0.0f;
+  for (int k = 0; k < 4; k++) c[k] = isfinite(v[SAMPLE_COMBINED + k]) ? v[SAMPLE_COMBINED + k] : 0.0f;
   if (re->rs->alpha_mode == ALPHA_KEY && c[3] > 0.0f) {
     for (int k = 0; k < 3; k++) c[k] /= c[3];
   }
+  float *cl = &re->passes[PASS_CLOUD].rect[4 * i];
+  for (int k = 0; k < 4; k++) cl[k] = isfinite(v[SAMPLE_CLOUD + k]) ? v[SAMPLE_CLOUD + k] : 0.0f;
+  float *sh = &re->passes[PASS_SHADOW].rect[3 * i];
+  for (int k = 0; k < 3; k++) sh[k] = isfinite(v[SAMPLE_SHADOW + k]) ? v[SAMPLE_SHADOW + k] : 1.0f;
+  const float depth = v[SAMPLE_DEPTH];
   re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
 }
 
-/* Render one tile.  `buf` holds (w+2)*(h+2)*osa samples of 5 floats. */
+/* Render one tile.  `buf` holds (w+2)*(h+2)*osa samples of SAMPLE_FLOATS. */
 static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf)
 {
   RE_Render *re = q->re;
@@ -258,12 +271,12 @@ static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf
   if (re->rs->osa == 0) {
     for (int y = t->y; y < t->y + t->h && !q->cancel; y++) {
       for (int x = t->x; x < t->x + t->w; x++) {
-        float rgba[4], depth;
+        float v[SAMPLE_FLOATS];
         shi->px = x;
         shi->py = y;
         shi->sample = 0;
-        sample_shade(shi, x + 0.5f, y + 0.5f, rgba, &depth);
-        store_pixel(re, x, y, rgba, depth);
+        sample_shade(shi, x + 0.5f, y + 0.5f, v);
+        store_pixel(re, x, y, v);
       }
     }
     return;
@@ -274,31 +287,35 @@ static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf
     for (int bx = 0; bx < bw; bx++) {
       const int x = t->x + bx - 1, y = t->y + by - 1;
       for (int s = 0; s < osa; s++) {
-        float *o = &buf[5 * ((size_t)(by * bw + bx) * osa + s)];
+        float *o = &buf[SAMPLE_FLOATS * ((size_t)(by * bw + bx) * osa + s)];
         shi->px = x;
         shi->py = y;
         shi->sample = s;
-        sample_shade(shi, x + re->jit[s][0], y + re->jit[s][1], o, &o[4]);
+        sample_shade(shi, x + re->jit[s][0], y + re->jit[s][1], o);
       }
     }
   }
   if (q->cancel) return;
   for (int y = 0; y < t->h; y++) {
     for (int x = 0; x < t->w; x++) {
-      float acc[4] = {0, 0, 0, 0}, depth = SAMPLE_DEPTH_NONE;
+      float acc[SAMPLE_FLOATS] = {0};
+      float depth = SAMPLE_DEPTH_NONE;
       /* gather from the 3x3 neighbourhood: the sample of the pixel at
        * offset (ox, oy) from this one is weighted for offset (-ox, -oy) */
       for (int oy = -1; oy <= 1; oy++) {
         for (int ox = -1; ox <= 1; ox++) {
-          const float *src = &buf[5 * ((size_t)((y + 1 + oy) * bw + (x + 1 + ox)) * osa)];
+          const float *src =
+              &buf[SAMPLE_FLOATS * ((size_t)((y + 1 + oy) * bw + (x + 1 + ox)) * osa)];
           for (int s = 0; s < osa; s++) {
             const float w = re->filt[s][1 - oy][1 - ox];
-            for (int k = 0; k < 4; k++) acc[k] += w * src[5 * s + k];
-            if (ox == 0 && oy == 0 && src[5 * s + 4] < depth) depth = src[5 * s + 4];
+            const float *v = &src[SAMPLE_FLOATS * s];
+            for (int k = 0; k < SAMPLE_DEPTH; k++) acc[k] += w * v[k];
+            if (ox == 0 && oy == 0 && v[SAMPLE_DEPTH] < depth) depth = v[SAMPLE_DEPTH];
           }
         }
       }
-      store_pixel(re, t->x + x, t->y + y, acc, depth);
+      acc[SAMPLE_DEPTH] = depth;
+      store_pixel(re, t->x + x, t->y + y, acc);
     }
   }
 }
@@ -308,7 +325,8 @@ static void *worker(void *arg)
   Worker *wk = arg;
   TileQueue *q = wk->q;
   ShadeInput *shi = &wk->shi;
-  float *buf = malloc(sizeof(float) * 5 * (size_t)max_tile_pixels(q->re) * (size_t)q->re->osa);
+  float *buf = malloc(sizeof(float) * SAMPLE_FLOATS * (size_t)max_tile_pixels(q->re) *
+                      (size_t)q->re->osa);
   if (!buf) {
     pthread_mutex_lock(&q->lock);
     q->failed = 1;

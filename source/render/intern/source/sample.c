@@ -1,8 +1,13 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * Camera sample -> face list -> shading, composited front to back as BI's
- * ZTransp did: C += T * a * L, T *= 1 - a. */
+ * ZTransp did: C += T * a * L, T *= 1 - a.  Cloud boundaries in the list
+ * open and close cloud memory slots (clouds.h); the segment before each
+ * event (a face crossing, a halo, the end of the ray) is marched through the
+ * open slots first, so surfaces and halos inside clouds are composited in
+ * order and opaque surfaces end the medium where they stand. */
 #include <string.h>
 
+#include "clouds.h"
 #include "halo.h"
 #include "sample.h"
 #include "world.h"
@@ -28,70 +33,101 @@ static int camera_opaque(const RayHit *h, void *user)
   return ma->type == MA_TYPE_NORMAL && !ma->ztransp;
 }
 
-void sample_shade(ShadeInput *shi, float fx, float fy, float r_rgba[4], float *r_depth)
+/* Shade surface hit h and composite it; the first surface sets the depth
+ * and the Shadow pass. */
+static void composite_surface(ShadeInput *shi, const RayHit *h, CloudAccum *acc, float *r_out)
+{
+  const RE_Render *re = shi->re;
+  const MaterialRen *mr;
+  shi->ma = hit_material(re, h, &mr);
+  shi->mr = mr;
+  shi->hit = h;
+  ray_hit_geometry(re->tracer, h, shi->co, shi->ng, shi->local);
+  /* the normal faces the viewer, as BI shades */
+  if (shi->ng[0] * shi->view[0] + shi->ng[1] * shi->view[1] + shi->ng[2] * shi->view[2] > 0.0f) {
+    for (int k = 0; k < 3; k++) shi->ng[k] = -shi->ng[k];
+  }
+  float col[4];
+  shade_surface(shi, col);
+  shi->stats.surface_shades++;
+  /* mist fades surfaces into the sky through their alpha (BI) */
+  col[3] *= shade_mist_factor(re, shi->co, -1.0f);
+  if (r_out[SAMPLE_DEPTH] == SAMPLE_DEPTH_NONE) {
+    r_out[SAMPLE_DEPTH] = camera_depth(&re->cam, shi->co);
+    for (int k = 0; k < 3; k++) {
+      r_out[SAMPLE_SHADOW + k] =
+          shi->light_full[k] > 0.0f ? shi->light_lit[k] / shi->light_full[k] : 1.0f;
+    }
+  }
+  const float a = col[3];
+  for (int k = 0; k < 3; k++) acc->C[k] += (float)(acc->T * a * col[k]);
+  acc->T *= 1.0f - a;
+}
+
+void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS])
 {
   const RE_Render *re = shi->re;
   float tmax;
   camera_ray(&re->cam, fx, fy, shi->orig, shi->view, &tmax);
   shi->stats.camera_samples++;
+  memset(r_out, 0, sizeof(float) * SAMPLE_FLOATS);
+  r_out[SAMPLE_DEPTH] = SAMPLE_DEPTH_NONE;
+  for (int k = 0; k < 3; k++) r_out[SAMPLE_SHADOW + k] = 1.0f;
 
   RayHit hits[RAY_MAX_HITS];
   const int n = ray_facelist(re->tracer, shi->orig, shi->view, 0.0f, tmax, camera_opaque,
                              (void *)re, hits, NULL);
   shi->stats.facelist_hits += (uint64_t)n;
+  const int ends_opaque = n > 0 && camera_opaque(&hits[n - 1], (void *)re);
+  const float tend = ends_opaque ? hits[n - 1].t : tmax;
 
   /* halos in front of the first opaque surface, merged with the faces by depth */
   HaloHit halos[RAY_MAX_HITS];
   int nhalo = 0;
-  if (re->halos) {
-    const float tend = (n > 0 && camera_opaque(&hits[n - 1], (void *)re)) ? hits[n - 1].t : tmax;
-    nhalo = halo_collect(re->halos, shi->orig, shi->view, tend, halos, RAY_MAX_HITS);
-  }
+  if (re->halos) nhalo = halo_collect(re->halos, shi->orig, shi->view, tend, halos, RAY_MAX_HITS);
 
-  float C[3] = {0.0f, 0.0f, 0.0f}, T = 1.0f;
-  float depth = SAMPLE_DEPTH_NONE;
-  int hi = 0;
-  for (int i = 0; i <= n && T > TRANSMITTANCE_EPS; i++) {
-    /* halos nearer than the next face */
-    while (hi < nhalo && (i == n || halos[hi].t < hits[i].t) && T > TRANSMITTANCE_EPS) {
+  CloudAccum acc;
+  memset(&acc, 0, sizeof(acc));
+  acc.T = 1.0f;
+  CloudSlots slots;
+  slots.n = 0;
+  if (re->clouds) cloud_slots_begin(shi, &slots);
+  double t_prev = 0.0;
+  int hi = 0, i = 0;
+  int going = 1;
+  while (going && acc.T > TRANSMITTANCE_EPS) {
+    /* the next event: a halo, a face crossing, or the end of the ray */
+    const int halo_next = hi < nhalo && (i == n || halos[hi].t < hits[i].t);
+    const int face_next = !halo_next && i < n;
+    const double t = halo_next ? halos[hi].t : (face_next ? hits[i].t : tend);
+    if (slots.n > 0 && !cloud_march(shi, &slots, t_prev, t, TRANSMITTANCE_EPS, &acc)) break;
+    if (t > t_prev) t_prev = t;
+    if (halo_next) {
       float col[4];
       halo_shade(shi, re->halos, &halos[hi++], col); /* counts itself */
-      for (int k = 0; k < 3; k++) C[k] += T * col[k];
-      T *= 1.0f - col[3];
+      for (int k = 0; k < 3; k++) acc.C[k] += (float)(acc.T * col[k]);
+      acc.T *= 1.0f - col[3];
     }
-    if (i == n) break;
-    const RayHit *h = &hits[i];
-    const MaterialRen *mr;
-    const Material *ma = hit_material(re, h, &mr);
-    if (ma->type != MA_TYPE_NORMAL) continue; /* cloud boundaries, halo meshes */
-    shi->hit = h;
-    shi->ma = ma;
-    shi->mr = mr;
-    ray_hit_geometry(re->tracer, h, shi->co, shi->ng, shi->local);
-    /* the normal faces the viewer, as BI shades */
-    if (shi->ng[0] * shi->view[0] + shi->ng[1] * shi->view[1] + shi->ng[2] * shi->view[2] > 0.0f) {
-      for (int k = 0; k < 3; k++) shi->ng[k] = -shi->ng[k];
+    else if (face_next) {
+      const RayHit *h = &hits[i++];
+      const MaterialRen *mr;
+      const Material *ma = hit_material(re, h, &mr);
+      if (ma->type == MA_TYPE_NORMAL) composite_surface(shi, h, &acc, r_out);
+      else if (cloud_is_boundary(re, h)) cloud_slots_cross(shi, &slots, h);
+      /* Halo-material faces draw nothing; halos come from halo_collect */
     }
-    float col[4];
-    shade_surface(shi, col);
-    shi->stats.surface_shades++;
-    /* mist fades surfaces into the sky through their alpha (BI) */
-    col[3] *= shade_mist_factor(re, shi->co, -1.0f);
-    if (depth == SAMPLE_DEPTH_NONE) depth = camera_depth(&re->cam, shi->co);
-    const float a = col[3];
-    for (int k = 0; k < 3; k++) C[k] += T * a * col[k];
-    T *= 1.0f - a;
+    else {
+      going = 0;
+    }
   }
 
   if (re->rs->alpha_mode == ALPHA_SKY) {
     float sky[3];
     shade_sky(shi, sky);
-    for (int k = 0; k < 3; k++) C[k] += T * sky[k];
-    T = 0.0f;
+    for (int k = 0; k < 3; k++) acc.C[k] += (float)(acc.T * sky[k]);
+    acc.T = 0.0f;
   }
-  r_rgba[0] = C[0];
-  r_rgba[1] = C[1];
-  r_rgba[2] = C[2];
-  r_rgba[3] = 1.0f - T;
-  *r_depth = depth;
+  for (int k = 0; k < 3; k++) r_out[SAMPLE_COMBINED + k] = acc.C[k];
+  r_out[SAMPLE_COMBINED + 3] = (float)(1.0 - acc.T);
+  for (int k = 0; k < 4; k++) r_out[SAMPLE_CLOUD + k] = acc.cloud[k];
 }

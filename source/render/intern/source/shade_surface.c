@@ -164,6 +164,7 @@ void shade_surface(ShadeInput *shi, float r_col[4])
   const Material *ma = shi->ma ? shi->ma : &re->default_material;
   SurfaceChannels ch;
   channels_init(ma, &ch);
+  for (int k = 0; k < 3; k++) shi->light_lit[k] = shi->light_full[k] = 0.0f;
 
   /* textures blend into the channels before any lighting */
   if (shi->mr != NULL && shi->mr->stack != NULL) shade_textures(shi, &ch);
@@ -229,6 +230,8 @@ void shade_surface(ShadeInput *shi, float r_col[4])
       for (int k = 0; k < 3; k++) {
         float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * la->shadow_color[k];
         diff[k] += i * lc * ch.col[k];
+        shi->light_lit[k] += i * sh[k] * fabsf(lr->col[k]);
+        shi->light_full[k] += i * fabsf(lr->col[k]);
       }
     }
     if (t > 0.0f) {

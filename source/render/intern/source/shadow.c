@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "clouds.h"
 #include "qmc.h"
 #include "shadow.h"
 
@@ -20,7 +21,6 @@ typedef struct ShadowWalk {
   const RE_Render *re;
   const Material *receiver; /* shading material of the receiving point */
   float orig[3], dir[3];
-  float t_prev;             /* ray distance of the previous crossing (0 at start) */
 } ShadowWalk;
 
 static const Material *hit_material(const RE_Render *re, const RayHit *hit)
@@ -44,40 +44,75 @@ static int shadow_opaque_fn(const RayHit *hit, void *user)
   return shadow_blocks(w, hit_material(w->re, hit));
 }
 
-/* ---- CLOUD HOOK (segment) -------------------------------------------------
- * Attenuation through media open between two crossings of the shadow ray,
- * t in [t0, t1].  The cloud module multiplies r_trans by
- * exp(-sum ShadDensity * A(x) * ShadStep) for every cloud slot open on the
- * segment (slots opened/closed by shadow_hit_transmittance at Cloud
- * boundaries).  Until then: nothing attenuates between crossings. */
-static void shadow_segment_transmittance(ShadowWalk *w, float t0, float t1, float r_trans[3])
+/* A cloud open on the shadow ray: where its medium began. */
+typedef struct ShadowCloud {
+  int cloud;
+  const MaterialRen *mr;
+  float t0;
+} ShadowCloud;
+
+/* Cloud boundaries crossed by a shadow ray: each cloud's medium is marched
+ * between the crossing that opens it and the one that closes it
+ * (cloud_shadow_transmittance).  Transmittances multiply, so the clouds can
+ * be marched one by one in any order: overlapping clouds attenuate by the sum
+ * of their optical depths, as one medium would.  A leaving crossing with no
+ * open medium means the ray started inside that cloud (a cloud sample, a
+ * surface or a lamp inside): its medium is marched from the ray start. */
+typedef struct ShadowClouds {
+  int n;
+  ShadowCloud c[CLOUD_MAX_SLOTS];
+} ShadowClouds;
+
+static void shadow_cloud_cross(ShadowWalk *w, ShadowClouds *sc, const RayHit *hit,
+                               float r_trans[3])
 {
-  (void)w;
-  (void)t0;
-  (void)t1;
-  (void)r_trans;
+  const CloudSet *cs = w->re->clouds;
+  const int cloud = cs->object_cloud[hit->object];
+  const CloudObject *co = &cs->objects[cloud];
+  int i = 0;
+  while (i < sc->n && sc->c[i].cloud != cloud) i++;
+  const int open = i < sc->n;
+  /* open meshes toggle by parity; closed ones follow their orientation */
+  const int entering = co->closed ? (hit->entering != co->flipped) : !open;
+  const int id = (hit->material < 0 || hit->material >= w->re->totmat) ? w->re->totmat
+                                                                       : hit->material;
+  if (entering) {
+    if (!open && sc->n < CLOUD_MAX_SLOTS) {
+      sc->c[sc->n++] = (ShadowCloud){cloud, &w->re->mats[id], hit->t};
+    }
+    return;
+  }
+  if (open) {
+    cloud_shadow_transmittance(w->shi, cloud, sc->c[i].mr, w->orig, w->dir, sc->c[i].t0,
+                               hit->t, r_trans);
+    sc->c[i] = sc->c[--sc->n];
+  }
+  else {
+    cloud_shadow_transmittance(w->shi, cloud, &w->re->mats[id], w->orig, w->dir, 0.0, hit->t,
+                               r_trans);
+  }
 }
 
 /* Transmittance of one face crossing, multiplied into r_trans.  Returns 0
  * when the light is stopped. */
-static int shadow_hit_transmittance(ShadowWalk *w, const RayHit *hit, float r_trans[3])
+static int shadow_hit_transmittance(ShadowWalk *w, ShadowClouds *sc, const RayHit *hit,
+                                    float r_trans[3])
 {
   const Material *ma = hit_material(w->re, hit);
   if (ma->type == MA_TYPE_CLOUD) {
-    /* CLOUD HOOK (boundary): open or close the cloud's slot here
-     * (hit->entering says which), so the following segments attenuate. */
-    return 1;
+    if (cloud_is_boundary(w->re, hit)) shadow_cloud_cross(w, sc, hit, r_trans);
   }
-  if (ma->type != MA_TYPE_NORMAL || !ma->traceable || !ma->cast_shadow) return 1;
-  if (!(ma->ztransp && w->receiver->transparent_shadow)) {
-    r_trans[0] = r_trans[1] = r_trans[2] = 0.0f;
-    return 0;
+  else if (ma->type == MA_TYPE_NORMAL && ma->traceable && ma->cast_shadow) {
+    if (!(ma->ztransp && w->receiver->transparent_shadow)) {
+      r_trans[0] = r_trans[1] = r_trans[2] = 0.0f;
+      return 0;
+    }
+    /* TraShadow through a ZTransp surface: (1 - alpha) * colour.
+     * (TEXTURE HOOK: textured alpha/colour of the shadowing surface would be
+     * evaluated here; the material values are used.) */
+    float f = 1.0f - ma->alpha;
+    for (int k = 0; k < 3; k++) r_trans[k] *= f * ma->color[k];
   }
-  /* TraShadow through a ZTransp surface: (1 - alpha) * colour.
-   * (TEXTURE HOOK: textured alpha/colour of the shadowing surface would be
-   * evaluated here; the material values are used.) */
-  float f = 1.0f - ma->alpha;
-  for (int k = 0; k < 3; k++) r_trans[k] *= f * ma->color[k];
   return (r_trans[0] > SHADOW_TRANS_EPS || r_trans[1] > SHADOW_TRANS_EPS ||
           r_trans[2] > SHADOW_TRANS_EPS);
 }
@@ -93,19 +128,22 @@ int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float d
                              float tmax, float r_trans[3])
 {
   ShadowWalk w = {shi, shi->re, shi->ma, {orig[0], orig[1], orig[2]},
-                  {dir[0], dir[1], dir[2]}, 0.0f};
+                  {dir[0], dir[1], dir[2]}};
   RayHit hits[RAY_MAX_HITS];
   int overflow = 0;
   shi->stats.shadow_rays++;
   int n = ray_facelist(shi->re->tracer, orig, dir, 0.0f, tmax, shadow_opaque_fn, &w, hits,
                        &overflow);
+  ShadowClouds sc;
+  sc.n = 0;
   for (int i = 0; i < n; i++) {
-    shadow_segment_transmittance(&w, w.t_prev, hits[i].t, r_trans);
-    if (!shadow_hit_transmittance(&w, &hits[i], r_trans)) return 0;
-    w.t_prev = hits[i].t;
+    if (!shadow_hit_transmittance(&w, &sc, &hits[i], r_trans)) return 0;
   }
-  /* the last segment, up to the lamp (a lamp inside a cloud) */
-  shadow_segment_transmittance(&w, w.t_prev, tmax, r_trans);
+  /* media still open reach the end of the ray (a lamp inside a cloud) */
+  for (int i = 0; i < sc.n; i++) {
+    cloud_shadow_transmittance(shi, sc.c[i].cloud, sc.c[i].mr, orig, dir, sc.c[i].t0, tmax,
+                               r_trans);
+  }
   return (r_trans[0] > SHADOW_TRANS_EPS || r_trans[1] > SHADOW_TRANS_EPS ||
           r_trans[2] > SHADOW_TRANS_EPS);
 }

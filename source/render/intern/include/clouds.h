@@ -1,0 +1,121 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The Cloud material (thesis chapter 6, DESIGN pipeline steps 4-6): closed
+ * meshes bound media whose extinction is Density * A(x), A the texture
+ * stack's alpha channel, and whose albedo is the stack's colour c(x).
+ *
+ * Camera rays carry "cloud memory" slots (CloudSlots), one per cloud the
+ * ray is inside, opened and closed at the crossings of the face list; the
+ * segment between two crossings is ray-marched on a grid fixed along the ray
+ * (cloud_march).  Shadow rays attenuate through every cloud they cross
+ * (cloud_shadow_transmittance, called by shadow.c).
+ *
+ * Everything here is read-only after cloud_prepare and thread-safe; the
+ * per-sample state lives on the caller's stack, the counters in shi->stats. */
+#ifndef CLOUDS_H
+#define CLOUDS_H
+
+#include "shading.h"
+
+/* At most this many clouds overlap on one camera ray; further ones are
+ * ignored there (a warning at prepare time says so when the scene has more
+ * cloud objects).  Each slot costs a texture-stack evaluation per sample, so
+ * deeper overlaps are not a realistic scene. */
+#define CLOUD_MAX_SLOTS 32
+
+/* A cloud segment is marched with at most this many samples: a step finer
+ * than 1/10000 of the cloud's extent changes no image less than 10000 pixels
+ * across, and the cap turns an absurd SampStep into a bounded render time
+ * (the step is widened at prepare time, with a warning naming the material). */
+#define CLOUD_MAX_SEGMENT_SAMPLES 10000
+
+/* One object whose faces bound a medium. */
+typedef struct CloudObject {
+  int object;                  /* object id */
+  int closed;                  /* every edge joins exactly two consistently wound faces */
+  int flipped;                 /* closed with normals pointing inward */
+  float bmin[3], bmax[3];      /* world bounds of its faces: no medium lies outside */
+  float texloc[3], texsize[3]; /* Orco texture space of its mesh */
+} CloudObject;
+
+typedef struct CloudSet {
+  CloudObject *objects;
+  int totcloud;
+  int *object_cloud; /* object id -> index in objects, -1 when not a cloud */
+} CloudSet;
+
+/* One open medium on a ray: a cloud slot of the thesis's cloud memory. */
+typedef struct CloudSlot {
+  int cloud;              /* index in CloudSet.objects */
+  const MaterialRen *mr;  /* the Cloud material of the face it was entered by */
+  double t0;              /* where the medium began on the ray */
+  double tlimit;          /* where the ray leaves the cloud's bounds: the medium ends there at the latest */
+} CloudSlot;
+
+typedef struct CloudSlots {
+  int n;
+  CloudSlot s[CLOUD_MAX_SLOTS];
+} CloudSlots;
+
+/* What a camera sample has composited so far: C += T a L, T *= 1 - a, and the
+ * clouds' own share (the Cloud pass: premultiplied RGB and alpha sum T a). */
+typedef struct CloudAccum {
+  float C[3];
+  double T; /* double: a thin medium (sigma len ~ 1e-9) still lowers it */
+  float cloud[4];
+} CloudAccum;
+
+/* Collect the cloud objects of the render (objects with a face using a Cloud
+ * material), check that their meshes are closed (warning naming the object
+ * otherwise), find their bounds and orientation, and fix each Cloud
+ * material's effective steps in re->mats (SampStep and ShadStep widened to
+ * CLOUD_MAX_SEGMENT_SAMPLES per cloud extent, with a warning).  Needs
+ * re->tracer.  Returns NULL with *r_failed = 0 when the render has no cloud
+ * (or use_clouds is off), NULL with *r_failed = 1 and the scene error set
+ * when out of memory. */
+CloudSet *cloud_prepare(RE_Render *re, int *r_failed);
+void cloud_free(CloudSet *cs);
+
+/* Whether hit h is a cloud boundary the render marches (clouds on). */
+int cloud_is_boundary(const RE_Render *re, const RayHit *h);
+
+/* Open a slot for every cloud whose medium contains the ray origin
+ * shi->orig (a camera inside clouds).  sl is reset first. */
+void cloud_slots_begin(ShadeInput *shi, CloudSlots *sl);
+
+/* The camera ray crosses cloud boundary h: open the cloud's slot (entering)
+ * or close it (leaving), by the face's orientation for closed meshes and by
+ * parity for open ones. */
+void cloud_slots_cross(ShadeInput *shi, CloudSlots *sl, const RayHit *h);
+
+/* March the open slots along the camera ray of shi over [ta, tb] and
+ * composite into acc (thesis 6.2-6.4):
+ *   samples at t_k = (k + offset) * SampStep, each weighting the length len
+ *   of its cell inside the segment; sigma_t = sum_slots Density * A(x);
+ *   a = 1 - exp(-sigma_t * len);
+ *   L = c * sum_lamps E * falloff * spot * phase * T_shadow
+ *       + Amb * ambient * c + Emission * Emit * c      (colours mixed by density)
+ *   C += T a L; T *= 1 - a.
+ * Slots whose tlimit falls inside the segment end there (and are removed).
+ * Returns 0 when T has fallen below t_stop (or a material's depth cutoff):
+ * the caller stops the sample. */
+int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,
+                CloudAccum *acc);
+
+/* Transmittance of cloud `cloud` (material mr) along the shadow ray
+ * orig + t dir over [ta, tb] (clipped to the cloud's bounds):
+ * exp(-sum ShadDensity * A(x_k) * len_k) on the ShadStep grid, multiplied into
+ * r_trans.  No work (1) when ShadDensity is 0; the closed form
+ * exp(-ShadDensity * A * (tb - ta)) without samples when the material has no
+ * texture (A constant). */
+void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                                const float orig[3], const float dir[3], double ta, double tb,
+                                float r_trans[3]);
+
+/* Phase function of material ma for cos_theta = dot(light propagation
+ * direction, direction toward the viewer), normalised so that its mean over
+ * the sphere is 1 (isotropic: 1):
+ *   Rayleigh 3/4 (1 + cos^2), Henyey-Greenstein (1 - g^2) / (1 + g^2 - 2 g cos)^1.5,
+ *   Schlick (1 - k^2) / (1 - k cos)^2 with k = 1.55 g - 0.55 g^3. */
+float cloud_phase(const Material *ma, float cos_theta);
+
+#endif
