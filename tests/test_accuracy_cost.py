@@ -1,0 +1,216 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""tools/accuracy_cost: the metrics against closed forms, the Pareto front on a
+hand-made set, the order fit on synthetic data, the axes table, and the tool
+itself in --quick mode on tiny scenes (every output written, the converged
+setting at error 0 against the cached reference, error falling with SampStep)."""
+
+import csv
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import relib as R
+
+TOOLS = os.path.join(R.ROOT, "tools")
+sys.path.insert(0, TOOLS)
+from accuracy import axes as A  # noqa: E402
+from accuracy import metrics as M  # noqa: E402
+from accuracy import sweep as S  # noqa: E402
+
+TOOL = os.path.join(TOOLS, "accuracy_cost")
+
+
+# ---- metrics
+
+def test_rmse_max_psnr_closed_forms():
+    a = np.zeros((4, 4, 4), np.float32)
+    b = np.full((4, 4, 4), 0.25, np.float32)
+    assert M.rmse(a, b) == pytest.approx(0.25)
+    assert M.max_error(a, b) == pytest.approx(0.25)
+    assert M.psnr(a, b) == pytest.approx(20 * math.log10(1 / 0.25))  # 12.04 dB
+    # one channel of one pixel off by d: RMSE = d / sqrt(64) = d / 8
+    c = a.copy()
+    c[1, 2, 3] = -0.8
+    assert M.rmse(a, c) == pytest.approx(0.1)
+    assert M.max_error(a, c) == pytest.approx(0.8)
+    assert M.psnr(a, c) == pytest.approx(20.0)
+    # a ramp against its half: RMSE^2 = mean((x/2)^2) over x = 0..1 in 5 steps
+    x = np.linspace(0, 1, 5).reshape(1, 5, 1)
+    assert M.rmse(x, x / 2) == pytest.approx(math.sqrt(np.mean((x / 2) ** 2)))
+    assert M.rmse(a, a) == 0.0 and M.max_error(a, a) == 0.0 and M.psnr(a, a) == math.inf
+
+
+def test_pareto_front_hand_made():
+    pts = [(1.0, 10.0),   # fastest: on the front
+           (2.0, 5.0),    # on
+           (2.5, 6.0),    # dominated by (2, 5)
+           (3.0, 5.0),    # dominated by (2, 5): same error, slower
+           (4.0, 1.0),    # on
+           (4.0, 1.0),    # duplicate: kept
+           (5.0, 0.0),    # on: the only error 0
+           (6.0, 0.0)]    # dominated by (5, 0)
+    assert M.pareto_front(pts) == [True, True, False, False, True, True, True, False]
+    assert M.pareto_front([]) == []
+
+
+def test_convergence_order_recovers_known_orders():
+    h = np.array([0.8, 0.4, 0.2, 0.1, 0.05])
+    for p_true, c_true in ((1.0, 0.3), (2.0, 5.0), (0.5, 0.01)):
+        p, c, r2, n = M.convergence_order(h, c_true * h ** p_true)
+        assert p == pytest.approx(p_true, abs=1e-9) and c == pytest.approx(c_true, rel=1e-9)
+        assert r2 == pytest.approx(1.0) and n == 5
+    # multiplicative noise of +-10 % moves the order little
+    rng = np.random.default_rng(7)
+    e = 2.0 * h ** 1.5 * (1 + 0.1 * rng.uniform(-1, 1, h.size))
+    assert M.convergence_order(h, e)[0] == pytest.approx(1.5, abs=0.1)
+    # zero errors are left out; one point is no fit
+    assert M.convergence_order([1, 0.5, 0.25], [0.0, 0.0, 0.1]) is None
+    assert M.convergence_order([1, 0.5], [0.4, 0.1])[0] == pytest.approx(2.0)
+
+
+# ---- axes table
+
+def cloud_scene(width=64, height=48, osa=0):
+    """A cube of Clouds-textured cloud under a sun with ray shadows, over a
+    ground quad that receives the cloud's shadow."""
+    s = R.base_scene(width, height, osa=osa)
+    s["camera"]["matrix"] = R.look_at((0, -5.5, 2.0), (0, 0, 0.3))
+    s["world"] = {"horizon": [0.05, 0.05, 0.08]}
+    s["textures"] = [{"name": "Puff", "type": "CLOUDS", "noise_scale": 0.5}]
+    s["materials"] = [
+        {"name": "Cloud", "type": "CLOUD", "density": 3.0, "samp_step": 0.2, "shad_step": 0.2,
+         "shad_density": 3.0, "color": [1, 1, 1],
+         "mtex": [{"texture": "Puff", "map_alpha": 1, "texture_coords": "ORCO"}]},
+        {"name": "Ground", "color": [0.8, 0.8, 0.8]}]
+    s["meshes"] = [R.cube_mesh("Box"), R.quad_mesh("Floor", 4.0)]
+    s["objects"] = [{"name": "Box", "mesh": "Box", "materials": ["Cloud"],
+                     "matrix": R.translate(0, 0, 1.0)},
+                    {"name": "Floor", "mesh": "Floor", "materials": ["Ground"],
+                     "matrix": R.translate(0, 0, -0.01)}]
+    s["lamps"] = [{"name": "Sun", "type": "SUN", "use_shadow": True, "energy": 2.0,
+                   "shadow_soft_size": 0.0,
+                   "matrix": R.look_at((2, -1, 6), (0, 0, 0))}]
+    return s
+
+
+def surface_scene():
+    """A cube on a quad under a soft point lamp (2 x 2 Adaptive QMC samples), OSA 5."""
+    s = R.base_scene(64, 48, osa=5)
+    s["camera"]["matrix"] = R.look_at((0, -6, 3), (0, 0, 0.5))
+    s["materials"] = [{"name": "Grey", "color": [0.8, 0.8, 0.8]},
+                      {"name": "Red", "color": [0.9, 0.2, 0.1], "spec": 0.5}]
+    s["meshes"] = [R.quad_mesh("Floor", 4.0), R.cube_mesh("Box", 0.7)]
+    s["objects"] = [{"name": "Floor", "mesh": "Floor", "materials": ["Grey"],
+                     "matrix": R.translate(0, 0, 0)},
+                    {"name": "Box", "mesh": "Box", "materials": ["Red"],
+                     "matrix": R.translate(0, 0, 0.7)}]
+    s["lamps"] = [{"name": "Lamp", "type": "LOCAL", "use_shadow": True,
+                   "shadow_soft_size": 1.5, "shadow_ray_samples": 2, "energy": 1.5,
+                   "shadow_ray_sample_method": "ADAPTIVE_QMC",
+                   "matrix": R.translate(2, -2, 4)}]
+    return s
+
+
+def test_axes_apply_scale_select_and_reference():
+    s = cloud_scene()
+    s["materials"].append(dict(s["materials"][0], name="Cloud2", samp_step=0.05))
+    s["objects"].append(dict(s["objects"][0], name="Box2", materials=["Cloud2"]))
+    s["materials"].append(dict(s["materials"][0], name="Unused", samp_step=1.0))
+    ax = A.BY_NAME["samp_step"]
+    assert [m["name"] for m in ax.select(s)] == ["Cloud", "Cloud2"]  # unused left out
+    half = ax.apply(s, 0.5)
+    assert [m.get("samp_step") for m in half["materials"]] == [0.1, None, 0.025, 1.0]
+    assert s["materials"][0]["samp_step"] == 0.2  # the original is untouched
+    assert ax.label(s, 0.25) == "x1/4"
+    assert ax.sweep_values(s) == [8, 4, 2, 1, 0.5, 0.25, 0.125]  # coarse to fine
+    # the scene's own value joins an absolute axis, in order
+    osa = A.BY_NAME["osa"]
+    assert osa.sweep_values({"settings": {"osa": 5}}, quick=True) == [0, 5, 16]
+    s["settings"]["osa"] = 11
+    assert osa.sweep_values(s, quick=True) == [0, 5, 11, 16]
+    # Constant Jittered only where an area lamp can use it
+    meth = A.BY_NAME["sample_method"]
+    assert meth.select(s) == [] and len(meth.select(surface_scene())) == 1
+    area = surface_scene()
+    area["lamps"][0].update(type="AREA", size=1.0)
+    assert "CONSTANT_JITTERED" in meth.sweep_values(area)
+    assert "CONSTANT_JITTERED" not in meth.sweep_values(surface_scene())
+    samples = A.BY_NAME["shadow_samples"]
+    area["lamps"][0]["shape"] = "RECTANGLE"
+    assert samples.apply(area, 8)["lamps"][0]["shadow_ray_samples_y"] == 8
+    assert "shadow_ray_samples_y" not in samples.apply(surface_scene(), 8)["lamps"][0]
+    ref, applied = A.reference(surface_scene())
+    la = ref["lamps"][0]
+    assert (la["shadow_ray_samples"], la["shadow_ray_sample_method"]) == (16, "CONSTANT_QMC")
+    assert ref["settings"]["osa"] == 16
+    # Constant QMC in the reference: the adaptive threshold no longer applies
+    assert [a for a, _ in applied] == ["shadow_samples", "sample_method", "osa"]
+    with pytest.raises(ValueError, match="unknown axis nope"):
+        A.pick("osa,nope")
+
+
+def test_reference_key_follows_scene_and_library():
+    s = surface_scene()
+    ref, _ = A.reference(s)
+    k = S.reference_key(ref, "lib1")
+    assert k == S.reference_key(A.reference(surface_scene())[0], "lib1")
+    assert k != S.reference_key(ref, "lib2")
+    s2 = surface_scene()
+    s2["settings"]["percentage"] = 50
+    assert k != S.reference_key(A.reference(s2)[0], "lib1")
+
+
+# ---- the tool
+
+def run_tool(scene, out, cache, *args):
+    path = R.write_json(scene, os.path.join(str(out) + ".json"))
+    p = subprocess.run([TOOL, path, "--quick", "--out", str(out), "--cache", str(cache)]
+                       + list(args), capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    with open(os.path.join(out, "results.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return p, rows
+
+
+def test_quick_run_writes_every_output_and_reuses_reference(tmp_path):
+    out, cache = tmp_path / "surface", tmp_path / "cache"
+    p, rows = run_tool(surface_scene(), out, cache)
+    for name in ("results.csv", "results.md", "error_vs_time.png", "contact_sheet.png"):
+        assert os.path.getsize(out / name) > 0, name
+    for name in ("error_vs_time.png", "contact_sheet.png"):
+        with open(out / name, "rb") as f:
+            assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    assert "reference: rendered" in p.stderr and "] 1/" in p.stderr  # progress lines
+    md = (out / "results.md").read_text()
+    assert "| axis | value | time (s) |" in md and "## All settings" in md
+    axes = {r["axis"] for r in rows}
+    assert {"scene", "shadow_samples", "sample_method", "osa", "converged"} <= axes
+    assert "samp_step not swept: nothing in the scene uses it" in md
+    for r in rows:
+        assert int(r["runs"]) == 3 and float(r["time_s"]) > 0 and r["repeatable"] == "1"
+    conv = [r for r in rows if r["axis"] == "converged"][0]
+    assert float(conv["rmse"]) == 0 and conv["psnr_db"] == "inf"
+    base = rows[0]
+    # the scene's own OSA (5) is the scene row itself, rendered once
+    for axis, value in (("osa", "5"), ("shadow_samples", "2"), ("sample_method", "ADAPTIVE_QMC")):
+        own = [r for r in rows if r["axis"] == axis and r["value"] == value][0]
+        assert own["own"] == "1" and own["rmse"] == base["rmse"]
+        assert own["time_s"] == base["time_s"]
+    # OSA 0 is worse than the scene's OSA 5; 1 shadow sample worse than 2
+    osa0 = [r for r in rows if r["axis"] == "osa" and r["value"] == "0"][0]
+    assert float(osa0["rmse"]) > float(base["rmse"]) > 0
+    one = [r for r in rows if r["axis"] == "shadow_samples" and r["value"] == "1"][0]
+    assert float(one["rmse"]) > float(base["rmse"])
+    assert any(r["pareto"] == "1" for r in rows)
+
+    # second run: the reference comes from the cache and the converged setting,
+    # rendered again (--quick verifies it), is still at error 0
+    p2, rows2 = run_tool(surface_scene(), tmp_path / "again", cache, "--no-progress")
+    assert "reference: reused" in p2.stderr and "] 1/" not in p2.stderr
+    conv2 = [r for r in rows2 if r["axis"] == "converged"][0]
+    assert float(conv2["rmse"]) == 0 and conv2["cached_time"] == "0"
+    assert [r["rmse"] for r in rows2] == [r["rmse"] for r in rows]

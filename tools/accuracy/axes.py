@@ -1,0 +1,210 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The swept settings, one row of AXES per axis, and the converged reference.
+
+An axis sets one or more fields of the datablocks it selects in a scene dict
+(scene-file format, docs/scene_format.md).  A "scale" axis multiplies each
+selected datablock's own value by a factor (the sweep value), so a scene with
+several clouds of different steps keeps their ratios; otherwise the value is
+set as is.  `finest` is the axis's converged value: the reference render has
+every applicable axis at its finest at once.
+
+To add an axis (e.g. the light cache of issue 8) append an Axis to AXES: the
+sweep, the tables, the plot, the reference and its cache key follow.
+"""
+
+import copy
+from dataclasses import dataclass
+from typing import Callable, Optional, Sequence, Tuple, Union
+
+# Reference settings.  Chosen so that each is at (or beyond) the finest value a
+# user would pick, and documented in docs/accuracy_cost.md.
+REF_STEP_FACTOR = 1.0 / 8.0   # samp_step, shad_step divided by 8: for a first-order
+                              # march the step error drops 8x below the scene's own
+REF_OSA = 16                  # the largest OSA level (BI's 16 sample pattern)
+REF_SHADOW_SAMPLES = 16       # Blender's upper limit of ray shadow samples (256 rays)
+REF_SAMPLE_METHOD = "CONSTANT_QMC"  # Adaptive QMC stops early (biased by its threshold)
+REF_JITTER = True             # jittered marches average out over the OSA samples,
+                              # unjittered ones leave stripes at the step
+REF_DEPTH_CUTOFF = 0.0        # never stop a march early
+
+# Step factors of the sweep: up to 8x coarser than the scene and down to the
+# reference's 1/8, in halvings so the log-log fit has evenly spaced points.
+STEP_FACTORS = (8.0, 4.0, 2.0, 1.0, 0.5, 0.25, 0.125)
+STEP_FACTORS_QUICK = (4.0, 1.0, 0.25, 0.125)
+
+
+def _used_materials(scene):
+    names = set()
+    for ob in scene.get("objects", []):
+        if ob.get("visible", True):
+            names.update(m for m in ob.get("materials", []) if m)
+    return names
+
+
+def cloud_materials(scene):
+    """Cloud materials that some visible object uses, when clouds are on."""
+    if not scene.get("settings", {}).get("use_clouds", True):
+        return []
+    used = _used_materials(scene)
+    return [m for m in scene.get("materials", [])
+            if m.get("type") == "CLOUD" and m["name"] in used]
+
+
+def soft_shadow_lamps(scene):
+    """Lamps casting ray shadows whose samples matter (lamp.c: a soft size,
+    or an area lamp of some size; Hemi lamps cast no shadows)."""
+    st = scene.get("settings", {})
+    if not (st.get("use_shadows", True) and st.get("use_raytrace", True)):
+        return []
+    out = []
+    for la in scene.get("lamps", []):
+        if not la.get("use_shadow") or la.get("type") == "HEMI" or la.get("energy", 1) == 0:
+            continue
+        if la.get("type") == "AREA":
+            soft = la.get("size", 1) > 0 or la.get("size_y", 1) > 0
+        else:
+            soft = la.get("shadow_soft_size", 3) > 0
+        if soft:
+            out.append(la)
+    return out
+
+
+def adaptive_lamps(scene):
+    return [la for la in soft_shadow_lamps(scene)
+            if la.get("shadow_ray_sample_method", "ADAPTIVE_QMC") == "ADAPTIVE_QMC"]
+
+
+def settings_block(scene):
+    return [scene.setdefault("settings", {})]
+
+
+def _samples_y(lamp, n):
+    """Rectangular area lamps take their samples along Y separately (lamp.c);
+    elsewhere shadow_ray_samples_y is unused and left as it is."""
+    if lamp.get("type") == "AREA" and lamp.get("shape") == "RECTANGLE":
+        lamp["shadow_ray_samples_y"] = n
+
+
+def _methods(blocks):
+    """Constant Jittered differs from Constant QMC only on area lamps (lamp.c)."""
+    m = ["CONSTANT_QMC", "ADAPTIVE_QMC"]
+    if any(b.get("type") == "AREA" for b in blocks):
+        m.append("CONSTANT_JITTERED")
+    return tuple(m)
+
+
+Values = Union[Sequence, Callable[[list], Sequence]]
+
+
+@dataclass(frozen=True)
+class Axis:
+    name: str                       # --axes name, table label
+    doc: str
+    select: Callable[[dict], list]  # the datablocks the axis sets (empty: not applicable)
+    fields: Tuple[str, ...]         # fields set together (all to the same value)
+    values: Values                  # sweep values (or a function of the selected blocks)
+    quick_values: Values            # --quick sweep values
+    finest: object                  # converged value (in the reference render)
+    scale: bool = False             # values are factors on each block's own value
+    fit_order: bool = False         # fit error ~ C * step^p (steps only)
+    default: bool = True            # swept when --axes is not given
+    also: Optional[Callable[[dict, object], None]] = None  # sets dependent fields of a block
+
+    def blocks(self, scene):
+        return self.select(scene)
+
+    def sweep_values(self, scene, quick=False):
+        v = self.quick_values if quick else self.values
+        blocks = self.select(scene)
+        v = list(v(blocks) if callable(v) else v)
+        if not self.scale:
+            for own in self.own_values(scene):
+                if own not in v:
+                    v.append(own)
+            if self.finest not in v:
+                v.append(self.finest)
+        elif self.finest not in v:
+            v.append(self.finest)
+        if all(isinstance(x, (int, float)) for x in v):
+            # numbers from coarse to fine: the finest last
+            return sorted(set(v), key=lambda x: -abs(x - self.finest))
+        return v
+
+    def own_values(self, scene):
+        """The scene's own values of the first field, one per selected block
+        (scenes are normalised by the library first, so every field is there)."""
+        return [b[self.fields[0]] for b in self.select(scene)]
+
+    def apply(self, scene, value):
+        """A copy of `scene` with the axis at `value`."""
+        s = copy.deepcopy(scene)
+        for b in self.select(s):
+            for f in self.fields:
+                if self.scale:
+                    b[f] = b[f] * value
+                else:
+                    b[f] = value
+            if self.also:
+                self.also(b, b[self.fields[0]])
+        return s
+
+    def label(self, scene, value):
+        """How a sweep value reads in the tables: factors with the step they give
+        when every block has the same own value."""
+        if not self.scale:
+            return str(value).lower() if isinstance(value, bool) else str(value)
+        own = set(self.own_values(scene))
+        frac = f"x{value:g}" if value >= 1 else f"x1/{1 / value:g}"
+        if len(own) == 1:
+            return f"{next(iter(own)) * value:.4g} ({frac})"
+        return frac
+
+
+AXES = (
+    Axis("samp_step", "Cloud materials' ray-march step (SampStep)", cloud_materials,
+         ("samp_step",), STEP_FACTORS, STEP_FACTORS_QUICK, REF_STEP_FACTOR,
+         scale=True, fit_order=True),
+    Axis("shad_step", "Cloud materials' shadow-ray march step (ShadStep)", cloud_materials,
+         ("shad_step",), STEP_FACTORS, STEP_FACTORS_QUICK, REF_STEP_FACTOR,
+         scale=True, fit_order=True),
+    Axis("shadow_samples", "soft-shadow lamps' samples N (N*N rays)", soft_shadow_lamps,
+         ("shadow_ray_samples",), (1, 2, 4, 8, 12, 16), (1, 4, 16), REF_SHADOW_SAMPLES,
+         also=_samples_y),
+    Axis("sample_method", "soft-shadow lamps' sampling (QMC method)", soft_shadow_lamps,
+         ("shadow_ray_sample_method",), _methods, _methods, REF_SAMPLE_METHOD),
+    Axis("osa", "anti-aliasing samples per pixel (0 = off)", settings_block, ("osa",),
+         (0, 5, 8, 11, 16), (0, 5, 16), REF_OSA),
+    Axis("jitter", "Cloud materials' per-pixel march offset", cloud_materials, ("jitter",),
+         (False, True), (False, True), REF_JITTER),
+    Axis("depth_cutoff", "Cloud materials' early stop at low transmittance", cloud_materials,
+         ("depth_cutoff",), (0.0, 0.001, 0.01, 0.05, 0.1), (0.0, 0.05), REF_DEPTH_CUTOFF),
+    Axis("adaptive_threshold", "Adaptive QMC lamps' early-stop threshold", adaptive_lamps,
+         ("shadow_adaptive_threshold",), (0.0, 0.001, 0.01, 0.05), (0.0, 0.05), 0.0,
+         default=False),
+)
+
+BY_NAME = {a.name: a for a in AXES}
+
+
+def reference(scene):
+    """`scene` with every applicable axis at its finest value (in table order:
+    an axis may stop applying once an earlier one is set, e.g. the adaptive
+    threshold once the lamps use Constant QMC), and [(axis, value label)]."""
+    s, applied = scene, []
+    for ax in AXES:
+        if ax.select(s):
+            applied.append((ax.name, ax.label(s, ax.finest)))
+            s = ax.apply(s, ax.finest)
+    return s, applied
+
+
+def pick(names=None):
+    """The axes named (comma list or sequence), or the default ones."""
+    if names is None:
+        return [a for a in AXES if a.default]
+    if isinstance(names, str):
+        names = [n.strip() for n in names.split(",") if n.strip()]
+    unknown = [n for n in names if n not in BY_NAME]
+    if unknown:
+        raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(BY_NAME)}")
+    return [BY_NAME[n] for n in names]

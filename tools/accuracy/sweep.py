@@ -1,0 +1,266 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The sweep: every point of every axis rendered `runs` times, in rounds (all
+points once, then all again) so that a change of machine load during the run
+spreads over every point instead of biasing one axis; the image of the first
+round is compared with the converged reference."""
+
+import hashlib
+import json
+import os
+import statistics
+import time
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from . import axes as A
+from . import metrics as M
+from .engine import frame_time
+from .progress import Progress
+
+CACHE_FORMAT = 1      # part of the reference's cache key: bump when the cache layout changes
+FIT_MIN_RATIO = 4.0   # order fit uses steps >= 4x the axis's finest: the finest's own error
+                      # is then at most 1/4 of the point's (order 1), so it bends the fit little
+THUMB_WIDTH = 160     # contact sheet thumbnail width in pixels
+
+
+def scene_hash(scene):
+    return hashlib.sha256(json.dumps(scene, sort_keys=True).encode()).hexdigest()
+
+
+def reference_key(ref_scene, lib_hash):
+    """Cache key of a converged reference: the reference scene (the scene with
+    the reference settings applied, so both are in it) and the library build."""
+    blob = json.dumps({"format": CACHE_FORMAT, "scene": ref_scene, "library": lib_hash},
+                      sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+class ReferenceCache:
+    """<dir>/<key>.npy (RGBA float32, rows bottom first) and <key>.json (metadata)."""
+
+    def __init__(self, directory):
+        self.dir = directory
+
+    def _paths(self, key):
+        return os.path.join(self.dir, key + ".npy"), os.path.join(self.dir, key + ".json")
+
+    def load(self, key):
+        npy, meta = self._paths(key)
+        if not (os.path.exists(npy) and os.path.exists(meta)):
+            return None
+        try:
+            with open(meta) as f:
+                return np.load(npy), json.load(f)
+        except (OSError, ValueError):
+            return None
+
+    def store(self, key, img, meta):
+        os.makedirs(self.dir, exist_ok=True)
+        npy, mpath = self._paths(key)
+        tmp = f"{npy}.{os.getpid()}.tmp.npy"
+        np.save(tmp, img)
+        os.replace(tmp, npy)
+        with open(mpath + ".tmp", "w") as f:
+            json.dump(meta, f, indent=1)
+        os.replace(mpath + ".tmp", mpath)
+
+
+def thumbnail(img, width=THUMB_WIDTH):
+    """Display image: top row first, premultiplied colour over a grey checker,
+    clipped and sRGB encoded (Blender's Standard view), block-averaged down to
+    at most `width` pixels."""
+    h, w = img.shape[:2]
+    k = max(1, -(-w // width))
+    hh, ww = h // k * k, w // k * k
+    im = img[:hh, :ww].astype(np.float64)
+    if k > 1:
+        im = im.reshape(hh // k, k, ww // k, k, -1).mean(axis=(1, 3))
+    im = im[::-1]
+    rgb, a = im[..., :3], im[..., 3:4] if im.shape[2] > 3 else np.ones(im.shape[:2] + (1,))
+    yy, xx = np.mgrid[0:im.shape[0], 0:im.shape[1]]
+    checker = np.where(((yy // 8) + (xx // 8)) % 2 == 0, 0.4, 0.6)[..., None]
+    c = np.clip(rgb + (1.0 - np.clip(a, 0, 1)) * checker, 0.0, 1.0)
+    srgb = np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+    return (srgb * 255 + 0.5).astype(np.uint8)
+
+
+@dataclass
+class Point:
+    """One distinct scene variant (rows of different axes may share one)."""
+    scene: dict
+    label: str
+    runs: int
+    times: list = field(default_factory=list)
+    prepares: list = field(default_factory=list)
+    hashes: list = field(default_factory=list)
+    stats: Optional[dict] = None
+    thumb: Optional[np.ndarray] = None
+    image: Optional[np.ndarray] = None
+    rmse: float = 0.0
+    max_error: float = 0.0
+    psnr: float = float("inf")
+    cached_time: bool = False
+    pareto: bool = False
+
+    @property
+    def time(self):
+        return statistics.median(self.times)
+
+    @property
+    def repeatable(self):
+        return len(set(self.hashes)) <= 1
+
+
+@dataclass
+class Row:
+    axis: str
+    value: object
+    label: str
+    own: bool
+    point: Point
+    rmse_axis: Optional[float] = None   # error against this axis's finest point
+
+
+@dataclass
+class Result:
+    scene: dict
+    rows: list
+    points: list
+    orders: dict            # axis -> {"isolated": fit or None, "reference": fit or None, ...}
+    skipped: list           # (axis, reason)
+    reference_hit: bool
+    reference_settings: list
+    notes: list
+    wall: float = 0.0
+
+
+def _settle_errors(p, img, ref):
+    p.rmse, p.max_error, p.psnr = M.rmse(img, ref), M.max_error(img, ref), M.psnr(img, ref)
+
+
+def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, cache=None,
+              verify_reference=False, progress=True, log=print):
+    """Sweep `scene` (normalised) over `axis_list`; returns a Result."""
+    t_start = time.perf_counter()
+    ref_scene, ref_settings = A.reference(scene)
+    key = reference_key(ref_scene, engine.lib_hash)
+    points = {}
+
+    def point(s, label, n):
+        h = scene_hash(s)
+        if h not in points:
+            points[h] = Point(s, label, n)
+        points[h].runs = max(points[h].runs, n)
+        return points[h]
+
+    base = point(scene, "scene as is", runs)
+    rows = [Row("scene", "as is", "as is", True, base)]
+    skipped, fit_axes = [], []
+    for ax in axis_list:
+        if not ax.select(scene):
+            skipped.append((ax.name, "nothing in the scene uses it"))
+            continue
+        for v in ax.sweep_values(scene, quick):
+            lab = ax.label(scene, v)
+            p = point(ax.apply(scene, v), f"{ax.name} {lab}", runs)
+            rows.append(Row(ax.name, v, lab, p is base, p))
+        if ax.fit_order:
+            fit_axes.append(ax)
+    conv_runs = runs if quick else reference_runs
+    conv = point(ref_scene, "converged", conv_runs)
+    rows.append(Row("converged", "all finest", "all finest", conv is base, conv))
+
+    hit = cache.load(key) if cache else None
+    verify = verify_reference or quick
+    total = sum(p.runs for p in points.values())
+    if hit is not None and not verify:
+        total -= conv.runs
+    bar = Progress(total, enabled=progress)
+    notes, seen_warnings = [], set()
+
+    keep = set()
+    for ax in fit_axes:
+        for r in rows:
+            if r.axis == ax.name:
+                keep.add(id(r.point))
+
+    def render(p, round_):
+        bar.start(f"{p.label} (run {round_ + 1}/{p.runs})")
+        img, st, warnings = engine.render(p.scene, bar.render_progress)
+        for w in warnings:
+            if w not in seen_warnings:
+                seen_warnings.add(w)
+                notes.append(f"{p.label}: library warning: {w}")
+        t = frame_time(st)
+        p.times.append(t)
+        p.prepares.append(st["time_prepare"])
+        p.hashes.append(hashlib.sha1(img.tobytes()).hexdigest())
+        if round_ == 0:
+            p.stats = st
+            p.thumb = thumbnail(img)
+            if id(p) in keep:
+                p.image = img
+        bar.finish(f"{t:.3f} s")
+        return img, st
+
+    # the reference first
+    if hit is not None:
+        ref, meta = hit
+        log(f"reference: reused {key} from {cache.dir} (rendered {meta.get('date', '?')} "
+            f"in {meta.get('time', float('nan')):.3f} s)")
+        if not verify:
+            conv.times, conv.prepares = [meta["time"]], [meta.get("time_prepare", 0.0)]
+            conv.hashes = [meta.get("image_sha1", "")]
+            conv.stats, conv.thumb, conv.cached_time = meta.get("stats"), thumbnail(ref), True
+            if id(conv) in keep:
+                conv.image = ref
+    else:
+        ref, st = render(conv, 0)
+        meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "time": frame_time(st),
+                "time_prepare": st["time_prepare"], "stats": st, "library": engine.version,
+                "image_sha1": conv.hashes[0], "reference_settings": ref_settings}
+        if cache:
+            cache.store(key, ref, meta)
+        log(f"reference: rendered in {frame_time(st):.3f} s, stored as {key}"
+            + (f" in {cache.dir}" if cache else ""))
+
+    for round_ in range(max(p.runs for p in points.values())):
+        for p in points.values():
+            if round_ >= p.runs or len(p.times) > round_:
+                continue
+            img, _ = render(p, round_)
+            if round_ == 0:
+                _settle_errors(p, img, ref)
+    bar.close()
+
+    for p in points.values():
+        if not p.repeatable:
+            notes.append(f"{p.label}: runs gave different images (the render is not "
+                         f"deterministic); errors are of the first run")
+    if conv.rmse != 0.0:
+        notes.append(f"converged setting differs from the cached reference (RMSE {conv.rmse:.3g}):"
+                     f" stale cache or non-deterministic render")
+
+    # Pareto front over distinct points
+    plist = list(points.values())
+    for p, on in zip(plist, M.pareto_front([(p.time, p.rmse) for p in plist])):
+        p.pareto = on
+
+    orders = {}
+    for ax in fit_axes:
+        finest = ax.apply(scene, ax.finest)
+        fimg = points[scene_hash(finest)].image
+        arows = [r for r in rows if r.axis == ax.name]
+        for r in arows:
+            r.rmse_axis = M.rmse(r.point.image, fimg)
+        use = [r for r in arows if r.value >= FIT_MIN_RATIO * ax.finest]
+        orders[ax.name] = {
+            "isolated": M.convergence_order([r.value for r in use], [r.rmse_axis for r in use]),
+            "reference": M.convergence_order([r.value for r in use], [r.point.rmse for r in use]),
+            "factors": [r.value for r in use], "finest": ax.finest}
+    for p in plist:
+        p.image = None
+    return Result(scene, rows, plist, orders, skipped, hit is not None, ref_settings, notes,
+                  time.perf_counter() - t_start)
