@@ -74,26 +74,26 @@ def test_convergence_order_recovers_known_orders():
 
 # ---- axes table
 
-def cloud_scene(width=64, height=48, osa=0):
-    """A cube of Clouds-textured cloud under a sun with ray shadows, over a
-    ground quad that receives the cloud's shadow."""
+def cloud_scene(width=80, height=60, osa=0):
+    """A box of Clouds-textured cloud (material alpha 0, the texture's
+    intensity to Alpha: the density varies) under a sun with ray shadows, over
+    a ground quad that receives the cloud's shadow, blend sky."""
     s = R.base_scene(width, height, osa=osa)
-    s["camera"]["matrix"] = R.look_at((0, -5.5, 2.0), (0, 0, 0.3))
-    s["world"] = {"horizon": [0.05, 0.05, 0.08]}
-    s["textures"] = [{"name": "Puff", "type": "CLOUDS", "noise_scale": 0.5}]
+    s["camera"]["matrix"] = R.look_at((0, -7, 2.5), (0, 0, 1.0))
+    s["world"] = {"horizon": [0.45, 0.55, 0.7], "zenith": [0.1, 0.2, 0.45], "sky_blend": True}
+    s["textures"] = [{"name": "Puff", "type": "CLOUDS", "noise_scale": 0.6, "noise_depth": 2}]
     s["materials"] = [
-        {"name": "Cloud", "type": "CLOUD", "density": 3.0, "samp_step": 0.2, "shad_step": 0.2,
-         "shad_density": 3.0, "color": [1, 1, 1],
-         "mtex": [{"texture": "Puff", "map_alpha": 1, "texture_coords": "ORCO"}]},
-        {"name": "Ground", "color": [0.8, 0.8, 0.8]}]
-    s["meshes"] = [R.cube_mesh("Box"), R.quad_mesh("Floor", 4.0)]
+        {"name": "Cloud", "type": "CLOUD", "alpha": 0.0, "density": 4.0, "samp_step": 0.2,
+         "shad_density": 4.0, "shad_step": 0.2, "color": [1, 1, 1],
+         "mtex": [{"texture": "Puff", "map_color": 0, "map_alpha": 1}]},
+        {"name": "Ground", "color": [0.5, 0.6, 0.4]}]
+    s["meshes"] = [R.cube_mesh("Box"), R.quad_mesh("Floor", 5.0)]
     s["objects"] = [{"name": "Box", "mesh": "Box", "materials": ["Cloud"],
-                     "matrix": R.translate(0, 0, 1.0)},
+                     "matrix": [[1.6, 0, 0, 0], [0, 1.2, 0, 0], [0, 0, 0.8, 1.6], [0, 0, 0, 1]]},
                     {"name": "Floor", "mesh": "Floor", "materials": ["Ground"],
-                     "matrix": R.translate(0, 0, -0.01)}]
-    s["lamps"] = [{"name": "Sun", "type": "SUN", "use_shadow": True, "energy": 2.0,
-                   "shadow_soft_size": 0.0,
-                   "matrix": R.look_at((2, -1, 6), (0, 0, 0))}]
+                     "matrix": R.translate(0, 0, 0)}]
+    s["lamps"] = [{"name": "Sun", "type": "SUN", "use_shadow": True, "energy": 1.5,
+                   "shadow_soft_size": 0.0, "matrix": R.look_at((3, -2, 6), (0, 0, 0))}]
     return s
 
 
@@ -190,8 +190,9 @@ def test_quick_run_writes_every_output_and_reuses_reference(tmp_path):
     axes = {r["axis"] for r in rows}
     assert {"scene", "shadow_samples", "sample_method", "osa", "converged"} <= axes
     assert "samp_step not swept: nothing in the scene uses it" in md
-    for r in rows:
-        assert int(r["runs"]) == 3 and float(r["time_s"]) > 0 and r["repeatable"] == "1"
+    for r in rows:  # the converged setting is timed once (it is the slowest)
+        assert int(r["runs"]) == (1 if r["axis"] == "converged" else 3), r
+        assert float(r["time_s"]) > 0 and r["repeatable"] == "1"
     conv = [r for r in rows if r["axis"] == "converged"][0]
     assert float(conv["rmse"]) == 0 and conv["psnr_db"] == "inf"
     base = rows[0]
@@ -214,3 +215,26 @@ def test_quick_run_writes_every_output_and_reuses_reference(tmp_path):
     conv2 = [r for r in rows2 if r["axis"] == "converged"][0]
     assert float(conv2["rmse"]) == 0 and conv2["cached_time"] == "0"
     assert [r["rmse"] for r in rows2] == [r["rmse"] for r in rows]
+
+
+def test_cloud_error_falls_with_samp_step(tmp_path):
+    """On a textured cloud (the march error is real), both errors fall as
+    SampStep and ShadStep shrink: against the axis's finest step strictly, and
+    against the converged reference (which also has OSA 16, so the scene's OSA
+    0 leaves a floor) down to that floor."""
+    p, rows = run_tool(cloud_scene(), tmp_path / "cloud", tmp_path / "cache",
+                       "--axes", "samp_step,shad_step,osa")
+    base = rows[0]
+    assert int(base["volume_samples"]) > 0 and int(base["shadow_march_samples"]) > 0
+    for axis in ("samp_step", "shad_step"):
+        rs = [r for r in rows if r["axis"] == axis]
+        assert [float(r["value"]) for r in rs] == [4, 1, 0.25, 0.125]
+        iso = [float(r["rmse_vs_axis_finest"]) for r in rs]
+        assert all(a > b for a, b in zip(iso, iso[1:])) and iso[-1] == 0, (axis, iso)
+        ref = [float(r["rmse"]) for r in rs]
+        assert all(a >= b for a, b in zip(ref, ref[1:])) and ref[0] > ref[-1], (axis, ref)
+        # halving the step costs time: the finest is the slowest of the axis
+        assert float(rs[-1]["time_s"]) > float(rs[0]["time_s"])
+    md = (tmp_path / "cloud" / "results.md").read_text()
+    assert "## Convergence order" in md and "samp_step: order p = " in md
+    assert "jitter not swept" not in md  # only the named axes

@@ -71,8 +71,8 @@ def order_lines(res):
 def table(res, axis=None):
     """Markdown table of the rows of `axis` (all rows when None)."""
     base = res.rows[0].point.time
-    hdr = ("| axis | value | time (s) | x scene | RMSE | max error | PSNR (dB) | Pareto |\n"
-           "|---|---|---:|---:|---:|---:|---:|:---:|\n")
+    hdr = ("| axis | value | time (s) | x scene | RMSE | max error | PSNR (dB) | Pareto "
+           "| RMSE vs axis finest |\n|---|---|---:|---:|---:|---:|---:|:---:|---:|\n")
     lines = []
     for r in res.rows:
         if axis is not None and r.axis != axis:
@@ -81,7 +81,8 @@ def table(res, axis=None):
         t = f"{p.time:.3f}" + (" (cached)" if p.cached_time else "")
         lab = f"**{r.label}**" if r.own and r.axis != "scene" else r.label
         lines.append(f"| {r.axis} | {lab} | {t} | {p.time / base:.2f} | {p.rmse:.3g} | "
-                     f"{p.max_error:.3g} | {_num(p.psnr, '.1f')} | {'*' if p.pareto else ''} |")
+                     f"{p.max_error:.3g} | {_num(p.psnr, '.1f')} | {'*' if p.pareto else ''} | "
+                     f"{_num(r.rmse_axis, '.3g')} |")
     return hdr + "\n".join(lines) + "\n"
 
 

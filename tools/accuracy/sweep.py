@@ -97,7 +97,6 @@ class Point:
     hashes: list = field(default_factory=list)
     stats: Optional[dict] = None
     thumb: Optional[np.ndarray] = None
-    image: Optional[np.ndarray] = None
     rmse: float = 0.0
     max_error: float = 0.0
     psnr: float = float("inf")
@@ -120,7 +119,7 @@ class Row:
     label: str
     own: bool
     point: Point
-    rmse_axis: Optional[float] = None   # error against this axis's finest point
+    rmse_axis: Optional[float] = None   # RMSE against this axis's finest point
 
 
 @dataclass
@@ -157,18 +156,19 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
 
     base = point(scene, "scene as is", runs)
     rows = [Row("scene", "as is", "as is", True, base)]
-    skipped, fit_axes = [], []
+    skipped, axis_rows = [], []
     for ax in axis_list:
         if not ax.select(scene):
             skipped.append((ax.name, "nothing in the scene uses it"))
             continue
+        arows = []
         for v in ax.sweep_values(scene, quick):
             lab = ax.label(scene, v)
             p = point(ax.apply(scene, v), f"{ax.name} {lab}", runs)
-            rows.append(Row(ax.name, v, lab, p is base, p))
-        if ax.fit_order:
-            fit_axes.append(ax)
-    conv_runs = runs if quick else reference_runs
+            arows.append(Row(ax.name, v, lab, p is base, p))
+        rows += arows
+        axis_rows.append((ax, arows))
+    conv_runs = 1 if quick else reference_runs
     conv = point(ref_scene, "converged", conv_runs)
     rows.append(Row("converged", "all finest", "all finest", conv is base, conv))
 
@@ -179,12 +179,6 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
         total -= conv.runs
     bar = Progress(total, enabled=progress)
     notes, seen_warnings = [], set()
-
-    keep = set()
-    for ax in fit_axes:
-        for r in rows:
-            if r.axis == ax.name:
-                keep.add(id(r.point))
 
     def render(p, round_):
         bar.start(f"{p.label} (run {round_ + 1}/{p.runs})")
@@ -200,12 +194,11 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
         if round_ == 0:
             p.stats = st
             p.thumb = thumbnail(img)
-            if id(p) in keep:
-                p.image = img
         bar.finish(f"{t:.3f} s")
         return img, st
 
     # the reference first
+    images = {}  # id(point) -> round-1 image, while an axis still needs it
     if hit is not None:
         ref, meta = hit
         log(f"reference: reused {key} from {cache.dir} (rendered {meta.get('date', '?')} "
@@ -214,10 +207,10 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
             conv.times, conv.prepares = [meta["time"]], [meta.get("time_prepare", 0.0)]
             conv.hashes = [meta.get("image_sha1", "")]
             conv.stats, conv.thumb, conv.cached_time = meta.get("stats"), thumbnail(ref), True
-            if id(conv) in keep:
-                conv.image = ref
+            images[id(conv)] = ref
     else:
         ref, st = render(conv, 0)
+        images[id(conv)] = ref
         meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "time": frame_time(st),
                 "time_prepare": st["time_prepare"], "stats": st, "library": engine.version,
                 "image_sha1": conv.hashes[0], "reference_settings": ref_settings}
@@ -226,13 +219,38 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
         log(f"reference: rendered in {frame_time(st):.3f} s, stored as {key}"
             + (f" in {cache.dir}" if cache else ""))
 
-    for round_ in range(max(p.runs for p in points.values())):
+    def first(p):
+        """The round-1 image of p, rendering it (and its errors) if not done."""
+        if id(p) not in images:
+            assert not p.times, p.label  # images are kept while an axis needs them
+            img, _ = render(p, 0)
+            _settle_errors(p, img, ref)
+            images[id(p)] = img
+        return images[id(p)]
+
+    # round 1, axis by axis: each axis's finest point first, so that every row
+    # gets its error against it (the axis's own error, the others at the
+    # scene's values); images are dropped once no axis left needs them
+    pending = {}
+    for _, arows in axis_rows:
+        for pid in {id(r.point) for r in arows}:
+            pending[pid] = pending.get(pid, 0) + 1
+    first(base)
+    for ax, arows in axis_rows:
+        fimg = first(points[scene_hash(ax.apply(scene, ax.finest))])
+        for r in arows:
+            r.rmse_axis = M.rmse(first(r.point), fimg)
+        for pid in {id(r.point) for r in arows}:
+            pending[pid] -= 1
+            if pending[pid] == 0 and pid not in (id(base), id(conv)):
+                images.pop(pid, None)
+    first(conv)
+    images.clear()
+
+    for round_ in range(1, max(p.runs for p in points.values())):
         for p in points.values():
-            if round_ >= p.runs or len(p.times) > round_:
-                continue
-            img, _ = render(p, round_)
-            if round_ == 0:
-                _settle_errors(p, img, ref)
+            if round_ < p.runs and len(p.times) == round_:
+                render(p, round_)
     bar.close()
 
     for p in points.values():
@@ -249,18 +267,13 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
         p.pareto = on
 
     orders = {}
-    for ax in fit_axes:
-        finest = ax.apply(scene, ax.finest)
-        fimg = points[scene_hash(finest)].image
-        arows = [r for r in rows if r.axis == ax.name]
-        for r in arows:
-            r.rmse_axis = M.rmse(r.point.image, fimg)
+    for ax, arows in axis_rows:
+        if not ax.fit_order:
+            continue
         use = [r for r in arows if r.value >= FIT_MIN_RATIO * ax.finest]
         orders[ax.name] = {
             "isolated": M.convergence_order([r.value for r in use], [r.rmse_axis for r in use]),
             "reference": M.convergence_order([r.value for r in use], [r.point.rmse for r in use]),
             "factors": [r.value for r in use], "finest": ax.finest}
-    for p in plist:
-        p.image = None
     return Result(scene, rows, plist, orders, skipped, hit is not None, ref_settings, notes,
                   time.perf_counter() - t_start)
