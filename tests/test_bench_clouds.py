@@ -1,0 +1,128 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The Cloud benchmark program (source/creator/bench_clouds.c) in its quick mode:
+every figure line is printed and parses, and the counters it prints agree with
+each other and with the scenes it builds.  Timings are printed, never asserted."""
+import math
+import os
+import re
+import subprocess
+
+import pytest
+
+import relib
+
+EXE = os.path.join(relib.BIN, "biclouds_bench_clouds")
+NUM = r"([-+0-9.eE]+|nan|inf)"
+# the quick mode's image sizes (bench_clouds.c main)
+QUICK_CLOUD = (32, 24)
+QUICK_SURFACE = (64, 48)
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    assert os.path.exists(EXE), "build first: tools/build"
+    prefix = str(tmp_path_factory.mktemp("bench_clouds") / "q_")
+    p = subprocess.run([EXE, "--quick", "--images", prefix], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    return p.stdout, prefix
+
+
+def figures(text, pattern):
+    m = re.search(pattern, text, re.M)
+    assert m, f"no line matching {pattern!r} in\n{text}"
+    vals = [float(g) for g in m.groups()]
+    for v in vals:
+        assert math.isfinite(v) and v >= 0, f"{pattern}: {vals}"
+    return vals
+
+
+def counters(text, what):
+    m = re.search(r"^counters " + re.escape(what) + r": (.*)$", text, re.M)
+    assert m, f"no counters line for {what}\n{text}"
+    return {k: int(v) for k, v in re.findall(r"(\w+)=(\d+)", m.group(1))}
+
+
+def test_figure_lines_parse(out):
+    text, _ = out
+    assert "warning" not in text, text
+    ns = figures(text, r"^per volume sample: render " + NUM + r" ns wall .*?, " + NUM +
+                 r" ns CPU \| bare stack " + NUM + r" ns wall, " + NUM + r" ns CPU per tex_stack_eval")
+    assert all(v > 0 for v in ns)
+    ovh = re.search(r"^renderer overhead over the bare stack: " + NUM + r" % wall, " + NUM +
+                    r" % CPU \(goal <= 25 %: (met|NOT met)\)$", text, re.M)
+    assert ovh, text
+    # the overhead printed is the ratio of the printed per-sample figures (medians of 1 run)
+    assert float(ovh.group(1)) == pytest.approx(100 * (ns[0] / ns[2] - 1), abs=0.2)
+    assert float(ovh.group(2)) == pytest.approx(100 * (ns[1] / ns[3] - 1), abs=0.2)
+    assert all(v > 0 for v in figures(
+        text, r"^volume samples per second: threads 1: " + NUM + r" \(" + NUM +
+        r" per CPU second\) \| threads \d+: " + NUM + r" \| speedup " + NUM + "$"))
+    assert all(v > 0 for v in figures(
+        text, r"^shadows: threads 1: " + NUM + r" lit samples/s, " + NUM +
+        r" shadow-march samples/s \(per CPU second: " + NUM + ", " + NUM + r"\) \| threads \d+: " +
+        NUM + r" lit samples/s, " + NUM + " shadow-march samples/s$"))
+    assert all(v > 0 for v in figures(
+        text, r"^surface only: \(a\) use_clouds off " + NUM + r" s \| \(b\) .* " + NUM +
+        r" s \| ratio b/a " + NUM + " wall, " + NUM + r" CPU \(3 pairs\)$"))
+    figures(text, r"^machine: \d+ cpus, load average " + NUM)
+
+
+def test_cloud_counters(out):
+    text, _ = out
+    c = counters(text, "cloud 1 thread")
+    assert c["threads"] == 1
+    assert c["camera_samples"] == QUICK_CLOUD[0] * QUICK_CLOUD[1]
+    # the cube fills the view: one medium segment per camera ray
+    assert c["cloud_segments"] == c["camera_samples"]
+    assert c["volume_samples"] > 50 * c["camera_samples"]  # SampStep 0.02 across a cube of 2
+    assert c["volume_samples"] == c["lit_samples"] + c["empty_samples_skipped"]
+    # one cloud, no shadows: one stack evaluation per volume sample, nothing else
+    assert c["texture_evals"] == c["volume_samples"]
+    assert c["shadow_rays"] == 0 and c["shadow_march_samples"] == 0
+    assert c["surface_shades"] == 0
+    per_ray = figures(text, r", " + NUM + r" volume samples per camera ray$")
+    assert per_ray[0] == pytest.approx(c["volume_samples"] / c["camera_samples"], abs=0.05)
+
+
+def test_shadow_counters(out):
+    text, _ = out
+    s = counters(text, "shadows 1 thread")
+    assert s["volume_samples"] == s["lit_samples"] + s["empty_samples_skipped"]
+    # one sun with sharp shadows: one shadow ray per lit sample, each marching the cloud
+    assert s["shadow_rays"] == s["lit_samples"] > 0
+    assert s["shadow_march_samples"] > s["shadow_rays"]
+    assert s["texture_evals"] == s["volume_samples"] + s["shadow_march_samples"]
+    rays, march = figures(text, ", " + NUM + " shadow rays and " + NUM +
+                          " shadow-march samples per lit sample$")
+    assert rays == pytest.approx(1.0)
+    assert march == pytest.approx(s["shadow_march_samples"] / s["lit_samples"], abs=0.05)
+
+
+def test_surface_scene_does_no_cloud_work(out):
+    text, _ = out
+    a, b = counters(text, "surface a"), counters(text, "surface b")
+    cloud_keys = ("cloud_segments", "volume_samples", "lit_samples", "empty_samples_skipped",
+                  "texture_evals", "shadow_march_samples")
+    for k in cloud_keys:
+        assert a[k] == 0 and b[k] == 0, (k, a, b)
+    assert a["camera_samples"] == b["camera_samples"] == QUICK_SURFACE[0] * QUICK_SURFACE[1]
+    assert a["surface_shades"] == b["surface_shades"] > 0
+    assert a["shadow_rays"] == b["shadow_rays"] > 0
+    # the Cloud object is off every ray: the same image to the bit
+    assert figures(text, r"^surface image max \|b - a\|: " + NUM + "$") == [0.0]
+
+
+def test_images_written(out):
+    _, prefix = out
+    sizes = {"cloud": QUICK_CLOUD, "surface_a": QUICK_SURFACE, "surface_b": QUICK_SURFACE}
+    for name, (w, h) in sizes.items():
+        with open(prefix + name + ".png", "rb") as f:
+            head = f.read(24)
+        assert head[:8] == b"\x89PNG\r\n\x1a\n"
+        assert (int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")) == (w, h)
+
+
+def test_bad_argument():
+    p = subprocess.run([EXE, "--bogus"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "usage" in p.stderr
