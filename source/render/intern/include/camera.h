@@ -17,10 +17,13 @@ typedef struct CameraRen {
 /* Set up the camera for an image of width x height pixels. */
 void camera_prepare(CameraRen *cam, const Camera *ca, const RenderSettings *rs, int width,
                     int height);
-/* Ray through image position (px, py) in pixels, (0,0) lower left.  The ray
- * starts on the near clip plane; r_tmax is the distance to the far clip plane. */
+/* Ray through image position (px, py) in pixels, (0,0) lower left: origin
+ * and unit direction, seen for r_tmin <= t <= r_tmax (the near and far clip
+ * planes).  Perspective rays all start at the camera position (so their
+ * origins are one exact point even far from the world origin); orthographic
+ * ones on the camera plane. */
 void camera_ray(const CameraRen *cam, float px, float py, float r_orig[3], float r_dir[3],
-                float *r_tmax);
+                float *r_tmin, float *r_tmax);
 /* Distance along the view axis (camera -Z) of a world point. */
 float camera_depth(const CameraRen *cam, const float co[3]);
 

@@ -78,9 +78,10 @@ void cloud_free(CloudSet *cs);
 /* Whether hit h is a cloud boundary the render marches (clouds on). */
 int cloud_is_boundary(const RE_Render *re, const RayHit *h);
 
-/* Open a slot for every cloud whose medium contains the ray origin
- * shi->orig (a camera inside clouds).  sl is reset first. */
-void cloud_slots_begin(ShadeInput *shi, CloudSlots *sl);
+/* Open a slot for every cloud whose medium contains the start of the
+ * camera ray, shi->orig + tmin * shi->view (a camera inside clouds), with
+ * the medium beginning there.  sl is reset first. */
+void cloud_slots_begin(ShadeInput *shi, CloudSlots *sl, float tmin);
 
 /* The camera ray crosses cloud boundary h: open the cloud's slot (entering)
  * or close it (leaving), by the face's orientation for closed meshes and by

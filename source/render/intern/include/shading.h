@@ -21,6 +21,9 @@ typedef struct ShadeInput {
   float local[3];       /* object-space position */
   const Material *ma;
   const MaterialRen *mr;
+  /* the clouds whose media contain the point being shaded (clouds.h
+   * CloudSlots; NULL or empty: none): shadow rays start inside them */
+  const struct CloudSlots *media;
   /* shade_surface's diffuse lamp light at the hit, with and without shadows
    * (the Shadow pass is their ratio) */
   float light_lit[3], light_full[3];

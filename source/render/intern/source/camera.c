@@ -60,26 +60,29 @@ void camera_prepare(CameraRen *cam, const Camera *ca, const RenderSettings *rs, 
 }
 
 void camera_ray(const CameraRen *cam, float px, float py, float r_orig[3], float r_dir[3],
-                float *r_tmax)
+                float *r_tmin, float *r_tmax)
 {
   const float x = cam->viewplane[0] + (cam->viewplane[1] - cam->viewplane[0]) * px / cam->width;
   const float y = cam->viewplane[2] + (cam->viewplane[3] - cam->viewplane[2]) * py / cam->height;
   float o[3], d[3];
   if (cam->ortho) {
-    const float lo[3] = {x, y, -cam->clip_start}, ld[3] = {0.0f, 0.0f, -1.0f};
+    const float lo[3] = {x, y, 0.0f}, ld[3] = {0.0f, 0.0f, -1.0f};
     mat4_mul_point(o, cam->matrix, lo);
     mat4_mul_dir(d, cam->matrix, ld);
-    *r_tmax = cam->clip_end - cam->clip_start;
+    normalize3(d);
+    *r_tmin = cam->clip_start;
+    *r_tmax = cam->clip_end;
   }
   else {
     float ld[3] = {x, y, -1.0f};
     const float len = sqrtf(x * x + y * y + 1.0f);
-    /* start on the near clip plane, end on the far one */
-    const float lo[3] = {ld[0] * cam->clip_start, ld[1] * cam->clip_start, -cam->clip_start};
+    /* from the near clip plane to the far one */
+    const float lo[3] = {0.0f, 0.0f, 0.0f};
     mat4_mul_point(o, cam->matrix, lo);
     mat4_mul_dir(d, cam->matrix, ld);
     normalize3(d);
-    *r_tmax = (cam->clip_end - cam->clip_start) * len;
+    *r_tmin = cam->clip_start * len;
+    *r_tmax = cam->clip_end * len;
   }
   memcpy(r_orig, o, sizeof(o));
   memcpy(r_dir, d, sizeof(d));

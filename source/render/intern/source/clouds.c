@@ -276,17 +276,19 @@ static const MaterialRen *object_cloud_material(const RE_Render *re, int object)
   return &re->mats[re->totmat];
 }
 
-void cloud_slots_begin(ShadeInput *shi, CloudSlots *sl)
+void cloud_slots_begin(ShadeInput *shi, CloudSlots *sl, float tmin)
 {
   const RE_Render *re = shi->re;
   const CloudSet *cs = re->clouds;
+  float p[3];
+  for (int k = 0; k < 3; k++) p[k] = shi->orig[k] + tmin * shi->view[k];
   sl->n = 0;
   for (int c = 0; c < cs->totcloud; c++) {
     const CloudObject *co = &cs->objects[c];
     /* the bounds test first: the inside test traces a ray */
-    if (!co->closed || !inside_box(co, shi->orig)) continue;
-    if (ray_point_inside(re->tracer, shi->orig, co->object)) {
-      slot_open(re, sl, c, object_cloud_material(re, co->object), 0.0, shi->orig, shi->view);
+    if (!co->closed || !inside_box(co, p)) continue;
+    if (ray_point_inside(re->tracer, p, co->object)) {
+      slot_open(re, sl, c, object_cloud_material(re, co->object), tmin, shi->orig, shi->view);
     }
   }
 }
@@ -322,6 +324,10 @@ void cloud_slots_cross(ShadeInput *shi, CloudSlots *sl, const RayHit *h)
 
 /* ------------------------------------------------------------- the medium */
 
+/* Schlick's fit k = 1.55 g - 0.55 g^3 passes |k| = 1 for |g| > 0.94, where
+ * the function stops being a distribution; any |k| < 1 keeps its mean 1. */
+#define SCHLICK_K_MAX 0.999f
+
 float cloud_phase(const Material *ma, float cos_theta)
 {
   const float c = cos_theta < -1.0f ? -1.0f : (cos_theta > 1.0f ? 1.0f : cos_theta);
@@ -333,7 +339,9 @@ float cloud_phase(const Material *ma, float cos_theta)
       return (1.0f - g * g) / (d * sqrtf(d));
     }
     case MA_PHASE_SCHLICK: {
-      const float k = 1.55f * g - 0.55f * g * g * g;
+      float k = 1.55f * g - 0.55f * g * g * g;
+      if (k > SCHLICK_K_MAX) k = SCHLICK_K_MAX;
+      if (k < -SCHLICK_K_MAX) k = -SCHLICK_K_MAX;
       const float d = 1.0f - k * c;
       return (1.0f - k * k) / (d * d);
     }
@@ -412,6 +420,7 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
   }
   r_L[0] = r_L[1] = r_L[2] = 0.0f;
   shi->hit = NULL;
+  shi->media = sl;
   shi->ma = sl->s[mx->receiver].mr->ma;
   shi->mr = sl->s[mx->receiver].mr;
   for (int li = 0; li < re->totlamp; li++) {

@@ -15,6 +15,7 @@
 typedef struct RayObject {
   int object, mesh;
   int flip;       /* negative-determinant matrix: the winding is mirrored */
+  int inward;     /* the faces point inward (negative signed volume in world space) */
   float *co;      /* world-space vertices, 3 per vertex (+1 float of padding for Embree) */
   const int *tris;
   const int *mat_index;
@@ -132,8 +133,9 @@ static int share_vertex(const RayObject *ro, int f1, int f2)
 
 /* The Embree query: every report in (tmin, tend], sorted; returns the count.
  * `opaque` NULL accepts (stops at) nothing when `all` is set. */
-static int facelist_raw(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
-                        float tmax, RayOpaqueFn opaque, void *user, RayHit *raw, int *r_overflow)
+static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float dir[3],
+                            float tmin, float tmax, RayOpaqueFn opaque, void *user, RayHit *raw,
+                            int *r_overflow)
 {
   FilterContext ctx;
   rtcInitIntersectContext(&ctx.base);
@@ -146,9 +148,9 @@ static int facelist_raw(const RayTracer *rt, const float orig[3], const float di
   ctx.overflow = 0;
 
   struct RTCRayHit rh;
-  rh.ray.org_x = orig[0] - rt->origin[0];
-  rh.ray.org_y = orig[1] - rt->origin[1];
-  rh.ray.org_z = orig[2] - rt->origin[2];
+  rh.ray.org_x = rel[0];
+  rh.ray.org_y = rel[1];
+  rh.ray.org_z = rel[2];
   rh.ray.dir_x = dir[0];
   rh.ray.dir_y = dir[1];
   rh.ray.dir_z = dir[2];
@@ -172,6 +174,15 @@ static int facelist_raw(const RayTracer *rt, const float orig[3], const float di
   return n;
 }
 
+/* The same from a world-space origin. */
+static int facelist_raw(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                        float tmax, RayOpaqueFn opaque, void *user, RayHit *raw, int *r_overflow)
+{
+  const float rel[3] = {orig[0] - rt->origin[0], orig[1] - rt->origin[1],
+                        orig[2] - rt->origin[2]};
+  return facelist_raw_rel(rt, rel, dir, tmin, tmax, opaque, user, raw, r_overflow);
+}
+
 static int pass_all(const RayHit *h, void *user) { return 0; }
 
 static float same_t_eps(float t) { return EDGE_MERGE_REL_EPS * fmaxf(fabsf(t), 1.0f); }
@@ -182,28 +193,31 @@ static float same_t_eps(float t) { return EDGE_MERGE_REL_EPS * fmaxf(fabsf(t), 1
  * the crossing are inside the mesh, each by counting crossings along a ray in
  * a fixed generic direction (no mesh edge lines up with it but by chance).
  * Returns +1 (enters), -1 (leaves) or 0 (graze). */
-static int inside_object(const RayTracer *rt, const float p[3], int object)
+static int inside_object(const RayTracer *rt, const float rel[3], int object)
 {
   static const float generic[3] = {0.52186f, 0.31750f, 0.79174f};
   RayHit raw[RAY_RAW_HITS];
   int ovf;
-  const int n = facelist_raw(rt, p, generic, 0.0f, 1e30f, pass_all, NULL, raw, &ovf);
+  const int n = facelist_raw_rel(rt, rel, generic, 0.0f, 1e30f, pass_all, NULL, raw, &ovf);
   int net = 0;
   for (int i = 0; i < n; i++) {
     if (raw[i].object == object) net += raw[i].entering ? -1 : 1;
   }
-  return net > 0;
+  /* outward faces: +1 inside; inward (flipped) faces: -1 inside */
+  return net != 0;
 }
 
 static int probe_crossing(const RayTracer *rt, const float orig[3], const float dir[3], float t0,
                           float t1, int object)
 {
-  /* just outside the cluster's span [t0, t1] */
+  /* just outside the cluster's span [t0, t1], relative to the tracer's
+   * origin so the two points stay apart far from the world origin */
   const float eps = 0.5f * same_t_eps(t1);
   float before[3], after[3];
   for (int k = 0; k < 3; k++) {
-    before[k] = orig[k] + dir[k] * (t0 - eps);
-    after[k] = orig[k] + dir[k] * (t1 + eps);
+    const float rel = orig[k] - rt->origin[k];
+    before[k] = rel + dir[k] * (t0 - eps);
+    after[k] = rel + dir[k] * (t1 + eps);
   }
   return inside_object(rt, after, object) - inside_object(rt, before, object);
 }
@@ -268,9 +282,12 @@ int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], f
     if ((enter && leave) || boundary) {
       const int net = probe_crossing(rt, orig, dir, raw[i].t, raw[members[k - 1]].t, raw[i].object);
       if (net == 0) continue;
-      h.entering = net > 0;
+      /* the facing a crossing has on this mesh: as the geometry says, but
+       * inverted on meshes whose faces point inward */
+      const int facing = (net > 0) != rt->objects[raw[i].object].inward;
+      h.entering = facing;
       for (int c = 0; c < k; c++) {
-        if (raw[members[c]].entering == h.entering) {
+        if (raw[members[c]].entering == facing) {
           h = raw[members[c]];
           break;
         }
@@ -350,6 +367,21 @@ static float mat3_det(const float m[4][4])
          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
+/* Signed volume of a traced mesh, sum over faces of v0 . (v1 x v2) / 6
+ * (divergence theorem), with the facing tri_normal gives. */
+static double signed_volume(const RayObject *ro)
+{
+  double v = 0.0;
+  for (int f = 0; f < ro->tottri; f++) {
+    const int *t = &ro->tris[3 * f];
+    const float *a = &ro->co[3 * t[0]], *b = &ro->co[3 * t[1]], *c = &ro->co[3 * t[2]];
+    v += (double)a[0] * ((double)b[1] * c[2] - (double)b[2] * c[1]) +
+         (double)a[1] * ((double)b[2] * c[0] - (double)b[0] * c[2]) +
+         (double)a[2] * ((double)b[0] * c[1] - (double)b[1] * c[0]);
+  }
+  return ro->flip ? -v : v;
+}
+
 static void ray_error(void *user, enum RTCError code, const char *str)
 {
   (void)user;
@@ -409,6 +441,7 @@ RayTracer *ray_build(RE_Scene *scene)
     ro->mat_index = me->mat_index;
     ro->tottri = me->tottri;
     ro->flip = mat3_det(ob->matrix) < 0.0f;
+    ro->inward = signed_volume(ro) < 0.0;
 
     RTCGeometry geom = rtcNewGeometry(rt->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, ro->co, 0,

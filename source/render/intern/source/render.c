@@ -208,8 +208,10 @@ void RE_render_world_to_camera_view(const RE_Render *re, const float co[3], floa
 void RE_render_camera_ray(const RE_Render *re, float px, float py, float r_orig[3],
                           float r_dir[3])
 {
-  float tmax;
-  camera_ray(&re->cam, px, py, r_orig, r_dir, &tmax);
+  float tmin, tmax;
+  camera_ray(&re->cam, px, py, r_orig, r_dir, &tmin, &tmax);
+  /* the documented origin: where the ray enters the view, on the near plane */
+  for (int k = 0; k < 3; k++) r_orig[k] += tmin * r_dir[k];
 }
 
 /* ---- tiles and threads ---- */

@@ -35,9 +35,11 @@ static int camera_opaque(const RayHit *h, void *user)
 
 /* Shade surface hit h and composite it; the first surface sets the depth
  * and the Shadow pass. */
-static void composite_surface(ShadeInput *shi, const RayHit *h, CloudAccum *acc, float *r_out)
+static void composite_surface(ShadeInput *shi, const RayHit *h, const CloudSlots *media,
+                              CloudAccum *acc, float *r_out)
 {
   const RE_Render *re = shi->re;
+  shi->media = media;
   const MaterialRen *mr;
   shi->ma = hit_material(re, h, &mr);
   shi->mr = mr;
@@ -67,15 +69,15 @@ static void composite_surface(ShadeInput *shi, const RayHit *h, CloudAccum *acc,
 void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS])
 {
   const RE_Render *re = shi->re;
-  float tmax;
-  camera_ray(&re->cam, fx, fy, shi->orig, shi->view, &tmax);
+  float tmin, tmax;
+  camera_ray(&re->cam, fx, fy, shi->orig, shi->view, &tmin, &tmax);
   shi->stats.camera_samples++;
   memset(r_out, 0, sizeof(float) * SAMPLE_FLOATS);
   r_out[SAMPLE_DEPTH] = SAMPLE_DEPTH_NONE;
   for (int k = 0; k < 3; k++) r_out[SAMPLE_SHADOW + k] = 1.0f;
 
   RayHit hits[RAY_MAX_HITS];
-  const int n = ray_facelist(re->tracer, shi->orig, shi->view, 0.0f, tmax, camera_opaque,
+  const int n = ray_facelist(re->tracer, shi->orig, shi->view, tmin, tmax, camera_opaque,
                              (void *)re, hits, NULL);
   shi->stats.facelist_hits += (uint64_t)n;
   const int ends_opaque = n > 0 && camera_opaque(&hits[n - 1], (void *)re);
@@ -91,11 +93,12 @@ void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS
   acc.T = 1.0f;
   CloudSlots slots;
   slots.n = 0;
-  if (re->clouds) cloud_slots_begin(shi, &slots);
-  double t_prev = 0.0;
+  if (re->clouds) cloud_slots_begin(shi, &slots, tmin);
+  double t_prev = tmin;
   int hi = 0, i = 0;
   int going = 1;
   while (going && acc.T > TRANSMITTANCE_EPS) {
+    while (hi < nhalo && halos[hi].t < tmin) hi++; /* before the near clip plane */
     /* the next event: a halo, a face crossing, or the end of the ray */
     const int halo_next = hi < nhalo && (i == n || halos[hi].t < hits[i].t);
     const int face_next = !halo_next && i < n;
@@ -112,7 +115,7 @@ void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS
       const RayHit *h = &hits[i++];
       const MaterialRen *mr;
       const Material *ma = hit_material(re, h, &mr);
-      if (ma->type == MA_TYPE_NORMAL) composite_surface(shi, h, &acc, r_out);
+      if (ma->type == MA_TYPE_NORMAL) composite_surface(shi, h, &slots, &acc, r_out);
       else if (cloud_is_boundary(re, h)) cloud_slots_cross(shi, &slots, h);
       /* Halo-material faces draw nothing; halos come from halo_collect */
     }

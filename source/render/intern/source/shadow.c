@@ -134,8 +134,14 @@ int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float d
   shi->stats.shadow_rays++;
   int n = ray_facelist(shi->re->tracer, orig, dir, 0.0f, tmax, shadow_opaque_fn, &w, hits,
                        &overflow);
+  /* media the ray starts in (a cloud sample, a surface inside clouds) */
   ShadowClouds sc;
   sc.n = 0;
+  if (shi->media != NULL && shi->re->clouds != NULL) {
+    for (int i = 0; i < shi->media->n && sc.n < CLOUD_MAX_SLOTS; i++) {
+      sc.c[sc.n++] = (ShadowCloud){shi->media->s[i].cloud, shi->media->s[i].mr, 0.0f};
+    }
+  }
   for (int i = 0; i < n; i++) {
     if (!shadow_hit_transmittance(&w, &sc, &hits[i], r_trans)) return 0;
   }
