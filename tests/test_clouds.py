@@ -495,3 +495,13 @@ def test_counters_add_up():
     assert st["volume_samples"] == st["lit_samples"] + st["empty_samples_skipped"]
     assert st["texture_evals"] >= st["volume_samples"]
     assert st["shadow_rays"] == st["lit_samples"]  # one sharp sun, one ray per lit sample
+
+
+def test_depth_cutoff_stops_the_march():
+    """Marching stops once T falls below the cutoff: fewer samples, alpha at
+    least 1 - cutoff, the front of the cloud unchanged."""
+    full = relib.render(cloud_scene(density=3.0, step=0.05))
+    cut = relib.render(cloud_scene(density=3.0, step=0.05, depth_cutoff=0.2))
+    assert cut.stats["volume_samples"] < 0.6 * full.stats["volume_samples"]
+    a = centre(cut)[3]
+    assert 0.8 <= a <= 0.8 + 3.0 * 0.05
