@@ -22,6 +22,7 @@ from accuracy import metrics as M  # noqa: E402
 from accuracy import sweep as S  # noqa: E402
 
 TOOL = os.path.join(TOOLS, "accuracy_cost")
+FLOOR_REL_TOL = 1e-4  # relative wobble of an error already at the floor of the other axes
 
 
 # ---- metrics
@@ -151,6 +152,15 @@ def test_axes_apply_scale_select_and_reference():
     assert [a for a, _ in applied] == ["shadow_samples", "sample_method", "osa"]
     with pytest.raises(ValueError, match="unknown axis nope"):
         A.pick("osa,nope")
+    # a cheaper reference: nothing is swept beyond it
+    table = A.with_reference("samp_step=1/4,osa=8,jitter=false")
+    by = {a.name: a for a in table}
+    assert (by["samp_step"].finest, by["osa"].finest, by["jitter"].finest) == (0.25, 8, False)
+    assert by["samp_step"].sweep_values(cloud_scene()) == [8, 4, 2, 1, 0.5, 0.25]
+    assert by["osa"].sweep_values(cloud_scene()) == [0, 5, 8]
+    assert A.reference(surface_scene(), table)[0]["settings"]["osa"] == 8
+    with pytest.raises(ValueError, match="an integer"):
+        A.with_reference("osa=5.5")
 
 
 def test_reference_key_follows_scene_and_library():
@@ -232,7 +242,9 @@ def test_cloud_error_falls_with_samp_step(tmp_path):
         iso = [float(r["rmse_vs_axis_finest"]) for r in rs]
         assert all(a > b for a, b in zip(iso, iso[1:])) and iso[-1] == 0, (axis, iso)
         ref = [float(r["rmse"]) for r in rs]
-        assert all(a >= b for a, b in zip(ref, ref[1:])) and ref[0] > ref[-1], (axis, ref)
+        # at the floor the error moves in its 5th digit either way
+        assert all(b <= a * (1 + FLOOR_REL_TOL) for a, b in zip(ref, ref[1:])), (axis, ref)
+        assert ref[0] > ref[-1], (axis, ref)
         # halving the step costs time: the finest is the slowest of the axis
         assert float(rs[-1]["time_s"]) > float(rs[0]["time_s"])
     md = (tmp_path / "cloud" / "results.md").read_text()

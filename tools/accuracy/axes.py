@@ -13,7 +13,7 @@ sweep, the tables, the plot, the reference and its cache key follow.
 """
 
 import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Optional, Sequence, Tuple, Union
 
 # Reference settings.  Chosen so that each is at (or beyond) the finest value a
@@ -95,6 +95,8 @@ def _methods(blocks):
 
 Values = Union[Sequence, Callable[[list], Sequence]]
 
+FINER_SMALLER, UNORDERED, FINER_LARGER = -1, 0, 1
+
 
 @dataclass(frozen=True)
 class Axis:
@@ -105,30 +107,25 @@ class Axis:
     values: Values                  # sweep values (or a function of the selected blocks)
     quick_values: Values            # --quick sweep values
     finest: object                  # converged value (in the reference render)
+    finer: int = UNORDERED          # which way is more accurate: FINER_SMALLER / _LARGER
     scale: bool = False             # values are factors on each block's own value
     fit_order: bool = False         # fit error ~ C * step^p (steps only)
     default: bool = True            # swept when --axes is not given
     also: Optional[Callable[[dict, object], None]] = None  # sets dependent fields of a block
 
-    def blocks(self, scene):
-        return self.select(scene)
-
     def sweep_values(self, scene, quick=False):
+        """Values swept on `scene`: the table's, the scene's own values and the
+        finest; ordered from coarse to fine, none beyond the finest."""
         v = self.quick_values if quick else self.values
-        blocks = self.select(scene)
-        v = list(v(blocks) if callable(v) else v)
+        v = list(v(self.select(scene)) if callable(v) else v)
         if not self.scale:
-            for own in self.own_values(scene):
-                if own not in v:
-                    v.append(own)
-            if self.finest not in v:
-                v.append(self.finest)
-        elif self.finest not in v:
+            v += [own for own in self.own_values(scene) if own not in v]
+        if self.finest not in v:
             v.append(self.finest)
-        if all(isinstance(x, (int, float)) for x in v):
-            # numbers from coarse to fine: the finest last
-            return sorted(set(v), key=lambda x: -abs(x - self.finest))
-        return v
+        if self.finer == UNORDERED:
+            return v
+        key = (lambda x: -x) if self.finer == FINER_SMALLER else (lambda x: x)
+        return sorted({x for x in v if key(x) <= key(self.finest)}, key=key)
 
     def own_values(self, scene):
         """The scene's own values of the first field, one per selected block
@@ -140,13 +137,25 @@ class Axis:
         s = copy.deepcopy(scene)
         for b in self.select(s):
             for f in self.fields:
-                if self.scale:
-                    b[f] = b[f] * value
-                else:
-                    b[f] = value
+                b[f] = b[f] * value if self.scale else value
             if self.also:
                 self.also(b, b[self.fields[0]])
         return s
+
+    def parse(self, text):
+        """A value of this axis from the command line (`1/8` for a factor)."""
+        kind = type(self.finest)
+        if kind is bool:
+            if text.lower() not in ("true", "false", "1", "0"):
+                raise ValueError(f"{self.name}: true or false, not {text!r}")
+            return text.lower() in ("true", "1")
+        if kind in (int, float):
+            num, _, den = text.partition("/")
+            v = float(num) / float(den) if den else float(num)
+            if kind is int and v != int(v):
+                raise ValueError(f"{self.name}: an integer, not {text!r}")
+            return int(v) if kind is int else v
+        return text
 
     def label(self, scene, value):
         """How a sweep value reads in the tables: factors with the step they give
@@ -162,49 +171,68 @@ class Axis:
 
 AXES = (
     Axis("samp_step", "Cloud materials' ray-march step (SampStep)", cloud_materials,
-         ("samp_step",), STEP_FACTORS, STEP_FACTORS_QUICK, REF_STEP_FACTOR,
+         ("samp_step",), STEP_FACTORS, STEP_FACTORS_QUICK, REF_STEP_FACTOR, FINER_SMALLER,
          scale=True, fit_order=True),
     Axis("shad_step", "Cloud materials' shadow-ray march step (ShadStep)", cloud_materials,
-         ("shad_step",), STEP_FACTORS, STEP_FACTORS_QUICK, REF_STEP_FACTOR,
+         ("shad_step",), STEP_FACTORS, STEP_FACTORS_QUICK, REF_STEP_FACTOR, FINER_SMALLER,
          scale=True, fit_order=True),
     Axis("shadow_samples", "soft-shadow lamps' samples N (N*N rays)", soft_shadow_lamps,
          ("shadow_ray_samples",), (1, 2, 4, 8, 12, 16), (1, 4, 16), REF_SHADOW_SAMPLES,
-         also=_samples_y),
+         FINER_LARGER, also=_samples_y),
     Axis("sample_method", "soft-shadow lamps' sampling (QMC method)", soft_shadow_lamps,
          ("shadow_ray_sample_method",), _methods, _methods, REF_SAMPLE_METHOD),
     Axis("osa", "anti-aliasing samples per pixel (0 = off)", settings_block, ("osa",),
-         (0, 5, 8, 11, 16), (0, 5, 16), REF_OSA),
+         (0, 5, 8, 11, 16), (0, 5, 16), REF_OSA, FINER_LARGER),
     Axis("jitter", "Cloud materials' per-pixel march offset", cloud_materials, ("jitter",),
          (False, True), (False, True), REF_JITTER),
     Axis("depth_cutoff", "Cloud materials' early stop at low transmittance", cloud_materials,
-         ("depth_cutoff",), (0.0, 0.001, 0.01, 0.05, 0.1), (0.0, 0.05), REF_DEPTH_CUTOFF),
+         ("depth_cutoff",), (0.1, 0.05, 0.01, 0.001, 0.0), (0.05, 0.0), REF_DEPTH_CUTOFF,
+         FINER_SMALLER),
     Axis("adaptive_threshold", "Adaptive QMC lamps' early-stop threshold", adaptive_lamps,
-         ("shadow_adaptive_threshold",), (0.0, 0.001, 0.01, 0.05), (0.0, 0.05), 0.0,
-         default=False),
+         ("shadow_adaptive_threshold",), (0.05, 0.01, 0.001, 0.0), (0.05, 0.0), 0.0,
+         FINER_SMALLER, default=False),
 )
 
 BY_NAME = {a.name: a for a in AXES}
 
 
-def reference(scene):
+def with_reference(overrides, table=AXES):
+    """The table with some axes' finest values replaced: overrides is
+    "axis=value,..." (e.g. "osa=8,samp_step=1/4", for scenes whose full
+    reference is too slow) or a dict {axis: value}."""
+    if isinstance(overrides, str):
+        pairs = [p.split("=", 1) for p in overrides.split(",") if p.strip()]
+        if any(len(p) != 2 for p in pairs):
+            raise ValueError(f"reference overrides are axis=value pairs, not {overrides!r}")
+        by = {a.name: a for a in table}
+        unknown = [k.strip() for k, _ in pairs if k.strip() not in by]
+        if unknown:
+            raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(by)}")
+        overrides = {k.strip(): by[k.strip()].parse(v.strip()) for k, v in pairs}
+    return tuple(replace(a, finest=overrides[a.name]) if a.name in overrides else a
+                 for a in table)
+
+
+def reference(scene, table=AXES):
     """`scene` with every applicable axis at its finest value (in table order:
     an axis may stop applying once an earlier one is set, e.g. the adaptive
     threshold once the lamps use Constant QMC), and [(axis, value label)]."""
     s, applied = scene, []
-    for ax in AXES:
+    for ax in table:
         if ax.select(s):
             applied.append((ax.name, ax.label(s, ax.finest)))
             s = ax.apply(s, ax.finest)
     return s, applied
 
 
-def pick(names=None):
+def pick(names=None, table=AXES):
     """The axes named (comma list or sequence), or the default ones."""
     if names is None:
-        return [a for a in AXES if a.default]
+        return [a for a in table if a.default]
     if isinstance(names, str):
         names = [n.strip() for n in names.split(",") if n.strip()]
-    unknown = [n for n in names if n not in BY_NAME]
+    by = {a.name: a for a in table}
+    unknown = [n for n in names if n not in by]
     if unknown:
-        raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(BY_NAME)}")
-    return [BY_NAME[n] for n in names]
+        raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(by)}")
+    return [by[n] for n in names]

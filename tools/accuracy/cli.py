@@ -32,6 +32,10 @@ def parse(argv):
                     help="timed runs of the converged setting (default 1: it is the slowest)")
     ap.add_argument("--axes", help="comma list of axes (default: "
                     + ",".join(a.name for a in A.AXES if a.default) + ")")
+    ap.add_argument("--ref", default="", metavar="AXIS=VALUE,...",
+                    help="reference values other than the finest of the table, for scenes "
+                    "whose converged render is too slow, e.g. osa=8,samp_step=1/4 (step "
+                    "axes take factors); no axis is swept beyond its reference value")
     ap.add_argument("--size", type=int, help="render percentage for every render")
     ap.add_argument("--threads", type=int, help="worker threads (0 = all cores; default: "
                     "the scene's)")
@@ -76,7 +80,12 @@ def main(argv=None):
     if a.list_axes:
         list_axes()
         return 0
-    axis_list = A.pick(a.axes)
+    try:
+        table = A.with_reference(a.ref)
+        axis_list = A.pick(a.axes, table)
+    except ValueError as e:
+        print(f"accuracy_cost: {e}", file=sys.stderr)
+        return 2
     name = os.path.splitext(os.path.basename(a.scene))[0]
     out = a.out or os.path.join(E.ROOT, "out", "accuracy_cost", name)
     os.makedirs(out, exist_ok=True)
@@ -100,7 +109,8 @@ def main(argv=None):
     cache = None if a.no_cache else ReferenceCache(a.cache)
     res = run_sweep(eng, scene, axis_list, runs=a.runs, reference_runs=a.reference_runs,
                     quick=a.quick, cache=cache, verify_reference=a.verify_reference,
-                    progress=not a.no_progress, log=lambda m: print(m, file=sys.stderr))
+                    progress=not a.no_progress, log=lambda m: print(m, file=sys.stderr),
+                    table=table)
     meta = {"scene_name": name, "scene_path": a.scene,
             "command": " ".join(shlex.quote(x) for x in ["tools/accuracy_cost"] + (
                 sys.argv[1:] if argv is None else list(argv))),

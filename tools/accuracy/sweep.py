@@ -140,10 +140,11 @@ def _settle_errors(p, img, ref):
 
 
 def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, cache=None,
-              verify_reference=False, progress=True, log=print):
-    """Sweep `scene` (normalised) over `axis_list`; returns a Result."""
+              verify_reference=False, progress=True, log=print, table=A.AXES):
+    """Sweep `scene` (normalised) over `axis_list` (axes of `table`, whose
+    finest values make the reference); returns a Result."""
     t_start = time.perf_counter()
-    ref_scene, ref_settings = A.reference(scene)
+    ref_scene, ref_settings = A.reference(scene, table)
     key = reference_key(ref_scene, engine.lib_hash)
     points = {}
 
