@@ -60,20 +60,23 @@ def test_engine_line_in_every_render(type_renders):
     assert "Rendering" not in out.replace("BI Clouds: rendering", "")  # no EEVEE samples
 
 
-@pytest.mark.parametrize("index,mtype,counter", [(0, "NORMAL", "surface_shades"),
-                                                 (1, "HALO", "halo_shades"),
-                                                 (2, "CLOUD", "cloud_segments")])
-def test_render_per_material_type(type_renders, index, mtype, counter):
+@pytest.mark.parametrize("index,mtype,counters", [
+    (0, "NORMAL", ("surface_shades",)),
+    (1, "HALO", ("halo_shades",)),
+    (2, "CLOUD", ("cloud_segments", "volume_samples", "lit_samples", "shadow_rays",
+                  "shadow_march_samples", "texture_evals"))])
+def test_render_per_material_type(type_renders, index, mtype, counters):
+    """The cube as each material type, over a transparent sky (Premul): the
+    type's counters are nonzero, the centre shows the object (not the sky)
+    and its alpha is positive where the corner's is 0."""
     st = stats(type_renders)[index]
     assert st["camera_samples"] == 40 * 30
-    m = re.search(rf"PIXELS {mtype} centre ([0-9.]+) corner ([0-9.]+)", type_renders)
-    centre, corner = float(m.group(1)), float(m.group(2))
-    if st[counter] == 0 and mtype != "NORMAL":
-        pytest.xfail(f"{mtype} shading not in the library yet ({counter} = 0)")
-    assert st[counter] > 0
-    if centre == corner:
-        pytest.xfail(f"{mtype}: the cube renders as the sky (shading still a placeholder)")
-    assert centre != corner
+    for counter in counters:
+        assert st[counter] > 0, (counter, st)
+    m = re.search(rf"PIXELS {mtype} centre ([0-9.]+) corner ([0-9.]+) alpha ([0-9.]+) "
+                  r"corner_alpha ([0-9.]+)", type_renders)
+    centre, corner, alpha, corner_alpha = map(float, m.groups())
+    assert centre > corner and alpha > 0.0 and corner_alpha == 0.0, m.group(0)
 
 
 def test_tiles_handed_over_live_with_progress(tmp_path):
@@ -95,6 +98,16 @@ def test_tiles_handed_over_live_with_progress(tmp_path):
     assert float(R.lines(out, "TILED_VS_ONE max")[0].split()[-1]) == 0.0
 
 
+def channel_stats(path):
+    """{channel: (min, max)} of an image, from oiiotool --stats."""
+    info = subprocess.run(["oiiotool", "--info", "-v", "--stats", str(path)],
+                          stdout=subprocess.PIPE, text=True, check=True).stdout
+    chans = re.search(r"channel list: (.*)", info).group(1).split(", ")
+    lo = [float(v) for v in re.search(r"Stats Min: (.*?) \(", info).group(1).split()]
+    hi = [float(v) for v in re.search(r"Stats Max: (.*?) \(", info).group(1).split()]
+    return {c: (a, b) for c, a, b in zip(chans, lo, hi)}
+
+
 def test_multilayer_exr_passes(tmp_path):
     rc, out = R.script("addon_render.py", tmp_path, "exr", tmp_path)
     assert R.lines(out, R.ENGINE_LINE)
@@ -107,11 +120,19 @@ def test_multilayer_exr_passes(tmp_path):
                             stdout=subprocess.PIPE, text=True, check=True).stdout
     assert re.search(r"channel list: R, G, B, A, Z\b", single), single
     assert (tmp_path / "plain.png").stat().st_size > 0
-    extra = R.lines(out, "EXTRA_PASSES")[0].split(" ", 1)[1:]
-    for item in (extra[0].split(";") if extra and extra[0] else []):
+    extra = R.lines(out, "EXTRA_PASSES")[0].split(" ", 1)[1]
+    # the library lists the Cloud and Shadow passes (RE_render.h) and each
+    # of its passes reaches the file
+    assert {"Cloud:RGBA", "Shadow:RGB"} <= set(extra.split(";")), extra
+    for item in extra.split(";"):
         name, letters = item.split(":")
         for ch in letters:
             assert f"ViewLayer.{name}.{ch}" in chans, (item, chans)
+    st = channel_stats(tmp_path / "passes.exr")
+    # the cloud cube covers part of the image: Cloud alpha 0 (sky, plane) .. > 0.5
+    assert st["ViewLayer.Cloud.A"][0] == 0.0 and st["ViewLayer.Cloud.A"][1] > 0.5, st
+    # its shadow on the plane: some light fraction well below 1, the rest 1
+    assert st["ViewLayer.Shadow.R"][0] < 0.5 and st["ViewLayer.Shadow.R"][1] == 1.0, st
 
 
 def _cases(out):

@@ -21,19 +21,27 @@ s.world.color = (0.0, 0.0, 0.0)
 if mode == "types":
     for mtype in ("NORMAL", "HALO", "CLOUD"):
         if mtype == "CLOUD":
+            # textured, so shadow rays march it (a homogeneous cloud's
+            # transmittance is a closed form)
             m = cloud_material("M_CLOUD", density=3.0, step=0.05)
+            sl = m.bi_clouds.texture_slots.add()
+            sl.texture = bpy.data.textures.new("Puff", "CLOUDS")
+            sl.map_color, sl.map_alpha = "OFF", "ON"
         else:
             m = bpy.data.materials.new(f"M_{mtype}")
             m.bi_clouds.type = mtype
             m.diffuse_color = (1, 1, 1, 1)
             m.bi_clouds.halo_size = 0.6
         assign(cube, m)
+        # Premul: the sky is transparent, so alpha shows where the object is
+        s.bi_clouds.alpha_mode = "PREMUL"
         path = os.path.join(outdir, f"type_{mtype}.png")
         render_to(path)
         px = read_png(path)
         c = px[15, 20, :3].mean()
         corner = px[1, 1, :3].mean()
-        print(f"PIXELS {mtype} centre {c:.4f} corner {corner:.4f} alpha {px[15, 20, 3]:.3f}")
+        print(f"PIXELS {mtype} centre {c:.4f} corner {corner:.4f} alpha {px[15, 20, 3]:.3f} "
+              f"corner_alpha {px[1, 1, 3]:.3f}")
 elif mode == "tiles":
     # Record the tiles and progress fractions the library hands the engine
     # (each tile becomes its own begin_result/end_result, so the image fills
@@ -64,6 +72,11 @@ elif mode == "tiles":
     print("TILES", " ".join(f"{x},{y},{w},{h}" for x, y, w, h in rects))
     print("PROGRESS", " ".join(f"{f:.4f}" for f in fractions))
 elif mode == "exr":
+    # the cube as a cloud over a ground plane: the Cloud pass holds the cube,
+    # the Shadow pass its shadow on the plane
+    assign(cube, cloud_material("M_CLOUD", density=3.0, step=0.05))
+    bpy.ops.mesh.primitive_plane_add(size=30.0, location=(0.0, 0.0, -1.2))
+    assign(bpy.context.object, bpy.data.materials.new("Ground"))
     s.render.image_settings.file_format = "OPEN_EXR_MULTILAYER"
     s.render.image_settings.color_depth = "32"
     s.view_layers[0].use_pass_z = True
