@@ -50,11 +50,11 @@ def test_figure_lines_parse(out):
                  r" ns CPU \| bare stack " + NUM + r" ns wall, " + NUM + r" ns CPU per tex_stack_eval")
     assert all(v > 0 for v in ns)
     ovh = re.search(r"^renderer overhead over the bare stack: " + NUM + r" % wall, " + NUM +
-                    r" % CPU \(goal <= 25 %: (met|NOT met)\)$", text, re.M)
+                    r" % CPU \(goal <= 25 %: (met|NOT met); 4 pairs\); best CPU times: " + NUM +
+                    r" %$", text, re.M)
     assert ovh, text
-    # the overhead printed is the ratio of the printed per-sample figures (medians of 1 run)
-    assert float(ovh.group(1)) == pytest.approx(100 * (ns[0] / ns[2] - 1), abs=0.2)
-    assert float(ovh.group(2)) == pytest.approx(100 * (ns[1] / ns[3] - 1), abs=0.2)
+    # percentages over the bare stack: above -100 % (the render cannot take negative time)
+    assert all(float(ovh.group(i)) > -100 for i in (1, 2, 4))
     assert all(v > 0 for v in figures(
         text, r"^volume samples per second: threads 1: " + NUM + r" \(" + NUM +
         r" per CPU second\) \| threads \d+: " + NUM + r" \| speedup " + NUM + "$"))
@@ -64,7 +64,8 @@ def test_figure_lines_parse(out):
         NUM + r" lit samples/s, " + NUM + " shadow-march samples/s$"))
     assert all(v > 0 for v in figures(
         text, r"^surface only: \(a\) use_clouds off " + NUM + r" s \| \(b\) .* " + NUM +
-        r" s \| ratio b/a " + NUM + " wall, " + NUM + r" CPU \(3 pairs\)$"))
+        r" s \| ratio b/a " + NUM + " wall, " + NUM + r" CPU \(3 pairs\); best CPU times: " + NUM +
+        "$"))
     figures(text, r"^machine: \d+ cpus, load average " + NUM)
 
 

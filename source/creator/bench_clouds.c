@@ -31,9 +31,13 @@
 /* Random points the bare stack is evaluated at, reused in turn: 3 MB of inputs,
  * read in order, so fetching them costs next to nothing against a 400 ns stack. */
 #define BARE_POINTS (1 << 16)
-/* The surface pair is short (0.3 s): render it this many times per run, in
- * alternating order, so its median ratio rests on more pairs. */
+/* The machine's load changes within seconds: each figure compared is measured
+ * in short pairs (about 0.2 s each side) back to back, in alternating order,
+ * this many pairs per run, and the median of the pairs' ratios is printed. */
+#define OVERHEAD_PAIRS 4
 #define SURFACE_PAIRS 3
+#define PAIRS_MAX 4
+_Static_assert(OVERHEAD_PAIRS <= PAIRS_MAX && SURFACE_PAIRS <= PAIRS_MAX, "pair arrays");
 /* The goal for the renderer's overhead over the bare stack. */
 #define OVERHEAD_GOAL_PERCENT 25.0
 
@@ -180,9 +184,9 @@ static void settings(RE_Scene *sc, int w, int h, int threads, int clouds)
   RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "resolution_y", h);
   RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "threads", threads);
   RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "use_clouds", clouds);
-  /* 32-pixel tiles: enough tiles that two threads share the cloud evenly */
-  RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "tile_x", 32);
-  RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "tile_y", 32);
+  /* 16-pixel tiles: enough tiles that two threads share the cloud evenly */
+  RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "tile_x", 16);
+  RE_scene_set_float(sc, RE_DATA_SETTINGS, 0, "tile_y", 16);
 }
 
 /* The demo_clouds-like stack of the texture benchmark (tests/c/test_bench_texture.c,
@@ -362,10 +366,19 @@ static int cmp_double(const void *a, const void *b)
 
 static double median(const double *v, int n)
 {
-  double s[RUNS_MAX * SURFACE_PAIRS];
+  double s[RUNS_MAX * PAIRS_MAX];
   memcpy(s, v, sizeof(double) * (size_t)n);
   qsort(s, (size_t)n, sizeof(double), cmp_double);
   return n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
+}
+
+/* Least of n values: noise on a shared machine only adds time, so the best
+ * times of two codes compare them too. */
+static double least(const double *v, int n)
+{
+  double m = v[0];
+  for (int i = 1; i < n; i++) m = v[i] < m ? v[i] : m;
+  return m;
 }
 
 static void print_counters(const char *what, const RE_Stats *s)
@@ -409,8 +422,8 @@ int main(int argc, char **argv)
   if (runs < 1) runs = 1;
   if (runs > RUNS_MAX) runs = RUNS_MAX;
   const int cpus = (int)sysconf(_SC_NPROCESSORS_ONLN);
-  /* image sizes: about 1 s per render on one thread of the development machine */
-  const int cw = quick ? 32 : 160, ch = quick ? 24 : 120; /* cloud, no shadows */
+  /* image sizes: 0.2 to 1 s per render on one thread of the development machine */
+  const int cw = quick ? 32 : 80, ch = quick ? 24 : 60; /* cloud, no shadows */
   const int sw = quick ? 16 : 64, sh = quick ? 12 : 48;   /* cloud with shadows */
   const int pw = quick ? 64 : 480, ph = quick ? 48 : 360; /* surfaces */
   printf("machine: %d cpus, load average %.2f; %d run%s, medians\n", cpus, load_average(), runs,
@@ -437,26 +450,33 @@ int main(int argc, char **argv)
   render(pa);
   render(pb);
 
-  double ns_wall[RUNS_MAX], ns_cpu[RUNS_MAX], bare_wall[RUNS_MAX], bare_cpu[RUNS_MAX];
-  double ovh_wall[RUNS_MAX], ovh_cpu[RUNS_MAX], vs1[RUNS_MAX], vsn[RUNS_MAX];
+  enum { N = RUNS_MAX * PAIRS_MAX };
+  double ns_wall[N], ns_cpu[N], bare_wall[N], bare_cpu[N], ovh_wall[N], ovh_cpu[N];
+  double vs1[N], vs1c[N], vsn[RUNS_MAX];
   double lit1[RUNS_MAX], litn[RUNS_MAX], sm1[RUNS_MAX], smn[RUNS_MAX];
-  double vs1c[RUNS_MAX], lit1c[RUNS_MAX], sm1c[RUNS_MAX];
+  double lit1c[RUNS_MAX], sm1c[RUNS_MAX];
   double ta[RUNS_MAX * SURFACE_PAIRS], tb[RUNS_MAX * SURFACE_PAIRS];
   double ratio[RUNS_MAX * SURFACE_PAIRS], ratio_cpu[RUNS_MAX * SURFACE_PAIRS];
+  double ca[RUNS_MAX * SURFACE_PAIRS], cb[RUNS_MAX * SURFACE_PAIRS];
   Run rc1, rcn, rs1, rsn, ra, rb;
   Bare bare;
   for (int r = 0; r < runs; r++) {
-    rc1 = render(c1);
-    const double vs = (double)rc1.st.volume_samples;
-    bare = bare_stack(stack, ma, pts, rc1.st.volume_samples);
-    ns_wall[r] = 1e9 * rc1.wall / vs;
-    ns_cpu[r] = 1e9 * rc1.cpu / vs;
-    bare_wall[r] = 1e9 * bare.wall / vs;
-    bare_cpu[r] = 1e9 * bare.cpu / vs;
-    ovh_wall[r] = 100.0 * (ns_wall[r] / bare_wall[r] - 1.0);
-    ovh_cpu[r] = 100.0 * (ns_cpu[r] / bare_cpu[r] - 1.0);
-    vs1[r] = vs / rc1.wall;
-    vs1c[r] = vs / rc1.cpu;
+    for (int i = 0; i < OVERHEAD_PAIRS; i++) {
+      const int k = r * OVERHEAD_PAIRS + i;
+      /* the bare stack evaluates as many points as the render took samples:
+       * the counts do not change from one render of a scene to the next */
+      if (k % 2) bare = bare_stack(stack, ma, pts, rc1.st.volume_samples), rc1 = render(c1);
+      else rc1 = render(c1), bare = bare_stack(stack, ma, pts, rc1.st.volume_samples);
+      const double vs = (double)rc1.st.volume_samples;
+      ns_wall[k] = 1e9 * rc1.wall / vs;
+      ns_cpu[k] = 1e9 * rc1.cpu / vs;
+      bare_wall[k] = 1e9 * bare.wall / vs;
+      bare_cpu[k] = 1e9 * bare.cpu / vs;
+      ovh_wall[k] = 100.0 * (ns_wall[k] / bare_wall[k] - 1.0);
+      ovh_cpu[k] = 100.0 * (ns_cpu[k] / bare_cpu[k] - 1.0);
+      vs1[k] = vs / rc1.wall;
+      vs1c[k] = vs / rc1.cpu;
+    }
     rcn = render(cn);
     vsn[r] = (double)rcn.st.volume_samples / rcn.wall;
     rs1 = render(s1);
@@ -476,28 +496,33 @@ int main(int argc, char **argv)
       tb[k] = rb.wall;
       ratio[k] = rb.wall / ra.wall;
       ratio_cpu[k] = rb.cpu / ra.cpu;
+      ca[k] = ra.cpu;
+      cb[k] = rb.cpu;
     }
   }
-  const int pairs = runs * SURFACE_PAIRS;
+  const int pairs = runs * SURFACE_PAIRS, opairs = runs * OVERHEAD_PAIRS;
 
   const RE_Stats *c = &rc1.st;
   printf("cloud scene: cube 2 x 2 x 2 filling the view, demo_clouds stack (3 slots), SampStep %g, "
          "sun without shadows, %dx%d, %.1f volume samples per camera ray\n",
          (double)CLOUD_SAMP_STEP, cw, ch, (double)c->volume_samples / (double)c->camera_samples);
   print_counters("cloud 1 thread", c);
-  const double ow = median(ovh_wall, runs), oc = median(ovh_cpu, runs);
+  const double ow = median(ovh_wall, opairs), oc = median(ovh_cpu, opairs);
   printf("per volume sample: render %.1f ns wall (time_render / volume_samples), %.1f ns CPU | "
          "bare stack %.1f ns wall, %.1f ns CPU per tex_stack_eval (%llu random points, mean "
          "alpha %.4f)\n",
-         median(ns_wall, runs), median(ns_cpu, runs), median(bare_wall, runs),
-         median(bare_cpu, runs), (unsigned long long)c->volume_samples, bare.mean_alpha);
-  printf("renderer overhead over the bare stack: %.1f %% wall, %.1f %% CPU (goal <= %.0f %%: %s)\n",
+         median(ns_wall, opairs), median(ns_cpu, opairs), median(bare_wall, opairs),
+         median(bare_cpu, opairs), (unsigned long long)c->volume_samples, bare.mean_alpha);
+  const double obest = 100.0 * (least(ns_cpu, opairs) / least(bare_cpu, opairs) - 1.0);
+  printf("renderer overhead over the bare stack: %.1f %% wall, %.1f %% CPU (goal <= %.0f %%: %s; "
+         "%d pairs); best CPU times: %.1f %%\n",
          ow, oc, OVERHEAD_GOAL_PERCENT,
-         (ow <= OVERHEAD_GOAL_PERCENT && oc <= OVERHEAD_GOAL_PERCENT) ? "met" : "NOT met");
+         (ow <= OVERHEAD_GOAL_PERCENT && oc <= OVERHEAD_GOAL_PERCENT) ? "met" : "NOT met", opairs,
+         obest);
   printf("volume samples per second: threads 1: %.3g (%.3g per CPU second) | threads %d: %.3g | "
          "speedup %.2f\n",
-         median(vs1, runs), median(vs1c, runs), rcn.st.threads, median(vsn, runs),
-         median(vsn, runs) / median(vs1, runs));
+         median(vs1, opairs), median(vs1c, opairs), rcn.st.threads, median(vsn, runs),
+         median(vsn, runs) / median(vs1, opairs));
   printf("cloud scene with shadows: the same cube, sun with sharp ray shadows (the cloud shadows "
          "itself), ShadStep %g, %dx%d, %.2f shadow rays and %.1f shadow-march samples per lit sample\n",
          (double)CLOUD_SHAD_STEP, sw, sh,
@@ -513,8 +538,9 @@ int main(int argc, char **argv)
   print_counters("surface a", &ra.st);
   print_counters("surface b", &rb.st);
   printf("surface only: (a) use_clouds off %.4f s | (b) use_clouds on + Cloud object off every ray "
-         "%.4f s | ratio b/a %.3f wall, %.3f CPU (%d pairs)\n",
-         median(ta, pairs), median(tb, pairs), median(ratio, pairs), median(ratio_cpu, pairs), pairs);
+         "%.4f s | ratio b/a %.3f wall, %.3f CPU (%d pairs); best CPU times: %.3f\n",
+         median(ta, pairs), median(tb, pairs), median(ratio, pairs), median(ratio_cpu, pairs), pairs,
+         least(cb, pairs) / least(ca, pairs));
   printf("surface image max |b - a|: %g\n", image_max_diff(pa, pb));
   printf("load average at the end: %.2f\n", load_average());
 
