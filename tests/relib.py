@@ -67,9 +67,10 @@ class Rendered:
         return self.passes["Combined"]
 
 
-def render(scene, callbacks=None):
+def render(scene, callbacks=None, probe=None):
     """Render a scene dict in-process; raises RuntimeError with the library's
-    message on failure."""
+    message on failure.  probe(render_handle), when given, is called before
+    the render is freed; its result is Rendered.probe."""
     c = capi()
     L = c.lib(("scene", "render", "file"))
     path = write_json(scene)
@@ -102,7 +103,9 @@ def render(scene, callbacks=None):
                 passes[name] = arr
             s = c.Stats()
             L.RE_render_stats(r, ctypes.byref(s))
-            return Rendered(passes, s.as_dict(), w, h, warnings)
+            out = Rendered(passes, s.as_dict(), w, h, warnings)
+            out.probe = probe(r) if probe else None
+            return out
         finally:
             L.RE_render_free(r)
     finally:

@@ -54,7 +54,8 @@ class Stats(Structure):
                 ("tiles", c_int)] + [(n, c_uint64) for n in (
                     "camera_samples", "facelist_hits", "surface_shades", "cloud_segments",
                     "volume_samples", "lit_samples", "empty_samples_skipped",
-                    "texture_evals", "shadow_rays", "shadow_march_samples", "halo_shades")]
+                    "texture_evals", "shadow_rays", "shadow_march_samples", "halo_shades",
+                    "light_cache_nodes", "light_cache_bytes", "light_cache_lookups")]
 
     def as_dict(self):
         return {name: getattr(self, name) for name, _ in self._fields_}

@@ -112,6 +112,15 @@ void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *m
                                 const float orig[3], const float dir[3], double ta, double tb,
                                 float r_trans[3]);
 
+/* Shadow extinction ShadDensity * A(p) of cloud `cloud` (material mr) at
+ * world point p, whether or not p lies inside it (one texture-stack
+ * evaluation, counted). */
+float cloud_shadow_extinction(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                              const double p[3]);
+
+/* The Cloud material of cloud `cloud`'s medium (that of its first Cloud face). */
+const MaterialRen *cloud_material(const RE_Render *re, int cloud);
+
 /* Phase function of material ma for cos_theta = dot(light propagation
  * direction, direction toward the viewer), normalised so that its mean over
  * the sphere is 1 (isotropic: 1):

@@ -43,6 +43,8 @@ struct RE_Render {
   int totlamp;
   struct HaloSet *halos; /* NULL when the scene has no halos */
   struct CloudSet *clouds; /* NULL when no cloud is rendered */
+  struct LightCache *light_cache; /* built by RE_render_new; NULL when off */
+  RE_Stats light_cache_stats;     /* what building it cost, added to each frame's stats */
   /* OSA */
   int osa;              /* samples per pixel (1 when OSA is off) */
   float jit[16][2];     /* sample positions in the pixel, 0..1 */

@@ -24,6 +24,7 @@ typedef struct ShadeInput {
   /* the clouds whose media contain the point being shaded (clouds.h
    * CloudSlots; NULL or empty: none): shadow rays start inside them */
   const struct CloudSlots *media;
+  int shadow_skip_clouds; /* shadow rays see surfaces only (the light cache has the clouds) */
   /* shade_surface's diffuse lamp light at the hit, with and without shadows
    * (the Shadow pass is their ratio) */
   float light_lit[3], light_full[3];

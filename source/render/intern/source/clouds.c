@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "clouds.h"
+#include "light_cache.h"
 #include "qmc.h"
 #include "shadow.h"
 
@@ -443,8 +444,11 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
         for (int k = 0; k < 3; k++) pc[k] += p * mx->m[i].col[k];
       }
     }
-    float sh[3];
-    shadow_lamp(shi, lr, co, NULL, sh);
+    float sh[3] = {1.0f, 1.0f, 1.0f};
+    if (shadow_enabled(shi, lr)) {
+      if (light_cache_lookup(re->light_cache, li, co, sh)) shi->stats.light_cache_lookups++;
+      else shadow_lamp(shi, lr, co, NULL, sh);
+    }
     for (int k = 0; k < 3; k++) {
       const float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * lr->la->shadow_color[k];
       r_L[k] += e * lc * pc[k];
@@ -622,4 +626,18 @@ void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *m
   }
   const float f = (float)exp(-tau);
   for (int k = 0; k < 3; k++) r_trans[k] *= f;
+}
+
+float cloud_shadow_extinction(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                              const double p[3])
+{
+  const CloudSlot s = {cloud, mr, 0.0, INFINITY};
+  MediumPoint m;
+  medium_at(shi, &s, p, 1, &m);
+  return m.sigma;
+}
+
+const MaterialRen *cloud_material(const RE_Render *re, int cloud)
+{
+  return object_cloud_material(re, re->clouds->objects[cloud].object);
 }

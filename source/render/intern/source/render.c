@@ -17,6 +17,7 @@
 
 #include "clouds.h"
 #include "halo.h"
+#include "light_cache.h"
 #include "osa.h"
 #include "props.h"
 #include "sample.h"
@@ -27,6 +28,9 @@
 #define CANCEL_POLL_SECONDS 0.05
 
 const char *RE_version(void) { return RE_VERSION_STRING; }
+
+static int cpu_count(void);
+static void stats_add(RE_Stats *a, const RE_Stats *b);
 
 static double now_seconds(void)
 {
@@ -140,6 +144,15 @@ RE_Render *RE_render_new(RE_Scene *scene)
     return NULL;
   }
 
+  /* the light cache: once per frame (a render is one frame), all threads */
+  re->light_cache = light_cache_build(re, re->rs->threads > 0 ? re->rs->threads : cpu_count(),
+                                      &re->light_cache_stats, &nomem);
+  if (nomem) {
+    scene_error(scene, RE_ERROR_NOMEM, "%s", re->error);
+    RE_render_free(re);
+    return NULL;
+  }
+
   if (!prepare_passes(re)) {
     scene_error(scene, RE_ERROR_NOMEM, "%s", re->error);
     RE_render_free(re);
@@ -155,6 +168,7 @@ void RE_render_free(RE_Render *re)
   ray_free(re->tracer);
   halo_free(re->halos);
   cloud_free(re->clouds);
+  light_cache_free(re->light_cache);
   if (re->mats) {
     for (int m = 0; m < re->totmat; m++) tex_stack_free(re->mats[m].stack);
   }
@@ -203,6 +217,12 @@ void RE_render_world_to_camera_view(const RE_Render *re, const float co[3], floa
   r_co[0] = (x - cam->viewplane[0]) / (cam->viewplane[1] - cam->viewplane[0]);
   r_co[1] = (y - cam->viewplane[2]) / (cam->viewplane[3] - cam->viewplane[2]);
   r_co[2] = z;
+}
+
+int RE_render_light_cache_lookup(const RE_Render *re, int lamp, const float co[3],
+                                 float r_shadow[3])
+{
+  return re ? light_cache_lookup(re->light_cache, lamp, co, r_shadow) : 0;
 }
 
 void RE_render_camera_ray(const RE_Render *re, float px, float py, float r_orig[3],
@@ -371,6 +391,7 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->shadow_rays += b->shadow_rays;
   a->shadow_march_samples += b->shadow_march_samples;
   a->halo_shades += b->halo_shades;
+  a->light_cache_lookups += b->light_cache_lookups;
 }
 
 /* Report newly finished tiles to the caller (on the caller's thread). */
@@ -406,6 +427,10 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   q.tiles = malloc(sizeof(Tile) * (size_t)q.tottile);
   q.done = malloc(sizeof(int) * (size_t)q.tottile);
   int threads = re->rs->threads > 0 ? re->rs->threads : cpu_count();
+  /* what building the light cache cost (RE_render_new) */
+  stats_add(&re->stats, &re->light_cache_stats);
+  re->stats.light_cache_nodes = re->light_cache_stats.light_cache_nodes;
+  re->stats.light_cache_bytes = re->light_cache_stats.light_cache_bytes;
   if (threads > q.tottile) threads = q.tottile;
   Worker *workers = calloc((size_t)threads, sizeof(Worker));
   pthread_t *tids = calloc((size_t)threads, sizeof(pthread_t));

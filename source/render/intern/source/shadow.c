@@ -100,7 +100,8 @@ static int shadow_hit_transmittance(ShadowWalk *w, ShadowClouds *sc, const RayHi
 {
   const Material *ma = hit_material(w->re, hit);
   if (ma->type == MA_TYPE_CLOUD) {
-    if (cloud_is_boundary(w->re, hit)) shadow_cloud_cross(w, sc, hit, r_trans);
+    if (!w->shi->shadow_skip_clouds && cloud_is_boundary(w->re, hit))
+      shadow_cloud_cross(w, sc, hit, r_trans);
   }
   else if (ma->type == MA_TYPE_NORMAL && ma->traceable && ma->cast_shadow) {
     if (!(ma->ztransp && w->receiver->transparent_shadow)) {
@@ -137,7 +138,7 @@ int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float d
   /* media the ray starts in (a cloud sample, a surface inside clouds) */
   ShadowClouds sc;
   sc.n = 0;
-  if (shi->media != NULL && shi->re->clouds != NULL) {
+  if (shi->media != NULL && shi->re->clouds != NULL && !shi->shadow_skip_clouds) {
     for (int i = 0; i < shi->media->n && sc.n < CLOUD_MAX_SLOTS; i++) {
       sc.c[sc.n++] = (ShadowCloud){shi->media->s[i].cloud, shi->media->s[i].mr, 0.0f};
     }

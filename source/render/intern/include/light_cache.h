@@ -1,0 +1,52 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The light cache (issue 8; the thesis's chapter 7 names per-sample lighting
+ * as its main cost): per shadow-casting lamp, a world-space grid over the
+ * bounds of the clouds holding the lamp's shadow transmittance (RGB) at each
+ * node, through clouds and surfaces.  Cloud samples look it up by trilinear
+ * interpolation instead of casting and marching shadow rays.
+ *
+ * The grid is fixed in world space (its nodes depend on the clouds' bounds
+ * and the resolution only), so the cached lighting does not change when only
+ * the camera moves: no flicker (BI 2.79's screen-aligned cache did).
+ *
+ * Built when a render is prepared, i.e. once per frame (light_cache_build,
+ * in parallel):
+ *  1. the shadow extinction sigma(x) = sum ShadDensity * A(x) of the clouds
+ *     containing each node (containment from one ray per grid row);
+ *  2. sun lamps: a sweep along the light direction, slice by slice from the
+ *     side facing the sun: T(x) = T(q) exp(-h (sigma(x) + sigma(q)) / 2) S(x, q)
+ *     with q = x + h l on the previous slice (bilinear), S the surfaces on the
+ *     short segment: cost linear in the grid (the shadow-view slices the
+ *     thesis cites as [5]);
+ *     other lamps: from each node toward the lamp through the sigma grid
+ *     (trilinear lookups, a cell per step) times one surface ray: N^3 x N
+ *     lookups of ~10 ns, cheaper than N^3 shadow marches through the texture
+ *     stack (~300 ns per sample), and exact in the lamp's own geometry where a
+ *     sweep would need a grid aligned to the lamp's rays.
+ *  Soft lamps average their Constant QMC (Hammersley) sample directions. */
+#ifndef LIGHT_CACHE_H
+#define LIGHT_CACHE_H
+
+#include "shading.h"
+
+typedef struct LightCache LightCache;
+
+/* Build the cache for render re (settings use_light_cache, resolution along
+ * the longest axis light_cache_resolution, memory bound light_cache_max_mb:
+ * the resolution is lowered, with a warning, until it fits).  NULL when the
+ * cache is off or nothing needs it (no cloud, no lamp with shadows that a
+ * Cloud material receives); NULL with *r_failed = 1 and re->error set when
+ * out of memory.  Counters of the build (shadow rays, texture evaluations,
+ * nodes, bytes) are added to r_stats. */
+LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int *r_failed);
+void light_cache_free(LightCache *lc);
+
+/* The cached shadow transmittance of lamp `lamp` (index in re->lamps) at
+ * world point co, trilinear between the nodes (clamped to the grid).
+ * Returns 0 (r_shadow untouched) when the lamp has no grid. */
+int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3]);
+
+/* Grid nodes per axis and world bounds (tests). */
+void light_cache_dims(const LightCache *lc, int r_n[3], float r_min[3], float r_max[3]);
+
+#endif

@@ -1,0 +1,613 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The light cache (see light_cache.h). */
+#include <float.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "clouds.h"
+#include "light_cache.h"
+#include "qmc.h"
+#include "shadow.h"
+
+/* The smallest grid: two nodes per axis bound a trilinear cell. */
+#define LC_MIN_NODES 2
+/* Nodes stand this fraction of a cell outside the clouds' bounds, so samples
+ * on the boundary interpolate between nodes on both sides. */
+#define LC_MARGIN_CELLS 0.5f
+/* Clouds the cache's containment rows track; further ones (an unusual
+ * scene) are left out of the cached extinction. */
+#define LC_MAX_CLOUDS 256
+/* Resolution is lowered by this factor until the grids fit the memory bound. */
+#define LC_SHRINK 0.8f
+
+struct LightCache {
+  float bmin[3], cell[3];
+  int n[3];
+  size_t nodes;
+  float *sigma;        /* shadow extinction per node */
+  float **trans;       /* per lamp: RGB transmittance per node, NULL when not cached */
+  int totlamp;
+  int any_casters;     /* a surface that casts shadows exists */
+  int casters_inside;  /* ... and one overlaps the grid (short segments need rays) */
+};
+
+static size_t node_index(const LightCache *lc, int i, int j, int k)
+{
+  return ((size_t)k * lc->n[1] + j) * lc->n[0] + i;
+}
+
+static void node_pos(const LightCache *lc, int i, int j, int k, float r_p[3])
+{
+  const int ijk[3] = {i, j, k};
+  for (int a = 0; a < 3; a++) r_p[a] = lc->bmin[a] + lc->cell[a] * (float)ijk[a];
+}
+
+/* Trilinear sample of a per-node field with `ch` floats per node. */
+static void grid_sample(const LightCache *lc, const float *f, int ch, const float p[3], float *r)
+{
+  int i0[3];
+  float w[3];
+  for (int a = 0; a < 3; a++) {
+    float u = (p[a] - lc->bmin[a]) / lc->cell[a];
+    if (!(u > 0.0f)) u = 0.0f;
+    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
+    i0[a] = (int)u;
+    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
+    w[a] = u - (float)i0[a];
+  }
+  for (int c = 0; c < ch; c++) r[c] = 0.0f;
+  for (int corner = 0; corner < 8; corner++) {
+    const int di = corner & 1, dj = (corner >> 1) & 1, dk = corner >> 2;
+    const float wt = (di ? w[0] : 1.0f - w[0]) * (dj ? w[1] : 1.0f - w[1]) *
+                     (dk ? w[2] : 1.0f - w[2]);
+    if (wt == 0.0f) continue;
+    const float *v = &f[ch * node_index(lc, i0[0] + di, i0[1] + dj, i0[2] + dk)];
+    for (int c = 0; c < ch; c++) r[c] += wt * v[c];
+  }
+}
+
+/* ---------------------------------------------------------- parallel rows */
+
+typedef struct Job Job;
+typedef void (*RowFn)(Job *job, ShadeInput *shi, int row);
+
+struct Job {
+  RE_Render *re;
+  LightCache *lc;
+  RowFn fn;
+  int rows;
+  int next;
+  pthread_mutex_t lock;
+  /* the work item */
+  int lamp;
+  const LampRen *lr;
+  const Material *receiver;
+  float dir[3];      /* sun: direction toward the sun */
+  int axis, slice;   /* sun sweep */
+  float *prev, *cur; /* sun sweep: RGB of the previous and current slice */
+  float *accum;      /* the lamp's grid, summed over directions */
+  float weight;      /* 1 / directions */
+  const float (*samples)[2];
+  int totsample;
+};
+
+typedef struct Worker {
+  Job *job;
+  ShadeInput shi;
+} Worker;
+
+static void *job_worker(void *arg)
+{
+  Worker *w = arg;
+  Job *job = w->job;
+  for (;;) {
+    pthread_mutex_lock(&job->lock);
+    const int row = job->next < job->rows ? job->next++ : -1;
+    pthread_mutex_unlock(&job->lock);
+    if (row < 0) break;
+    job->fn(job, &w->shi, row);
+  }
+  return NULL;
+}
+
+/* Run job->fn over rows 0..rows-1 on the workers' threads (the caller's
+ * thread when only one). */
+static void job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows)
+{
+  job->fn = fn;
+  job->rows = rows;
+  job->next = 0;
+  pthread_t tid[64];
+  int started = 0;
+  for (int t = 1; t < threads && t < 64; t++) {
+    workers[t].job = job;
+    if (pthread_create(&tid[started], NULL, job_worker, &workers[t]) == 0) started++;
+  }
+  workers[0].job = job;
+  job_worker(&workers[0]);
+  for (int t = 0; t < started; t++) pthread_join(tid[t], NULL);
+}
+
+/* ----------------------------------------------------------- the medium */
+
+static int pass_all(const RayHit *h, void *user) { return 0; }
+
+/* Row (j, k) along X: which clouds contain each node, from the crossings of
+ * one ray along the row (orientation for closed meshes, parity for open
+ * ones), then sigma at the nodes inside. */
+static void sigma_row(Job *job, ShadeInput *shi, int row)
+{
+  const RE_Render *re = job->re;
+  LightCache *lc = job->lc;
+  const CloudSet *cs = re->clouds;
+  const int j = row % lc->n[1], k = row / lc->n[1];
+  float start[3];
+  node_pos(lc, 0, j, k, start);
+  start[0] -= lc->cell[0];
+  static const float dir[3] = {1.0f, 0.0f, 0.0f};
+  const float tmax = lc->cell[0] * (float)(lc->n[0] + 1);
+  RayHit hits[RAY_MAX_HITS];
+  const int nh = ray_facelist(re->tracer, start, dir, 0.0f, tmax, pass_all, NULL, hits, NULL);
+  unsigned char open[LC_MAX_CLOUDS];
+  memset(open, 0, sizeof(open));
+  const int maxc = cs->totcloud < (int)sizeof(open) ? cs->totcloud : (int)sizeof(open);
+  int h = 0;
+  for (int i = 0; i < lc->n[0]; i++) {
+    const float t = lc->cell[0] * (float)(i + 1);
+    for (; h < nh && hits[h].t <= t; h++) {
+      if (!cloud_is_boundary(re, &hits[h])) continue;
+      const int c = cs->object_cloud[hits[h].object];
+      if (c >= maxc) continue;
+      const CloudObject *co = &cs->objects[c];
+      if (co->closed) open[c] = hits[h].entering != co->flipped;
+      else open[c] = !open[c];
+    }
+    float p[3];
+    node_pos(lc, i, j, k, p);
+    const double pd[3] = {p[0], p[1], p[2]};
+    float s = 0.0f;
+    for (int c = 0; c < maxc; c++) {
+      if (open[c]) s += cloud_shadow_extinction(shi, c, cloud_material(re, c), pd);
+    }
+    lc->sigma[node_index(lc, i, j, k)] = s;
+  }
+}
+
+/* Optical depth from p along unit dir over [0, tend] through the sigma grid:
+ * midpoint samples a cell apart (the grid holds no finer detail). */
+static float sigma_march(const LightCache *lc, const float p[3], const float dir[3], float tend)
+{
+  float step = fminf(lc->cell[0], fminf(lc->cell[1], lc->cell[2]));
+  const int n = (int)ceilf(tend / step);
+  if (n <= 0) return 0.0f;
+  step = tend / (float)n;
+  float tau = 0.0f;
+  for (int s = 0; s < n; s++) {
+    const float t = ((float)s + 0.5f) * step;
+    const float q[3] = {p[0] + t * dir[0], p[1] + t * dir[1], p[2] + t * dir[2]};
+    float v;
+    grid_sample(lc, lc->sigma, 1, q, &v);
+    tau += v * step;
+  }
+  return tau;
+}
+
+/* Where p + t dir leaves the grid box (0 when outside). */
+static float grid_exit(const LightCache *lc, const float p[3], const float dir[3])
+{
+  float t = FLT_MAX;
+  for (int a = 0; a < 3; a++) {
+    if (dir[a] == 0.0f) continue;
+    const float hi = lc->bmin[a] + lc->cell[a] * (float)(lc->n[a] - 1);
+    const float far = ((dir[a] > 0.0f ? hi : lc->bmin[a]) - p[a]) / dir[a];
+    if (far < t) t = far;
+  }
+  return t > 0.0f ? t : 0.0f;
+}
+
+/* Surfaces between p and p + tmax dir (clouds skipped: the grid has them). */
+static void surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
+                          float tmax, float r_t[3])
+{
+  r_t[0] = r_t[1] = r_t[2] = 1.0f;
+  if (!job->lc->any_casters || !(tmax > 0.0f)) return;
+  shi->ma = job->receiver;
+  shi->media = NULL;
+  shi->shadow_skip_clouds = 1;
+  shadow_ray_transmittance(shi, p, dir, tmax, r_t);
+  shi->shadow_skip_clouds = 0;
+}
+
+/* ----------------------------------------------------------- local lamps */
+
+static void local_row(Job *job, ShadeInput *shi, int row)
+{
+  LightCache *lc = job->lc;
+  const LampRen *lr = job->lr;
+  const int j = row % lc->n[1], k = row / lc->n[1];
+  for (int i = 0; i < lc->n[0]; i++) {
+    float p[3], sum[3] = {0.0f, 0.0f, 0.0f};
+    node_pos(lc, i, j, k, p);
+    for (int s = 0; s < job->totsample; s++) {
+      float dir[3];
+      const float dist = lamp_shadow_target(lr, p, job->samples[s], dir);
+      float tmax = dist >= FLT_MAX ? SHADOW_SUN_TMAX : dist * (1.0f - SHADOW_BIAS_REL);
+      const float tend = fminf(tmax, grid_exit(lc, p, dir));
+      const float tr = expf(-sigma_march(lc, p, dir, tend));
+      float st[3];
+      surface_trans(shi, job, p, dir, tmax, st);
+      for (int c = 0; c < 3; c++) sum[c] += tr * st[c];
+    }
+    float *out = &job->accum[3 * node_index(lc, i, j, k)];
+    for (int c = 0; c < 3; c++) out[c] = sum[c] / (float)job->totsample;
+  }
+}
+
+/* -------------------------------------------------------------- sun sweep */
+
+/* Axes of a slice: the sweep axis a, the two others b, c. */
+static void slice_axes(int a, int *b, int *c)
+{
+  *b = (a + 1) % 3;
+  *c = (a + 2) % 3;
+}
+
+static int slice_node(const LightCache *lc, int a, int s, int ib, int ic, int r_ijk[3])
+{
+  int b, c;
+  slice_axes(a, &b, &c);
+  r_ijk[a] = s;
+  r_ijk[b] = ib;
+  r_ijk[c] = ic;
+  return ic * lc->n[b] + ib;
+}
+
+/* Bilinear sample of slice field f (ch floats per node, n[b] x n[c]) at grid
+ * units (ub, uc); returns 0 when outside the slice. */
+static int slice_sample(const LightCache *lc, int a, const float *f, int ch, float ub, float uc,
+                        float *r)
+{
+  int b, c;
+  slice_axes(a, &b, &c);
+  const float eps = 1e-4f; /* rounding of q onto the slice's edge */
+  if (ub < -eps || uc < -eps || ub > (float)(lc->n[b] - 1) + eps ||
+      uc > (float)(lc->n[c] - 1) + eps)
+    return 0;
+  ub = fminf(fmaxf(ub, 0.0f), (float)(lc->n[b] - 1));
+  uc = fminf(fmaxf(uc, 0.0f), (float)(lc->n[c] - 1));
+  int ib = (int)ub, ic = (int)uc;
+  if (ib >= lc->n[b] - 1) ib = lc->n[b] - 2;
+  if (ic >= lc->n[c] - 1) ic = lc->n[c] - 2;
+  const float wb = ub - (float)ib, wc = uc - (float)ic;
+  for (int k = 0; k < ch; k++) {
+    const float v00 = f[ch * (ic * lc->n[b] + ib) + k], v10 = f[ch * (ic * lc->n[b] + ib + 1) + k];
+    const float v01 = f[ch * ((ic + 1) * lc->n[b] + ib) + k];
+    const float v11 = f[ch * ((ic + 1) * lc->n[b] + ib + 1) + k];
+    r[k] = (1.0f - wc) * ((1.0f - wb) * v00 + wb * v10) + wc * ((1.0f - wb) * v01 + wb * v11);
+  }
+  return 1;
+}
+
+/* Bilinear sigma on slice `slice` of axis a at grid units (ub, uc). */
+static float slice_sigma(const LightCache *lc, int a, int slice, float ub, float uc)
+{
+  int b, c;
+  slice_axes(a, &b, &c);
+  ub = fminf(fmaxf(ub, 0.0f), (float)(lc->n[b] - 1));
+  uc = fminf(fmaxf(uc, 0.0f), (float)(lc->n[c] - 1));
+  int ib = (int)ub, ic = (int)uc;
+  if (ib >= lc->n[b] - 1) ib = lc->n[b] - 2;
+  if (ic >= lc->n[c] - 1) ic = lc->n[c] - 2;
+  const float wb = ub - (float)ib, wc = uc - (float)ic;
+  float sum = 0.0f;
+  for (int corner = 0; corner < 4; corner++) {
+    const int db = corner & 1, dc = corner >> 1;
+    int q[3];
+    q[a] = slice;
+    q[b] = ib + db;
+    q[c] = ic + dc;
+    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * lc->sigma[node_index(lc, q[0], q[1], q[2])];
+  }
+  return sum;
+}
+
+/* One row (ic) of the current slice of the sweep. */
+static void sweep_row(Job *job, ShadeInput *shi, int ic)
+{
+  LightCache *lc = job->lc;
+  const int a = job->axis;
+  int b, c;
+  slice_axes(a, &b, &c);
+  const float *l = job->dir;
+  const int first = (l[a] > 0.0f) ? job->slice == lc->n[a] - 1 : job->slice == 0;
+  const float h = lc->cell[a] / fabsf(l[a]);
+  for (int ib = 0; ib < lc->n[b]; ib++) {
+    int ijk[3];
+    const int si = slice_node(lc, a, job->slice, ib, ic, ijk);
+    float p[3];
+    node_pos(lc, ijk[0], ijk[1], ijk[2], p);
+    float T[3];
+    int done = 0;
+    if (!first) {
+      /* q = p + h l lies on the previous slice */
+      const float ub = (float)ib + h * l[b] / lc->cell[b];
+      const float uc = (float)ic + h * l[c] / lc->cell[c];
+      float tq[3];
+      if (slice_sample(lc, a, job->prev, 3, ub, uc, tq)) {
+        const int prev = job->slice + (l[a] > 0.0f ? 1 : -1);
+        const float sq = slice_sigma(lc, a, prev, ub, uc);
+        const float sx = lc->sigma[node_index(lc, ijk[0], ijk[1], ijk[2])];
+        /* trapezoid over the segment: exp(-h (sigma(x) + sigma(q)) / 2) */
+        const float tr = expf(-0.5f * h * (sx + sq));
+        float st[3] = {1.0f, 1.0f, 1.0f};
+        if (lc->casters_inside) surface_trans(shi, job, p, l, h, st);
+        for (int k = 0; k < 3; k++) T[k] = tq[k] * tr * st[k];
+        done = 1;
+      }
+    }
+    if (!done) {
+      /* the slice facing the sun, or light entering through a side: march
+       * the sigma grid to its edge, surfaces all the way */
+      const float tr = expf(-sigma_march(lc, p, l, grid_exit(lc, p, l)));
+      float st[3];
+      surface_trans(shi, job, p, l, SHADOW_SUN_TMAX, st);
+      for (int k = 0; k < 3; k++) T[k] = tr * st[k];
+    }
+    float *cur = &job->cur[3 * si];
+    for (int k = 0; k < 3; k++) cur[k] = T[k];
+    float *acc = &job->accum[3 * node_index(lc, ijk[0], ijk[1], ijk[2])];
+    for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
+  }
+}
+
+static void sun_sweep(Job *job, Worker *workers, int threads)
+{
+  LightCache *lc = job->lc;
+  const float *l = job->dir;
+  int a = 0;
+  for (int k = 1; k < 3; k++) {
+    if (fabsf(l[k]) > fabsf(l[a])) a = k;
+  }
+  int b, c;
+  slice_axes(a, &b, &c);
+  job->axis = a;
+  const int step = l[a] > 0.0f ? -1 : 1;
+  int s = l[a] > 0.0f ? lc->n[a] - 1 : 0;
+  for (int done = 0; done < lc->n[a]; done++, s += step) {
+    job->slice = s;
+    job_run(job, workers, threads, sweep_row, lc->n[c]);
+    float *t = job->prev;
+    job->prev = job->cur;
+    job->cur = t;
+  }
+}
+
+/* ------------------------------------------------------------------ build */
+
+/* A lamp's grid is worth building when it casts shadows that some Cloud
+ * material receives. */
+static const Material *cloud_receiver(const RE_Render *re)
+{
+  for (int m = 0; m <= re->totmat; m++) {
+    const Material *ma = re->mats[m].ma;
+    if (ma->type == MA_TYPE_CLOUD && ma->receive_shadow) return ma;
+  }
+  return NULL;
+}
+
+/* World bounds of the clouds from their meshes in double precision (not from
+ * the tracer, whose origin is the camera: the grid must not move with it). */
+static void clouds_bounds(const RE_Render *re, float r_min[3], float r_max[3])
+{
+  double mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int c = 0; c < re->clouds->totcloud; c++) {
+    const Object *ob = &SCENE_OBJECTS(re->scene)[re->clouds->objects[c].object];
+    const Mesh *me = &SCENE_MESHES(re->scene)[ob->mesh_id];
+    for (int v = 0; v < me->totvert; v++) {
+      const float *p = &me->co[3 * v];
+      for (int i = 0; i < 3; i++) {
+        const double w = (double)ob->matrix[i][0] * p[0] + (double)ob->matrix[i][1] * p[1] +
+                         (double)ob->matrix[i][2] * p[2] + (double)ob->matrix[i][3];
+        if (w < mn[i]) mn[i] = w;
+        if (w > mx[i]) mx[i] = w;
+      }
+    }
+  }
+  for (int i = 0; i < 3; i++) {
+    r_min[i] = (float)mn[i];
+    r_max[i] = (float)mx[i];
+  }
+}
+
+/* Whether any traced surface casts shadows, and whether one overlaps box. */
+static void find_casters(const RE_Render *re, const float bmin[3], const float bmax[3],
+                         int *r_any, int *r_inside)
+{
+  *r_any = *r_inside = 0;
+  const int totob = re->scene->lists[RE_DATA_OBJECT].count;
+  for (int o = 0; o < totob; o++) {
+    const Object *ob = &SCENE_OBJECTS(re->scene)[o];
+    if (ob->mesh_id < 0 || (re->clouds->object_cloud[o] >= 0)) continue;
+    const Mesh *me = &SCENE_MESHES(re->scene)[ob->mesh_id];
+    int casts = 0;
+    for (int f = 0; f < me->tottri && !casts; f++) {
+      const int slot = me->mat_index[f] < RE_MAX_OBJECT_MATERIALS ? me->mat_index[f] : 0;
+      const int id = ob->material_ids[slot];
+      const Material *ma = re->mats[(id >= 0 && id < re->totmat) ? id : re->totmat].ma;
+      casts = ma->type == MA_TYPE_NORMAL && ma->traceable && ma->cast_shadow;
+    }
+    float lo[3], hi[3];
+    if (!casts || !ray_object_bounds(re->tracer, o, lo, hi)) continue;
+    *r_any = 1;
+    int overlap = 1;
+    for (int k = 0; k < 3; k++) overlap &= lo[k] <= bmax[k] && hi[k] >= bmin[k];
+    if (overlap) *r_inside = 1;
+  }
+}
+
+void light_cache_free(LightCache *lc)
+{
+  if (!lc) return;
+  if (lc->trans) {
+    for (int l = 0; l < lc->totlamp; l++) free(lc->trans[l]);
+  }
+  free(lc->trans);
+  free(lc->sigma);
+  free(lc);
+}
+
+static void stats_add_build(RE_Stats *a, const RE_Stats *b)
+{
+  a->shadow_rays += b->shadow_rays;
+  a->texture_evals += b->texture_evals;
+  a->facelist_hits += b->facelist_hits;
+}
+
+LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int *r_failed)
+{
+  const RenderSettings *rs = re->rs;
+  *r_failed = 0;
+  if (!rs->use_light_cache || re->clouds == NULL || !rs->use_shadows || !rs->use_raytrace)
+    return NULL;
+  const Material *receiver = cloud_receiver(re);
+  if (receiver == NULL) return NULL;
+  int ncached = 0;
+  for (int l = 0; l < re->totlamp; l++) ncached += re->lamps[l].shadow;
+  if (ncached == 0) return NULL;
+
+  LightCache *lc = calloc(1, sizeof(*lc));
+  if (!lc) goto nomem;
+  float bmin[3], bmax[3];
+  clouds_bounds(re, bmin, bmax);
+  float ext = 0.0f;
+  for (int a = 0; a < 3; a++) ext = fmaxf(ext, bmax[a] - bmin[a]);
+  if (!(ext > 0.0f) || !isfinite(ext)) ext = 1.0f;
+  /* resolution: rs->light_cache_resolution nodes along the longest axis,
+   * lowered until sigma + one RGB grid per lamp fit the memory bound */
+  const double limit = (double)rs->light_cache_max_mb * 1024.0 * 1024.0;
+  float res = (float)rs->light_cache_resolution;
+  for (;;) {
+    const float cell = ext / (res - 1.0f);
+    size_t nodes = 1;
+    for (int a = 0; a < 3; a++) {
+      int n = (int)ceilf((bmax[a] - bmin[a]) / cell + 2.0f * LC_MARGIN_CELLS) + 1;
+      if (n < LC_MIN_NODES) n = LC_MIN_NODES;
+      lc->n[a] = n;
+      lc->cell[a] = cell;
+      lc->bmin[a] = 0.5f * (bmin[a] + bmax[a]) - 0.5f * cell * (float)(n - 1);
+      nodes *= (size_t)n;
+    }
+    lc->nodes = nodes;
+    const double bytes = (double)nodes * sizeof(float) * (1.0 + 3.0 * ncached);
+    if (bytes <= limit || res <= (float)LC_MIN_NODES + 1.0f) break;
+    res = fmaxf((float)LC_MIN_NODES + 1.0f, floorf(res * LC_SHRINK));
+  }
+  if (res < (float)rs->light_cache_resolution) {
+    scene_warning(re->scene,
+                  "light cache: resolution lowered from %d to %d to stay within "
+                  "light_cache_max_mb %g",
+                  rs->light_cache_resolution, (int)res, (double)rs->light_cache_max_mb);
+  }
+  lc->totlamp = re->totlamp;
+  lc->sigma = malloc(sizeof(float) * lc->nodes);
+  lc->trans = calloc((size_t)re->totlamp, sizeof(float *));
+  if (!lc->sigma || !lc->trans) goto nomem;
+  find_casters(re, bmin, bmax, &lc->any_casters, &lc->casters_inside);
+
+  if (threads < 1) threads = 1;
+  if (threads > 64) threads = 64;
+  Worker *workers = calloc((size_t)threads, sizeof(Worker));
+  int maxslice = 1;
+  for (int a = 0; a < 3; a++) {
+    const int s = lc->n[(a + 1) % 3] * lc->n[(a + 2) % 3];
+    if (s > maxslice) maxslice = s;
+  }
+  float *slices = malloc(sizeof(float) * 6 * (size_t)maxslice);
+  float(*samples)[2] = malloc(sizeof(float[2]) * 64 * 64);
+  if (!workers || !slices || !samples) {
+    free(workers);
+    free(slices);
+    free(samples);
+    goto nomem;
+  }
+  for (int t = 0; t < threads; t++) {
+    workers[t].shi.re = re;
+    workers[t].shi.ma = receiver;
+  }
+  Job job;
+  memset(&job, 0, sizeof(job));
+  job.re = re;
+  job.lc = lc;
+  job.receiver = receiver;
+  pthread_mutex_init(&job.lock, NULL);
+
+  job_run(&job, workers, threads, sigma_row, lc->n[1] * lc->n[2]);
+  int failed = 0;
+  for (int l = 0; l < re->totlamp && !failed; l++) {
+    const LampRen *lr = &re->lamps[l];
+    if (!lr->shadow) continue;
+    lc->trans[l] = calloc(3 * lc->nodes, sizeof(float));
+    if (!lc->trans[l]) {
+      failed = 1;
+      break;
+    }
+    job.lamp = l;
+    job.lr = lr;
+    job.accum = lc->trans[l];
+    int total = lr->soft ? lamp_shadow_samples(lr) : 1;
+    if (total > 64 * 64) total = 64 * 64;
+    for (int s = 0; s < total; s++) {
+      if (total == 1) samples[s][0] = samples[s][1] = 0.5f;
+      else qmc_hammersley((uint32_t)s, (uint32_t)total, samples[s]);
+    }
+    job.samples = (const float(*)[2])samples;
+    job.totsample = total;
+    if (lr->type == LA_SUN) {
+      job.weight = 1.0f / (float)total;
+      for (int s = 0; s < total; s++) {
+        const float far[3] = {0.0f, 0.0f, 0.0f};
+        lamp_shadow_target(lr, far, samples[s], job.dir);
+        job.prev = slices;
+        job.cur = slices + 3 * (size_t)maxslice;
+        sun_sweep(&job, workers, threads);
+      }
+    }
+    else {
+      job_run(&job, workers, threads, local_row, lc->n[1] * lc->n[2]);
+    }
+  }
+  pthread_mutex_destroy(&job.lock);
+  for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
+  free(workers);
+  free(slices);
+  free(samples);
+  if (failed) goto nomem;
+  r_stats->light_cache_nodes += lc->nodes;
+  r_stats->light_cache_bytes += (uint64_t)(lc->nodes * sizeof(float) * (1 + 3 * (size_t)ncached));
+  return lc;
+
+nomem:
+  light_cache_free(lc);
+  snprintf(re->error, sizeof(re->error), "out of memory building the light cache");
+  *r_failed = 1;
+  return NULL;
+}
+
+int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3])
+{
+  if (lc == NULL || lamp < 0 || lamp >= lc->totlamp || lc->trans[lamp] == NULL) return 0;
+  grid_sample(lc, lc->trans[lamp], 3, co, r_shadow);
+  return 1;
+}
+
+void light_cache_dims(const LightCache *lc, int r_n[3], float r_min[3], float r_max[3])
+{
+  for (int a = 0; a < 3; a++) {
+    r_n[a] = lc->n[a];
+    r_min[a] = lc->bmin[a];
+    r_max[a] = lc->bmin[a] + lc->cell[a] * (float)(lc->n[a] - 1);
+  }
+}

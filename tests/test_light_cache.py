@@ -1,0 +1,136 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The light cache (issue 8): cloud samples read lamp shadows from a world-
+space grid.  Checked against direct shadow marching (error falling with the
+resolution), for sun (sweep), point and soft lamps, surfaces casting shafts;
+no flicker when only the camera moves; memory bound; thread invariance."""
+import ctypes
+
+import numpy as np
+import pytest
+
+import relib
+import test_clouds as tc
+
+
+def noisy_cloud(w=64, h=48, **settings):
+    s = tc.textured(tc.cloud_scene(w=w, h=h, size=2.0, density=2.0, sun=2.0, step=0.1,
+                                   shad_step=0.05, ortho=False),
+                    tex={"name": "N", "type": "CLOUDS", "noise_scale": 0.5, "noise_depth": 2})
+    s["camera"] = {"matrix": relib.look_at((0, -9, 3), (0, 0, 0)), "lens": 35}
+    s["lamps"][0]["matrix"] = relib.look_at((5, 3, 8), (0, 0, 0))
+    s["settings"].update(settings)
+    return s
+
+
+def cached(s, res=48, **more):
+    return relib.variant(s, settings=dict({"use_light_cache": True,
+                                           "light_cache_resolution": res}, **more))
+
+
+def rel_rmse(a, ref):
+    return float(np.sqrt(np.mean((a.rgba - ref.rgba) ** 2)) / ref.rgba[..., :3].mean())
+
+
+def test_off_by_default():
+    st = relib.render(noisy_cloud(w=16, h=12)).stats
+    assert st["light_cache_nodes"] == st["light_cache_lookups"] == 0
+    assert st["shadow_march_samples"] > 0
+
+
+def test_sun_cache_converges_to_direct_marching():
+    s = noisy_cloud()
+    ref = relib.render(s)
+    errs = []
+    for res in (12, 24, 48):
+        r = relib.render(cached(s, res))
+        st = r.stats
+        assert st["light_cache_lookups"] == st["lit_samples"] > 0
+        assert st["shadow_march_samples"] == 0 and st["shadow_rays"] == 0  # no surfaces to test
+        assert st["light_cache_bytes"] >= 16 * st["light_cache_nodes"]
+        tc.all_finite(r)
+        errs.append(rel_rmse(r, ref))
+    assert errs[0] > errs[1] > errs[2], errs
+    assert errs[2] < 0.05, errs
+
+
+def test_no_flicker_when_only_the_camera_moves():
+    """The grid is fixed in world space: two camera positions give the same
+    cached lighting at the same world points."""
+    lib = ctypes.CDLL(relib.LIB)
+    fn = lib.RE_render_light_cache_lookup
+    fn.restype = ctypes.c_int
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_float),
+                   ctypes.POINTER(ctypes.c_float)]
+    pts = np.random.default_rng(1).uniform(-2, 2, (300, 3)).astype(np.float32)
+
+    def probe(r):
+        out = np.zeros((len(pts), 3), np.float32)
+        for i, p in enumerate(pts):
+            assert fn(r, 0, p.ctypes.data_as(ctypes.POINTER(ctypes.c_float)),
+                      out[i].ctypes.data_as(ctypes.POINTER(ctypes.c_float))) == 1
+        return out
+
+    a = cached(noisy_cloud(w=16, h=12))
+    b = relib.variant(a)
+    b["camera"]["matrix"] = relib.look_at((7, 5, -2), (0.5, 0, 0))
+    va = relib.render(a, probe=probe).probe
+    vb = relib.render(b, probe=probe).probe
+    assert np.array_equal(va, vb)
+    assert va.min() < 0.5 < va.max()  # the points see real shadows
+
+
+def test_surfaces_cast_shafts_into_cached_clouds():
+    s = noisy_cloud()
+    s["materials"].append({"name": "Blocker", "color": [1, 1, 1]})
+    s["meshes"].append(relib.quad_mesh("Blocker", 0.7))
+    s["objects"].append({"name": "Blocker", "mesh": "Blocker", "materials": ["Blocker"],
+                         "matrix": relib.translate(1.5, 1.0, 4.0)})
+    ref, r = relib.render(s), relib.render(cached(s))
+    assert r.stats["shadow_rays"] > 0  # the grid's rays toward the sun meet the blocker
+    no_blocker = relib.render(cached(relib.variant(s, objects=s["objects"][:1])))
+    assert r.passes["Cloud"][..., 0].sum() < 0.97 * no_blocker.passes["Cloud"][..., 0].sum()
+    # the shaft's edges blur over a cell: about 8% relative RMSE at 48 nodes
+    assert rel_rmse(r, ref) < 0.10
+
+
+@pytest.mark.parametrize("lamp", [
+    {"name": "Bulb", "type": "LOCAL", "energy": 8.0, "distance": 5.0, "use_shadow": True,
+     "matrix": relib.translate(3, -2, 3)},
+    {"name": "Inside", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
+     "matrix": relib.translate(0.2, 0.1, 0.3)},
+    {"name": "SoftSun", "type": "SUN", "energy": 2.0, "use_shadow": True, "shadow_soft_size": 0.3,
+     "shadow_ray_samples": 3, "shadow_ray_sample_method": "CONSTANT_QMC",
+     "matrix": relib.look_at((5, 3, 8), (0, 0, 0))},
+])
+def test_other_lamps_match_direct_marching(lamp):
+    """Error against direct marching falls about linearly with the resolution
+    (measured 0.34, 0.15, 0.071, 0.037 at 12, 24, 48, 96 nodes for the point lamp)."""
+    s = noisy_cloud(w=48, h=36)
+    s["lamps"] = [lamp]
+    ref = relib.render(s)
+    coarse, fine = relib.render(cached(s, 24)), relib.render(cached(s, 48))
+    tc.all_finite(fine)
+    assert fine.stats["light_cache_lookups"] > 0
+    e24, e48 = rel_rmse(coarse, ref), rel_rmse(fine, ref)
+    assert e48 < 0.65 * e24 and e48 < 0.10, (e24, e48)
+
+
+def test_memory_bound_lowers_the_resolution_with_a_warning():
+    r = relib.render(cached(noisy_cloud(w=16, h=12), res=200, light_cache_max_mb=1))
+    assert any("light cache" in w and "light_cache_max_mb" in w for w in r.warnings), r.warnings
+    assert 0 < r.stats["light_cache_bytes"] <= 1024 * 1024
+
+
+def test_thread_and_tile_invariance_with_the_cache():
+    s = cached(noisy_cloud(w=40, h=30))
+    a = relib.render(relib.variant(s, settings={"threads": 1, "tile_x": 8, "tile_y": 8}))
+    b = relib.render(relib.variant(s, settings={"threads": 2, "tile_x": 64, "tile_y": 64}))
+    for name in a.passes:
+        assert np.array_equal(a.passes[name], b.passes[name]), name
+
+
+def test_no_cache_without_shadow_lamps():
+    s = cached(noisy_cloud(w=16, h=12))
+    s["lamps"][0]["use_shadow"] = False
+    st = relib.render(s).stats
+    assert st["light_cache_nodes"] == 0 and st["shadow_rays"] == 0
