@@ -294,4 +294,5 @@ def main():
         print(f"MAKE_DEMOS: wrote {path}", flush=True)
 
 
-main()
+if __name__ == "__main__":  # imported by tests/blender/demo_hard_cases.py for the helpers
+    main()

@@ -60,6 +60,25 @@ for dtype, i, group, in pairs:
         compared += 1
 print("compared defaults:", compared)
 check(compared >= 60, f"only {compared} defaults compared")
+
+# Every value the UI lets a user set (a property's hard min and max, as
+# Blender stores it: float32) is one the library accepts.
+limits = 0
+for dtype, i, group, in pairs:
+    for field, (kind, doc) in sc.fields(dtype).items():
+        p = group.bl_rna.properties.get(field)
+        if p is None or p.type not in ("FLOAT", "INT") or getattr(p, "array_length", 0):
+            continue
+        for lim in (p.hard_min, p.hard_max):
+            setattr(group, field, lim)
+            v = getattr(group, field)
+            try:
+                sc.set(dtype, i, field, v)
+            except capi.SceneError as e:
+                check(False, f"{field} = {v!r} (the property's limit) refused: {e}")
+            limits += 1
+print("property limits accepted:", limits)
+check(limits >= 80, f"only {limits} limits checked")
 # Material type and Cloud settings exist with the thesis's names.
 for p in ("type", "density", "samp_step", "shad_density", "shad_step", "phase", "asymmetry",
           "emission", "jitter", "depth_cutoff"):

@@ -8,12 +8,44 @@ taken from the group, otherwise from Blender's own datablock.
 Enum identifiers are the C enum item names.
 """
 
+import struct
+
 import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        FloatVectorProperty, IntProperty, PointerProperty)
 from bpy.types import PropertyGroup
 
 MAX_TEXTURE_SLOTS = 18  # RE_MAX_MTEX, as BI 2.5+
+
+# The library's hard ranges of fields whose Blender property needs one
+# (props_*.c): unbounded values (float32 up to 3.4e38) would be refused.
+BIG = 1e30          # Emit, Emission, texture factors
+BIG_CLOUD = 1e9     # cloud densities and steps
+MIN_STEP = 1e-6     # SampStep / ShadStep
+
+
+def _f32(x):
+    return struct.unpack("<f", struct.pack("<f", x))[0]
+
+
+def _f32_next(f, up):
+    bits = struct.unpack("<I", struct.pack("<f", f))[0]
+    bits += 1 if (f > 0) == up else -1
+    return struct.unpack("<f", struct.pack("<I", bits))[0]
+
+
+def within(lo, hi):
+    """min= and max= of a FloatProperty whose values stay inside the library's
+    range [lo, hi]: Blender stores float32, and the float32 nearest a decimal
+    bound can fall just outside it (3.14 -> 3.1400001, 1e-6 -> 9.9999999e-7),
+    which the library refuses; so take the float32 just inside."""
+    a, b = _f32(lo), _f32(hi)
+    if a < lo:
+        a = _f32_next(a, True)
+    if b > hi:
+        b = _f32_next(b, False)
+    return {"min": a, "max": b}
+
 
 _TIME = " Render time grows roughly as 1 / step"
 
@@ -85,14 +117,22 @@ class BIClouds_TextureSlot(PropertyGroup):
                                min=0, description="Colour blended by intensity textures")
     default_value: FloatProperty(name="DVar", default=1, min=0, max=1,
                                  description="Value blended into scalar channels")
-    color_factor: FloatProperty(name="Col", default=1, soft_min=0, soft_max=1)
-    alpha_factor: FloatProperty(name="Alpha", default=1, soft_min=0, soft_max=1)
-    emit_factor: FloatProperty(name="Emit", default=1, soft_min=0, soft_max=1)
-    ref_factor: FloatProperty(name="Ref", default=1, soft_min=0, soft_max=1)
-    spec_factor: FloatProperty(name="Spec", default=1, soft_min=0, soft_max=1)
-    hard_factor: FloatProperty(name="Hard", default=1, soft_min=0, soft_max=1)
-    amb_factor: FloatProperty(name="Amb", default=1, soft_min=0, soft_max=1)
-    normal_factor: FloatProperty(name="Nor", default=0.5, soft_min=0, soft_max=1)
+    color_factor: FloatProperty(name="Col", default=1, soft_min=0, soft_max=1,
+                                **within(-BIG, BIG))
+    alpha_factor: FloatProperty(name="Alpha", default=1, soft_min=0, soft_max=1,
+                                **within(-BIG, BIG))
+    emit_factor: FloatProperty(name="Emit", default=1, soft_min=0, soft_max=1,
+                               **within(-BIG, BIG))
+    ref_factor: FloatProperty(name="Ref", default=1, soft_min=0, soft_max=1,
+                              **within(-BIG, BIG))
+    spec_factor: FloatProperty(name="Spec", default=1, soft_min=0, soft_max=1,
+                               **within(-BIG, BIG))
+    hard_factor: FloatProperty(name="Hard", default=1, soft_min=0, soft_max=1,
+                               **within(-BIG, BIG))
+    amb_factor: FloatProperty(name="Amb", default=1, soft_min=0, soft_max=1,
+                              **within(-BIG, BIG))
+    normal_factor: FloatProperty(name="Nor", default=0.5, soft_min=0, soft_max=1,
+                                 **within(-BIG, BIG))
     invert: BoolProperty(name="Neg", default=False, description="Use 1 - texture")
     use_rgb_to_intensity: BoolProperty(name="No RGB", default=False,
                                        description="Use a colour texture as intensity")
@@ -117,13 +157,13 @@ class BIClouds_MaterialSettings(PropertyGroup):
                       description="Specular hardness")
     alpha: FloatProperty(name="Alpha", default=1, min=0, max=1,
                          description="Opacity (needs ZTransp)")
-    emit: FloatProperty(name="Emit", default=0, min=0, soft_max=2,
+    emit: FloatProperty(name="Emit", default=0, soft_max=2, **within(0, BIG),
                         description="Light emitted by the surface")
     amb: FloatProperty(name="Amb", default=0.5, min=0, max=1,
                        description="How much world ambient light the material receives")
-    roughness: FloatProperty(name="Rough", default=0.5, min=0, max=3.14,
+    roughness: FloatProperty(name="Rough", default=0.5, **within(0, 3.14),
                              description="Oren-Nayar roughness")
-    diffuse_toon_size: FloatProperty(name="Size", default=0.5, min=0, max=3.14)
+    diffuse_toon_size: FloatProperty(name="Size", default=0.5, **within(0, 3.14))
     diffuse_toon_smooth: FloatProperty(name="Smooth", default=0.1, min=0, max=1)
     darkness: FloatProperty(name="Dark", default=1, min=0, max=2,
                             description="Minnaert darkness")
@@ -133,7 +173,7 @@ class BIClouds_MaterialSettings(PropertyGroup):
                                 description="Blinn index of refraction")
     specular_toon_size: FloatProperty(name="Size", default=0.5, min=0, max=1.53)
     specular_toon_smooth: FloatProperty(name="Smooth", default=0.1, min=0, max=1)
-    specular_slope: FloatProperty(name="rms", default=0.1, min=0, max=0.4,
+    specular_slope: FloatProperty(name="rms", default=0.1, **within(0, 0.4),
                                   description="WardIso rms slope")
     shadeless: BoolProperty(name="Shadeless", default=False,
                             description="No lighting: the colour as is")
@@ -157,29 +197,31 @@ class BIClouds_MaterialSettings(PropertyGroup):
                             description="Additive blending of the halo")
     # Cloud (thesis appendix 3)
     density: FloatProperty(
-        name="Density", default=1, min=0, soft_max=50,
+        name="Density", default=1, soft_max=50, **within(0, BIG_CLOUD),
         description="Extinction per Blender unit where the texture alpha is 1: higher is "
         "more opaque. Costs no time by itself")
     samp_step: FloatProperty(
-        name="SampStep", default=0.1, min=1e-6, soft_min=0.001, soft_max=1, precision=4,
+        name="SampStep", default=0.1, soft_min=0.001, soft_max=1, precision=4,
+        **within(MIN_STEP, BIG_CLOUD),
         unit='LENGTH',
         description="Ray-march step along camera rays, in Blender units: smaller is "
         "more accurate; halving it doubles the cloud's render time")
     shad_density: FloatProperty(
-        name="ShadDensity", default=1, min=0, soft_max=50,
+        name="ShadDensity", default=1, soft_max=50, **within(0, BIG_CLOUD),
         description="Extinction per Blender unit on shadow rays (how dark the cloud's "
         "shadows are, on itself and on other objects)")
     shad_step: FloatProperty(
-        name="ShadStep", default=0.1, min=1e-6, soft_min=0.001, soft_max=1, precision=4,
+        name="ShadStep", default=0.1, soft_min=0.001, soft_max=1, precision=4,
+        **within(MIN_STEP, BIG_CLOUD),
         unit='LENGTH',
         description="Ray-march step along shadow rays, in Blender units: halving it "
         "doubles the shadow time (usually most of a cloud render)")
     phase: EnumProperty(name="Phase", items=PHASES, default="ISOTROPIC",
                         description="Phase function (normalised to mean 1)")
-    asymmetry: FloatProperty(name="Asymmetry", default=0, min=-0.999, max=0.999,
+    asymmetry: FloatProperty(name="Asymmetry", default=0, **within(-0.999, 0.999),
                              description="Phase asymmetry g: > 0 scatters forward "
                              "(bright towards the light), < 0 backward")
-    emission: FloatProperty(name="Emission", default=1, min=0, soft_max=10,
+    emission: FloatProperty(name="Emission", default=1, soft_max=10, **within(0, BIG),
                             description="Factor of the cloud's Emit texture channel (fire)")
     jitter: BoolProperty(name="Jitter", default=False,
                          description="Per-pixel random march offset: noise instead of "
