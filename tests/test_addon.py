@@ -79,6 +79,16 @@ def test_render_per_material_type(type_renders, index, mtype, counters):
     assert centre > corner and alpha > 0.0 and corner_alpha == 0.0, m.group(0)
 
 
+def test_light_cache_switch(tmp_path):
+    """Render > BI Clouds > Light Cache: off, cloud samples march shadow rays;
+    on, they look the grid up instead (the library's counters)."""
+    rc, out = R.script("addon_render.py", tmp_path, "light_cache", tmp_path)
+    off, on = stats(out)
+    assert off["light_cache_nodes"] == 0 and off["light_cache_lookups"] == 0, off
+    assert on["light_cache_nodes"] > 0 and on["light_cache_lookups"] > 0, on
+    assert on["shadow_march_samples"] < off["shadow_march_samples"], (off, on)
+
+
 def test_tiles_handed_over_live_with_progress(tmp_path):
     """40x30 with 16x16 tiles: six tile results covering the image once, the
     progress rising to 1, and the same picture as one 40x30 tile."""

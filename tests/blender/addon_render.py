@@ -2,7 +2,8 @@
 """Small renders through the engine: `-- types <outdir>` renders the cube as
 Normal, Halo and Cloud; `-- exr <outdir>` writes a multilayer EXR, a
 single-layer EXR and a PNG; `-- tiles <outdir>` records the per-tile results
-and progress fractions the engine hands Blender.
+and progress fractions the engine hands Blender; `-- light_cache <outdir>`
+renders a textured cloud without and with the light cache.
 Prints "STATS <type> <line>" so pytest can check counters."""
 import os
 import sys
@@ -42,6 +43,18 @@ if mode == "types":
         corner = px[1, 1, :3].mean()
         print(f"PIXELS {mtype} centre {c:.4f} corner {corner:.4f} alpha {px[15, 20, 3]:.3f} "
               f"corner_alpha {px[1, 1, 3]:.3f}")
+elif mode == "light_cache":
+    # the Render panel's Light Cache switch reaches the library: the same
+    # textured cloud without and with it
+    m = cloud_material("M_CLOUD", density=3.0, step=0.05)
+    sl = m.bi_clouds.texture_slots.add()
+    sl.texture = bpy.data.textures.new("Puff", "CLOUDS")
+    sl.map_color, sl.map_alpha = "OFF", "ON"
+    assign(cube, m)
+    for use in (False, True):
+        s.bi_clouds.use_light_cache = use
+        s.bi_clouds.light_cache_resolution = 24
+        render_to(os.path.join(outdir, f"light_cache_{int(use)}.png"))
 elif mode == "tiles":
     # Record the tiles and progress fractions the library hands the engine
     # (each tile becomes its own begin_result/end_result, so the image fills

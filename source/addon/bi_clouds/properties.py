@@ -302,6 +302,17 @@ class BIClouds_SceneSettings(PropertyGroup):
     use_clouds: BoolProperty(name="Clouds", default=True,
                              description="Render Cloud materials")
     use_halo: BoolProperty(name="Halo", default=True, description="Render Halo materials")
+    use_light_cache: BoolProperty(
+        name="Light Cache", default=False,
+        description="Cloud samples read lamp shadows from a world-space grid built once per "
+        "frame instead of marching shadow rays: much faster, slightly blurred shadows")
+    light_cache_resolution: IntProperty(
+        name="Resolution", default=64, min=3, max=1024,
+        description="Light cache nodes along the clouds' longest axis: memory and build "
+        "time grow with its cube")
+    light_cache_max_mb: FloatProperty(
+        name="Max Memory (MiB)", default=512, soft_max=8192, **within(1, 1e6),
+        description="Memory bound of the light cache (the resolution is lowered to fit)")
 
 
 CLASSES = (BIClouds_TextureSlot, BIClouds_MaterialSettings,

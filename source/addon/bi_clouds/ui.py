@@ -52,6 +52,11 @@ class RENDER_PT_bi_clouds(_BIPanel, Panel):
         row = col.row(align=True)
         row.prop(bs, "tile_x", text="Tiles X")
         row.prop(bs, "tile_y", text="Y")
+        col.prop(bs, "use_light_cache")
+        sub = col.column()
+        sub.active = bs.use_light_cache and bs.use_clouds
+        sub.prop(bs, "light_cache_resolution")
+        sub.prop(bs, "light_cache_max_mb")
 
 
 # -- Material -------------------------------------------------------------
