@@ -133,6 +133,12 @@ def test_axes_apply_scale_select_and_reference():
     assert osa.sweep_values({"settings": {"osa": 5}}, quick=True) == [0, 5, 16]
     s["settings"]["osa"] = 11
     assert osa.sweep_values(s, quick=True) == [0, 5, 11, 16]
+    # the library stores float32: 0.01 comes back as 0.00999999978, the same value
+    cut = A.BY_NAME["depth_cutoff"]
+    for m in s["materials"]:
+        m["depth_cutoff"] = 0.00999999978
+    assert cut.sweep_values(s) == [0.1, 0.05, 0.00999999978, 0.001, 0.0]
+    assert cut.label(s, 0.00999999978) == "0.01"
     # Constant Jittered only where an area lamp can use it
     meth = A.BY_NAME["sample_method"]
     assert meth.select(s) == [] and len(meth.select(surface_scene())) == 1

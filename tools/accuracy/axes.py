@@ -95,6 +95,15 @@ def _methods(blocks):
 
 Values = Union[Sequence, Callable[[list], Sequence]]
 
+FLOAT32_REL = 1e-6  # float32 keeps 7 digits: values this close are one value
+
+
+def _same(a, b):
+    if isinstance(a, bool) or isinstance(b, bool) or not isinstance(a, (int, float)) \
+            or not isinstance(b, (int, float)):
+        return a == b
+    return abs(a - b) <= FLOAT32_REL * max(1.0, abs(a), abs(b))
+
 FINER_SMALLER, UNORDERED, FINER_LARGER = -1, 0, 1
 
 
@@ -119,7 +128,11 @@ class Axis:
         v = self.quick_values if quick else self.values
         v = list(v(self.select(scene)) if callable(v) else v)
         if not self.scale:
-            v += [own for own in self.own_values(scene) if own not in v]
+            own = self.own_values(scene)
+            # a table value the scene already has (to float32 precision: the
+            # library stores floats) is the scene's own point
+            v = [x for x in v if not any(_same(x, o) for o in own)]
+            v += [o for o in own if o not in v]
         if self.finest not in v:
             v.append(self.finest)
         if self.finer == UNORDERED:
@@ -161,7 +174,9 @@ class Axis:
         """How a sweep value reads in the tables: factors with the step they give
         when every block has the same own value."""
         if not self.scale:
-            return str(value).lower() if isinstance(value, bool) else str(value)
+            if isinstance(value, bool):
+                return str(value).lower()
+            return f"{value:.6g}" if isinstance(value, float) else str(value)
         own = set(self.own_values(scene))
         frac = f"x{value:g}" if value >= 1 else f"x1/{1 / value:g}"
         if len(own) == 1:

@@ -7,6 +7,7 @@ import time
 
 BAR_WIDTH = 30
 REDRAW_INTERVAL = 0.1  # seconds between redraws of the same render
+LOG_INTERVAL = 30.0    # without a terminal: a line at most this often during a long render
 
 
 def _clock(s):
@@ -33,6 +34,7 @@ class Progress:
     def start(self, label):
         """A render begins."""
         self.label = label
+        self._last = time.perf_counter()
         if self.tty:
             self._draw(0.0, force=True)
 
@@ -40,6 +42,10 @@ class Progress:
         """Callback of the render in flight (fraction of its tiles)."""
         if self.tty:
             self._draw(fraction)
+        elif self.enabled and time.perf_counter() - self._last >= LOG_INTERVAL:
+            self._last = time.perf_counter()
+            self.stream.write(self._line(fraction) + f" {100 * fraction:.0f}%\n")
+            self.stream.flush()
 
     def finish(self, note=""):
         """The render begun last has ended."""

@@ -116,23 +116,43 @@ def markdown(res, meta):
     return "\n".join(out)
 
 
-def plot(path, res, title):
-    fig, ax = plt.subplots(figsize=(8, 5.5), dpi=100)
-    pos = [p.rmse for p in res.points if p.rmse > 0]
-    floor = min(pos) / 3 if pos else 1e-6
-    axes = []
+def _axis_names(res):
+    names = []
     for r in res.rows:
-        if r.axis not in axes and r.axis not in ("scene", "converged"):
-            axes.append(r.axis)
+        if r.axis not in names and r.axis not in ("scene", "converged"):
+            names.append(r.axis)
+    return names
+
+
+def _series(ax, res, error, floor):
+    """One line per axis of (time, error(row)), errors of 0 drawn at floor."""
     markers = "osD^v<>ph"
-    for i, name in enumerate(axes):
+    for i, name in enumerate(_axis_names(res)):
         rs = [r for r in res.rows if r.axis == name]
         xs = [r.point.time for r in rs]
-        ys = [max(r.point.rmse, floor) for r in rs]
+        ys = [max(error(r), floor) for r in rs]
         ax.plot(xs, ys, marker=markers[i % len(markers)], ls="-", lw=0.8, ms=5, label=name)
         for r, x, y in zip(rs, xs, ys):
             ax.annotate(r.label.split(" (")[0], (x, y), fontsize=6, xytext=(3, 3),
                         textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("render time (s, median)")
+    ax.grid(True, which="both", alpha=0.3)
+
+
+def _floor(values):
+    pos = [v for v in values if v and v > 0]
+    return min(pos) / 3 if pos else 1e-6
+
+
+def plot(path, res, title):
+    """Left: RMSE against the converged render, the Pareto front marked.
+    Right: each axis's own error (against its finest value), the others at
+    the scene's values."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5.5), dpi=100)
+    floor = _floor([p.rmse for p in res.points])
+    _series(ax, res, lambda r: r.point.rmse, floor)
     base = res.rows[0].point
     ax.plot([base.time], [max(base.rmse, floor)], "k*", ms=12, label="scene as is")
     conv = res.rows[-1].point
@@ -145,15 +165,16 @@ def plot(path, res, title):
         fx, fy = zip(*front)
         ax.step(fx, fy, where="post", color="k", lw=1.5, alpha=0.5, label="Pareto front")
         ax.plot(fx, fy, "o", mfc="none", mec="k", ms=10)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("render time (s, median)")
     ax.set_ylabel("RMSE against the converged render")
     ax.set_title(title, fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     if any(p.rmse == 0 for p in res.points if p is not conv):
         ax.text(0.01, 0.01, f"error 0 drawn at {floor:.2g}", transform=ax.transAxes, fontsize=6)
+    floor2 = _floor([r.rmse_axis for r in res.rows])
+    _series(ax2, res, lambda r: r.rmse_axis or 0.0, floor2)
+    ax2.set_ylabel("RMSE against the axis's finest value (its own error)")
+    ax2.set_title(f"each axis alone; its finest value drawn at {floor2:.2g}", fontsize=10)
+    ax2.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -162,11 +183,7 @@ def plot(path, res, title):
 def contact_sheet(path, res):
     """One row per axis (first row: the scene and the converged render)."""
     groups = [[r for r in res.rows if r.axis in ("scene", "converged")]]
-    names = []
-    for r in res.rows:
-        if r.axis not in ("scene", "converged") and r.axis not in names:
-            names.append(r.axis)
-    groups += [[r for r in res.rows if r.axis == n] for n in names]
+    groups += [[r for r in res.rows if r.axis == n] for n in _axis_names(res)]
     ncol = max(len(g) for g in groups)
     th = res.rows[0].point.thumb
     aspect = th.shape[0] / th.shape[1]

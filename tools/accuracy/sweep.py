@@ -177,7 +177,7 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
     verify = verify_reference or quick
     total = sum(p.runs for p in points.values())
     if hit is not None and not verify:
-        total -= conv.runs
+        total -= 1  # the converged setting's first run is the cached one
     bar = Progress(total, enabled=progress)
     notes, seen_warnings = [], set()
 
@@ -210,6 +210,7 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
             conv.stats, conv.thumb, conv.cached_time = meta.get("stats"), thumbnail(ref), True
             images[id(conv)] = ref
     else:
+        log("reference: rendering " + ", ".join(f"{a} {v}" for a, v in ref_settings))
         ref, st = render(conv, 0)
         images[id(conv)] = ref
         meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "time": frame_time(st),
