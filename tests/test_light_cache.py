@@ -4,6 +4,7 @@ space grid.  Checked against direct shadow marching (error falling with the
 resolution), for sun (sweep), point and soft lamps, surfaces casting shafts;
 no flicker when only the camera moves; memory bound; thread invariance."""
 import ctypes
+import os
 
 import numpy as np
 import pytest
@@ -134,3 +135,64 @@ def test_no_cache_without_shadow_lamps():
     s["lamps"][0]["use_shadow"] = False
     st = relib.render(s).stats
     assert st["light_cache_nodes"] == 0 and st["shadow_rays"] == 0
+
+
+def _lib():
+    lib = ctypes.CDLL(relib.LIB)
+    P = ctypes.c_void_p
+    for name, res, args in [
+            ("RE_light_cache_store_new", P, []), ("RE_light_cache_store_free", None, [P]),
+            ("RE_render_new_with_store", P, [P, P]), ("RE_render_frame", ctypes.c_int, [P, P]),
+            ("RE_render_free", None, [P]), ("RE_scene_free", None, [P]),
+            ("RE_render_stats", None, [P, P]),
+            ("RE_render_pass", ctypes.POINTER(ctypes.c_float), [P, ctypes.c_char_p, P]),
+            ("RE_scenefile_read", ctypes.c_int, [ctypes.c_char_p, ctypes.POINTER(P), ctypes.c_char_p, ctypes.c_int]),
+            ("RE_scene_set_floatv", ctypes.c_int, [P, ctypes.c_int, ctypes.c_int, ctypes.c_char_p,
+                                                   ctypes.POINTER(ctypes.c_float), ctypes.c_int])]:
+        f = getattr(lib, name)
+        f.restype, f.argtypes = res, args
+    return lib
+
+
+def test_cache_is_reused_across_frames_when_only_the_camera_moves():
+    """An RE_LightCacheStore keeps the cache between frames: a camera move
+    reuses it (same image as building it afresh), a lamp move rebuilds it."""
+    lib = _lib()
+    capi = relib.capi()
+    s = cached(noisy_cloud(w=24, h=18))
+    path = relib.write_json(s)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(1024)
+    assert lib.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    store = lib.RE_light_cache_store_new()
+
+    def frame(st):
+        r = lib.RE_render_new_with_store(sp, st)
+        assert r
+        assert lib.RE_render_frame(r, None) == 0
+        stats = capi.Stats()
+        lib.RE_render_stats(r, ctypes.byref(stats))
+        img = np.ctypeslib.as_array(lib.RE_render_pass(r, b"Combined", None), shape=(18, 24, 4)).copy()
+        lib.RE_render_free(r)
+        return stats.as_dict(), img
+
+    def set_matrix(dtype, idx, m):
+        a = (ctypes.c_float * 16)(*[x for row in m for x in row])
+        assert lib.RE_scene_set_floatv(sp, dtype, idx, b"matrix", a, 16) == 0
+
+    try:
+        st1, _ = frame(store)
+        assert st1["light_cache_reused"] == 0 and st1["light_cache_nodes"] > 0
+        set_matrix(1, 0, relib.look_at((2, -9, 4), (0, 0, 0)))  # the camera moves
+        st2, img2 = frame(store)
+        assert st2["light_cache_reused"] == 1 and st2["light_cache_nodes"] == 0
+        assert st2["light_cache_lookups"] > 0
+        _, fresh = frame(None)
+        assert np.array_equal(img2, fresh)
+        set_matrix(8, 0, relib.look_at((-5, 3, 8), (0, 0, 0)))  # the sun moves
+        st3, _ = frame(store)
+        assert st3["light_cache_reused"] == 0 and st3["light_cache_nodes"] > 0
+    finally:
+        lib.RE_light_cache_store_free(store)
+        lib.RE_scene_free(sp)
+        os.unlink(path)

@@ -55,7 +55,8 @@ class Stats(Structure):
                     "camera_samples", "facelist_hits", "surface_shades", "cloud_segments",
                     "volume_samples", "lit_samples", "empty_samples_skipped",
                     "texture_evals", "shadow_rays", "shadow_march_samples", "halo_shades",
-                    "light_cache_nodes", "light_cache_bytes", "light_cache_lookups")]
+                    "light_cache_nodes", "light_cache_bytes", "light_cache_lookups",
+                    "light_cache_reused")]
 
     def as_dict(self):
         return {name: getattr(self, name) for name, _ in self._fields_}

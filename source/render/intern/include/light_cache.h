@@ -27,6 +27,8 @@
 #ifndef LIGHT_CACHE_H
 #define LIGHT_CACHE_H
 
+#include <stdint.h>
+
 #include "shading.h"
 
 typedef struct LightCache LightCache;
@@ -45,6 +47,15 @@ void light_cache_free(LightCache *lc);
  * world point co, trilinear between the nodes (clamped to the grid).
  * Returns 0 (r_shadow untouched) when the lamp has no grid. */
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3]);
+
+/* What the cache of render re depends on, hashed (FNV-1a 64 over the
+ * textures, materials, meshes with their vertices, objects, lamps and the
+ * settings that shape the cache; not the camera, the world or the frame
+ * number): equal keys mean a cache can be reused for another frame. */
+uint64_t light_cache_key(const RE_Render *re);
+uint64_t light_cache_key_of(const LightCache *lc);
+/* Memory of the cache in bytes. */
+uint64_t light_cache_bytes(const LightCache *lc);
 
 /* Grid nodes per axis and world bounds (tests). */
 void light_cache_dims(const LightCache *lc, int r_n[3], float r_min[3], float r_max[3]);

@@ -44,6 +44,7 @@ struct RE_Render {
   struct HaloSet *halos; /* NULL when the scene has no halos */
   struct CloudSet *clouds; /* NULL when no cloud is rendered */
   struct LightCache *light_cache; /* built by RE_render_new; NULL when off */
+  int light_cache_borrowed;       /* owned by an RE_LightCacheStore, not freed with the render */
   RE_Stats light_cache_stats;     /* what building it cost, added to each frame's stats */
   /* OSA */
   int osa;              /* samples per pixel (1 when OSA is off) */

@@ -24,6 +24,8 @@
 #define LC_SHRINK 0.8f
 
 struct LightCache {
+  uint64_t key;        /* light_cache_key of the render it was built for */
+  uint64_t bytes;
   float bmin[3], cell[3];
   int n[3];
   size_t nodes;
@@ -585,8 +587,10 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   free(slices);
   free(samples);
   if (failed) goto nomem;
+  lc->key = light_cache_key(re);
+  lc->bytes = (uint64_t)(lc->nodes * sizeof(float) * (1 + 3 * (size_t)ncached));
   r_stats->light_cache_nodes += lc->nodes;
-  r_stats->light_cache_bytes += (uint64_t)(lc->nodes * sizeof(float) * (1 + 3 * (size_t)ncached));
+  r_stats->light_cache_bytes += lc->bytes;
   return lc;
 
 nomem:
@@ -611,3 +615,49 @@ void light_cache_dims(const LightCache *lc, int r_n[3], float r_min[3], float r_
     r_max[a] = lc->bmin[a] + lc->cell[a] * (float)(lc->n[a] - 1);
   }
 }
+
+/* FNV-1a, 64 bits: offset basis and prime of the published definition. */
+#define FNV_OFFSET 14695981039346656037ull
+#define FNV_PRIME 1099511628211ull
+
+static uint64_t fnv(uint64_t h, const void *data, size_t len)
+{
+  const unsigned char *p = data;
+  for (size_t i = 0; i < len; i++) h = (h ^ p[i]) * FNV_PRIME;
+  return h;
+}
+
+uint64_t light_cache_key(const RE_Render *re)
+{
+  const RE_Scene *sc = re->scene;
+  const RenderSettings *rs = re->rs;
+  uint64_t h = FNV_OFFSET;
+  const int set[6] = {rs->use_light_cache, rs->light_cache_resolution, rs->use_shadows,
+                      rs->use_raytrace, rs->use_clouds, 0};
+  h = fnv(h, set, sizeof(set));
+  h = fnv(h, &rs->light_cache_max_mb, sizeof(float));
+  /* whole datablocks (zero-initialised, so padding hashes the same) */
+  static const RE_DataType plain[] = {RE_DATA_TEXTURE, RE_DATA_MATERIAL, RE_DATA_OBJECT,
+                                      RE_DATA_LAMP};
+  static const size_t sizes[] = {sizeof(Tex), sizeof(Material), sizeof(Object), sizeof(Lamp)};
+  for (int t = 0; t < 4; t++) {
+    const int n = sc->lists[plain[t]].count;
+    h = fnv(h, &n, sizeof(n));
+    h = fnv(h, sc->lists[plain[t]].items, (size_t)n * sizes[t]);
+  }
+  const int nme = sc->lists[RE_DATA_MESH].count;
+  for (int m = 0; m < nme; m++) {
+    const Mesh *me = &SCENE_MESHES(sc)[m];
+    h = fnv(h, me->name, sizeof(me->name));
+    h = fnv(h, &me->auto_texspace, sizeof(int));
+    h = fnv(h, me->texspace_location, sizeof(float) * 6);
+    h = fnv(h, &me->totvert, sizeof(int) * 2);
+    if (me->co) h = fnv(h, me->co, sizeof(float) * 3 * (size_t)me->totvert);
+    if (me->tris) h = fnv(h, me->tris, sizeof(int) * 3 * (size_t)me->tottri);
+    if (me->mat_index) h = fnv(h, me->mat_index, sizeof(int) * (size_t)me->tottri);
+  }
+  return h;
+}
+
+uint64_t light_cache_key_of(const LightCache *lc) { return lc->key; }
+uint64_t light_cache_bytes(const LightCache *lc) { return lc->bytes; }

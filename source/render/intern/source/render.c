@@ -71,7 +71,48 @@ static void clear_passes(RE_Render *re)
   }
 }
 
-RE_Render *RE_render_new(RE_Scene *scene)
+struct RE_LightCacheStore {
+  LightCache *lc; /* the last cache built through the store, or NULL */
+};
+
+RE_LightCacheStore *RE_light_cache_store_new(void) { return calloc(1, sizeof(RE_LightCacheStore)); }
+
+void RE_light_cache_store_free(RE_LightCacheStore *store)
+{
+  if (!store) return;
+  light_cache_free(store->lc);
+  free(store);
+}
+
+/* The light cache of a render being prepared: the store's when its key
+ * matches (nothing the cache depends on changed), else a new one (kept by
+ * the store when there is one).  Returns 0 when out of memory. */
+static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store)
+{
+  int nomem = 0;
+  if (!re->rs->use_light_cache) return 1;
+  const uint64_t key = light_cache_key(re);
+  if (store && store->lc && light_cache_key_of(store->lc) == key) {
+    re->light_cache = store->lc;
+    re->light_cache_borrowed = 1;
+    re->light_cache_stats.light_cache_reused = 1;
+    re->light_cache_stats.light_cache_bytes = light_cache_bytes(store->lc);
+    return 1;
+  }
+  re->light_cache = light_cache_build(re, re->rs->threads > 0 ? re->rs->threads : cpu_count(),
+                                      &re->light_cache_stats, &nomem);
+  if (nomem) return 0;
+  if (store && re->light_cache) {
+    light_cache_free(store->lc);
+    store->lc = re->light_cache;
+    re->light_cache_borrowed = 1;
+  }
+  return 1;
+}
+
+RE_Render *RE_render_new(RE_Scene *scene) { return RE_render_new_with_store(scene, NULL); }
+
+RE_Render *RE_render_new_with_store(RE_Scene *scene, RE_LightCacheStore *store)
 {
   const double t0 = now_seconds();
   if (!scene) return NULL;
@@ -144,10 +185,9 @@ RE_Render *RE_render_new(RE_Scene *scene)
     return NULL;
   }
 
-  /* the light cache: once per frame (a render is one frame), all threads */
-  re->light_cache = light_cache_build(re, re->rs->threads > 0 ? re->rs->threads : cpu_count(),
-                                      &re->light_cache_stats, &nomem);
-  if (nomem) {
+  /* the light cache: once per frame (a render is one frame), all threads,
+   * or reused from the store */
+  if (!prepare_light_cache(re, store)) {
     scene_error(scene, RE_ERROR_NOMEM, "%s", re->error);
     RE_render_free(re);
     return NULL;
@@ -168,7 +208,7 @@ void RE_render_free(RE_Render *re)
   ray_free(re->tracer);
   halo_free(re->halos);
   cloud_free(re->clouds);
-  light_cache_free(re->light_cache);
+  if (!re->light_cache_borrowed) light_cache_free(re->light_cache);
   if (re->mats) {
     for (int m = 0; m < re->totmat; m++) tex_stack_free(re->mats[m].stack);
   }
@@ -431,6 +471,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   stats_add(&re->stats, &re->light_cache_stats);
   re->stats.light_cache_nodes = re->light_cache_stats.light_cache_nodes;
   re->stats.light_cache_bytes = re->light_cache_stats.light_cache_bytes;
+  re->stats.light_cache_reused = re->light_cache_stats.light_cache_reused;
   if (threads > q.tottile) threads = q.tottile;
   Worker *workers = calloc((size_t)threads, sizeof(Worker));
   pthread_t *tids = calloc((size_t)threads, sizeof(pthread_t));
