@@ -142,6 +142,14 @@ def test_axes_apply_scale_select_and_reference():
     # Constant Jittered only where an area lamp can use it
     meth = A.BY_NAME["sample_method"]
     assert meth.select(s) == [] and len(meth.select(surface_scene())) == 1
+    # the light cache: one axis of resolutions, then off (direct marching, the reference)
+    lc = A.BY_NAME["light_cache"]
+    s["settings"].update(use_light_cache=True, light_cache_resolution=40)
+    assert lc.sweep_values(s) == [16, 32, 40, 64, 128, 256, "off"]
+    assert lc.apply(s, "off")["settings"]["use_light_cache"] is False
+    assert lc.apply(s, 128)["settings"]["light_cache_resolution"] == 128
+    assert lc.select(surface_scene()) == []  # no cloud: nothing to cache
+    s["settings"]["use_light_cache"] = False
     area = surface_scene()
     area["lamps"][0].update(type="AREA", size=1.0)
     assert "CONSTANT_JITTERED" in meth.sweep_values(area)
@@ -239,7 +247,7 @@ def test_cloud_error_falls_with_samp_step(tmp_path):
     against the converged reference (which also has OSA 16, so the scene's OSA
     0 leaves a floor) down to that floor."""
     p, rows = run_tool(cloud_scene(), tmp_path / "cloud", tmp_path / "cache",
-                       "--axes", "samp_step,shad_step,osa")
+                       "--axes", "samp_step,shad_step,osa,light_cache")
     base = rows[0]
     assert int(base["volume_samples"]) > 0 and int(base["shadow_march_samples"]) > 0
     for axis in ("samp_step", "shad_step"):
@@ -253,6 +261,12 @@ def test_cloud_error_falls_with_samp_step(tmp_path):
         assert ref[0] > ref[-1], (axis, ref)
         # halving the step costs time: the finest is the slowest of the axis
         assert float(rs[-1]["time_s"]) > float(rs[0]["time_s"])
+    # the light cache: coarser grids blur the shadows more; off is direct marching
+    lc = {r["value"]: r for r in rows if r["axis"] == "light_cache"}
+    assert list(lc) == ["16", "64", "off"] and lc["off"]["own"] == "1"
+    assert float(lc["16"]["rmse_vs_axis_finest"]) > float(lc["64"]["rmse_vs_axis_finest"]) > 0
+    assert int(lc["16"]["light_cache_bytes"]) < int(lc["64"]["light_cache_bytes"])
+    assert int(lc["off"]["light_cache_bytes"]) == 0
     md = (tmp_path / "cloud" / "results.md").read_text()
     assert "## Convergence order" in md and "samp_step: order p = " in md
     assert "jitter not swept" not in md  # only the named axes

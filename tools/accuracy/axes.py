@@ -13,6 +13,7 @@ sweep, the tables, the plot, the reference and its cache key follow.
 """
 
 import copy
+import math
 from dataclasses import dataclass, replace
 from typing import Callable, Optional, Sequence, Tuple, Union
 
@@ -85,6 +86,33 @@ def _samples_y(lamp, n):
         lamp["shadow_ray_samples_y"] = n
 
 
+def cloud_settings(scene):
+    """The render settings, when a cloud is rendered (settings of Cloud work)."""
+    return settings_block(scene) if cloud_materials(scene) else []
+
+
+LIGHT_CACHE_OFF = "off"  # shadow rays marched at every cloud sample: the exact one
+
+
+def _cache_get(st):
+    return st["light_cache_resolution"] if st["use_light_cache"] else LIGHT_CACHE_OFF
+
+
+def _cache_put(st, v):
+    st["use_light_cache"] = v != LIGHT_CACHE_OFF
+    if v != LIGHT_CACHE_OFF:
+        st["light_cache_resolution"] = v
+
+
+def _cache_parse(text):
+    return LIGHT_CACHE_OFF if text == LIGHT_CACHE_OFF else int(text)
+
+
+def _cache_order(v):
+    """Coarse to fine: resolutions upward, then no cache (direct marching)."""
+    return math.inf if v == LIGHT_CACHE_OFF else v
+
+
 def _methods(blocks):
     """Constant Jittered differs from Constant QMC only on area lamps (lamp.c)."""
     m = ["CONSTANT_QMC", "ADAPTIVE_QMC"]
@@ -116,11 +144,15 @@ class Axis:
     values: Values                  # sweep values (or a function of the selected blocks)
     quick_values: Values            # --quick sweep values
     finest: object                  # converged value (in the reference render)
-    finer: int = UNORDERED          # which way is more accurate: FINER_SMALLER / _LARGER
+    finer: object = UNORDERED       # which way is more accurate: FINER_SMALLER / _LARGER,
+                                    # or a key function growing toward the finer values
     scale: bool = False             # values are factors on each block's own value
     fit_order: bool = False         # fit error ~ C * step^p (steps only)
     default: bool = True            # swept when --axes is not given
     also: Optional[Callable[[dict, object], None]] = None  # sets dependent fields of a block
+    get: Optional[Callable[[dict], object]] = None        # a block's value (default: fields[0])
+    put: Optional[Callable[[dict, object], None]] = None  # sets a block (default: every field)
+    convert: Optional[Callable[[str], object]] = None     # --ref text to a value
 
     def sweep_values(self, scene, quick=False):
         """Values swept on `scene`: the table's, the scene's own values and the
@@ -137,18 +169,24 @@ class Axis:
             v.append(self.finest)
         if self.finer == UNORDERED:
             return v
-        key = (lambda x: -x) if self.finer == FINER_SMALLER else (lambda x: x)
+        if callable(self.finer):
+            key = self.finer
+        else:
+            key = (lambda x: -x) if self.finer == FINER_SMALLER else (lambda x: x)
         return sorted({x for x in v if key(x) <= key(self.finest)}, key=key)
 
     def own_values(self, scene):
         """The scene's own values of the first field, one per selected block
         (scenes are normalised by the library first, so every field is there)."""
-        return [b[self.fields[0]] for b in self.select(scene)]
+        return [self.get(b) if self.get else b[self.fields[0]] for b in self.select(scene)]
 
     def apply(self, scene, value):
         """A copy of `scene` with the axis at `value`."""
         s = copy.deepcopy(scene)
         for b in self.select(s):
+            if self.put:
+                self.put(b, value)
+                continue
             for f in self.fields:
                 b[f] = b[f] * value if self.scale else value
             if self.also:
@@ -157,6 +195,8 @@ class Axis:
 
     def parse(self, text):
         """A value of this axis from the command line (`1/8` for a factor)."""
+        if self.convert:
+            return self.convert(text)
         kind = type(self.finest)
         if kind is bool:
             if text.lower() not in ("true", "false", "1", "0"):
@@ -203,6 +243,10 @@ AXES = (
     Axis("depth_cutoff", "Cloud materials' early stop at low transmittance", cloud_materials,
          ("depth_cutoff",), (0.1, 0.05, 0.01, 0.001, 0.0), (0.05, 0.0), REF_DEPTH_CUTOFF,
          FINER_SMALLER),
+    Axis("light_cache", "light cache nodes along the clouds' longest axis (off: shadows "
+         "marched per sample)", cloud_settings, ("use_light_cache", "light_cache_resolution"),
+         (16, 32, 64, 128, 256, LIGHT_CACHE_OFF), (16, 64, LIGHT_CACHE_OFF), LIGHT_CACHE_OFF,
+         _cache_order, get=_cache_get, put=_cache_put, convert=_cache_parse),
     Axis("adaptive_threshold", "Adaptive QMC lamps' early-stop threshold", adaptive_lamps,
          ("shadow_adaptive_threshold",), (0.05, 0.01, 0.001, 0.0), (0.05, 0.0), 0.0,
          FINER_SMALLER, default=False),

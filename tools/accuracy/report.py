@@ -14,7 +14,7 @@ from matplotlib import transforms  # noqa: E402
 CSV_FIELDS = ("axis", "value", "label", "own", "time_s", "time_min_s", "time_max_s",
               "prepare_s", "runs", "x_scene_time", "rmse", "max_error", "psnr_db",
               "rmse_vs_axis_finest", "pareto", "repeatable", "cached_time", "camera_samples",
-              "volume_samples", "shadow_rays", "shadow_march_samples")
+              "volume_samples", "shadow_rays", "shadow_march_samples", "light_cache_bytes")
 
 
 def _num(x, fmt=".4g"):
@@ -38,7 +38,7 @@ def row_dict(r, base_time):
             "pareto": int(p.pareto), "repeatable": int(p.repeatable),
             "cached_time": int(p.cached_time),
             **{k: st.get(k, "") for k in ("camera_samples", "volume_samples", "shadow_rays",
-                                          "shadow_march_samples")}}
+                                          "shadow_march_samples", "light_cache_bytes")}}
 
 
 def write_csv(path, res):
