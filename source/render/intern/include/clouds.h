@@ -35,6 +35,7 @@ typedef struct CloudObject {
   int flipped;                 /* closed with normals pointing inward */
   float bmin[3], bmax[3];      /* world bounds of its faces: no medium lies outside */
   float texloc[3], texsize[3]; /* Orco texture space of its mesh */
+  double orco[3][4];           /* world -> Orco: (imat p - texloc) / texsize, in one affine map */
 } CloudObject;
 
 typedef struct CloudSet {

@@ -161,6 +161,12 @@ CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
                     ob->name, me->name);
     }
     tex_mesh_texspace(me, co.texloc, co.texsize);
+    for (int i = 0; i < 3; i++) {
+      for (int j = 0; j < 4; j++) {
+        const double loc = j == 3 ? co.texloc[i] : 0.0;
+        co.orco[i][j] = ((double)ob->imat[i][j] - loc) / co.texsize[i];
+      }
+    }
     float d2 = 0.0f;
     for (int k = 0; k < 3; k++) d2 += (co.bmax[k] - co.bmin[k]) * (co.bmax[k] - co.bmin[k]);
     for (int f = 0; f < me->tottri; f++) {
@@ -370,17 +376,15 @@ static void medium_at(ShadeInput *shi, const CloudSlot *s, const double p[3], in
     r->emit = ma->emit;
     return;
   }
-  const RE_Render *re = shi->re;
-  const CloudObject *co = &re->clouds->objects[s->cloud];
-  const Object *ob = &SCENE_OBJECTS(re->scene)[co->object];
+  const CloudObject *co = &shi->re->clouds->objects[s->cloud];
   TexInput in;
-  memset(&in, 0, sizeof(in));
   for (int i = 0; i < 3; i++) {
     in.glob[i] = (float)p[i];
-    const double l = ob->imat[i][0] * p[0] + ob->imat[i][1] * p[1] + ob->imat[i][2] * p[2] +
-                     ob->imat[i][3];
-    in.orco[i] = (float)((l - co->texloc[i]) / co->texsize[i]);
+    in.orco[i] = (float)(co->orco[i][0] * p[0] + co->orco[i][1] * p[1] +
+                         co->orco[i][2] * p[2] + co->orco[i][3]);
+    in.normal[i] = 0.0f; /* media have no normal, UV or window position */
   }
+  in.uv[0] = in.uv[1] = in.window[0] = in.window[1] = 0.0f;
   TexChannels ch;
   for (int k = 0; k < 3; k++) ch.col[k] = ma->color[k];
   ch.alpha = ma->alpha;
@@ -475,8 +479,10 @@ static int march_sample(ShadeInput *shi, const CloudSlots *sl, const double p[3]
   }
   shi->stats.volume_samples++;
   /* a = 1 - exp(-sigma_t len) (thesis eq. 5, Beer-Lambert over the cell) */
+  /* in double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium
+   * stays continuous) at the price of one exp */
   const double tr = exp(-(double)mx.sigma * len);
-  const float a = (float)-expm1(-(double)mx.sigma * len);
+  const float a = (float)(1.0 - tr);
   if (!(a > 0.0f)) {
     shi->stats.empty_samples_skipped++; /* no medium: no lighting (thesis 6.4) */
     return 1;
