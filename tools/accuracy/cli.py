@@ -15,6 +15,7 @@ from . import report
 from .sweep import ReferenceCache, run_sweep
 
 QUICK_WIDTH = 48  # --quick renders at most this many pixels wide (tests)
+TILE_MIN = 8      # the library's smallest tile side (props_scene.c)
 DEFAULT_CACHE = os.path.join(os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")),
                              "biclouds", "accuracy_cost")
 
@@ -65,6 +66,16 @@ def list_axes():
               + ("" if ax.default else " (not swept unless named)"))
 
 
+def resize(st, percentage):
+    """Render at `percentage`, with the tiles scaled alike so that a reduced
+    render is split into as many tiles as the scene's own (one 64-pixel tile
+    would leave all but one thread idle); tiles do not change the image."""
+    f = percentage / st["percentage"]
+    st["tile_x"] = max(TILE_MIN, round(st["tile_x"] * f))
+    st["tile_y"] = max(TILE_MIN, round(st["tile_y"] * f))
+    st["percentage"] = percentage
+
+
 def load(path, lib, tmp):
     if path.endswith(".blend"):
         out = os.path.join(tmp, os.path.splitext(os.path.basename(path))[0] + ".json")
@@ -92,19 +103,17 @@ def main(argv=None):
     eng = E.Engine(a.lib)
     with tempfile.TemporaryDirectory(prefix="accuracy_cost_") as tmp:
         raw = load(a.scene, a.lib, tmp)
-    st = raw.setdefault("settings", {})
-    if a.size is not None:
-        st["percentage"] = a.size
     if a.threads is not None:
-        st["threads"] = a.threads
+        raw.setdefault("settings", {})["threads"] = a.threads
     scene, warnings = eng.normalise(raw)
     for w in warnings:
         print(f"accuracy_cost: scene warning: {w}", file=sys.stderr)
     st = scene["settings"]
-    if a.quick and a.size is None:
-        w = st["resolution_x"] * st["percentage"] // 100
-        if w > QUICK_WIDTH:
-            st["percentage"] = max(1, QUICK_WIDTH * 100 // st["resolution_x"])
+    size = a.size
+    if a.quick and size is None and st["resolution_x"] * st["percentage"] // 100 > QUICK_WIDTH:
+        size = max(1, QUICK_WIDTH * 100 // st["resolution_x"])
+    if size is not None:
+        resize(st, size)
     load_start = os.getloadavg()[0]
     cache = None if a.no_cache else ReferenceCache(a.cache)
     res = run_sweep(eng, scene, axis_list, runs=a.runs, reference_runs=a.reference_runs,
