@@ -134,4 +134,25 @@ void tex_stack_eval(const TexStack *st, const TexInput *in, TexChannels *ch);
  * tests/blender/texture_texspace.py), otherwise the mesh's texspace_location/size. */
 void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3]);
 
+/* ---- bounds (texture_bounds.c) */
+
+/* Bounds of the Alpha channel tex_stack_eval gives over every point whose Orco coordinates lie in
+ * [orco_min, orco_max] and Global coordinates in [glob_min, glob_max] (both boxes given: the caller
+ * knows both), starting from the material's alpha `base_alpha`; after clamping to [0, 1].
+ * Conservative: lo <= A(x) <= hi for every such x, where A(x) = clamp01(ch->alpha) for the float
+ * TexInput the caller builds (its in->orco and in->glob, rounded to float, must lie in the boxes).
+ * An upper bound of exactly 0 therefore means A(x) == 0 at every such point: a march may skip it.
+ * UV, Normal and Window coordinates are taken as unknown (any value).  Not covered: points where
+ * A(x) is NaN (clouds.c treats those as 0, so a skipped NaN changes nothing) and texture space
+ * coordinates beyond the range where the noise code's (int) casts are defined (|x| < 2^31).
+ * Pure and thread-safe; st NULL: lo = hi = clamp01(base_alpha). */
+void tex_stack_alpha_bounds(const TexStack *st, const float orco_min[3], const float orco_max[3],
+                            const float glob_min[3], const float glob_max[3], float base_alpha,
+                            float *r_lo, float *r_hi);
+
+/* Bounds of the intensity tex_eval gives (TexResult.tin, before the stack's No RGB and Neg) for
+ * texture coordinates in [co_min, co_max] (after MTex mapping).  Conservative as above. */
+void tex_intensity_bounds(const Tex *tex, const float co_min[3], const float co_max[3],
+                          float *r_lo, float *r_hi);
+
 #endif

@@ -20,24 +20,7 @@
 
 #include "RE_texture.h"
 #include "texture.h"
-
-typedef struct TexSlot {
-  Tex tex;            /* copy, ramp sorted */
-  float imat[4][4];   /* TEXCO_OBJECT */
-  float ofs[3], size[3];
-  int proj[3];        /* PROJ_* */
-  int texco, blend, neg, no_rgb, stencil, talpha;
-  float color[3], def_var;
-  /* per channel factor (0 = not mapped), negative = Map To -1 (flip) */
-  float colfac, alphafac, emitfac, reffac, specfac, hardfac, ambfac;
-  unsigned seed;
-} TexSlot;
-
-struct TexStack {
-  int len;
-  unsigned flags;
-  TexSlot slots[];
-};
+#include "texture_stack.h"
 
 /* Smallest automatic half size of a non-flat axis (Blender 3.4 measured: a
  * 1e-7 thick mesh gets 1e-5), so Orco stays finite on nearly flat meshes. */

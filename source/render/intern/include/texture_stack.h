@@ -1,0 +1,31 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The compiled MTex stack's layout, private to the texture code:
+ * texture_stack.c compiles and evaluates it, texture_bounds.c bounds it.
+ * Everyone else sees only the opaque TexStack of texture.h. */
+#ifndef TEXTURE_STACK_H
+#define TEXTURE_STACK_H
+
+#include "texture.h"
+
+typedef struct TexSlot {
+  Tex tex;            /* copy, ramp sorted */
+  float imat[4][4];   /* TEXCO_OBJECT */
+  float ofs[3], size[3];
+  int proj[3];        /* PROJ_* */
+  int texco, blend, neg, no_rgb, stencil, talpha;
+  float color[3], def_var;
+  /* per channel factor (0 = not mapped), negative = Map To -1 (flip) */
+  float colfac, alphafac, emitfac, reffac, specfac, hardfac, ambfac;
+  unsigned seed;
+} TexSlot;
+
+struct TexStack {
+  int len;
+  unsigned flags;
+  TexSlot slots[];
+};
+
+/* Slot i (0 <= i < tex_stack_len(st)) of a compiled stack. */
+static inline const TexSlot *tex_stack_slot(const TexStack *st, int i) { return &st->slots[i]; }
+
+#endif
