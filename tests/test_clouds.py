@@ -505,3 +505,39 @@ def test_depth_cutoff_stops_the_march():
     assert cut.stats["volume_samples"] < 0.6 * full.stats["volume_samples"]
     a = centre(cut)[3]
     assert 0.8 <= a <= 0.8 + 3.0 * 0.05
+
+
+# ------------------------------------------------------ provably empty space
+
+def smoke_control_scene(**settings):
+    """A cube cloud shaped by two Blend Sphere slots (Add) times Clouds noise
+    (Multiply), lit by a sun with shadows: most of the cube is provably empty."""
+    s = cloud_scene(w=32, h=24, size=2.0, density=3.0, sun=2.0, step=0.05, shad_step=0.05,
+                    alpha=0.0)
+    s["textures"] = [{"name": "Ball", "type": "BLEND", "progression": "SPHERICAL"},
+                     {"name": "Puff", "type": "CLOUDS", "noise_scale": 0.4, "noise_depth": 2}]
+    s["materials"][0]["mtex"] = [
+        {"texture": "Ball", "map_alpha": 1, "map_color": 0, "blend_type": "ADD",
+         "scale": [2, 2, 2], "offset": [0.3, 0, 0]},
+        {"texture": "Ball", "map_alpha": 1, "map_color": 0, "blend_type": "ADD",
+         "scale": [2.5, 2.5, 2.5], "offset": [-0.35, 0.2, -0.1]},
+        {"texture": "Puff", "map_alpha": 1, "map_color": 0, "blend_type": "MULTIPLY"}]
+    s["settings"].update(settings)
+    return s
+
+
+@pytest.mark.parametrize("extra", [{}, {"use_light_cache": True, "light_cache_resolution": 24},
+                                   {"osa": 5}])
+def test_empty_space_skipping_changes_no_pixel(extra):
+    on = relib.render(smoke_control_scene(**extra))
+    off = relib.render(smoke_control_scene(use_empty_skip=False, **extra))
+    for name in on.passes:
+        assert np.array_equal(on.passes[name], off.passes[name]), name
+    assert on.stats["samples_proven_empty"] > 0 and off.stats["samples_proven_empty"] == 0
+    assert on.stats["texture_evals"] < 0.7 * off.stats["texture_evals"]
+    assert on.rgba[..., 3].max() > 0.3  # the spheres are there
+
+
+def test_no_empty_space_claimed_for_a_homogeneous_cloud():
+    st = relib.render(cloud_scene(sun=1.0)).stats
+    assert st["samples_proven_empty"] == 0

@@ -36,7 +36,18 @@ typedef struct CloudObject {
   float bmin[3], bmax[3];      /* world bounds of its faces: no medium lies outside */
   float texloc[3], texsize[3]; /* Orco texture space of its mesh */
   double orco[3][4];           /* world -> Orco: (imat p - texloc) / texsize, in one affine map */
+  /* provably empty space (issue 8): a coarse grid over the bounds whose cells
+   * are 1 where the texture stack's Alpha is 0 everywhere (tex_stack_alpha_bounds);
+   * NULL when the cloud has no texture or skipping is off */
+  unsigned char *empty;
+  const MaterialRen *empty_mr; /* the material the grid was bounded for */
+  double empty_org[3], empty_inv[3]; /* cell of world p: floor((p - org) * inv) */
 } CloudObject;
+
+/* Cells of the empty-space grid along each axis of a cloud's bounds: 16^3
+ * bounds cost ~25 ms per cloud (~6 us each) and resolve the Blend spheres
+ * that shape smoke (thesis appendix 3) to 1/16 of the cloud. */
+#define CLOUD_EMPTY_CELLS 16
 
 typedef struct CloudSet {
   CloudObject *objects;

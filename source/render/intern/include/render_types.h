@@ -26,6 +26,7 @@ typedef struct RenderSettings {
   int threads;       /* 0 = all cores */
   int alpha_mode;    /* ALPHA_* */
   int use_shadows, use_raytrace, use_clouds, use_halo;
+  int use_empty_skip;         /* skip cloud samples whose texture Alpha is provably 0 */
   int use_light_cache;        /* cloud samples read lamp shadows from a grid (light_cache.h) */
   int light_cache_resolution; /* grid nodes along the clouds' longest axis */
   float light_cache_max_mb;   /* memory bound of the grids */

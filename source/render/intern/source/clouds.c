@@ -104,6 +104,91 @@ static int object_uses_cloud(const RE_Render *re, const Object *ob, const Mesh *
   return 0;
 }
 
+static const MaterialRen *object_cloud_material(const RE_Render *re, int object);
+
+/* Round a double down / up to a float that is not past it. */
+static float float_down(double v)
+{
+  const float f = (float)v;
+  return (double)f > v ? nextafterf(f, -INFINITY) : f;
+}
+static float float_up(double v)
+{
+  const float f = (float)v;
+  return (double)f < v ? nextafterf(f, INFINITY) : f;
+}
+
+/* The empty-space grid of cloud co: per cell, whether the Alpha bound of its
+ * material's stack over the cell is 0.  The cell's Orco box is the hull of
+ * its eight corners mapped in double (the affine map takes boxes to
+ * parallelepipeds whose hull those corners span), rounded outward to float,
+ * as medium_at rounds the coordinates it evaluates.  Returns 0 when out of
+ * memory (no grid is not an error: a cloud without texture has none). */
+static int empty_grid_build(RE_Render *re, CloudObject *co)
+{
+  const MaterialRen *mr = object_cloud_material(re, co->object);
+  if (mr->stack == NULL) return 1;
+  const int n = CLOUD_EMPTY_CELLS;
+  co->empty = malloc((size_t)n * n * n);
+  if (!co->empty) return 0;
+  co->empty_mr = mr;
+  double size[3];
+  for (int k = 0; k < 3; k++) {
+    co->empty_org[k] = co->bmin[k];
+    size[k] = ((double)co->bmax[k] - co->bmin[k]) / n;
+    if (!(size[k] > 0.0)) size[k] = 1.0; /* a flat cloud: one layer of cells */
+    co->empty_inv[k] = 1.0 / size[k];
+  }
+  for (int z = 0; z < n; z++) {
+    for (int y = 0; y < n; y++) {
+      for (int x = 0; x < n; x++) {
+        const int ijk[3] = {x, y, z};
+        double lo[3], hi[3];
+        float glo[3], ghi[3], olo[3], ohi[3];
+        for (int k = 0; k < 3; k++) {
+          lo[k] = co->empty_org[k] + size[k] * ijk[k];
+          hi[k] = co->empty_org[k] + size[k] * (ijk[k] + 1);
+          glo[k] = float_down(lo[k]);
+          ghi[k] = float_up(hi[k]);
+        }
+        double omin[3] = {INFINITY, INFINITY, INFINITY}, omax[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int corner = 0; corner < 8; corner++) {
+          const double p[3] = {(corner & 1) ? hi[0] : lo[0], (corner & 2) ? hi[1] : lo[1],
+                               (corner & 4) ? hi[2] : lo[2]};
+          for (int i = 0; i < 3; i++) {
+            const double o = co->orco[i][0] * p[0] + co->orco[i][1] * p[1] +
+                             co->orco[i][2] * p[2] + co->orco[i][3];
+            if (o < omin[i]) omin[i] = o;
+            if (o > omax[i]) omax[i] = o;
+          }
+        }
+        for (int i = 0; i < 3; i++) {
+          olo[i] = float_down(omin[i]);
+          ohi[i] = float_up(omax[i]);
+        }
+        float alo, ahi;
+        tex_stack_alpha_bounds(mr->stack, olo, ohi, glo, ghi, mr->ma->alpha, &alo, &ahi);
+        co->empty[((size_t)z * n + y) * n + x] = ahi == 0.0f;
+      }
+    }
+  }
+  return 1;
+}
+
+/* Whether world point p lies in a provably empty cell of cloud co for
+ * material mr.  Points outside the grid (rounding at the bounds) are not. */
+static int empty_at(const CloudObject *co, const MaterialRen *mr, const double p[3])
+{
+  if (co->empty == NULL || mr != co->empty_mr) return 0;
+  int ijk[3];
+  for (int k = 0; k < 3; k++) {
+    const double u = (p[k] - co->empty_org[k]) * co->empty_inv[k];
+    if (!(u >= 0.0) || u >= (double)CLOUD_EMPTY_CELLS) return 0;
+    ijk[k] = (int)u;
+  }
+  return co->empty[((size_t)ijk[2] * CLOUD_EMPTY_CELLS + ijk[1]) * CLOUD_EMPTY_CELLS + ijk[0]];
+}
+
 /* Widen a step so a segment across a cloud of extent `diag` takes at most
  * CLOUD_MAX_SEGMENT_SAMPLES samples. */
 static float capped_step(RE_Scene *sc, const Material *ma, const char *field, float step,
@@ -189,6 +274,11 @@ CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
     cloud_free(cs);
     return NULL;
   }
+  if (re->rs->use_empty_skip) {
+    for (int c = 0; c < cs->totcloud; c++) {
+      if (!empty_grid_build(re, &cs->objects[c])) goto nomem;
+    }
+  }
   if (cs->totcloud > CLOUD_MAX_SLOTS) {
     scene_warning(sc, "%d cloud objects: where more than %d overlap on a ray, the further "
                   "ones are not marched", cs->totcloud, CLOUD_MAX_SLOTS);
@@ -205,6 +295,9 @@ nomem:
 void cloud_free(CloudSet *cs)
 {
   if (!cs) return;
+  if (cs->objects) {
+    for (int c = 0; c < cs->totcloud; c++) free(cs->objects[c].empty);
+  }
   free(cs->objects);
   free(cs->object_cloud);
   free(cs);
@@ -377,6 +470,14 @@ static void medium_at(ShadeInput *shi, const CloudSlot *s, const double p[3], in
     return;
   }
   const CloudObject *co = &shi->re->clouds->objects[s->cloud];
+  if (empty_at(co, s->mr, p)) {
+    /* the stack's Alpha is provably 0 here: the same zero, no evaluation */
+    r->sigma = 0.0f;
+    for (int k = 0; k < 3; k++) r->col[k] = 0.0f;
+    r->amb = r->emit = 0.0f;
+    shi->stats.samples_proven_empty++;
+    return;
+  }
   TexInput in;
   for (int i = 0; i < 3; i++) {
     in.glob[i] = (float)p[i];

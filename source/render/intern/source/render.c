@@ -432,6 +432,7 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->shadow_march_samples += b->shadow_march_samples;
   a->halo_shades += b->halo_shades;
   a->light_cache_lookups += b->light_cache_lookups;
+  a->samples_proven_empty += b->samples_proven_empty;
 }
 
 /* Report newly finished tiles to the caller (on the caller's thread). */
