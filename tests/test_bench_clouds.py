@@ -64,8 +64,11 @@ def test_figure_lines_parse(out):
         NUM + r" lit samples/s, " + NUM + " shadow-march samples/s$"))
     assert all(v > 0 for v in figures(
         text, r"^surface only: \(a\) use_clouds off " + NUM + r" s \| \(b\) .* " + NUM +
-        r" s \| ratio b/a " + NUM + " wall, " + NUM + r" CPU \(3 pairs\); best CPU times: " + NUM +
+        r" s \| ratio b/a " + NUM + " wall, " + NUM + r" CPU \(3 triples\); best CPU times: " + NUM +
         "$"))
+    assert all(v > 0 for v in figures(
+        text, r"^surface control: \(c\) use_clouds off \+ the same Cloud object \| ratio c/a " + NUM +
+        " CPU, b/c " + NUM + r" CPU \(3 triples\); best CPU times: c/a " + NUM + ", b/c " + NUM + "$"))
     figures(text, r"^machine: \d+ cpus, load average " + NUM)
 
 
@@ -102,21 +105,24 @@ def test_shadow_counters(out):
 
 def test_surface_scene_does_no_cloud_work(out):
     text, _ = out
-    a, b = counters(text, "surface a"), counters(text, "surface b")
+    a, b, c = (counters(text, "surface " + x) for x in "abc")
     cloud_keys = ("cloud_segments", "volume_samples", "lit_samples", "empty_samples_skipped",
                   "texture_evals", "shadow_march_samples")
     for k in cloud_keys:
-        assert a[k] == 0 and b[k] == 0, (k, a, b)
-    assert a["camera_samples"] == b["camera_samples"] == QUICK_SURFACE[0] * QUICK_SURFACE[1]
-    assert a["surface_shades"] == b["surface_shades"] > 0
-    assert a["shadow_rays"] == b["shadow_rays"] > 0
+        assert a[k] == b[k] == c[k] == 0, (k, a, b, c)
+    assert a["camera_samples"] == b["camera_samples"] == c["camera_samples"] == \
+        QUICK_SURFACE[0] * QUICK_SURFACE[1]
+    assert a["surface_shades"] == b["surface_shades"] == c["surface_shades"] > 0
+    assert a["shadow_rays"] == b["shadow_rays"] == c["shadow_rays"] > 0
     # the Cloud object is off every ray: the same image to the bit
-    assert figures(text, r"^surface image max \|b - a\|: " + NUM + "$") == [0.0]
+    assert figures(text, r"^surface image max \|b - a\|: " + NUM + r", \|c - a\|: " + NUM +
+                   "$") == [0.0, 0.0]
 
 
 def test_images_written(out):
     _, prefix = out
-    sizes = {"cloud": QUICK_CLOUD, "surface_a": QUICK_SURFACE, "surface_b": QUICK_SURFACE}
+    sizes = {"cloud": QUICK_CLOUD, "surface_a": QUICK_SURFACE, "surface_b": QUICK_SURFACE,
+             "surface_c": QUICK_SURFACE}
     for name, (w, h) in sizes.items():
         with open(prefix + name + ".png", "rb") as f:
             head = f.read(24)

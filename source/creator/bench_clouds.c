@@ -9,7 +9,9 @@
  *     samples per second with the sun's sharp shadows on (the cloud shadows itself);
  *  3. a surface-only scene rendered (a) with use_clouds off, (b) with use_clouds
  *     on and a Cloud object off every camera and shadow ray: time ratio b / a,
- *     b's cloud counters (all 0) and the image difference (0).
+ *     b's cloud counters (all 0) and the image difference (0); and (c) use_clouds
+ *     off with the same Cloud object, which parts the extra geometry (c / a)
+ *     from the cloud code (b / c).
  * --quick: tiny images and one run (for tests/test_bench_clouds.py);
  * --images PREFIX: write the last run's images as PREFIX<scene>.png to look at. */
 #include <math.h>
@@ -33,7 +35,8 @@
 #define BARE_POINTS (1 << 16)
 /* The machine's load changes within seconds: each figure compared is measured
  * in short pairs (about 0.2 s each side) back to back, in alternating order,
- * this many pairs per run, and the median of the pairs' ratios is printed. */
+ * this many pairs per run (triples a, b, c for the surface scenes, each first
+ * in turn), and the median of the pairs' ratios is printed. */
 #define OVERHEAD_PAIRS 4
 #define SURFACE_PAIRS 3
 #define PAIRS_MAX 4
@@ -250,10 +253,10 @@ static RE_Scene *cloud_scene(int w, int h, int threads, int shadows, int *r_mate
 /* Surface scene: five UV spheres on a plane under a sun with sharp shadows,
  * seen from above; with_cloud adds a demo_clouds cube behind the camera, where
  * no camera ray (they go +Y) and no shadow ray (toward the sun, +Y too) reaches it. */
-static RE_Scene *surface_scene(int w, int h, int with_cloud)
+static RE_Scene *surface_scene(int w, int h, int with_cloud, int use_clouds)
 {
   RE_Scene *sc = RE_scene_new();
-  settings(sc, w, h, 1, with_cloud);
+  settings(sc, w, h, 1, use_clouds);
   const float eye[3] = {0.0f, -6.0f, 3.0f}, target[3] = {0.0f, 0.0f, 0.3f};
   set_camera(sc, eye, target);
   const int mat = RE_scene_add(sc, RE_DATA_MATERIAL, "Surface");
@@ -432,10 +435,12 @@ int main(int argc, char **argv)
   int mat, mat2;
   RE_Scene *sc_c1 = cloud_scene(cw, ch, 1, 0, &mat), *sc_cn = cloud_scene(cw, ch, 0, 0, &mat2);
   RE_Scene *sc_s1 = cloud_scene(sw, sh, 1, 1, &mat2), *sc_sn = cloud_scene(sw, sh, 0, 1, &mat2);
-  RE_Scene *sc_a = surface_scene(pw, ph, 0), *sc_b = surface_scene(pw, ph, 1);
+  RE_Scene *sc_a = surface_scene(pw, ph, 0, 0), *sc_b = surface_scene(pw, ph, 1, 1);
+  RE_Scene *sc_x = surface_scene(pw, ph, 1, 0);
   RE_Render *c1 = prepare(sc_c1, "cloud"), *cn = prepare(sc_cn, "cloud");
   RE_Render *s1 = prepare(sc_s1, "cloud shadows"), *sn = prepare(sc_sn, "cloud shadows");
   RE_Render *pa = prepare(sc_a, "surface a"), *pb = prepare(sc_b, "surface b");
+  RE_Render *px = prepare(sc_x, "surface c");
   int failed;
   const Material *ma = scene_data(sc_c1, RE_DATA_MATERIAL, mat);
   TexStack *stack = tex_stack_compile(sc_c1, ma, &failed);
@@ -449,6 +454,7 @@ int main(int argc, char **argv)
   render(c1);
   render(pa);
   render(pb);
+  render(px);
 
   enum { N = RUNS_MAX * PAIRS_MAX };
   double ns_wall[N], ns_cpu[N], bare_wall[N], bare_cpu[N], ovh_wall[N], ovh_cpu[N];
@@ -457,8 +463,9 @@ int main(int argc, char **argv)
   double lit1c[RUNS_MAX], sm1c[RUNS_MAX];
   double ta[RUNS_MAX * SURFACE_PAIRS], tb[RUNS_MAX * SURFACE_PAIRS];
   double ratio[RUNS_MAX * SURFACE_PAIRS], ratio_cpu[RUNS_MAX * SURFACE_PAIRS];
-  double ca[RUNS_MAX * SURFACE_PAIRS], cb[RUNS_MAX * SURFACE_PAIRS];
-  Run rc1, rcn, rs1, rsn, ra, rb;
+  double ca[RUNS_MAX * SURFACE_PAIRS], cb[RUNS_MAX * SURFACE_PAIRS], cx[RUNS_MAX * SURFACE_PAIRS];
+  double ratio_ca[RUNS_MAX * SURFACE_PAIRS], ratio_bc[RUNS_MAX * SURFACE_PAIRS];
+  Run rc1, rcn, rs1, rsn, ra, rb, rx;
   Bare bare;
   for (int r = 0; r < runs; r++) {
     for (int i = 0; i < OVERHEAD_PAIRS; i++) {
@@ -487,17 +494,25 @@ int main(int argc, char **argv)
     rsn = render(sn);
     litn[r] = (double)rsn.st.lit_samples / rsn.wall;
     smn[r] = (double)rsn.st.shadow_march_samples / rsn.wall;
-    /* a and b back to back, in alternating order */
+    /* a, b and c back to back, each first in turn */
     for (int i = 0; i < SURFACE_PAIRS; i++) {
       const int k = r * SURFACE_PAIRS + i;
-      if (k % 2) rb = render(pb), ra = render(pa);
-      else ra = render(pa), rb = render(pb);
+      for (int j = 0; j < 3; j++) {
+        switch ((k + j) % 3) {
+          case 0: ra = render(pa); break;
+          case 1: rb = render(pb); break;
+          default: rx = render(px); break;
+        }
+      }
       ta[k] = ra.wall;
       tb[k] = rb.wall;
       ratio[k] = rb.wall / ra.wall;
       ratio_cpu[k] = rb.cpu / ra.cpu;
       ca[k] = ra.cpu;
       cb[k] = rb.cpu;
+      cx[k] = rx.cpu;
+      ratio_ca[k] = rx.cpu / ra.cpu;
+      ratio_bc[k] = rb.cpu / rx.cpu;
     }
   }
   const int pairs = runs * SURFACE_PAIRS, opairs = runs * OVERHEAD_PAIRS;
@@ -537,18 +552,24 @@ int main(int argc, char **argv)
          "1 thread\n", pw, ph);
   print_counters("surface a", &ra.st);
   print_counters("surface b", &rb.st);
+  print_counters("surface c", &rx.st);
   printf("surface only: (a) use_clouds off %.4f s | (b) use_clouds on + Cloud object off every ray "
-         "%.4f s | ratio b/a %.3f wall, %.3f CPU (%d pairs); best CPU times: %.3f\n",
+         "%.4f s | ratio b/a %.3f wall, %.3f CPU (%d triples); best CPU times: %.3f\n",
          median(ta, pairs), median(tb, pairs), median(ratio, pairs), median(ratio_cpu, pairs), pairs,
          least(cb, pairs) / least(ca, pairs));
-  printf("surface image max |b - a|: %g\n", image_max_diff(pa, pb));
+  printf("surface control: (c) use_clouds off + the same Cloud object | ratio c/a %.3f CPU, "
+         "b/c %.3f CPU (%d triples); best CPU times: c/a %.3f, b/c %.3f\n",
+         median(ratio_ca, pairs), median(ratio_bc, pairs), pairs, least(cx, pairs) / least(ca, pairs),
+         least(cb, pairs) / least(cx, pairs));
+  printf("surface image max |b - a|: %g, |c - a|: %g\n", image_max_diff(pa, pb),
+         image_max_diff(pa, px));
   printf("load average at the end: %.2f\n", load_average());
 
-  RE_Render *res[6] = {c1, cn, s1, sn, pa, pb};
-  RE_Scene *scs[6] = {sc_c1, sc_cn, sc_s1, sc_sn, sc_a, sc_b};
-  const char *names[6] = {"cloud", "cloud_threads", "shadows", "shadows_threads", "surface_a",
-                          "surface_b"};
-  for (int i = 0; images && i < 6; i++) {
+  RE_Render *res[7] = {c1, cn, s1, sn, pa, pb, px};
+  RE_Scene *scs[7] = {sc_c1, sc_cn, sc_s1, sc_sn, sc_a, sc_b, sc_x};
+  const char *names[7] = {"cloud", "cloud_threads", "shadows", "shadows_threads", "surface_a",
+                          "surface_b", "surface_c"};
+  for (int i = 0; images && i < 7; i++) {
     char path[4096], err[256];
     snprintf(path, sizeof(path), "%s%s.png", images, names[i]);
     if (RE_image_write(res[i], path, RE_IMAGE_PNG8, err, sizeof(err)) != RE_OK) {
@@ -558,7 +579,7 @@ int main(int argc, char **argv)
   }
   free(pts);
   tex_stack_free(stack);
-  for (int i = 0; i < 6; i++) {
+  for (int i = 0; i < 7; i++) {
     RE_render_free(res[i]);
     RE_scene_free(scs[i]);
   }
