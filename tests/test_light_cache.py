@@ -117,7 +117,7 @@ def test_other_lamps_match_direct_marching(lamp):
 
 
 def test_memory_bound_lowers_the_resolution_with_a_warning():
-    r = relib.render(cached(noisy_cloud(w=16, h=12), res=200, light_cache_max_mb=1))
+    r = relib.render(cached(noisy_cloud(w=16, h=12), res=160, light_cache_max_mb=1))
     assert any("light cache" in w and "light_cache_max_mb" in w for w in r.warnings), r.warnings
     assert 0 < r.stats["light_cache_bytes"] <= 1024 * 1024
 
