@@ -139,6 +139,10 @@ def test_axes_apply_scale_select_and_reference():
         m["depth_cutoff"] = 0.00999999978
     assert cut.sweep_values(s) == [0.1, 0.05, 0.00999999978, 0.001, 0.0]
     assert cut.label(s, 0.00999999978) == "0.01"
+    for own in (False, True):  # the table's order, whatever the scene has
+        for m in s["materials"]:
+            m["jitter"] = own
+        assert A.BY_NAME["jitter"].sweep_values(s) == [False, True]
     # Constant Jittered only where an area lamp can use it
     meth = A.BY_NAME["sample_method"]
     assert meth.select(s) == [] and len(meth.select(surface_scene())) == 1

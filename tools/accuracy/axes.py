@@ -162,8 +162,8 @@ class Axis:
         if not self.scale:
             own = self.own_values(scene)
             # a table value the scene already has (to float32 precision: the
-            # library stores floats) is the scene's own point
-            v = [x for x in v if not any(_same(x, o) for o in own)]
+            # library stores floats) is the scene's own point, in its place
+            v = [next((o for o in own if _same(x, o)), x) for x in v]
             v += [o for o in own if o not in v]
         if self.finest not in v:
             v.append(self.finest)
