@@ -162,12 +162,15 @@ def test_axes_apply_scale_select_and_reference():
     area["lamps"][0]["shape"] = "RECTANGLE"
     assert samples.apply(area, 8)["lamps"][0]["shadow_ray_samples_y"] == 8
     assert "shadow_ray_samples_y" not in samples.apply(surface_scene(), 8)["lamps"][0]
+    sh = A.BY_NAME["shadows"]
+    assert sh.sweep_values(surface_scene()) == [False, True]
+    assert sh.apply(surface_scene(), False)["lamps"][0]["use_shadow"] is False
     ref, applied = A.reference(surface_scene())
     la = ref["lamps"][0]
     assert (la["shadow_ray_samples"], la["shadow_ray_sample_method"]) == (16, "CONSTANT_QMC")
     assert ref["settings"]["osa"] == 16
     # Constant QMC in the reference: the adaptive threshold no longer applies
-    assert [a for a, _ in applied] == ["shadow_samples", "sample_method", "osa"]
+    assert [a for a, _ in applied] == ["shadows", "shadow_samples", "sample_method", "osa"]
     with pytest.raises(ValueError, match="unknown axis nope"):
         A.pick("osa,nope")
     # a cheaper reference: nothing is swept beyond it

@@ -70,6 +70,15 @@ def soft_shadow_lamps(scene):
     return out
 
 
+def shadow_lamps(scene):
+    """Lamps casting ray shadows (sharp or soft), when shadows are on."""
+    st = scene.get("settings", {})
+    if not (st.get("use_shadows", True) and st.get("use_raytrace", True)):
+        return []
+    return [la for la in scene.get("lamps", [])
+            if la.get("use_shadow") and la.get("type") != "HEMI" and la.get("energy", 1) != 0]
+
+
 def adaptive_lamps(scene):
     return [la for la in soft_shadow_lamps(scene)
             if la.get("shadow_ray_sample_method", "ADAPTIVE_QMC") == "ADAPTIVE_QMC"]
@@ -231,6 +240,8 @@ AXES = (
     Axis("shad_step", "Cloud materials' shadow-ray march step (ShadStep)", cloud_materials,
          ("shad_step",), STEP_FACTORS, STEP_FACTORS_QUICK, REF_STEP_FACTOR, FINER_SMALLER,
          scale=True, fit_order=True),
+    Axis("shadows", "ray shadows of the lamps that cast them (false: none)", shadow_lamps,
+         ("use_shadow",), (False, True), (False, True), True),
     Axis("shadow_samples", "soft-shadow lamps' samples N (N*N rays)", soft_shadow_lamps,
          ("shadow_ray_samples",), (1, 2, 4, 8, 12, 16), (1, 4, 16), REF_SHADOW_SAMPLES,
          FINER_LARGER, also=_samples_y),
