@@ -265,6 +265,19 @@ def test_animation_moving_empty_gives_different_images(tmp_path):
         assert d > ANIM_MIN_DIFF, f"frames {a + 1} and {b + 1} differ by only {d:.4f}"
 
 
+def test_light_cache_kept_across_frames(tmp_path):
+    """With the light cache on, an animation where only the camera moves
+    builds the cache once and reuses it for frames 2 and 3."""
+    blend = _make_blend(tmp_path, "cache_anim")
+    rc, out = R.run(_render_anim(tmp_path, blend, tmp_path / "cache_###"), tmp_path)
+    st = stats(out)
+    assert len(st) == 3, out[-3000:]
+    assert [s["light_cache_reused"] for s in st] == [0, 1, 1], st
+    # built once (nodes counts what was built), read on every frame
+    assert [s["light_cache_nodes"] > 0 for s in st] == [True, False, False], st
+    assert all(s["light_cache_lookups"] > 0 for s in st), st
+
+
 def test_two_processes_share_frames_exactly_once(tmp_path):
     """Two concurrent `blender -b ... -a` with Placeholders and No Overwrite on
     one output folder render each frame once, between them."""

@@ -167,6 +167,13 @@ mt = sc2.find(capi.MATERIAL, "Blue") * capi.MAX_MTEX
 check(sc2.get(capi.MTEX, mt, "texture") == "Puff", "slot texture")
 check(sc2.get(capi.MTEX, mt, "texture_coords") == "OBJECT", "slot texco")
 check(sc2.get(capi.MTEX, mt, "object") == "Holder1", "slot object")
+# Non-geometry objects are exported only when Object mapping names them
+# (the referenced Empty with its matrix, invisible; not the camera).
+hi = sc2.find(O, "Holder1")
+check(hi >= 0 and sc2.get(O, hi, "visible") == 0.0, "referenced Empty exported, invisible")
+same(sc2.get(O, hi, "matrix"), [v for row in bpy.data.objects["Holder1"].matrix_world
+                               for v in row], 1e-6, "referenced Empty matrix")
+check(sc2.find(O, "Camera") < 0 and sc2.find(O, "Holder0") < 0, "unreferenced non-geometry")
 same(sc2.get(capi.MTEX, mt, "map_alpha"), -1, what="map_alpha negative")
 same(sc2.get(capi.MTEX, mt, "alpha_factor"), 0.25, what="alpha factor")
 same(sc2.get(capi.MTEX, mt, "scale"), (2, 3, 4), what="slot size")
@@ -232,8 +239,9 @@ rs = ctypes.c_void_p()
 err = ctypes.create_string_buffer(512)
 check(L.RE_scenefile_read(path.encode(), ctypes.byref(rs), err, 512) == capi.OK,
       f"scene file does not read back: {err.value}")
-check(L.RE_scene_count(rs, O) == 8 and L.RE_scene_count(rs, capi.TEXTURE) == 1,
-      "scene file object/texture counts")
+# Cube, the 3 instances, Holder1 (named by Object mapping)
+check(L.RE_scene_count(rs, O) == 5 and L.RE_scene_count(rs, capi.TEXTURE) == 1,
+      f"scene file object/texture counts {L.RE_scene_count(rs, O)}")
 check(L.RE_scene_find(rs, capi.MATERIAL, b"Blue") >= 0, "scene file material")
 L.RE_scene_free(rs)
 os.remove(path)

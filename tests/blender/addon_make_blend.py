@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Save a .blend for command-line render tests: `-- anim <path>`: a cube whose
 Clouds texture uses Object coordinates of an Empty that moves over frames
-1-3; `-- farm <path>`: 6 frames of a slowish scene with Placeholders and No
+1-3; `-- cache_anim <path>`: a cloud with the light cache, only the camera
+moving over frames 1-3; `-- farm <path>`: 6 frames of a slowish scene with Placeholders and No
 Overwrite, for concurrent `blender -b -a` processes."""
 import os
 import sys
@@ -32,6 +33,20 @@ if mode == "anim":
     slot.texture_coords = "OBJECT"
     slot.object = empty
     slot.color = (1.0, 0.5, 0.0)
+    s.frame_start, s.frame_end = 1, 3
+elif mode == "cache_anim":
+    # a textured cloud with the light cache, the camera moving over frames 1-3
+    m.bi_clouds.type = "CLOUD"
+    m.bi_clouds.density = m.bi_clouds.shad_density = 3.0
+    sl = m.bi_clouds.texture_slots.add()
+    sl.texture = bpy.data.textures.new("Puff", "CLOUDS")
+    sl.map_color, sl.map_alpha = "OFF", "ON"
+    s.bi_clouds.use_light_cache = True
+    s.bi_clouds.light_cache_resolution = 16
+    cam = s.camera
+    for f, dx in ((1, 0.0), (2, 0.3), (3, 0.6)):
+        cam.location.x = 7.36 + dx
+        cam.keyframe_insert("location", frame=f)
     s.frame_start, s.frame_end = 1, 3
 elif mode == "farm":
     s.render.resolution_x, s.render.resolution_y = 160, 120

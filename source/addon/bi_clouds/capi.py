@@ -117,7 +117,15 @@ FILE_SYMBOLS = {
     "RE_scenefile_write": (c_int, [_P, c_char_p, c_char_p, c_int]),
     "RE_scenefile_read": (c_int, [c_char_p, POINTER(_P), c_char_p, c_int]),
 }
-GROUPS = {"scene": SCENE_SYMBOLS, "render": RENDER_SYMBOLS, "file": FILE_SYMBOLS}
+# Light cache kept across the frames of an animation (optional: a library
+# without it renders every frame with its own cache).
+STORE_SYMBOLS = {
+    "RE_light_cache_store_new": (_P, []),
+    "RE_light_cache_store_free": (None, [_P]),
+    "RE_render_new_with_store": (_P, [_P, _P]),
+}
+GROUPS = {"scene": SCENE_SYMBOLS, "render": RENDER_SYMBOLS, "file": FILE_SYMBOLS,
+          "store": STORE_SYMBOLS}
 
 _BUILD_HINT = "build it with `scons -Q -j2` in the repository ({repo})"
 

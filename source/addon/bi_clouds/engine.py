@@ -27,6 +27,10 @@ BASE_PASSES = [("Combined", 4, "RGBA", "COLOR"), ("Depth", 1, "Z", "VALUE")]
 FALLBACK_EXTRA_PASSES = [("Cloud", 4, "RGBA", "COLOR"), ("Shadow", 3, "RGB", "COLOR")]
 
 _extra_passes = None  # cached [(name, channels, chan_letters, type)] from the library
+# The light cache kept across renders of this Blender session (frames of an
+# animation): the library reuses it when only camera, world or frame changed.
+# Blender renders one frame at a time, as the store requires.
+_store = None
 
 
 def _pass_type(letters):
@@ -114,7 +118,7 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                 print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s")
                 return
             self.update_stats("", "BI Clouds: preparing")
-            r = L.RE_render_new(sc.ptr)
+            r = _render_new(L, sc, scene)
             if not r:
                 raise export.ExportError(sc.error() or "preparing the render failed")
             for wmsg in sc.warnings():
@@ -205,6 +209,24 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         return L.RE_render_frame(r, ctypes.byref(self._cbs))
 
 
+def _render_new(L, sc, scene):
+    """RE_render_new, with the session's light cache store when the scene
+    uses the light cache and the library has stores."""
+    global _store
+    if not scene.bi_clouds.use_light_cache or L.missing.get("store"):
+        return L.RE_render_new(sc.ptr)
+    if _store is None:
+        _store = L.RE_light_cache_store_new()
+    return L.RE_render_new_with_store(sc.ptr, _store)
+
+
+def free_store():
+    global _store
+    if _store is not None:
+        capi.lib(("store",)).RE_light_cache_store_free(_store)
+        _store = None
+
+
 def get_panels():
     """Blender's panels shown for BI_CLOUDS: those written for the old
     BLENDER_RENDER engine, minus the ones the add-on replaces."""
@@ -230,6 +252,10 @@ def register():
 
 
 def unregister():
+    try:
+        free_store()
+    except capi.LibraryError:
+        pass
     for p in get_panels():
         p.COMPAT_ENGINES.discard(ENGINE_ID)
     bpy.utils.unregister_class(BIClouds_RenderEngine)

@@ -269,16 +269,20 @@ class Exporter:
         if ob.type == "LIGHT":
             self.export_lamp(ob, matrix, name)
             return
-        geometry = show and ob.type in GEOMETRY_TYPES
-        if geometry and abs(matrix.to_3x3().determinant()) < ZERO_SCALE_DET:
+        if not (show and ob.type in GEOMETRY_TYPES):
+            # Empties, cameras, hidden instancers: the library needs them only
+            # when Object mapping names them (added after the loop), and a
+            # moving camera object would needlessly change the scene the
+            # light cache store keys on
+            self.object_names.discard(name)
+            return
+        if abs(matrix.to_3x3().determinant()) < ZERO_SCALE_DET:
             self.warn(f"{what} has zero scale: not rendered")
             return
         oid = self.sc.add(OBJECT, name)
         self.object_names.add(name)
         self.set(OBJECT, oid, "matrix", matrix_rows(matrix), what)
         self.info["objects"] += 1
-        if not geometry:
-            return
         names = []
         for slot in ob.material_slots:
             names.append(self.export_material(slot.material) if slot.material else "")
@@ -327,11 +331,13 @@ class Exporter:
                 key = ob.original.name
                 show = inst.show_self
             self.export_object(ob, inst.matrix_world.copy(), name, key, show)
-        # Objects named by Object mapping but not rendered (hidden Empties...).
+        # Objects named by Object mapping but not rendered (Empties, cameras,
+        # hidden objects): their matrix only, invisible.
         for name, ob in self.referenced_objects.items():
             if name not in self.object_names:
                 oid = self.sc.add(OBJECT, name)
                 self.object_names.add(name)
+                self.info["objects"] += 1
                 obe = ob.evaluated_get(self.depsgraph)
                 self.set(OBJECT, oid, "matrix", matrix_rows(obe.matrix_world),
                          f'object "{name}"')

@@ -302,12 +302,17 @@ class BIClouds_SceneSettings(PropertyGroup):
     use_clouds: BoolProperty(name="Clouds", default=True,
                              description="Render Cloud materials")
     use_halo: BoolProperty(name="Halo", default=True, description="Render Halo materials")
+    use_empty_skip: BoolProperty(
+        name="Skip Empty", default=True,
+        description="Skip cloud samples where the textures provably give no density: "
+        "the image does not change, only the time does")
     use_light_cache: BoolProperty(
         name="Light Cache", default=False,
         description="Cloud samples read lamp shadows from a world-space grid built once per "
-        "frame instead of marching shadow rays: much faster, slightly blurred shadows")
+        "frame instead of marching shadow rays: much faster, slightly blurred shadows. "
+        "Reused over the frames of an animation when only the camera or world moves")
     light_cache_resolution: IntProperty(
-        name="Resolution", default=64, min=3, max=1024,
+        name="Resolution", default=64, min=3, max=256,
         description="Light cache nodes along the clouds' longest axis: memory and build "
         "time grow with its cube")
     light_cache_max_mb: FloatProperty(

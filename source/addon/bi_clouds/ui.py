@@ -52,6 +52,7 @@ class RENDER_PT_bi_clouds(_BIPanel, Panel):
         row = col.row(align=True)
         row.prop(bs, "tile_x", text="Tiles X")
         row.prop(bs, "tile_y", text="Y")
+        col.prop(bs, "use_empty_skip")
         col.prop(bs, "use_light_cache")
         sub = col.column()
         sub.active = bs.use_light_cache and bs.use_clouds
