@@ -22,6 +22,7 @@ from accuracy import metrics as M  # noqa: E402
 from accuracy import sweep as S  # noqa: E402
 
 TOOL = os.path.join(TOOLS, "accuracy_cost")
+REF_STEP = A.REF_STEP_FACTOR
 FLOOR_REL_TOL = 1e-4  # relative wobble of an error already at the floor of the other axes
 
 
@@ -182,6 +183,16 @@ def test_axes_apply_scale_select_and_reference():
     assert A.reference(surface_scene(), table)[0]["settings"]["osa"] == 8
     with pytest.raises(ValueError, match="an integer"):
         A.with_reference("osa=5.5")
+    # "scene": the reference is the scene itself but for the named axes
+    sc = surface_scene()
+    sc["settings"].update(use_light_cache=False, light_cache_resolution=64)
+    sc["lamps"][0].update(shadow_adaptive_threshold=0.001)
+    by = {a.name: a for a in A.with_reference("scene,osa=8", scene=sc)}
+    assert (by["shadow_samples"].finest, by["sample_method"].finest) == (2, "ADAPTIVE_QMC")
+    assert by["osa"].finest == 8 and by["samp_step"].finest == REF_STEP  # no cloud: as is
+    assert by["shadow_samples"].sweep_values(sc) == [1, 2]
+    ref, applied = A.reference(sc, tuple(by.values()))
+    assert ref["lamps"] == sc["lamps"] and ref["settings"]["osa"] == 8
 
 
 def test_reference_key_follows_scene_and_library():

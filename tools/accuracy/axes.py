@@ -266,12 +266,23 @@ AXES = (
 BY_NAME = {a.name: a for a in AXES}
 
 
-def with_reference(overrides, table=AXES):
+SCENE_REFERENCE = "scene"  # --ref token: every axis's reference is the scene's own value
+
+
+def with_reference(overrides, table=AXES, scene=None):
     """The table with some axes' finest values replaced: overrides is
     "axis=value,..." (e.g. "osa=8,samp_step=1/4", for scenes whose full
-    reference is too slow) or a dict {axis: value}."""
+    reference is too slow) or a dict {axis: value}.  The token "scene" first
+    sets every axis the scene uses to the scene's own value (x1 for factors),
+    so that "scene,samp_step=1/2" sweeps toward a reference that differs
+    from the scene in SampStep only."""
     if isinstance(overrides, str):
-        pairs = [p.split("=", 1) for p in overrides.split(",") if p.strip()]
+        items = [p.strip() for p in overrides.split(",") if p.strip()]
+        if SCENE_REFERENCE in items:
+            items.remove(SCENE_REFERENCE)
+            if scene is not None:  # (None: only check the overrides)
+                table = scene_reference(scene, table)
+        pairs = [p.split("=", 1) for p in items]
         if any(len(p) != 2 for p in pairs):
             raise ValueError(f"reference overrides are axis=value pairs, not {overrides!r}")
         by = {a.name: a for a in table}
@@ -281,6 +292,20 @@ def with_reference(overrides, table=AXES):
         overrides = {k.strip(): by[k.strip()].parse(v.strip()) for k, v in pairs}
     return tuple(replace(a, finest=overrides[a.name]) if a.name in overrides else a
                  for a in table)
+
+
+def scene_reference(scene, table=AXES):
+    """The table with each axis's finest value at the scene's own (axes whose
+    blocks disagree, e.g. two lamps of different samples, are left as they are)."""
+    out = []
+    for a in table:
+        own = set(a.own_values(scene)) if a.select(scene) else set()
+        if a.scale and own:
+            a = replace(a, finest=1.0)
+        elif len(own) == 1:
+            a = replace(a, finest=next(iter(own)))
+        out.append(a)
+    return tuple(out)
 
 
 def reference(scene, table=AXES):

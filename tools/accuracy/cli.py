@@ -36,7 +36,8 @@ def parse(argv):
     ap.add_argument("--ref", default="", metavar="AXIS=VALUE,...",
                     help="reference values other than the finest of the table, for scenes "
                     "whose converged render is too slow, e.g. osa=8,samp_step=1/4 (step "
-                    "axes take factors); no axis is swept beyond its reference value")
+                    "axes take factors); 'scene' first sets every axis to the scene's own "
+                    "value; no axis is swept beyond its reference value")
     ap.add_argument("--size", type=int, help="render percentage for every render")
     ap.add_argument("--threads", type=int, help="worker threads (0 = all cores; default: "
                     "the scene's)")
@@ -92,8 +93,8 @@ def main(argv=None):
         list_axes()
         return 0
     try:
-        table = A.with_reference(a.ref)
-        axis_list = A.pick(a.axes, table)
+        A.pick(a.axes)
+        A.with_reference(a.ref)  # typos fail before the scene is loaded
     except ValueError as e:
         print(f"accuracy_cost: {e}", file=sys.stderr)
         return 2
@@ -114,6 +115,8 @@ def main(argv=None):
         size = max(1, QUICK_WIDTH * 100 // st["resolution_x"])
     if size is not None:
         resize(st, size)
+    table = A.with_reference(a.ref, scene=scene)
+    axis_list = A.pick(a.axes, table)
     load_start = os.getloadavg()[0]
     cache = None if a.no_cache else ReferenceCache(a.cache)
     res = run_sweep(eng, scene, axis_list, runs=a.runs, reference_runs=a.reference_runs,
