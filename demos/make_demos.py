@@ -177,7 +177,7 @@ def demo_clouds():
               shad_step=0.3)
     slot(m, texture("Layout", "CLOUDS", noise_scale=6.0, noise_depth=1, contrast=3.0,
                     intensity=0.5), coords="GLOBAL")
-    slot(m, texture("Structure", "CLOUDS", noise_scale=0.8, noise_depth=4,
+    slot(m, texture("Structure", "CLOUDS", noise_scale=0.45, noise_depth=5,
                     noise_basis="IMPROVED_PERLIN", contrast=1.4), coords="GLOBAL")
     # Blend along the layer's own height (Orco z via mapping X <- Z), Neg:
     # 1 at the bottom, 0 at the top
