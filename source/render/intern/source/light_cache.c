@@ -267,6 +267,24 @@ static int slice_node(const LightCache *lc, int a, int s, int ib, int ic, int r_
   return ic * lc->n[b] + ib;
 }
 
+/* The cell of a slice of axis a holding grid units (ub, uc), clamped to the
+ * slice: lower node (ib, ic) and weights (wb, wc). */
+static void slice_cell(const LightCache *lc, int a, float ub, float uc, int *r_ib, int *r_ic,
+                       float *r_wb, float *r_wc)
+{
+  int b, c;
+  slice_axes(a, &b, &c);
+  ub = fminf(fmaxf(ub, 0.0f), (float)(lc->n[b] - 1));
+  uc = fminf(fmaxf(uc, 0.0f), (float)(lc->n[c] - 1));
+  int ib = (int)ub, ic = (int)uc;
+  if (ib >= lc->n[b] - 1) ib = lc->n[b] - 2;
+  if (ic >= lc->n[c] - 1) ic = lc->n[c] - 2;
+  *r_ib = ib;
+  *r_ic = ic;
+  *r_wb = ub - (float)ib;
+  *r_wc = uc - (float)ic;
+}
+
 /* Bilinear sample of slice field f (ch floats per node, n[b] x n[c]) at grid
  * units (ub, uc); returns 0 when outside the slice. */
 static int slice_sample(const LightCache *lc, int a, const float *f, int ch, float ub, float uc,
@@ -278,16 +296,13 @@ static int slice_sample(const LightCache *lc, int a, const float *f, int ch, flo
   if (ub < -eps || uc < -eps || ub > (float)(lc->n[b] - 1) + eps ||
       uc > (float)(lc->n[c] - 1) + eps)
     return 0;
-  ub = fminf(fmaxf(ub, 0.0f), (float)(lc->n[b] - 1));
-  uc = fminf(fmaxf(uc, 0.0f), (float)(lc->n[c] - 1));
-  int ib = (int)ub, ic = (int)uc;
-  if (ib >= lc->n[b] - 1) ib = lc->n[b] - 2;
-  if (ic >= lc->n[c] - 1) ic = lc->n[c] - 2;
-  const float wb = ub - (float)ib, wc = uc - (float)ic;
+  int ib, ic;
+  float wb, wc;
+  slice_cell(lc, a, ub, uc, &ib, &ic, &wb, &wc);
+  const int nb = lc->n[b];
   for (int k = 0; k < ch; k++) {
-    const float v00 = f[ch * (ic * lc->n[b] + ib) + k], v10 = f[ch * (ic * lc->n[b] + ib + 1) + k];
-    const float v01 = f[ch * ((ic + 1) * lc->n[b] + ib) + k];
-    const float v11 = f[ch * ((ic + 1) * lc->n[b] + ib + 1) + k];
+    const float v00 = f[ch * (ic * nb + ib) + k], v10 = f[ch * (ic * nb + ib + 1) + k];
+    const float v01 = f[ch * ((ic + 1) * nb + ib) + k], v11 = f[ch * ((ic + 1) * nb + ib + 1) + k];
     r[k] = (1.0f - wc) * ((1.0f - wb) * v00 + wb * v10) + wc * ((1.0f - wb) * v01 + wb * v11);
   }
   return 1;
@@ -296,14 +311,10 @@ static int slice_sample(const LightCache *lc, int a, const float *f, int ch, flo
 /* Bilinear sigma on slice `slice` of axis a at grid units (ub, uc). */
 static float slice_sigma(const LightCache *lc, int a, int slice, float ub, float uc)
 {
-  int b, c;
+  int b, c, ib, ic;
+  float wb, wc;
   slice_axes(a, &b, &c);
-  ub = fminf(fmaxf(ub, 0.0f), (float)(lc->n[b] - 1));
-  uc = fminf(fmaxf(uc, 0.0f), (float)(lc->n[c] - 1));
-  int ib = (int)ub, ic = (int)uc;
-  if (ib >= lc->n[b] - 1) ib = lc->n[b] - 2;
-  if (ic >= lc->n[c] - 1) ic = lc->n[c] - 2;
-  const float wb = ub - (float)ib, wc = uc - (float)ic;
+  slice_cell(lc, a, ub, uc, &ib, &ic, &wb, &wc);
   float sum = 0.0f;
   for (int corner = 0; corner < 4; corner++) {
     const int db = corner & 1, dc = corner >> 1;
