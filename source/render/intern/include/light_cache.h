@@ -15,7 +15,8 @@
  *     containing each node (containment from one ray per grid row);
  *  2. sun lamps: a sweep along the light direction, slice by slice from the
  *     side facing the sun: T(x) = T(q) exp(-h (sigma(x) + sigma(q)) / 2) S(x, q)
- *     with q = x + h l on the previous slice (bilinear), S the surfaces on the
+ *     with q = x + h l on the previous slice (T bicubic, clamped; sigma
+ *     bilinear), S the surfaces on the
  *     short segment: cost linear in the grid (the shadow-view slices the
  *     thesis cites as [5]);
  *     other lamps: from each node toward the lamp through the sigma grid

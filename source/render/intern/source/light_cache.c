@@ -285,25 +285,54 @@ static void slice_cell(const LightCache *lc, int a, float ub, float uc, int *r_i
   *r_wc = uc - (float)ic;
 }
 
-/* Bilinear sample of slice field f (ch floats per node, n[b] x n[c]) at grid
- * units (ub, uc); returns 0 when outside the slice. */
-static int slice_sample(const LightCache *lc, int a, const float *f, int ch, float ub, float uc,
-                        float *r)
+/* Catmull-Rom weights of the four nodes around fraction w of a cell. */
+static void catmull_rom(float w, float r[4])
+{
+  const float w2 = w * w, w3 = w2 * w;
+  r[0] = 0.5f * (-w3 + 2.0f * w2 - w);
+  r[1] = 0.5f * (3.0f * w3 - 5.0f * w2 + 2.0f);
+  r[2] = 0.5f * (-3.0f * w3 + 4.0f * w2 + w);
+  r[3] = 0.5f * (w3 - w2);
+}
+
+/* Bicubic (Catmull-Rom) sample of the slice's RGB transmittance at grid
+ * units (ub, uc), clamped to the range of the four nodes of its cell so it
+ * never overshoots (T stays in [0, 1] and monotone across shadow edges).
+ * The sweep interpolates once per slice: bilinear weights would blur the
+ * shadow by O(h^2) per slice, O(h) over the grid; cubic ones by O(h^4), O(h^3).
+ * Returns 0 when outside the slice. */
+static int slice_sample_cubic(const LightCache *lc, int a, const float *f, float ub, float uc,
+                              float r[3])
 {
   int b, c;
   slice_axes(a, &b, &c);
-  const float eps = 1e-4f; /* rounding of q onto the slice's edge */
+  const float eps = 1e-4f;
   if (ub < -eps || uc < -eps || ub > (float)(lc->n[b] - 1) + eps ||
       uc > (float)(lc->n[c] - 1) + eps)
     return 0;
   int ib, ic;
-  float wb, wc;
+  float wb, wc, kb[4], kc[4];
   slice_cell(lc, a, ub, uc, &ib, &ic, &wb, &wc);
-  const int nb = lc->n[b];
-  for (int k = 0; k < ch; k++) {
-    const float v00 = f[ch * (ic * nb + ib) + k], v10 = f[ch * (ic * nb + ib + 1) + k];
-    const float v01 = f[ch * ((ic + 1) * nb + ib) + k], v11 = f[ch * ((ic + 1) * nb + ib + 1) + k];
-    r[k] = (1.0f - wc) * ((1.0f - wb) * v00 + wb * v10) + wc * ((1.0f - wb) * v01 + wb * v11);
+  catmull_rom(wb, kb);
+  catmull_rom(wc, kc);
+  const int nb = lc->n[b], nc = lc->n[c];
+  for (int k = 0; k < 3; k++) {
+    float sum = 0.0f, lo = INFINITY, hi = -INFINITY;
+    for (int y = 0; y < 4; y++) {
+      const int jc = ic - 1 + y < 0 ? 0 : (ic - 1 + y >= nc ? nc - 1 : ic - 1 + y);
+      float row = 0.0f;
+      for (int x = 0; x < 4; x++) {
+        const int jb = ib - 1 + x < 0 ? 0 : (ib - 1 + x >= nb ? nb - 1 : ib - 1 + x);
+        const float v = f[3 * (jc * nb + jb) + k];
+        row += kb[x] * v;
+        if ((x == 1 || x == 2) && (y == 1 || y == 2)) {
+          lo = fminf(lo, v);
+          hi = fmaxf(hi, v);
+        }
+      }
+      sum += kc[y] * row;
+    }
+    r[k] = fminf(fmaxf(sum, lo), hi);
   }
   return 1;
 }
@@ -349,7 +378,7 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
       const float ub = (float)ib + h * l[b] / lc->cell[b];
       const float uc = (float)ic + h * l[c] / lc->cell[c];
       float tq[3];
-      if (slice_sample(lc, a, job->prev, 3, ub, uc, tq)) {
+      if (slice_sample_cubic(lc, a, job->prev, ub, uc, tq)) {
         const int prev = job->slice + (l[a] > 0.0f ? 1 : -1);
         const float sq = slice_sigma(lc, a, prev, ub, uc);
         const float sx = lc->sigma[node_index(lc, ijk[0], ijk[1], ijk[2])];
