@@ -199,7 +199,7 @@ def demo_smoke():
     ground = surface("Ground", (0.8, 0.78, 0.72))
     mesh_object("plane", "Ground", size=30.0, material=ground)
     m = cloud("Smoke", (0.8, 0.8, 0.8), density=10.0, samp_step=0.1, shad_density=10.0,
-              shad_step=0.2)
+              shad_step=0.3)
     slot(m, texture("SmokeStructure", "CLOUDS", noise_scale=0.25, noise_depth=4,
                     contrast=2.2, intensity=0.9), coords="GLOBAL")
     # radial falloff: Blend Sphere of Orco x, y only (z dropped)
@@ -287,6 +287,7 @@ def main():
         raise SystemExit("make_demos: the bi_clouds add-on is not enabled "
                          "(run blender with --addons bi_clouds)")
     os.makedirs(outdir, exist_ok=True)
+    bpy.context.preferences.filepaths.save_version = 0  # no .blend1 backups
     for name in names:
         DEMOS[name]()
         path = os.path.join(outdir, f"demo_{name}.blend")
