@@ -195,15 +195,15 @@ def test_axes_apply_scale_select_and_reference():
     assert ref["lamps"] == sc["lamps"] and ref["settings"]["osa"] == 8
 
 
-def test_reference_key_follows_scene_and_library():
+def test_reference_key_follows_scene_and_reference_settings():
     s = surface_scene()
     ref, _ = A.reference(s)
-    k = S.reference_key(ref, "lib1")
-    assert k == S.reference_key(A.reference(surface_scene())[0], "lib1")
-    assert k != S.reference_key(ref, "lib2")
+    k = S.reference_key(ref)
+    assert k == S.reference_key(A.reference(surface_scene())[0])
+    assert k != S.reference_key(A.reference(s, A.with_reference("osa=8"))[0])
     s2 = surface_scene()
     s2["settings"]["percentage"] = 50
-    assert k != S.reference_key(A.reference(s2)[0], "lib1")
+    assert k != S.reference_key(A.reference(s2)[0])
 
 
 # ---- the tool

@@ -48,6 +48,8 @@ def parse(argv):
     ap.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
     ap.add_argument("--verify-reference", action="store_true",
                     help="re-render the converged setting even when its reference is cached")
+    ap.add_argument("--refresh-reference", action="store_true",
+                    help="render the converged reference again and replace the cached one")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     ap.add_argument("--lib", default=E.DEFAULT_LIB, help="libbiclouds.so to load")
     ap.add_argument("--list-axes", action="store_true", help="print the axes and exit")
@@ -121,6 +123,7 @@ def main(argv=None):
     cache = None if a.no_cache else ReferenceCache(a.cache)
     res = run_sweep(eng, scene, axis_list, runs=a.runs, reference_runs=a.reference_runs,
                     quick=a.quick, cache=cache, verify_reference=a.verify_reference,
+                    refresh_reference=a.refresh_reference,
                     progress=not a.no_progress, log=lambda m: print(m, file=sys.stderr),
                     table=table)
     meta = {"scene_name": name, "scene_path": a.scene,

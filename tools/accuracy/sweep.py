@@ -7,6 +7,7 @@ round is compared with the converged reference."""
 import hashlib
 import json
 import os
+import random
 import statistics
 import time
 from dataclasses import dataclass, field
@@ -29,11 +30,12 @@ def scene_hash(scene):
     return hashlib.sha256(json.dumps(scene, sort_keys=True).encode()).hexdigest()
 
 
-def reference_key(ref_scene, lib_hash):
-    """Cache key of a converged reference: the reference scene (the scene with
-    the reference settings applied, so both are in it) and the library build."""
-    blob = json.dumps({"format": CACHE_FORMAT, "scene": ref_scene, "library": lib_hash},
-                      sort_keys=True)
+def reference_key(ref_scene):
+    """Cache key of a converged reference: the reference scene, i.e. the scene
+    with the reference settings applied, so both are in it.  The library build
+    is not in the key (every rebuild would throw the reference away); it is
+    kept in the metadata and a different one is reported."""
+    blob = json.dumps({"format": CACHE_FORMAT, "scene": ref_scene}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 
@@ -140,12 +142,13 @@ def _settle_errors(p, img, ref):
 
 
 def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, cache=None,
-              verify_reference=False, progress=True, log=print, table=A.AXES):
+              verify_reference=False, refresh_reference=False, progress=True, log=print,
+              table=A.AXES):
     """Sweep `scene` (normalised) over `axis_list` (axes of `table`, whose
     finest values make the reference); returns a Result."""
     t_start = time.perf_counter()
     ref_scene, ref_settings = A.reference(scene, table)
-    key = reference_key(ref_scene, engine.lib_hash)
+    key = reference_key(ref_scene)
     points = {}
 
     def point(s, label, n):
@@ -173,7 +176,7 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
     conv = point(ref_scene, "converged", conv_runs)
     rows.append(Row("converged", "all finest", "all finest", conv is base, conv))
 
-    hit = cache.load(key) if cache else None
+    hit = cache.load(key) if cache and not refresh_reference else None
     verify = verify_reference or quick
     total = sum(p.runs for p in points.values())
     if hit is not None and not verify:
@@ -204,6 +207,11 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
         ref, meta = hit
         log(f"reference: reused {key} from {cache.dir} (rendered {meta.get('date', '?')} "
             f"in {meta.get('time', float('nan')):.3f} s)")
+        if meta.get("library_sha256") != engine.lib_hash:
+            notes.append(f"the reference was rendered on {meta.get('date', '?')} by another "
+                         f"build of the library: --verify-reference compares it with this "
+                         f"build's, --refresh-reference renders it again")
+            log("reference: " + notes[-1])
         if not verify:
             conv.times, conv.prepares = [meta["time"]], [meta.get("time_prepare", 0.0)]
             conv.hashes = [meta.get("image_sha1", "")]
@@ -215,7 +223,8 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
         images[id(conv)] = ref
         meta = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "time": frame_time(st),
                 "time_prepare": st["time_prepare"], "stats": st, "library": engine.version,
-                "image_sha1": conv.hashes[0], "reference_settings": ref_settings}
+                "image_sha1": conv.hashes[0], "reference_settings": ref_settings,
+                "library_sha256": engine.lib_hash}
         if cache:
             cache.store(key, ref, meta)
         log(f"reference: rendered in {frame_time(st):.3f} s, stored as {key}"
@@ -249,8 +258,13 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
     first(conv)
     images.clear()
 
+    # later rounds in a shuffled order (seeded: reproducible), so that a render
+    # slowed by the one before it (a big light cache freed, say) is not always
+    # the same setting
     for round_ in range(1, max(p.runs for p in points.values())):
-        for p in points.values():
+        order = list(points.values())
+        random.Random(round_).shuffle(order)
+        for p in order:
             if round_ < p.runs and len(p.times) == round_:
                 render(p, round_)
     bar.close()
@@ -260,8 +274,9 @@ def run_sweep(engine, scene, axis_list, runs=3, reference_runs=1, quick=False, c
             notes.append(f"{p.label}: runs gave different images (the render is not "
                          f"deterministic); errors are of the first run")
     if conv.rmse != 0.0:
-        notes.append(f"converged setting differs from the cached reference (RMSE {conv.rmse:.3g}):"
-                     f" stale cache or non-deterministic render")
+        notes.append(f"the converged setting rendered now differs from the cached reference "
+                     f"(RMSE {conv.rmse:.3g}): the library changed (--refresh-reference) or "
+                     f"the render is not deterministic")
 
     # Pareto front over distinct points
     plist = list(points.values())
