@@ -35,3 +35,28 @@ def test_material_panel_screenshot(tmp_path):
     assert max(stddev) > 0.05, "screenshot is blank"
     if os.environ.get("BI_CLOUDS_UPDATE_DOCS"):
         shutil.copy(shot, os.path.join(R.REPO, "docs", "material_panel.png"))
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None or shutil.which(R.BLENDER) is None,
+                    reason="needs xvfb-run and blender")
+def test_every_panel_draws(tmp_path):
+    """Every add-on panel drawn without an exception in a real window: each
+    material type, the texture panel with every texture type (and an empty
+    slot), the lamp panels for every light type."""
+    blend = tmp_path / "empty.blend"
+    R.run(["-b", "--factory-startup", "--python-expr",
+           f"import bpy; bpy.ops.wm.save_as_mainfile(filepath={str(blend)!r})"], tmp_path)
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", R.BLENDER, "--factory-startup",
+           "--addons", "bi_clouds", str(blend), "--python",
+           os.path.join(R.BLENDER_DIR, "addon_panels.py")]
+    p = subprocess.run(cmd, env=R.blender_env(tmp_path), stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=180)
+    out = p.stdout
+    assert "PANEL_ERROR" not in out and "Traceback" not in out, out[-3000:]
+    counts = dict(kv.split("=") for kv in R.lines(out, "PANELS ")[0].split()[1:])
+    ntypes = len(R.lines(out, "TEXTURE_TYPES ")[0].split()) - 1
+    assert ntypes >= 11, out[-2000:]
+    assert len(counts) == 7 and all(int(v) >= 1 for v in counts.values()), counts
+    # the slot panel drew for each texture type and the empty slot
+    assert int(counts["MATERIAL_PT_bi_clouds_textures.draw"]) >= ntypes + 1, counts
+    assert int(counts["DATA_PT_bi_clouds_lamp.draw"]) >= 4, counts
