@@ -143,3 +143,22 @@ def test_api_refuses_nan_vertices():
     with pytest.raises(c.SceneError) as e:
         sc.set(c.OBJECT, ob, "matrix", [float("inf")] + [0.0] * 15)
     assert "Flat" in str(e.value) and "matrix" in str(e.value)
+
+
+def test_float_bounds_compare_as_the_stored_float():
+    """A client keeping float32 (Blender) may pass a bound as it rounds
+    (1e-6 is 9.99999997e-07 in float32); values beyond the bound, or too
+    large for a float, are refused with the field named."""
+    import ctypes
+    c = relib.capi()
+    L = c.lib(("scene",))
+    sc = L.RE_scene_new()
+    try:
+        m = L.RE_scene_add(sc, 4, b"M")
+        assert L.RE_scene_set_float(sc, 4, m, b"samp_step", float(ctypes.c_float(1e-6).value)) == 0
+        assert L.RE_scene_set_float(sc, 4, m, b"samp_step", 5e-7) != 0
+        assert b"samp_step" in L.RE_scene_error(sc)
+        assert L.RE_scene_set_float(sc, 4, m, b"density", 1e300) != 0
+        assert b"density" in L.RE_scene_error(sc)
+    finally:
+        L.RE_scene_free(sc)

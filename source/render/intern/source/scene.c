@@ -226,11 +226,16 @@ RE_StatusCode RE_scene_set_float(RE_Scene *scene, RE_DataType type, int id, cons
   char *p = (char *)data + d->offset;
   if (!isfinite(value)) return bad_value(scene, type, id, d, "is not a finite number (%g)", value);
   switch (d->kind) {
-    case PROP_FLOAT:
-      if (value < d->min || value > d->max)
+    case PROP_FLOAT: {
+      /* fields are floats: compared as the float stored, so a client that
+       * keeps float32 (Blender) may pass a bound as it rounds */
+      const float f = (float)value;
+      if (!isfinite(f)) return bad_value(scene, type, id, d, "= %g is too large for a float", value);
+      if (f < (float)d->min || f > (float)d->max)
         return bad_value(scene, type, id, d, "= %g is outside %g .. %g", value);
-      *(float *)p = (float)value;
+      *(float *)p = f;
       return RE_OK;
+    }
     case PROP_INT:
     case PROP_BOOL:
     case PROP_ENUM: {
