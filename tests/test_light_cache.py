@@ -196,3 +196,42 @@ def test_cache_is_reused_across_frames_when_only_the_camera_moves():
         lib.RE_light_cache_store_free(store)
         lib.RE_scene_free(sp)
         os.unlink(path)
+
+
+def test_key_ignores_empties_no_texture_maps_through():
+    """Moving an Empty that no slot names keeps the cache; moving the Empty
+    an Object-mapped slot uses rebuilds it."""
+    lib = _lib()
+    s = cached(noisy_cloud(w=12, h=9))
+    s["objects"] += [{"name": "Idle", "matrix": relib.translate(5, 5, 5)},
+                     {"name": "Handle", "matrix": relib.translate(0, 0, 0)}]
+    s["materials"][0]["mtex"][0].update(texture_coords="OBJECT", object="Handle")
+    path = relib.write_json(s)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(1024)
+    assert lib.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    store = lib.RE_light_cache_store_new()
+    capi = relib.capi()
+
+    def reused():
+        r = lib.RE_render_new_with_store(sp, store)
+        assert r and lib.RE_render_frame(r, None) == 0
+        st = capi.Stats()
+        lib.RE_render_stats(r, ctypes.byref(st))
+        lib.RE_render_free(r)
+        return st.light_cache_reused
+
+    def move(idx, m):
+        a = (ctypes.c_float * 16)(*[x for row in m for x in row])
+        assert lib.RE_scene_set_floatv(sp, 7, idx, b"matrix", a, 16) == 0
+
+    try:
+        assert reused() == 0
+        move(1, relib.translate(-3, 2, 1))  # Idle
+        assert reused() == 1
+        move(2, relib.translate(0.5, 0, 0))  # Handle
+        assert reused() == 0
+    finally:
+        lib.RE_light_cache_store_free(store)
+        lib.RE_scene_free(sp)
+        os.unlink(path)

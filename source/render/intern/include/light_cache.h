@@ -52,7 +52,8 @@ int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float 
 /* What the cache of render re depends on, hashed (FNV-1a 64 over the
  * textures, materials, meshes with their vertices, objects, lamps and the
  * settings that shape the cache; not the camera, the world or the frame
- * number): equal keys mean a cache can be reused for another frame. */
+ * number, nor Empties that no texture slot maps through): equal keys mean
+ * a cache can be reused for another frame. */
 uint64_t light_cache_key(const RE_Render *re);
 uint64_t light_cache_key_of(const LightCache *lc);
 /* Memory of the cache in bytes. */

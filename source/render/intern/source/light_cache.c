@@ -677,13 +677,25 @@ uint64_t light_cache_key(const RE_Render *re)
   h = fnv(h, set, sizeof(set));
   h = fnv(h, &rs->light_cache_max_mb, sizeof(float));
   /* whole datablocks (zero-initialised, so padding hashes the same) */
-  static const RE_DataType plain[] = {RE_DATA_TEXTURE, RE_DATA_MATERIAL, RE_DATA_OBJECT,
-                                      RE_DATA_LAMP};
-  static const size_t sizes[] = {sizeof(Tex), sizeof(Material), sizeof(Object), sizeof(Lamp)};
-  for (int t = 0; t < 4; t++) {
+  static const RE_DataType plain[] = {RE_DATA_TEXTURE, RE_DATA_MATERIAL, RE_DATA_LAMP};
+  static const size_t sizes[] = {sizeof(Tex), sizeof(Material), sizeof(Lamp)};
+  for (int t = 0; t < 3; t++) {
     const int n = sc->lists[plain[t]].count;
     h = fnv(h, &n, sizeof(n));
     h = fnv(h, sc->lists[plain[t]].items, (size_t)n * sizes[t]);
+  }
+  /* objects that can matter: those with a mesh, and those a texture slot
+   * maps through (an Empty moving its texture); not other Empties */
+  const int nob = sc->lists[RE_DATA_OBJECT].count;
+  for (int o = 0; o < nob; o++) {
+    const Object *ob = &SCENE_OBJECTS(sc)[o];
+    int used = ob->mesh_id >= 0;
+    for (int m = 0; m < sc->lists[RE_DATA_MATERIAL].count && !used; m++) {
+      for (int t = 0; t < RE_MAX_MTEX && !used; t++) {
+        used = SCENE_MATERIALS(sc)[m].mtex[t].object_id == o;
+      }
+    }
+    if (used) h = fnv(h, ob, sizeof(Object));
   }
   const int nme = sc->lists[RE_DATA_MESH].count;
   for (int m = 0; m < nme; m++) {
