@@ -80,7 +80,7 @@ def table(res, axis=None):
         p = r.point
         t = f"{p.time:.3f}" + (" (cached)" if p.cached_time else "")
         lab = f"**{r.label}**" if r.own and r.axis != "scene" else r.label
-        lines.append(f"| {r.axis} | {lab} | {t} | {p.time / base:.2f} | {p.rmse:.3g} | "
+        lines.append(f"| {r.axis} | {lab} | {t} | {p.time / base:.3g} | {p.rmse:.3g} | "
                      f"{p.max_error:.3g} | {_num(p.psnr, '.1f')} | {'*' if p.pareto else ''} | "
                      f"{_num(r.rmse_axis, '.3g')} |")
     return hdr + "\n".join(lines) + "\n"
