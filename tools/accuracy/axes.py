@@ -213,7 +213,10 @@ class Axis:
             return text.lower() in ("true", "1")
         if kind in (int, float):
             num, _, den = text.partition("/")
-            v = float(num) / float(den) if den else float(num)
+            try:
+                v = float(num) / float(den) if den else float(num)
+            except (ValueError, ZeroDivisionError):
+                raise ValueError(f"{self.name}: a number or a fraction, not {text!r}") from None
             if kind is int and v != int(v):
                 raise ValueError(f"{self.name}: an integer, not {text!r}")
             return int(v) if kind is int else v
