@@ -35,7 +35,7 @@
 typedef struct LightCache LightCache;
 
 /* Build the cache for render re (settings use_light_cache, resolution along
- * the longest axis light_cache_resolution, memory bound light_cache_max_mb:
+ * about light_cache_resolution^3 nodes over the clouds' box, memory bound light_cache_max_mb:
  * the resolution is lowered, with a warning, until it fits).  NULL when the
  * cache is off or nothing needs it (no cloud, no lamp with shadows that a
  * Cloud material receives); NULL with *r_failed = 1 and re->error set when

@@ -20,6 +20,10 @@
 /* Clouds the cache's containment rows track; further ones (an unusual
  * scene) are left out of the cached extinction. */
 #define LC_MAX_CLOUDS 256
+/* A soft lamp's grid averages at most this many Hammersley directions: the
+ * trilinear lookup already blurs the penumbra over a cell, and each
+ * direction costs a full sweep (sun) or a march per node (other lamps). */
+#define LC_MAX_DIRECTIONS 16
 /* Resolution is lowered by this factor until the grids fit the memory bound. */
 #define LC_SHRINK 0.8f
 
@@ -527,12 +531,17 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   float ext = 0.0f;
   for (int a = 0; a < 3; a++) ext = fmaxf(ext, bmax[a] - bmin[a]);
   if (!(ext > 0.0f) || !isfinite(ext)) ext = 1.0f;
-  /* resolution: rs->light_cache_resolution nodes along the longest axis,
-   * lowered until sigma + one RGB grid per lamp fit the memory bound */
+  /* resolution: about rs->light_cache_resolution^3 nodes over the clouds'
+   * box whatever its shape (a 160 x 160 x 6 layer gets cells as fine as a
+   * cube of its volume would, not 64 nodes along 160 units), axes thinner
+   * than extent / resolution counting as that; lowered until sigma + one
+   * RGB grid per lamp fit the memory bound */
   const double limit = (double)rs->light_cache_max_mb * 1024.0 * 1024.0;
   float res = (float)rs->light_cache_resolution;
   for (;;) {
-    const float cell = ext / (res - 1.0f);
+    double vol = 1.0;
+    for (int a = 0; a < 3; a++) vol *= fmax((double)bmax[a] - bmin[a], (double)ext / (res - 1.0f));
+    const float cell = (float)(cbrt(vol) / (res - 1.0f));
     size_t nodes = 1;
     for (int a = 0; a < 3; a++) {
       int n = (int)ceilf((bmax[a] - bmin[a]) / cell + 2.0f * LC_MARGIN_CELLS) + 1;
@@ -568,7 +577,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
     if (s > maxslice) maxslice = s;
   }
   float *slices = malloc(sizeof(float) * 6 * (size_t)maxslice);
-  float(*samples)[2] = malloc(sizeof(float[2]) * 64 * 64);
+  float(*samples)[2] = malloc(sizeof(float[2]) * LC_MAX_DIRECTIONS);
   if (!workers || !slices || !samples) {
     free(workers);
     free(slices);
@@ -600,7 +609,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
     job.lr = lr;
     job.accum = lc->trans[l];
     int total = lr->soft ? lamp_shadow_samples(lr) : 1;
-    if (total > 64 * 64) total = 64 * 64;
+    if (total > LC_MAX_DIRECTIONS) total = LC_MAX_DIRECTIONS;
     for (int s = 0; s < total; s++) {
       if (total == 1) samples[s][0] = samples[s][1] = 0.5f;
       else qmc_hammersley((uint32_t)s, (uint32_t)total, samples[s]);
