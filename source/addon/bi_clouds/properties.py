@@ -313,8 +313,8 @@ class BIClouds_SceneSettings(PropertyGroup):
         "Reused over the frames of an animation when only the camera or world moves")
     light_cache_resolution: IntProperty(
         name="Resolution", default=64, min=3, max=256,
-        description="Light cache nodes along the clouds' longest axis: memory and build "
-        "time grow with its cube")
+        description="Light cache resolution: about this many nodes cubed over the clouds' "
+        "box, whatever its shape; memory and build time grow with its cube")
     light_cache_max_mb: FloatProperty(
         name="Max Memory (MiB)", default=512, soft_max=8192, **within(1, 1e6),
         description="Memory bound of the light cache (the resolution is lowered to fit)")
