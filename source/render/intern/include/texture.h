@@ -155,4 +155,32 @@ void tex_stack_alpha_bounds(const TexStack *st, const float orco_min[3], const f
 void tex_intensity_bounds(const Tex *tex, const float co_min[3], const float co_max[3],
                           float *r_lo, float *r_hi);
 
+/* ---- batch evaluation (texture_simd.c) */
+
+/* n points at once: in[i] into ch[i] for i < n, bit for bit as n calls of
+ * tex_stack_eval (SIMD kernels for the common noises and types, see texture_simd.c).
+ * Thread-safe, no allocation.  st NULL or n <= 0: nothing. */
+void tex_stack_eval_n(const TexStack *st, const TexInput *in, TexChannels *ch, int n);
+/* r[i] = tex_turbulence(tex->noise_size, x[i], y[i], z[i], tex->noise_depth,
+ * tex->noise_hard, tex->noise_basis) for i < n, bit for bit. */
+void tex_turbulence_n(const Tex *tex, const float *x, const float *y, const float *z, float *r,
+                      int n);
+/* r[i] = tex_noise_generic(tex->noise_size, x[i], y[i], z[i], tex->noise_hard,
+ * tex->noise_basis) for i < n, bit for bit. */
+void tex_noise_generic_n(const Tex *tex, const float *x, const float *y, const float *z,
+                         float *r, int n);
+
+/* Kernels of the batch functions: chosen at run time (AVX2 when the CPU has it),
+ * TEX_SIMD_SCALAR when forced by tex_simd_set_mode or BI_CLOUDS_SIMD=scalar in
+ * the environment (then tex_stack_eval point by point, tex_turbulence and
+ * tex_noise_generic call by call). */
+enum { TEX_SIMD_AUTO = 0, TEX_SIMD_SCALAR, TEX_SIMD_AVX2 };
+/* Force the portable fallback (TEX_SIMD_SCALAR) or return to the run-time choice
+ * (TEX_SIMD_AUTO: AVX2 if the CPU has it and BI_CLOUDS_SIMD is not "scalar"); returns
+ * the previous setting.  For tests and benchmarks: set it while no other thread
+ * evaluates. */
+int tex_simd_set_mode(int mode);
+/* The kernels in use now: TEX_SIMD_AVX2 or TEX_SIMD_SCALAR. */
+int tex_simd_mode(void);
+
 #endif

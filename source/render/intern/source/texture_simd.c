@@ -1,0 +1,849 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Batch evaluation of the MTex stack (tex_stack_eval_n, texture.h): n points at
+ * once, bit for bit the result of n calls of tex_stack_eval.
+ *
+ * Per slot, as tex_stack_eval: the texture coordinates of every point, the
+ * texture at all of them, then the blend into each point's channels.  The
+ * texture step runs AVX2 kernels, 8 points per vector, where the work is:
+ *   noise bases  Blender Original, Original Perlin, Improved Perlin (one octave,
+ *                tex_noise_generic; octaves, tex_turbulence)
+ *   types        Clouds (grey and colour), Marble, Wood with noise, Stucci, and
+ *                Blend but Radial (its progressions)
+ * with the float operations of texture_noise.c / texture_procedural.c in the
+ * same order (the build contracts nothing: -ffp-contract=off or ISO C's default,
+ * and target "avx2" has no FMA); the lattice look-ups are per lane, the gradients
+ * loaded as rows and transposed into vectors (see the tables).  What follows the
+ * noise (BRICONT, waves with their sinf, sqrt of Marble, ramps) and the blend
+ * run per point in scalar code.  Other types and bases: tex_eval per point.
+ *
+ * Dispatch at run time: the kernels run when __builtin_cpu_supports("avx2")
+ * (which checks the OS saves the YMM state too); otherwise, or with
+ * BI_CLOUDS_SIMD=scalar in the environment or tex_simd_set_mode(TEX_SIMD_SCALAR),
+ * the portable fallback: tex_stack_eval point by point (the batch layout gains
+ * nothing without the kernels: measured 3-8 % slower).
+ *
+ * The blend and the scalar tails of the types are copies of texture_stack.c's
+ * and texture_procedural.c's static functions (tests/c/test_texture_simd.c
+ * checks them bit for bit against tex_stack_eval). */
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "texture.h"
+#include "texture_stack.h"
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#  define TEX_SIMD_X86 1
+#  include <immintrin.h>
+#  include "texture_noise_tables.h"
+#endif
+
+/* Points per chunk: the per-slot buffers live on the stack (a few KB), and a
+ * multiple of the vector width. */
+#define CHUNK 64
+#define LANES 8
+
+/* ------------------------------------------------------------- dispatch */
+
+static pthread_once_t simd_once = PTHREAD_ONCE_INIT;
+static int simd_have_avx2; /* CPU and OS run AVX2 */
+static int simd_env_scalar; /* BI_CLOUDS_SIMD=scalar */
+static int simd_forced;    /* TEX_SIMD_AUTO or TEX_SIMD_SCALAR (tex_simd_set_mode) */
+
+#ifdef TEX_SIMD_X86
+/* Lattice tables laid out for the kernels (built from texture_noise_tables.h):
+ * hash_pair[i] = HASH(i) | HASH(i + 1) << 8, so one look-up serves the lattice
+ * points at i and i + 1; grad_rows[basis][j] = the gradient at hash input j, padded
+ * to 4 floats, with row 256 = row 0, so rows j and j + 1 (mod 256: the corners at
+ * z and z + 1) lie side by side.  The gradient at j is noise_grad[HASH(j)]
+ * (Blender Original), noise_grad[j] (Original Perlin), improved_grad[HASH(j) & 15]
+ * (Improved Perlin).  Scalar look-ups and loads: AVX2 gathers cost ~13 cycles
+ * each on this machine (measured), more than the loads they replace. */
+enum { ROWS_BLENDER = 0, ROWS_PERLIN, ROWS_IMPROVED };
+static int hash_pair[256];
+static _Alignas(32) float grad_rows[3][257][4];
+#endif
+
+static void simd_init(void)
+{
+#ifdef TEX_SIMD_X86
+  for (int i = 0; i < 256; i++) hash_pair[i] = noise_hash[i] | noise_hash[(i + 1) & 255] << 8;
+  for (int j = 0; j < 257; j++) {
+    const int h = noise_hash[j & 255];
+    for (int c = 0; c < 3; c++) {
+      grad_rows[ROWS_BLENDER][j][c] = noise_grad[h][c];
+      grad_rows[ROWS_PERLIN][j][c] = noise_grad[j & 255][c];
+      grad_rows[ROWS_IMPROVED][j][c] = improved_grad[h & 15][c];
+    }
+  }
+  __builtin_cpu_init();
+  simd_have_avx2 = __builtin_cpu_supports("avx2") != 0;
+#endif
+  const char *e = getenv("BI_CLOUDS_SIMD");
+  simd_env_scalar = e && strcmp(e, "scalar") == 0;
+}
+
+int tex_simd_set_mode(int mode)
+{
+  pthread_once(&simd_once, simd_init);
+  const int old = simd_forced;
+  simd_forced = mode == TEX_SIMD_SCALAR ? TEX_SIMD_SCALAR : TEX_SIMD_AUTO;
+  return old;
+}
+
+int tex_simd_mode(void)
+{
+  pthread_once(&simd_once, simd_init);
+  return (simd_have_avx2 && !simd_env_scalar && simd_forced != TEX_SIMD_SCALAR) ? TEX_SIMD_AVX2
+                                                                                : TEX_SIMD_SCALAR;
+}
+
+/* -------------------------------------------------------- AVX2 kernels */
+
+#ifdef TEX_SIMD_X86
+/* every function up to the end of the kernels is compiled for AVX2 */
+#ifdef __clang__
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#endif
+
+typedef __m256 vf;                                   /* 8 floats */
+typedef int vi __attribute__((vector_size(32)));     /* 8 ints */
+
+static inline vf vsel(vi mask, vf a, vf b) { return _mm256_blendv_ps(b, a, (__m256)mask); }
+static inline vi vtrunc(vf x) { return (vi)_mm256_cvttps_epi32(x); } /* C's (int) */
+static inline vf vfloat(vi i) { return _mm256_cvtepi32_ps((__m256i)i); }
+static inline vf vabs(vf x) { return (vf)((vi)x & 0x7fffffff); }
+static inline vf vload(const float *p) { return _mm256_loadu_ps(p); }
+static inline vf vset(float v) { return _mm256_set1_ps(v); }
+
+/* texture_noise.c's ffloor: (float)(x < (float)(int)x ? (int)x - 1 : (int)x) */
+static inline vf vffloor(vf x)
+{
+  const vi i = vtrunc(x);
+  return vfloat(i + (x < vfloat(i))); /* the comparison is -1 where true */
+}
+
+/* The gradients at rows j and j + 1 for the 8 lanes, row[lane] = &rows[j]:
+ * a[c] component c at j, b[c] at j + 1 (a 4 x 4 transpose per half). */
+static inline __attribute__((always_inline)) void fetch_half(const float *const row[8], int e,
+                                                             vf r[3])
+{
+  const vf m0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(row[0] + e)),
+                                     _mm_load_ps(row[4] + e), 1);
+  const vf m1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(row[1] + e)),
+                                     _mm_load_ps(row[5] + e), 1);
+  const vf m2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(row[2] + e)),
+                                     _mm_load_ps(row[6] + e), 1);
+  const vf m3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(row[3] + e)),
+                                     _mm_load_ps(row[7] + e), 1);
+  const vf t0 = _mm256_unpacklo_ps(m0, m1), t1 = _mm256_unpackhi_ps(m0, m1);
+  const vf t2 = _mm256_unpacklo_ps(m2, m3), t3 = _mm256_unpackhi_ps(m2, m3);
+  r[0] = _mm256_shuffle_ps(t0, t2, 0x44);
+  r[1] = _mm256_shuffle_ps(t0, t2, 0xEE);
+  r[2] = _mm256_shuffle_ps(t1, t3, 0x44);
+}
+static inline __attribute__((always_inline)) void fetch_rows(const float *const row[8], vf a[3],
+                                                             vf b[3])
+{
+  fetch_half(row, 0, a);
+  fetch_half(row, 4, b);
+}
+
+/* g . (x, y, z) as texture_noise.c writes it: g[0] * x + g[1] * y + g[2] * z */
+static inline vf dot8(const vf g[3], vf x, vf y, vf z) { return g[0] * x + g[1] * y + g[2] * z; }
+
+/* Blender Original (noise_blender): cubic weights, 8 corner gradients, clamp 0..1. */
+static vf noise_blender8(vf x, vf y, vf z)
+{
+  const vf fx = vffloor(x), fy = vffloor(y), fz = vffloor(z);
+  const vf ox = x - fx, oy = y - fy, oz = z - fz;
+  const vf jx = ox - 1.0f, jy = oy - 1.0f, jz = oz - 1.0f;
+  _Alignas(32) int ix[8], iy[8], iz[8];
+  const float(*rows)[4] = grad_rows[ROWS_BLENDER];
+  const float *r00[8], *r01[8], *r10[8], *r11[8];
+  _mm256_store_si256((__m256i *)ix, (__m256i)vtrunc(fx));
+  _mm256_store_si256((__m256i *)iy, (__m256i)vtrunc(fy));
+  _mm256_store_si256((__m256i *)iz, (__m256i)vtrunc(fz));
+  /* b00 = HASH(HASH(ix) + iy), b01 = HASH(HASH(ix) + iy + 1), b10, b11 with ix + 1;
+   * corner (b, z) uses gradient row (iz + b) & 255, corner (b, z + 1) the next */
+  for (int k = 0; k < 8; k++) {
+    const int h = hash_pair[ix[k] & 255];
+    const int p0 = hash_pair[((h & 255) + iy[k]) & 255], p1 = hash_pair[((h >> 8) + iy[k]) & 255];
+    r00[k] = rows[(iz[k] + (p0 & 255)) & 255], r01[k] = rows[(iz[k] + (p0 >> 8)) & 255];
+    r10[k] = rows[(iz[k] + (p1 & 255)) & 255], r11[k] = rows[(iz[k] + (p1 >> 8)) & 255];
+  }
+  vf cn1 = ox * ox, cn2 = oy * oy, cn3 = oz * oz;
+  vf cn4 = jx * jx, cn5 = jy * jy, cn6 = jz * jz;
+  cn1 = 1.0f - 3.0f * cn1 + 2.0f * cn1 * ox;
+  cn2 = 1.0f - 3.0f * cn2 + 2.0f * cn2 * oy;
+  cn3 = 1.0f - 3.0f * cn3 + 2.0f * cn3 * oz;
+  cn4 = 1.0f - 3.0f * cn4 - 2.0f * cn4 * jx;
+  cn5 = 1.0f - 3.0f * cn5 - 2.0f * cn5 * jy;
+  cn6 = 1.0f - 3.0f * cn6 - 2.0f * cn6 * jz;
+  vf n = vset(0.5f), g0[3], g1[3];
+  /* the corners in texture_noise.c's order: n += w * (h . p) */
+  fetch_rows(r00, g0, g1);
+  n += cn1 * cn2 * cn3 * dot8(g0, ox, oy, oz);
+  n += cn1 * cn2 * cn6 * dot8(g1, ox, oy, jz);
+  fetch_rows(r01, g0, g1);
+  n += cn1 * cn5 * cn3 * dot8(g0, ox, jy, oz);
+  n += cn1 * cn5 * cn6 * dot8(g1, ox, jy, jz);
+  fetch_rows(r10, g0, g1);
+  n += cn4 * cn2 * cn3 * dot8(g0, jx, oy, oz);
+  n += cn4 * cn2 * cn6 * dot8(g1, jx, oy, jz);
+  fetch_rows(r11, g0, g1);
+  n += cn4 * cn5 * cn3 * dot8(g0, jx, jy, oz);
+  n += cn4 * cn5 * cn6 * dot8(g1, jx, jy, jz);
+  /* if (n < 0) n = 0; else if (n > 1) n = 1;  (NaN stays) */
+  return vsel(n < 0.0f, vset(0.0f), vsel(n > 1.0f, vset(1.0f), n));
+}
+
+static inline vf lerp8(vf t, vf a, vf b) { return a + t * (b - a); }
+
+/* Original Perlin (noise_perlin), times 1.5. */
+static vf noise_perlin8(vf x, vf y, vf z)
+{
+  vf t;
+  _Alignas(32) int bx[8], by[8], bz[8];
+  const float(*rows)[4] = grad_rows[ROWS_PERLIN];
+  const float *r00[8], *r01[8], *r10[8], *r11[8];
+  t = x + 10000.0f;
+  _mm256_store_si256((__m256i *)bx, (__m256i)vtrunc(t));
+  const vf rx0 = t - vffloor(t), rx1 = rx0 - 1.0f;
+  t = y + 10000.0f;
+  _mm256_store_si256((__m256i *)by, (__m256i)vtrunc(t));
+  const vf ry0 = t - vffloor(t), ry1 = ry0 - 1.0f;
+  t = z + 10000.0f;
+  _mm256_store_si256((__m256i *)bz, (__m256i)vtrunc(t));
+  const vf rz0 = t - vffloor(t), rz1 = rz0 - 1.0f;
+  /* i = HASH(bx0), j = HASH(bx1); b00 = HASH(i + by0), b01 = HASH(i + by1), b10, b11
+   * with j; corner (b, bz0) uses row (b + bz0) & 255, (b, bz1) the next */
+  for (int k = 0; k < 8; k++) {
+    const int bx0 = bx[k] & 255, by0 = by[k] & 255, bz0 = bz[k] & 255;
+    const int h = hash_pair[bx0];
+    const int p0 = hash_pair[((h & 255) + by0) & 255], p1 = hash_pair[((h >> 8) + by0) & 255];
+    r00[k] = rows[((p0 & 255) + bz0) & 255], r01[k] = rows[((p0 >> 8) + bz0) & 255];
+    r10[k] = rows[((p1 & 255) + bz0) & 255], r11[k] = rows[((p1 >> 8) + bz0) & 255];
+  }
+  const vf sx = rx0 * rx0 * (3.0f - 2.0f * rx0), sy = ry0 * ry0 * (3.0f - 2.0f * ry0),
+           sz = rz0 * rz0 * (3.0f - 2.0f * rz0);
+  vf g00[3], g00z[3], g10[3], g10z[3], g01[3], g01z[3], g11[3], g11z[3];
+  fetch_rows(r00, g00, g00z);
+  fetch_rows(r10, g10, g10z);
+  fetch_rows(r01, g01, g01z);
+  fetch_rows(r11, g11, g11z);
+  /* AT(q, rx, ry, rz) = rx * q[0] + ry * q[1] + rz * q[2] */
+#define AT(q, rx, ry, rz) ((rx) * (q)[0] + (ry) * (q)[1] + (rz) * (q)[2])
+  vf u, v, a, b, c, d;
+  u = AT(g00, rx0, ry0, rz0);
+  v = AT(g10, rx1, ry0, rz0);
+  a = lerp8(sx, u, v);
+  u = AT(g01, rx0, ry1, rz0);
+  v = AT(g11, rx1, ry1, rz0);
+  b = lerp8(sx, u, v);
+  c = lerp8(sy, a, b);
+  u = AT(g00z, rx0, ry0, rz1);
+  v = AT(g10z, rx1, ry0, rz1);
+  a = lerp8(sx, u, v);
+  u = AT(g01z, rx0, ry1, rz1);
+  v = AT(g11z, rx1, ry1, rz1);
+  b = lerp8(sx, u, v);
+  d = lerp8(sy, a, b);
+#undef AT
+  return 1.5f * lerp8(sz, c, d);
+}
+
+static inline vf fade8(vf t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
+
+/* Improved Perlin (noise_improved). */
+static vf noise_improved8(vf x, vf y, vf z)
+{
+  const vf fx = vffloor(x), fy = vffloor(y), fz = vffloor(z);
+  _Alignas(32) int X[8], Y[8], Z[8];
+  const float(*rows)[4] = grad_rows[ROWS_IMPROVED];
+  const float *rAA[8], *rAB[8], *rBA[8], *rBB[8];
+  _mm256_store_si256((__m256i *)X, (__m256i)vtrunc(fx));
+  _mm256_store_si256((__m256i *)Y, (__m256i)vtrunc(fy));
+  _mm256_store_si256((__m256i *)Z, (__m256i)vtrunc(fz));
+  /* A = HASH(X) + Y, AA = HASH(A) + Z, AB = HASH(A + 1) + Z, B = HASH(X + 1) + Y, BA,
+   * BB likewise; grad(HASH(AA)) uses row AA & 255, grad(HASH(AA + 1)) the next */
+  for (int k = 0; k < 8; k++) {
+    const int yy = Y[k] & 255, zz = Z[k] & 255;
+    const int h = hash_pair[X[k] & 255];
+    const int pa = hash_pair[((h & 255) + yy) & 255], pb = hash_pair[((h >> 8) + yy) & 255];
+    rAA[k] = rows[((pa & 255) + zz) & 255], rAB[k] = rows[((pa >> 8) + zz) & 255];
+    rBA[k] = rows[((pb & 255) + zz) & 255], rBB[k] = rows[((pb >> 8) + zz) & 255];
+  }
+  x = x - fx;
+  y = y - fy;
+  z = z - fz;
+  const vf u = fade8(x), v = fade8(y), w = fade8(z);
+  const vf x1 = x - 1.0f, y1 = y - 1.0f, z1 = z - 1.0f;
+  vf gAA[3], gAA1[3], gAB[3], gAB1[3], gBA[3], gBA1[3], gBB[3], gBB1[3];
+  fetch_rows(rAA, gAA, gAA1);
+  fetch_rows(rAB, gAB, gAB1);
+  fetch_rows(rBA, gBA, gBA1);
+  fetch_rows(rBB, gBB, gBB1);
+  return lerp8(w,
+               lerp8(v, lerp8(u, dot8(gAA, x, y, z), dot8(gBA, x1, y, z)),
+                     lerp8(u, dot8(gAB, x, y1, z), dot8(gBB, x1, y1, z))),
+               lerp8(v, lerp8(u, dot8(gAA1, x, y, z1), dot8(gBA1, x1, y, z1)),
+                     lerp8(u, dot8(gAB1, x, y1, z1), dot8(gBB1, x1, y1, z1))));
+}
+
+/* tex_noise_basis for the three lattice bases. */
+static inline __attribute__((always_inline)) vf basis8(int basis, vf x, vf y, vf z)
+{
+  if (basis == NOISE_PERLIN) return 0.5f + 0.5f * noise_perlin8(x, y, z);
+  if (basis == NOISE_IMPROVED) return 0.5f + 0.5f * noise_improved8(x, y, z);
+  return noise_blender8(x, y, z);
+}
+
+/* tex_noise_generic / tex_turbulence's set-up: Blender Original at +1, then / size. */
+static inline __attribute__((always_inline)) void prepare8(const Tex *tex, vf *x, vf *y, vf *z)
+{
+  if (tex->noise_basis == NOISE_BLENDER) {
+    *x = *x + 1.0f;
+    *y = *y + 1.0f;
+    *z = *z + 1.0f;
+  }
+  if (tex->noise_size != 0.0f) {
+    const float s = 1.0f / tex->noise_size;
+    *x = *x * s;
+    *y = *y * s;
+    *z = *z * s;
+  }
+}
+
+static inline __attribute__((always_inline)) void turbulence_avx2_basis(
+    int basis, const Tex *tex, const float *px, const float *py, const float *pz, float *r, int n)
+{
+  const int depth = tex->noise_depth, hard = tex->noise_hard;
+  const float norm = ldexpf(1.0f, depth) / (ldexpf(1.0f, depth + 1) - 1.0f);
+  for (int i = 0; i < n; i += LANES) {
+    vf x = vload(px + i), y = vload(py + i), z = vload(pz + i);
+    prepare8(tex, &x, &y, &z);
+    vf sum = vset(0.0f);
+    float amp = 1.0f, fscale = 1.0f;
+    for (int o = 0; o <= depth; o++, amp *= 0.5f, fscale *= 2.0f) {
+      vf t = basis8(basis, fscale * x, fscale * y, fscale * z);
+      if (hard) t = vabs(2.0f * t - 1.0f);
+      sum += t * amp;
+    }
+    _mm256_storeu_ps(r + i, sum * norm);
+  }
+}
+
+/* tex_turbulence(size, x, y, z, depth, hard, basis) of tex's noise at n points (n a
+ * multiple of LANES); one specialisation per basis. */
+static void turbulence_avx2(const Tex *tex, const float *x, const float *y, const float *z,
+                            float *r, int n)
+{
+  switch (tex->noise_basis) {
+    case NOISE_PERLIN: turbulence_avx2_basis(NOISE_PERLIN, tex, x, y, z, r, n); break;
+    case NOISE_IMPROVED: turbulence_avx2_basis(NOISE_IMPROVED, tex, x, y, z, r, n); break;
+    default: turbulence_avx2_basis(NOISE_BLENDER, tex, x, y, z, r, n); break;
+  }
+}
+
+/* tex_noise_generic(size, x, y, z, hard, basis) of tex's noise at n points. */
+static void noise_generic_avx2(const Tex *tex, const float *px, const float *py,
+                               const float *pz, float *r, int n)
+{
+  const int basis = tex->noise_basis;
+  for (int i = 0; i < n; i += LANES) {
+    vf x = vload(px + i), y = vload(py + i), z = vload(pz + i);
+    prepare8(tex, &x, &y, &z);
+    vf t = basis8(basis, x, y, z);
+    if (tex->noise_hard) t = vabs(2.0f * t - 1.0f);
+    _mm256_storeu_ps(r + i, t);
+  }
+}
+
+/* tex_blend's progression value t (before BRICONT), all but Radial. */
+static void blend_avx2(const Tex *tex, const float *px, const float *py, const float *pz,
+                       float *r, int n)
+{
+  const float *xs = tex->flip_axis ? py : px, *ys = tex->flip_axis ? px : py;
+  const vf zero = vset(0.0f), one = vset(1.0f);
+  for (int i = 0; i < n; i += LANES) {
+    const vf x = vload(xs + i), y = vload(ys + i), z = vload(pz + i);
+    vf t;
+    switch (tex->progression) {
+      case TEX_BLEND_QUAD:
+        t = (1.0f + x) / 2.0f;
+        t = vsel(t < 0.0f, zero, t * t);
+        break;
+      case TEX_BLEND_EASE: {
+        t = (1.0f + x) / 2.0f;
+        const vf t2 = t * t;
+        const vf e = 3.0f * t2 - 2.0f * t2 * t;
+        t = vsel(t <= 0.0f, zero, vsel(t >= 1.0f, one, e));
+        break;
+      }
+      case TEX_BLEND_DIAG: t = (2.0f + x + y) / 4.0f; break;
+      case TEX_BLEND_SPHERE:
+      case TEX_BLEND_HALO:
+        t = 1.0f - _mm256_sqrt_ps(x * x + y * y + z * z);
+        t = vsel(t < 0.0f, zero, t);
+        if (tex->progression == TEX_BLEND_HALO) t *= t;
+        break;
+      case TEX_BLEND_LIN:
+      default: t = (1.0f + x) / 2.0f; break;
+    }
+    _mm256_storeu_ps(r + i, t);
+  }
+}
+
+#ifdef __clang__
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+#endif /* TEX_SIMD_X86 */
+
+/* ---------------------------------------------------------- batch noise */
+
+static int basis_vectorised(int basis)
+{
+  return basis == NOISE_BLENDER || basis == NOISE_PERLIN || basis == NOISE_IMPROVED;
+}
+
+#ifdef TEX_SIMD_X86
+static int round_lanes(int n) { return (n + LANES - 1) / LANES * LANES; }
+
+/* n points through a kernel working on whole vectors: the tail is padded. */
+typedef void (*Kernel)(const Tex *, const float *, const float *, const float *, float *, int);
+
+static void run_kernel(Kernel k, const Tex *tex, const float *x, const float *y, const float *z,
+                       float *r, int n)
+{
+  for (int b = 0; b < n; b += CHUNK) {
+    const int m = n - b < CHUNK ? n - b : CHUNK;
+    const int m8 = round_lanes(m);
+    if (m8 == m) {
+      k(tex, x + b, y + b, z + b, r + b, m);
+      continue;
+    }
+    _Alignas(32) float bx[CHUNK], by[CHUNK], bz[CHUNK], br[CHUNK];
+    for (int i = 0; i < m8; i++) {
+      bx[i] = i < m ? x[b + i] : 0.0f;
+      by[i] = i < m ? y[b + i] : 0.0f;
+      bz[i] = i < m ? z[b + i] : 0.0f;
+    }
+    k(tex, bx, by, bz, br, m8);
+    memcpy(r + b, br, sizeof(float) * (size_t)m);
+  }
+}
+
+#endif
+
+void tex_turbulence_n(const Tex *tex, const float *x, const float *y, const float *z, float *r,
+                      int n)
+{
+#ifdef TEX_SIMD_X86
+  if (tex_simd_mode() == TEX_SIMD_AVX2 && basis_vectorised(tex->noise_basis)) {
+    run_kernel(turbulence_avx2, tex, x, y, z, r, n);
+    return;
+  }
+#endif
+  for (int i = 0; i < n; i++)
+    r[i] = tex_turbulence(tex->noise_size, x[i], y[i], z[i], tex->noise_depth, tex->noise_hard,
+                          tex->noise_basis);
+}
+
+void tex_noise_generic_n(const Tex *tex, const float *x, const float *y, const float *z,
+                         float *r, int n)
+{
+#ifdef TEX_SIMD_X86
+  if (tex_simd_mode() == TEX_SIMD_AVX2 && basis_vectorised(tex->noise_basis)) {
+    run_kernel(noise_generic_avx2, tex, x, y, z, r, n);
+    return;
+  }
+#endif
+  for (int i = 0; i < n; i++)
+    r[i] = tex_noise_generic(tex->noise_size, x[i], y[i], z[i], tex->noise_hard,
+                             tex->noise_basis);
+}
+
+/* ------------------------------------------------- scalar type tails */
+
+/* texture_procedural.c's waves. */
+#define TWO_PI 6.28318530717958647692f
+
+static float wave_sin(float a) { return 0.5f + 0.5f * sinf(a); }
+static float wave_saw(float a)
+{
+  const float b = TWO_PI;
+  const int n = (int)(a / b);
+  a -= (float)n * b;
+  if (a < 0.0f) a += b;
+  return a / b;
+}
+static float wave_tri(float a)
+{
+  const float b = TWO_PI, rmax = 1.0f;
+  return rmax - 2.0f * fabsf(floorf((a * (1.0f / b)) + 0.5f) - (a * (1.0f / b)));
+}
+static float wave(int shape, float a)
+{
+  switch (shape) {
+    case TEX_WAVE_SAW: return wave_saw(a);
+    case TEX_WAVE_TRI: return wave_tri(a);
+    default: return wave_sin(a);
+  }
+}
+
+/* Stucci: offset of the second noise sample per unit of turbulence (texture_procedural.c). */
+#define STUCCI_OFS_SCALE (1.0f / 200.0f)
+
+/* Whether the batch kernels cover this texture (else tex_eval per point). */
+static int tex_vectorised(const Tex *t)
+{
+  switch (t->type) {
+    case TEX_CLOUDS:
+    case TEX_MARBLE:
+    case TEX_STUCCI: return basis_vectorised(t->noise_basis);
+    case TEX_WOOD:
+      return (t->wood_type == TEX_WOOD_BANDNOISE || t->wood_type == TEX_WOOD_RINGNOISE) &&
+             basis_vectorised(t->noise_basis);
+    case TEX_BLEND: return t->progression != TEX_BLEND_RAD;
+    default: return 0;
+  }
+}
+
+/* tex_eval at the n points (x[i], y[i], z[i]) into r[i], returning rgb[i]
+ * (the AVX2 kernels run: tex_stack_eval_n checked). */
+static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const float *z,
+                           unsigned seed, TexResult *r, int *rgb, int n)
+{
+  if (!tex_vectorised(tex)) {
+    for (int i = 0; i < n; i++) {
+      const float co[3] = {x[i], y[i], z[i]};
+      rgb[i] = tex_eval(tex, co, seed, &r[i]);
+    }
+    return;
+  }
+#ifdef TEX_SIMD_X86
+  _Alignas(32) float a[CHUNK], b[CHUNK], c[CHUNK];
+  for (int i = 0; i < n; i++) {
+    r[i].tin = r[i].tr = r[i].tg = r[i].tb = 0.0f;
+    r[i].ta = 1.0f;
+    rgb[i] = TEX_RESULT_INT;
+  }
+  switch (tex->type) {
+    case TEX_CLOUDS:
+      run_kernel(turbulence_avx2, tex, x, y, z, a, n);
+      if (tex->cloud_type == TEX_CLOUD_COLOR) {
+        /* R = tin, G at (y, x, z), B at (y, z, x); no BRICONT on the intensity */
+        run_kernel(turbulence_avx2, tex, y, x, z, b, n);
+        run_kernel(turbulence_avx2, tex, y, z, x, c, n);
+        for (int i = 0; i < n; i++) {
+          float col[3] = {a[i], b[i], c[i]};
+          tex_bricont_rgb(tex, col);
+          r[i].tin = a[i];
+          r[i].tr = col[0], r[i].tg = col[1], r[i].tb = col[2];
+          rgb[i] = TEX_RESULT_RGB;
+        }
+      }
+      else {
+        for (int i = 0; i < n; i++) r[i].tin = tex_bricont(tex, a[i]);
+      }
+      break;
+    case TEX_BLEND:
+      run_kernel(blend_avx2, tex, x, y, z, a, n);
+      for (int i = 0; i < n; i++) r[i].tin = tex_bricont(tex, a[i]);
+      break;
+    case TEX_MARBLE:
+      run_kernel(turbulence_avx2, tex, x, y, z, a, n);
+      for (int i = 0; i < n; i++) {
+        const float nn = 5.0f * (x[i] + y[i] + z[i]);
+        float mi = nn + tex->turbulence * a[i];
+        mi = wave(tex->wave, mi);
+        if (tex->marble_type == TEX_MARBLE_SHARP) mi = sqrtf(mi);
+        else if (tex->marble_type == TEX_MARBLE_SHARPER) mi = sqrtf(sqrtf(mi));
+        r[i].tin = tex_bricont(tex, mi);
+      }
+      break;
+    case TEX_WOOD:
+      run_kernel(noise_generic_avx2, tex, x, y, z, a, n);
+      for (int i = 0; i < n; i++) {
+        const float nn = tex->turbulence * a[i];
+        float w;
+        if (tex->wood_type == TEX_WOOD_BANDNOISE) w = wave(tex->wave, (x[i] + y[i] + z[i]) * 10.0f + nn);
+        else w = wave(tex->wave, sqrtf(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]) * 20.0f + nn);
+        r[i].tin = tex_bricont(tex, w);
+      }
+      break;
+    case TEX_STUCCI:
+      run_kernel(noise_generic_avx2, tex, x, y, z, a, n);
+      for (int i = 0; i < n; i++) {
+        float ofs = tex->turbulence * STUCCI_OFS_SCALE;
+        if (tex->stucci_type != TEX_STUCCI_PLASTIC) ofs *= (a[i] * a[i]);
+        c[i] = z[i] + ofs;
+      }
+      run_kernel(noise_generic_avx2, tex, x, y, c, b, n);
+      for (int i = 0; i < n; i++) {
+        float tin = b[i];
+        if (tex->stucci_type == TEX_STUCCI_WALLOUT) tin = 1.0f - tin;
+        if (tin < 0.0f) tin = 0.0f;
+        r[i].tin = tin; /* no BRICONT (texture_procedural.c) */
+      }
+      break;
+    default: break; /* not reached: tex_vectorised */
+  }
+  if (tex->use_ramp) {
+    for (int i = 0; i < n; i++) {
+      float col[4];
+      if (tex_colorband_eval(tex, r[i].tin, col)) {
+        r[i].tr = col[0], r[i].tg = col[1], r[i].tb = col[2], r[i].ta = col[3];
+        rgb[i] = TEX_RESULT_RGB;
+      }
+    }
+  }
+#endif
+}
+
+/* --------------------------------------------- the blend (texture_stack.c) */
+
+#define HSV_EPS 1e-20f
+
+static void rgb2hsv(const float c[3], float hsv[3])
+{
+  float r = c[0], g = c[1], b = c[2], k = 0.0f, t;
+  if (g < b) { t = g; g = b; b = t; k = -1.0f; }
+  float min_gb = b;
+  if (r < g) { t = r; r = g; g = t; k = -2.0f / 6.0f - k; min_gb = fminf(g, b); }
+  const float chroma = r - min_gb;
+  hsv[0] = fabsf(k + (g - b) / (6.0f * chroma + HSV_EPS));
+  hsv[1] = chroma / (r + HSV_EPS);
+  hsv[2] = r;
+}
+
+static inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+static void hsv2rgb(float h, float s, float v, float rgb[3])
+{
+  const float nr = clamp01(fabsf(h * 6.0f - 3.0f) - 1.0f);
+  const float ng = clamp01(2.0f - fabsf(h * 6.0f - 2.0f));
+  const float nb = clamp01(2.0f - fabsf(h * 6.0f - 4.0f));
+  rgb[0] = ((nr - 1.0f) * s + 1.0f) * v;
+  rgb[1] = ((ng - 1.0f) * s + 1.0f) * v;
+  rgb[2] = ((nb - 1.0f) * s + 1.0f) * v;
+}
+
+static void blend_rgb(int mode, float o[3], const float t[3], float fact, float facg)
+{
+  const float f = fact * facg;
+  const float fm = 1.0f - f, gm = 1.0f - facg;
+  float h[3], oh[3], tmp[3];
+  switch (mode) {
+    case MTEX_BLEND_MUL:
+      for (int i = 0; i < 3; i++) o[i] = (gm + f * t[i]) * o[i];
+      break;
+    case MTEX_BLEND_SCREEN:
+      for (int i = 0; i < 3; i++) o[i] = 1.0f - (gm + f * (1.0f - t[i])) * (1.0f - o[i]);
+      break;
+    case MTEX_BLEND_OVERLAY:
+      for (int i = 0; i < 3; i++)
+        o[i] = o[i] < 0.5f ? o[i] * (gm + 2.0f * f * t[i])
+                           : 1.0f - (gm + 2.0f * f * (1.0f - t[i])) * (1.0f - o[i]);
+      break;
+    case MTEX_BLEND_SUB:
+      for (int i = 0; i < 3; i++) o[i] -= f * t[i];
+      break;
+    case MTEX_BLEND_ADD:
+      for (int i = 0; i < 3; i++) o[i] += f * t[i];
+      break;
+    case MTEX_BLEND_DIV:
+      for (int i = 0; i < 3; i++)
+        if (t[i] != 0.0f) o[i] = fm * o[i] + f * o[i] / t[i];
+      break;
+    case MTEX_BLEND_DIFF:
+      for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * fabsf(t[i] - o[i]);
+      break;
+    case MTEX_BLEND_DARK:
+      for (int i = 0; i < 3; i++) {
+        const float c = f * t[i];
+        if (c < o[i]) o[i] = c;
+      }
+      break;
+    case MTEX_BLEND_LIGHT:
+      for (int i = 0; i < 3; i++) {
+        const float c = f * t[i];
+        if (c > o[i]) o[i] = c;
+      }
+      break;
+    case MTEX_BLEND_HUE:
+      rgb2hsv(t, h);
+      if (h[1] != 0.0f) {
+        rgb2hsv(o, oh);
+        hsv2rgb(h[0], oh[1], oh[2], tmp);
+        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
+      }
+      break;
+    case MTEX_BLEND_SAT:
+      rgb2hsv(o, oh);
+      if (oh[1] != 0.0f) {
+        rgb2hsv(t, h);
+        hsv2rgb(oh[0], fm * oh[1] + f * h[1], oh[2], o);
+      }
+      break;
+    case MTEX_BLEND_VAL:
+      rgb2hsv(o, oh);
+      rgb2hsv(t, h);
+      hsv2rgb(oh[0], oh[1], fm * oh[2] + f * h[2], o);
+      break;
+    case MTEX_BLEND_COLOR:
+      rgb2hsv(t, h);
+      if (h[1] != 0.0f) {
+        rgb2hsv(o, oh);
+        hsv2rgb(h[0], h[1], oh[2], tmp);
+        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
+      }
+      break;
+    case MTEX_BLEND_MIX:
+    default:
+      for (int i = 0; i < 3; i++) o[i] = f * t[i] + fm * o[i];
+      break;
+  }
+}
+
+static float blend_value(int mode, float tex, float out, float fact, float facg)
+{
+  const int flip = facg < 0.0f;
+  facg = fabsf(facg);
+  float f = fact * facg, fm = 1.0f - f, c;
+  if (flip) {
+    c = f;
+    f = fm;
+    fm = c;
+  }
+  const float gm = 1.0f - facg;
+  switch (mode) {
+    case MTEX_BLEND_MUL: return (gm + f * tex) * out;
+    case MTEX_BLEND_SCREEN: return 1.0f - (gm + f * (1.0f - tex)) * (1.0f - out);
+    case MTEX_BLEND_OVERLAY:
+      return out < 0.5f ? out * (gm + 2.0f * f * tex)
+                        : 1.0f - (gm + 2.0f * f * (1.0f - tex)) * (1.0f - out);
+    case MTEX_BLEND_SUB: return out - f * tex;
+    case MTEX_BLEND_ADD: return out + f * tex;
+    case MTEX_BLEND_DIV: return tex != 0.0f ? fm * out + f * out / tex : out;
+    case MTEX_BLEND_DIFF: return fm * out + f * fabsf(tex - out);
+    case MTEX_BLEND_DARK: c = f * tex; return c < out ? c : out;
+    case MTEX_BLEND_LIGHT: c = f * tex; return c > out ? c : out;
+    case MTEX_BLEND_HUE:
+    case MTEX_BLEND_SAT:
+    case MTEX_BLEND_COLOR: return out;
+    case MTEX_BLEND_VAL:
+    case MTEX_BLEND_MIX:
+    default: return f * tex + fm * out;
+  }
+}
+
+#define HARD_SCALE 128.0f
+#define HARD_MIN 1.0f
+#define HARD_MAX 511.0f
+
+/* tex_stack_eval's body after tex_eval, for one point. */
+static void slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexChannels *ch)
+{
+  if (rgb && s->no_rgb) {
+    r.tin = 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
+    rgb = 0;
+  }
+  if (s->neg) {
+    if (rgb) {
+      r.tr = 1.0f - r.tr;
+      r.tg = 1.0f - r.tg;
+      r.tb = 1.0f - r.tb;
+    }
+    r.tin = 1.0f - r.tin;
+  }
+  const float S = *stencil;
+  if (s->stencil) *stencil *= rgb ? r.ta : r.tin;
+  if (s->colfac != 0.0f) {
+    const float slotcol[3] = {s->color[0], s->color[1], s->color[2]};
+    const float tcol[3] = {r.tr, r.tg, r.tb};
+    blend_rgb(s->blend, ch->col, rgb ? tcol : slotcol, rgb ? r.ta : r.tin, fabsf(s->colfac) * S);
+  }
+  float t = r.tin;
+  if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
+  if (s->alphafac != 0.0f)
+    ch->alpha = clamp01(blend_value(s->blend, s->def_var, ch->alpha, t, s->alphafac * S));
+  if (s->emitfac != 0.0f) {
+    ch->emit = blend_value(s->blend, s->def_var, ch->emit, t, s->emitfac * S);
+    if (ch->emit < 0.0f) ch->emit = 0.0f;
+  }
+  if (s->reffac != 0.0f) {
+    ch->ref = blend_value(s->blend, s->def_var, ch->ref, t, s->reffac * S);
+    if (ch->ref < 0.0f) ch->ref = 0.0f;
+  }
+  if (s->specfac != 0.0f) {
+    ch->spec = blend_value(s->blend, s->def_var, ch->spec, t, s->specfac * S);
+    if (ch->spec < 0.0f) ch->spec = 0.0f;
+  }
+  if (s->ambfac != 0.0f)
+    ch->amb = clamp01(blend_value(s->blend, s->def_var, ch->amb, t, s->ambfac * S));
+  if (s->hardfac != 0.0f) {
+    float h = HARD_SCALE * blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
+                                       s->hardfac * S);
+    ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)(int)h);
+  }
+}
+
+/* ------------------------------------------------------------ the stack */
+
+static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
+{
+  float stencil[CHUNK];
+  float tv[3][CHUNK];
+  TexResult r[CHUNK];
+  int rgb[CHUNK];
+  for (int i = 0; i < n; i++) stencil[i] = 1.0f;
+  for (int si = 0; si < st->len; si++) {
+    const TexSlot *s = &st->slots[si];
+    for (int i = 0; i < n; i++) {
+      const TexInput *p = &in[i];
+      float co[3];
+      switch (s->texco) {
+        case TEXCO_GLOBAL: co[0] = p->glob[0], co[1] = p->glob[1], co[2] = p->glob[2]; break;
+        case TEXCO_OBJECT: mat4_mul_point(co, s->imat, p->glob); break;
+        case TEXCO_UV:
+          co[0] = 2.0f * p->uv[0] - 1.0f, co[1] = 2.0f * p->uv[1] - 1.0f, co[2] = 0.0f;
+          break;
+        case TEXCO_NORMAL:
+          co[0] = p->normal[0], co[1] = p->normal[1], co[2] = p->normal[2];
+          break;
+        case TEXCO_WINDOW: co[0] = p->window[0], co[1] = p->window[1], co[2] = 0.0f; break;
+        case TEXCO_ORCO:
+        default: co[0] = p->orco[0], co[1] = p->orco[1], co[2] = p->orco[2]; break;
+      }
+      for (int k = 0; k < 3; k++)
+        tv[k][i] = s->size[k] * ((s->proj[k] ? co[s->proj[k] - 1] : 0.0f) + s->ofs[k]);
+    }
+    tex_eval_batch(&s->tex, tv[0], tv[1], tv[2], s->seed, r, rgb, n);
+    for (int i = 0; i < n; i++) slot_blend(s, r[i], rgb[i], &stencil[i], &ch[i]);
+  }
+}
+
+/* Below this many points the vector kernels cost more than they save (most
+ * lanes idle; tests/c/test_texture_simd.c --bench, measured with the kernels
+ * run at 3 points: 0.6-1.05x the scalar rate; at 4 points 0.8-1.5x, above 1 but
+ * for Blend alone): the points go through tex_stack_eval one by one. */
+#define SIMD_MIN_POINTS 4
+
+void tex_stack_eval_n(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
+{
+  if (!st || n <= 0) return;
+  if (n < SIMD_MIN_POINTS || tex_simd_mode() != TEX_SIMD_AVX2) {
+    /* the portable fallback: no kernels, nothing to gain from the batch */
+    for (int i = 0; i < n; i++) tex_stack_eval(st, &in[i], &ch[i]);
+    return;
+  }
+  for (int b = 0; b < n; b += CHUNK) stack_chunk(st, in + b, ch + b, n - b < CHUNK ? n - b : CHUNK);
+}
