@@ -457,50 +457,77 @@ typedef struct MediumPoint {
   float amb, emit;  /* Amb and Emit channels */
 } MediumPoint;
 
-static void medium_at(ShadeInput *shi, const CloudSlot *s, const double p[3], int shadow,
-                      MediumPoint *r)
+/* Cells a march queues before evaluating their media together
+ * (tex_stack_eval_n: SIMD across the cells, two AVX2 vectors); then it
+ * composites them one by one exactly as before.  A march that stops inside a
+ * batch (depth cutoff, shadow optical depth) has evaluated the rest for
+ * nothing: 0.7 % more evaluations on demo_clouds, none on demo_smoke; starting
+ * with batches of 4 or 8 and doubling measured no faster (docs/benchmarks.md
+ * "Vectorised stack"). */
+#define CLOUD_BATCH 16
+
+/* medium_at for the n <= CLOUD_BATCH points p[c] into r[c]: the same values,
+ * the points not provably empty evaluated in one tex_stack_eval_n. */
+static void medium_at_n(ShadeInput *shi, const CloudSlot *s, const double (*p)[3], int n,
+                        int shadow, MediumPoint *r)
 {
   const Material *ma = s->mr->ma;
   const float dens = shadow ? ma->shad_density : ma->density;
   if (s->mr->stack == NULL) {
-    r->sigma = dens * clamp01(ma->alpha);
-    for (int k = 0; k < 3; k++) r->col[k] = ma->color[k];
-    r->amb = ma->amb;
-    r->emit = ma->emit;
+    for (int c = 0; c < n; c++) {
+      r[c].sigma = dens * clamp01(ma->alpha);
+      for (int k = 0; k < 3; k++) r[c].col[k] = ma->color[k];
+      r[c].amb = ma->amb;
+      r[c].emit = ma->emit;
+    }
     return;
   }
   const CloudObject *co = &shi->re->clouds->objects[s->cloud];
-  if (empty_at(co, s->mr, p)) {
-    /* the stack's Alpha is provably 0 here: the same zero, no evaluation */
-    r->sigma = 0.0f;
-    for (int k = 0; k < 3; k++) r->col[k] = 0.0f;
-    r->amb = r->emit = 0.0f;
-    shi->stats.samples_proven_empty++;
-    return;
+  TexInput in[CLOUD_BATCH];
+  TexChannels ch[CLOUD_BATCH];
+  int at[CLOUD_BATCH], m = 0; /* the points evaluated, in[j] for p[at[j]] */
+  for (int c = 0; c < n; c++) {
+    if (empty_at(co, s->mr, p[c])) {
+      /* the stack's Alpha is provably 0 here: the same zero, no evaluation */
+      r[c].sigma = 0.0f;
+      for (int k = 0; k < 3; k++) r[c].col[k] = 0.0f;
+      r[c].amb = r[c].emit = 0.0f;
+      shi->stats.samples_proven_empty++;
+      continue;
+    }
+    for (int i = 0; i < 3; i++) {
+      in[m].glob[i] = (float)p[c][i];
+      in[m].orco[i] = (float)(co->orco[i][0] * p[c][0] + co->orco[i][1] * p[c][1] +
+                              co->orco[i][2] * p[c][2] + co->orco[i][3]);
+      in[m].normal[i] = 0.0f; /* media have no normal, UV or window position */
+    }
+    in[m].uv[0] = in[m].uv[1] = in[m].window[0] = in[m].window[1] = 0.0f;
+    for (int k = 0; k < 3; k++) ch[m].col[k] = ma->color[k];
+    ch[m].alpha = ma->alpha;
+    ch[m].emit = ma->emit;
+    ch[m].ref = ma->ref;
+    ch[m].spec = ma->spec;
+    ch[m].hard = (float)ma->hard;
+    ch[m].amb = ma->amb;
+    at[m++] = c;
   }
-  TexInput in;
-  for (int i = 0; i < 3; i++) {
-    in.glob[i] = (float)p[i];
-    in.orco[i] = (float)(co->orco[i][0] * p[0] + co->orco[i][1] * p[1] +
-                         co->orco[i][2] * p[2] + co->orco[i][3]);
-    in.normal[i] = 0.0f; /* media have no normal, UV or window position */
+  if (m == 0) return;
+  tex_stack_eval_n(s->mr->stack, in, ch, m); /* as m calls of tex_stack_eval, bit for bit */
+  shi->stats.texture_evals += (uint64_t)m;
+  for (int j = 0; j < m; j++) {
+    MediumPoint *q = &r[at[j]];
+    const float a = clamp01(ch[j].alpha);
+    q->sigma = isfinite(a) ? dens * a : 0.0f;
+    for (int k = 0; k < 3; k++) q->col[k] = ch[j].col[k] > 0.0f ? ch[j].col[k] : 0.0f;
+    q->amb = ch[j].amb;
+    q->emit = ch[j].emit > 0.0f ? ch[j].emit : 0.0f;
   }
-  in.uv[0] = in.uv[1] = in.window[0] = in.window[1] = 0.0f;
-  TexChannels ch;
-  for (int k = 0; k < 3; k++) ch.col[k] = ma->color[k];
-  ch.alpha = ma->alpha;
-  ch.emit = ma->emit;
-  ch.ref = ma->ref;
-  ch.spec = ma->spec;
-  ch.hard = (float)ma->hard;
-  ch.amb = ma->amb;
-  tex_stack_eval(s->mr->stack, &in, &ch);
-  shi->stats.texture_evals++;
-  const float a = clamp01(ch.alpha);
-  r->sigma = isfinite(a) ? dens * a : 0.0f;
-  for (int k = 0; k < 3; k++) r->col[k] = ch.col[k] > 0.0f ? ch.col[k] : 0.0f;
-  r->amb = ch.amb;
-  r->emit = ch.emit > 0.0f ? ch.emit : 0.0f;
+}
+
+static void medium_at(ShadeInput *shi, const CloudSlot *s, const double p[3], int shadow,
+                      MediumPoint *r)
+{
+  medium_at_n(shi, s, (const double(*)[3])p, 1, shadow, r);
 }
 
 /* The slots' media at one sample, mixed by density (overlapping clouds sum
@@ -561,10 +588,12 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
   }
 }
 
-/* One march sample: the media of every open slot at p, composited over a
- * cell of length len.  Returns 0 when the transmittance fell below t_stop. */
+/* One march sample: the media of every open slot at p (slot i's in med[i][c]),
+ * composited over a cell of length len.  Returns 0 when the transmittance fell
+ * below t_stop. */
 static int march_sample(ShadeInput *shi, const CloudSlots *sl, const double p[3], double len,
-                        float t_stop, CloudAccum *acc)
+                        float t_stop, CloudAccum *acc, const MediumPoint (*med)[CLOUD_BATCH],
+                        int c)
 {
   const RE_Render *re = shi->re;
   SampleMix mx;
@@ -573,7 +602,7 @@ static int march_sample(ShadeInput *shi, const CloudSlots *sl, const double p[3]
   mx.receiver = 0;
   mx.isotropic = 1;
   for (int i = 0; i < sl->n; i++) {
-    medium_at(shi, &sl->s[i], p, 0, &mx.m[i]);
+    mx.m[i] = med[i][c];
     mx.sigma += mx.m[i].sigma;
     if (mx.m[i].sigma > mx.m[mx.receiver].sigma) mx.receiver = i;
     if (sl->s[i].mr->ma->phase != MA_PHASE_ISOTROPIC) mx.isotropic = 0;
@@ -645,14 +674,36 @@ typedef struct MarchCtx {
   const CloudSlots *sl;
   CloudAccum *acc;
   float t_stop;
+  int n; /* cells queued */
+  double t[CLOUD_BATCH], len[CLOUD_BATCH];
 } MarchCtx;
+
+/* The queued cells: every slot's media at all of them, then the samples in order. */
+static int march_flush(MarchCtx *m)
+{
+  const int n = m->n;
+  m->n = 0;
+  const float *o = m->shi->orig, *d = m->shi->view;
+  double p[CLOUD_BATCH][3];
+  MediumPoint med[CLOUD_MAX_SLOTS][CLOUD_BATCH];
+  for (int c = 0; c < n; c++) {
+    for (int k = 0; k < 3; k++) p[c][k] = o[k] + m->t[c] * d[k];
+  }
+  for (int i = 0; i < m->sl->n; i++) medium_at_n(m->shi, &m->sl->s[i], p, n, 0, med[i]);
+  for (int c = 0; c < n; c++) {
+    if (!march_sample(m->shi, m->sl, p[c], m->len[c], m->t_stop, m->acc,
+                      (const MediumPoint(*)[CLOUD_BATCH])med, c))
+      return 0;
+  }
+  return 1;
+}
 
 static int march_cell(void *user, double t, double len)
 {
   MarchCtx *m = user;
-  const float *o = m->shi->orig, *d = m->shi->view;
-  const double p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
-  return march_sample(m->shi, m->sl, p, len, m->t_stop, m->acc);
+  m->t[m->n] = t;
+  m->len[m->n++] = len;
+  return m->n < CLOUD_BATCH ? 1 : march_flush(m);
 }
 
 int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,
@@ -671,9 +722,10 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
     if (tend > ta) {
       shi->stats.cloud_segments++;
       const MaterialRen *mr = sl->s[fine].mr;
-      MarchCtx m = {shi, sl, acc, stop};
+      MarchCtx m = {shi, sl, acc, stop, 0, {0}, {0}};
       if (!grid_cells(mr->samp_step, grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend,
-                      march_cell, &m))
+                      march_cell, &m) ||
+          !march_flush(&m))
         return 0;
     }
     for (int i = sl->n - 1; i >= 0; i--) {
@@ -692,22 +744,39 @@ typedef struct ShadowCtx {
   CloudSlot slot;
   const float *orig, *dir;
   double tau; /* optical depth so far */
+  int n;      /* cells queued (as MarchCtx) */
+  double t[CLOUD_BATCH], len[CLOUD_BATCH];
 } ShadowCtx;
 
 /* Transmittance below this is no light at all: the march stops
  * (exp(-16) ~ 1e-7, under half a step of a 16-bit channel). */
 #define CLOUD_SHADOW_TAU_MAX 16.0
 
+/* The queued cells' media at once, then their optical depths in order. */
+static int shadow_flush(ShadowCtx *s)
+{
+  const int n = s->n;
+  s->n = 0;
+  double p[CLOUD_BATCH][3];
+  MediumPoint m[CLOUD_BATCH];
+  for (int c = 0; c < n; c++) {
+    for (int k = 0; k < 3; k++) p[c][k] = s->orig[k] + s->t[c] * s->dir[k];
+  }
+  medium_at_n(s->shi, &s->slot, p, n, 1, m);
+  for (int c = 0; c < n; c++) {
+    s->shi->stats.shadow_march_samples++;
+    s->tau += (double)m[c].sigma * s->len[c];
+    if (!(s->tau < CLOUD_SHADOW_TAU_MAX)) return 0;
+  }
+  return 1;
+}
+
 static int shadow_cell(void *user, double t, double len)
 {
   ShadowCtx *s = user;
-  const double p[3] = {s->orig[0] + t * s->dir[0], s->orig[1] + t * s->dir[1],
-                       s->orig[2] + t * s->dir[2]};
-  MediumPoint m;
-  medium_at(s->shi, &s->slot, p, 1, &m);
-  s->shi->stats.shadow_march_samples++;
-  s->tau += (double)m.sigma * len;
-  return s->tau < CLOUD_SHADOW_TAU_MAX;
+  s->t[s->n] = t;
+  s->len[s->n++] = len;
+  return s->n < CLOUD_BATCH ? 1 : shadow_flush(s);
 }
 
 void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *mr,
@@ -726,9 +795,10 @@ void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *m
     tau = (double)ma->shad_density * clamp01(ma->alpha) * (tb - ta);
   }
   else {
-    ShadowCtx s = {shi, {cloud, mr, ta, tlim}, orig, dir, 0.0};
-    grid_cells(mr->shad_step, grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta, tb,
-               shadow_cell, &s);
+    ShadowCtx s = {shi, {cloud, mr, ta, tlim}, orig, dir, 0.0, 0, {0}, {0}};
+    if (grid_cells(mr->shad_step, grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta, tb,
+                   shadow_cell, &s))
+      shadow_flush(&s);
     tau = s.tau;
   }
   const float f = (float)exp(-tau);
