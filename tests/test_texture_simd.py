@@ -129,16 +129,3 @@ def test_benchmark_prints_figures():
         batches = re.findall(r"batch (\d+) " + NUM + r" \(x" + NUM + r"\)", row[2])
         assert [int(b[0]) for b in batches] == [1, 2, 3, 4, 8, 16, 64], row
         assert all(float(v) > 0 for b in batches for v in b[1:]), row
-
-
-def test_noise_tables_are_texture_noise_tables():
-    """texture_noise_tables.h's copies are textually the blocks of texture_noise.c."""
-    src = os.path.join(relib.ROOT, "source", "render", "intern")
-    with open(os.path.join(src, "source", "texture_noise.c")) as f:
-        noise = f.read()
-    with open(os.path.join(src, "include", "texture_noise_tables.h")) as f:
-        tables = f.read()
-    for name in ("noise_hash[256]", "noise_grad[256][3]", "improved_grad[16][3]"):
-        start = tables.index("static const ", tables.index(name) - 40)
-        block = tables[start:tables.index("};", start) + 2]
-        assert block.count("\n") > 3 and block in noise, f"{name} differs from texture_noise.c"

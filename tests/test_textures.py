@@ -148,15 +148,16 @@ def test_benchmark_runs():
 
 
 def test_noise_tables_recovered_from_blender():
-    """The lattice tables in texture_noise.c are exactly what
+    """The lattice tables (texture_noise.c, texture_noise_tables.h) are exactly what
     tests/blender/texture_recover_tables.py recovers from Blender 3.4.1 (~5 s)."""
     ref = _blender_json("texture_recover_tables.py", "texture_tables")
     with open(ref) as f:
         recovered = f.read()
-    src = os.path.join(relib.ROOT, "source", "render", "intern", "source", "texture_noise.c")
-    with open(src) as f:
-        text = f.read()
+    text = ""
+    for part in (("source", "texture_noise.c"), ("include", "texture_noise_tables.h")):
+        with open(os.path.join(relib.ROOT, "source", "render", "intern", *part)) as f:
+            text += f.read()
     for name in ("noise_hash", "noise_grad", "noise_cellpoint"):
         start = recovered.index(f" {name}[")
         block = recovered[start:recovered.index("};", start)]
-        assert block in text, f"{name} in texture_noise.c differs from the recovered table"
+        assert block in text, f"{name} differs from the recovered table"

@@ -271,7 +271,7 @@ static RE_Scene *surface_scene(int w, int h, int with_cloud, int use_clouds)
   translation(m, 0.0f, 0.0f, 0.0f);
   add_object(sc, "Plane", "Plane", "Surface", m);
   for (int i = 0; i < 5; i++) {
-    char name[16];
+    char name[24];
     snprintf(name, sizeof(name), "Sphere%d", i);
     translation(m, -2.0f + 1.0f * i, 0.6f * (i % 2), 0.5f);
     add_object(sc, name, "Sphere", "Surface", m);

@@ -68,6 +68,10 @@ enum { TEX_RESULT_INT = 0, TEX_RESULT_RGB = 1 };
  * point and the seed, so renders are reproducible). */
 int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 
+/* Wood and Marble wave of shape TEX_WAVE_* (sine 0.5 + 0.5 sin a, saw,
+ * triangle) at a, 0..1. */
+float tex_wave(int shape, float a);
+
 /* BRICONT on the intensity: (tin - 0.5) * contrast + bright - 0.5, clamped to
  * 0..1 when use_clamp. */
 float tex_bricont(const Tex *tex, float tin);

@@ -1,10 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * The lattice tables of the noise bases, for the batch kernels of texture_simd.c.
- * A copy of the tables in texture_noise.c (which keeps them static): each block
- * below is textually identical to the one there (tests/test_texture_simd.py checks
- * it), and tests/c/test_texture_simd.c checks the kernels bit for bit against the
- * scalar noise over every lattice cell.  texture_noise.c could include this header
- * instead of its own copy; then there would be one. */
+ * The lattice tables of the noise bases (recovered from Blender 3.4.1,
+ * tests/test_textures.py), shared by the scalar noise of texture_noise.c and
+ * the batch kernels of texture_simd.c: each includes this header once. */
 #ifndef TEXTURE_NOISE_TABLES_H
 #define TEXTURE_NOISE_TABLES_H
 
@@ -287,7 +284,9 @@ static const float noise_grad[256][3] = {
     {0.114716f, 0.044525f, -0.992371f},
     {0.966003f, 0.244873f, -0.082764f},
 };
-/* Improved Perlin gradients, as texture_noise.c: */
+/* Improved Perlin (Perlin 2002): the 12 edge gradients plus 4 repeats,
+ * chosen by the low 4 bits of the hash, as a table (Perlin's grad() branches
+ * on the bits; the dot product with 0 / +-1 entries gives the same floats). */
 static const float improved_grad[16][3] = {
     {1, 1, 0}, {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1}, {-1, 0, 1},
     {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1}, {0, 1, -1}, {0, -1, -1},

@@ -25,6 +25,15 @@ struct TexStack {
   TexSlot slots[];
 };
 
+/* Texture coordinates of slot s at point in (the slot's mapping: coordinates,
+ * projection, ofs, size): texvec = size * (co[proj] + ofs). */
+void tex_slot_coords(const TexSlot *s, const TexInput *in, float r_tv[3]);
+/* Blend slot s's texture result r (rgb: r's colour is meaningful) into ch,
+ * with the running stencil (No RGB, Neg, Stencil, the Map To channels and
+ * their blend modes, texture_stack.c's header).  tex_stack_eval is
+ * tex_slot_coords, tex_eval and this, slot after slot. */
+void tex_slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexChannels *ch);
+
 /* Slot i (0 <= i < tex_stack_len(st)) of a compiled stack. */
 static inline const TexSlot *tex_stack_slot(const TexStack *st, int i) { return &st->slots[i]; }
 

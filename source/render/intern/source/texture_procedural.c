@@ -22,7 +22,7 @@ static float wave_tri(float a)
   const float b = TWO_PI, rmax = 1.0f;
   return rmax - 2.0f * fabsf(floorf((a * (1.0f / b)) + 0.5f) - (a * (1.0f / b)));
 }
-static float wave(int shape, float a)
+float tex_wave(int shape, float a)
 {
   switch (shape) {
     case TEX_WAVE_SAW: return wave_saw(a);
@@ -95,19 +95,19 @@ static float wood_int(const Tex *tex, const float v[3])
 {
   const float x = v[0], y = v[1], z = v[2];
   switch (tex->wood_type) {
-    case TEX_WOOD_RINGS: return wave(tex->wave, sqrtf(x * x + y * y + z * z) * 20.0f);
+    case TEX_WOOD_RINGS: return tex_wave(tex->wave, sqrtf(x * x + y * y + z * z) * 20.0f);
     case TEX_WOOD_BANDNOISE: {
       const float n = tex->turbulence * tex_noise_generic(tex->noise_size, x, y, z,
                                                           tex->noise_hard, tex->noise_basis);
-      return wave(tex->wave, (x + y + z) * 10.0f + n);
+      return tex_wave(tex->wave, (x + y + z) * 10.0f + n);
     }
     case TEX_WOOD_RINGNOISE: {
       const float n = tex->turbulence * tex_noise_generic(tex->noise_size, x, y, z,
                                                           tex->noise_hard, tex->noise_basis);
-      return wave(tex->wave, sqrtf(x * x + y * y + z * z) * 20.0f + n);
+      return tex_wave(tex->wave, sqrtf(x * x + y * y + z * z) * 20.0f + n);
     }
     case TEX_WOOD_BANDS:
-    default: return wave(tex->wave, (x + y + z) * 10.0f);
+    default: return tex_wave(tex->wave, (x + y + z) * 10.0f);
   }
 }
 
@@ -117,7 +117,7 @@ static float marble_int(const Tex *tex, const float v[3])
   float mi = n + tex->turbulence * tex_turbulence(tex->noise_size, v[0], v[1], v[2],
                                                   tex->noise_depth, tex->noise_hard,
                                                   tex->noise_basis);
-  mi = wave(tex->wave, mi);
+  mi = tex_wave(tex->wave, mi);
   if (tex->marble_type == TEX_MARBLE_SHARP) mi = sqrtf(mi);
   else if (tex->marble_type == TEX_MARBLE_SHARPER) mi = sqrtf(sqrtf(mi));
   return mi;

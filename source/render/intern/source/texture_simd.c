@@ -472,32 +472,6 @@ void tex_noise_generic_n(const Tex *tex, const float *x, const float *y, const f
 
 /* ------------------------------------------------- scalar type tails */
 
-/* texture_procedural.c's waves. */
-#define TWO_PI 6.28318530717958647692f
-
-static float wave_sin(float a) { return 0.5f + 0.5f * sinf(a); }
-static float wave_saw(float a)
-{
-  const float b = TWO_PI;
-  const int n = (int)(a / b);
-  a -= (float)n * b;
-  if (a < 0.0f) a += b;
-  return a / b;
-}
-static float wave_tri(float a)
-{
-  const float b = TWO_PI, rmax = 1.0f;
-  return rmax - 2.0f * fabsf(floorf((a * (1.0f / b)) + 0.5f) - (a * (1.0f / b)));
-}
-static float wave(int shape, float a)
-{
-  switch (shape) {
-    case TEX_WAVE_SAW: return wave_saw(a);
-    case TEX_WAVE_TRI: return wave_tri(a);
-    default: return wave_sin(a);
-  }
-}
-
 /* Stucci: offset of the second noise sample per unit of turbulence (texture_procedural.c). */
 #define STUCCI_OFS_SCALE (1.0f / 200.0f)
 
@@ -563,7 +537,7 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
       for (int i = 0; i < n; i++) {
         const float nn = 5.0f * (x[i] + y[i] + z[i]);
         float mi = nn + tex->turbulence * a[i];
-        mi = wave(tex->wave, mi);
+        mi = tex_wave(tex->wave, mi);
         if (tex->marble_type == TEX_MARBLE_SHARP) mi = sqrtf(mi);
         else if (tex->marble_type == TEX_MARBLE_SHARPER) mi = sqrtf(sqrtf(mi));
         r[i].tin = tex_bricont(tex, mi);
@@ -574,8 +548,8 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
       for (int i = 0; i < n; i++) {
         const float nn = tex->turbulence * a[i];
         float w;
-        if (tex->wood_type == TEX_WOOD_BANDNOISE) w = wave(tex->wave, (x[i] + y[i] + z[i]) * 10.0f + nn);
-        else w = wave(tex->wave, sqrtf(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]) * 20.0f + nn);
+        if (tex->wood_type == TEX_WOOD_BANDNOISE) w = tex_wave(tex->wave, (x[i] + y[i] + z[i]) * 10.0f + nn);
+        else w = tex_wave(tex->wave, sqrtf(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]) * 20.0f + nn);
         r[i].tin = tex_bricont(tex, w);
       }
       break;
@@ -608,196 +582,6 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
 #endif
 }
 
-/* --------------------------------------------- the blend (texture_stack.c) */
-
-#define HSV_EPS 1e-20f
-
-static void rgb2hsv(const float c[3], float hsv[3])
-{
-  float r = c[0], g = c[1], b = c[2], k = 0.0f, t;
-  if (g < b) { t = g; g = b; b = t; k = -1.0f; }
-  float min_gb = b;
-  if (r < g) { t = r; r = g; g = t; k = -2.0f / 6.0f - k; min_gb = fminf(g, b); }
-  const float chroma = r - min_gb;
-  hsv[0] = fabsf(k + (g - b) / (6.0f * chroma + HSV_EPS));
-  hsv[1] = chroma / (r + HSV_EPS);
-  hsv[2] = r;
-}
-
-static inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
-
-static void hsv2rgb(float h, float s, float v, float rgb[3])
-{
-  const float nr = clamp01(fabsf(h * 6.0f - 3.0f) - 1.0f);
-  const float ng = clamp01(2.0f - fabsf(h * 6.0f - 2.0f));
-  const float nb = clamp01(2.0f - fabsf(h * 6.0f - 4.0f));
-  rgb[0] = ((nr - 1.0f) * s + 1.0f) * v;
-  rgb[1] = ((ng - 1.0f) * s + 1.0f) * v;
-  rgb[2] = ((nb - 1.0f) * s + 1.0f) * v;
-}
-
-static void blend_rgb(int mode, float o[3], const float t[3], float fact, float facg)
-{
-  const float f = fact * facg;
-  const float fm = 1.0f - f, gm = 1.0f - facg;
-  float h[3], oh[3], tmp[3];
-  switch (mode) {
-    case MTEX_BLEND_MUL:
-      for (int i = 0; i < 3; i++) o[i] = (gm + f * t[i]) * o[i];
-      break;
-    case MTEX_BLEND_SCREEN:
-      for (int i = 0; i < 3; i++) o[i] = 1.0f - (gm + f * (1.0f - t[i])) * (1.0f - o[i]);
-      break;
-    case MTEX_BLEND_OVERLAY:
-      for (int i = 0; i < 3; i++)
-        o[i] = o[i] < 0.5f ? o[i] * (gm + 2.0f * f * t[i])
-                           : 1.0f - (gm + 2.0f * f * (1.0f - t[i])) * (1.0f - o[i]);
-      break;
-    case MTEX_BLEND_SUB:
-      for (int i = 0; i < 3; i++) o[i] -= f * t[i];
-      break;
-    case MTEX_BLEND_ADD:
-      for (int i = 0; i < 3; i++) o[i] += f * t[i];
-      break;
-    case MTEX_BLEND_DIV:
-      for (int i = 0; i < 3; i++)
-        if (t[i] != 0.0f) o[i] = fm * o[i] + f * o[i] / t[i];
-      break;
-    case MTEX_BLEND_DIFF:
-      for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * fabsf(t[i] - o[i]);
-      break;
-    case MTEX_BLEND_DARK:
-      for (int i = 0; i < 3; i++) {
-        const float c = f * t[i];
-        if (c < o[i]) o[i] = c;
-      }
-      break;
-    case MTEX_BLEND_LIGHT:
-      for (int i = 0; i < 3; i++) {
-        const float c = f * t[i];
-        if (c > o[i]) o[i] = c;
-      }
-      break;
-    case MTEX_BLEND_HUE:
-      rgb2hsv(t, h);
-      if (h[1] != 0.0f) {
-        rgb2hsv(o, oh);
-        hsv2rgb(h[0], oh[1], oh[2], tmp);
-        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
-      }
-      break;
-    case MTEX_BLEND_SAT:
-      rgb2hsv(o, oh);
-      if (oh[1] != 0.0f) {
-        rgb2hsv(t, h);
-        hsv2rgb(oh[0], fm * oh[1] + f * h[1], oh[2], o);
-      }
-      break;
-    case MTEX_BLEND_VAL:
-      rgb2hsv(o, oh);
-      rgb2hsv(t, h);
-      hsv2rgb(oh[0], oh[1], fm * oh[2] + f * h[2], o);
-      break;
-    case MTEX_BLEND_COLOR:
-      rgb2hsv(t, h);
-      if (h[1] != 0.0f) {
-        rgb2hsv(o, oh);
-        hsv2rgb(h[0], h[1], oh[2], tmp);
-        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
-      }
-      break;
-    case MTEX_BLEND_MIX:
-    default:
-      for (int i = 0; i < 3; i++) o[i] = f * t[i] + fm * o[i];
-      break;
-  }
-}
-
-static float blend_value(int mode, float tex, float out, float fact, float facg)
-{
-  const int flip = facg < 0.0f;
-  facg = fabsf(facg);
-  float f = fact * facg, fm = 1.0f - f, c;
-  if (flip) {
-    c = f;
-    f = fm;
-    fm = c;
-  }
-  const float gm = 1.0f - facg;
-  switch (mode) {
-    case MTEX_BLEND_MUL: return (gm + f * tex) * out;
-    case MTEX_BLEND_SCREEN: return 1.0f - (gm + f * (1.0f - tex)) * (1.0f - out);
-    case MTEX_BLEND_OVERLAY:
-      return out < 0.5f ? out * (gm + 2.0f * f * tex)
-                        : 1.0f - (gm + 2.0f * f * (1.0f - tex)) * (1.0f - out);
-    case MTEX_BLEND_SUB: return out - f * tex;
-    case MTEX_BLEND_ADD: return out + f * tex;
-    case MTEX_BLEND_DIV: return tex != 0.0f ? fm * out + f * out / tex : out;
-    case MTEX_BLEND_DIFF: return fm * out + f * fabsf(tex - out);
-    case MTEX_BLEND_DARK: c = f * tex; return c < out ? c : out;
-    case MTEX_BLEND_LIGHT: c = f * tex; return c > out ? c : out;
-    case MTEX_BLEND_HUE:
-    case MTEX_BLEND_SAT:
-    case MTEX_BLEND_COLOR: return out;
-    case MTEX_BLEND_VAL:
-    case MTEX_BLEND_MIX:
-    default: return f * tex + fm * out;
-  }
-}
-
-#define HARD_SCALE 128.0f
-#define HARD_MIN 1.0f
-#define HARD_MAX 511.0f
-
-/* tex_stack_eval's body after tex_eval, for one point. */
-static void slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexChannels *ch)
-{
-  if (rgb && s->no_rgb) {
-    r.tin = 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
-    rgb = 0;
-  }
-  if (s->neg) {
-    if (rgb) {
-      r.tr = 1.0f - r.tr;
-      r.tg = 1.0f - r.tg;
-      r.tb = 1.0f - r.tb;
-    }
-    r.tin = 1.0f - r.tin;
-  }
-  const float S = *stencil;
-  if (s->stencil) *stencil *= rgb ? r.ta : r.tin;
-  if (s->colfac != 0.0f) {
-    const float slotcol[3] = {s->color[0], s->color[1], s->color[2]};
-    const float tcol[3] = {r.tr, r.tg, r.tb};
-    blend_rgb(s->blend, ch->col, rgb ? tcol : slotcol, rgb ? r.ta : r.tin, fabsf(s->colfac) * S);
-  }
-  float t = r.tin;
-  if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
-  if (s->alphafac != 0.0f)
-    ch->alpha = clamp01(blend_value(s->blend, s->def_var, ch->alpha, t, s->alphafac * S));
-  if (s->emitfac != 0.0f) {
-    ch->emit = blend_value(s->blend, s->def_var, ch->emit, t, s->emitfac * S);
-    if (ch->emit < 0.0f) ch->emit = 0.0f;
-  }
-  if (s->reffac != 0.0f) {
-    ch->ref = blend_value(s->blend, s->def_var, ch->ref, t, s->reffac * S);
-    if (ch->ref < 0.0f) ch->ref = 0.0f;
-  }
-  if (s->specfac != 0.0f) {
-    ch->spec = blend_value(s->blend, s->def_var, ch->spec, t, s->specfac * S);
-    if (ch->spec < 0.0f) ch->spec = 0.0f;
-  }
-  if (s->ambfac != 0.0f)
-    ch->amb = clamp01(blend_value(s->blend, s->def_var, ch->amb, t, s->ambfac * S));
-  if (s->hardfac != 0.0f) {
-    float h = HARD_SCALE * blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
-                                       s->hardfac * S);
-    ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)(int)h);
-  }
-}
-
-/* ------------------------------------------------------------ the stack */
-
 static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
 {
   float stencil[CHUNK];
@@ -808,26 +592,12 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
   for (int si = 0; si < st->len; si++) {
     const TexSlot *s = &st->slots[si];
     for (int i = 0; i < n; i++) {
-      const TexInput *p = &in[i];
-      float co[3];
-      switch (s->texco) {
-        case TEXCO_GLOBAL: co[0] = p->glob[0], co[1] = p->glob[1], co[2] = p->glob[2]; break;
-        case TEXCO_OBJECT: mat4_mul_point(co, s->imat, p->glob); break;
-        case TEXCO_UV:
-          co[0] = 2.0f * p->uv[0] - 1.0f, co[1] = 2.0f * p->uv[1] - 1.0f, co[2] = 0.0f;
-          break;
-        case TEXCO_NORMAL:
-          co[0] = p->normal[0], co[1] = p->normal[1], co[2] = p->normal[2];
-          break;
-        case TEXCO_WINDOW: co[0] = p->window[0], co[1] = p->window[1], co[2] = 0.0f; break;
-        case TEXCO_ORCO:
-        default: co[0] = p->orco[0], co[1] = p->orco[1], co[2] = p->orco[2]; break;
-      }
-      for (int k = 0; k < 3; k++)
-        tv[k][i] = s->size[k] * ((s->proj[k] ? co[s->proj[k] - 1] : 0.0f) + s->ofs[k]);
+      float v[3];
+      tex_slot_coords(s, &in[i], v);
+      for (int k = 0; k < 3; k++) tv[k][i] = v[k];
     }
     tex_eval_batch(&s->tex, tv[0], tv[1], tv[2], s->seed, r, rgb, n);
-    for (int i = 0; i < n; i++) slot_blend(s, r[i], rgb[i], &stencil[i], &ch[i]);
+    for (int i = 0; i < n; i++) tex_slot_blend(s, r[i], rgb[i], &stencil[i], &ch[i]);
   }
 }
 

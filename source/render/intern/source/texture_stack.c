@@ -323,73 +323,84 @@ static float blend_value(int mode, float tex, float out, float fact, float facg)
 #define HARD_MIN 1.0f
 #define HARD_MAX 511.0f
 
+void tex_slot_coords(const TexSlot *s, const TexInput *in, float r_tv[3])
+{
+  float co[3];
+  switch (s->texco) {
+    case TEXCO_GLOBAL: co[0] = in->glob[0], co[1] = in->glob[1], co[2] = in->glob[2]; break;
+    case TEXCO_OBJECT: mat4_mul_point(co, s->imat, in->glob); break;
+    case TEXCO_UV:
+      co[0] = 2.0f * in->uv[0] - 1.0f, co[1] = 2.0f * in->uv[1] - 1.0f, co[2] = 0.0f;
+      break;
+    case TEXCO_NORMAL:
+      co[0] = in->normal[0], co[1] = in->normal[1], co[2] = in->normal[2];
+      break;
+    case TEXCO_WINDOW: co[0] = in->window[0], co[1] = in->window[1], co[2] = 0.0f; break;
+    case TEXCO_ORCO:
+    default: co[0] = in->orco[0], co[1] = in->orco[1], co[2] = in->orco[2]; break;
+  }
+  for (int k = 0; k < 3; k++)
+    r_tv[k] = s->size[k] * ((s->proj[k] ? co[s->proj[k] - 1] : 0.0f) + s->ofs[k]);
+}
+
+void tex_slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexChannels *ch)
+{
+  if (rgb && s->no_rgb) {
+    r.tin = 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
+    rgb = 0;
+  }
+  if (s->neg) {
+    if (rgb) {
+      r.tr = 1.0f - r.tr;
+      r.tg = 1.0f - r.tg;
+      r.tb = 1.0f - r.tb;
+    }
+    r.tin = 1.0f - r.tin;
+  }
+  const float S = *stencil;
+  if (s->stencil) *stencil *= rgb ? r.ta : r.tin;
+  if (s->colfac != 0.0f) {
+    const float slotcol[3] = {s->color[0], s->color[1], s->color[2]};
+    const float tcol[3] = {r.tr, r.tg, r.tb};
+    blend_rgb(s->blend, ch->col, rgb ? tcol : slotcol, rgb ? r.ta : r.tin,
+              fabsf(s->colfac) * S);
+  }
+  float t = r.tin;
+  if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
+  if (s->alphafac != 0.0f)
+    ch->alpha = clamp01(blend_value(s->blend, s->def_var, ch->alpha, t, s->alphafac * S));
+  if (s->emitfac != 0.0f) {
+    ch->emit = blend_value(s->blend, s->def_var, ch->emit, t, s->emitfac * S);
+    if (ch->emit < 0.0f) ch->emit = 0.0f;
+  }
+  if (s->reffac != 0.0f) {
+    ch->ref = blend_value(s->blend, s->def_var, ch->ref, t, s->reffac * S);
+    if (ch->ref < 0.0f) ch->ref = 0.0f;
+  }
+  if (s->specfac != 0.0f) {
+    ch->spec = blend_value(s->blend, s->def_var, ch->spec, t, s->specfac * S);
+    if (ch->spec < 0.0f) ch->spec = 0.0f;
+  }
+  if (s->ambfac != 0.0f)
+    ch->amb = clamp01(blend_value(s->blend, s->def_var, ch->amb, t, s->ambfac * S));
+  if (s->hardfac != 0.0f) {
+    float h = HARD_SCALE * blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
+                                       s->hardfac * S);
+    ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)(int)h);
+  }
+}
+
 void tex_stack_eval(const TexStack *st, const TexInput *in, TexChannels *ch)
 {
   if (!st) return;
   float stencil = 1.0f;
   for (int si = 0; si < st->len; si++) {
     const TexSlot *s = &st->slots[si];
-    float co[3], tv[3];
-    switch (s->texco) {
-      case TEXCO_GLOBAL: co[0] = in->glob[0], co[1] = in->glob[1], co[2] = in->glob[2]; break;
-      case TEXCO_OBJECT: mat4_mul_point(co, s->imat, in->glob); break;
-      case TEXCO_UV:
-        co[0] = 2.0f * in->uv[0] - 1.0f, co[1] = 2.0f * in->uv[1] - 1.0f, co[2] = 0.0f;
-        break;
-      case TEXCO_NORMAL:
-        co[0] = in->normal[0], co[1] = in->normal[1], co[2] = in->normal[2];
-        break;
-      case TEXCO_WINDOW: co[0] = in->window[0], co[1] = in->window[1], co[2] = 0.0f; break;
-      case TEXCO_ORCO:
-      default: co[0] = in->orco[0], co[1] = in->orco[1], co[2] = in->orco[2]; break;
-    }
-    for (int k = 0; k < 3; k++)
-      tv[k] = s->size[k] * ((s->proj[k] ? co[s->proj[k] - 1] : 0.0f) + s->ofs[k]);
+    float tv[3];
+    tex_slot_coords(s, in, tv);
     TexResult r;
-    int rgb = tex_eval(&s->tex, tv, s->seed, &r);
-    if (rgb && s->no_rgb) {
-      r.tin = 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
-      rgb = 0;
-    }
-    if (s->neg) {
-      if (rgb) {
-        r.tr = 1.0f - r.tr;
-        r.tg = 1.0f - r.tg;
-        r.tb = 1.0f - r.tb;
-      }
-      r.tin = 1.0f - r.tin;
-    }
-    const float S = stencil;
-    if (s->stencil) stencil *= rgb ? r.ta : r.tin;
-    if (s->colfac != 0.0f) {
-      const float slotcol[3] = {s->color[0], s->color[1], s->color[2]};
-      const float tcol[3] = {r.tr, r.tg, r.tb};
-      blend_rgb(s->blend, ch->col, rgb ? tcol : slotcol, rgb ? r.ta : r.tin,
-                fabsf(s->colfac) * S);
-    }
-    float t = r.tin;
-    if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
-    if (s->alphafac != 0.0f)
-      ch->alpha = clamp01(blend_value(s->blend, s->def_var, ch->alpha, t, s->alphafac * S));
-    if (s->emitfac != 0.0f) {
-      ch->emit = blend_value(s->blend, s->def_var, ch->emit, t, s->emitfac * S);
-      if (ch->emit < 0.0f) ch->emit = 0.0f;
-    }
-    if (s->reffac != 0.0f) {
-      ch->ref = blend_value(s->blend, s->def_var, ch->ref, t, s->reffac * S);
-      if (ch->ref < 0.0f) ch->ref = 0.0f;
-    }
-    if (s->specfac != 0.0f) {
-      ch->spec = blend_value(s->blend, s->def_var, ch->spec, t, s->specfac * S);
-      if (ch->spec < 0.0f) ch->spec = 0.0f;
-    }
-    if (s->ambfac != 0.0f)
-      ch->amb = clamp01(blend_value(s->blend, s->def_var, ch->amb, t, s->ambfac * S));
-    if (s->hardfac != 0.0f) {
-      float h = HARD_SCALE * blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
-                                         s->hardfac * S);
-      ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)(int)h);
-    }
+    const int rgb = tex_eval(&s->tex, tv, s->seed, &r);
+    tex_slot_blend(s, r, rgb, &stencil, ch);
   }
 }
 
