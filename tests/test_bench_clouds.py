@@ -47,7 +47,7 @@ def test_figure_lines_parse(out):
     text, _ = out
     assert "warning" not in text, text
     ns = figures(text, r"^per volume sample: render " + NUM + r" ns wall .*?, " + NUM +
-                 r" ns CPU \| bare stack " + NUM + r" ns wall, " + NUM + r" ns CPU per tex_stack_eval")
+                 r" ns CPU \| bare stack " + NUM + r" ns wall, " + NUM + r" ns CPU per evaluation")
     assert all(v > 0 for v in ns)
     ovh = re.search(r"^renderer overhead over the bare stack: " + NUM + r" % wall, " + NUM +
                     r" % CPU \(goal <= 25 %: (met|NOT met); 4 pairs\); best CPU times: " + NUM +

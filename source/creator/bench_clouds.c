@@ -3,8 +3,8 @@
  *   biclouds_bench_clouds [--quick] [--runs N] [--images PREFIX]
  * Measured side by side in one run, repetitions interleaved, medians printed:
  *  1. renderer cost per volume sample (time / volume_samples) of a cloud lit by
- *     one sun without shadows, against the bare texture stack (tex_stack_eval
- *     at as many random points in the cloud): the renderer's overhead in %;
+ *     one sun without shadows, against the bare texture stack (tex_stack_eval_n in the
+ *     renderer's batches of 16, at as many random points in the cloud): the overhead in %;
  *  2. volume samples per second (1 thread, all threads), lit and shadow-march
  *     samples per second with the sun's sharp shadows on (the cloud shadows itself);
  *  3. a surface-only scene rendered (a) with use_clouds off, (b) with use_clouds
@@ -342,18 +342,29 @@ typedef struct Bare {
   double wall, cpu, mean_alpha;
 } Bare;
 
-/* n evaluations of the stack, the channels started from the material's own
- * values as the renderer starts them. */
+/* The renderer evaluates its march samples in batches of this many
+ * (clouds.c); the bare stack is timed the same way, so the overhead compares
+ * like with like. */
+#define BARE_BATCH 16
+
+/* n evaluations of the stack through tex_stack_eval_n in batches of
+ * BARE_BATCH, the channels started from the material's own values as the
+ * renderer starts them. */
 static Bare bare_stack(const TexStack *st, const Material *ma, const TexInput *pts, uint64_t n)
 {
   Bare b;
   double sum = 0.0;
+  TexChannels ch[BARE_BATCH];
   const double w0 = now_wall(), c0 = now_cpu();
-  for (uint64_t i = 0; i < n; i++) {
-    TexChannels ch = {{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
-                      ma->ref, ma->spec, (float)ma->hard, ma->amb};
-    tex_stack_eval(st, &pts[i & (BARE_POINTS - 1)], &ch);
-    sum += ch.alpha;
+  for (uint64_t i = 0; i < n; i += BARE_BATCH) {
+    const int m = n - i < BARE_BATCH ? (int)(n - i) : BARE_BATCH;
+    const uint64_t at = i & (BARE_POINTS - 1);
+    for (int j = 0; j < m; j++) {
+      ch[j] = (TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
+                            ma->ref, ma->spec, (float)ma->hard, ma->amb};
+    }
+    tex_stack_eval_n(st, &pts[at], ch, m);
+    for (int j = 0; j < m; j++) sum += ch[j].alpha;
   }
   b.cpu = now_cpu() - c0;
   b.wall = now_wall() - w0;
@@ -524,7 +535,7 @@ int main(int argc, char **argv)
   print_counters("cloud 1 thread", c);
   const double ow = median(ovh_wall, opairs), oc = median(ovh_cpu, opairs);
   printf("per volume sample: render %.1f ns wall (time_render / volume_samples), %.1f ns CPU | "
-         "bare stack %.1f ns wall, %.1f ns CPU per tex_stack_eval (%llu random points, mean "
+         "bare stack %.1f ns wall, %.1f ns CPU per evaluation (tex_stack_eval_n, batches of 16; %llu random points, mean "
          "alpha %.4f)\n",
          median(ns_wall, opairs), median(ns_cpu, opairs), median(bare_wall, opairs),
          median(bare_cpu, opairs), (unsigned long long)c->volume_samples, bare.mean_alpha);

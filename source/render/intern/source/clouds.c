@@ -544,7 +544,7 @@ typedef struct SampleMix {
 /* Light arriving at the sample point co and scattered toward the viewer,
  * per unit albedo mix: sum_lamps E * falloff * spot * T_shadow * sum_i w_i c_i p_i. */
 static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleMix *mx,
-                            const float co[3], float r_L[3])
+                            const float co[3], const unsigned char *skip, float r_L[3])
 {
   const RE_Render *re = shi->re;
   float cmix[3] = {0.0f, 0.0f, 0.0f};
@@ -557,6 +557,7 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
   shi->ma = sl->s[mx->receiver].mr->ma;
   shi->mr = sl->s[mx->receiver].mr;
   for (int li = 0; li < re->totlamp; li++) {
+    if (skip && skip[li]) continue;
     const LampRen *lr = &re->lamps[li];
     float lv[3], dist;
     float e = lamp_visibility(lr, co, lv, &dist);
@@ -621,7 +622,7 @@ static int march_sample(ShadeInput *shi, const CloudSlots *sl, const double p[3]
   for (int i = 0; i < sl->n; i++) mx.w[i] = mx.m[i].sigma / mx.sigma;
   const float co[3] = {(float)p[0], (float)p[1], (float)p[2]};
   float L[3];
-  sample_lighting(shi, sl, &mx, co, L);
+  sample_lighting(shi, sl, &mx, co, NULL, L);
   /* + Amb * ambient * c + Emission * Emit * c (thesis eq. 11, the fire case) */
   const float *amb = re->scene->world.ambient;
   for (int i = 0; i < mx.n; i++) {
@@ -678,6 +679,95 @@ typedef struct MarchCtx {
   double t[CLOUD_BATCH], len[CLOUD_BATCH];
 } MarchCtx;
 
+/* Lamps whose light is the same at every sample of a ray through one medium:
+ * Sun and Hemi lamps (no falloff, one direction) that cast no shadow ray
+ * toward its material.  Their light, times the phase toward this ray's
+ * viewer, is summed once into r_K (per unit albedo); r_skip marks them. */
+static void constant_lamps(ShadeInput *shi, const CloudSlot *s, unsigned char *r_skip,
+                           float r_K[3])
+{
+  const RE_Render *re = shi->re;
+  r_K[0] = r_K[1] = r_K[2] = 0.0f;
+  shi->ma = s->mr->ma;
+  for (int li = 0; li < re->totlamp; li++) {
+    const LampRen *lr = &re->lamps[li];
+    r_skip[li] = (lr->type == LA_SUN || lr->type == LA_HEMI) && !shadow_enabled(shi, lr);
+    if (!r_skip[li]) continue;
+    /* light travels along vec; the viewer is along -view */
+    const float cos_t = -(lr->vec[0] * shi->view[0] + lr->vec[1] * shi->view[1] +
+                          lr->vec[2] * shi->view[2]);
+    const float ph = cloud_phase(s->mr->ma, cos_t);
+    for (int k = 0; k < 3; k++) r_K[k] += ph * lr->col[k];
+  }
+}
+
+/* Lamps a constant_lamps mask can hold (more: no lamp is taken as constant). */
+#define CLOUD_CONST_LAMPS 64
+
+/* The samples of march_flush through a single medium: the same compositing
+ * as march_sample, with the constant lamps' light summed once per batch and
+ * the counters kept in locals. */
+static int march_single(MarchCtx *m, const double (*p)[3], const MediumPoint *med, int n)
+{
+  ShadeInput *shi = m->shi;
+  const RE_Render *re = shi->re;
+  const CloudSlot *s = &m->sl->s[0];
+  unsigned char skip[CLOUD_CONST_LAMPS];
+  float K[3] = {0.0f, 0.0f, 0.0f};
+  const int use_const = re->totlamp <= CLOUD_CONST_LAMPS;
+  int varying = re->totlamp > 0;
+  if (use_const) {
+    constant_lamps(shi, s, skip, K);
+    varying = 0;
+    for (int li = 0; li < re->totlamp; li++) varying |= !skip[li];
+  }
+  const float *amb = re->scene->world.ambient;
+  const float emission = s->mr->ma->emission;
+  CloudAccum *acc = m->acc;
+  uint64_t empty = 0, lit = 0;
+  int going = 1, c = 0;
+  for (; c < n && going; c++) {
+    const MediumPoint *mp = &med[c];
+    /* a = 1 - exp(-sigma_t len) (thesis eq. 5), as march_sample */
+    const double tr = exp(-(double)mp->sigma * m->len[c]);
+    const float a = (float)(1.0 - tr);
+    if (!(a > 0.0f)) {
+      empty++;
+      continue;
+    }
+    lit++;
+    float L[3];
+    const float e = emission * mp->emit;
+    for (int k = 0; k < 3; k++) L[k] = mp->col[k] * (K[k] + mp->amb * amb[k] + e);
+    if (varying) {
+      SampleMix mx;
+      mx.n = 1;
+      mx.sigma = mp->sigma;
+      mx.w[0] = 1.0f;
+      mx.m[0] = *mp;
+      mx.receiver = 0;
+      mx.isotropic = s->mr->ma->phase == MA_PHASE_ISOTROPIC;
+      const float co[3] = {(float)p[c][0], (float)p[c][1], (float)p[c][2]};
+      float Lv[3];
+      sample_lighting(shi, m->sl, &mx, co, use_const ? skip : NULL, Lv);
+      for (int k = 0; k < 3; k++) L[k] += Lv[k];
+    }
+    const float ta = (float)(acc->T * a);
+    for (int k = 0; k < 3; k++) {
+      const float v = isfinite(L[k]) ? ta * L[k] : 0.0f;
+      acc->C[k] += v;
+      acc->cloud[k] += v;
+    }
+    acc->cloud[3] += ta;
+    acc->T *= tr;
+    going = acc->T >= m->t_stop;
+  }
+  shi->stats.volume_samples += (uint64_t)c;
+  shi->stats.empty_samples_skipped += empty;
+  shi->stats.lit_samples += lit;
+  return going;
+}
+
 /* The queued cells: every slot's media at all of them, then the samples in order. */
 static int march_flush(MarchCtx *m)
 {
@@ -690,6 +780,7 @@ static int march_flush(MarchCtx *m)
     for (int k = 0; k < 3; k++) p[c][k] = o[k] + m->t[c] * d[k];
   }
   for (int i = 0; i < m->sl->n; i++) medium_at_n(m->shi, &m->sl->s[i], p, n, 0, med[i]);
+  if (m->sl->n == 1) return march_single(m, p, med[0], n);
   for (int c = 0; c < n; c++) {
     if (!march_sample(m->shi, m->sl, p[c], m->len[c], m->t_stop, m->acc,
                       (const MediumPoint(*)[CLOUD_BATCH])med, c))
