@@ -656,12 +656,14 @@ static double grid_offset(const ShadeInput *shi, const Material *ma, uint32_t sa
  * returns 0 and returns 0 then. */
 typedef int (*CellFn)(void *user, double t, double len);
 
-static int grid_cells(double h, double offset, double ta, double tb, CellFn fn, void *user)
+static inline int grid_cells(double h, double offset, double ta, double tb, CellFn fn,
+                             void *user)
 {
   if (!(tb > ta) || !(h > 0.0)) return 1;
   const double k0 = floor(ta / h), k1 = ceil(tb / h);
   for (double k = k0; k < k1; k += 1.0) {
-    const double lo = fmax(ta, k * h), hi = fmin(tb, (k + 1.0) * h);
+    const double c0 = k * h, c1 = (k + 1.0) * h;
+    const double lo = c0 > ta ? c0 : ta, hi = c1 < tb ? c1 : tb;
     if (!(hi > lo)) continue;
     double t = (k + offset) * h;
     if (t < lo || t > hi) t = 0.5 * (lo + hi);
