@@ -195,6 +195,28 @@ def test_axes_apply_scale_select_and_reference():
     assert ref["lamps"] == sc["lamps"] and ref["settings"]["osa"] == 8
 
 
+def test_base_settings_change_the_scene_before_the_sweep():
+    s = cloud_scene()
+    s["settings"].update(use_light_cache=False, light_cache_resolution=64)
+    b = A.apply_base("light_cache=32, samp_step=0.5", s)
+    assert b["settings"]["use_light_cache"] is True and b["settings"]["light_cache_resolution"] == 32
+    assert b["materials"][0]["samp_step"] == 0.1  # a factor on the scene's own 0.2
+    assert s["settings"]["use_light_cache"] is False  # the original is untouched
+    # the changed scene is the one swept: its own value joins the axis
+    assert 32 in A.BY_NAME["light_cache"].sweep_values(b)
+    assert A.apply_base("", s) is s
+    assert A.apply_base("osa=5", None) is None  # text checked without a scene
+    with pytest.raises(ValueError, match="unknown axis nope"):
+        A.apply_base("nope=1", s)
+    with pytest.raises(ValueError, match="axis=value"):
+        A.apply_base("light_cache", s)
+    with pytest.raises(ValueError, match="nothing it sets"):
+        A.apply_base("light_cache=32", surface_scene())
+    p = subprocess.run([sys.executable, TOOL, "scene.json", "--base", "osa=five"],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "osa" in p.stderr
+
+
 def test_reference_key_follows_scene_and_reference_settings():
     s = surface_scene()
     ref, _ = A.reference(s)

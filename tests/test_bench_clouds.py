@@ -16,6 +16,7 @@ NUM = r"([-+0-9.eE]+|nan|inf)"
 # the quick mode's image sizes (bench_clouds.c main)
 QUICK_CLOUD = (32, 24)
 QUICK_SURFACE = (64, 48)
+QUICK_OVERHEAD = (16, 12)
 
 
 @pytest.fixture(scope="module")
@@ -49,14 +50,23 @@ def test_figure_lines_parse(out):
     ns = figures(text, r"^per volume sample: render " + NUM + r" ns wall .*?, " + NUM +
                  r" ns CPU \| bare stack " + NUM + r" ns wall, " + NUM + r" ns CPU per evaluation")
     assert all(v > 0 for v in ns)
+    pairs = re.search(r"^overhead pairs: the same scene at (\d+)x(\d+) \((\d+) volume samples\), "
+                      r"1 thread, pinned with the bare stack to one CPU, (\d+) pairs$", text, re.M)
+    assert pairs, text
+    assert (int(pairs.group(1)), int(pairs.group(2))) == QUICK_OVERHEAD
+    assert int(pairs.group(3)) > 50 * QUICK_OVERHEAD[0] * QUICK_OVERHEAD[1]
+    assert int(pairs.group(4)) == 24
     ovh = re.search(r"^renderer overhead over the bare stack: " + NUM + r" % wall, " + NUM +
-                    r" % CPU \(goal <= 25 %: (met|NOT met); 4 pairs\); best CPU times: " + NUM +
-                    r" %$", text, re.M)
+                    r" % CPU \(goal <= 25 %: (met|NOT met)\); pairs' CPU overheads: quartiles " +
+                    NUM + r" % / " + NUM + r" % / " + NUM + r" %; best CPU times: " + NUM + r" %$",
+                    text, re.M)
     assert ovh, text
     # percentages over the bare stack: above -100 % (the render cannot take negative time)
-    assert all(float(ovh.group(i)) > -100 for i in (1, 2, 4))
+    q1, q2, q3 = (float(ovh.group(i)) for i in (4, 5, 6))
+    assert all(float(ovh.group(i)) > -100 for i in (1, 2, 4, 5, 6, 7))
+    assert q1 <= q2 <= q3 and q2 == float(ovh.group(2))
     assert all(v > 0 for v in figures(
-        text, r"^volume samples per second: threads 1: " + NUM + r" \(" + NUM +
+        text, r"^volume samples per second \(32x24\): threads 1: " + NUM + r" \(" + NUM +
         r" per CPU second\) \| threads \d+: " + NUM + r" \| speedup " + NUM + "$"))
     assert all(v > 0 for v in figures(
         text, r"^shadows: threads 1: " + NUM + r" lit samples/s, " + NUM +
@@ -128,6 +138,17 @@ def test_images_written(out):
             head = f.read(24)
         assert head[:8] == b"\x89PNG\r\n\x1a\n"
         assert (int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")) == (w, h)
+
+
+def test_profile_mode():
+    """--profile N renders only the cloud scene N times (for perf) and prints
+    its cost per sample beside the bare stack's."""
+    p = subprocess.run([EXE, "--quick", "--profile", "2"], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    ns = figures(p.stdout, r"^profile: 2 renders of the cloud scene, " + NUM +
+                 r" ns CPU per volume sample; bare stack " + NUM + r" ns CPU$")
+    assert all(v > 0 for v in ns)
 
 
 def test_bad_argument():

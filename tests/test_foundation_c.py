@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""The foundation's C test programs (face lists, OSA), in release and, when
-built, under AddressSanitizer + UBSan."""
+"""The foundation's C test programs (face lists, OSA, clouds, the batch exp), in
+release and, when built, under AddressSanitizer + UBSan."""
 import os
 import re
 import subprocess
@@ -9,7 +9,7 @@ import pytest
 
 import relib
 
-PROGRAMS = ["test_facelist", "test_osa", "test_clouds"]
+PROGRAMS = ["test_facelist", "test_osa", "test_clouds", "test_math_exp"]
 VARIANTS = [v for v in ("release", "asan")
             if os.path.exists(os.path.join(relib.ROOT, "build", v, "bin", "test_osa"))]
 

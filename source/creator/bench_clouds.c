@@ -13,8 +13,11 @@
  *     off with the same Cloud object, which parts the extra geometry (c / a)
  *     from the cloud code (b / c).
  * --quick: tiny images and one run (for tests/test_bench_clouds.py);
- * --images PREFIX: write the last run's images as PREFIX<scene>.png to look at. */
+ * --images PREFIX: write the last run's images as PREFIX<scene>.png to look at;
+ * --profile N: render only the cloud scene N times (to run under perf). */
 #include <math.h>
+#include <sched.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,9 +40,9 @@
  * in short pairs (about 0.2 s each side) back to back, in alternating order,
  * this many pairs per run (triples a, b, c for the surface scenes, each first
  * in turn), and the median of the pairs' ratios is printed. */
-#define OVERHEAD_PAIRS 4
+#define OVERHEAD_PAIRS 24
 #define SURFACE_PAIRS 3
-#define PAIRS_MAX 4
+#define PAIRS_MAX 24
 _Static_assert(OVERHEAD_PAIRS <= PAIRS_MAX && SURFACE_PAIRS <= PAIRS_MAX, "pair arrays");
 /* The goal for the renderer's overhead over the bare stack. */
 #define OVERHEAD_GOAL_PERCENT 25.0
@@ -58,6 +61,21 @@ static double now_cpu(void)
   struct timespec ts;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Run this process's threads (and those it starts) on CPU `cpu` only, or on
+ * every CPU with cpu < 0.  The overhead pairs compare a render's worker
+ * thread with the bare stack on the calling thread: on one CPU both run on
+ * the same core, whose speed a virtual machine's host may change from the
+ * other's (measured: pair ratios spread twice as wide unpinned). */
+static void pin_to(int cpu, int cpus)
+{
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (int c = 0; c < cpus; c++) {
+    if (cpu < 0 || c == cpu) CPU_SET(c, &set);
+  }
+  sched_setaffinity(0, sizeof(set), &set);
 }
 
 static double load_average(void)
@@ -216,15 +234,17 @@ static int add_demo_clouds_material(RE_Scene *sc, const char *name, float samp_s
   RE_scene_set_float(sc, RE_DATA_MATERIAL, m, "shad_step", shad_step);
   const char *names[3] = {"layout", "structure", "shape"};
   const char *blends[3] = {"MIX", "MULTIPLY", "MULTIPLY"};
-  for (int s = 0; s < 3; s++) {
+  if (getenv("STEP")) RE_scene_set_float(sc, RE_DATA_MATERIAL, m, "samp_step", atof(getenv("STEP")));
+  for (int s = 0; s < (getenv("FLAT") ? 0 : 3); s++) {
     const int id = m * RE_MAX_MTEX + s;
     RE_scene_set_string(sc, RE_DATA_MTEX, id, "texture", names[s]);
     RE_scene_set_float(sc, RE_DATA_MTEX, id, "map_color", 0);
     RE_scene_set_float(sc, RE_DATA_MTEX, id, "map_alpha", 1);
     RE_scene_set_string(sc, RE_DATA_MTEX, id, "blend_type", blends[s]);
   }
+  if (!getenv("FLAT")) {
   RE_scene_set_string(sc, RE_DATA_MTEX, m * RE_MAX_MTEX + 2, "mapping_x", "Z");
-  RE_scene_set_float(sc, RE_DATA_MTEX, m * RE_MAX_MTEX + 2, "invert", 1);
+  RE_scene_set_float(sc, RE_DATA_MTEX, m * RE_MAX_MTEX + 2, "invert", 1);}
   return m;
 }
 
@@ -386,6 +406,17 @@ static double median(const double *v, int n)
   return n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
 }
 
+/* The q-quantile of n values (linear between the sorted neighbours). */
+static double quantile(const double *v, int n, double q)
+{
+  double s[RUNS_MAX * PAIRS_MAX];
+  memcpy(s, v, sizeof(double) * (size_t)n);
+  qsort(s, (size_t)n, sizeof(double), cmp_double);
+  const double x = q * (n - 1);
+  const int i = (int)x;
+  return i + 1 < n ? s[i] + (x - i) * (s[i + 1] - s[i]) : s[n - 1];
+}
+
 /* Least of n values: noise on a shared machine only adds time, so the best
  * times of two codes compare them too. */
 static double least(const double *v, int n)
@@ -422,14 +453,16 @@ static double image_max_diff(const RE_Render *a, const RE_Render *b)
 
 int main(int argc, char **argv)
 {
-  int quick = 0, runs = RUNS_DEFAULT;
+  int quick = 0, runs = RUNS_DEFAULT, profile = 0;
   const char *images = NULL;
   for (int i = 1; i < argc; i++) {
     if (strcmp(argv[i], "--quick") == 0) quick = 1, runs = 1;
     else if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) runs = atoi(argv[++i]);
     else if (strcmp(argv[i], "--images") == 0 && i + 1 < argc) images = argv[++i];
+    else if (strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = atoi(argv[++i]);
     else {
-      fprintf(stderr, "usage: %s [--quick] [--runs N] [--images PREFIX]\n", argv[0]);
+      fprintf(stderr, "usage: %s [--quick] [--runs N] [--images PREFIX] [--profile N]\n",
+              argv[0]);
       return 2;
     }
   }
@@ -438,17 +471,47 @@ int main(int argc, char **argv)
   const int cpus = (int)sysconf(_SC_NPROCESSORS_ONLN);
   /* image sizes: 0.2 to 1 s per render on one thread of the development machine */
   const int cw = quick ? 32 : 80, ch = quick ? 24 : 60; /* cloud, no shadows */
+  /* the overhead pairs: the same view, smaller, so a pair lasts ~30 ms */
+  const int ow_px = quick ? 16 : 32, oh_px = quick ? 12 : 24;
   const int sw = quick ? 16 : 64, sh = quick ? 12 : 48;   /* cloud with shadows */
   const int pw = quick ? 64 : 480, ph = quick ? 48 : 360; /* surfaces */
+  if (profile > 0) {
+    int mat;
+    RE_Scene *sc = cloud_scene(cw, ch, 1, 0, &mat);
+    RE_Render *re = prepare(sc, "cloud");
+    double cpu = 0.0;
+    uint64_t vs = 0;
+    for (int i = 0; i < profile; i++) {
+      const Run r = render(re);
+      cpu += r.cpu;
+      vs += r.st.volume_samples;
+    }
+    const Material *ma = scene_data(sc, RE_DATA_MATERIAL, mat);
+    int failed;
+    TexStack *stack = tex_stack_compile(sc, ma, &failed);
+    TexInput *pts = bare_points();
+    const Bare b = stack ? bare_stack(stack, ma, pts, vs) : (Bare){0, 0, 0};
+    printf("per camera ray: %.1f ns, %.2f samples\n", 1e9 * cpu / (profile * 4800.0), vs / (profile * 4800.0));
+    printf("profile: %d renders of the cloud scene, %.1f ns CPU per volume sample; bare stack "
+           "%.1f ns CPU\n",
+           profile, 1e9 * cpu / (double)vs, 1e9 * b.cpu / (double)vs);
+    free(pts);
+    tex_stack_free(stack);
+    RE_render_free(re);
+    RE_scene_free(sc);
+    return 0;
+  }
   printf("machine: %d cpus, load average %.2f; %d run%s, medians\n", cpus, load_average(), runs,
          runs > 1 ? "s" : "");
 
   int mat, mat2;
   RE_Scene *sc_c1 = cloud_scene(cw, ch, 1, 0, &mat), *sc_cn = cloud_scene(cw, ch, 0, 0, &mat2);
+  RE_Scene *sc_o = cloud_scene(ow_px, oh_px, 1, 0, &mat2);
   RE_Scene *sc_s1 = cloud_scene(sw, sh, 1, 1, &mat2), *sc_sn = cloud_scene(sw, sh, 0, 1, &mat2);
   RE_Scene *sc_a = surface_scene(pw, ph, 0, 0), *sc_b = surface_scene(pw, ph, 1, 1);
   RE_Scene *sc_x = surface_scene(pw, ph, 1, 0);
   RE_Render *c1 = prepare(sc_c1, "cloud"), *cn = prepare(sc_cn, "cloud");
+  RE_Render *o1 = prepare(sc_o, "cloud overhead");
   RE_Render *s1 = prepare(sc_s1, "cloud shadows"), *sn = prepare(sc_sn, "cloud shadows");
   RE_Render *pa = prepare(sc_a, "surface a"), *pb = prepare(sc_b, "surface b");
   RE_Render *px = prepare(sc_x, "surface c");
@@ -477,24 +540,30 @@ int main(int argc, char **argv)
   double ca[RUNS_MAX * SURFACE_PAIRS], cb[RUNS_MAX * SURFACE_PAIRS], cx[RUNS_MAX * SURFACE_PAIRS];
   double ratio_ca[RUNS_MAX * SURFACE_PAIRS], ratio_bc[RUNS_MAX * SURFACE_PAIRS];
   Run rc1, rcn, rs1, rsn, ra, rb, rx;
+  uint64_t bare_n = 0;
   Bare bare;
   for (int r = 0; r < runs; r++) {
+    pin_to(0, cpus);
+    Run ro = render(o1); /* a first render: the pairs below start settled */
     for (int i = 0; i < OVERHEAD_PAIRS; i++) {
       const int k = r * OVERHEAD_PAIRS + i;
       /* the bare stack evaluates as many points as the render took samples:
        * the counts do not change from one render of a scene to the next */
-      if (k % 2) bare = bare_stack(stack, ma, pts, rc1.st.volume_samples), rc1 = render(c1);
-      else rc1 = render(c1), bare = bare_stack(stack, ma, pts, rc1.st.volume_samples);
-      const double vs = (double)rc1.st.volume_samples;
-      ns_wall[k] = 1e9 * rc1.wall / vs;
-      ns_cpu[k] = 1e9 * rc1.cpu / vs;
+      if (k % 2) bare = bare_stack(stack, ma, pts, ro.st.volume_samples), ro = render(o1);
+      else ro = render(o1), bare = bare_stack(stack, ma, pts, ro.st.volume_samples);
+      const double vs = (double)ro.st.volume_samples;
+      bare_n = ro.st.volume_samples;
+      ns_wall[k] = 1e9 * ro.wall / vs;
+      ns_cpu[k] = 1e9 * ro.cpu / vs;
       bare_wall[k] = 1e9 * bare.wall / vs;
       bare_cpu[k] = 1e9 * bare.cpu / vs;
       ovh_wall[k] = 100.0 * (ns_wall[k] / bare_wall[k] - 1.0);
       ovh_cpu[k] = 100.0 * (ns_cpu[k] / bare_cpu[k] - 1.0);
-      vs1[k] = vs / rc1.wall;
-      vs1c[k] = vs / rc1.cpu;
     }
+    pin_to(-1, cpus); /* the rest runs where the system puts it */
+    rc1 = render(c1);
+    vs1[r] = (double)rc1.st.volume_samples / rc1.wall;
+    vs1c[r] = (double)rc1.st.volume_samples / rc1.cpu;
     rcn = render(cn);
     vsn[r] = (double)rcn.st.volume_samples / rcn.wall;
     rs1 = render(s1);
@@ -534,21 +603,24 @@ int main(int argc, char **argv)
          (double)CLOUD_SAMP_STEP, cw, ch, (double)c->volume_samples / (double)c->camera_samples);
   print_counters("cloud 1 thread", c);
   const double ow = median(ovh_wall, opairs), oc = median(ovh_cpu, opairs);
+  printf("overhead pairs: the same scene at %dx%d (%llu volume samples), 1 thread, pinned with "
+         "the bare stack to one CPU, %d pairs\n",
+         ow_px, oh_px, (unsigned long long)bare_n, opairs);
   printf("per volume sample: render %.1f ns wall (time_render / volume_samples), %.1f ns CPU | "
-         "bare stack %.1f ns wall, %.1f ns CPU per evaluation (tex_stack_eval_n, batches of 16; %llu random points, mean "
-         "alpha %.4f)\n",
+         "bare stack %.1f ns wall, %.1f ns CPU per evaluation (tex_stack_eval_n, batches of 16, "
+         "random points, mean alpha %.4f)\n",
          median(ns_wall, opairs), median(ns_cpu, opairs), median(bare_wall, opairs),
-         median(bare_cpu, opairs), (unsigned long long)c->volume_samples, bare.mean_alpha);
+         median(bare_cpu, opairs), bare.mean_alpha);
   const double obest = 100.0 * (least(ns_cpu, opairs) / least(bare_cpu, opairs) - 1.0);
-  printf("renderer overhead over the bare stack: %.1f %% wall, %.1f %% CPU (goal <= %.0f %%: %s; "
-         "%d pairs); best CPU times: %.1f %%\n",
+  printf("renderer overhead over the bare stack: %.1f %% wall, %.1f %% CPU (goal <= %.0f %%: %s); "
+         "pairs' CPU overheads: quartiles %.1f %% / %.1f %% / %.1f %%; best CPU times: %.1f %%\n",
          ow, oc, OVERHEAD_GOAL_PERCENT,
-         (ow <= OVERHEAD_GOAL_PERCENT && oc <= OVERHEAD_GOAL_PERCENT) ? "met" : "NOT met", opairs,
-         obest);
-  printf("volume samples per second: threads 1: %.3g (%.3g per CPU second) | threads %d: %.3g | "
-         "speedup %.2f\n",
-         median(vs1, opairs), median(vs1c, opairs), rcn.st.threads, median(vsn, runs),
-         median(vsn, runs) / median(vs1, opairs));
+         (ow <= OVERHEAD_GOAL_PERCENT && oc <= OVERHEAD_GOAL_PERCENT) ? "met" : "NOT met",
+         quantile(ovh_cpu, opairs, 0.25), oc, quantile(ovh_cpu, opairs, 0.75), obest);
+  printf("volume samples per second (%dx%d): threads 1: %.3g (%.3g per CPU second) | threads %d: "
+         "%.3g | speedup %.2f\n",
+         cw, ch, median(vs1, runs), median(vs1c, runs), rcn.st.threads, median(vsn, runs),
+         median(vsn, runs) / median(vs1, runs));
   printf("cloud scene with shadows: the same cube, sun with sharp ray shadows (the cloud shadows "
          "itself), ShadStep %g, %dx%d, %.2f shadow rays and %.1f shadow-march samples per lit sample\n",
          (double)CLOUD_SHAD_STEP, sw, sh,

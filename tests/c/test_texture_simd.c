@@ -273,6 +273,7 @@ static void test_stacks(int nstacks, const char *label)
     TexStack *st = calloc(1, sizeof(TexStack) + sizeof(TexSlot) * (size_t)len);
     st->len = len;
     for (int i = 0; i < len; i++) random_slot(&st->slots[i], i);
+    tex_stack_finish(st); /* flags and the Alpha tail, as compiled stacks have */
     const int n = chance(0.2) ? 1 + irand(8) : 1 + irand(STACK_MAX_POINTS);
     for (int i = 0; i < n; i++) random_input(&in[i], &ref[i]);
     memcpy(got, ref, sizeof(TexChannels) * (size_t)n);

@@ -2,7 +2,8 @@
  * MTex stack semantics against closed forms (BI_FACTS "MTex stack"): every
  * colour and scalar blend mode, Map To -1, stencil chaining, Neg, No RGB,
  * RGB textures (alpha as factor), DVar, factors, Hard, Object coordinates of a
- * rotated, scaled, moved object, Orco, slot dropping and flags.
+ * rotated, scaled, moved object, Orco, slot dropping and flags, and the stop
+ * at an Alpha of 0 before slots that only multiply it.
  * The textures used have closed forms: Blend Linear gives tin = (1 + x) / 2,
  * and a two-stop linear ramp on it gives rgba = lerp(c0, c1, tin).
  * `test_texture_stack --texspace blender.json` instead compares tex_mesh_texspace
@@ -15,6 +16,7 @@
 #include "RE_scene.h"
 #include "RE_texture.h"
 #include "texture.h"
+#include "texture_stack.h"
 
 static int failures = 0, checks = 0;
 
@@ -447,6 +449,59 @@ static void test_dropping(void)
   check("RE_texture_stack_evaluate col[1]", rc.col[1], 0.3 * 0.3, 2e-6);
 }
 
+/* A stack whose slots all multiply Alpha stops where Alpha is 0 (alpha_tail):
+ * the same channels as the stack made to evaluate every slot (its last slot
+ * also maps Emit, so no tail), wherever Alpha reaches 0 first. */
+static void test_alpha_tail(void)
+{
+  const int m = new_material("tail"), full = new_material("tail_full");
+  for (int k = 0; k < 2; k++) {
+    const int mm = k ? full : m;
+    const char *tex[3] = {"lin", "ramp", "lin"};
+    for (int s = 0; s < 3; s++) {
+      slot_global(mm, s, tex[s]);
+      sf(mm, s, "map_color", 0);
+      sf(mm, s, "map_alpha", 1);
+      ss(mm, s, "blend_type", "MULTIPLY");
+    }
+    sv(mm, 2, "offset", 0.5f, 0.0f, 0.0f); /* the last slot reaches 0 at x = -1.5 */
+    if (k) sf(mm, 2, "map_emit", 1);
+  }
+  ok(RE_scene_validate(sc));
+  int failed = 0;
+  TexStack *st = tex_stack_compile(sc, mat(m), &failed);
+  TexStack *sf_ = tex_stack_compile(sc, mat(full), &failed);
+  check("every slot multiplies Alpha: the tail is the whole stack", tex_stack_tail_start(st), 0,
+        0);
+  check("a slot mapping Emit ends the tail", tex_stack_tail_start(sf_), 3, 0);
+  int zeros = 0, same = 1;
+  for (int i = 0; i <= 40; i++) {
+    TexInput in;
+    memset(&in, 0, sizeof(in));
+    in.glob[0] = -2.0f + 0.1f * (float)i;
+    TexChannels a = base_channels(), b = base_channels();
+    tex_stack_eval(st, &in, &a);
+    tex_stack_eval(sf_, &in, &b);
+    zeros += a.alpha == 0.0f;
+    /* == : a zero Alpha may differ in sign only */
+    same &= a.alpha == b.alpha && a.col[0] == b.col[0] && a.col[1] == b.col[1] &&
+            a.col[2] == b.col[2] && a.ref == b.ref && a.spec == b.spec && a.hard == b.hard &&
+            a.amb == b.amb;
+  }
+  check("the stop changes no channel", same, 1, 0);
+  check("points where Alpha is 0 (the stop happens)", zeros >= 5, 1, 0);
+  /* a material Alpha of 0 multiplied stays 0: nothing is evaluated */
+  TexInput in;
+  memset(&in, 0, sizeof(in));
+  in.glob[0] = 0.5f;
+  TexChannels z = base_channels();
+  z.alpha = 0.0f;
+  tex_stack_eval(st, &in, &z);
+  check("Alpha 0 stays 0", z.alpha, 0.0, 0);
+  tex_stack_free(st);
+  tex_stack_free(sf_);
+}
+
 static int texspace_mode(const char *path)
 {
   json_error_t err;
@@ -496,6 +551,7 @@ int main(int argc, char **argv)
   test_dvar_factors_hard();
   test_coordinates();
   test_dropping();
+  test_alpha_tail();
   RE_scene_free(sc);
   printf("%d checks, %d failures\n", checks, failures);
   return failures != 0;

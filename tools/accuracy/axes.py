@@ -297,6 +297,27 @@ def with_reference(overrides, table=AXES, scene=None):
                  for a in table)
 
 
+def apply_base(text, scene, table=AXES):
+    """`scene` with some axes set first (`--base`): text is "axis=value,..."
+    (e.g. "light_cache=64"); the sweep then runs around the changed scene, as
+    if the scene had been saved with those values."""
+    pairs = [p.split("=", 1) for p in (x.strip() for x in text.split(",")) if p]
+    if any(len(p) != 2 for p in pairs):
+        raise ValueError(f"base settings are axis=value pairs, not {text!r}")
+    by = {a.name: a for a in table}
+    unknown = [k.strip() for k, _ in pairs if k.strip() not in by]
+    if unknown:
+        raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(by)}")
+    for k, v in pairs:
+        ax = by[k.strip()]
+        value = ax.parse(v.strip())  # (None: only check the text)
+        if scene is not None:
+            if not ax.select(scene):
+                raise ValueError(f"--base {k.strip()}: the scene has nothing it sets")
+            scene = ax.apply(scene, value)
+    return scene
+
+
 def scene_reference(scene, table=AXES):
     """The table with each axis's finest value at the scene's own (axes whose
     blocks disagree, e.g. two lamps of different samples, are left as they are)."""

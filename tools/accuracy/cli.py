@@ -38,6 +38,9 @@ def parse(argv):
                     "whose converged render is too slow, e.g. osa=8,samp_step=1/4 (step "
                     "axes take factors); 'scene' first sets every axis to the scene's own "
                     "value; no axis is swept beyond its reference value")
+    ap.add_argument("--base", default="", metavar="AXIS=VALUE,...",
+                    help="set axes of the scene before the sweep (e.g. light_cache=64): "
+                         "its own values, around which the others are swept")
     ap.add_argument("--size", type=int, help="render percentage for every render")
     ap.add_argument("--threads", type=int, help="worker threads (0 = all cores; default: "
                     "the scene's)")
@@ -97,6 +100,7 @@ def main(argv=None):
     try:
         A.pick(a.axes)
         A.with_reference(a.ref)  # typos fail before the scene is loaded
+        A.apply_base(a.base, None)
     except ValueError as e:
         print(f"accuracy_cost: {e}", file=sys.stderr)
         return 2
@@ -111,6 +115,11 @@ def main(argv=None):
     scene, warnings = eng.normalise(raw)
     for w in warnings:
         print(f"accuracy_cost: scene warning: {w}", file=sys.stderr)
+    try:
+        scene = A.apply_base(a.base, scene)
+    except ValueError as e:
+        print(f"accuracy_cost: {e}", file=sys.stderr)
+        return 2
     st = scene["settings"]
     size = a.size
     if a.quick and size is None and st["resolution_x"] * st["percentage"] // 100 > QUICK_WIDTH:

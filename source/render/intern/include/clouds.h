@@ -38,7 +38,7 @@ typedef struct CloudObject {
   double orco[3][4];           /* world -> Orco: (imat p - texloc) / texsize, in one affine map */
   /* provably empty space (issue 8): a coarse grid over the bounds whose cells
    * are 1 where the texture stack's Alpha is 0 everywhere (tex_stack_alpha_bounds);
-   * NULL when the cloud has no texture or skipping is off */
+   * NULL when the cloud has no texture, no empty cell or skipping is off */
   unsigned char *empty;
   const MaterialRen *empty_mr; /* the material the grid was bounded for */
   double empty_org[3], empty_inv[3]; /* cell of world p: floor((p - org) * inv) */

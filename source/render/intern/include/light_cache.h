@@ -48,6 +48,8 @@ void light_cache_free(LightCache *lc);
  * world point co, trilinear between the nodes (clamped to the grid).
  * Returns 0 (r_shadow untouched) when the lamp has no grid. */
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3]);
+/* Whether lamp `lamp` has a grid (light_cache_lookup serves it); 0 for NULL. */
+int light_cache_has(const LightCache *lc, int lamp);
 
 /* What the cache of render re depends on, hashed (FNV-1a 64 over the
  * textures, materials, meshes with their vertices, objects, lamps and the

@@ -22,8 +22,19 @@ typedef struct TexSlot {
 struct TexStack {
   int len;
   unsigned flags;
+  /* how many of the last slots map Alpha only, with Multiply (0: none;
+   * tex_stack_finish): from the first of them on an Alpha of 0 stays 0
+   * (0 times a finite factor), so the evaluation stops there (only the sign
+   * of a zero Alpha may differ from evaluating the rest) */
+  int alpha_tail;
   TexSlot slots[];
 };
+
+/* Set st's flags and alpha_tail from its len slots (tex_stack_compile does;
+ * a stack built by hand calls it after filling the slots). */
+void tex_stack_finish(TexStack *st);
+/* The first slot of the Alpha tail: evaluation may stop before it. */
+static inline int tex_stack_tail_start(const TexStack *st) { return st->len - st->alpha_tail; }
 
 /* Texture coordinates of slot s at point in (the slot's mapping: coordinates,
  * projection, ofs, size): texvec = size * (co[proj] + ofs). */

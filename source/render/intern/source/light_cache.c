@@ -24,13 +24,19 @@
  * trilinear lookup already blurs the penumbra over a cell, and each
  * direction costs a full sweep (sun) or a march per node (other lamps). */
 #define LC_MAX_DIRECTIONS 16
+/* Casters overlapping the grid whose bounds the sweep tests its segments
+ * against (more: every segment traces its ray). */
+#define LC_MAX_CASTER_BOXES 16
+/* Widening of those bounds, relative to their size and position: far above
+ * the float rounding of the segment's end points. */
+#define LC_CASTER_BOX_MARGIN 1e-4f
 /* Resolution is lowered by this factor until the grids fit the memory bound. */
 #define LC_SHRINK 0.8f
 
 struct LightCache {
   uint64_t key;        /* light_cache_key of the render it was built for */
   uint64_t bytes;
-  float bmin[3], cell[3];
+  float bmin[3], cell[3], inv_cell[3];
   int n[3];
   size_t nodes;
   float *sigma;        /* shadow extinction per node */
@@ -38,6 +44,11 @@ struct LightCache {
   int totlamp;
   int any_casters;     /* a surface that casts shadows exists */
   int casters_inside;  /* ... and one overlaps the grid (short segments need rays) */
+  /* the world bounds of the casters that overlap the grid (ncaster_box), or
+   * -1 when there are more than LC_MAX_CASTER_BOXES: a segment away from
+   * them all crosses no caster, so it needs no ray */
+  int ncaster_box;
+  float caster_lo[LC_MAX_CASTER_BOXES][3], caster_hi[LC_MAX_CASTER_BOXES][3];
 };
 
 static size_t node_index(const LightCache *lc, int i, int j, int k)
@@ -360,6 +371,8 @@ static float slice_sigma(const LightCache *lc, int a, int slice, float ub, float
   return sum;
 }
 
+static int segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h);
+
 /* One row (ic) of the current slice of the sweep. */
 static void sweep_row(Job *job, ShadeInput *shi, int ic)
 {
@@ -389,7 +402,8 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
         /* trapezoid over the segment: exp(-h (sigma(x) + sigma(q)) / 2) */
         const float tr = expf(-0.5f * h * (sx + sq));
         float st[3] = {1.0f, 1.0f, 1.0f};
-        if (lc->casters_inside) surface_trans(shi, job, p, l, h, st);
+        if (lc->casters_inside && segment_near_caster(lc, p, l, h))
+          surface_trans(shi, job, p, l, h, st);
         for (int k = 0; k < 3; k++) T[k] = tq[k] * tr * st[k];
         done = 1;
       }
@@ -469,10 +483,11 @@ static void clouds_bounds(const RE_Render *re, float r_min[3], float r_max[3])
 }
 
 /* Whether any traced surface casts shadows, and whether one overlaps box. */
-static void find_casters(const RE_Render *re, const float bmin[3], const float bmax[3],
-                         int *r_any, int *r_inside)
+static void find_casters(const RE_Render *re, LightCache *lc, const float bmin[3],
+                         const float bmax[3], int *r_any, int *r_inside)
 {
   *r_any = *r_inside = 0;
+  lc->ncaster_box = 0;
   const int totob = re->scene->lists[RE_DATA_OBJECT].count;
   for (int o = 0; o < totob; o++) {
     const Object *ob = &SCENE_OBJECTS(re->scene)[o];
@@ -490,8 +505,39 @@ static void find_casters(const RE_Render *re, const float bmin[3], const float b
     *r_any = 1;
     int overlap = 1;
     for (int k = 0; k < 3; k++) overlap &= lo[k] <= bmax[k] && hi[k] >= bmin[k];
-    if (overlap) *r_inside = 1;
+    if (!overlap) continue;
+    *r_inside = 1;
+    if (lc->ncaster_box < 0) continue;
+    if (lc->ncaster_box == LC_MAX_CASTER_BOXES) {
+      lc->ncaster_box = -1;
+      continue;
+    }
+    for (int k = 0; k < 3; k++) {
+      const float m = LC_CASTER_BOX_MARGIN * (1.0f + (hi[k] - lo[k]) + fabsf(lo[k]) + fabsf(hi[k]));
+      lc->caster_lo[lc->ncaster_box][k] = lo[k] - m;
+      lc->caster_hi[lc->ncaster_box][k] = hi[k] + m;
+    }
+    lc->ncaster_box++;
   }
+}
+
+/* Whether the segment from p to p + h l may cross a caster (its bounds
+ * overlap a caster's). */
+static int segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h)
+{
+  if (lc->ncaster_box < 0) return 1;
+  float lo[3], hi[3];
+  for (int k = 0; k < 3; k++) {
+    const float q = p[k] + h * l[k];
+    lo[k] = p[k] < q ? p[k] : q;
+    hi[k] = p[k] < q ? q : p[k];
+  }
+  for (int b = 0; b < lc->ncaster_box; b++) {
+    int overlap = 1;
+    for (int k = 0; k < 3; k++) overlap &= lo[k] <= lc->caster_hi[b][k] && hi[k] >= lc->caster_lo[b][k];
+    if (overlap) return 1;
+  }
+  return 0;
 }
 
 void light_cache_free(LightCache *lc)
@@ -548,6 +594,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
       if (n < LC_MIN_NODES) n = LC_MIN_NODES;
       lc->n[a] = n;
       lc->cell[a] = cell;
+      lc->inv_cell[a] = 1.0f / cell;
       lc->bmin[a] = 0.5f * (bmin[a] + bmax[a]) - 0.5f * cell * (float)(n - 1);
       nodes *= (size_t)n;
     }
@@ -566,7 +613,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   lc->sigma = malloc(sizeof(float) * lc->nodes);
   lc->trans = calloc((size_t)re->totlamp, sizeof(float *));
   if (!lc->sigma || !lc->trans) goto nomem;
-  find_casters(re, bmin, bmax, &lc->any_casters, &lc->casters_inside);
+  find_casters(re, lc, bmin, bmax, &lc->any_casters, &lc->casters_inside);
 
   if (threads < 1) threads = 1;
   if (threads > 64) threads = 64;
@@ -649,10 +696,42 @@ nomem:
   return NULL;
 }
 
+/* grid_sample of an RGB field, the eight corners as nested linear
+ * interpolations along x, y, then z (the march looks it up at every lit
+ * sample). */
+static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[3], float r[3])
+{
+  int i0[3];
+  float w[3];
+  for (int a = 0; a < 3; a++) {
+    float u = (p[a] - lc->bmin[a]) * lc->inv_cell[a];
+    if (!(u > 0.0f)) u = 0.0f;
+    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
+    i0[a] = (int)u;
+    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
+    w[a] = u - (float)i0[a];
+  }
+  const size_t sx = 3, sy = 3 * (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
+  const float *v = &f[3 * node_index(lc, i0[0], i0[1], i0[2])];
+  for (int c = 0; c < 3; c++) {
+    const float x00 = v[c] + w[0] * (v[sx + c] - v[c]);
+    const float x10 = v[sy + c] + w[0] * (v[sy + sx + c] - v[sy + c]);
+    const float x01 = v[sz + c] + w[0] * (v[sz + sx + c] - v[sz + c]);
+    const float x11 = v[sz + sy + c] + w[0] * (v[sz + sy + sx + c] - v[sz + sy + c]);
+    const float y0 = x00 + w[1] * (x10 - x00), y1 = x01 + w[1] * (x11 - x01);
+    r[c] = y0 + w[2] * (y1 - y0);
+  }
+}
+
+int light_cache_has(const LightCache *lc, int lamp)
+{
+  return lc != NULL && lamp >= 0 && lamp < lc->totlamp && lc->trans[lamp] != NULL;
+}
+
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3])
 {
-  if (lc == NULL || lamp < 0 || lamp >= lc->totlamp || lc->trans[lamp] == NULL) return 0;
-  grid_sample(lc, lc->trans[lamp], 3, co, r_shadow);
+  if (!light_cache_has(lc, lamp)) return 0;
+  grid_sample_rgb(lc, lc->trans[lamp], co, r_shadow);
   return 1;
 }
 

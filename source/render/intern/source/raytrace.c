@@ -113,6 +113,29 @@ static int hit_cmp(const void *pa, const void *pb)
   return a->face - b->face;
 }
 
+/* Face lists shorter than this are sorted by insertion: most rays cross a
+ * handful of faces, and qsort's call overhead costs more than the sort. */
+#define SMALL_SORT 16
+
+/* Sort hits by hit_cmp's order (t, then object, then face: a strict order,
+ * so the result does not depend on the algorithm). */
+static void sort_hits(RayHit *h, int n)
+{
+  if (n >= SMALL_SORT) {
+    qsort(h, (size_t)n, sizeof(RayHit), hit_cmp);
+    return;
+  }
+  for (int i = 1; i < n; i++) {
+    const RayHit x = h[i];
+    int j = i;
+    while (j > 0 && hit_cmp(&x, &h[j - 1]) < 0) {
+      h[j] = h[j - 1];
+      j--;
+    }
+    h[j] = x;
+  }
+}
+
 /* Two triangles of one mesh share a vertex. */
 static int share_vertex(const RayObject *ro, int f1, int f2)
 {
@@ -169,7 +192,7 @@ static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float
   for (int i = 0; i < ctx.tothit; i++) {
     if (raw[i].t <= tend) raw[n++] = raw[i];
   }
-  qsort(raw, (size_t)n, sizeof(RayHit), hit_cmp);
+  sort_hits(raw, n);
   *r_overflow = ctx.overflow;
   return n;
 }

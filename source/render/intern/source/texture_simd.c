@@ -582,30 +582,52 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
 #endif
 }
 
+/* Below this many points the vector kernels cost more than they save (most
+ * lanes idle; tests/c/test_texture_simd.c --bench, measured with the kernels
+ * run at 3 points: 0.6-1.05x the scalar rate; at 4 points 0.8-1.5x, above 1 but
+ * for Blend alone): the points go through tex_stack_eval one by one. */
+#define SIMD_MIN_POINTS 4
+
 static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
 {
   float stencil[CHUNK];
   float tv[3][CHUNK];
   TexResult r[CHUNK];
   int rgb[CHUNK];
-  for (int i = 0; i < n; i++) stencil[i] = 1.0f;
-  for (int si = 0; si < st->len; si++) {
+  int live[CHUNK], m = n; /* the points still evaluated: live[j] */
+  for (int i = 0; i < n; i++) stencil[i] = 1.0f, live[i] = i;
+  const int tail = tex_stack_tail_start(st);
+  for (int si = 0; si < st->len && m > 0; si++) {
     const TexSlot *s = &st->slots[si];
-    for (int i = 0; i < n; i++) {
-      float v[3];
-      tex_slot_coords(s, &in[i], v);
-      for (int k = 0; k < 3; k++) tv[k][i] = v[k];
+    if (si >= tail) {
+      /* as tex_stack_eval: a point whose Alpha is 0 stops here */
+      int k = 0;
+      for (int j = 0; j < m; j++) {
+        if (ch[live[j]].alpha != 0.0f) live[k++] = live[j];
+      }
+      m = k;
     }
-    tex_eval_batch(&s->tex, tv[0], tv[1], tv[2], s->seed, r, rgb, n);
-    for (int i = 0; i < n; i++) tex_slot_blend(s, r[i], rgb[i], &stencil[i], &ch[i]);
+    for (int j = 0; j < m; j++) {
+      float v[3];
+      tex_slot_coords(s, &in[live[j]], v);
+      for (int k = 0; k < 3; k++) tv[k][j] = v[k];
+    }
+    if (m < SIMD_MIN_POINTS) {
+      for (int j = 0; j < m; j++) {
+        const float co[3] = {tv[0][j], tv[1][j], tv[2][j]};
+        rgb[j] = tex_eval(&s->tex, co, s->seed, &r[j]);
+      }
+    }
+    else {
+      tex_eval_batch(&s->tex, tv[0], tv[1], tv[2], s->seed, r, rgb, m);
+    }
+    for (int j = 0; j < m; j++) {
+      const int i = live[j];
+      tex_slot_blend(s, r[j], rgb[j], &stencil[i], &ch[i]);
+    }
   }
 }
 
-/* Below this many points the vector kernels cost more than they save (most
- * lanes idle; tests/c/test_texture_simd.c --bench, measured with the kernels
- * run at 3 points: 0.6-1.05x the scalar rate; at 4 points 0.8-1.5x, above 1 but
- * for Blend alone): the points go through tex_stack_eval one by one. */
-#define SIMD_MIN_POINTS 4
 
 void tex_stack_eval_n(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
 {

@@ -22,6 +22,37 @@
 #include "texture.h"
 #include "texture_stack.h"
 
+/* Slot s maps Alpha only, blending by Multiply: an Alpha of 0 stays 0. */
+static int slot_multiplies_alpha_only(const TexSlot *s)
+{
+  return s->blend == MTEX_BLEND_MUL && s->alphafac != 0.0f && s->colfac == 0.0f &&
+         s->emitfac == 0.0f && s->reffac == 0.0f && s->specfac == 0.0f && s->hardfac == 0.0f &&
+         s->ambfac == 0.0f;
+}
+
+void tex_stack_finish(TexStack *st)
+{
+  const int n = st->len;
+  st->flags = 0;
+  for (int i = 0; i < n; i++) {
+    const TexSlot *s = &st->slots[i];
+    static const unsigned need[] = {TEX_NEEDS_ORCO, TEX_NEEDS_GLOB,   TEX_NEEDS_GLOB,
+                                    TEX_NEEDS_UV,   TEX_NEEDS_NORMAL, TEX_NEEDS_WINDOW};
+    if (s->texco >= 0 && s->texco <= TEXCO_WINDOW) st->flags |= need[s->texco];
+    if (s->colfac != 0.0f) st->flags |= TEX_MAPS_COL;
+    if (s->alphafac != 0.0f) st->flags |= TEX_MAPS_ALPHA;
+    if (s->emitfac != 0.0f) st->flags |= TEX_MAPS_EMIT;
+    if (s->reffac != 0.0f) st->flags |= TEX_MAPS_REF;
+    if (s->specfac != 0.0f) st->flags |= TEX_MAPS_SPEC;
+    if (s->hardfac != 0.0f) st->flags |= TEX_MAPS_HARD;
+    if (s->ambfac != 0.0f) st->flags |= TEX_MAPS_AMB;
+  }
+  st->alpha_tail = 0;
+  while (st->alpha_tail < n && slot_multiplies_alpha_only(&st->slots[n - 1 - st->alpha_tail]))
+    st->alpha_tail++;
+}
+
+
 /* Smallest automatic half size of a non-flat axis (Blender 3.4 measured: a
  * 1e-7 thick mesh gets 1e-5), so Orco stays finite on nearly flat meshes. */
 #define TEXSPACE_MIN_SIZE 1e-5f
@@ -154,21 +185,8 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
     return NULL;
   }
   st->len = n;
-  st->flags = 0;
   memcpy(st->slots, tmp, sizeof(TexSlot) * (size_t)n);
-  for (int i = 0; i < n; i++) {
-    const TexSlot *s = &st->slots[i];
-    static const unsigned need[] = {TEX_NEEDS_ORCO, TEX_NEEDS_GLOB,   TEX_NEEDS_GLOB,
-                                    TEX_NEEDS_UV,   TEX_NEEDS_NORMAL, TEX_NEEDS_WINDOW};
-    if (s->texco >= 0 && s->texco <= TEXCO_WINDOW) st->flags |= need[s->texco];
-    if (s->colfac != 0.0f) st->flags |= TEX_MAPS_COL;
-    if (s->alphafac != 0.0f) st->flags |= TEX_MAPS_ALPHA;
-    if (s->emitfac != 0.0f) st->flags |= TEX_MAPS_EMIT;
-    if (s->reffac != 0.0f) st->flags |= TEX_MAPS_REF;
-    if (s->specfac != 0.0f) st->flags |= TEX_MAPS_SPEC;
-    if (s->hardfac != 0.0f) st->flags |= TEX_MAPS_HARD;
-    if (s->ambfac != 0.0f) st->flags |= TEX_MAPS_AMB;
-  }
+  tex_stack_finish(st);
   return st;
 }
 
@@ -394,7 +412,9 @@ void tex_stack_eval(const TexStack *st, const TexInput *in, TexChannels *ch)
 {
   if (!st) return;
   float stencil = 1.0f;
+  const int tail = tex_stack_tail_start(st);
   for (int si = 0; si < st->len; si++) {
+    if (si >= tail && ch->alpha == 0.0f) break; /* it stays 0 */
     const TexSlot *s = &st->slots[si];
     float tv[3];
     tex_slot_coords(s, in, tv);
