@@ -272,6 +272,19 @@ BY_NAME = {a.name: a for a in AXES}
 SCENE_REFERENCE = "scene"  # --ref token: every axis's reference is the scene's own value
 
 
+def _axis_values(items, table, what, text):
+    """[(axis name, parsed value)] of "axis=value" items, or ValueError naming
+    the malformed text or the unknown axes."""
+    pairs = [p.split("=", 1) for p in items]
+    if any(len(p) != 2 for p in pairs):
+        raise ValueError(f"{what} are axis=value pairs, not {text!r}")
+    by = {a.name: a for a in table}
+    unknown = [k.strip() for k, _ in pairs if k.strip() not in by]
+    if unknown:
+        raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(by)}")
+    return [(k.strip(), by[k.strip()].parse(v.strip())) for k, v in pairs]
+
+
 def with_reference(overrides, table=AXES, scene=None):
     """The table with some axes' finest values replaced: overrides is
     "axis=value,..." (e.g. "osa=8,samp_step=1/4", for scenes whose full
@@ -285,14 +298,7 @@ def with_reference(overrides, table=AXES, scene=None):
             items.remove(SCENE_REFERENCE)
             if scene is not None:  # (None: only check the overrides)
                 table = scene_reference(scene, table)
-        pairs = [p.split("=", 1) for p in items]
-        if any(len(p) != 2 for p in pairs):
-            raise ValueError(f"reference overrides are axis=value pairs, not {overrides!r}")
-        by = {a.name: a for a in table}
-        unknown = [k.strip() for k, _ in pairs if k.strip() not in by]
-        if unknown:
-            raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(by)}")
-        overrides = {k.strip(): by[k.strip()].parse(v.strip()) for k, v in pairs}
+        overrides = dict(_axis_values(items, table, "reference overrides", overrides))
     return tuple(replace(a, finest=overrides[a.name]) if a.name in overrides else a
                  for a in table)
 
@@ -301,20 +307,13 @@ def apply_base(text, scene, table=AXES):
     """`scene` with some axes set first (`--base`): text is "axis=value,..."
     (e.g. "light_cache=64"); the sweep then runs around the changed scene, as
     if the scene had been saved with those values."""
-    pairs = [p.split("=", 1) for p in (x.strip() for x in text.split(",")) if p]
-    if any(len(p) != 2 for p in pairs):
-        raise ValueError(f"base settings are axis=value pairs, not {text!r}")
+    items = [p.strip() for p in text.split(",") if p.strip()]
     by = {a.name: a for a in table}
-    unknown = [k.strip() for k, _ in pairs if k.strip() not in by]
-    if unknown:
-        raise ValueError(f"unknown axis {', '.join(unknown)}; axes: {', '.join(by)}")
-    for k, v in pairs:
-        ax = by[k.strip()]
-        value = ax.parse(v.strip())  # (None: only check the text)
-        if scene is not None:
-            if not ax.select(scene):
-                raise ValueError(f"--base {k.strip()}: the scene has nothing it sets")
-            scene = ax.apply(scene, value)
+    for name, value in _axis_values(items, table, "base settings", text):
+        if scene is not None:  # (None: only check the text)
+            if not by[name].select(scene):
+                raise ValueError(f"--base {name}: the scene has nothing it sets")
+            scene = by[name].apply(scene, value)
     return scene
 
 

@@ -7,7 +7,8 @@
  * ray is inside, opened and closed at the crossings of the face list; the
  * segment between two crossings is ray-marched on a grid fixed along the ray
  * (cloud_march).  Shadow rays attenuate through every cloud they cross
- * (cloud_shadow_transmittance, called by shadow.c).
+ * (cloud_shadow_transmittance, called by shadow.c).  clouds.c prepares the
+ * clouds and keeps the slots; cloud_march.c marches.
  *
  * Everything here is read-only after cloud_prepare and thread-safe; the
  * per-sample state lives on the caller's stack, the counters in shi->stats. */
@@ -99,6 +100,14 @@ void cloud_slots_begin(ShadeInput *shi, CloudSlots *sl, float tmin);
  * or close it (leaving), by the face's orientation for closed meshes and by
  * parity for open ones. */
 void cloud_slots_cross(ShadeInput *shi, CloudSlots *sl, const RayHit *h);
+
+/* Close the slots whose medium ends (tlimit) at or before t. */
+void cloud_slots_close_at(CloudSlots *sl, double t);
+
+/* Where orig + t dir leaves the box [bmin, bmax] (slab method; +inf when dir
+ * runs parallel inside a slab; 0 when it starts beyond). */
+double cloud_box_exit(const float bmin[3], const float bmax[3], const float orig[3],
+                      const float dir[3]);
 
 /* March the open slots along the camera ray of shi over [ta, tb] and
  * composite into acc (thesis 6.2-6.4):

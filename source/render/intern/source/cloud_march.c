@@ -1,0 +1,816 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The Cloud material's ray march and shadow march (see clouds.h; thesis
+ * chapter 6.2-6.4, appendix 3; DESIGN pipeline steps 5 and 6): the media of
+ * the open cloud slots sampled on a grid fixed along the ray, lit by the
+ * lamps through their shadows, composited front to back; and the optical
+ * depth of a cloud along a shadow ray.
+ *
+ * Radiometric convention.  With isotropic phase, no ambient, a black world
+ * and sun lamps, a sample of length len at transmittance T adds
+ *   T (1 - exp(-sigma_t len)) c E T_sun,
+ * the exact integral over the cell of T(s) sigma_t c E T_sun when the
+ * lighting is constant across it; so RGB / 4 pi is the single-scattering
+ * solution of the transfer equation (thesis eq. 10) with extinction sigma_t,
+ * albedo c, sun irradiance E and the normalised phase function p / 4 pi.
+ * Alpha is 1 - T. */
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "clouds.h"
+#include "light_cache.h"
+#include "math_exp.h"
+#include "qmc.h"
+#include "shadow.h"
+
+/* Salts of the per-pixel march offsets (jitter on): decorrelate camera and
+ * shadow grids from each other and from the lamps' QMC offsets. */
+#define CLOUD_JITTER_SALT 0x636c6f75u
+#define CLOUD_SHADOW_JITTER_SALT 0x73686164u
+
+static float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+/* ------------------------------------------------------------- the medium */
+
+/* Schlick's fit k = 1.55 g - 0.55 g^3 passes |k| = 1 for |g| > 0.94, where
+ * the function stops being a distribution; any |k| < 1 keeps its mean 1. */
+#define SCHLICK_K_MAX 0.999f
+
+float cloud_phase(const Material *ma, float cos_theta)
+{
+  const float c = cos_theta < -1.0f ? -1.0f : (cos_theta > 1.0f ? 1.0f : cos_theta);
+  const float g = ma->asymmetry;
+  switch (ma->phase) {
+    case MA_PHASE_RAYLEIGH: return 0.75f * (1.0f + c * c);
+    case MA_PHASE_HG: {
+      const float d = 1.0f + g * g - 2.0f * g * c;
+      return (1.0f - g * g) / (d * sqrtf(d));
+    }
+    case MA_PHASE_SCHLICK: {
+      float k = 1.55f * g - 0.55f * g * g * g;
+      if (k > SCHLICK_K_MAX) k = SCHLICK_K_MAX;
+      if (k < -SCHLICK_K_MAX) k = -SCHLICK_K_MAX;
+      const float d = 1.0f - k * c;
+      return (1.0f - k * k) / (d * d);
+    }
+    default: return 1.0f;
+  }
+}
+
+/* The medium of one slot at a point: what the march composites. */
+typedef struct MediumPoint {
+  float sigma;      /* extinction (Density or ShadDensity times A) */
+  float col[3];     /* albedo c */
+  float amb, emit;  /* Amb and Emit channels */
+} MediumPoint;
+
+/* The medium a point's stacked channels give: extinction Density (or
+ * ShadDensity) times A clamped to [0, 1], a NaN A giving none; colour and
+ * Emit at least 0. */
+static inline void medium_point_from(const TexChannels *ch, float dens, MediumPoint *q)
+{
+  const float a = clamp01(ch->alpha);
+  q->sigma = isfinite(a) ? dens * a : 0.0f;
+  for (int k = 0; k < 3; k++) q->col[k] = ch->col[k] > 0.0f ? ch->col[k] : 0.0f;
+  q->amb = ch->amb;
+  q->emit = ch->emit > 0.0f ? ch->emit : 0.0f;
+}
+
+/* Cells a march queues before evaluating their media together
+ * (tex_stack_eval_n: SIMD across the cells, two AVX2 vectors); then it
+ * composites them one by one exactly as before.  A march that stops inside a
+ * batch (depth cutoff, shadow optical depth) has evaluated the rest for
+ * nothing: 0.7 % more evaluations on demo_clouds, none on demo_smoke; starting
+ * with batches of 4 or 8 and doubling measured no faster (docs/benchmarks.md
+ * "Vectorised stack"). */
+#define CLOUD_BATCH 16
+
+/* One slot's medium along the line o + t d, prepared once per march segment:
+ * the stack's coordinates and the empty-grid cell are affine in t, so a point
+ * costs a few multiply-adds (double: Orco stays precise far from the origin,
+ * and the outward-rounded cell bounds of empty_grid_build cover the rounding). */
+typedef struct MediumRay {
+  const TexStack *stack; /* NULL: the homogeneous medium `flat` everywhere */
+  const unsigned char *empty; /* the cloud's empty grid for this material, or NULL */
+  int glob;                   /* the stack reads Global (or Object) coordinates */
+  float dens;                 /* Density or ShadDensity */
+  double o[3], d[3];          /* world position */
+  double orco0[3], orcod[3];  /* its Orco: orco0 + t orcod */
+  double cell0[3], celld[3];  /* its empty-grid coordinate */
+  MediumPoint flat;
+  TexChannels ch0;   /* the channels' starting values: the material's own */
+  int maps_other;    /* the stack maps a channel besides Alpha */
+  MediumPoint fixed; /* then the channels but Alpha as ch0 gives them (sigma unset) */
+  /* the empty-grid cell of the last point looked up: until t reaches
+   * cell_end the ray stays in it, and it is empty or not (cell_empty) */
+  double cell_start, cell_end;
+  int cell_empty;
+} MediumRay;
+
+static void medium_ray_init(const RE_Render *re, const CloudSlot *s, const double o[3],
+                            const double d[3], int shadow, MediumRay *r)
+{
+  const Material *ma = s->mr->ma;
+  const CloudObject *co = &re->clouds->objects[s->cloud];
+  r->stack = s->mr->stack;
+  r->dens = shadow ? ma->shad_density : ma->density;
+  r->flat.sigma = r->dens * clamp01(ma->alpha);
+  for (int k = 0; k < 3; k++) r->flat.col[k] = ma->color[k];
+  r->flat.amb = ma->amb;
+  r->flat.emit = ma->emit;
+  if (r->stack == NULL) return;
+  r->empty = (co->empty != NULL && co->empty_mr == s->mr) ? co->empty : NULL;
+  r->glob = (tex_stack_flags(r->stack) & TEX_NEEDS_GLOB) != 0;
+  for (int i = 0; i < 3; i++) {
+    r->o[i] = o[i];
+    r->d[i] = d[i];
+    r->orco0[i] = co->orco[i][0] * o[0] + co->orco[i][1] * o[1] + co->orco[i][2] * o[2] +
+                  co->orco[i][3];
+    r->orcod[i] = co->orco[i][0] * d[0] + co->orco[i][1] * d[1] + co->orco[i][2] * d[2];
+    r->cell0[i] = (o[i] - co->empty_org[i]) * co->empty_inv[i];
+    r->celld[i] = d[i] * co->empty_inv[i];
+  }
+  r->ch0 = (TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
+                         ma->ref, ma->spec, (float)ma->hard, ma->amb};
+  r->maps_other = (tex_stack_flags(r->stack) & (TEX_MAPS_COL | TEX_MAPS_EMIT | TEX_MAPS_AMB)) != 0;
+  medium_point_from(&r->ch0, r->dens, &r->fixed);
+  r->cell_start = INFINITY;
+  r->cell_end = -INFINITY;
+  r->cell_empty = 0;
+}
+
+/* Margin, in cells, by which medium_empty_at ends a cell early: far more than
+ * the rounding of cell0 + t celld in double (~1e-16 of its terms, which reach
+ * 1e7 cells for a camera 1e6 units from a small cloud), so a point before the
+ * shortened end is in the cell by the point-wise test too. */
+#define CLOUD_CELL_MARGIN 1e-9
+
+/* Whether the point at t lies in a provably empty cell (Alpha bound 0).
+ * Points outside the grid (rounding at the bounds) are not.  The points of a
+ * march come in increasing t: the cell of one is kept from it (cell_start)
+ * until the ray leaves it (cell_end), so most points cost two comparisons. */
+static inline int medium_empty_at(MediumRay *r, double t)
+{
+  if (t < r->cell_end && t >= r->cell_start) return r->cell_empty;
+  int ijk[3];
+  double end = INFINITY;
+  for (int k = 0; k < 3; k++) {
+    const double u = r->cell0[k] + t * r->celld[k];
+    if (!(u >= 0.0) || u >= (double)CLOUD_EMPTY_CELLS) {
+      r->cell_end = -INFINITY; /* outside: every point is looked up */
+      return r->cell_empty = 0;
+    }
+    ijk[k] = (int)u;
+    if (r->celld[k] != 0.0) {
+      /* where u leaves [ijk, ijk + 1], less the margin */
+      const double m = CLOUD_CELL_MARGIN * (1.0 + fabs(r->cell0[k]) + fabs(t * r->celld[k]));
+      const double edge = r->celld[k] > 0.0 ? ijk[k] + 1.0 - m : ijk[k] + m;
+      const double te = (edge - r->cell0[k]) / r->celld[k];
+      if (te < end) end = te;
+    }
+  }
+  r->cell_start = t;
+  r->cell_end = end;
+  return r->cell_empty =
+             r->empty[(ijk[2] * CLOUD_EMPTY_CELLS + ijk[1]) * CLOUD_EMPTY_CELLS + ijk[0]];
+}
+
+/* Media have no normal, UV or window position: zero in a batch's inputs
+ * when the stack reads them (the march writes Orco and Global only). */
+static void clear_surface_inputs(const TexStack *stack, TexInput *in)
+{
+  if (!(tex_stack_flags(stack) & (TEX_NEEDS_NORMAL | TEX_NEEDS_UV | TEX_NEEDS_WINDOW))) return;
+  for (int c = 0; c < CLOUD_BATCH; c++) {
+    for (int k = 0; k < 3; k++) in[c].normal[k] = 0.0f;
+    in[c].uv[0] = in[c].uv[1] = in[c].window[0] = in[c].window[1] = 0.0f;
+  }
+}
+
+/* The stack at the m points t[at[j]] (at[j] < CLOUD_BATCH), their media into
+ * out[at[j]]: one tex_stack_eval_n. */
+static void medium_eval(ShadeInput *shi, const MediumRay *r, const double *t, const int *at,
+                        int m, TexInput *in, MediumPoint *out)
+{
+  TexChannels ch[CLOUD_BATCH];
+  for (int j = 0; j < m; j++) {
+    const double tc = t[at[j]];
+    in[j].orco[0] = (float)(r->orco0[0] + tc * r->orcod[0]);
+    in[j].orco[1] = (float)(r->orco0[1] + tc * r->orcod[1]);
+    in[j].orco[2] = (float)(r->orco0[2] + tc * r->orcod[2]);
+    ch[j] = r->ch0;
+  }
+  if (r->glob) {
+    for (int j = 0; j < m; j++) {
+      const double tc = t[at[j]];
+      for (int k = 0; k < 3; k++) in[j].glob[k] = (float)(r->o[k] + tc * r->d[k]);
+    }
+  }
+  tex_stack_eval_n(r->stack, in, ch, m); /* as m calls of tex_stack_eval, bit for bit */
+  shi->stats.texture_evals += (uint64_t)m;
+  if (r->maps_other) {
+    for (int j = 0; j < m; j++) medium_point_from(&ch[j], r->dens, &out[at[j]]);
+    return;
+  }
+  /* only Alpha varies: the rest is the material's, as medium_point_from sets it */
+  for (int j = 0; j < m; j++) {
+    MediumPoint *q = &out[at[j]];
+    const float a = clamp01(ch[j].alpha);
+    *q = r->fixed;
+    q->sigma = isfinite(a) ? r->dens * a : 0.0f;
+  }
+}
+
+/* The medium at the n <= CLOUD_BATCH points t[c] into out[c]: the points not
+ * provably empty evaluated in one tex_stack_eval_n.  in is the caller's
+ * buffer of CLOUD_BATCH inputs, cleared by clear_surface_inputs. */
+static void medium_along(ShadeInput *shi, MediumRay *r, const double *t, int n,
+                         TexInput *in, MediumPoint *out)
+{
+  static const int every[CLOUD_BATCH] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  _Static_assert(CLOUD_BATCH == 16, "every[] lists the batch");
+  if (r->stack == NULL) {
+    for (int c = 0; c < n; c++) out[c] = r->flat;
+    return;
+  }
+  if (r->empty == NULL) {
+    medium_eval(shi, r, t, every, n, in, out);
+    return;
+  }
+  int at[CLOUD_BATCH], m = 0; /* the points evaluated, in[j] for t[at[j]] */
+  uint64_t empty = 0;
+  for (int c = 0; c < n; c++) {
+    if (medium_empty_at(r, t[c])) {
+      /* the stack's Alpha is provably 0 here: the same zero, no evaluation */
+      out[c] = (MediumPoint){0.0f, {0.0f, 0.0f, 0.0f}, 0.0f, 0.0f};
+      empty++;
+      continue;
+    }
+    at[m++] = c;
+  }
+  shi->stats.samples_proven_empty += empty;
+  if (m > 0) medium_eval(shi, r, t, at, m, in, out);
+}
+
+/* The slots' media at one sample, mixed by density (overlapping clouds sum
+ * their extinctions; colours, phases, Amb and Emit weigh by extinction). */
+typedef struct SampleMix {
+  int n;
+  float sigma;
+  float w[CLOUD_MAX_SLOTS];
+  MediumPoint m[CLOUD_MAX_SLOTS];
+  int receiver; /* the slot whose material receives the shadows: the densest */
+  int isotropic;
+} SampleMix;
+
+/* Light arriving at the sample point co and scattered toward the viewer,
+ * per unit albedo mix: sum_lamps E * falloff * spot * T_shadow * sum_i w_i c_i p_i. */
+static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleMix *mx,
+                            const float co[3], const unsigned char *skip, float r_L[3])
+{
+  const RE_Render *re = shi->re;
+  float cmix[3] = {0.0f, 0.0f, 0.0f};
+  for (int i = 0; i < mx->n; i++) {
+    for (int k = 0; k < 3; k++) cmix[k] += mx->w[i] * mx->m[i].col[k];
+  }
+  r_L[0] = r_L[1] = r_L[2] = 0.0f;
+  shi->hit = NULL;
+  shi->media = sl;
+  shi->ma = sl->s[mx->receiver].mr->ma;
+  shi->mr = sl->s[mx->receiver].mr;
+  for (int li = 0; li < re->totlamp; li++) {
+    if (skip && skip[li]) continue;
+    const LampRen *lr = &re->lamps[li];
+    float lv[3], dist;
+    float e = lamp_visibility(lr, co, lv, &dist);
+    if (e <= 0.0f) continue;
+    if (lr->type == LA_AREA) e *= lamp_area_energy(lr, co, lv);
+    if (e <= 0.0f) continue;
+    float pc[3];
+    if (mx->isotropic) {
+      for (int k = 0; k < 3; k++) pc[k] = cmix[k];
+    }
+    else {
+      /* light travels along -lv; the viewer is along -view */
+      const float cos_t = lv[0] * shi->view[0] + lv[1] * shi->view[1] + lv[2] * shi->view[2];
+      pc[0] = pc[1] = pc[2] = 0.0f;
+      for (int i = 0; i < mx->n; i++) {
+        const float p = mx->w[i] * cloud_phase(sl->s[i].mr->ma, cos_t);
+        for (int k = 0; k < 3; k++) pc[k] += p * mx->m[i].col[k];
+      }
+    }
+    float sh[3] = {1.0f, 1.0f, 1.0f};
+    if (shadow_enabled(shi, lr)) {
+      if (light_cache_lookup(re->light_cache, li, co, sh)) shi->stats.light_cache_lookups++;
+      else shadow_lamp(shi, lr, co, NULL, sh);
+    }
+    for (int k = 0; k < 3; k++) {
+      const float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * lr->la->shadow_color[k];
+      r_L[k] += e * lc * pc[k];
+    }
+  }
+}
+
+/* One march sample: the media of every open slot at p (slot i's in med[i][c]),
+ * composited over a cell of length len.  Returns 0 when the transmittance fell
+ * below t_stop. */
+static int march_sample(ShadeInput *shi, const CloudSlots *sl, const double p[3], double len,
+                        float t_stop, CloudAccum *acc, const MediumPoint (*med)[CLOUD_BATCH],
+                        int c)
+{
+  const RE_Render *re = shi->re;
+  SampleMix mx;
+  mx.n = sl->n;
+  mx.sigma = 0.0f;
+  mx.receiver = 0;
+  mx.isotropic = 1;
+  for (int i = 0; i < sl->n; i++) {
+    mx.m[i] = med[i][c];
+    mx.sigma += mx.m[i].sigma;
+    if (mx.m[i].sigma > mx.m[mx.receiver].sigma) mx.receiver = i;
+    if (sl->s[i].mr->ma->phase != MA_PHASE_ISOTROPIC) mx.isotropic = 0;
+  }
+  shi->stats.volume_samples++;
+  /* a = 1 - exp(-sigma_t len) (thesis eq. 5, Beer-Lambert over the cell) */
+  /* in double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium
+   * stays continuous) at the price of one exp */
+  const double tr = exp(-(double)mx.sigma * len);
+  const float a = (float)(1.0 - tr);
+  if (!(a > 0.0f)) {
+    shi->stats.empty_samples_skipped++; /* no medium: no lighting (thesis 6.4) */
+    return 1;
+  }
+  shi->stats.lit_samples++;
+  for (int i = 0; i < sl->n; i++) mx.w[i] = mx.m[i].sigma / mx.sigma;
+  const float co[3] = {(float)p[0], (float)p[1], (float)p[2]};
+  float L[3];
+  sample_lighting(shi, sl, &mx, co, NULL, L);
+  /* + Amb * ambient * c + Emission * Emit * c (thesis eq. 11, the fire case) */
+  const float *amb = re->scene->world.ambient;
+  for (int i = 0; i < mx.n; i++) {
+    const float e = sl->s[i].mr->ma->emission * mx.m[i].emit;
+    for (int k = 0; k < 3; k++) L[k] += mx.w[i] * mx.m[i].col[k] * (mx.m[i].amb * amb[k] + e);
+  }
+  const float ta = (float)(acc->T * a);
+  for (int k = 0; k < 3; k++) {
+    const float c = isfinite(L[k]) ? ta * L[k] : 0.0f;
+    acc->C[k] += c;
+    acc->cloud[k] += c;
+  }
+  acc->cloud[3] += ta;
+  acc->T *= tr;
+  return acc->T >= t_stop;
+}
+
+/* Offset of the march grid in its cells: 0.5 (the thesis), or per pixel. */
+static double grid_offset(const ShadeInput *shi, const Material *ma, uint32_t salt)
+{
+  if (!ma->jitter) return 0.5;
+  float ofs[2];
+  qmc_pixel_offset(shi->px, shi->py, shi->sample, salt, ofs);
+  return ofs[0];
+}
+
+/* The cells of the grid t_k = (k + offset) h that overlap [ta, tb], in
+ * order: each with its sample position (the grid point, or the middle of the
+ * overlap when the grid point lies outside it) and the overlap length.  The
+ * grid is fixed along the ray, so crossings never shift it. */
+typedef struct GridCells {
+  double h, offset, ta, tb;
+  double k0, k, k1; /* the first cell, the next, and the end */
+} GridCells;
+
+static void grid_begin(GridCells *g, double h, double offset, double ta, double tb)
+{
+  g->h = h;
+  g->offset = offset;
+  g->ta = ta;
+  g->tb = tb;
+  g->k0 = g->k = g->k1 = 0.0;
+  if (!(tb > ta) || !(h > 0.0)) return;
+  g->k0 = g->k = floor(ta / h);
+  g->k1 = ceil(tb / h);
+}
+
+/* The next cells, at most max: positions into t, lengths into len; returns
+ * how many (0: no more). */
+static inline int grid_next(GridCells *g, double *t, double *len, int max)
+{
+  const double h = g->h, ta = g->ta, tb = g->tb, off = g->offset;
+  double k = g->k;
+  int n = 0;
+  /* the cells inside [ta, tb] but the first and the last: whole, the grid
+   * point inside (0 <= offset <= 1) */
+  const double kin0 = g->k0 + 1.0, kin1 = g->k1 - 1.0;
+  for (; n < max && k < g->k1; k += 1.0) {
+    const double c0 = k * h, c1 = (k + 1.0) * h;
+    if (k >= kin0 && k < kin1) {
+      if (c1 > c0) {
+        t[n] = (k + off) * h;
+        len[n++] = c1 - c0;
+      }
+      continue;
+    }
+    const double lo = c0 > ta ? c0 : ta, hi = c1 < tb ? c1 : tb;
+    if (!(hi > lo)) continue;
+    double tc = (k + off) * h;
+    if (tc < lo || tc > hi) tc = 0.5 * (lo + hi);
+    t[n] = tc;
+    len[n++] = hi - lo;
+  }
+  g->k = k;
+  return n;
+}
+
+/* Lamps a constant_lamps mask can hold (more: no lamp is taken as constant). */
+#define CLOUD_CONST_LAMPS 64
+/* Cached lamps (constant_lamps) a march handles itself; more go through
+ * sample_lighting (scenes have a sun or two). */
+#define CLOUD_CACHED_LAMPS 8
+
+typedef struct MarchCtx {
+  ShadeInput *shi;
+  const CloudSlots *sl;
+  CloudAccum *acc;
+  float t_stop;
+  int n; /* cells of the batch: positions t, lengths len (grid_next) */
+  double t[CLOUD_BATCH], len[CLOUD_BATCH];
+  /* a single medium: the constant lamps' light K per unit albedo (constant_lamps),
+   * whether any lamp varies along the ray */
+  int use_const, varying;
+  float K[3];
+  int ncached; /* lamps whose shadows the light cache holds, their index and factor */
+  int cached_lamp[CLOUD_CACHED_LAMPS];
+  float cached_B[CLOUD_CACHED_LAMPS][3];
+  /* a single medium whose colour, Amb and Emit do not vary (no texture, or
+   * textures to Alpha only), no varying lamp: the light per unit weight T a,
+   * the same at every sample (0 where not finite) */
+  int uniform;
+  float Lu[3];
+  unsigned char skip[CLOUD_CONST_LAMPS];
+  MediumRay ray[CLOUD_MAX_SLOTS]; /* the open slots' media along the ray */
+  TexInput in[CLOUD_BATCH];
+} MarchCtx;
+
+/* Lamps whose light is the same at every sample of a ray through one medium:
+ * Sun and Hemi lamps (no falloff, one direction) that cast no shadow ray
+ * toward its material.  Their light, times the phase toward this ray's
+ * viewer, is summed once into m->K (per unit albedo); m->skip marks them.
+ * Sun and Hemi lamps whose shadows the light cache holds (at most
+ * CLOUD_CACHED_LAMPS) vary only by their cached transmittance T:
+ *   ph (T col + (1 - T) shadow_color) = ph shadow_color + T ph (col - shadow_color),
+ * the first term goes into K, the second's factor into m->cached_B. */
+static void constant_lamps(MarchCtx *m, const CloudSlot *s)
+{
+  ShadeInput *shi = m->shi;
+  const RE_Render *re = shi->re;
+  m->K[0] = m->K[1] = m->K[2] = 0.0f;
+  m->ncached = 0;
+  shi->ma = s->mr->ma;
+  for (int li = 0; li < re->totlamp; li++) {
+    const LampRen *lr = &re->lamps[li];
+    const int directional = lr->type == LA_SUN || lr->type == LA_HEMI;
+    const int shadowed = shadow_enabled(shi, lr);
+    const int cached = directional && shadowed && m->ncached < CLOUD_CACHED_LAMPS &&
+                       light_cache_has(re->light_cache, li);
+    m->skip[li] = (directional && !shadowed) || cached;
+    if (!m->skip[li]) continue;
+    /* light travels along vec; the viewer is along -view */
+    const float cos_t = -(lr->vec[0] * shi->view[0] + lr->vec[1] * shi->view[1] +
+                          lr->vec[2] * shi->view[2]);
+    const float ph = cloud_phase(s->mr->ma, cos_t);
+    if (!cached) {
+      for (int k = 0; k < 3; k++) m->K[k] += ph * lr->col[k];
+      continue;
+    }
+    const float *sc = lr->la->shadow_color;
+    for (int k = 0; k < 3; k++) {
+      m->K[k] += ph * sc[k];
+      m->cached_B[m->ncached][k] = ph * (lr->col[k] - sc[k]);
+    }
+    m->cached_lamp[m->ncached++] = li;
+  }
+}
+
+/* The light per unit albedo at sample j of a single-medium batch whose
+ * lamps are all constant or cached: K + sum of the cached lamps' B T(p_j),
+ * plus Amb * ambient + Emission * Emit; times the albedo into r_l. */
+static inline void cached_light(MarchCtx *m, const MediumPoint *mp, int j, float emission,
+                                const float amb[3], float r_l[3])
+{
+  float kk[3] = {m->K[0], m->K[1], m->K[2]};
+  if (m->ncached > 0) {
+    const ShadeInput *shi = m->shi;
+    float co[3];
+    for (int k = 0; k < 3; k++) co[k] = (float)(shi->orig[k] + m->t[j] * (double)shi->view[k]);
+    for (int i = 0; i < m->ncached; i++) {
+      float T[3];
+      light_cache_lookup(shi->re->light_cache, m->cached_lamp[i], co, T);
+      for (int k = 0; k < 3; k++) kk[k] += m->cached_B[i][k] * T[k];
+    }
+  }
+  const float e = emission * mp->emit;
+  for (int k = 0; k < 3; k++) r_l[k] = mp->col[k] * (kk[k] + mp->amb * amb[k] + e);
+}
+
+/* The samples of march_flush through a single medium: the same compositing
+ * as march_sample, with the constant lamps' light summed once per segment,
+ * the batch's exp at once, and the batch's light and counters summed in
+ * locals before they are added to the ray's. */
+static int march_single(MarchCtx *m, const MediumPoint *med, int n)
+{
+  ShadeInput *shi = m->shi;
+  const RE_Render *re = shi->re;
+  const CloudSlot *s = &m->sl->s[0];
+  const float *amb = re->scene->world.ambient;
+  const float emission = s->mr->ma->emission;
+  const float *K = m->K;
+  CloudAccum *acc = m->acc;
+  /* a = 1 - exp(-sigma_t len) (thesis eq. 5, Beer-Lambert over the cell); in
+   * double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium stays
+   * continuous) */
+  double tr[CLOUD_BATCH];
+  for (int c = 0; c < n; c++) tr[c] = (double)med[c].sigma * m->len[c];
+  math_exp_neg_n(tr, tr, n);
+  /* the sums of this batch in locals (in registers when no lamp varies: no call) */
+  double T = acc->T;
+  float S[4] = {0.0f, 0.0f, 0.0f, 0.0f}; /* added light, RGB, and alpha */
+  uint64_t empty = 0, lit = 0;
+  int going = 1, c = 0;
+  if (!m->varying) {
+    /* first each sample's weight T a, in order (the one dependency from
+     * sample to sample), then the light summed without a branch: loops the
+     * compiler keeps in registers */
+    float w[CLOUD_BATCH];
+    const double stop = m->t_stop;
+    for (; c < n && going; c++) {
+      const float a = (float)(1.0 - tr[c]);
+      if (!(a > 0.0f)) {
+        w[c] = 0.0f; /* no medium: no lighting (thesis 6.4) */
+        empty++;
+        continue;
+      }
+      w[c] = (float)(T * a);
+      T *= tr[c];
+      going = T >= stop;
+    }
+    const float k0 = K[0], k1 = K[1], k2 = K[2], a0 = amb[0], a1 = amb[1], a2 = amb[2];
+    float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
+    for (int j = 0; j < c; j++) s3 += w[j];
+    if (m->uniform) {
+      /* the light per unit weight is the same at every sample */
+      s0 = m->Lu[0] * s3;
+      s1 = m->Lu[1] * s3;
+      s2 = m->Lu[2] * s3;
+    }
+    else if (m->ncached == 0) {
+      for (int j = 0; j < c; j++) {
+        const MediumPoint *mp = &med[j];
+        const float e = emission * mp->emit;
+        s0 += w[j] * (mp->col[0] * (k0 + mp->amb * a0 + e));
+        s1 += w[j] * (mp->col[1] * (k1 + mp->amb * a1 + e));
+        s2 += w[j] * (mp->col[2] * (k2 + mp->amb * a2 + e));
+      }
+    }
+    else {
+      /* the cached lamps at the lit samples (no lighting where a = 0) */
+      for (int j = 0; j < c; j++) {
+        if (!(w[j] > 0.0f)) continue;
+        float l[3];
+        cached_light(m, &med[j], j, emission, amb, l);
+        s0 += w[j] * l[0];
+        s1 += w[j] * l[1];
+        s2 += w[j] * l[2];
+      }
+      shi->stats.light_cache_lookups += ((uint64_t)c - empty) * (uint64_t)m->ncached;
+    }
+    if (!isfinite(s0) || !isfinite(s1) || !isfinite(s2)) {
+      /* an infinite light somewhere (absurd settings): the samples whose
+       * light is finite, as march_sample counts them */
+      s0 = s1 = s2 = 0.0f;
+      for (int j = 0; j < c; j++) {
+        float l[3];
+        cached_light(m, &med[j], j, emission, amb, l);
+        if (!(w[j] > 0.0f)) continue;
+        s0 += isfinite(l[0]) ? w[j] * l[0] : 0.0f;
+        s1 += isfinite(l[1]) ? w[j] * l[1] : 0.0f;
+        s2 += isfinite(l[2]) ? w[j] * l[2] : 0.0f;
+      }
+    }
+    lit = (uint64_t)c - empty;
+    /* one by one: packed into a vector, the sums would chain the loop on shuffles */
+    acc->C[0] += s0;
+    acc->cloud[0] += s0;
+    acc->C[1] += s1;
+    acc->cloud[1] += s1;
+    acc->C[2] += s2;
+    acc->cloud[2] += s2;
+    acc->cloud[3] += s3;
+  }
+  for (; c < n && going; c++) {
+    const MediumPoint *mp = &med[c];
+    const float a = (float)(1.0 - tr[c]);
+    if (!(a > 0.0f)) {
+      empty++;
+      continue;
+    }
+    lit++;
+    float L[3];
+    cached_light(m, mp, c, emission, amb, L);
+    shi->stats.light_cache_lookups += (uint64_t)m->ncached;
+    SampleMix mx;
+    mx.n = 1;
+    mx.sigma = mp->sigma;
+    mx.w[0] = 1.0f;
+    mx.m[0] = *mp;
+    mx.receiver = 0;
+    mx.isotropic = s->mr->ma->phase == MA_PHASE_ISOTROPIC;
+    float co[3], Lv[3];
+    for (int k = 0; k < 3; k++) co[k] = (float)(shi->orig[k] + m->t[c] * (double)shi->view[k]);
+    sample_lighting(shi, m->sl, &mx, co, m->use_const ? m->skip : NULL, Lv);
+    const float ta = (float)(T * a);
+    for (int k = 0; k < 3; k++) {
+      L[k] += Lv[k];
+      S[k] += isfinite(L[k]) ? ta * L[k] : 0.0f;
+    }
+    S[3] += ta;
+    T *= tr[c];
+    going = T >= m->t_stop;
+  }
+  acc->T = T;
+  for (int k = 0; k < 3; k++) {
+    acc->C[k] += S[k];
+    acc->cloud[k] += S[k];
+  }
+  acc->cloud[3] += S[3];
+  shi->stats.volume_samples += (uint64_t)c;
+  shi->stats.empty_samples_skipped += empty;
+  shi->stats.lit_samples += lit;
+  return going;
+}
+
+/* The batch of cells: every slot's media at all of them, then the samples in order. */
+static int march_flush(MarchCtx *m)
+{
+  const int n = m->n;
+  m->n = 0;
+  MediumPoint med[CLOUD_MAX_SLOTS][CLOUD_BATCH];
+  for (int i = 0; i < m->sl->n; i++) medium_along(m->shi, &m->ray[i], m->t, n, m->in, med[i]);
+  if (m->sl->n == 1) return march_single(m, med[0], n);
+  const float *o = m->shi->orig, *d = m->shi->view;
+  for (int c = 0; c < n; c++) {
+    double p[3];
+    for (int k = 0; k < 3; k++) p[k] = o[k] + m->t[c] * d[k];
+    if (!march_sample(m->shi, m->sl, p, m->len[c], m->t_stop, m->acc,
+                      (const MediumPoint(*)[CLOUD_BATCH])med, c))
+      return 0;
+  }
+  return 1;
+}
+
+/* A march context for the sub-segment whose open slots are sl's. */
+static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, CloudAccum *acc,
+                        float t_stop)
+{
+  const RE_Render *re = shi->re;
+  m->shi = shi;
+  m->sl = sl;
+  m->acc = acc;
+  m->t_stop = t_stop;
+  m->n = 0;
+  const double o[3] = {shi->orig[0], shi->orig[1], shi->orig[2]};
+  const double d[3] = {shi->view[0], shi->view[1], shi->view[2]};
+  for (int i = 0; i < sl->n; i++) medium_ray_init(re, &sl->s[i], o, d, 0, &m->ray[i]);
+  clear_surface_inputs(sl->n ? m->ray[0].stack : NULL, m->in);
+  for (int i = 1; i < sl->n; i++) clear_surface_inputs(m->ray[i].stack, m->in);
+  m->use_const = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
+  m->varying = re->totlamp > 0;
+  m->K[0] = m->K[1] = m->K[2] = 0.0f;
+  m->ncached = 0;
+  if (m->use_const) {
+    constant_lamps(m, &sl->s[0]);
+    m->varying = 0;
+    for (int li = 0; li < re->totlamp; li++) m->varying |= !m->skip[li];
+  }
+  const MediumRay *r = &m->ray[0];
+  m->uniform = m->use_const && !m->varying && m->ncached == 0 &&
+               (r->stack == NULL || !r->maps_other);
+  if (m->uniform) {
+    const MediumPoint *u = r->stack ? &r->fixed : &r->flat;
+    const float *amb = re->scene->world.ambient;
+    const float e = sl->s[0].mr->ma->emission * u->emit;
+    for (int k = 0; k < 3; k++) {
+      const float l = u->col[k] * (m->K[k] + u->amb * amb[k] + e);
+      m->Lu[k] = isfinite(l) ? l : 0.0f;
+    }
+  }
+}
+
+int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,
+                CloudAccum *acc)
+{
+  while (sl->n > 0 && tb > ta) {
+    /* the sub-segment up to the nearest slot limit has a fixed set of media */
+    double tend = tb;
+    int fine = 0;
+    float stop = t_stop;
+    for (int i = 0; i < sl->n; i++) {
+      if (sl->s[i].tlimit < tend) tend = sl->s[i].tlimit;
+      if (sl->s[i].mr->samp_step < sl->s[fine].mr->samp_step) fine = i;
+      if (sl->s[i].mr->ma->depth_cutoff > stop) stop = sl->s[i].mr->ma->depth_cutoff;
+    }
+    if (tend > ta) {
+      shi->stats.cloud_segments++;
+      const MaterialRen *mr = sl->s[fine].mr;
+      MarchCtx m;
+      GridCells g;
+      march_begin(&m, shi, sl, acc, stop);
+      grid_begin(&g, mr->samp_step, grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
+      while ((m.n = grid_next(&g, m.t, m.len, CLOUD_BATCH)) > 0) {
+        if (!march_flush(&m)) return 0;
+      }
+    }
+    cloud_slots_close_at(sl, tend);
+    ta = tend > ta ? tend : ta;
+    if (tend >= tb) break;
+  }
+  return 1;
+}
+
+/* ---------------------------------------------------------------- shadows */
+
+typedef struct ShadowCtx {
+  ShadeInput *shi;
+  MediumRay ray;
+  double tau; /* optical depth so far */
+  int n;      /* cells of the batch (as MarchCtx) */
+  double t[CLOUD_BATCH], len[CLOUD_BATCH];
+  TexInput in[CLOUD_BATCH];
+} ShadowCtx;
+
+/* Transmittance below this is no light at all: the march stops
+ * (exp(-16) ~ 1e-7, under half a step of a 16-bit channel). */
+#define CLOUD_SHADOW_TAU_MAX 16.0
+
+/* The batch's media at once, then their optical depths in order. */
+static int shadow_flush(ShadowCtx *s)
+{
+  const int n = s->n;
+  s->n = 0;
+  MediumPoint m[CLOUD_BATCH];
+  medium_along(s->shi, &s->ray, s->t, n, s->in, m);
+  for (int c = 0; c < n; c++) {
+    s->shi->stats.shadow_march_samples++;
+    s->tau += (double)m[c].sigma * s->len[c];
+    if (!(s->tau < CLOUD_SHADOW_TAU_MAX)) return 0;
+  }
+  return 1;
+}
+
+void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                                const float orig[3], const float dir[3], double ta, double tb,
+                                float r_trans[3])
+{
+  const Material *ma = mr->ma;
+  if (!(ma->shad_density > 0.0f)) return;
+  const CloudObject *co = &shi->re->clouds->objects[cloud];
+  const double tlim = cloud_box_exit(co->bmin, co->bmax, orig, dir);
+  if (tb > tlim) tb = tlim;
+  if (!(tb > ta)) return;
+  double tau;
+  if (mr->stack == NULL) {
+    /* homogeneous: exp(-ShadDensity * A * L) exactly, no samples needed */
+    tau = (double)ma->shad_density * clamp01(ma->alpha) * (tb - ta);
+  }
+  else {
+    ShadowCtx s;
+    const CloudSlot slot = {cloud, mr, ta, tlim};
+    const double o[3] = {orig[0], orig[1], orig[2]}, d[3] = {dir[0], dir[1], dir[2]};
+    s.shi = shi;
+    medium_ray_init(shi->re, &slot, o, d, 1, &s.ray);
+    s.tau = 0.0;
+    s.n = 0;
+    clear_surface_inputs(mr->stack, s.in);
+    GridCells g;
+    grid_begin(&g, mr->shad_step, grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta, tb);
+    while ((s.n = grid_next(&g, s.t, s.len, CLOUD_BATCH)) > 0 && shadow_flush(&s)) {
+    }
+    tau = s.tau;
+  }
+  const float f = (float)exp(-tau);
+  for (int k = 0; k < 3; k++) r_trans[k] *= f;
+}
+
+float cloud_shadow_extinction(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                              const double p[3])
+{
+  const CloudSlot s = {cloud, mr, 0.0, INFINITY};
+  const double d[3] = {0.0, 0.0, 0.0}, t = 0.0;
+  MediumRay r;
+  TexInput in = {{0.0f}};
+  MediumPoint m;
+  medium_ray_init(shi->re, &s, p, d, 1, &r);
+  medium_along(shi, &r, &t, 1, &in, &m);
+  return m.sigma;
+}
