@@ -94,6 +94,40 @@ def test_surfaces_cast_shafts_into_cached_clouds():
     assert rel_rmse(r, ref) < 0.10
 
 
+def with_blockers(s, spots, size=0.3):
+    """Opaque quads of half size `size` at the given points (caster bounds)."""
+    s = relib.variant(s)
+    s["materials"].append({"name": "Blocker", "color": [1, 1, 1]})
+    s["meshes"].append(relib.quad_mesh("Blocker", size))
+    for i, (x, y, z) in enumerate(spots):
+        s["objects"].append({"name": f"Blocker{i}", "mesh": "Blocker", "materials": ["Blocker"],
+                             "matrix": relib.translate(x, y, z)})
+    return s
+
+
+def test_sweep_traces_only_segments_near_casters():
+    """A floor under the cloud overlaps the grid's bottom cells only: the sun's
+    sweep traces a surface ray for the grid segments near it, not for every
+    node (the build's rays are counted in shadow_rays), and the image is the
+    one of direct marching to the shafts' tolerance."""
+    s = with_blockers(noisy_cloud(w=32, h=24), [(0.0, 0.0, -2.0)], size=4.0)
+    r = relib.render(cached(s, 48))
+    st = r.stats
+    # the floor's own shading casts at most one ray per pixel (sharp sun)
+    assert st["shadow_rays"] < 0.25 * st["light_cache_nodes"], st
+    assert rel_rmse(r, relib.render(s)) < 0.10
+
+
+def test_many_casters_trace_every_segment():
+    """More casters than the sweep keeps bounds for (LC_MAX_CASTER_BOXES, 16):
+    every segment traces its ray, and the shafts still match direct marching."""
+    spots = [(-1.5 + 0.75 * (i % 5), -1.0 + 0.7 * (i // 5), 1.0) for i in range(17)]  # inside
+    s = with_blockers(noisy_cloud(w=32, h=24), spots, size=0.2)
+    r = relib.render(cached(s, 48))
+    assert r.stats["shadow_rays"] > 0.5 * r.stats["light_cache_nodes"], r.stats
+    assert rel_rmse(r, relib.render(s)) < 0.10
+
+
 @pytest.mark.parametrize("lamp", [
     {"name": "Bulb", "type": "LOCAL", "energy": 8.0, "distance": 5.0, "use_shadow": True,
      "matrix": relib.translate(3, -2, 3)},
