@@ -574,16 +574,19 @@ static int march_single(MarchCtx *m, const MediumPoint *med, int n)
       }
     }
     else {
-      /* the cached lamps at the lit samples (no lighting where a = 0) */
+      /* the cached lamps at the lit samples (no lighting where a = 0, nor
+       * where T a rounds to 0) */
+      uint64_t looked = 0;
       for (int j = 0; j < c; j++) {
         if (!(w[j] > 0.0f)) continue;
         float l[3];
         cached_light(m, &med[j], j, emission, amb, l);
+        looked++;
         s0 += w[j] * l[0];
         s1 += w[j] * l[1];
         s2 += w[j] * l[2];
       }
-      shi->stats.light_cache_lookups += ((uint64_t)c - empty) * (uint64_t)m->ncached;
+      shi->stats.light_cache_lookups += looked * (uint64_t)m->ncached;
     }
     if (!isfinite(s0) || !isfinite(s1) || !isfinite(s2)) {
       /* an infinite light somewhere (absurd settings): the samples whose
