@@ -65,6 +65,17 @@ QUICK = {"width": 64, "height": 48, "max_samples": 64, "cycles_rates": [0.25],
          "cache_step": 0.0707, "cache_resolutions": [11, 16, 23, 32, 45, 64, 91]}
 
 
+
+RESULT_DIGITS = 4  # significant digits of a printed time: the ratios beside it stay checkable
+
+
+def sig(x):
+    """x in fixed notation with RESULT_DIGITS significant digits (0.01923, 12.35, 1235)."""
+    if not (x > 0 and math.isfinite(x)):
+        return f"{x:g}"
+    return f"{x:.{max(0, RESULT_DIGITS - 1 - math.floor(math.log10(x)))}f}"
+
+
 def parse(argv):
     p = argparse.ArgumentParser(prog="tools/bench_cycles", description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="small image, few samples (for the test)")
@@ -304,9 +315,9 @@ def report(cfg, out):
           for rate in rates]
     for rate, (wall, cpu) in cy:
         print(f"RESULT rate {rate:g}: time to {TARGET:.1%} RMSE against its own converged image: "
-              f"Cycles {wall:.2f} s (CPU {cpu:.2f} s); BI Clouds {bi_march[0]:.3f} s "
-              f"(CPU {bi_march[1]:.3f} s): ratio {wall / bi_march[0]:.1f}x (CPU "
-              f"{cpu / bi_march[1]:.1f}x); BI Clouds with light cache {bi_cache[0]:.3f} s "
-              f"(CPU {bi_cache[1]:.3f} s): ratio {wall / bi_cache[0]:.1f}x (CPU "
+              f"Cycles {sig(wall)} s (CPU {sig(cpu)} s); BI Clouds {sig(bi_march[0])} s "
+              f"(CPU {sig(bi_march[1])} s): ratio {wall / bi_march[0]:.1f}x (CPU "
+              f"{cpu / bi_march[1]:.1f}x); BI Clouds with light cache {sig(bi_cache[0])} s "
+              f"(CPU {sig(bi_cache[1])} s): ratio {wall / bi_cache[0]:.1f}x (CPU "
               f"{cpu / bi_cache[1]:.1f}x)")
     return 0
