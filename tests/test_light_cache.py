@@ -47,7 +47,8 @@ def test_sun_cache_converges_to_direct_marching():
         st = r.stats
         assert st["light_cache_lookups"] == st["lit_samples"] > 0
         assert st["shadow_march_samples"] == 0 and st["shadow_rays"] == 0  # no surfaces to test
-        assert st["light_cache_bytes"] >= 16 * st["light_cache_nodes"]
+        # clouds shadow grey: one float per node for the lamp, one for sigma
+        assert st["light_cache_bytes"] == 8 * st["light_cache_nodes"]
         tc.all_finite(r)
         errs.append(rel_rmse(r, ref))
     assert errs[0] > errs[1] > errs[2], errs
@@ -92,6 +93,28 @@ def test_surfaces_cast_shafts_into_cached_clouds():
     assert r.passes["Cloud"][..., 0].sum() < 0.97 * no_blocker.passes["Cloud"][..., 0].sum()
     # the shaft's edges blur over a cell: about 8% relative RMSE at 48 nodes
     assert rel_rmse(r, ref) < 0.10
+
+
+def test_coloured_shadow_keeps_rgb_and_matches_direct_marching():
+    """A ZTransp green glass over a TraShadow cloud tints the cached shadow:
+    the cache keeps three channels there, and agrees with direct marching."""
+    s = noisy_cloud()
+    s["materials"][0]["transparent_shadow"] = True
+    s["materials"].append({"name": "Glass", "color": [0.2, 1.0, 0.2], "ztransp": True,
+                           "alpha": 0.5})
+    s["meshes"].append(relib.quad_mesh("Glass", 3.0))  # over the whole cloud
+    s["objects"].append({"name": "Glass", "mesh": "Glass", "materials": ["Glass"],
+                         "matrix": relib.translate(1.5, 1.0, 4.0)})
+    ref, r = relib.render(s), relib.render(cached(s))
+    assert r.stats["light_cache_bytes"] == 16 * r.stats["light_cache_nodes"]
+    assert rel_rmse(r, ref) < 0.10
+    grey = relib.render(cached(relib.variant(s, objects=s["objects"][:1])))
+    assert grey.stats["light_cache_bytes"] == 8 * grey.stats["light_cache_nodes"]
+
+    def green_over_red(x):
+        return float(x.passes["Cloud"][..., 1].sum() / x.passes["Cloud"][..., 0].sum())
+    # glass transmits R 0.1, G 0.5 (5x); ambient light is untinted
+    assert green_over_red(r) > 2 * green_over_red(grey)
 
 
 def with_blockers(s, spots, size=0.3):

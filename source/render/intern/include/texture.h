@@ -73,8 +73,17 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 float tex_wave(int shape, float a);
 
 /* BRICONT on the intensity: (tin - 0.5) * contrast + bright - 0.5, clamped to
- * 0..1 when use_clamp. */
-float tex_bricont(const Tex *tex, float tin);
+ * 0..1 when use_clamp (BI_FACTS "Textures", brightness 1 neutral).  Inline:
+ * the batched kernels apply it to every point. */
+static inline float tex_bricont(const Tex *tex, float tin)
+{
+  tin = (tin - 0.5f) * tex->contrast + tex->bright - 0.5f;
+  if (tex->use_clamp) {
+    if (tin < 0.0f) tin = 0.0f;
+    else if (tin > 1.0f) tin = 1.0f;
+  }
+  return tin;
+}
 /* BRICONT with the RGB factors and saturation on rgb (clamped below 0 only). */
 void tex_bricont_rgb(const Tex *tex, float rgb[3]);
 /* Colour ramp of `tex` at position `in` into r_rgba; returns 0 if the texture

@@ -5,6 +5,9 @@
 #ifndef TEXTURE_STACK_H
 #define TEXTURE_STACK_H
 
+#include <math.h>
+
+#include "material_types.h"
 #include "texture.h"
 
 typedef struct TexSlot {
@@ -17,6 +20,9 @@ typedef struct TexSlot {
   /* per channel factor (0 = not mapped), negative = Map To -1 (flip) */
   float colfac, alphafac, emitfac, reffac, specfac, hardfac, ambfac;
   unsigned seed;
+  /* set by tex_stack_finish, for the batched evaluation (texture_simd.c): */
+  int alpha_only; /* maps Alpha and nothing else, and is no stencil */
+  int co_byte;    /* Global, Orco, Normal: byte offset of co in TexInput; else -1 */
 } TexSlot;
 
 struct TexStack {
@@ -35,6 +41,43 @@ struct TexStack {
 void tex_stack_finish(TexStack *st);
 /* The first slot of the Alpha tail: evaluation may stop before it. */
 static inline int tex_stack_tail_start(const TexStack *st) { return st->len - st->alpha_tail; }
+
+/* Scalar blend of DVar `tex` into `out`: fact = texture value, facg = factor
+ * (negative: Map To -1, swapping f and 1 - f).  Hue, Saturation and Color
+ * have no meaning for a scalar and leave it; Value mixes. */
+static inline float tex_blend_value(int mode, float tex, float out, float fact, float facg)
+{
+  const int flip = facg < 0.0f;
+  facg = fabsf(facg);
+  float f = fact * facg, fm = 1.0f - f, c;
+  if (flip) {
+    c = f;
+    f = fm;
+    fm = c;
+  }
+  const float gm = 1.0f - facg;
+  switch (mode) {
+    case MTEX_BLEND_MUL: return (gm + f * tex) * out;
+    case MTEX_BLEND_SCREEN: return 1.0f - (gm + f * (1.0f - tex)) * (1.0f - out);
+    case MTEX_BLEND_OVERLAY:
+      return out < 0.5f ? out * (gm + 2.0f * f * tex)
+                        : 1.0f - (gm + 2.0f * f * (1.0f - tex)) * (1.0f - out);
+    case MTEX_BLEND_SUB: return out - f * tex;
+    case MTEX_BLEND_ADD: return out + f * tex;
+    case MTEX_BLEND_DIV: return tex != 0.0f ? fm * out + f * out / tex : out;
+    case MTEX_BLEND_DIFF: return fm * out + f * fabsf(tex - out);
+    case MTEX_BLEND_DARK: c = f * tex; return c < out ? c : out;
+    case MTEX_BLEND_LIGHT: c = f * tex; return c > out ? c : out;
+    case MTEX_BLEND_HUE:
+    case MTEX_BLEND_SAT:
+    case MTEX_BLEND_COLOR: return out;
+    case MTEX_BLEND_VAL:
+    case MTEX_BLEND_MIX:
+    default: return f * tex + fm * out;
+  }
+}
+
+static inline float tex_clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
 
 /* Texture coordinates of slot s at point in (the slot's mapping: coordinates,
  * projection, ofs, size): texvec = size * (co[proj] + ofs). */

@@ -41,6 +41,7 @@ struct LightCache {
   size_t nodes;
   float *sigma;        /* shadow extinction per node */
   float **trans;       /* per lamp: RGB transmittance per node, NULL when not cached */
+  unsigned char *grey; /* per lamp: 1 when trans holds one channel (R = G = B everywhere) */
   int totlamp;
   int any_casters;     /* a surface that casts shadows exists */
   int casters_inside;  /* ... and one overlaps the grid (short segments need rays) */
@@ -547,6 +548,7 @@ void light_cache_free(LightCache *lc)
     for (int l = 0; l < lc->totlamp; l++) free(lc->trans[l]);
   }
   free(lc->trans);
+  free(lc->grey);
   free(lc->sigma);
   free(lc);
 }
@@ -556,6 +558,18 @@ static void stats_add_build(RE_Stats *a, const RE_Stats *b)
   a->shadow_rays += b->shadow_rays;
   a->texture_evals += b->texture_evals;
   a->facelist_hits += b->facelist_hits;
+}
+
+/* When every node of the RGB field f has R = G = B (clouds and opaque
+ * surfaces shadow grey; only coloured TraShadow surfaces tint), keep one
+ * channel: f becomes n floats (shrunk in place) and 1 is returned. */
+static int keep_grey(float *f, size_t n)
+{
+  for (size_t i = 0; i < n; i++) {
+    if (f[3 * i] != f[3 * i + 1] || f[3 * i] != f[3 * i + 2]) return 0;
+  }
+  for (size_t i = 0; i < n; i++) f[i] = f[3 * i];
+  return 1;
 }
 
 LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int *r_failed)
@@ -612,7 +626,8 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   lc->totlamp = re->totlamp;
   lc->sigma = malloc(sizeof(float) * lc->nodes);
   lc->trans = calloc((size_t)re->totlamp, sizeof(float *));
-  if (!lc->sigma || !lc->trans) goto nomem;
+  lc->grey = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, 1);
+  if (!lc->sigma || !lc->trans || !lc->grey) goto nomem;
   find_casters(re, lc, bmin, bmax, &lc->any_casters, &lc->casters_inside);
 
   if (threads < 1) threads = 1;
@@ -676,6 +691,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
     else {
       job_run(&job, workers, threads, local_row, lc->n[1] * lc->n[2]);
     }
+    lc->grey[l] = keep_grey(lc->trans[l], lc->nodes);
   }
   pthread_mutex_destroy(&job.lock);
   for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
@@ -684,7 +700,9 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   free(samples);
   if (failed) goto nomem;
   lc->key = light_cache_key(re);
-  lc->bytes = (uint64_t)(lc->nodes * sizeof(float) * (1 + 3 * (size_t)ncached));
+  size_t channels = 1; /* sigma */
+  for (int l = 0; l < lc->totlamp; l++) channels += lc->trans[l] ? (lc->grey[l] ? 1 : 3) : 0;
+  lc->bytes = (uint64_t)(lc->nodes * sizeof(float) * channels);
   r_stats->light_cache_nodes += lc->nodes;
   r_stats->light_cache_bytes += lc->bytes;
   return lc;
@@ -723,6 +741,29 @@ static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[
   }
 }
 
+/* grid_sample_rgb of a one-channel field. */
+static float grid_sample_grey(const LightCache *lc, const float *f, const float p[3])
+{
+  int i0[3];
+  float w[3];
+  for (int a = 0; a < 3; a++) {
+    float u = (p[a] - lc->bmin[a]) * lc->inv_cell[a];
+    if (!(u > 0.0f)) u = 0.0f;
+    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
+    i0[a] = (int)u;
+    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
+    w[a] = u - (float)i0[a];
+  }
+  const size_t sy = (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
+  const float *v = &f[node_index(lc, i0[0], i0[1], i0[2])];
+  const float x00 = v[0] + w[0] * (v[1] - v[0]);
+  const float x10 = v[sy] + w[0] * (v[sy + 1] - v[sy]);
+  const float x01 = v[sz] + w[0] * (v[sz + 1] - v[sz]);
+  const float x11 = v[sz + sy] + w[0] * (v[sz + sy + 1] - v[sz + sy]);
+  const float y0 = x00 + w[1] * (x10 - x00), y1 = x01 + w[1] * (x11 - x01);
+  return y0 + w[2] * (y1 - y0);
+}
+
 int light_cache_has(const LightCache *lc, int lamp)
 {
   return lc != NULL && lamp >= 0 && lamp < lc->totlamp && lc->trans[lamp] != NULL;
@@ -731,7 +772,13 @@ int light_cache_has(const LightCache *lc, int lamp)
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3])
 {
   if (!light_cache_has(lc, lamp)) return 0;
-  grid_sample_rgb(lc, lc->trans[lamp], co, r_shadow);
+  if (lc->grey[lamp]) {
+    /* the same operations on the same values as the RGB path: the same bits */
+    r_shadow[0] = r_shadow[1] = r_shadow[2] = grid_sample_grey(lc, lc->trans[lamp], co);
+  }
+  else {
+    grid_sample_rgb(lc, lc->trans[lamp], co, r_shadow);
+  }
   return 1;
 }
 

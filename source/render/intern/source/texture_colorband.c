@@ -5,17 +5,6 @@
 
 #include "texture.h"
 
-float tex_bricont(const Tex *tex, float tin)
-{
-  /* BI_FACTS "Textures": (tin - 0.5) * contrast + brightness - 0.5, brightness 1 neutral */
-  tin = (tin - 0.5f) * tex->contrast + tex->bright - 0.5f;
-  if (tex->use_clamp) {
-    if (tin < 0.0f) tin = 0.0f;
-    else if (tin > 1.0f) tin = 1.0f;
-  }
-  return tin;
-}
-
 /* Guard against 0/0 in the hue and saturation of black and grey. */
 #define HSV_EPS 1e-20f
 

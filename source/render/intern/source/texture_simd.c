@@ -588,6 +588,27 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
  * for Blend alone): the points go through tex_stack_eval one by one. */
 #define SIMD_MIN_POINTS 4
 
+static int all_intensity(const int *rgb, int m)
+{
+  int any = 0;
+  for (int j = 0; j < m; j++) any |= rgb[j];
+  return !any;
+}
+
+/* tex_slot_blend of an intensity result into Alpha, for a slot that maps
+ * Alpha only and is no stencil (the same operations, so the same bits); mode
+ * is s->blend, a constant where the caller hoists the common one. */
+static inline void blend_alpha(const TexSlot *s, int mode, const TexResult *r,
+                               const float *stencil, const int *live, TexChannels *ch, int m)
+{
+  for (int j = 0; j < m; j++) {
+    const int i = live[j];
+    const float t = s->neg ? 1.0f - r[j].tin : r[j].tin;
+    ch[i].alpha =
+        tex_clamp01(tex_blend_value(mode, s->def_var, ch[i].alpha, t, s->alphafac * stencil[i]));
+  }
+}
+
 static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
 {
   float stencil[CHUNK];
@@ -602,15 +623,37 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
     if (si >= tail) {
       /* as tex_stack_eval: a point whose Alpha is 0 stops here */
       int k = 0;
-      for (int j = 0; j < m; j++) {
-        if (ch[live[j]].alpha != 0.0f) live[k++] = live[j];
+      for (int j = 0; j < m; j++) { /* branch-free: the test is data-dependent */
+        const int i = live[j];
+        live[k] = i;
+        k += ch[i].alpha != 0.0f;
       }
       m = k;
     }
-    for (int j = 0; j < m; j++) {
-      float v[3];
-      tex_slot_coords(s, &in[live[j]], v);
-      for (int k = 0; k < 3; k++) tv[k][j] = v[k];
+    if (s->co_byte >= 0) {
+      /* tex_slot_coords without the switch: co read in place */
+      const char *base = (const char *)in + s->co_byte;
+      for (int k = 0; k < 3; k++) {
+        const float size = s->size[k], ofs = s->ofs[k];
+        float *out = tv[k];
+        if (!s->proj[k]) {
+          const float v = size * (0.0f + ofs);
+          for (int j = 0; j < m; j++) out[j] = v;
+          continue;
+        }
+        const int p = s->proj[k] - 1;
+        for (int j = 0; j < m; j++) {
+          const float *co = (const float *)(base + (size_t)live[j] * sizeof(TexInput));
+          out[j] = size * (co[p] + ofs);
+        }
+      }
+    }
+    else {
+      for (int j = 0; j < m; j++) {
+        float v[3];
+        tex_slot_coords(s, &in[live[j]], v);
+        for (int k = 0; k < 3; k++) tv[k][j] = v[k];
+      }
     }
     if (m < SIMD_MIN_POINTS) {
       for (int j = 0; j < m; j++) {
@@ -621,9 +664,15 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
     else {
       tex_eval_batch(&s->tex, tv[0], tv[1], tv[2], s->seed, r, rgb, m);
     }
-    for (int j = 0; j < m; j++) {
-      const int i = live[j];
-      tex_slot_blend(s, r[j], rgb[j], &stencil[i], &ch[i]);
+    if (s->alpha_only && all_intensity(rgb, m)) {
+      if (s->blend == MTEX_BLEND_MUL) blend_alpha(s, MTEX_BLEND_MUL, r, stencil, live, ch, m);
+      else blend_alpha(s, s->blend, r, stencil, live, ch, m);
+    }
+    else {
+      for (int j = 0; j < m; j++) {
+        const int i = live[j];
+        tex_slot_blend(s, r[j], rgb[j], &stencil[i], &ch[i]);
+      }
     }
   }
 }

@@ -15,6 +15,7 @@
  *             Map To -1 swaps f and 1 - f; value = blend(DVar, old, f)
  *             Hard blends hard/128 and is clamped to 1..511 (truncated, as BI's int). */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -46,6 +47,16 @@ void tex_stack_finish(TexStack *st)
     if (s->specfac != 0.0f) st->flags |= TEX_MAPS_SPEC;
     if (s->hardfac != 0.0f) st->flags |= TEX_MAPS_HARD;
     if (s->ambfac != 0.0f) st->flags |= TEX_MAPS_AMB;
+  }
+  for (int i = 0; i < n; i++) {
+    TexSlot *s = &st->slots[i];
+    s->alpha_only = s->alphafac != 0.0f && !s->stencil && s->colfac == 0.0f &&
+                    s->emitfac == 0.0f && s->reffac == 0.0f && s->specfac == 0.0f &&
+                    s->hardfac == 0.0f && s->ambfac == 0.0f;
+    s->co_byte = s->texco == TEXCO_GLOBAL   ? (int)offsetof(TexInput, glob)
+                 : s->texco == TEXCO_ORCO   ? (int)offsetof(TexInput, orco)
+                 : s->texco == TEXCO_NORMAL ? (int)offsetof(TexInput, normal)
+                                            : -1;
   }
   st->alpha_tail = 0;
   while (st->alpha_tail < n && slot_multiplies_alpha_only(&st->slots[n - 1 - st->alpha_tail]))
@@ -210,13 +221,12 @@ static void rgb2hsv(const float c[3], float hsv[3])
   hsv[2] = r;
 }
 
-static inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
 
 static void hsv2rgb(float h, float s, float v, float rgb[3])
 {
-  const float nr = clamp01(fabsf(h * 6.0f - 3.0f) - 1.0f);
-  const float ng = clamp01(2.0f - fabsf(h * 6.0f - 2.0f));
-  const float nb = clamp01(2.0f - fabsf(h * 6.0f - 4.0f));
+  const float nr = tex_clamp01(fabsf(h * 6.0f - 3.0f) - 1.0f);
+  const float ng = tex_clamp01(2.0f - fabsf(h * 6.0f - 2.0f));
+  const float nb = tex_clamp01(2.0f - fabsf(h * 6.0f - 4.0f));
   rgb[0] = ((nr - 1.0f) * s + 1.0f) * v;
   rgb[1] = ((ng - 1.0f) * s + 1.0f) * v;
   rgb[2] = ((nb - 1.0f) * s + 1.0f) * v;
@@ -301,41 +311,6 @@ static void blend_rgb(int mode, float o[3], const float t[3], float fact, float 
   }
 }
 
-/* Scalar blend of DVar `tex` into `out`: fact = texture value, facg = factor
- * (negative: Map To -1, swapping f and 1 - f).  Hue, Saturation and Color
- * have no meaning for a scalar and leave it; Value mixes. */
-static float blend_value(int mode, float tex, float out, float fact, float facg)
-{
-  const int flip = facg < 0.0f;
-  facg = fabsf(facg);
-  float f = fact * facg, fm = 1.0f - f, c;
-  if (flip) {
-    c = f;
-    f = fm;
-    fm = c;
-  }
-  const float gm = 1.0f - facg;
-  switch (mode) {
-    case MTEX_BLEND_MUL: return (gm + f * tex) * out;
-    case MTEX_BLEND_SCREEN: return 1.0f - (gm + f * (1.0f - tex)) * (1.0f - out);
-    case MTEX_BLEND_OVERLAY:
-      return out < 0.5f ? out * (gm + 2.0f * f * tex)
-                        : 1.0f - (gm + 2.0f * f * (1.0f - tex)) * (1.0f - out);
-    case MTEX_BLEND_SUB: return out - f * tex;
-    case MTEX_BLEND_ADD: return out + f * tex;
-    case MTEX_BLEND_DIV: return tex != 0.0f ? fm * out + f * out / tex : out;
-    case MTEX_BLEND_DIFF: return fm * out + f * fabsf(tex - out);
-    case MTEX_BLEND_DARK: c = f * tex; return c < out ? c : out;
-    case MTEX_BLEND_LIGHT: c = f * tex; return c > out ? c : out;
-    case MTEX_BLEND_HUE:
-    case MTEX_BLEND_SAT:
-    case MTEX_BLEND_COLOR: return out;
-    case MTEX_BLEND_VAL:
-    case MTEX_BLEND_MIX:
-    default: return f * tex + fm * out;
-  }
-}
-
 /* Hardness is blended as hard / 128 (BI maps it to 0..1 around its usual range). */
 #define HARD_SCALE 128.0f
 #define HARD_MIN 1.0f
@@ -386,23 +361,23 @@ void tex_slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexC
   float t = r.tin;
   if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
   if (s->alphafac != 0.0f)
-    ch->alpha = clamp01(blend_value(s->blend, s->def_var, ch->alpha, t, s->alphafac * S));
+    ch->alpha = tex_clamp01(tex_blend_value(s->blend, s->def_var, ch->alpha, t, s->alphafac * S));
   if (s->emitfac != 0.0f) {
-    ch->emit = blend_value(s->blend, s->def_var, ch->emit, t, s->emitfac * S);
+    ch->emit = tex_blend_value(s->blend, s->def_var, ch->emit, t, s->emitfac * S);
     if (ch->emit < 0.0f) ch->emit = 0.0f;
   }
   if (s->reffac != 0.0f) {
-    ch->ref = blend_value(s->blend, s->def_var, ch->ref, t, s->reffac * S);
+    ch->ref = tex_blend_value(s->blend, s->def_var, ch->ref, t, s->reffac * S);
     if (ch->ref < 0.0f) ch->ref = 0.0f;
   }
   if (s->specfac != 0.0f) {
-    ch->spec = blend_value(s->blend, s->def_var, ch->spec, t, s->specfac * S);
+    ch->spec = tex_blend_value(s->blend, s->def_var, ch->spec, t, s->specfac * S);
     if (ch->spec < 0.0f) ch->spec = 0.0f;
   }
   if (s->ambfac != 0.0f)
-    ch->amb = clamp01(blend_value(s->blend, s->def_var, ch->amb, t, s->ambfac * S));
+    ch->amb = tex_clamp01(tex_blend_value(s->blend, s->def_var, ch->amb, t, s->ambfac * S));
   if (s->hardfac != 0.0f) {
-    float h = HARD_SCALE * blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
+    float h = HARD_SCALE * tex_blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
                                        s->hardfac * S);
     ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)(int)h);
   }
