@@ -53,7 +53,8 @@ def test_batch_is_bitwise_scalar(variant):
     want = "avx2" if cpu_has_avx2() else "scalar"
     assert f"kernels: {want} " in p.stdout, p.stdout
     lines = re.findall(r"^(noise|stacks) \((run-time kernels|forced fallback)\): (?:\d+ stacks, )?"
-                       r"(\d+) points, (\d+) mismatches$", p.stdout, re.M)
+                       r"(\d+) points, (\d+) mismatches(?:, \d+ groups of 8 in one cell)?$",
+                       p.stdout, re.M)
     assert len(lines) == 4, p.stdout
     for kind, mode, points, bad in lines:
         assert bad == "0", (kind, mode)

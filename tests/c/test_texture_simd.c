@@ -19,7 +19,9 @@
  *   tex_noise_generic for every basis, noise size (0 included), depth 0..8 and
  *   hardness, at points of several kinds: spread over +-300 (every lattice hash
  *   residue, both signs), near 0, on integers and one ulp either side, far out
- *   (1e4..1e5) and around Perlin's -10000 offset; every n from 1 to 70 (vector
+ *   (1e4..1e5) and around Perlin's -10000 offset, and half the time along a
+ *   ray with a short step (lanes sharing one lattice cell, the kernels'
+ *   shared-cell path, and crossing cells); every n from 1 to 70 (vector
  *   tails, chunk edges);
  * - tex_stack_eval_n against n calls of tex_stack_eval on random stacks: 1-6
  *   slots of every type (mostly the vectorised ones), every basis, blend mode,
@@ -100,12 +102,50 @@ static void test_dispatch(void)
 
 static Tex tex_default; /* the props defaults */
 
+/* Groups of 8 consecutive points (the kernels' lanes) whose lattice cells at
+ * the first octave are all one: the kernels' shared-cell path. */
+static long shared_groups;
+
+static void count_shared(const Tex *t, const float *x, const float *y, const float *z, int n)
+{
+  const float o = t->noise_basis == NOISE_BLENDER ? 1.0f : 0.0f;
+  const float s = t->noise_size != 0.0f ? 1.0f / t->noise_size : 1.0f;
+  for (int g = 0; g + 8 <= n; g += 8) {
+    int same = 1;
+    for (int i = g + 1; i < g + 8; i++) {
+      same &= floorf((x[i] + o) * s) == floorf((x[g] + o) * s) &&
+              floorf((y[i] + o) * s) == floorf((y[g] + o) * s) &&
+              floorf((z[i] + o) * s) == floorf((z[g] + o) * s);
+    }
+    shared_groups += same;
+  }
+}
+
+/* Random points, or (half the time) points along a ray with a short step, as
+ * a march takes them: runs of lanes in one lattice cell, and cell crossings. */
+static void rand_points(float *x, float *y, float *z, int n)
+{
+  if (chance(0.5)) {
+    for (int i = 0; i < n; i++) x[i] = rand_coord(), y[i] = rand_coord(), z[i] = rand_coord();
+    return;
+  }
+  const float o[3] = {frand(-50.0f, 50.0f), frand(-50.0f, 50.0f), frand(-50.0f, 50.0f)};
+  const float d[3] = {frand(-1.0f, 1.0f), frand(-1.0f, 1.0f), frand(-1.0f, 1.0f)};
+  const float step = frand(1e-3f, 0.3f);
+  for (int i = 0; i < n; i++) {
+    x[i] = o[0] + (float)i * step * d[0];
+    y[i] = o[1] + (float)i * step * d[1];
+    z[i] = o[2] + (float)i * step * d[2];
+  }
+}
+
 /* One noise configuration at `npts` points, both batch functions; returns mismatches. */
 static long check_noise(const Tex *t, int npts)
 {
   float x[NOISE_MAX], y[NOISE_MAX], z[NOISE_MAX], r[NOISE_MAX];
   long bad = 0;
-  for (int i = 0; i < npts; i++) x[i] = rand_coord(), y[i] = rand_coord(), z[i] = rand_coord();
+  rand_points(x, y, z, npts);
+  count_shared(t, x, y, z, npts);
   tex_turbulence_n(t, x, y, z, r, npts);
   for (int i = 0; i < npts; i++) {
     const float e = tex_turbulence(t->noise_size, x[i], y[i], z[i], t->noise_depth,
@@ -134,6 +174,7 @@ static long check_noise(const Tex *t, int npts)
 static void test_noise(int rounds, const char *label)
 {
   long bad = 0, points = 0;
+  shared_groups = 0;
   for (int k = 0; k < rounds; k++) {
     Tex t = tex_default;
     t.noise_basis = chance(0.8) ? irand(3) : irand(NOISE_BASES); /* the lattice bases mostly */
@@ -145,8 +186,10 @@ static void test_noise(int rounds, const char *label)
     bad += check_noise(&t, npts);
     points += npts;
   }
-  printf("noise (%s): %ld points, %ld mismatches\n", label, points, bad);
+  printf("noise (%s): %ld points, %ld mismatches, %ld groups of 8 in one cell\n", label,
+         points, bad, shared_groups);
   CHECK(bad == 0, "%ld noise values differ from the scalar ones (%s)", bad, label);
+  CHECK(shared_groups > rounds / 10, "the shared-cell path was hardly tested (%s)", label);
 }
 
 /* ----------------------------------------------------------------- stacks */

@@ -153,6 +153,29 @@ static inline __attribute__((always_inline)) void fetch_rows(const float *const 
   fetch_half(row, 4, b);
 }
 
+/* All 8 lanes have the same lattice indices, from which alone the kernels
+ * derive the hashes and gradient rows: consecutive samples along a ray do
+ * when the noise is coarse against the step, so the rows are looked up once
+ * (the same values, so the same bits). */
+static inline int one_cell(const int *ix, const int *iy, const int *iz)
+{
+  const vi x = *(const vi *)ix, y = *(const vi *)iy, z = *(const vi *)iz;
+  const vi e = (x == x[0]) & (y == y[0]) & (z == z[0]);
+  return _mm256_movemask_ps((vf)e) == 0xFF;
+}
+
+/* fetch_rows, or with one cell lane 0's rows broadcast: the same values. */
+static inline __attribute__((always_inline)) void fetch_cell(const float *const row[8], int one,
+                                                             vf a[3], vf b[3])
+{
+  if (one) {
+    for (int c = 0; c < 3; c++) a[c] = vset(row[0][c]), b[c] = vset(row[0][4 + c]);
+  }
+  else {
+    fetch_rows(row, a, b);
+  }
+}
+
 /* g . (x, y, z) as texture_noise.c writes it: g[0] * x + g[1] * y + g[2] * z */
 static inline vf dot8(const vf g[3], vf x, vf y, vf z) { return g[0] * x + g[1] * y + g[2] * z; }
 
@@ -170,7 +193,8 @@ static vf noise_blender8(vf x, vf y, vf z)
   _mm256_store_si256((__m256i *)iz, (__m256i)vtrunc(fz));
   /* b00 = HASH(HASH(ix) + iy), b01 = HASH(HASH(ix) + iy + 1), b10, b11 with ix + 1;
    * corner (b, z) uses gradient row (iz + b) & 255, corner (b, z + 1) the next */
-  for (int k = 0; k < 8; k++) {
+  const int one = one_cell(ix, iy, iz);
+  for (int k = 0; k < (one ? 1 : 8); k++) {
     const int h = hash_pair[ix[k] & 255];
     const int p0 = hash_pair[((h & 255) + iy[k]) & 255], p1 = hash_pair[((h >> 8) + iy[k]) & 255];
     r00[k] = rows[(iz[k] + (p0 & 255)) & 255], r01[k] = rows[(iz[k] + (p0 >> 8)) & 255];
@@ -186,16 +210,16 @@ static vf noise_blender8(vf x, vf y, vf z)
   cn6 = 1.0f - 3.0f * cn6 - 2.0f * cn6 * jz;
   vf n = vset(0.5f), g0[3], g1[3];
   /* the corners in texture_noise.c's order: n += w * (h . p) */
-  fetch_rows(r00, g0, g1);
+  fetch_cell(r00, one, g0, g1);
   n += cn1 * cn2 * cn3 * dot8(g0, ox, oy, oz);
   n += cn1 * cn2 * cn6 * dot8(g1, ox, oy, jz);
-  fetch_rows(r01, g0, g1);
+  fetch_cell(r01, one, g0, g1);
   n += cn1 * cn5 * cn3 * dot8(g0, ox, jy, oz);
   n += cn1 * cn5 * cn6 * dot8(g1, ox, jy, jz);
-  fetch_rows(r10, g0, g1);
+  fetch_cell(r10, one, g0, g1);
   n += cn4 * cn2 * cn3 * dot8(g0, jx, oy, oz);
   n += cn4 * cn2 * cn6 * dot8(g1, jx, oy, jz);
-  fetch_rows(r11, g0, g1);
+  fetch_cell(r11, one, g0, g1);
   n += cn4 * cn5 * cn3 * dot8(g0, jx, jy, oz);
   n += cn4 * cn5 * cn6 * dot8(g1, jx, jy, jz);
   /* if (n < 0) n = 0; else if (n > 1) n = 1;  (NaN stays) */
@@ -222,7 +246,8 @@ static vf noise_perlin8(vf x, vf y, vf z)
   const vf rz0 = t - vffloor(t), rz1 = rz0 - 1.0f;
   /* i = HASH(bx0), j = HASH(bx1); b00 = HASH(i + by0), b01 = HASH(i + by1), b10, b11
    * with j; corner (b, bz0) uses row (b + bz0) & 255, (b, bz1) the next */
-  for (int k = 0; k < 8; k++) {
+  const int one = one_cell(bx, by, bz);
+  for (int k = 0; k < (one ? 1 : 8); k++) {
     const int bx0 = bx[k] & 255, by0 = by[k] & 255, bz0 = bz[k] & 255;
     const int h = hash_pair[bx0];
     const int p0 = hash_pair[((h & 255) + by0) & 255], p1 = hash_pair[((h >> 8) + by0) & 255];
@@ -232,10 +257,10 @@ static vf noise_perlin8(vf x, vf y, vf z)
   const vf sx = rx0 * rx0 * (3.0f - 2.0f * rx0), sy = ry0 * ry0 * (3.0f - 2.0f * ry0),
            sz = rz0 * rz0 * (3.0f - 2.0f * rz0);
   vf g00[3], g00z[3], g10[3], g10z[3], g01[3], g01z[3], g11[3], g11z[3];
-  fetch_rows(r00, g00, g00z);
-  fetch_rows(r10, g10, g10z);
-  fetch_rows(r01, g01, g01z);
-  fetch_rows(r11, g11, g11z);
+  fetch_cell(r00, one, g00, g00z);
+  fetch_cell(r10, one, g10, g10z);
+  fetch_cell(r01, one, g01, g01z);
+  fetch_cell(r11, one, g11, g11z);
   /* AT(q, rx, ry, rz) = rx * q[0] + ry * q[1] + rz * q[2] */
 #define AT(q, rx, ry, rz) ((rx) * (q)[0] + (ry) * (q)[1] + (rz) * (q)[2])
   vf u, v, a, b, c, d;
@@ -271,7 +296,8 @@ static vf noise_improved8(vf x, vf y, vf z)
   _mm256_store_si256((__m256i *)Z, (__m256i)vtrunc(fz));
   /* A = HASH(X) + Y, AA = HASH(A) + Z, AB = HASH(A + 1) + Z, B = HASH(X + 1) + Y, BA,
    * BB likewise; grad(HASH(AA)) uses row AA & 255, grad(HASH(AA + 1)) the next */
-  for (int k = 0; k < 8; k++) {
+  const int one = one_cell(X, Y, Z);
+  for (int k = 0; k < (one ? 1 : 8); k++) {
     const int yy = Y[k] & 255, zz = Z[k] & 255;
     const int h = hash_pair[X[k] & 255];
     const int pa = hash_pair[((h & 255) + yy) & 255], pb = hash_pair[((h >> 8) + yy) & 255];
@@ -284,10 +310,10 @@ static vf noise_improved8(vf x, vf y, vf z)
   const vf u = fade8(x), v = fade8(y), w = fade8(z);
   const vf x1 = x - 1.0f, y1 = y - 1.0f, z1 = z - 1.0f;
   vf gAA[3], gAA1[3], gAB[3], gAB1[3], gBA[3], gBA1[3], gBB[3], gBB1[3];
-  fetch_rows(rAA, gAA, gAA1);
-  fetch_rows(rAB, gAB, gAB1);
-  fetch_rows(rBA, gBA, gBA1);
-  fetch_rows(rBB, gBB, gBB1);
+  fetch_cell(rAA, one, gAA, gAA1);
+  fetch_cell(rAB, one, gAB, gAB1);
+  fetch_cell(rBA, one, gBA, gBA1);
+  fetch_cell(rBB, one, gBB, gBB1);
   return lerp8(w,
                lerp8(v, lerp8(u, dot8(gAA, x, y, z), dot8(gBA, x1, y, z)),
                      lerp8(u, dot8(gAB, x, y1, z), dot8(gBB, x1, y1, z))),
