@@ -42,8 +42,12 @@
  * in turn), and the median of the pairs' ratios is printed. */
 #define OVERHEAD_PAIRS 24
 #define SURFACE_PAIRS 3
+/* The speed-up from 1 thread to all: pairs of renders long enough (~0.1 s
+ * on two threads) that starting the threads and the last tile weigh little. */
+#define THREAD_PAIRS 3
 #define PAIRS_MAX 24
-_Static_assert(OVERHEAD_PAIRS <= PAIRS_MAX && SURFACE_PAIRS <= PAIRS_MAX, "pair arrays");
+_Static_assert(OVERHEAD_PAIRS <= PAIRS_MAX && SURFACE_PAIRS <= PAIRS_MAX &&
+                   THREAD_PAIRS <= PAIRS_MAX, "pair arrays");
 /* The goal for the renderer's overhead over the bare stack. */
 #define OVERHEAD_GOAL_PERCENT 25.0
 
@@ -474,6 +478,7 @@ int main(int argc, char **argv)
   /* the overhead pairs: the same view, smaller, so a pair lasts ~30 ms */
   const int ow_px = quick ? 16 : 32, oh_px = quick ? 12 : 24;
   const int sw = quick ? 16 : 64, sh = quick ? 12 : 48;   /* cloud with shadows */
+  const int tw = quick ? 32 : 160, th = quick ? 24 : 120; /* thread scaling */
   const int pw = quick ? 64 : 480, ph = quick ? 48 : 360; /* surfaces */
   if (profile > 0) {
     int mat;
@@ -512,6 +517,8 @@ int main(int argc, char **argv)
   RE_Scene *sc_x = surface_scene(pw, ph, 1, 0);
   RE_Render *c1 = prepare(sc_c1, "cloud"), *cn = prepare(sc_cn, "cloud");
   RE_Render *o1 = prepare(sc_o, "cloud overhead");
+  RE_Scene *sc_t1 = cloud_scene(tw, th, 1, 0, &mat2), *sc_tn = cloud_scene(tw, th, 0, 0, &mat2);
+  RE_Render *t1 = prepare(sc_t1, "thread scaling"), *tn = prepare(sc_tn, "thread scaling");
   RE_Render *s1 = prepare(sc_s1, "cloud shadows"), *sn = prepare(sc_sn, "cloud shadows");
   RE_Render *pa = prepare(sc_a, "surface a"), *pb = prepare(sc_b, "surface b");
   RE_Render *px = prepare(sc_x, "surface c");
@@ -532,14 +539,14 @@ int main(int argc, char **argv)
 
   enum { N = RUNS_MAX * PAIRS_MAX };
   double ns_wall[N], ns_cpu[N], bare_wall[N], bare_cpu[N], ovh_wall[N], ovh_cpu[N];
-  double vs1[N], vs1c[N], vsn[RUNS_MAX];
+  double vs1[N], vs1c[N], vsn[RUNS_MAX], speedup[N];
   double lit1[RUNS_MAX], litn[RUNS_MAX], sm1[RUNS_MAX], smn[RUNS_MAX];
   double lit1c[RUNS_MAX], sm1c[RUNS_MAX];
   double ta[RUNS_MAX * SURFACE_PAIRS], tb[RUNS_MAX * SURFACE_PAIRS];
   double ratio[RUNS_MAX * SURFACE_PAIRS], ratio_cpu[RUNS_MAX * SURFACE_PAIRS];
   double ca[RUNS_MAX * SURFACE_PAIRS], cb[RUNS_MAX * SURFACE_PAIRS], cx[RUNS_MAX * SURFACE_PAIRS];
   double ratio_ca[RUNS_MAX * SURFACE_PAIRS], ratio_bc[RUNS_MAX * SURFACE_PAIRS];
-  Run rc1, rcn, rs1, rsn, ra, rb, rx;
+  Run rc1, rcn, rs1, rsn, ra, rb, rx, rt1, rtn;
   uint64_t bare_n = 0;
   Bare bare;
   for (int r = 0; r < runs; r++) {
@@ -566,6 +573,12 @@ int main(int argc, char **argv)
     vs1c[r] = (double)rc1.st.volume_samples / rc1.cpu;
     rcn = render(cn);
     vsn[r] = (double)rcn.st.volume_samples / rcn.wall;
+    for (int i = 0; i < THREAD_PAIRS; i++) {
+      const int k = r * THREAD_PAIRS + i;
+      if (k % 2) rt1 = render(t1), rtn = render(tn);
+      else rtn = render(tn), rt1 = render(t1);
+      speedup[k] = rt1.wall / rtn.wall;
+    }
     rs1 = render(s1);
     lit1[r] = (double)rs1.st.lit_samples / rs1.wall;
     sm1[r] = (double)rs1.st.shadow_march_samples / rs1.wall;
@@ -621,6 +634,12 @@ int main(int argc, char **argv)
          "%.3g | speedup %.2f\n",
          cw, ch, median(vs1, runs), median(vs1c, runs), rcn.st.threads, median(vsn, runs),
          median(vsn, runs) / median(vs1, runs));
+  const int tpairs = runs * THREAD_PAIRS;
+  printf("thread scaling: the cloud scene at %dx%d (%llu volume samples), 1 thread against %d, "
+         "%d pairs back to back: speedup %.2f (median of the pairs; quartiles %.2f / %.2f)\n",
+         tw, th, (unsigned long long)rt1.st.volume_samples, rtn.st.threads, tpairs,
+         median(speedup, tpairs), quantile(speedup, tpairs, 0.25),
+         quantile(speedup, tpairs, 0.75));
   printf("cloud scene with shadows: the same cube, sun with sharp ray shadows (the cloud shadows "
          "itself), ShadStep %g, %dx%d, %.2f shadow rays and %.1f shadow-march samples per lit sample\n",
          (double)CLOUD_SHAD_STEP, sw, sh,
@@ -662,6 +681,12 @@ int main(int argc, char **argv)
   }
   free(pts);
   tex_stack_free(stack);
+  RE_Render *more[3] = {o1, t1, tn};
+  RE_Scene *more_sc[3] = {sc_o, sc_t1, sc_tn};
+  for (int i = 0; i < 3; i++) {
+    RE_render_free(more[i]);
+    RE_scene_free(more_sc[i]);
+  }
   for (int i = 0; i < 7; i++) {
     RE_render_free(res[i]);
     RE_scene_free(scs[i]);
