@@ -674,6 +674,24 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
         }
       }
     }
+    else if (s->texco == TEXCO_OBJECT) {
+      /* tex_slot_coords: co = imat * Glob as mat4_mul_point, row by row */
+      for (int k = 0; k < 3; k++) {
+        const float size = s->size[k], ofs = s->ofs[k];
+        float *out = tv[k];
+        if (!s->proj[k]) {
+          const float v = size * (0.0f + ofs);
+          for (int j = 0; j < m; j++) out[j] = v;
+          continue;
+        }
+        const float *row = s->imat[s->proj[k] - 1];
+        for (int j = 0; j < m; j++) {
+          const float *g = in[live[j]].glob;
+          const float co = row[0] * g[0] + row[1] * g[1] + row[2] * g[2] + row[3];
+          out[j] = size * (co + ofs);
+        }
+      }
+    }
     else {
       for (int j = 0; j < m; j++) {
         float v[3];
