@@ -138,6 +138,11 @@ void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *m
  * evaluation, counted). */
 float cloud_shadow_extinction(ShadeInput *shi, int cloud, const MaterialRen *mr,
                               const double p[3]);
+/* cloud_shadow_extinction at the n points o + t[i] d (t increasing) into
+ * r_sigma[i], the stack evaluated in batches (the light cache's rows). */
+void cloud_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                                  const double o[3], const double d[3], const double *t, int n,
+                                  float *r_sigma);
 
 /* The Cloud material of cloud `cloud`'s medium (that of its first Cloud face). */
 const MaterialRen *cloud_material(const RE_Render *re, int cloud);

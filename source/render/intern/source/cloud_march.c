@@ -817,3 +817,20 @@ float cloud_shadow_extinction(ShadeInput *shi, int cloud, const MaterialRen *mr,
   medium_along(shi, &r, &t, 1, &in, &m);
   return m.sigma;
 }
+
+void cloud_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                                  const double o[3], const double d[3], const double *t, int n,
+                                  float *r_sigma)
+{
+  const CloudSlot s = {cloud, mr, 0.0, INFINITY};
+  MediumRay r;
+  TexInput in[CLOUD_BATCH];
+  MediumPoint m[CLOUD_BATCH];
+  memset(in, 0, sizeof(in));
+  medium_ray_init(shi->re, &s, o, d, 1, &r);
+  for (int b = 0; b < n; b += CLOUD_BATCH) {
+    const int k = n - b < CLOUD_BATCH ? n - b : CLOUD_BATCH;
+    medium_along(shi, &r, t + b, k, in, m);
+    for (int i = 0; i < k; i++) r_sigma[b + i] = m[i].sigma;
+  }
+}

@@ -153,9 +153,13 @@ static void job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows)
 
 static int pass_all(const RayHit *h, void *user) { return 0; }
 
+/* Nodes evaluated in one cloud_shadow_extinction_line call at most. */
+#define LC_ROW_CHUNK 256
+
 /* Row (j, k) along X: which clouds contain each node, from the crossings of
  * one ray along the row (orientation for closed meshes, parity for open
- * ones), then sigma at the nodes inside. */
+ * ones), then sigma at the nodes inside, each run of nodes inside a cloud
+ * evaluated as a line (node i at the row's start + i cells along X). */
 static void sigma_row(Job *job, ShadeInput *shi, int row)
 {
   const RE_Render *re = job->re;
@@ -164,33 +168,42 @@ static void sigma_row(Job *job, ShadeInput *shi, int row)
   const int j = row % lc->n[1], k = row / lc->n[1];
   float start[3];
   node_pos(lc, 0, j, k, start);
+  const double o[3] = {start[0], start[1], start[2]}, d[3] = {lc->cell[0], 0.0, 0.0};
   start[0] -= lc->cell[0];
   static const float dir[3] = {1.0f, 0.0f, 0.0f};
   const float tmax = lc->cell[0] * (float)(lc->n[0] + 1);
   RayHit hits[RAY_MAX_HITS];
   const int nh = ray_facelist(re->tracer, start, dir, 0.0f, tmax, pass_all, NULL, hits, NULL);
-  unsigned char open[LC_MAX_CLOUDS];
-  memset(open, 0, sizeof(open));
-  const int maxc = cs->totcloud < (int)sizeof(open) ? cs->totcloud : (int)sizeof(open);
-  int h = 0;
-  for (int i = 0; i < lc->n[0]; i++) {
-    const float t = lc->cell[0] * (float)(i + 1);
-    for (; h < nh && hits[h].t <= t; h++) {
-      if (!cloud_is_boundary(re, &hits[h])) continue;
-      const int c = cs->object_cloud[hits[h].object];
-      if (c >= maxc) continue;
-      const CloudObject *co = &cs->objects[c];
-      if (co->closed) open[c] = hits[h].entering != co->flipped;
-      else open[c] = !open[c];
+  float *sigma = &lc->sigma[node_index(lc, 0, j, k)];
+  for (int i = 0; i < lc->n[0]; i++) sigma[i] = 0.0f;
+  const int maxc = cs->totcloud < LC_MAX_CLOUDS ? cs->totcloud : LC_MAX_CLOUDS;
+  double t[LC_ROW_CHUNK];
+  float s[LC_ROW_CHUNK];
+  for (int c = 0; c < maxc; c++) {
+    const CloudObject *co = &cs->objects[c];
+    const MaterialRen *mr = cloud_material(re, c);
+    int inside = 0, h = 0, run = 0, run0 = 0;
+    for (int i = 0; i <= lc->n[0]; i++) {
+      if (i < lc->n[0]) {
+        const float ti = lc->cell[0] * (float)(i + 1);
+        for (; h < nh && hits[h].t <= ti; h++) {
+          if (!cloud_is_boundary(re, &hits[h]) || cs->object_cloud[hits[h].object] != c) continue;
+          if (co->closed) inside = hits[h].entering != co->flipped;
+          else inside = !inside;
+        }
+        if (inside) {
+          if (run == 0) run0 = i;
+          t[run++] = (double)(i - run0);
+          if (run < LC_ROW_CHUNK) continue;
+        }
+      }
+      if (run > 0) {
+        const double org[3] = {o[0] + (double)run0 * d[0], o[1], o[2]};
+        cloud_shadow_extinction_line(shi, c, mr, org, d, t, run, s);
+        for (int r = 0; r < run; r++) sigma[run0 + r] += s[r];
+        run = 0;
+      }
     }
-    float p[3];
-    node_pos(lc, i, j, k, p);
-    const double pd[3] = {p[0], p[1], p[2]};
-    float s = 0.0f;
-    for (int c = 0; c < maxc; c++) {
-      if (open[c]) s += cloud_shadow_extinction(shi, c, cloud_material(re, c), pd);
-    }
-    lc->sigma[node_index(lc, i, j, k)] = s;
   }
 }
 
