@@ -495,11 +495,17 @@ static void constant_lamps(MarchCtx *m, const CloudSlot *s)
 
 /* The light per unit albedo at sample j of a single-medium batch whose
  * lamps are all constant or cached: K + sum of the cached lamps' B T(p_j),
- * plus Amb * ambient + Emission * Emit; times the albedo into r_l. */
-static inline void cached_light(MarchCtx *m, const MediumPoint *mp, int j, float emission,
-                                const float amb[3], float r_l[3])
+ * plus Amb * ambient + Emission * Emit; times the albedo.  Returned by value:
+ * written to an array, the caller's paired load of two of its floats missed
+ * store forwarding (perf: a sixth of the march's time). */
+typedef struct LightRGB {
+  float r, g, b;
+} LightRGB;
+
+static inline LightRGB cached_light(MarchCtx *m, const MediumPoint *mp, int j, float emission,
+                                    const float amb[3])
 {
-  float kk[3] = {m->K[0], m->K[1], m->K[2]};
+  float k0 = m->K[0], k1 = m->K[1], k2 = m->K[2]; /* scalars, for the same reason */
   if (m->ncached > 0) {
     const ShadeInput *shi = m->shi;
     float co[3];
@@ -507,11 +513,15 @@ static inline void cached_light(MarchCtx *m, const MediumPoint *mp, int j, float
     for (int i = 0; i < m->ncached; i++) {
       float T[3];
       light_cache_lookup(shi->re->light_cache, m->cached_lamp[i], co, T);
-      for (int k = 0; k < 3; k++) kk[k] += m->cached_B[i][k] * T[k];
+      k0 += m->cached_B[i][0] * T[0];
+      k1 += m->cached_B[i][1] * T[1];
+      k2 += m->cached_B[i][2] * T[2];
     }
   }
   const float e = emission * mp->emit;
-  for (int k = 0; k < 3; k++) r_l[k] = mp->col[k] * (kk[k] + mp->amb * amb[k] + e);
+  return (LightRGB){mp->col[0] * (k0 + mp->amb * amb[0] + e),
+                    mp->col[1] * (k1 + mp->amb * amb[1] + e),
+                    mp->col[2] * (k2 + mp->amb * amb[2] + e)};
 }
 
 /* The samples of march_flush through a single medium: the same compositing
@@ -579,12 +589,11 @@ static int march_single(MarchCtx *m, const MediumPoint *med, int n)
       uint64_t looked = 0;
       for (int j = 0; j < c; j++) {
         if (!(w[j] > 0.0f)) continue;
-        float l[3];
-        cached_light(m, &med[j], j, emission, amb, l);
+        const LightRGB l = cached_light(m, &med[j], j, emission, amb);
         looked++;
-        s0 += w[j] * l[0];
-        s1 += w[j] * l[1];
-        s2 += w[j] * l[2];
+        s0 += w[j] * l.r;
+        s1 += w[j] * l.g;
+        s2 += w[j] * l.b;
       }
       shi->stats.light_cache_lookups += looked * (uint64_t)m->ncached;
     }
@@ -593,12 +602,11 @@ static int march_single(MarchCtx *m, const MediumPoint *med, int n)
        * light is finite, as march_sample counts them */
       s0 = s1 = s2 = 0.0f;
       for (int j = 0; j < c; j++) {
-        float l[3];
-        cached_light(m, &med[j], j, emission, amb, l);
+        const LightRGB l = cached_light(m, &med[j], j, emission, amb);
         if (!(w[j] > 0.0f)) continue;
-        s0 += isfinite(l[0]) ? w[j] * l[0] : 0.0f;
-        s1 += isfinite(l[1]) ? w[j] * l[1] : 0.0f;
-        s2 += isfinite(l[2]) ? w[j] * l[2] : 0.0f;
+        s0 += isfinite(l.r) ? w[j] * l.r : 0.0f;
+        s1 += isfinite(l.g) ? w[j] * l.g : 0.0f;
+        s2 += isfinite(l.b) ? w[j] * l.b : 0.0f;
       }
     }
     lit = (uint64_t)c - empty;
@@ -619,8 +627,8 @@ static int march_single(MarchCtx *m, const MediumPoint *med, int n)
       continue;
     }
     lit++;
-    float L[3];
-    cached_light(m, mp, c, emission, amb, L);
+    const LightRGB l = cached_light(m, mp, c, emission, amb);
+    float L[3] = {l.r, l.g, l.b};
     shi->stats.light_cache_lookups += (uint64_t)m->ncached;
     SampleMix mx;
     mx.n = 1;
