@@ -727,13 +727,10 @@ nomem:
   return NULL;
 }
 
-/* grid_sample of an RGB field, the eight corners as nested linear
- * interpolations along x, y, then z (the march looks it up at every lit
- * sample). */
-static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[3], float r[3])
+/* The cell of p (clamped into the grid) and p's weights in it, for the
+ * lookups below. */
+static inline void grid_cell(const LightCache *lc, const float p[3], int i0[3], float w[3])
 {
-  int i0[3];
-  float w[3];
   for (int a = 0; a < 3; a++) {
     float u = (p[a] - lc->bmin[a]) * lc->inv_cell[a];
     if (!(u > 0.0f)) u = 0.0f;
@@ -742,6 +739,16 @@ static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[
     if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
     w[a] = u - (float)i0[a];
   }
+}
+
+/* grid_sample of an RGB field, the eight corners as nested linear
+ * interpolations along x, y, then z (the march looks it up at every lit
+ * sample). */
+static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[3], float r[3])
+{
+  int i0[3];
+  float w[3];
+  grid_cell(lc, p, i0, w);
   const size_t sx = 3, sy = 3 * (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
   const float *v = &f[3 * node_index(lc, i0[0], i0[1], i0[2])];
   for (int c = 0; c < 3; c++) {
@@ -759,14 +766,7 @@ static float grid_sample_grey(const LightCache *lc, const float *f, const float 
 {
   int i0[3];
   float w[3];
-  for (int a = 0; a < 3; a++) {
-    float u = (p[a] - lc->bmin[a]) * lc->inv_cell[a];
-    if (!(u > 0.0f)) u = 0.0f;
-    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
-    i0[a] = (int)u;
-    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
-    w[a] = u - (float)i0[a];
-  }
+  grid_cell(lc, p, i0, w);
   const size_t sy = (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
   const float *v = &f[node_index(lc, i0[0], i0[1], i0[2])];
   const float x00 = v[0] + w[0] * (v[1] - v[0]);

@@ -656,9 +656,10 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
       }
       m = k;
     }
-    if (s->co_byte >= 0) {
-      /* tex_slot_coords without the switch: co read in place */
-      const char *base = (const char *)in + s->co_byte;
+    if (s->co_byte >= 0 || s->texco == TEXCO_OBJECT) {
+      /* tex_slot_coords without the switch, axis by axis: co read in place,
+       * or imat * Glob row by row as mat4_mul_point */
+      const char *base = (const char *)in + (s->co_byte >= 0 ? s->co_byte : 0);
       for (int k = 0; k < 3; k++) {
         const float size = s->size[k], ofs = s->ofs[k];
         float *out = tv[k];
@@ -668,23 +669,14 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
           continue;
         }
         const int p = s->proj[k] - 1;
-        for (int j = 0; j < m; j++) {
-          const float *co = (const float *)(base + (size_t)live[j] * sizeof(TexInput));
-          out[j] = size * (co[p] + ofs);
-        }
-      }
-    }
-    else if (s->texco == TEXCO_OBJECT) {
-      /* tex_slot_coords: co = imat * Glob as mat4_mul_point, row by row */
-      for (int k = 0; k < 3; k++) {
-        const float size = s->size[k], ofs = s->ofs[k];
-        float *out = tv[k];
-        if (!s->proj[k]) {
-          const float v = size * (0.0f + ofs);
-          for (int j = 0; j < m; j++) out[j] = v;
+        if (s->co_byte >= 0) {
+          for (int j = 0; j < m; j++) {
+            const float *co = (const float *)(base + (size_t)live[j] * sizeof(TexInput));
+            out[j] = size * (co[p] + ofs);
+          }
           continue;
         }
-        const float *row = s->imat[s->proj[k] - 1];
+        const float *row = s->imat[p];
         for (int j = 0; j < m; j++) {
           const float *g = in[live[j]].glob;
           const float co = row[0] * g[0] + row[1] * g[1] + row[2] * g[2] + row[3];
