@@ -573,15 +573,19 @@ static void stats_add_build(RE_Stats *a, const RE_Stats *b)
   a->facelist_hits += b->facelist_hits;
 }
 
-/* When every node of the RGB field f has R = G = B (clouds and opaque
+/* When every node of the RGB field *f has R = G = B (clouds and opaque
  * surfaces shadow grey; only coloured TraShadow surfaces tint), keep one
- * channel: f becomes n floats (shrunk in place) and 1 is returned. */
-static int keep_grey(float *f, size_t n)
+ * channel: *f becomes n floats (packed in place, the block shrunk) and 1 is
+ * returned. */
+static int keep_grey(float **f, size_t n)
 {
+  float *v = *f;
   for (size_t i = 0; i < n; i++) {
-    if (f[3 * i] != f[3 * i + 1] || f[3 * i] != f[3 * i + 2]) return 0;
+    if (v[3 * i] != v[3 * i + 1] || v[3 * i] != v[3 * i + 2]) return 0;
   }
-  for (size_t i = 0; i < n; i++) f[i] = f[3 * i];
+  for (size_t i = 0; i < n; i++) v[i] = v[3 * i];
+  float *shrunk = realloc(v, (n > 0 ? n : 1) * sizeof(float));
+  if (shrunk) *f = shrunk; /* else the larger block still holds the n floats */
   return 1;
 }
 
@@ -704,7 +708,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
     else {
       job_run(&job, workers, threads, local_row, lc->n[1] * lc->n[2]);
     }
-    lc->grey[l] = keep_grey(lc->trans[l], lc->nodes);
+    lc->grey[l] = keep_grey(&lc->trans[l], lc->nodes);
   }
   pthread_mutex_destroy(&job.lock);
   for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
