@@ -55,6 +55,28 @@ def test_sun_cache_converges_to_direct_marching():
     assert errs[2] < 0.05, errs
 
 
+def test_overlapping_clouds_in_one_cache_match_direct_marching():
+    """A second cloud overlapping the first: the grid's rows enter and leave
+    both (each cloud's nodes are evaluated as runs along the row, their
+    extinctions summed where they overlap), and the cache converges to direct
+    marching.  (Taking one cloud's extinction in the overlap instead stalls the
+    error at 0.08.)"""
+    s = noisy_cloud()
+    s["materials"].append(dict(s["materials"][0], name="Second", density=2.0, shad_density=2.0))
+    s["objects"].append({"name": "Cloud2", "mesh": s["objects"][0]["mesh"],
+                         "materials": ["Second"], "matrix": relib.translate(1.5, 0.5, 0.3, 0.6)})
+    ref = relib.render(s)
+    # the shadow's edges blur over a cell: 0.061 / 0.048 / 0.026 here
+    errs = [rel_rmse(relib.render(cached(s, res)), ref) for res in (48, 96, 192)]
+    assert errs[0] > errs[1] > errs[2], errs
+    assert errs[2] < 0.04, errs
+    # the second cloud's shadow is in the cache: without its shadow the image is brighter
+    light = relib.variant(s)
+    light["materials"][1] = dict(light["materials"][1], shad_density=0.0)
+    a, b = relib.render(cached(s)), relib.render(cached(light))
+    assert a.passes["Cloud"][..., 0].sum() < 0.97 * b.passes["Cloud"][..., 0].sum()
+
+
 def test_no_flicker_when_only_the_camera_moves():
     """The grid is fixed in world space: two camera positions give the same
     cached lighting at the same world points."""
