@@ -1,2 +1,2 @@
 # Optimised build (default): what users and benchmarks run.
-env.Append(CCFLAGS=['-O2', '-g', '-ffp-contract=off'], CPPDEFINES=['NDEBUG'])
+env.Append(CCFLAGS=['-O3', '-g', '-ffp-contract=off'], CPPDEFINES=['NDEBUG'])

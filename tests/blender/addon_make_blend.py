@@ -55,7 +55,7 @@ elif mode == "farm":
     m.bi_clouds.ztransp = True
     m.bi_clouds.alpha = 0.05
     arr = cube.modifiers.new("layers", "ARRAY")
-    arr.count = 14  # ~2 s a frame: both processes get frames
+    arr.count = 40  # ~2 s a frame, so both processes get frames (14 gave 0.66 s by session 4)
     arr.relative_offset_displace = (0.02, 0, 0)
     s.frame_start, s.frame_end = 1, 6
     s.render.use_placeholder = True
