@@ -70,11 +70,12 @@ def test_figure_lines_parse(out):
         r" per CPU second\) \| threads \d+: " + NUM + r" \| speedup " + NUM + "$"))
     scal = re.search(r"^thread scaling: the cloud scene at 32x24 \((\d+) volume samples\), "
                      r"1 thread against (\d+), (\d+) pairs back to back: speedup " + NUM +
-                     r" \(median of the pairs; quartiles " + NUM + " / " + NUM + r"\)$", text, re.M)
+                     r" \(median of the pairs; quartiles " + NUM + " / " + NUM +
+                     r"\); CPU time \d+ threads / 1 thread " + NUM + "$", text, re.M)
     assert scal, text
-    assert int(scal.group(1)) > 0 and int(scal.group(2)) >= 1 and int(scal.group(3)) == 3
+    assert int(scal.group(1)) > 0 and int(scal.group(2)) >= 1 and int(scal.group(3)) == 6
     lo, mid, hi = (float(scal.group(i)) for i in (5, 4, 6))
-    assert 0 < lo <= mid <= hi
+    assert 0 < lo <= mid <= hi and float(scal.group(7)) > 0
     assert all(v > 0 for v in figures(
         text, r"^shadows: threads 1: " + NUM + r" lit samples/s, " + NUM +
         r" shadow-march samples/s \(per CPU second: " + NUM + ", " + NUM + r"\) \| threads \d+: " +

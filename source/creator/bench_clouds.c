@@ -44,7 +44,7 @@
 #define SURFACE_PAIRS 3
 /* The speed-up from 1 thread to all: pairs of renders long enough (~0.1 s
  * on two threads) that starting the threads and the last tile weigh little. */
-#define THREAD_PAIRS 3
+#define THREAD_PAIRS 6
 #define PAIRS_MAX 24
 _Static_assert(OVERHEAD_PAIRS <= PAIRS_MAX && SURFACE_PAIRS <= PAIRS_MAX &&
                    THREAD_PAIRS <= PAIRS_MAX, "pair arrays");
@@ -539,7 +539,7 @@ int main(int argc, char **argv)
 
   enum { N = RUNS_MAX * PAIRS_MAX };
   double ns_wall[N], ns_cpu[N], bare_wall[N], bare_cpu[N], ovh_wall[N], ovh_cpu[N];
-  double vs1[N], vs1c[N], vsn[RUNS_MAX], speedup[N];
+  double vs1[N], vs1c[N], vsn[RUNS_MAX], speedup[N], cpu_more[N];
   double lit1[RUNS_MAX], litn[RUNS_MAX], sm1[RUNS_MAX], smn[RUNS_MAX];
   double lit1c[RUNS_MAX], sm1c[RUNS_MAX];
   double ta[RUNS_MAX * SURFACE_PAIRS], tb[RUNS_MAX * SURFACE_PAIRS];
@@ -578,6 +578,7 @@ int main(int argc, char **argv)
       if (k % 2) rt1 = render(t1), rtn = render(tn);
       else rtn = render(tn), rt1 = render(t1);
       speedup[k] = rt1.wall / rtn.wall;
+      cpu_more[k] = rtn.cpu / rt1.cpu; /* above 1: the threads work slower, not wait */
     }
     rs1 = render(s1);
     lit1[r] = (double)rs1.st.lit_samples / rs1.wall;
@@ -636,10 +637,11 @@ int main(int argc, char **argv)
          median(vsn, runs) / median(vs1, runs));
   const int tpairs = runs * THREAD_PAIRS;
   printf("thread scaling: the cloud scene at %dx%d (%llu volume samples), 1 thread against %d, "
-         "%d pairs back to back: speedup %.2f (median of the pairs; quartiles %.2f / %.2f)\n",
+         "%d pairs back to back: speedup %.2f (median of the pairs; quartiles %.2f / %.2f); "
+         "CPU time %d threads / 1 thread %.3f\n",
          tw, th, (unsigned long long)rt1.st.volume_samples, rtn.st.threads, tpairs,
          median(speedup, tpairs), quantile(speedup, tpairs, 0.25),
-         quantile(speedup, tpairs, 0.75));
+         quantile(speedup, tpairs, 0.75), rtn.st.threads, median(cpu_more, tpairs));
   printf("cloud scene with shadows: the same cube, sun with sharp ray shadows (the cloud shadows "
          "itself), ShadStep %g, %dx%d, %.2f shadow rays and %.1f shadow-march samples per lit sample\n",
          (double)CLOUD_SHAD_STEP, sw, sh,
