@@ -173,18 +173,29 @@ def test_many_casters_trace_every_segment():
     assert rel_rmse(r, relib.render(s)) < 0.10
 
 
-@pytest.mark.parametrize("lamp", [
-    {"name": "Bulb", "type": "LOCAL", "energy": 8.0, "distance": 5.0, "use_shadow": True,
-     "matrix": relib.translate(3, -2, 3)},
-    {"name": "Inside", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
-     "matrix": relib.translate(0.2, 0.1, 0.3)},
-    {"name": "SoftSun", "type": "SUN", "energy": 2.0, "use_shadow": True, "shadow_soft_size": 0.3,
-     "shadow_ray_samples": 3, "shadow_ray_sample_method": "CONSTANT_QMC",
-     "matrix": relib.look_at((5, 3, 8), (0, 0, 0))},
-])
-def test_other_lamps_match_direct_marching(lamp):
+BULB = {"name": "Bulb", "type": "LOCAL", "energy": 8.0, "distance": 5.0, "use_shadow": True,
+        "matrix": relib.translate(3, -2, 3)}
+INSIDE = {"name": "Inside", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
+          "matrix": relib.translate(0.2, 0.1, 0.3)}
+
+
+@pytest.mark.parametrize("lamp, falls", [
+    (BULB, 0.65),
+    (INSIDE, 0.65),
+    ({"name": "Spot", "type": "SPOT", "energy": 8.0, "distance": 8.0, "use_shadow": True,
+      "spot_size": 1.2, "matrix": relib.look_at((1, -1, 5), (0, 0, 0))}, 0.65),
+    # 3 x 3 samples on the area, the cache's Hammersley points against the
+    # march's: the error levels off at that sampling difference (0.047 at 96)
+    ({"name": "SoftArea", "type": "AREA", "energy": 4.0, "distance": 8.0, "use_shadow": True,
+      "size": 1.0, "shadow_ray_samples": 3, "matrix": relib.look_at((2, -2, 4), (0, 0, 0))}, 0.8),
+    ({"name": "SoftSun", "type": "SUN", "energy": 2.0, "use_shadow": True, "shadow_soft_size": 0.3,
+      "shadow_ray_samples": 3, "shadow_ray_sample_method": "CONSTANT_QMC",
+      "matrix": relib.look_at((5, 3, 8), (0, 0, 0))}, 0.65),
+], ids=lambda v: v["name"] if isinstance(v, dict) else str(v))
+def test_other_lamps_match_direct_marching(lamp, falls):
     """Error against direct marching falls about linearly with the resolution
-    (measured 0.34, 0.15, 0.071, 0.037 at 12, 24, 48, 96 nodes for the point lamp)."""
+    (measured for the point lamp outside the grid 0.35, 0.16, 0.076, 0.039 at
+    12, 24, 48, 96 nodes; inside it 0.10, 0.032, 0.0085, 0.0022)."""
     s = noisy_cloud(w=48, h=36)
     s["lamps"] = [lamp]
     ref = relib.render(s)
@@ -192,7 +203,55 @@ def test_other_lamps_match_direct_marching(lamp):
     tc.all_finite(fine)
     assert fine.stats["light_cache_lookups"] > 0
     e24, e48 = rel_rmse(coarse, ref), rel_rmse(fine, ref)
-    assert e48 < 0.65 * e24 and e48 < 0.10, (e24, e48)
+    assert e48 < falls * e24 and e48 < 0.10, (e24, e48)
+
+
+@pytest.mark.parametrize("lamp", [BULB, INSIDE], ids=["outside", "inside"])
+def test_point_lamp_build_is_linear_in_the_nodes(lamp):
+    """The sweep for a lamp at a point takes a bounded number of steps per
+    node (its rays cross each plane once), so doubling the resolution costs
+    8 times the steps; a march from every node would cost 16 times.  Rays
+    are spaced half a cell where they leave the grid (4 per node), and from
+    a lamp inside the grid each face's rays fan over up to 4 times its nodes'
+    cross-section: 13 steps a node measured there, 2 from outside."""
+    s = noisy_cloud(w=8, h=6)
+    s["lamps"] = [lamp]
+    st = [relib.render(cached(s, res)).stats for res in (24, 48)]
+    per_node = [x["light_cache_steps"] / x["light_cache_nodes"] for x in st]
+    assert all(0.5 < p < 20 for p in per_node), per_node
+    growth = st[1]["light_cache_steps"] / st[0]["light_cache_steps"]
+    nodes = st[1]["light_cache_nodes"] / st[0]["light_cache_nodes"]
+    assert growth < 1.25 * nodes, (growth, nodes)
+
+
+def test_caster_beside_the_clouds_shadows_the_point_lamp_cache():
+    """An opaque quad outside the clouds' bounds, beside them, between a point
+    lamp and the cloud: the sweep's rays pass it outside the grid before they
+    enter, so its shadow must reach the cached nodes behind it."""
+    lib = ctypes.CDLL(relib.LIB)
+    fn = lib.RE_render_light_cache_lookup
+    fn.restype = ctypes.c_int
+    P = ctypes.POINTER(ctypes.c_float)
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, P, P]
+    # the cube spans -2..2; at 24 nodes the grid reaches x = 2.09 and the
+    # rays are followed to 2.43: the quad (x 2.10..2.40, z = 1) lies between
+    lamp = {"name": "Bulb", "type": "LOCAL", "energy": 8.0, "use_shadow": True,
+            "matrix": relib.translate(4, 0, 6)}
+    s = noisy_cloud(w=8, h=6)
+    s["lamps"] = [lamp]
+    blocked = with_blockers(s, [(2.25, 0.0, 1.0)], size=0.15)
+    # on the line from the lamp through the quad's centre, inside the cloud
+    q = np.array([4 - 1.75 * 1.3, 0.0, 6 - 5 * 1.3], np.float32)
+
+    def probe(r):
+        out = np.zeros(3, np.float32)
+        assert fn(r, 0, q.ctypes.data_as(P), out.ctypes.data_as(P)) == 1
+        return float(out[0])
+
+    free = relib.render(cached(s, 24), probe=probe).probe
+    shadowed = relib.render(cached(blocked, 24), probe=probe).probe
+    assert free > 0.2, free
+    assert shadowed < 0.3 * free, (shadowed, free)
 
 
 def test_memory_bound_lowers_the_resolution_with_a_warning():

@@ -209,9 +209,10 @@ int main(int argc, char **argv)
          (unsigned long long)s.texture_evals, (unsigned long long)s.shadow_march_samples,
          (unsigned long long)s.halo_shades);
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
-    printf("Light cache: nodes %llu | %.1f MiB | lookups %llu | reused %llu\n",
+    printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",
            (unsigned long long)s.light_cache_nodes, (double)s.light_cache_bytes / 1048576.0,
-           (unsigned long long)s.light_cache_lookups, (unsigned long long)s.light_cache_reused);
+           (unsigned long long)s.light_cache_steps, (unsigned long long)s.light_cache_lookups,
+           (unsigned long long)s.light_cache_reused);
   }
   RE_render_free(re);
   RE_scene_free(scene);

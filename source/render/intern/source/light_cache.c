@@ -8,61 +8,28 @@
 #include <string.h>
 
 #include "clouds.h"
-#include "light_cache.h"
+#include "light_cache_intern.h"
 #include "qmc.h"
 #include "shadow.h"
+
+/* Clouds the cache's containment rows track; further ones (an unusual
+ * scene) are left out of the cached extinction. */
+#define LC_MAX_CLOUDS 256
+/* A soft lamp's grid averages at most this many Hammersley directions: the
+ * trilinear lookup already blurs the penumbra over a cell, and each
+ * direction costs a full sweep. */
+#define LC_MAX_DIRECTIONS 16
+/* Widening of the casters' bounds, relative to their size and position: far
+ * above the float rounding of the segment's end points. */
+#define LC_CASTER_BOX_MARGIN 1e-4f
+/* Resolution is lowered by this factor until the grids fit the memory bound. */
+#define LC_SHRINK 0.8f
 
 /* The smallest grid: two nodes per axis bound a trilinear cell. */
 #define LC_MIN_NODES 2
 /* Nodes stand this fraction of a cell outside the clouds' bounds, so samples
  * on the boundary interpolate between nodes on both sides. */
 #define LC_MARGIN_CELLS 0.5f
-/* Clouds the cache's containment rows track; further ones (an unusual
- * scene) are left out of the cached extinction. */
-#define LC_MAX_CLOUDS 256
-/* A soft lamp's grid averages at most this many Hammersley directions: the
- * trilinear lookup already blurs the penumbra over a cell, and each
- * direction costs a full sweep (sun) or a march per node (other lamps). */
-#define LC_MAX_DIRECTIONS 16
-/* Casters overlapping the grid whose bounds the sweep tests its segments
- * against (more: every segment traces its ray). */
-#define LC_MAX_CASTER_BOXES 16
-/* Widening of those bounds, relative to their size and position: far above
- * the float rounding of the segment's end points. */
-#define LC_CASTER_BOX_MARGIN 1e-4f
-/* Resolution is lowered by this factor until the grids fit the memory bound. */
-#define LC_SHRINK 0.8f
-
-struct LightCache {
-  uint64_t key;        /* light_cache_key of the render it was built for */
-  uint64_t bytes;
-  float bmin[3], cell[3], inv_cell[3];
-  int n[3];
-  size_t nodes;
-  float *sigma;        /* shadow extinction per node */
-  float **trans;       /* per lamp: RGB transmittance per node, NULL when not cached */
-  unsigned char *grey; /* per lamp: 1 when trans holds one channel (R = G = B everywhere) */
-  int totlamp;
-  int any_casters;     /* a surface that casts shadows exists */
-  int casters_inside;  /* ... and one overlaps the grid (short segments need rays) */
-  /* the world bounds of the casters that overlap the grid (ncaster_box), or
-   * -1 when there are more than LC_MAX_CASTER_BOXES: a segment away from
-   * them all crosses no caster, so it needs no ray */
-  int ncaster_box;
-  float caster_lo[LC_MAX_CASTER_BOXES][3], caster_hi[LC_MAX_CASTER_BOXES][3];
-};
-
-static size_t node_index(const LightCache *lc, int i, int j, int k)
-{
-  return ((size_t)k * lc->n[1] + j) * lc->n[0] + i;
-}
-
-static void node_pos(const LightCache *lc, int i, int j, int k, float r_p[3])
-{
-  const int ijk[3] = {i, j, k};
-  for (int a = 0; a < 3; a++) r_p[a] = lc->bmin[a] + lc->cell[a] * (float)ijk[a];
-}
-
 /* Trilinear sample of a per-node field with `ch` floats per node. */
 static void grid_sample(const LightCache *lc, const float *f, int ch, const float p[3], float *r)
 {
@@ -82,40 +49,12 @@ static void grid_sample(const LightCache *lc, const float *f, int ch, const floa
     const float wt = (di ? w[0] : 1.0f - w[0]) * (dj ? w[1] : 1.0f - w[1]) *
                      (dk ? w[2] : 1.0f - w[2]);
     if (wt == 0.0f) continue;
-    const float *v = &f[ch * node_index(lc, i0[0] + di, i0[1] + dj, i0[2] + dk)];
+    const float *v = &f[ch * lc_node_index(lc, i0[0] + di, i0[1] + dj, i0[2] + dk)];
     for (int c = 0; c < ch; c++) r[c] += wt * v[c];
   }
 }
 
 /* ---------------------------------------------------------- parallel rows */
-
-typedef struct Job Job;
-typedef void (*RowFn)(Job *job, ShadeInput *shi, int row);
-
-struct Job {
-  RE_Render *re;
-  LightCache *lc;
-  RowFn fn;
-  int rows;
-  int next;
-  pthread_mutex_t lock;
-  /* the work item */
-  int lamp;
-  const LampRen *lr;
-  const Material *receiver;
-  float dir[3];      /* sun: direction toward the sun */
-  int axis, slice;   /* sun sweep */
-  float *prev, *cur; /* sun sweep: RGB of the previous and current slice */
-  float *accum;      /* the lamp's grid, summed over directions */
-  float weight;      /* 1 / directions */
-  const float (*samples)[2];
-  int totsample;
-};
-
-typedef struct Worker {
-  Job *job;
-  ShadeInput shi;
-} Worker;
 
 static void *job_worker(void *arg)
 {
@@ -133,7 +72,7 @@ static void *job_worker(void *arg)
 
 /* Run job->fn over rows 0..rows-1 on the workers' threads (the caller's
  * thread when only one). */
-static void job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows)
+void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows)
 {
   job->fn = fn;
   job->rows = rows;
@@ -167,14 +106,14 @@ static void sigma_row(Job *job, ShadeInput *shi, int row)
   const CloudSet *cs = re->clouds;
   const int j = row % lc->n[1], k = row / lc->n[1];
   float start[3];
-  node_pos(lc, 0, j, k, start);
+  lc_node_pos(lc, 0, j, k, start);
   const double o[3] = {start[0], start[1], start[2]}, d[3] = {lc->cell[0], 0.0, 0.0};
   start[0] -= lc->cell[0];
   static const float dir[3] = {1.0f, 0.0f, 0.0f};
   const float tmax = lc->cell[0] * (float)(lc->n[0] + 1);
   RayHit hits[RAY_MAX_HITS];
   const int nh = ray_facelist(re->tracer, start, dir, 0.0f, tmax, pass_all, NULL, hits, NULL);
-  float *sigma = &lc->sigma[node_index(lc, 0, j, k)];
+  float *sigma = &lc->sigma[lc_node_index(lc, 0, j, k)];
   for (int i = 0; i < lc->n[0]; i++) sigma[i] = 0.0f;
   const int maxc = cs->totcloud < LC_MAX_CLOUDS ? cs->totcloud : LC_MAX_CLOUDS;
   double t[LC_ROW_CHUNK];
@@ -209,11 +148,13 @@ static void sigma_row(Job *job, ShadeInput *shi, int row)
 
 /* Optical depth from p along unit dir over [0, tend] through the sigma grid:
  * midpoint samples a cell apart (the grid holds no finer detail). */
-static float sigma_march(const LightCache *lc, const float p[3], const float dir[3], float tend)
+float lc_sigma_march(const LightCache *lc, const float p[3], const float dir[3], float tend,
+                     uint64_t *r_steps)
 {
   float step = fminf(lc->cell[0], fminf(lc->cell[1], lc->cell[2]));
   const int n = (int)ceilf(tend / step);
   if (n <= 0) return 0.0f;
+  *r_steps += (uint64_t)n;
   step = tend / (float)n;
   float tau = 0.0f;
   for (int s = 0; s < n; s++) {
@@ -227,7 +168,7 @@ static float sigma_march(const LightCache *lc, const float p[3], const float dir
 }
 
 /* Where p + t dir leaves the grid box (0 when outside). */
-static float grid_exit(const LightCache *lc, const float p[3], const float dir[3])
+float lc_grid_exit(const LightCache *lc, const float p[3], const float dir[3])
 {
   float t = FLT_MAX;
   for (int a = 0; a < 3; a++) {
@@ -240,7 +181,7 @@ static float grid_exit(const LightCache *lc, const float p[3], const float dir[3
 }
 
 /* Surfaces between p and p + tmax dir (clouds skipped: the grid has them). */
-static void surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
+void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
                           float tmax, float r_t[3])
 {
   r_t[0] = r_t[1] = r_t[2] = 1.0f;
@@ -250,31 +191,6 @@ static void surface_trans(ShadeInput *shi, const Job *job, const float p[3], con
   shi->shadow_skip_clouds = 1;
   shadow_ray_transmittance(shi, p, dir, tmax, r_t);
   shi->shadow_skip_clouds = 0;
-}
-
-/* ----------------------------------------------------------- local lamps */
-
-static void local_row(Job *job, ShadeInput *shi, int row)
-{
-  LightCache *lc = job->lc;
-  const LampRen *lr = job->lr;
-  const int j = row % lc->n[1], k = row / lc->n[1];
-  for (int i = 0; i < lc->n[0]; i++) {
-    float p[3], sum[3] = {0.0f, 0.0f, 0.0f};
-    node_pos(lc, i, j, k, p);
-    for (int s = 0; s < job->totsample; s++) {
-      float dir[3];
-      const float dist = lamp_shadow_target(lr, p, job->samples[s], dir);
-      float tmax = dist >= FLT_MAX ? SHADOW_SUN_TMAX : dist * (1.0f - SHADOW_BIAS_REL);
-      const float tend = fminf(tmax, grid_exit(lc, p, dir));
-      const float tr = expf(-sigma_march(lc, p, dir, tend));
-      float st[3];
-      surface_trans(shi, job, p, dir, tmax, st);
-      for (int c = 0; c < 3; c++) sum[c] += tr * st[c];
-    }
-    float *out = &job->accum[3 * node_index(lc, i, j, k)];
-    for (int c = 0; c < 3; c++) out[c] = sum[c] / (float)job->totsample;
-  }
 }
 
 /* -------------------------------------------------------------- sun sweep */
@@ -380,12 +296,10 @@ static float slice_sigma(const LightCache *lc, int a, int slice, float ub, float
     q[a] = slice;
     q[b] = ib + db;
     q[c] = ic + dc;
-    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * lc->sigma[node_index(lc, q[0], q[1], q[2])];
+    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * lc->sigma[lc_node_index(lc, q[0], q[1], q[2])];
   }
   return sum;
 }
-
-static int segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h);
 
 /* One row (ic) of the current slice of the sweep. */
 static void sweep_row(Job *job, ShadeInput *shi, int ic)
@@ -397,11 +311,12 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
   const float *l = job->dir;
   const int first = (l[a] > 0.0f) ? job->slice == lc->n[a] - 1 : job->slice == 0;
   const float h = lc->cell[a] / fabsf(l[a]);
+  shi->stats.light_cache_steps += (uint64_t)lc->n[b];
   for (int ib = 0; ib < lc->n[b]; ib++) {
     int ijk[3];
     const int si = slice_node(lc, a, job->slice, ib, ic, ijk);
     float p[3];
-    node_pos(lc, ijk[0], ijk[1], ijk[2], p);
+    lc_node_pos(lc, ijk[0], ijk[1], ijk[2], p);
     float T[3];
     int done = 0;
     if (!first) {
@@ -412,12 +327,12 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
       if (slice_sample_cubic(lc, a, job->prev, ub, uc, tq)) {
         const int prev = job->slice + (l[a] > 0.0f ? 1 : -1);
         const float sq = slice_sigma(lc, a, prev, ub, uc);
-        const float sx = lc->sigma[node_index(lc, ijk[0], ijk[1], ijk[2])];
+        const float sx = lc->sigma[lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
         /* trapezoid over the segment: exp(-h (sigma(x) + sigma(q)) / 2) */
         const float tr = expf(-0.5f * h * (sx + sq));
         float st[3] = {1.0f, 1.0f, 1.0f};
-        if (lc->casters_inside && segment_near_caster(lc, p, l, h))
-          surface_trans(shi, job, p, l, h, st);
+        if (lc->casters_inside && lc_segment_near_caster(lc, p, l, h))
+          lc_surface_trans(shi, job, p, l, h, st);
         for (int k = 0; k < 3; k++) T[k] = tq[k] * tr * st[k];
         done = 1;
       }
@@ -425,14 +340,14 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
     if (!done) {
       /* the slice facing the sun, or light entering through a side: march
        * the sigma grid to its edge, surfaces all the way */
-      const float tr = expf(-sigma_march(lc, p, l, grid_exit(lc, p, l)));
+      const float tr = expf(-lc_sigma_march(lc, p, l, lc_grid_exit(lc, p, l), &shi->stats.light_cache_steps));
       float st[3];
-      surface_trans(shi, job, p, l, SHADOW_SUN_TMAX, st);
+      lc_surface_trans(shi, job, p, l, SHADOW_SUN_TMAX, st);
       for (int k = 0; k < 3; k++) T[k] = tr * st[k];
     }
     float *cur = &job->cur[3 * si];
     for (int k = 0; k < 3; k++) cur[k] = T[k];
-    float *acc = &job->accum[3 * node_index(lc, ijk[0], ijk[1], ijk[2])];
+    float *acc = &job->accum[3 * lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
     for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
   }
 }
@@ -452,7 +367,7 @@ static void sun_sweep(Job *job, Worker *workers, int threads)
   int s = l[a] > 0.0f ? lc->n[a] - 1 : 0;
   for (int done = 0; done < lc->n[a]; done++, s += step) {
     job->slice = s;
-    job_run(job, workers, threads, sweep_row, lc->n[c]);
+    lc_job_run(job, workers, threads, sweep_row, lc->n[c]);
     float *t = job->prev;
     job->prev = job->cur;
     job->cur = t;
@@ -537,7 +452,7 @@ static void find_casters(const RE_Render *re, LightCache *lc, const float bmin[3
 
 /* Whether the segment from p to p + h l may cross a caster (its bounds
  * overlap a caster's). */
-static int segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h)
+int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h)
 {
   if (lc->ncaster_box < 0) return 1;
   float lo[3], hi[3];
@@ -571,6 +486,7 @@ static void stats_add_build(RE_Stats *a, const RE_Stats *b)
   a->shadow_rays += b->shadow_rays;
   a->texture_evals += b->texture_evals;
   a->facelist_hits += b->facelist_hits;
+  a->light_cache_steps += b->light_cache_steps;
 }
 
 /* When every node of the RGB field *f has R = G = B (clouds and opaque
@@ -645,7 +561,12 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   lc->trans = calloc((size_t)re->totlamp, sizeof(float *));
   lc->grey = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, 1);
   if (!lc->sigma || !lc->trans || !lc->grey) goto nomem;
-  find_casters(re, lc, bmin, bmax, &lc->any_casters, &lc->casters_inside);
+  float zone_lo[3], zone_hi[3];
+  for (int a = 0; a < 3; a++) {
+    zone_lo[a] = lc->bmin[a] - LC_RAY_ZONE_CELLS * lc->cell[a];
+    zone_hi[a] = lc->bmin[a] + lc->cell[a] * ((float)(lc->n[a] - 1) + LC_RAY_ZONE_CELLS);
+  }
+  find_casters(re, lc, zone_lo, zone_hi, &lc->any_casters, &lc->casters_inside);
 
   if (threads < 1) threads = 1;
   if (threads > 64) threads = 64;
@@ -674,7 +595,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   job.receiver = receiver;
   pthread_mutex_init(&job.lock, NULL);
 
-  job_run(&job, workers, threads, sigma_row, lc->n[1] * lc->n[2]);
+  lc_job_run(&job, workers, threads, sigma_row, lc->n[1] * lc->n[2]);
   int failed = 0;
   for (int l = 0; l < re->totlamp && !failed; l++) {
     const LampRen *lr = &re->lamps[l];
@@ -693,8 +614,6 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
       if (total == 1) samples[s][0] = samples[s][1] = 0.5f;
       else qmc_hammersley((uint32_t)s, (uint32_t)total, samples[s]);
     }
-    job.samples = (const float(*)[2])samples;
-    job.totsample = total;
     if (lr->type == LA_SUN) {
       job.weight = 1.0f / (float)total;
       for (int s = 0; s < total; s++) {
@@ -706,7 +625,16 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
       }
     }
     else {
-      job_run(&job, workers, threads, local_row, lc->n[1] * lc->n[2]);
+      /* a soft lamp's sample points: its disc faces the grid's centre */
+      job.weight = 1.0f / (float)total;
+      float centre[3];
+      for (int k = 0; k < 3; k++) centre[k] = lc->bmin[k] + 0.5f * lc->cell[k] * (float)(lc->n[k] - 1);
+      for (int s = 0; s < total && !failed; s++) {
+        float dir[3];
+        const float dist = lamp_shadow_target(lr, centre, samples[s], dir);
+        for (int k = 0; k < 3; k++) job.face.P[k] = lr->soft ? centre[k] + dist * dir[k] : lr->co[k];
+        failed = !lc_local_sweep(&job, workers, threads);
+      }
     }
     lc->grey[l] = keep_grey(&lc->trans[l], lc->nodes);
   }
@@ -754,7 +682,7 @@ static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[
   float w[3];
   grid_cell(lc, p, i0, w);
   const size_t sx = 3, sy = 3 * (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
-  const float *v = &f[3 * node_index(lc, i0[0], i0[1], i0[2])];
+  const float *v = &f[3 * lc_node_index(lc, i0[0], i0[1], i0[2])];
   for (int c = 0; c < 3; c++) {
     const float x00 = v[c] + w[0] * (v[sx + c] - v[c]);
     const float x10 = v[sy + c] + w[0] * (v[sy + sx + c] - v[sy + c]);
@@ -772,7 +700,7 @@ static float grid_sample_grey(const LightCache *lc, const float *f, const float 
   float w[3];
   grid_cell(lc, p, i0, w);
   const size_t sy = (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
-  const float *v = &f[node_index(lc, i0[0], i0[1], i0[2])];
+  const float *v = &f[lc_node_index(lc, i0[0], i0[1], i0[2])];
   const float x00 = v[0] + w[0] * (v[1] - v[0]);
   const float x10 = v[sy] + w[0] * (v[sy + 1] - v[sy]);
   const float x01 = v[sz] + w[0] * (v[sz + 1] - v[sz]);

@@ -473,6 +473,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   re->stats.light_cache_nodes = re->light_cache_stats.light_cache_nodes;
   re->stats.light_cache_bytes = re->light_cache_stats.light_cache_bytes;
   re->stats.light_cache_reused = re->light_cache_stats.light_cache_reused;
+  re->stats.light_cache_steps = re->light_cache_stats.light_cache_steps;
   if (threads > q.tottile) threads = q.tottile;
   Worker *workers = calloc((size_t)threads, sizeof(Worker));
   pthread_t *tids = calloc((size_t)threads, sizeof(pthread_t));

@@ -1,0 +1,120 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The light cache's internals shared by its build stages: light_cache.c (the
+ * extinction grid, the sun sweep, the lookups) and light_cache_local.c (the
+ * sweep for lamps at a point).  Not part of the render's interface. */
+#ifndef LIGHT_CACHE_INTERN_H
+#define LIGHT_CACHE_INTERN_H
+
+#include <pthread.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "light_cache.h"
+#include "shading.h"
+
+/* Casters overlapping the grid whose bounds the sweeps test their segments
+ * against (more: every segment traces its ray). */
+#define LC_MAX_CASTER_BOXES 16
+/* The local sweep follows its rays while within this many cells of the
+ * grid's box: a ray moves at most one cell sideways per plane (|u|, |v| <= 1),
+ * so it cannot jump the zone, and the rays a node mixes are less than a cell
+ * from it.  A ray entering the zone starts with a full shadow ray toward the
+ * lamp (by convexity it met nothing of the zone before).  Casters are
+ * collected over the zone, so segments in it are tested against them. */
+#define LC_RAY_ZONE_CELLS 2.0f
+
+struct LightCache {
+  uint64_t key; /* light_cache_key of the render it was built for */
+  uint64_t bytes;
+  float bmin[3], cell[3], inv_cell[3];
+  int n[3];
+  size_t nodes;
+  float *sigma;        /* shadow extinction per node */
+  float **trans;       /* per lamp: RGB transmittance per node, NULL when not cached */
+  unsigned char *grey; /* per lamp: 1 when trans holds one channel (R = G = B everywhere) */
+  int totlamp;
+  int any_casters;    /* a surface that casts shadows exists */
+  int casters_inside; /* ... and one overlaps the grid (short segments need rays) */
+  /* the world bounds of the casters that overlap the grid (ncaster_box), or
+   * -1 when there are more than LC_MAX_CASTER_BOXES: a segment away from
+   * them all crosses no caster, so it needs no ray */
+  int ncaster_box;
+  float caster_lo[LC_MAX_CASTER_BOXES][3], caster_hi[LC_MAX_CASTER_BOXES][3];
+};
+
+static inline size_t lc_node_index(const LightCache *lc, int i, int j, int k)
+{
+  return ((size_t)k * lc->n[1] + j) * lc->n[0] + i;
+}
+
+static inline void lc_node_pos(const LightCache *lc, int i, int j, int k, float r_p[3])
+{
+  const int ijk[3] = {i, j, k};
+  for (int a = 0; a < 3; a++) r_p[a] = lc->bmin[a] + lc->cell[a] * (float)ijk[a];
+}
+
+typedef struct Job Job;
+typedef void (*RowFn)(Job *job, ShadeInput *shi, int row);
+
+/* A sweep of a lamp at a point (light_cache_local.c): one face of the cube
+ * around the lamp point P, rays from P through a (u, v) grid, crossing the
+ * grid's planes along `axis` at z = sign (x_axis - P_axis) > 0. */
+typedef struct LocalFace {
+  float P[3];
+  int axis, sign;
+  int plane, first;   /* the plane being crossed; whether it is the first */
+  int slab_casters;   /* a caster's bounds overlap the slab from the previous plane */
+  int i0, i1, j0, j1;     /* the rays followed on this plane (in the zone) */
+  int pi0, pi1, pj0, pj1; /* ... and on the previous one */
+  float u0, du, v0, dv;
+  int nu, nv;
+  float lo[3], hi[3]; /* the grid's box grown by LC_RAY_ZONE_CELLS: rays outside it are unused */
+} LocalFace;
+
+struct Job {
+  RE_Render *re;
+  LightCache *lc;
+  RowFn fn;
+  int rows;
+  int next;
+  pthread_mutex_t lock;
+  /* the work item */
+  int lamp;
+  const LampRen *lr;
+  const Material *receiver;
+  float dir[3];      /* sun: direction toward the sun */
+  int axis, slice;   /* sun sweep */
+  float *prev, *cur; /* sweeps: the previous and current slice (sun: RGB per node; local: RGB + sigma per ray) */
+  float *accum;      /* the lamp's grid, summed over directions */
+  float weight;      /* 1 / directions */
+  LocalFace face; /* local sweep */
+};
+
+typedef struct Worker {
+  Job *job;
+  ShadeInput shi;
+} Worker;
+
+/* Run fn(job, shi, row) for rows 0..rows-1 on `threads` workers (the
+ * caller's thread when one); returns when all rows are done. */
+void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows);
+/* Optical depth from p along unit dir over [0, tend] through the sigma grid;
+ * its lookups are added to *r_steps. */
+float lc_sigma_march(const LightCache *lc, const float p[3], const float dir[3], float tend,
+                     uint64_t *r_steps);
+/* Where p + t dir leaves the grid box (0 when outside). */
+float lc_grid_exit(const LightCache *lc, const float p[3], const float dir[3]);
+/* Transmittance of the surfaces between p and p + tmax dir (clouds skipped). */
+void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
+                      float tmax, float r_t[3]);
+/* Whether the segment p .. p + h l may cross a caster (bounds overlap). */
+int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h);
+
+/* Add job->weight times the transmittance from the point job->face.P to
+ * every node of job->accum (light_cache_local.c): a sweep per face of the
+ * cube around P, each ray from P accumulating the extinction of the planes
+ * it crosses; nodes interpolate the four rays around them on their plane.
+ * Returns 0 when out of memory (job->accum partly summed). */
+int lc_local_sweep(Job *job, Worker *workers, int threads);
+
+#endif

@@ -1,0 +1,329 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The light cache's sweep for lamps at a point (Lamp, Spot, Area samples).
+ *
+ * The sun's sweep moves a slice of nodes along parallel rays.  A lamp at a
+ * point P sends its rays out radially, so the grid is split into the six
+ * faces of the cube around P (a node belongs to the face of its largest
+ * |x_k - P_k|).  Per face of axis a, rays leave P through a (u, v) grid,
+ * the point of ray (u, v) at distance z along the axis being
+ * x = P + z (sign e_a + u e_b + v e_c); the grid's planes along a are
+ * crossed one after another, away from P, and each ray carries its own
+ * transmittance across them:
+ *   T(x_k) = T(x_k-1) exp(-h (sigma(x_k) + sigma(x_k-1)) / 2) S(x_k, x_k-1),
+ * h = cell sqrt(1 + u^2 + v^2) (the trapezoid rule, as the sun's sweep and
+ * the thesis's marches), sigma bilinear on the plane, S the surfaces on the
+ * segment (traced only near a caster).  A node of the plane then takes the
+ * bilinear mix of the four rays around its (u, v).  The rays are never
+ * resampled, so no blur accumulates along them; the nodes' blur is that of
+ * the rays' spacing, at most LC_RAY_SPACING cells.  Cost: rays x planes, about
+ * the nodes (a lamp outside the grid) to 4 x the nodes (a lamp inside it),
+ * against nodes x side for a march from every node. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "light_cache_intern.h"
+#include "shadow.h"
+
+/* Spacing of a face's rays where they leave the grid, in cells: as fine as
+ * the nodes (a finer spacing costs its square in rays for little: the
+ * lookup blurs over a cell anyway). */
+#define LC_RAY_SPACING 0.5f
+/* Rays per face at most: bounds the two slices (16 bytes a ray each) at
+ * 64 MiB; a face needing more spaces its rays wider. */
+#define LC_LOCAL_MAX_RAYS (1 << 21)
+
+static float plane_sigma(const LightCache *lc, int a, int plane, const float x[3])
+{
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  const float ub = (x[b] - lc->bmin[b]) * lc->inv_cell[b];
+  const float uc = (x[c] - lc->bmin[c]) * lc->inv_cell[c];
+  /* outside the grid: the margin nodes are outside every cloud */
+  if (!(ub >= 0.0f && uc >= 0.0f && ub <= (float)(lc->n[b] - 1) && uc <= (float)(lc->n[c] - 1)))
+    return 0.0f;
+  int ib = (int)ub, ic = (int)uc;
+  if (ib > lc->n[b] - 2) ib = lc->n[b] - 2;
+  if (ic > lc->n[c] - 2) ic = lc->n[c] - 2;
+  const float wb = ub - (float)ib, wc = uc - (float)ic;
+  int q[3];
+  q[a] = plane;
+  float sum = 0.0f;
+  for (int corner = 0; corner < 4; corner++) {
+    const int db = corner & 1, dc = corner >> 1;
+    q[b] = ib + db;
+    q[c] = ic + dc;
+    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * lc->sigma[lc_node_index(lc, q[0], q[1], q[2])];
+  }
+  return sum;
+}
+
+/* The transmittance from x to P by a march through the sigma grid and one
+ * surface ray: where a ray starts. */
+static void full_trans(ShadeInput *shi, const Job *job, const float x[3], const float dir[3],
+                       float dist, float r_t[3])
+{
+  const float tmax = dist * (1.0f - SHADOW_BIAS_REL);
+  const float tend = fminf(tmax, lc_grid_exit(job->lc, x, dir));
+  const float tr = expf(-lc_sigma_march(job->lc, x, dir, tend, &shi->stats.light_cache_steps));
+  lc_surface_trans(shi, job, x, dir, tmax, r_t);
+  for (int k = 0; k < 3; k++) r_t[k] *= tr;
+}
+
+/* Row j (one v) of the face's rays at the current plane: job->prev holds
+ * them at the previous plane (RGB, sigma; sigma < 0: not followed). */
+static void ray_row(Job *job, ShadeInput *shi, int row)
+{
+  const LightCache *lc = job->lc;
+  const LocalFace *f = &job->face;
+  const int j = f->j0 + row;
+  const int prev_row = !f->first && j >= f->pj0 && j <= f->pj1;
+  const int a = f->axis, b = (a + 1) % 3, c = (a + 2) % 3;
+  const float xa = lc->bmin[a] + lc->cell[a] * (float)f->plane;
+  const float z = (float)f->sign * (xa - f->P[a]);
+  const float v = f->v0 + f->dv * (float)j;
+  for (int i = f->i0; i <= f->i1; i++) {
+    const float u = f->u0 + f->du * (float)i;
+    float *out = &job->cur[4 * ((size_t)j * f->nu + i)];
+    const float *in = &job->prev[4 * ((size_t)j * f->nu + i)];
+    float x[3];
+    x[a] = xa;
+    x[b] = f->P[b] + u * z;
+    x[c] = f->P[c] + v * z;
+    if (!(x[b] >= f->lo[b] && x[b] <= f->hi[b] && x[c] >= f->lo[c] && x[c] <= f->hi[c])) {
+      out[3] = -1.0f;
+      continue;
+    }
+    const float sig = plane_sigma(lc, a, f->plane, x);
+    shi->stats.light_cache_steps++;
+    const float norm = sqrtf(1.0f + u * u + v * v);
+    float dir[3]; /* toward P */
+    dir[a] = -(float)f->sign / norm;
+    dir[b] = -u / norm;
+    dir[c] = -v / norm;
+    float T[3];
+    if (!prev_row || i < f->pi0 || i > f->pi1 || in[3] < 0.0f) {
+      full_trans(shi, job, x, dir, z * norm, T);
+    }
+    else {
+      const float h = lc->cell[a] * norm;
+      const float tau = 0.5f * h * (sig + in[3]);
+      const float tr = tau > 0.0f ? expf(-tau) : 1.0f;
+      float st[3] = {1.0f, 1.0f, 1.0f};
+      if (f->slab_casters && lc_segment_near_caster(lc, x, dir, h))
+        lc_surface_trans(shi, job, x, dir, h, st);
+      for (int k = 0; k < 3; k++) T[k] = in[k] * tr * st[k];
+    }
+    for (int k = 0; k < 3; k++) out[k] = T[k];
+    out[3] = sig;
+  }
+}
+
+/* Whether node offset d (from P) belongs to the face of axis a and sign s:
+ * |d_a| the largest (ties to the lowest axis), on the face's side. */
+static int owns(const float d[3], int a, int s)
+{
+  if (!((float)s * d[a] > 0.0f)) return 0;
+  for (int k = 0; k < 3; k++) {
+    if (k == a) continue;
+    if (k < a ? !(fabsf(d[a]) > fabsf(d[k])) : !(fabsf(d[a]) >= fabsf(d[k]))) return 0;
+  }
+  return 1;
+}
+
+/* Row ic (along axis c) of the current plane's nodes that the face owns:
+ * the bilinear mix of the rays around them in job->cur. */
+static void fill_row(Job *job, ShadeInput *shi, int ic)
+{
+  const LightCache *lc = job->lc;
+  const LocalFace *f = &job->face;
+  const int a = f->axis, b = (a + 1) % 3, c = (a + 2) % 3;
+  for (int ib = 0; ib < lc->n[b]; ib++) {
+    int ijk[3];
+    ijk[a] = f->plane;
+    ijk[b] = ib;
+    ijk[c] = ic;
+    float p[3], d[3];
+    lc_node_pos(lc, ijk[0], ijk[1], ijk[2], p);
+    for (int k = 0; k < 3; k++) d[k] = p[k] - f->P[k];
+    if (!owns(d, a, f->sign)) continue;
+    const float z = (float)f->sign * d[a];
+    float fu = f->du > 0.0f ? (d[b] / z - f->u0) / f->du : 0.0f;
+    float fv = f->dv > 0.0f ? (d[c] / z - f->v0) / f->dv : 0.0f;
+    fu = fminf(fmaxf(fu, 0.0f), (float)(f->nu - 1));
+    fv = fminf(fmaxf(fv, 0.0f), (float)(f->nv - 1));
+    const int i0 = fu < (float)(f->nu - 1) ? (int)fu : f->nu - 2;
+    const int j0 = fv < (float)(f->nv - 1) ? (int)fv : f->nv - 2;
+    const float wu = fu - (float)i0, wv = fv - (float)j0;
+    float T[3] = {0.0f, 0.0f, 0.0f};
+    int followed = 1;
+    for (int corner = 0; corner < 4; corner++) {
+      const int di = corner & 1, dj = corner >> 1;
+      const int ri = i0 + di, rj = j0 + dj;
+      const float *r = &job->cur[4 * ((size_t)rj * f->nu + ri)];
+      const float w = (di ? wu : 1.0f - wu) * (dj ? wv : 1.0f - wv);
+      followed &= ri >= f->i0 && ri <= f->i1 && rj >= f->j0 && rj <= f->j1 && r[3] >= 0.0f;
+      for (int k = 0; k < 3; k++) T[k] += w * r[k];
+    }
+    if (!followed) {
+      /* a ray around it left the zone (not expected: the zone is wider
+       * than a ray spacing); its own shadow ray then */
+      const float dist = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      const float dir[3] = {-d[0] / dist, -d[1] / dist, -d[2] / dist};
+      full_trans(shi, job, p, dir, dist, T);
+    }
+    float *acc = &job->accum[3 * lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
+    for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
+  }
+}
+
+/* The face of axis a and sign s: its planes first..last (in sweep order,
+ * step dir) and its rays.  0 when it owns no node. */
+static int face_setup(const LightCache *lc, const float P[3], int a, int s, LocalFace *f,
+                      int *r_first, int *r_last)
+{
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  int first = -1, last = -1;
+  for (int k = 0; k < lc->n[a]; k++) {
+    const int i = s > 0 ? k : lc->n[a] - 1 - k;
+    const float z = (float)s * (lc->bmin[a] + lc->cell[a] * (float)i - P[a]);
+    if (!(z > 0.0f)) continue;
+    if (first < 0) first = i;
+    last = i;
+  }
+  if (first < 0) return 0;
+  const float z0 = (float)s * (lc->bmin[a] + lc->cell[a] * (float)first - P[a]);
+  const float z1 = (float)s * (lc->bmin[a] + lc->cell[a] * (float)last - P[a]);
+  f->axis = a;
+  f->sign = s;
+  for (int k = 0; k < 3; k++) {
+    f->P[k] = P[k];
+    f->lo[k] = lc->bmin[k] - LC_RAY_ZONE_CELLS * lc->cell[k];
+    f->hi[k] = lc->bmin[k] + lc->cell[k] * ((float)(lc->n[k] - 1) + LC_RAY_ZONE_CELLS);
+  }
+  /* (u, v) over the grid's nodes: u = (x_b - P_b) / z is monotone in x_b and z,
+   * so its range is that of the box's corners, within the face's [-1, 1] */
+  float lo[2], hi[2];
+  const int ax[2] = {b, c};
+  for (int q = 0; q < 2; q++) {
+    const int k = ax[q];
+    const float e0 = lc->bmin[k] - P[k], e1 = lc->bmin[k] + lc->cell[k] * (float)(lc->n[k] - 1) - P[k];
+    lo[q] = fminf(fminf(e0 / z0, e0 / z1), fminf(e1 / z0, e1 / z1));
+    hi[q] = fmaxf(fmaxf(e0 / z0, e0 / z1), fmaxf(e1 / z0, e1 / z1));
+    lo[q] = fmaxf(lo[q], -1.0f);
+    hi[q] = fminf(hi[q], 1.0f);
+    if (!(lo[q] <= hi[q])) return 0;
+  }
+  const float spacing = LC_RAY_SPACING * lc->cell[a];
+  float nu = ceilf((hi[0] - lo[0]) * z1 / spacing) + 1.0f;
+  float nv = ceilf((hi[1] - lo[1]) * z1 / spacing) + 1.0f;
+  if (nu * nv > (float)LC_LOCAL_MAX_RAYS) {
+    const float shrink = sqrtf((float)LC_LOCAL_MAX_RAYS / (nu * nv));
+    nu = floorf(nu * shrink);
+    nv = floorf(nv * shrink);
+  }
+  f->nu = nu > 2.0f ? (int)nu : 2;
+  f->nv = nv > 2.0f ? (int)nv : 2;
+  f->u0 = lo[0];
+  f->v0 = lo[1];
+  f->du = (hi[0] - lo[0]) / (float)(f->nu - 1);
+  f->dv = (hi[1] - lo[1]) / (float)(f->nv - 1);
+  *r_first = first;
+  *r_last = last;
+  return 1;
+}
+
+/* The rays (i0..i1, j0..j1) whose points on the current plane lie in the
+ * zone; 0 when none. */
+static int ray_range(const LightCache *lc, LocalFace *f)
+{
+  const int a = f->axis, ax[2] = {(a + 1) % 3, (a + 2) % 3};
+  const float z = (float)f->sign * (lc->bmin[a] + lc->cell[a] * (float)f->plane - f->P[a]);
+  const float base[2] = {f->u0, f->v0}, step[2] = {f->du, f->dv};
+  const int count[2] = {f->nu, f->nv};
+  int r0[2], r1[2];
+  for (int q = 0; q < 2; q++) {
+    const int k = ax[q];
+    /* the zone's u on this plane, widened by a ray for rounding */
+    const float lo = (f->lo[k] - f->P[k]) / z, hi = (f->hi[k] - f->P[k]) / z;
+    if (step[q] > 0.0f) {
+      r0[q] = (int)fmaxf(0.0f, floorf((lo - base[q]) / step[q]));
+      r1[q] = (int)fminf((float)(count[q] - 1), ceilf((hi - base[q]) / step[q]));
+    }
+    else {
+      r0[q] = 0;
+      r1[q] = count[q] - 1;
+    }
+    if (r0[q] > r1[q]) return 0;
+  }
+  f->i0 = r0[0];
+  f->i1 = r1[0];
+  f->j0 = r0[1];
+  f->j1 = r1[1];
+  return 1;
+}
+
+/* Whether a caster's bounds overlap the slab between planes p0 and p1 of
+ * axis a: the segments of the rays there may then cross it. */
+static int slab_casters(const LightCache *lc, int a, int p0, int p1)
+{
+  if (!lc->casters_inside) return 0;
+  if (lc->ncaster_box < 0) return 1;
+  const float x0 = lc->bmin[a] + lc->cell[a] * (float)p0, x1 = lc->bmin[a] + lc->cell[a] * (float)p1;
+  const float lo = fminf(x0, x1), hi = fmaxf(x0, x1);
+  for (int b = 0; b < lc->ncaster_box; b++) {
+    if (lo <= lc->caster_hi[b][a] && hi >= lc->caster_lo[b][a]) return 1;
+  }
+  return 0;
+}
+
+int lc_local_sweep(Job *job, Worker *workers, int threads)
+{
+  const LightCache *lc = job->lc;
+  const float P[3] = {job->face.P[0], job->face.P[1], job->face.P[2]};
+  float *rays = malloc(sizeof(float) * 8 * (size_t)LC_LOCAL_MAX_RAYS);
+  if (!rays) return 0;
+  for (int a = 0; a < 3; a++) {
+    for (int s = -1; s <= 1; s += 2) {
+      LocalFace f;
+      int first, last;
+      if (!face_setup(lc, P, a, s, &f, &first, &last)) continue;
+      job->face = f;
+      job->prev = rays;
+      job->cur = rays + 4 * (size_t)LC_LOCAL_MAX_RAYS;
+      const int step = first <= last ? 1 : -1, planes = abs(last - first) + 1;
+      int started = 0;
+      for (int k = 0; k < planes; k++) {
+        const int plane = first + step * k;
+        job->face.plane = plane;
+        job->face.first = !started;
+        job->face.slab_casters = started && slab_casters(lc, a, plane - step, plane);
+        if (!ray_range(lc, &job->face)) {
+          started = 0; /* no ray in the zone: a later plane starts afresh */
+          continue;
+        }
+        started = 1;
+        lc_job_run(job, workers, threads, ray_row, job->face.j1 - job->face.j0 + 1);
+        lc_job_run(job, workers, threads, fill_row, lc->n[(a + 2) % 3]);
+        float *t = job->prev;
+        job->prev = job->cur;
+        job->cur = t;
+        job->face.pi0 = job->face.i0;
+        job->face.pi1 = job->face.i1;
+        job->face.pj0 = job->face.j0;
+        job->face.pj1 = job->face.j1;
+      }
+    }
+  }
+  /* a node at P itself belongs to no face: nothing lies between */
+  int ijk[3], at = 1;
+  for (int k = 0; k < 3 && at; k++) {
+    const float u = (P[k] - lc->bmin[k]) * lc->inv_cell[k];
+    ijk[k] = (int)floorf(u + 0.5f);
+    at = ijk[k] >= 0 && ijk[k] < lc->n[k] && lc->bmin[k] + lc->cell[k] * (float)ijk[k] == P[k];
+  }
+  if (at) {
+    float *acc = &job->accum[3 * lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
+    for (int k = 0; k < 3; k++) acc[k] += job->weight;
+  }
+  free(rays);
+  return 1;
+}
