@@ -182,6 +182,9 @@ INSIDE = {"name": "Inside", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
 @pytest.mark.parametrize("lamp, falls", [
     (BULB, 0.65),
     (INSIDE, 0.65),
+    # at the grid's centre: on a node at 24 and 48 (it belongs to no face)
+    ({"name": "Centre", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
+      "matrix": relib.translate(0, 0, 0)}, 0.65),
     ({"name": "Spot", "type": "SPOT", "energy": 8.0, "distance": 8.0, "use_shadow": True,
       "spot_size": 1.2, "matrix": relib.look_at((1, -1, 5), (0, 0, 0))}, 0.65),
     # 3 x 3 samples on the area, the cache's Hammersley points against the

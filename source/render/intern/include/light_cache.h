@@ -19,12 +19,17 @@
  *     bilinear), S the surfaces on the
  *     short segment: cost linear in the grid (the shadow-view slices the
  *     thesis cites as [5]);
- *     other lamps: from each node toward the lamp through the sigma grid
- *     (trilinear lookups, a cell per step) times one surface ray: N^3 x N
- *     lookups of ~10 ns, cheaper than N^3 shadow marches through the texture
- *     stack (~300 ns per sample), and exact in the lamp's own geometry where a
- *     sweep would need a grid aligned to the lamp's rays.
- *  Soft lamps average their Constant QMC (Hammersley) sample directions. */
+ *     lamps at a point (Lamp, Spot, each sample of an Area lamp): the same
+ *     sweep along rays from the point, over the six faces of a cube around
+ *     it, each ray carrying its own transmittance across the grid's planes
+ *     and the nodes of a plane mixing the four rays around them
+ *     (light_cache_local.c): cost linear in the grid as well.  A march from
+ *     every node (the previous choice, N^3 x N lookups) is a little sharper
+ *     (RMSE 0.0165 / 0.0089 / 0.0045 against 0.0168 / 0.0094 / 0.0053 on
+ *     demo_dust at 64 / 128 / 256) but took 46 s at 256 against 6 s;
+ *     at equal time the sweep is the more accurate (docs/benchmarks.md).
+ *  Soft lamps average their Constant QMC (Hammersley) sample directions (the
+ *  disc of a soft Lamp or Spot facing the grid's centre). */
 #ifndef LIGHT_CACHE_H
 #define LIGHT_CACHE_H
 
