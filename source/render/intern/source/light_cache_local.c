@@ -94,11 +94,11 @@ static void ray_row(Job *job, ShadeInput *shi, int row)
     }
     const float sig = plane_sigma(lc, a, f->plane, x);
     shi->stats.light_cache_steps++;
-    const float norm = sqrtf(1.0f + u * u + v * v);
+    const float norm = sqrtf(1.0f + u * u + v * v), inv = 1.0f / norm;
     float dir[3]; /* toward P */
-    dir[a] = -(float)f->sign / norm;
-    dir[b] = -u / norm;
-    dir[c] = -v / norm;
+    dir[a] = -(float)f->sign * inv;
+    dir[b] = -u * inv;
+    dir[c] = -v * inv;
     float T[3];
     if (!prev_row || i < f->pi0 || i > f->pi1 || in[3] < 0.0f) {
       full_trans(shi, job, x, dir, z * norm, T);
