@@ -28,8 +28,8 @@
  * the nodes (a finer spacing costs its square in rays for little: the
  * lookup blurs over a cell anyway). */
 #define LC_RAY_SPACING 0.5f
-/* Rays per face at most: bounds the two slices (16 bytes a ray each) at
- * 64 MiB; a face needing more spaces its rays wider. */
+/* Rays per face at most: bounds the two slices the sweep holds (16 bytes a
+ * ray each) at 64 MiB; a face needing more spaces its rays wider. */
 #define LC_LOCAL_MAX_RAYS (1 << 21)
 
 static float plane_sigma(const LightCache *lc, int a, int plane, const float x[3])
@@ -279,7 +279,17 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
 {
   const LightCache *lc = job->lc;
   const float P[3] = {job->face.P[0], job->face.P[1], job->face.P[2]};
-  float *rays = malloc(sizeof(float) * 8 * (size_t)LC_LOCAL_MAX_RAYS);
+  /* room for the two slices of the largest face */
+  size_t maxrays = 0;
+  for (int a = 0; a < 3; a++) {
+    for (int s = -1; s <= 1; s += 2) {
+      LocalFace f;
+      int first, last;
+      if (face_setup(lc, P, a, s, &f, &first, &last) && (size_t)f.nu * f.nv > maxrays)
+        maxrays = (size_t)f.nu * f.nv;
+    }
+  }
+  float *rays = malloc(sizeof(float) * 8 * (maxrays > 0 ? maxrays : 1));
   if (!rays) return 0;
   for (int a = 0; a < 3; a++) {
     for (int s = -1; s <= 1; s += 2) {
@@ -288,7 +298,7 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
       if (!face_setup(lc, P, a, s, &f, &first, &last)) continue;
       job->face = f;
       job->prev = rays;
-      job->cur = rays + 4 * (size_t)LC_LOCAL_MAX_RAYS;
+      job->cur = rays + 4 * maxrays;
       const int step = first <= last ? 1 : -1, planes = abs(last - first) + 1;
       int started = 0;
       for (int k = 0; k < planes; k++) {
