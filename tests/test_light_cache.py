@@ -227,6 +227,25 @@ def test_point_lamp_build_is_linear_in_the_nodes(lamp):
     assert growth < 1.25 * nodes, (growth, nodes)
 
 
+def test_far_point_lamp_is_as_accurate_as_a_near_one():
+    """A point lamp 1e6 away (constant falloff) lights the cloud as a sun
+    would: the sweep names its rays where they cross the grid, so the
+    error stays that of a lamp 1e3 away (positions P + u z computed from
+    the lamp lost 0.06 units to float rounding at 1e6: 0.0174 against
+    0.0113)."""
+    errs = []
+    for dist in (1e3, 1e6):
+        lamp = {"name": "Far", "type": "LOCAL", "energy": 2.0, "distance": dist,
+                "use_shadow": True, "falloff_type": "CONSTANT",
+                "matrix": relib.translate(0.5 * dist, 0.3 * dist, 0.8 * dist)}
+        s = noisy_cloud(w=48, h=36)
+        s["lamps"] = [lamp]
+        r = relib.render(cached(s, 48))
+        tc.all_finite(r)
+        errs.append(rel_rmse(r, relib.render(s)))
+    assert errs[1] < 1.15 * errs[0] and errs[1] < 0.02, errs
+
+
 def test_caster_beside_the_clouds_shadows_the_point_lamp_cache():
     """An opaque quad outside the clouds' bounds, beside them, between a point
     lamp and the cloud: the sweep's rays pass it outside the grid before they

@@ -57,8 +57,9 @@ typedef struct Job Job;
 typedef void (*RowFn)(Job *job, ShadeInput *shi, int row);
 
 /* A sweep of a lamp at a point (light_cache_local.c): one face of the cube
- * around the lamp point P, rays from P through a (u, v) grid, crossing the
- * grid's planes along `axis` at z = sign (x_axis - P_axis) > 0. */
+ * around the lamp point P, rays from P through a grid of points on the
+ * face's reference plane, crossing the grid's planes along `axis` at
+ * z = sign (x_axis - P_axis) > 0. */
 typedef struct LocalFace {
   float P[3];
   int axis, sign;
@@ -66,7 +67,9 @@ typedef struct LocalFace {
   int slab_casters;   /* a caster's bounds overlap the slab from the previous plane */
   int i0, i1, j0, j1;     /* the rays followed on this plane (in the zone) */
   int pi0, pi1, pj0, pj1; /* ... and on the previous one */
-  float u0, du, v0, dv;
+  int ref;            /* the reference plane (the last): rays are named where they cross it */
+  float zref;         /* its z */
+  float X0[2], dX[2]; /* the rays' crossings there along the two other axes: X0 + dX i */
   int nu, nv;
   float lo[3], hi[3]; /* the grid's box grown by LC_RAY_ZONE_CELLS: rays outside it are unused */
 } LocalFace;

@@ -68,8 +68,31 @@ static void full_trans(ShadeInput *shi, const Job *job, const float x[3], const 
   for (int k = 0; k < 3; k++) r_t[k] *= tr;
 }
 
-/* Row j (one v) of the face's rays at the current plane: job->prev holds
- * them at the previous plane (RGB, sigma; sigma < 0: not followed). */
+/* The z of plane `plane` (its distance from P along the face's axis), and
+ * its distance dz below the reference plane (z_ref - z, exact from the
+ * grid's indices, never a difference of two large numbers). */
+static float plane_z(const LightCache *lc, const LocalFace *f, int plane, float *r_dz)
+{
+  const int a = f->axis;
+  *r_dz = lc->cell[a] * (float)(f->sign * (f->ref - plane));
+  return (float)f->sign * (lc->bmin[a] + lc->cell[a] * (float)plane - f->P[a]);
+}
+
+/* A ray is named by where it crosses the reference plane, X (world), so
+ * its point on another plane is X - (X - P) dz / z_ref and a node p's ray is
+ * p + (p - P) dz / z: a small correction to a position in the grid, precise
+ * for a lamp far away (P - X large but only ever scaled down). */
+static inline float ray_to_plane(float X, float P, float dz, float zref)
+{
+  return X - (X - P) * (dz / zref);
+}
+static inline float plane_to_ray(float p, float P, float dz, float z)
+{
+  return p + (p - P) * (dz / z);
+}
+
+/* Row j of the face's rays at the current plane: job->prev holds them at
+ * the previous plane (RGB, sigma; sigma < 0: not followed). */
 static void ray_row(Job *job, ShadeInput *shi, int row)
 {
   const LightCache *lc = job->lc;
@@ -77,17 +100,19 @@ static void ray_row(Job *job, ShadeInput *shi, int row)
   const int j = f->j0 + row;
   const int prev_row = !f->first && j >= f->pj0 && j <= f->pj1;
   const int a = f->axis, b = (a + 1) % 3, c = (a + 2) % 3;
-  const float xa = lc->bmin[a] + lc->cell[a] * (float)f->plane;
-  const float z = (float)f->sign * (xa - f->P[a]);
-  const float v = f->v0 + f->dv * (float)j;
+  float dz;
+  const float z = plane_z(lc, f, f->plane, &dz);
+  const float Xc = f->X0[1] + f->dX[1] * (float)j;
+  const float v = (Xc - f->P[c]) / f->zref;
   for (int i = f->i0; i <= f->i1; i++) {
-    const float u = f->u0 + f->du * (float)i;
+    const float Xb = f->X0[0] + f->dX[0] * (float)i;
+    const float u = (Xb - f->P[b]) / f->zref;
     float *out = &job->cur[4 * ((size_t)j * f->nu + i)];
     const float *in = &job->prev[4 * ((size_t)j * f->nu + i)];
     float x[3];
-    x[a] = xa;
-    x[b] = f->P[b] + u * z;
-    x[c] = f->P[c] + v * z;
+    x[a] = lc->bmin[a] + lc->cell[a] * (float)f->plane;
+    x[b] = ray_to_plane(Xb, f->P[b], dz, f->zref);
+    x[c] = ray_to_plane(Xc, f->P[c], dz, f->zref);
     if (!(x[b] >= f->lo[b] && x[b] <= f->hi[b] && x[c] >= f->lo[c] && x[c] <= f->hi[c])) {
       out[3] = -1.0f;
       continue;
@@ -129,6 +154,14 @@ static int owns(const float d[3], int a, int s)
   return 1;
 }
 
+/* The fractional ray index of world position p on the current plane along
+ * the face's lateral axis q (0: b, 1: c), clamped to the rays. */
+static float ray_coord(const LocalFace *f, int q, float p, float P, float dz, float z)
+{
+  const float t = f->dX[q] > 0.0f ? (plane_to_ray(p, P, dz, z) - f->X0[q]) / f->dX[q] : 0.0f;
+  return fminf(fmaxf(t, 0.0f), (float)((q ? f->nv : f->nu) - 1));
+}
+
 /* Row ic (along axis c) of the current plane's nodes that the face owns:
  * the bilinear mix of the rays around them in job->cur. */
 static void fill_row(Job *job, ShadeInput *shi, int ic)
@@ -136,6 +169,8 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
   const LightCache *lc = job->lc;
   const LocalFace *f = &job->face;
   const int a = f->axis, b = (a + 1) % 3, c = (a + 2) % 3;
+  float dz;
+  const float z = plane_z(lc, f, f->plane, &dz);
   for (int ib = 0; ib < lc->n[b]; ib++) {
     int ijk[3];
     ijk[a] = f->plane;
@@ -145,11 +180,8 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
     lc_node_pos(lc, ijk[0], ijk[1], ijk[2], p);
     for (int k = 0; k < 3; k++) d[k] = p[k] - f->P[k];
     if (!owns(d, a, f->sign)) continue;
-    const float z = (float)f->sign * d[a];
-    float fu = f->du > 0.0f ? (d[b] / z - f->u0) / f->du : 0.0f;
-    float fv = f->dv > 0.0f ? (d[c] / z - f->v0) / f->dv : 0.0f;
-    fu = fminf(fmaxf(fu, 0.0f), (float)(f->nu - 1));
-    fv = fminf(fmaxf(fv, 0.0f), (float)(f->nv - 1));
+    const float fu = ray_coord(f, 0, p[b], f->P[b], dz, z);
+    const float fv = ray_coord(f, 1, p[c], f->P[c], dz, z);
     const int i0 = fu < (float)(f->nu - 1) ? (int)fu : f->nu - 2;
     const int j0 = fv < (float)(f->nv - 1) ? (int)fv : f->nv - 2;
     const float wu = fu - (float)i0, wv = fv - (float)j0;
@@ -175,8 +207,9 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
   }
 }
 
-/* The face of axis a and sign s: its planes first..last (in sweep order,
- * step dir) and its rays.  0 when it owns no node. */
+/* The face of axis a and sign s: its planes first..last (in sweep order)
+ * and its rays, named on the last plane (the reference).  0 when it owns no
+ * node. */
 static int face_setup(const LightCache *lc, const float P[3], int a, int s, LocalFace *f,
                       int *r_first, int *r_last)
 {
@@ -190,42 +223,44 @@ static int face_setup(const LightCache *lc, const float P[3], int a, int s, Loca
     last = i;
   }
   if (first < 0) return 0;
-  const float z0 = (float)s * (lc->bmin[a] + lc->cell[a] * (float)first - P[a]);
-  const float z1 = (float)s * (lc->bmin[a] + lc->cell[a] * (float)last - P[a]);
   f->axis = a;
   f->sign = s;
+  f->ref = last;
   for (int k = 0; k < 3; k++) {
     f->P[k] = P[k];
     f->lo[k] = lc->bmin[k] - LC_RAY_ZONE_CELLS * lc->cell[k];
     f->hi[k] = lc->bmin[k] + lc->cell[k] * ((float)(lc->n[k] - 1) + LC_RAY_ZONE_CELLS);
   }
-  /* (u, v) over the grid's nodes: u = (x_b - P_b) / z is monotone in x_b and z,
-   * so its range is that of the box's corners, within the face's [-1, 1] */
-  float lo[2], hi[2];
+  float dz0, dz1;
+  const float z0 = plane_z(lc, f, first, &dz0);
+  f->zref = plane_z(lc, f, last, &dz1);
+  /* where the rays through the grid's nodes cross the reference plane: the
+   * map is monotone in the node's position and its plane, so the range is
+   * that of the box's corners on the first and last planes; within the
+   * face's own pyramid (|u| <= 1: X within zref of P) */
   const int ax[2] = {b, c};
+  float nray[2];
   for (int q = 0; q < 2; q++) {
     const int k = ax[q];
-    const float e0 = lc->bmin[k] - P[k], e1 = lc->bmin[k] + lc->cell[k] * (float)(lc->n[k] - 1) - P[k];
-    lo[q] = fminf(fminf(e0 / z0, e0 / z1), fminf(e1 / z0, e1 / z1));
-    hi[q] = fmaxf(fmaxf(e0 / z0, e0 / z1), fmaxf(e1 / z0, e1 / z1));
-    lo[q] = fmaxf(lo[q], -1.0f);
-    hi[q] = fminf(hi[q], 1.0f);
-    if (!(lo[q] <= hi[q])) return 0;
+    const float e0 = lc->bmin[k], e1 = lc->bmin[k] + lc->cell[k] * (float)(lc->n[k] - 1);
+    const float n0 = plane_to_ray(e0, P[k], dz0, z0), n1 = plane_to_ray(e1, P[k], dz0, z0);
+    float lo = fminf(fminf(n0, n1), fminf(e0, e1)), hi = fmaxf(fmaxf(n0, n1), fmaxf(e0, e1));
+    lo = fmaxf(lo, P[k] - f->zref);
+    hi = fminf(hi, P[k] + f->zref);
+    if (!(lo <= hi)) return 0;
+    f->X0[q] = lo;
+    f->dX[q] = hi - lo; /* divided by the rays' count below */
+    nray[q] = ceilf((hi - lo) / (LC_RAY_SPACING * lc->cell[a])) + 1.0f;
   }
-  const float spacing = LC_RAY_SPACING * lc->cell[a];
-  float nu = ceilf((hi[0] - lo[0]) * z1 / spacing) + 1.0f;
-  float nv = ceilf((hi[1] - lo[1]) * z1 / spacing) + 1.0f;
-  if (nu * nv > (float)LC_LOCAL_MAX_RAYS) {
-    const float shrink = sqrtf((float)LC_LOCAL_MAX_RAYS / (nu * nv));
-    nu = floorf(nu * shrink);
-    nv = floorf(nv * shrink);
+  if (nray[0] * nray[1] > (float)LC_LOCAL_MAX_RAYS) {
+    const float shrink = sqrtf((float)LC_LOCAL_MAX_RAYS / (nray[0] * nray[1]));
+    nray[0] = floorf(nray[0] * shrink);
+    nray[1] = floorf(nray[1] * shrink);
   }
-  f->nu = nu > 2.0f ? (int)nu : 2;
-  f->nv = nv > 2.0f ? (int)nv : 2;
-  f->u0 = lo[0];
-  f->v0 = lo[1];
-  f->du = (hi[0] - lo[0]) / (float)(f->nu - 1);
-  f->dv = (hi[1] - lo[1]) / (float)(f->nv - 1);
+  f->nu = nray[0] > 2.0f ? (int)nray[0] : 2;
+  f->nv = nray[1] > 2.0f ? (int)nray[1] : 2;
+  f->dX[0] /= (float)(f->nu - 1);
+  f->dX[1] /= (float)(f->nv - 1);
   *r_first = first;
   *r_last = last;
   return 1;
@@ -236,17 +271,18 @@ static int face_setup(const LightCache *lc, const float P[3], int a, int s, Loca
 static int ray_range(const LightCache *lc, LocalFace *f)
 {
   const int a = f->axis, ax[2] = {(a + 1) % 3, (a + 2) % 3};
-  const float z = (float)f->sign * (lc->bmin[a] + lc->cell[a] * (float)f->plane - f->P[a]);
-  const float base[2] = {f->u0, f->v0}, step[2] = {f->du, f->dv};
+  float dz;
+  const float z = plane_z(lc, f, f->plane, &dz);
   const int count[2] = {f->nu, f->nv};
   int r0[2], r1[2];
   for (int q = 0; q < 2; q++) {
     const int k = ax[q];
-    /* the zone's u on this plane, widened by a ray for rounding */
-    const float lo = (f->lo[k] - f->P[k]) / z, hi = (f->hi[k] - f->P[k]) / z;
-    if (step[q] > 0.0f) {
-      r0[q] = (int)fmaxf(0.0f, floorf((lo - base[q]) / step[q]));
-      r1[q] = (int)fminf((float)(count[q] - 1), ceilf((hi - base[q]) / step[q]));
+    /* the zone's edges on this plane, as rays (rounded outward by a ray) */
+    const float lo = plane_to_ray(f->lo[k], f->P[k], dz, z);
+    const float hi = plane_to_ray(f->hi[k], f->P[k], dz, z);
+    if (f->dX[q] > 0.0f) {
+      r0[q] = (int)fmaxf(0.0f, floorf((lo - f->X0[q]) / f->dX[q]));
+      r1[q] = (int)fminf((float)(count[q] - 1), ceilf((hi - f->X0[q]) / f->dX[q]));
     }
     else {
       r0[q] = 0;
