@@ -4,7 +4,10 @@ space grid.  Checked against direct shadow marching (error falling with the
 resolution), for sun (sweep), point and soft lamps, surfaces casting shafts;
 no flicker when only the camera moves; memory bound; thread invariance."""
 import ctypes
+import json
 import os
+import re
+import subprocess
 
 import numpy as np
 import pytest
@@ -395,3 +398,34 @@ def test_key_ignores_empties_no_texture_maps_through():
         lib.RE_light_cache_store_free(store)
         lib.RE_scene_free(sp)
         os.unlink(path)
+
+
+ASAN_BICLOUDS = os.path.join(relib.ROOT, "build", "asan", "bin", "biclouds")
+
+
+@pytest.mark.skipif(not os.path.exists(ASAN_BICLOUDS), reason="no asan build")
+@pytest.mark.parametrize("lamp", [
+    BULB, INSIDE,
+    {"name": "Centre", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
+     "matrix": relib.translate(0, 0, 0)},
+    {"name": "SoftArea", "type": "AREA", "energy": 4.0, "distance": 8.0, "use_shadow": True,
+     "size": 1.0, "shadow_ray_samples": 2, "matrix": relib.look_at((2, -2, 4), (0, 0, 0))},
+    {"name": "SoftSun", "type": "SUN", "energy": 2.0, "use_shadow": True, "shadow_soft_size": 0.3,
+     "shadow_ray_samples": 2, "matrix": relib.look_at((5, 3, 8), (0, 0, 0))},
+], ids=lambda v: v["name"])
+def test_cache_builds_are_clean_under_asan(lamp, tmp_path):
+    """The sweeps (sun and lamps at a point, with casters inside and beside
+    the grid) under AddressSanitizer and UBSan: no error, finite pixels."""
+    s = with_blockers(noisy_cloud(w=24, h=18), [(2.25, 0.0, 1.0), (0.0, 0.0, 1.5)], size=0.15)
+    s["lamps"] = [lamp]
+    s = cached(s, 24)
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(s))
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0",
+               UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
+    p = subprocess.run([ASAN_BICLOUDS, "-b", str(path), "-o", str(tmp_path / "f_"), "-f", "1"],
+                       capture_output=True, text=True, timeout=300, env=env)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "ERROR" not in p.stderr and "runtime error" not in p.stderr, p.stderr
+    m = re.search(r"Light cache: nodes (\d+) .* build steps (\d+)", p.stdout)
+    assert m and int(m.group(1)) > 0 and int(m.group(2)) > 0, p.stdout
