@@ -216,15 +216,15 @@ def test_other_lamps_match_direct_marching(lamp, falls):
 def test_point_lamp_build_is_linear_in_the_nodes(lamp):
     """The sweep for a lamp at a point takes a bounded number of steps per
     node (its rays cross each plane once), so doubling the resolution costs
-    8 times the steps; a march from every node would cost 16 times.  Rays
-    are spaced half a cell where they leave the grid (4 per node), and from
-    a lamp inside the grid each face's rays fan over up to 4 times its nodes'
-    cross-section: 13 steps a node measured there, 2 from outside."""
+    8 times the steps; a march from every node would cost 16 times.  The
+    rays followed on a plane are a quarter to half a cell apart (4 to 16 a
+    node): about 7 steps a node measured, the lamp outside or inside (13
+    inside when every ray was followed on every plane)."""
     s = noisy_cloud(w=8, h=6)
     s["lamps"] = [lamp]
     st = [relib.render(cached(s, res)).stats for res in (24, 48)]
     per_node = [x["light_cache_steps"] / x["light_cache_nodes"] for x in st]
-    assert all(0.5 < p < 20 for p in per_node), per_node
+    assert all(0.5 < p < 10 for p in per_node), per_node
     growth = st[1]["light_cache_steps"] / st[0]["light_cache_steps"]
     nodes = st[1]["light_cache_nodes"] / st[0]["light_cache_nodes"]
     assert growth < 1.25 * nodes, (growth, nodes)

@@ -4,19 +4,23 @@
  * The sun's sweep moves a slice of nodes along parallel rays.  A lamp at a
  * point P sends its rays out radially, so the grid is split into the six
  * faces of the cube around P (a node belongs to the face of its largest
- * |x_k - P_k|).  Per face of axis a, rays leave P through a (u, v) grid,
- * the point of ray (u, v) at distance z along the axis being
- * x = P + z (sign e_a + u e_b + v e_c); the grid's planes along a are
- * crossed one after another, away from P, and each ray carries its own
- * transmittance across them:
- *   T(x_k) = T(x_k-1) exp(-h (sigma(x_k) + sigma(x_k-1)) / 2) S(x_k, x_k-1),
+ * |x_k - P_k|).  Per face of axis a, rays leave P through a grid of points
+ * on the face's last plane; ray (u, v) meets the plane at distance z along
+ * the axis at x = P + z (sign e_a + u e_b + v e_c).  The grid's planes along a
+ * are crossed one after another, away from P, and each ray carries its own
+ * optical depth and surface transmittance across them:
+ *   tau(x_k) = tau(x_k-1) + h (sigma(x_k) + sigma(x_k-1)) / 2,
+ *   S(x_k) = S(x_k-1) S(x_k, x_k-1),  T = S exp(-tau),
  * h = cell sqrt(1 + u^2 + v^2) (the trapezoid rule, as the sun's sweep and
- * the thesis's marches), sigma bilinear on the plane, S the surfaces on the
- * segment (traced only near a caster).  A node of the plane then takes the
- * bilinear mix of the four rays around its (u, v).  The rays are never
- * resampled, so no blur accumulates along them; the nodes' blur is that of
- * the rays' spacing, at most LC_RAY_SPACING cells.  Cost: rays x planes, about
- * the nodes (a lamp outside the grid) to 4 x the nodes (a lamp inside it),
+ * the thesis's marches), sigma bilinear on the plane, S(x, y) the surfaces
+ * on the segment (traced only near a caster).  A node of the plane takes the
+ * bilinear mix of the four rays around it, their optical depths mixed as
+ * mean extinction along their paths (tau / length, times the node's: rays
+ * near P differ in length from P by a good part of a cell).  The rays are
+ * never resampled, so no blur accumulates along them; the nodes' blur is
+ * that of the rays' spacing, a quarter to half a cell (rays crowd near P,
+ * where only every stride-th is followed, see stride_at).  Cost: rays x
+ * planes, 4 to 16 rays a node, about 7 measured (light_cache_steps),
  * against nodes x side for a march from every node. */
 #include <math.h>
 #include <stdlib.h>
@@ -24,12 +28,13 @@
 #include "light_cache_intern.h"
 #include "shadow.h"
 
-/* Spacing of a face's rays where they leave the grid, in cells: as fine as
- * the nodes (a finer spacing costs its square in rays for little: the
- * lookup blurs over a cell anyway). */
+/* Largest spacing of the followed rays on a plane, in cells.  Half a cell
+ * keeps the error within 5 % of a march from every node (RMSE 0.0743 against
+ * 0.0710 for tests' point lamp at 48 nodes); 0.7 saves half the steps for
+ * 3-8 % more error, 1.0 three quarters for 9-20 %. */
 #define LC_RAY_SPACING 0.5f
-/* Rays per face at most: bounds the two slices the sweep holds (16 bytes a
- * ray each) at 64 MiB; a face needing more spaces its rays wider. */
+/* Rays per face at most: bounds the two slices the sweep holds (20 bytes a
+ * ray each) at 80 MiB; a face needing more spaces its rays wider. */
 #define LC_LOCAL_MAX_RAYS (1 << 21)
 
 static float plane_sigma(const LightCache *lc, int a, int plane, const float x[3])
@@ -56,16 +61,48 @@ static float plane_sigma(const LightCache *lc, int a, int plane, const float x[3
   return sum;
 }
 
-/* The transmittance from x to P by a march through the sigma grid and one
- * surface ray: where a ray starts. */
-static void full_trans(ShadeInput *shi, const Job *job, const float x[3], const float dir[3],
-                       float dist, float r_t[3])
+/* A ray's record on a plane: the surfaces' transmittance from P (RGB), the
+ * clouds' optical depth from P, and sigma at its point (< 0: not followed,
+ * outside the zone).  The optical depth is kept apart from the surfaces so
+ * that rays can be mixed as mean extinction along their paths (below). */
+enum { RAY_S = 0, RAY_TAU = 3, RAY_SIGMA = 4, RAY_FLOATS = 5 };
+
+/* From x to P by a march through the sigma grid and one surface ray: where
+ * a ray starts.  r holds RAY_S and RAY_TAU. */
+static void full_path(ShadeInput *shi, const Job *job, const float x[3], const float dir[3],
+                      float dist, float *r)
 {
   const float tmax = dist * (1.0f - SHADOW_BIAS_REL);
   const float tend = fminf(tmax, lc_grid_exit(job->lc, x, dir));
-  const float tr = expf(-lc_sigma_march(job->lc, x, dir, tend, &shi->stats.light_cache_steps));
-  lc_surface_trans(shi, job, x, dir, tmax, r_t);
-  for (int k = 0; k < 3; k++) r_t[k] *= tr;
+  r[RAY_TAU] = lc_sigma_march(job->lc, x, dir, tend, &shi->stats.light_cache_steps);
+  lc_surface_trans(shi, job, x, dir, tmax, &r[RAY_S]);
+}
+
+/* The length of ray i, j per unit z (sqrt(1 + u^2 + v^2)). */
+static inline float ray_norm(const LocalFace *f, int i, int j)
+{
+  const int b = (f->axis + 1) % 3, c = (f->axis + 2) % 3;
+  const float u = (f->X0[0] + f->dX[0] * (float)i - f->P[b]) / f->zref;
+  const float v = (f->X0[1] + f->dX[1] * (float)j - f->P[c]) / f->zref;
+  return sqrtf(1.0f + u * u + v * v);
+}
+
+/* The bilinear mix of four rays' records (weights w, the rays' lengths per
+ * unit z norms) for a path of length norm per unit z: surfaces mixed as
+ * they are, the optical depth as mean extinction (tau / length), so rays of
+ * different lengths from P (a lamp near the grid) mix without the bias of
+ * mixing their depths (exact in a uniform medium). */
+static void mix_rays(const float *const rec[4], const float w[4], const float norms[4],
+                     float norm, float *r)
+{
+  for (int k = 0; k < RAY_FLOATS; k++) r[k] = 0.0f;
+  float ext = 0.0f;
+  for (int q = 0; q < 4; q++) {
+    for (int k = 0; k < 3; k++) r[RAY_S + k] += w[q] * rec[q][RAY_S + k];
+    r[RAY_SIGMA] += w[q] * rec[q][RAY_SIGMA];
+    ext += w[q] * rec[q][RAY_TAU] / norms[q];
+  }
+  r[RAY_TAU] = ext * norm;
 }
 
 /* The z of plane `plane` (its distance from P along the face's axis), and
@@ -91,6 +128,68 @@ static inline float plane_to_ray(float p, float P, float dz, float z)
   return p + (p - P) * (dz / z);
 }
 
+/* Near P the rays crowd: on a plane at z only every stride-th ray (in i
+ * and in j, and the last) is followed, the stride the largest power of 2
+ * keeping the followed rays within LC_RAY_SPACING cells (z <= z_ref /
+ * stride).  Rays join as the planes move away from P, each starting from
+ * the mix of the followed rays around it on the previous plane (its point
+ * there lies between theirs: a ray's crossings are affine in its index). */
+static int stride_at(float z, float zref)
+{
+  int s = 1;
+  while (s < (1 << 20) && 2.0f * (float)s * z <= zref) s *= 2;
+  return s;
+}
+/* (s is a power of 2) */
+static inline int followed_at(int i, int n, int s) { return (i & (s - 1)) == 0 || i == n - 1; }
+/* The followed rays lo < hi around fractional index t (clamped to 0..n-1). */
+static inline void bracket(float t, int n, int s, int *r_lo, int *r_hi)
+{
+  int lo = (int)t & ~(s - 1);
+  if (lo >= n - 1) lo = (n - 2) & ~(s - 1);
+  *r_lo = lo;
+  *r_hi = lo + s < n - 1 ? lo + s : n - 1;
+}
+
+/* The followed ray after followed ray i. */
+static inline int next_followed(int i, int n, int s)
+{
+  const int next = i + s;
+  return next < n - 1 || i == n - 1 ? next : n - 1;
+}
+
+/* Ray (i, j)'s record on the previous plane into r: as followed there, or
+ * mixed from the rays followed around it.  0 when there is none (the first
+ * plane, or a ray around it not followed). */
+static int prev_ray(const LocalFace *f, const float *prev, int i, int j, float *r)
+{
+  if (f->first) return 0;
+  const int s = f->pstride;
+  int i0 = i, i1 = i, j0 = j, j1 = j;
+  if (!followed_at(i, f->nu, s)) bracket((float)i, f->nu, s, &i0, &i1);
+  if (!followed_at(j, f->nv, s)) bracket((float)j, f->nv, s, &j0, &j1);
+  if (i0 < f->pi0 || i1 > f->pi1 || j0 < f->pj0 || j1 > f->pj1) return 0;
+  if (i0 == i && j0 == j) {
+    const float *in = &prev[RAY_FLOATS * ((size_t)j * f->nu + i)];
+    if (in[RAY_SIGMA] < 0.0f) return 0;
+    for (int k = 0; k < RAY_FLOATS; k++) r[k] = in[k];
+    return 1;
+  }
+  const float wi = i1 > i0 ? (float)(i - i0) / (float)(i1 - i0) : 0.0f;
+  const float wj = j1 > j0 ? (float)(j - j0) / (float)(j1 - j0) : 0.0f;
+  const float *rec[4];
+  float w[4], norms[4];
+  for (int q = 0; q < 4; q++) {
+    const int ri = (q & 1) ? i1 : i0, rj = (q >> 1) ? j1 : j0;
+    rec[q] = &prev[RAY_FLOATS * ((size_t)rj * f->nu + ri)];
+    if (rec[q][RAY_SIGMA] < 0.0f) return 0;
+    w[q] = ((q & 1) ? wi : 1.0f - wi) * ((q >> 1) ? wj : 1.0f - wj);
+    norms[q] = ray_norm(f, ri, rj);
+  }
+  mix_rays(rec, w, norms, ray_norm(f, i, j), r);
+  return 1;
+}
+
 /* Row j of the face's rays at the current plane: job->prev holds them at
  * the previous plane (RGB, sigma; sigma < 0: not followed). */
 static void ray_row(Job *job, ShadeInput *shi, int row)
@@ -98,23 +197,22 @@ static void ray_row(Job *job, ShadeInput *shi, int row)
   const LightCache *lc = job->lc;
   const LocalFace *f = &job->face;
   const int j = f->j0 + row;
-  const int prev_row = !f->first && j >= f->pj0 && j <= f->pj1;
+  if (!followed_at(j, f->nv, f->stride)) return;
   const int a = f->axis, b = (a + 1) % 3, c = (a + 2) % 3;
   float dz;
   const float z = plane_z(lc, f, f->plane, &dz);
   const float Xc = f->X0[1] + f->dX[1] * (float)j;
   const float v = (Xc - f->P[c]) / f->zref;
-  for (int i = f->i0; i <= f->i1; i++) {
+  for (int i = f->i0; i <= f->i1; i = next_followed(i, f->nu, f->stride)) {
     const float Xb = f->X0[0] + f->dX[0] * (float)i;
     const float u = (Xb - f->P[b]) / f->zref;
-    float *out = &job->cur[4 * ((size_t)j * f->nu + i)];
-    const float *in = &job->prev[4 * ((size_t)j * f->nu + i)];
+    float *out = &job->cur[RAY_FLOATS * ((size_t)j * f->nu + i)];
     float x[3];
     x[a] = lc->bmin[a] + lc->cell[a] * (float)f->plane;
     x[b] = ray_to_plane(Xb, f->P[b], dz, f->zref);
     x[c] = ray_to_plane(Xc, f->P[c], dz, f->zref);
     if (!(x[b] >= f->lo[b] && x[b] <= f->hi[b] && x[c] >= f->lo[c] && x[c] <= f->hi[c])) {
-      out[3] = -1.0f;
+      out[RAY_SIGMA] = -1.0f;
       continue;
     }
     const float sig = plane_sigma(lc, a, f->plane, x);
@@ -124,21 +222,19 @@ static void ray_row(Job *job, ShadeInput *shi, int row)
     dir[a] = -(float)f->sign * inv;
     dir[b] = -u * inv;
     dir[c] = -v * inv;
-    float T[3];
-    if (!prev_row || i < f->pi0 || i > f->pi1 || in[3] < 0.0f) {
-      full_trans(shi, job, x, dir, z * norm, T);
+    float in[RAY_FLOATS];
+    if (!prev_ray(f, job->prev, i, j, in)) {
+      full_path(shi, job, x, dir, z * norm, out);
     }
     else {
       const float h = lc->cell[a] * norm;
-      const float tau = 0.5f * h * (sig + in[3]);
-      const float tr = tau > 0.0f ? expf(-tau) : 1.0f;
+      out[RAY_TAU] = in[RAY_TAU] + 0.5f * h * (sig + in[RAY_SIGMA]);
       float st[3] = {1.0f, 1.0f, 1.0f};
       if (f->slab_casters && lc_segment_near_caster(lc, x, dir, h))
         lc_surface_trans(shi, job, x, dir, h, st);
-      for (int k = 0; k < 3; k++) T[k] = in[k] * tr * st[k];
+      for (int k = 0; k < 3; k++) out[RAY_S + k] = in[RAY_S + k] * st[k];
     }
-    for (int k = 0; k < 3; k++) out[k] = T[k];
-    out[3] = sig;
+    out[RAY_SIGMA] = sig;
   }
 }
 
@@ -182,26 +278,35 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
     if (!owns(d, a, f->sign)) continue;
     const float fu = ray_coord(f, 0, p[b], f->P[b], dz, z);
     const float fv = ray_coord(f, 1, p[c], f->P[c], dz, z);
-    const int i0 = fu < (float)(f->nu - 1) ? (int)fu : f->nu - 2;
-    const int j0 = fv < (float)(f->nv - 1) ? (int)fv : f->nv - 2;
-    const float wu = fu - (float)i0, wv = fv - (float)j0;
-    float T[3] = {0.0f, 0.0f, 0.0f};
+    int i0, i1, j0, j1;
+    bracket(fu, f->nu, f->stride, &i0, &i1);
+    bracket(fv, f->nv, f->stride, &j0, &j1);
+    const float wu = (fu - (float)i0) / (float)(i1 - i0), wv = (fv - (float)j0) / (float)(j1 - j0);
+    const float *rec[4];
+    float w[4], norms[4];
     int followed = 1;
-    for (int corner = 0; corner < 4; corner++) {
-      const int di = corner & 1, dj = corner >> 1;
-      const int ri = i0 + di, rj = j0 + dj;
-      const float *r = &job->cur[4 * ((size_t)rj * f->nu + ri)];
-      const float w = (di ? wu : 1.0f - wu) * (dj ? wv : 1.0f - wv);
-      followed &= ri >= f->i0 && ri <= f->i1 && rj >= f->j0 && rj <= f->j1 && r[3] >= 0.0f;
-      for (int k = 0; k < 3; k++) T[k] += w * r[k];
+    for (int q = 0; q < 4; q++) {
+      const int ri = (q & 1) ? i1 : i0, rj = (q >> 1) ? j1 : j0;
+      rec[q] = &job->cur[RAY_FLOATS * ((size_t)rj * f->nu + ri)];
+      followed &= ri >= f->i0 && ri <= f->i1 && rj >= f->j0 && rj <= f->j1 &&
+                  rec[q][RAY_SIGMA] >= 0.0f;
+      w[q] = ((q & 1) ? wu : 1.0f - wu) * ((q >> 1) ? wv : 1.0f - wv);
+      norms[q] = ray_norm(f, ri, rj);
     }
-    if (!followed) {
+    float r[RAY_FLOATS];
+    const float dist = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (followed) {
+      mix_rays(rec, w, norms, dist / ((float)f->sign * d[a]), r);
+    }
+    else {
       /* a ray around it left the zone (not expected: the zone is wider
        * than a ray spacing); its own shadow ray then */
-      const float dist = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       const float dir[3] = {-d[0] / dist, -d[1] / dist, -d[2] / dist};
-      full_trans(shi, job, p, dir, dist, T);
+      full_path(shi, job, p, dir, dist, r);
     }
+    const float tr = expf(-r[RAY_TAU]);
+    float T[3];
+    for (int k = 0; k < 3; k++) T[k] = r[RAY_S + k] * tr;
     float *acc = &job->accum[3 * lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
     for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
   }
@@ -289,6 +394,10 @@ static int ray_range(const LightCache *lc, LocalFace *f)
       r1[q] = count[q] - 1;
     }
     if (r0[q] > r1[q]) return 0;
+    /* out to followed rays, so a node's two rays lie within */
+    r0[q] &= ~(f->stride - 1);
+    r1[q] = (r1[q] + f->stride - 1) & ~(f->stride - 1);
+    if (r1[q] > count[q] - 1) r1[q] = count[q] - 1;
   }
   f->i0 = r0[0];
   f->i1 = r1[0];
@@ -325,7 +434,7 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
         maxrays = (size_t)f.nu * f.nv;
     }
   }
-  float *rays = malloc(sizeof(float) * 8 * (maxrays > 0 ? maxrays : 1));
+  float *rays = malloc(sizeof(float) * 2 * RAY_FLOATS * (maxrays > 0 ? maxrays : 1));
   if (!rays) return 0;
   for (int a = 0; a < 3; a++) {
     for (int s = -1; s <= 1; s += 2) {
@@ -334,7 +443,7 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
       if (!face_setup(lc, P, a, s, &f, &first, &last)) continue;
       job->face = f;
       job->prev = rays;
-      job->cur = rays + 4 * maxrays;
+      job->cur = rays + RAY_FLOATS * maxrays;
       const int step = first <= last ? 1 : -1, planes = abs(last - first) + 1;
       int started = 0;
       for (int k = 0; k < planes; k++) {
@@ -342,6 +451,8 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
         job->face.plane = plane;
         job->face.first = !started;
         job->face.slab_casters = started && slab_casters(lc, a, plane - step, plane);
+        float dz;
+        job->face.stride = stride_at(plane_z(lc, &job->face, plane, &dz), job->face.zref);
         if (!ray_range(lc, &job->face)) {
           started = 0; /* no ray in the zone: a later plane starts afresh */
           continue;
@@ -356,6 +467,7 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
         job->face.pi1 = job->face.i1;
         job->face.pj0 = job->face.j0;
         job->face.pj1 = job->face.j1;
+        job->face.pstride = job->face.stride;
       }
     }
   }
