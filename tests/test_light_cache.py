@@ -200,7 +200,7 @@ INSIDE = {"name": "Inside", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
 ], ids=lambda v: v["name"] if isinstance(v, dict) else str(v))
 def test_other_lamps_match_direct_marching(lamp, falls):
     """Error against direct marching falls about linearly with the resolution
-    (measured for the point lamp outside the grid 0.35, 0.16, 0.076, 0.039 at
+    (measured for the point lamp outside the grid 0.35, 0.15, 0.074, 0.038 at
     12, 24, 48, 96 nodes; inside it 0.10, 0.032, 0.0085, 0.0022)."""
     s = noisy_cloud(w=48, h=36)
     s["lamps"] = [lamp]
@@ -216,15 +216,15 @@ def test_other_lamps_match_direct_marching(lamp, falls):
 def test_point_lamp_build_is_linear_in_the_nodes(lamp):
     """The sweep for a lamp at a point takes a bounded number of steps per
     node (its rays cross each plane once), so doubling the resolution costs
-    8 times the steps; a march from every node would cost 16 times.  The
-    rays followed on a plane are a quarter to half a cell apart (4 to 16 a
-    node): about 7 steps a node measured, the lamp outside or inside (13
-    inside when every ray was followed on every plane)."""
+    8 times the steps; a march from every node would cost 16 times.  Rays
+    are spaced half a cell where they leave the grid (4 a node) and closer
+    toward the lamp: 9-11 steps a node measured for the lamp outside the grid,
+    13 inside (each face's rays fan over up to 4 times its nodes' section)."""
     s = noisy_cloud(w=8, h=6)
     s["lamps"] = [lamp]
     st = [relib.render(cached(s, res)).stats for res in (24, 48)]
     per_node = [x["light_cache_steps"] / x["light_cache_nodes"] for x in st]
-    assert all(0.5 < p < 10 for p in per_node), per_node
+    assert all(0.5 < p < 20 for p in per_node), per_node
     growth = st[1]["light_cache_steps"] / st[0]["light_cache_steps"]
     nodes = st[1]["light_cache_nodes"] / st[0]["light_cache_nodes"]
     assert growth < 1.25 * nodes, (growth, nodes)

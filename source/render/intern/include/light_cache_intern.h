@@ -67,7 +67,6 @@ typedef struct LocalFace {
   int slab_casters;   /* a caster's bounds overlap the slab from the previous plane */
   int i0, i1, j0, j1;     /* the rays followed on this plane (in the zone) */
   int pi0, pi1, pj0, pj1; /* ... and on the previous one */
-  int stride, pstride;    /* every stride-th ray followed on this plane, and the previous */
   int ref;            /* the reference plane (the last): rays are named where they cross it */
   float zref;         /* its z */
   float X0[2], dX[2]; /* the rays' crossings there along the two other axes: X0 + dX i */

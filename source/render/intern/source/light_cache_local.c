@@ -18,20 +18,27 @@
  * mean extinction along their paths (tau / length, times the node's: rays
  * near P differ in length from P by a good part of a cell).  The rays are
  * never resampled, so no blur accumulates along them; the nodes' blur is
- * that of the rays' spacing, a quarter to half a cell (rays crowd near P,
- * where only every stride-th is followed, see stride_at).  Cost: rays x
- * planes, 4 to 16 rays a node, about 7 measured (light_cache_steps),
- * against nodes x side for a march from every node. */
+ * that of the rays' spacing, half a cell where they leave the grid and finer
+ * toward P.  (Following only some of the rays near P, where they crowd, and
+ * starting the others from their neighbours' mix further out, halved the
+ * steps from a lamp inside the grid but magnified the blur of whatever
+ * casts a shadow near P by z_far / z: demo_dust's shafts at 128 nodes went
+ * from RMSE 0.0094 to 0.0129.)  Cost: rays x planes, 4 a node where the rays
+ * leave the grid and more toward P: 9-11 a node measured for a lamp outside
+ * the grid, 13 inside (light_cache_steps), against nodes x side for a march
+ * from every node. */
 #include <math.h>
 #include <stdlib.h>
 
 #include "light_cache_intern.h"
 #include "shadow.h"
 
-/* Largest spacing of the followed rays on a plane, in cells.  Half a cell
- * keeps the error within 5 % of a march from every node (RMSE 0.0743 against
- * 0.0710 for tests' point lamp at 48 nodes); 0.7 saves half the steps for
- * 3-8 % more error, 1.0 three quarters for 9-20 %. */
+/* Spacing of a face's rays on its last plane, in cells.  Half a cell keeps
+ * the error within 5 % of a march from every node (RMSE 0.0740 against 0.0710
+ * for the tests' point lamp at 48 nodes).  0.7 halves the steps for the same
+ * error there, but demo_dust's shafts, whose edges the rays sample, came out
+ * unevenly (RMSE at 64 / 128 / 256 nodes 0.016 / 0.0118 / 0.0045 against
+ * 0.0168 / 0.0094 / 0.0053). */
 #define LC_RAY_SPACING 0.5f
 /* Rays per face at most: bounds the two slices the sweep holds (20 bytes a
  * ray each) at 80 MiB; a face needing more spaces its rays wider. */
@@ -128,66 +135,13 @@ static inline float plane_to_ray(float p, float P, float dz, float z)
   return p + (p - P) * (dz / z);
 }
 
-/* Near P the rays crowd: on a plane at z only every stride-th ray (in i
- * and in j, and the last) is followed, the stride the largest power of 2
- * keeping the followed rays within LC_RAY_SPACING cells (z <= z_ref /
- * stride).  Rays join as the planes move away from P, each starting from
- * the mix of the followed rays around it on the previous plane (its point
- * there lies between theirs: a ray's crossings are affine in its index). */
-static int stride_at(float z, float zref)
+/* Ray (i, j)'s record on the previous plane; NULL when there is none (the
+ * first plane, or the ray was not followed there). */
+static const float *prev_ray(const LocalFace *f, const float *prev, int i, int j)
 {
-  int s = 1;
-  while (s < (1 << 20) && 2.0f * (float)s * z <= zref) s *= 2;
-  return s;
-}
-/* (s is a power of 2) */
-static inline int followed_at(int i, int n, int s) { return (i & (s - 1)) == 0 || i == n - 1; }
-/* The followed rays lo < hi around fractional index t (clamped to 0..n-1). */
-static inline void bracket(float t, int n, int s, int *r_lo, int *r_hi)
-{
-  int lo = (int)t & ~(s - 1);
-  if (lo >= n - 1) lo = (n - 2) & ~(s - 1);
-  *r_lo = lo;
-  *r_hi = lo + s < n - 1 ? lo + s : n - 1;
-}
-
-/* The followed ray after followed ray i. */
-static inline int next_followed(int i, int n, int s)
-{
-  const int next = i + s;
-  return next < n - 1 || i == n - 1 ? next : n - 1;
-}
-
-/* Ray (i, j)'s record on the previous plane into r: as followed there, or
- * mixed from the rays followed around it.  0 when there is none (the first
- * plane, or a ray around it not followed). */
-static int prev_ray(const LocalFace *f, const float *prev, int i, int j, float *r)
-{
-  if (f->first) return 0;
-  const int s = f->pstride;
-  int i0 = i, i1 = i, j0 = j, j1 = j;
-  if (!followed_at(i, f->nu, s)) bracket((float)i, f->nu, s, &i0, &i1);
-  if (!followed_at(j, f->nv, s)) bracket((float)j, f->nv, s, &j0, &j1);
-  if (i0 < f->pi0 || i1 > f->pi1 || j0 < f->pj0 || j1 > f->pj1) return 0;
-  if (i0 == i && j0 == j) {
-    const float *in = &prev[RAY_FLOATS * ((size_t)j * f->nu + i)];
-    if (in[RAY_SIGMA] < 0.0f) return 0;
-    for (int k = 0; k < RAY_FLOATS; k++) r[k] = in[k];
-    return 1;
-  }
-  const float wi = i1 > i0 ? (float)(i - i0) / (float)(i1 - i0) : 0.0f;
-  const float wj = j1 > j0 ? (float)(j - j0) / (float)(j1 - j0) : 0.0f;
-  const float *rec[4];
-  float w[4], norms[4];
-  for (int q = 0; q < 4; q++) {
-    const int ri = (q & 1) ? i1 : i0, rj = (q >> 1) ? j1 : j0;
-    rec[q] = &prev[RAY_FLOATS * ((size_t)rj * f->nu + ri)];
-    if (rec[q][RAY_SIGMA] < 0.0f) return 0;
-    w[q] = ((q & 1) ? wi : 1.0f - wi) * ((q >> 1) ? wj : 1.0f - wj);
-    norms[q] = ray_norm(f, ri, rj);
-  }
-  mix_rays(rec, w, norms, ray_norm(f, i, j), r);
-  return 1;
+  if (f->first || i < f->pi0 || i > f->pi1 || j < f->pj0 || j > f->pj1) return NULL;
+  const float *in = &prev[RAY_FLOATS * ((size_t)j * f->nu + i)];
+  return in[RAY_SIGMA] < 0.0f ? NULL : in;
 }
 
 /* Row j of the face's rays at the current plane: job->prev holds them at
@@ -197,13 +151,12 @@ static void ray_row(Job *job, ShadeInput *shi, int row)
   const LightCache *lc = job->lc;
   const LocalFace *f = &job->face;
   const int j = f->j0 + row;
-  if (!followed_at(j, f->nv, f->stride)) return;
   const int a = f->axis, b = (a + 1) % 3, c = (a + 2) % 3;
   float dz;
   const float z = plane_z(lc, f, f->plane, &dz);
   const float Xc = f->X0[1] + f->dX[1] * (float)j;
   const float v = (Xc - f->P[c]) / f->zref;
-  for (int i = f->i0; i <= f->i1; i = next_followed(i, f->nu, f->stride)) {
+  for (int i = f->i0; i <= f->i1; i++) {
     const float Xb = f->X0[0] + f->dX[0] * (float)i;
     const float u = (Xb - f->P[b]) / f->zref;
     float *out = &job->cur[RAY_FLOATS * ((size_t)j * f->nu + i)];
@@ -222,8 +175,8 @@ static void ray_row(Job *job, ShadeInput *shi, int row)
     dir[a] = -(float)f->sign * inv;
     dir[b] = -u * inv;
     dir[c] = -v * inv;
-    float in[RAY_FLOATS];
-    if (!prev_ray(f, job->prev, i, j, in)) {
+    const float *in = prev_ray(f, job->prev, i, j);
+    if (in == NULL) {
       full_path(shi, job, x, dir, z * norm, out);
     }
     else {
@@ -278,10 +231,9 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
     if (!owns(d, a, f->sign)) continue;
     const float fu = ray_coord(f, 0, p[b], f->P[b], dz, z);
     const float fv = ray_coord(f, 1, p[c], f->P[c], dz, z);
-    int i0, i1, j0, j1;
-    bracket(fu, f->nu, f->stride, &i0, &i1);
-    bracket(fv, f->nv, f->stride, &j0, &j1);
-    const float wu = (fu - (float)i0) / (float)(i1 - i0), wv = (fv - (float)j0) / (float)(j1 - j0);
+    const int i0 = fu < (float)(f->nu - 1) ? (int)fu : f->nu - 2, i1 = i0 + 1;
+    const int j0 = fv < (float)(f->nv - 1) ? (int)fv : f->nv - 2, j1 = j0 + 1;
+    const float wu = fu - (float)i0, wv = fv - (float)j0;
     const float *rec[4];
     float w[4], norms[4];
     int followed = 1;
@@ -394,10 +346,6 @@ static int ray_range(const LightCache *lc, LocalFace *f)
       r1[q] = count[q] - 1;
     }
     if (r0[q] > r1[q]) return 0;
-    /* out to followed rays, so a node's two rays lie within */
-    r0[q] &= ~(f->stride - 1);
-    r1[q] = (r1[q] + f->stride - 1) & ~(f->stride - 1);
-    if (r1[q] > count[q] - 1) r1[q] = count[q] - 1;
   }
   f->i0 = r0[0];
   f->i1 = r1[0];
@@ -451,8 +399,6 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
         job->face.plane = plane;
         job->face.first = !started;
         job->face.slab_casters = started && slab_casters(lc, a, plane - step, plane);
-        float dz;
-        job->face.stride = stride_at(plane_z(lc, &job->face, plane, &dz), job->face.zref);
         if (!ray_range(lc, &job->face)) {
           started = 0; /* no ray in the zone: a later plane starts afresh */
           continue;
@@ -467,7 +413,6 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
         job->face.pi1 = job->face.i1;
         job->face.pj0 = job->face.j0;
         job->face.pj1 = job->face.j1;
-        job->face.pstride = job->face.stride;
       }
     }
   }
