@@ -219,8 +219,9 @@ static void slice_cell(const LightCache *lc, int a, float ub, float uc, int *r_i
 {
   int b, c;
   slice_axes(a, &b, &c);
-  ub = fminf(fmaxf(ub, 0.0f), (float)(lc->n[b] - 1));
-  uc = fminf(fmaxf(uc, 0.0f), (float)(lc->n[c] - 1));
+  const float bmax = (float)(lc->n[b] - 1), cmax = (float)(lc->n[c] - 1);
+  ub = ub > 0.0f ? (ub < bmax ? ub : bmax) : 0.0f;
+  uc = uc > 0.0f ? (uc < cmax ? uc : cmax) : 0.0f;
   int ib = (int)ub, ic = (int)uc;
   if (ib >= lc->n[b] - 1) ib = lc->n[b] - 2;
   if (ic >= lc->n[c] - 1) ic = lc->n[c] - 2;
@@ -261,23 +262,32 @@ static int slice_sample_cubic(const LightCache *lc, int a, const float *f, float
   catmull_rom(wb, kb);
   catmull_rom(wc, kc);
   const int nb = lc->n[b], nc = lc->n[c];
-  for (int k = 0; k < 3; k++) {
-    float sum = 0.0f, lo = INFINITY, hi = -INFINITY;
-    for (int y = 0; y < 4; y++) {
-      const int jc = ic - 1 + y < 0 ? 0 : (ic - 1 + y >= nc ? nc - 1 : ic - 1 + y);
-      float row = 0.0f;
-      for (int x = 0; x < 4; x++) {
-        const int jb = ib - 1 + x < 0 ? 0 : (ib - 1 + x >= nb ? nb - 1 : ib - 1 + x);
-        const float v = f[3 * (jc * nb + jb) + k];
-        row += kb[x] * v;
-        if ((x == 1 || x == 2) && (y == 1 || y == 2)) {
-          lo = fminf(lo, v);
-          hi = fmaxf(hi, v);
-        }
-      }
-      sum += kc[y] * row;
+  /* the 4 x 4 nodes around, clamped to the slice, as offsets of RGB triples */
+  int xo[4];
+  const float *rows[4];
+  for (int t = 0; t < 4; t++) {
+    const int x = ib - 1 + t, y = ic - 1 + t;
+    xo[t] = 3 * (x < 0 ? 0 : (x >= nb ? nb - 1 : x));
+    rows[t] = &f[3 * (size_t)(y < 0 ? 0 : (y >= nc ? nc - 1 : y)) * (size_t)nb];
+  }
+  float sum[3] = {0.0f, 0.0f, 0.0f};
+  for (int y = 0; y < 4; y++) {
+    float row[3] = {0.0f, 0.0f, 0.0f};
+    for (int x = 0; x < 4; x++) {
+      const float *v = rows[y] + xo[x];
+      for (int k = 0; k < 3; k++) row[k] += kb[x] * v[k];
     }
-    r[k] = fminf(fmaxf(sum, lo), hi);
+    for (int k = 0; k < 3; k++) sum[k] += kc[y] * row[k];
+  }
+  /* clamped to the cell's four nodes (no NaN reaches here: plain compares) */
+  for (int k = 0; k < 3; k++) {
+    float lo = rows[1][xo[1] + k], hi = lo;
+    const float v[3] = {rows[1][xo[2] + k], rows[2][xo[1] + k], rows[2][xo[2] + k]};
+    for (int q = 0; q < 3; q++) {
+      lo = v[q] < lo ? v[q] : lo;
+      hi = v[q] > hi ? v[q] : hi;
+    }
+    r[k] = sum[k] < lo ? lo : (sum[k] > hi ? hi : sum[k]);
   }
   return 1;
 }
@@ -312,11 +322,20 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
   const int first = (l[a] > 0.0f) ? job->slice == lc->n[a] - 1 : job->slice == 0;
   const float h = lc->cell[a] / fabsf(l[a]);
   shi->stats.light_cache_steps += (uint64_t)lc->n[b];
+  /* the row's first node and the index step along it: the nodes' positions
+   * are written axis by axis (a store through a run-time axis index, read
+   * back by a wider load, missed store forwarding: a fifth of the sweep) */
+  int ijk0[3];
+  slice_node(lc, a, job->slice, 0, ic, ijk0);
+  float p0[3];
+  lc_node_pos(lc, ijk0[0], ijk0[1], ijk0[2], p0);
+  const size_t stride[3] = {1, (size_t)lc->n[0], (size_t)lc->n[0] * lc->n[1]};
+  const size_t node0 = lc_node_index(lc, ijk0[0], ijk0[1], ijk0[2]), dnode = stride[b];
   for (int ib = 0; ib < lc->n[b]; ib++) {
-    int ijk[3];
-    const int si = slice_node(lc, a, job->slice, ib, ic, ijk);
+    const int si = ic * lc->n[b] + ib;
+    const size_t node = node0 + (size_t)ib * dnode;
     float p[3];
-    lc_node_pos(lc, ijk[0], ijk[1], ijk[2], p);
+    for (int k = 0; k < 3; k++) p[k] = k == b ? lc->bmin[b] + lc->cell[b] * (float)ib : p0[k];
     float T[3];
     int done = 0;
     if (!first) {
@@ -327,7 +346,7 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
       if (slice_sample_cubic(lc, a, job->prev, ub, uc, tq)) {
         const int prev = job->slice + (l[a] > 0.0f ? 1 : -1);
         const float sq = slice_sigma(lc, a, prev, ub, uc);
-        const float sx = lc->sigma[lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
+        const float sx = lc->sigma[node];
         /* trapezoid over the segment: exp(-h (sigma(x) + sigma(q)) / 2) */
         const float tr = expf(-0.5f * h * (sx + sq));
         float st[3] = {1.0f, 1.0f, 1.0f};
@@ -347,7 +366,7 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
     }
     float *cur = &job->cur[3 * si];
     for (int k = 0; k < 3; k++) cur[k] = T[k];
-    float *acc = &job->accum[3 * lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
+    float *acc = &job->accum[3 * node];
     for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
   }
 }
