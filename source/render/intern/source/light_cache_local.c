@@ -220,13 +220,19 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
   const int a = f->axis, b = (a + 1) % 3, c = (a + 2) % 3;
   float dz;
   const float z = plane_z(lc, f, f->plane, &dz);
+  /* the row's first node and the index step along it (positions written
+   * axis by axis: see sweep_row in light_cache.c) */
+  int ijk0[3];
+  ijk0[a] = f->plane;
+  ijk0[b] = 0;
+  ijk0[c] = ic;
+  float p0[3];
+  lc_node_pos(lc, ijk0[0], ijk0[1], ijk0[2], p0);
+  const size_t stride[3] = {1, (size_t)lc->n[0], (size_t)lc->n[0] * lc->n[1]};
+  const size_t node0 = lc_node_index(lc, ijk0[0], ijk0[1], ijk0[2]);
   for (int ib = 0; ib < lc->n[b]; ib++) {
-    int ijk[3];
-    ijk[a] = f->plane;
-    ijk[b] = ib;
-    ijk[c] = ic;
     float p[3], d[3];
-    lc_node_pos(lc, ijk[0], ijk[1], ijk[2], p);
+    for (int k = 0; k < 3; k++) p[k] = k == b ? lc->bmin[b] + lc->cell[b] * (float)ib : p0[k];
     for (int k = 0; k < 3; k++) d[k] = p[k] - f->P[k];
     if (!owns(d, a, f->sign)) continue;
     const float fu = ray_coord(f, 0, p[b], f->P[b], dz, z);
@@ -259,7 +265,7 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
     const float tr = expf(-r[RAY_TAU]);
     float T[3];
     for (int k = 0; k < 3; k++) T[k] = r[RAY_S + k] * tr;
-    float *acc = &job->accum[3 * lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
+    float *acc = &job->accum[3 * (node0 + (size_t)ib * stride[b])];
     for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
   }
 }
