@@ -64,7 +64,9 @@ typedef struct LocalFace {
   float P[3];
   int axis, sign;
   int plane, first;   /* the plane being crossed; whether it is the first */
-  int slab_casters;   /* a caster's bounds overlap the slab from the previous plane */
+  /* the casters' boxes overlapping the slab from the previous plane */
+  int nslab;
+  unsigned char slab[LC_MAX_CASTER_BOXES];
   int i0, i1, j0, j1;     /* the rays followed on this plane (in the zone) */
   int pi0, pi1, pj0, pj1; /* ... and on the previous one */
   int ref;            /* the reference plane (the last): rays are named where they cross it */
@@ -110,8 +112,11 @@ float lc_grid_exit(const LightCache *lc, const float p[3], const float dir[3]);
 /* Transmittance of the surfaces between p and p + tmax dir (clouds skipped). */
 void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
                       float tmax, float r_t[3]);
-/* Whether the segment p .. p + h l may cross a caster (bounds overlap). */
-int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h);
+/* Whether the segment p .. p + h l may cross a caster (bounds overlap):
+ * of the casters' boxes listed in boxes[0..nbox-1], or of all when boxes is
+ * NULL; always when the cache keeps no boxes (too many casters). */
+int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h,
+                           const unsigned char *boxes, int nbox);
 
 /* Add job->weight times the transmittance from the point job->face.P to
  * every node of job->accum (light_cache_local.c): a sweep per face of the

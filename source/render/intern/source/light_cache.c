@@ -350,7 +350,7 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
         /* trapezoid over the segment: exp(-h (sigma(x) + sigma(q)) / 2) */
         const float tr = expf(-0.5f * h * (sx + sq));
         float st[3] = {1.0f, 1.0f, 1.0f};
-        if (lc->casters_inside && lc_segment_near_caster(lc, p, l, h))
+        if (lc->casters_inside && lc_segment_near_caster(lc, p, l, h, NULL, lc->ncaster_box))
           lc_surface_trans(shi, job, p, l, h, st);
         for (int k = 0; k < 3; k++) T[k] = tq[k] * tr * st[k];
         done = 1;
@@ -471,7 +471,8 @@ static void find_casters(const RE_Render *re, LightCache *lc, const float bmin[3
 
 /* Whether the segment from p to p + h l may cross a caster (its bounds
  * overlap a caster's). */
-int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h)
+int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h,
+                           const unsigned char *boxes, int nbox)
 {
   if (lc->ncaster_box < 0) return 1;
   float lo[3], hi[3];
@@ -480,7 +481,8 @@ int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l
     lo[k] = p[k] < q ? p[k] : q;
     hi[k] = p[k] < q ? q : p[k];
   }
-  for (int b = 0; b < lc->ncaster_box; b++) {
+  for (int q = 0; q < nbox; q++) {
+    const int b = boxes ? boxes[q] : q;
     int overlap = 1;
     for (int k = 0; k < 3; k++) overlap &= lo[k] <= lc->caster_hi[b][k] && hi[k] >= lc->caster_lo[b][k];
     if (overlap) return 1;

@@ -183,7 +183,7 @@ static void ray_row(Job *job, ShadeInput *shi, int row)
       const float h = lc->cell[a] * norm;
       out[RAY_TAU] = in[RAY_TAU] + 0.5f * h * (sig + in[RAY_SIGMA]);
       float st[3] = {1.0f, 1.0f, 1.0f};
-      if (f->slab_casters && lc_segment_near_caster(lc, x, dir, h))
+      if (f->nslab != 0 && lc_segment_near_caster(lc, x, dir, h, f->slab, f->nslab))
         lc_surface_trans(shi, job, x, dir, h, st);
       for (int k = 0; k < 3; k++) out[RAY_S + k] = in[RAY_S + k] * st[k];
     }
@@ -360,18 +360,23 @@ static int ray_range(const LightCache *lc, LocalFace *f)
   return 1;
 }
 
-/* Whether a caster's bounds overlap the slab between planes p0 and p1 of
- * axis a: the segments of the rays there may then cross it. */
-static int slab_casters(const LightCache *lc, int a, int p0, int p1)
+/* The casters' boxes overlapping the slab between planes p0 and p1 of axis
+ * a into f->slab (the segments of the rays there may cross only those): none
+ * for the first plane (p0 < 0); nslab -1 when the cache keeps no boxes (every
+ * segment near a caster). */
+static void slab_casters(const LightCache *lc, LocalFace *f, int a, int p0, int p1)
 {
-  if (!lc->casters_inside) return 0;
-  if (lc->ncaster_box < 0) return 1;
+  f->nslab = 0;
+  if (p0 < 0 || !lc->casters_inside) return;
+  if (lc->ncaster_box < 0) {
+    f->nslab = -1;
+    return;
+  }
   const float x0 = lc->bmin[a] + lc->cell[a] * (float)p0, x1 = lc->bmin[a] + lc->cell[a] * (float)p1;
   const float lo = fminf(x0, x1), hi = fmaxf(x0, x1);
   for (int b = 0; b < lc->ncaster_box; b++) {
-    if (lo <= lc->caster_hi[b][a] && hi >= lc->caster_lo[b][a]) return 1;
+    if (lo <= lc->caster_hi[b][a] && hi >= lc->caster_lo[b][a]) f->slab[f->nslab++] = (unsigned char)b;
   }
-  return 0;
 }
 
 int lc_local_sweep(Job *job, Worker *workers, int threads)
@@ -404,7 +409,7 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
         const int plane = first + step * k;
         job->face.plane = plane;
         job->face.first = !started;
-        job->face.slab_casters = started && slab_casters(lc, a, plane - step, plane);
+        slab_casters(lc, &job->face, a, started ? plane - step : -1, plane);
         if (!ray_range(lc, &job->face)) {
           started = 0; /* no ray in the zone: a later plane starts afresh */
           continue;
