@@ -299,14 +299,15 @@ static float slice_sigma(const LightCache *lc, int a, int slice, float ub, float
   float wb, wc;
   slice_axes(a, &b, &c);
   slice_cell(lc, a, ub, uc, &ib, &ic, &wb, &wc);
+  /* node (slice, ib, ic) and the index steps along b and c (no array
+   * written through run-time axes: see sweep_row) */
+  const size_t stride[3] = {1, (size_t)lc->n[0], (size_t)lc->n[0] * lc->n[1]};
+  const float *v = &lc->sigma[(size_t)slice * stride[a] + (size_t)ib * stride[b] + (size_t)ic * stride[c]];
+  const size_t sb = stride[b], sc = stride[c];
   float sum = 0.0f;
   for (int corner = 0; corner < 4; corner++) {
     const int db = corner & 1, dc = corner >> 1;
-    int q[3];
-    q[a] = slice;
-    q[b] = ib + db;
-    q[c] = ic + dc;
-    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * lc->sigma[lc_node_index(lc, q[0], q[1], q[2])];
+    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * v[db * sb + dc * sc];
   }
   return sum;
 }
