@@ -16,6 +16,12 @@ import relib
 import test_clouds as tc
 
 
+BULB = {"name": "Bulb", "type": "LOCAL", "energy": 8.0, "distance": 5.0, "use_shadow": True,
+        "matrix": relib.translate(3, -2, 3)}
+INSIDE = {"name": "Inside", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
+          "matrix": relib.translate(0.2, 0.1, 0.3)}
+
+
 def noisy_cloud(w=64, h=48, **settings):
     s = tc.textured(tc.cloud_scene(w=w, h=h, size=2.0, density=2.0, sun=2.0, step=0.1,
                                    shad_step=0.05, ortho=False),
@@ -166,20 +172,17 @@ def test_sweep_traces_only_segments_near_casters():
     assert rel_rmse(r, relib.render(s)) < 0.10
 
 
-def test_many_casters_trace_every_segment():
-    """More casters than the sweep keeps bounds for (LC_MAX_CASTER_BOXES, 16):
+@pytest.mark.parametrize("lamp", [None, BULB], ids=["sun", "point"])
+def test_many_casters_trace_every_segment(lamp):
+    """More casters than the sweeps keep bounds for (LC_MAX_CASTER_BOXES, 16):
     every segment traces its ray, and the shafts still match direct marching."""
     spots = [(-1.5 + 0.75 * (i % 5), -1.0 + 0.7 * (i // 5), 1.0) for i in range(17)]  # inside
     s = with_blockers(noisy_cloud(w=32, h=24), spots, size=0.2)
+    if lamp:
+        s["lamps"] = [lamp]
     r = relib.render(cached(s, 48))
     assert r.stats["shadow_rays"] > 0.5 * r.stats["light_cache_nodes"], r.stats
     assert rel_rmse(r, relib.render(s)) < 0.10
-
-
-BULB = {"name": "Bulb", "type": "LOCAL", "energy": 8.0, "distance": 5.0, "use_shadow": True,
-        "matrix": relib.translate(3, -2, 3)}
-INSIDE = {"name": "Inside", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
-          "matrix": relib.translate(0.2, 0.1, 0.3)}
 
 
 @pytest.mark.parametrize("lamp, falls", [
