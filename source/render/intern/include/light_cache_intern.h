@@ -47,6 +47,14 @@ static inline size_t lc_node_index(const LightCache *lc, int i, int j, int k)
   return ((size_t)k * lc->n[1] + j) * lc->n[0] + i;
 }
 
+/* Index steps of the three axes in a per-node field. */
+static inline void lc_strides(const LightCache *lc, size_t r_stride[3])
+{
+  r_stride[0] = 1;
+  r_stride[1] = (size_t)lc->n[0];
+  r_stride[2] = (size_t)lc->n[0] * (size_t)lc->n[1];
+}
+
 static inline void lc_node_pos(const LightCache *lc, int i, int j, int k, float r_p[3])
 {
   const int ijk[3] = {i, j, k};
@@ -89,7 +97,9 @@ struct Job {
   const Material *receiver;
   float dir[3];      /* sun: direction toward the sun */
   int axis, slice;   /* sun sweep */
-  float *prev, *cur; /* sweeps: the previous and current slice (sun: RGB per node; local: RGB + sigma per ray) */
+  /* sweeps: the previous and current slice (sun: RGB per node; local: a
+   * record per ray) */
+  float *prev, *cur;
   float *accum;      /* the lamp's grid, summed over directions */
   float weight;      /* 1 / directions */
   LocalFace face; /* local sweep */

@@ -182,7 +182,7 @@ float lc_grid_exit(const LightCache *lc, const float p[3], const float dir[3])
 
 /* Surfaces between p and p + tmax dir (clouds skipped: the grid has them). */
 void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
-                          float tmax, float r_t[3])
+                      float tmax, float r_t[3])
 {
   r_t[0] = r_t[1] = r_t[2] = 1.0f;
   if (!job->lc->any_casters || !(tmax > 0.0f)) return;
@@ -301,9 +301,10 @@ static float slice_sigma(const LightCache *lc, int a, int slice, float ub, float
   slice_cell(lc, a, ub, uc, &ib, &ic, &wb, &wc);
   /* node (slice, ib, ic) and the index steps along b and c (no array
    * written through run-time axes: see sweep_row) */
-  const size_t stride[3] = {1, (size_t)lc->n[0], (size_t)lc->n[0] * lc->n[1]};
-  const float *v = &lc->sigma[(size_t)slice * stride[a] + (size_t)ib * stride[b] + (size_t)ic * stride[c]];
-  const size_t sb = stride[b], sc = stride[c];
+  size_t st[3];
+  lc_strides(lc, st);
+  const float *v = &lc->sigma[(size_t)slice * st[a] + (size_t)ib * st[b] + (size_t)ic * st[c]];
+  const size_t sb = st[b], sc = st[c];
   float sum = 0.0f;
   for (int corner = 0; corner < 4; corner++) {
     const int db = corner & 1, dc = corner >> 1;
@@ -330,7 +331,8 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
   slice_node(lc, a, job->slice, 0, ic, ijk0);
   float p0[3];
   lc_node_pos(lc, ijk0[0], ijk0[1], ijk0[2], p0);
-  const size_t stride[3] = {1, (size_t)lc->n[0], (size_t)lc->n[0] * lc->n[1]};
+  size_t stride[3];
+  lc_strides(lc, stride);
   const size_t node0 = lc_node_index(lc, ijk0[0], ijk0[1], ijk0[2]), dnode = stride[b];
   for (int ib = 0; ib < lc->n[b]; ib++) {
     const int si = ic * lc->n[b] + ib;
@@ -360,7 +362,9 @@ static void sweep_row(Job *job, ShadeInput *shi, int ic)
     if (!done) {
       /* the slice facing the sun, or light entering through a side: march
        * the sigma grid to its edge, surfaces all the way */
-      const float tr = expf(-lc_sigma_march(lc, p, l, lc_grid_exit(lc, p, l), &shi->stats.light_cache_steps));
+      const float tau =
+          lc_sigma_march(lc, p, l, lc_grid_exit(lc, p, l), &shi->stats.light_cache_steps);
+      const float tr = expf(-tau);
       float st[3];
       lc_surface_trans(shi, job, p, l, SHADOW_SUN_TMAX, st);
       for (int k = 0; k < 3; k++) T[k] = tr * st[k];
@@ -485,7 +489,8 @@ int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l
   for (int q = 0; q < nbox; q++) {
     const int b = boxes ? boxes[q] : q;
     int overlap = 1;
-    for (int k = 0; k < 3; k++) overlap &= lo[k] <= lc->caster_hi[b][k] && hi[k] >= lc->caster_lo[b][k];
+    for (int k = 0; k < 3; k++)
+      overlap &= lo[k] <= lc->caster_hi[b][k] && hi[k] >= lc->caster_lo[b][k];
     if (overlap) return 1;
   }
   return 0;
@@ -650,11 +655,13 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
       /* a soft lamp's sample points: its disc faces the grid's centre */
       job.weight = 1.0f / (float)total;
       float centre[3];
-      for (int k = 0; k < 3; k++) centre[k] = lc->bmin[k] + 0.5f * lc->cell[k] * (float)(lc->n[k] - 1);
+      for (int k = 0; k < 3; k++)
+        centre[k] = lc->bmin[k] + 0.5f * lc->cell[k] * (float)(lc->n[k] - 1);
       for (int s = 0; s < total && !failed; s++) {
         float dir[3];
         const float dist = lamp_shadow_target(lr, centre, samples[s], dir);
-        for (int k = 0; k < 3; k++) job.face.P[k] = lr->soft ? centre[k] + dist * dir[k] : lr->co[k];
+        for (int k = 0; k < 3; k++)
+          job.face.P[k] = lr->soft ? centre[k] + dist * dir[k] : lr->co[k];
         failed = !lc_local_sweep(&job, workers, threads);
       }
     }

@@ -56,14 +56,15 @@ static float plane_sigma(const LightCache *lc, int a, int plane, const float x[3
   if (ib > lc->n[b] - 2) ib = lc->n[b] - 2;
   if (ic > lc->n[c] - 2) ic = lc->n[c] - 2;
   const float wb = ub - (float)ib, wc = uc - (float)ic;
-  int q[3];
-  q[a] = plane;
+  /* by index steps, not an index array written through run-time axes (see
+   * sweep_row in light_cache.c) */
+  size_t st[3];
+  lc_strides(lc, st);
+  const float *v = &lc->sigma[(size_t)plane * st[a] + (size_t)ib * st[b] + (size_t)ic * st[c]];
   float sum = 0.0f;
   for (int corner = 0; corner < 4; corner++) {
     const int db = corner & 1, dc = corner >> 1;
-    q[b] = ib + db;
-    q[c] = ic + dc;
-    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * lc->sigma[lc_node_index(lc, q[0], q[1], q[2])];
+    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * v[db * st[b] + dc * st[c]];
   }
   return sum;
 }
@@ -228,7 +229,8 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
   ijk0[c] = ic;
   float p0[3];
   lc_node_pos(lc, ijk0[0], ijk0[1], ijk0[2], p0);
-  const size_t stride[3] = {1, (size_t)lc->n[0], (size_t)lc->n[0] * lc->n[1]};
+  size_t stride[3];
+  lc_strides(lc, stride);
   const size_t node0 = lc_node_index(lc, ijk0[0], ijk0[1], ijk0[2]);
   for (int ib = 0; ib < lc->n[b]; ib++) {
     float p[3], d[3];
@@ -372,10 +374,12 @@ static void slab_casters(const LightCache *lc, LocalFace *f, int a, int p0, int 
     f->nslab = -1;
     return;
   }
-  const float x0 = lc->bmin[a] + lc->cell[a] * (float)p0, x1 = lc->bmin[a] + lc->cell[a] * (float)p1;
+  const float x0 = lc->bmin[a] + lc->cell[a] * (float)p0;
+  const float x1 = lc->bmin[a] + lc->cell[a] * (float)p1;
   const float lo = fminf(x0, x1), hi = fmaxf(x0, x1);
   for (int b = 0; b < lc->ncaster_box; b++) {
-    if (lo <= lc->caster_hi[b][a] && hi >= lc->caster_lo[b][a]) f->slab[f->nslab++] = (unsigned char)b;
+    if (lo <= lc->caster_hi[b][a] && hi >= lc->caster_lo[b][a])
+      f->slab[f->nslab++] = (unsigned char)b;
   }
 }
 
