@@ -145,8 +145,8 @@ static const float *prev_ray(const LocalFace *f, const float *prev, int i, int j
   return in[RAY_SIGMA] < 0.0f ? NULL : in;
 }
 
-/* Row j of the face's rays at the current plane: job->prev holds them at
- * the previous plane (RGB, sigma; sigma < 0: not followed). */
+/* Row j of the face's rays at the current plane, their records into
+ * job->cur from those on the previous plane in job->prev. */
 static void ray_row(Job *job, ShadeInput *shi, int row)
 {
   const LightCache *lc = job->lc;
