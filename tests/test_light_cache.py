@@ -288,6 +288,22 @@ def test_memory_bound_lowers_the_resolution_with_a_warning():
     assert 0 < r.stats["light_cache_bytes"] <= 1024 * 1024
 
 
+@pytest.mark.parametrize("lamp", [None, INSIDE], ids=["sun", "point"])
+def test_memory_bound_counts_the_sweeps_working_memory(lamp):
+    """light_cache_max_mb bounds the grids as built (sigma and an RGB grid
+    per lamp, 16 bytes a node) plus the sweep's slices: a bound that holds
+    the grids alone lowers the resolution."""
+    s = noisy_cloud(w=8, h=6)
+    if lamp:
+        s["lamps"] = [lamp]
+    full = relib.render(cached(s, 48))
+    assert not full.warnings, full.warnings
+    grids_mb = 16 * full.stats["light_cache_nodes"] / 2 ** 20
+    tight = relib.render(cached(s, 48, light_cache_max_mb=grids_mb * 1.001))
+    assert any("light_cache_max_mb" in w for w in tight.warnings), tight.warnings
+    assert tight.stats["light_cache_nodes"] < full.stats["light_cache_nodes"]
+
+
 def test_thread_and_tile_invariance_with_the_cache():
     s = cached(noisy_cloud(w=40, h=30))
     a = relib.render(relib.variant(s, settings={"threads": 1, "tile_x": 8, "tile_y": 8}))

@@ -317,7 +317,8 @@ class BIClouds_SceneSettings(PropertyGroup):
         "box, whatever its shape; memory and build time grow with its cube")
     light_cache_max_mb: FloatProperty(
         name="Max Memory (MiB)", default=512, soft_max=8192, **within(1, 1e6),
-        description="Memory bound of the light cache (the resolution is lowered to fit)")
+        description="Memory bound of the light cache: its grids and the memory its build works in "
+        "(the resolution is lowered to fit)")
 
 
 CLASSES = (BIClouds_TextureSlot, BIClouds_MaterialSettings,

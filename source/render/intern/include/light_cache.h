@@ -40,8 +40,11 @@
 typedef struct LightCache LightCache;
 
 /* Build the cache for render re (settings use_light_cache, resolution along
- * about light_cache_resolution^3 nodes over the clouds' box, memory bound light_cache_max_mb:
- * the resolution is lowered, with a warning, until it fits).  NULL when the
+ * about light_cache_resolution^3 nodes over the clouds' box, memory bound
+ * light_cache_max_mb over the grids as built and the largest sweep's working
+ * memory: the resolution is lowered, with a warning, until they fit; the
+ * Lamp and Spot rays are sized for the lamp's centre, so a soft lamp's
+ * samples may take a little more).  NULL when the
  * cache is off or nothing needs it (no cloud, no lamp with shadows that a
  * Cloud material receives); NULL with *r_failed = 1 and re->error set when
  * out of memory.  Counters of the build (shadow rays, texture evaluations,

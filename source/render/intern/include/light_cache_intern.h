@@ -134,5 +134,7 @@ int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l
  * it crosses; nodes interpolate the four rays around them on their plane.
  * Returns 0 when out of memory (job->accum partly summed). */
 int lc_local_sweep(Job *job, Worker *workers, int threads);
+/* The working memory lc_local_sweep takes for a lamp at P (its slices). */
+size_t lc_local_sweep_bytes(const LightCache *lc, const float P[3]);
 
 #endif

@@ -29,7 +29,7 @@ typedef struct RenderSettings {
   int use_empty_skip;         /* skip cloud samples whose texture Alpha is provably 0 */
   int use_light_cache;        /* cloud samples read lamp shadows from a grid (light_cache.h) */
   int light_cache_resolution; /* grid nodes along the clouds' longest axis */
-  float light_cache_max_mb;   /* memory bound of the grids */
+  float light_cache_max_mb;   /* memory bound of the grids and the build's working memory */
   int frame;
 } RenderSettings;
 

@@ -400,6 +400,17 @@ static void sun_sweep(Job *job, Worker *workers, int threads)
 
 /* ------------------------------------------------------------------ build */
 
+/* Nodes of the largest slice across any axis (the sun sweep's slices). */
+static size_t max_slice(const LightCache *lc)
+{
+  size_t m = 1;
+  for (int a = 0; a < 3; a++) {
+    const size_t s = (size_t)lc->n[(a + 1) % 3] * (size_t)lc->n[(a + 2) % 3];
+    if (s > m) m = s;
+  }
+  return m;
+}
+
 /* A lamp's grid is worth building when it casts shadows that some Cloud
  * material receives. */
 static const Material *cloud_receiver(const RE_Render *re)
@@ -573,7 +584,14 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
       nodes *= (size_t)n;
     }
     lc->nodes = nodes;
-    const double bytes = (double)nodes * sizeof(float) * (1.0 + 3.0 * ncached);
+    /* the grids (RGB until a grey one is shrunk), and the largest working
+     * memory of a sweep: the sun's slices or a lamp's rays */
+    double work = 6.0 * sizeof(float) * (double)max_slice(lc);
+    for (int l = 0; l < re->totlamp; l++) {
+      const LampRen *lr = &re->lamps[l];
+      if (lr->shadow && lr->type != LA_SUN) work = fmax(work, (double)lc_local_sweep_bytes(lc, lr->co));
+    }
+    const double bytes = (double)nodes * sizeof(float) * (1.0 + 3.0 * ncached) + work;
     if (bytes <= limit || res <= (float)LC_MIN_NODES + 1.0f) break;
     res = fmaxf((float)LC_MIN_NODES + 1.0f, floorf(res * LC_SHRINK));
   }
@@ -598,11 +616,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   if (threads < 1) threads = 1;
   if (threads > 64) threads = 64;
   Worker *workers = calloc((size_t)threads, sizeof(Worker));
-  int maxslice = 1;
-  for (int a = 0; a < 3; a++) {
-    const int s = lc->n[(a + 1) % 3] * lc->n[(a + 2) % 3];
-    if (s > maxslice) maxslice = s;
-  }
+  const size_t maxslice = max_slice(lc);
   float *slices = malloc(sizeof(float) * 6 * (size_t)maxslice);
   float(*samples)[2] = malloc(sizeof(float[2]) * LC_MAX_DIRECTIONS);
   if (!workers || !slices || !samples) {

@@ -383,11 +383,9 @@ static void slab_casters(const LightCache *lc, LocalFace *f, int a, int p0, int 
   }
 }
 
-int lc_local_sweep(Job *job, Worker *workers, int threads)
+/* Rays of the largest face of the sweep from P. */
+static size_t max_face_rays(const LightCache *lc, const float P[3])
 {
-  const LightCache *lc = job->lc;
-  const float P[3] = {job->face.P[0], job->face.P[1], job->face.P[2]};
-  /* room for the two slices of the largest face */
   size_t maxrays = 0;
   for (int a = 0; a < 3; a++) {
     for (int s = -1; s <= 1; s += 2) {
@@ -397,6 +395,20 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
         maxrays = (size_t)f.nu * f.nv;
     }
   }
+  return maxrays;
+}
+
+size_t lc_local_sweep_bytes(const LightCache *lc, const float P[3])
+{
+  return sizeof(float) * 2 * RAY_FLOATS * max_face_rays(lc, P);
+}
+
+int lc_local_sweep(Job *job, Worker *workers, int threads)
+{
+  const LightCache *lc = job->lc;
+  const float P[3] = {job->face.P[0], job->face.P[1], job->face.P[2]};
+  /* room for the two slices of the largest face */
+  const size_t maxrays = max_face_rays(lc, P);
   float *rays = malloc(sizeof(float) * 2 * RAY_FLOATS * (maxrays > 0 ? maxrays : 1));
   if (!rays) return 0;
   for (int a = 0; a < 3; a++) {

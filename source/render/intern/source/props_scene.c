@@ -39,7 +39,7 @@ static const PropDef settings_defs[] = {
     {"use_empty_skip", PROP_BOOL, F(RenderSettings, use_empty_skip), {1}, 0, 1, 0, 0, "skip cloud samples where the textures provably give no density (the image does not change; only time does)"},
     {"use_light_cache", PROP_BOOL, F(RenderSettings, use_light_cache), {0}, 0, 1, 0, 0, "Cloud samples read lamp shadows from a world-space grid built once per frame instead of marching shadow rays: much faster, slightly blurred shadows"},
     {"light_cache_resolution", PROP_INT, F(RenderSettings, light_cache_resolution), {64}, 3, 256, 0, 0, "light cache resolution: about this many nodes cubed over the clouds' box (nodes per axis of a cube of its volume); memory and build time grow with its cube"},
-    {"light_cache_max_mb", PROP_FLOAT, F(RenderSettings, light_cache_max_mb), {512}, 1, 1e6, 0, 0, "memory bound of the light cache in MiB (the resolution is lowered to fit)"},
+    {"light_cache_max_mb", PROP_FLOAT, F(RenderSettings, light_cache_max_mb), {512}, 1, 1e6, 0, 0, "memory bound of the light cache in MiB, its grids and the build's working memory (the resolution is lowered to fit)"},
     {"use_halo", PROP_BOOL, F(RenderSettings, use_halo), {1}, 0, 1, 0, 0, "render Halo materials"},
     {"frame", PROP_INT, F(RenderSettings, frame), {1}, -1048574, 1048574, 0, 0, "frame number"},
 };
