@@ -316,6 +316,7 @@ static int face_setup(const LightCache *lc, const float P[3], int a, int s, Loca
     f->X0[q] = lo;
     f->dX[q] = hi - lo; /* divided by the rays' count below */
     nray[q] = ceilf((hi - lo) / (LC_RAY_SPACING * lc->cell[a])) + 1.0f;
+    nray[q] = fminf(nray[q], (float)LC_LOCAL_MAX_RAYS); /* each, then their product below */
   }
   if (nray[0] * nray[1] > (float)LC_LOCAL_MAX_RAYS) {
     const float shrink = sqrtf((float)LC_LOCAL_MAX_RAYS / (nray[0] * nray[1]));
@@ -346,8 +347,10 @@ static int ray_range(const LightCache *lc, LocalFace *f)
     const float lo = plane_to_ray(f->lo[k], f->P[k], dz, z);
     const float hi = plane_to_ray(f->hi[k], f->P[k], dz, z);
     if (f->dX[q] > 0.0f) {
-      r0[q] = (int)fmaxf(0.0f, floorf((lo - f->X0[q]) / f->dX[q]));
-      r1[q] = (int)fminf((float)(count[q] - 1), ceilf((hi - f->X0[q]) / f->dX[q]));
+      /* clamped in float before the casts: a zone far off gives any size */
+      const float t0 = floorf((lo - f->X0[q]) / f->dX[q]), t1 = ceilf((hi - f->X0[q]) / f->dX[q]);
+      r0[q] = (int)fminf(fmaxf(t0, 0.0f), (float)count[q]);
+      r1[q] = (int)fmaxf(fminf(t1, (float)(count[q] - 1)), -1.0f);
     }
     else {
       r0[q] = 0;
@@ -447,6 +450,10 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
   int ijk[3], at = 1;
   for (int k = 0; k < 3 && at; k++) {
     const float u = (P[k] - lc->bmin[k]) * lc->inv_cell[k];
+    if (!(u > -1.0f && u < (float)lc->n[k])) {
+      at = 0;
+      break;
+    }
     ijk[k] = (int)floorf(u + 0.5f);
     at = ijk[k] >= 0 && ijk[k] < lc->n[k] && lc->bmin[k] + lc->cell[k] * (float)ijk[k] == P[k];
   }
