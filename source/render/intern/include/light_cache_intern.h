@@ -34,8 +34,8 @@ struct LightCache {
   unsigned char *grey; /* per lamp: 1 when trans holds one channel (R = G = B everywhere) */
   int totlamp;
   int any_casters;    /* a surface that casts shadows exists */
-  int casters_inside; /* ... and one overlaps the grid (short segments need rays) */
-  /* the world bounds of the casters that overlap the grid (ncaster_box), or
+  int casters_inside; /* ... and one overlaps the zone around the grid (short segments need rays) */
+  /* the world bounds of the casters that overlap that zone (ncaster_box), or
    * -1 when there are more than LC_MAX_CASTER_BOXES: a segment away from
    * them all crosses no caster, so it needs no ray */
   int ncaster_box;
