@@ -199,9 +199,11 @@ int main(int argc, char **argv)
   printf("Time: %.3f s (prepare %.3f s, render %.3f s) | %dx%d | threads %d | tiles %d\n",
          s.time_prepare + s.time_render, s.time_prepare, s.time_render, RE_render_width(re),
          RE_render_height(re), s.threads, s.tiles);
-  printf("Samples: camera %llu | face hits %llu | surface shades %llu | shadow rays %llu\n",
+  printf("Samples: camera %llu | face hits %llu | surface shades %llu | shadow rays %llu | "
+         "packets %llu (rays alone %llu)\n",
          (unsigned long long)s.camera_samples, (unsigned long long)s.facelist_hits,
-         (unsigned long long)s.surface_shades, (unsigned long long)s.shadow_rays);
+         (unsigned long long)s.surface_shades, (unsigned long long)s.shadow_rays,
+         (unsigned long long)s.camera_packets, (unsigned long long)s.packet_lanes_alone);
   printf("Clouds: segments %llu | volume samples %llu | lit %llu | skipped empty %llu | "
          "texture evals %llu | shadow march %llu | halos %llu\n",
          (unsigned long long)s.cloud_segments, (unsigned long long)s.volume_samples,

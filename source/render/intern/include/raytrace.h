@@ -40,6 +40,32 @@ void ray_free(RayTracer *rt);
 int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
                  float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow);
 
+/* Rays traced as one packet (Embree's widest), and the raw reports a lane
+ * holds before it is traced again alone: camera rays cross a few faces, so
+ * 32 is rarely reached and keeps a packet at 17 KB. */
+#define RAY_PACKET 16
+#define RAY_PACKET_HITS 32
+
+/* Up to RAY_PACKET rays (lanes 0..n-1): the caller fills n and the rays as
+ * ray_facelist takes them; ray_packet_trace fills the rest. */
+typedef struct RayPacket {
+  int n;
+  float orig[RAY_PACKET][3], dir[RAY_PACKET][3], tmin[RAY_PACKET], tmax[RAY_PACKET];
+  float tend[RAY_PACKET];
+  int tothit[RAY_PACKET], spill[RAY_PACKET];
+  RayHit raw[RAY_PACKET][RAY_PACKET_HITS];
+} RayPacket;
+
+/* Trace the packet's rays together, `opaque` and `user` as ray_facelist
+ * takes them.  Thread-safe (the packet is the caller's). */
+void ray_packet_trace(const RayTracer *rt, RayPacket *p, RayOpaqueFn opaque, void *user);
+
+/* The face list of lane `lane` of a traced packet, with the same opaque and
+ * user: what ray_facelist returns for that ray (a lane whose reports did not
+ * fit is traced again by ray_facelist).  Call once per lane. */
+int ray_packet_facelist(const RayTracer *rt, RayPacket *p, int lane, RayOpaqueFn opaque,
+                        void *user, RayHit *hits, int *r_overflow);
+
 /* World-space position, geometric normal (unit, outward: (v1-v0)x(v2-v0))
  * and object-space position of a hit. */
 void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], float r_ng[3],

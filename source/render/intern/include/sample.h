@@ -4,6 +4,7 @@
 #ifndef SAMPLE_H
 #define SAMPLE_H
 
+#include "raytrace.h"
 #include "shading.h"
 
 /* Depth written where a sample sees no surface. */
@@ -27,5 +28,21 @@ enum {
  * mode's sky.  Writes the SAMPLE_* floats to r_out; the depth is the
  * view-axis depth of the first surface (SAMPLE_DEPTH_NONE: none). */
 void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS]);
+
+/* Camera samples shaded together: their rays traced as one packet, then
+ * each shaded as sample_shade shades it (the same face list, so the same
+ * result).  The caller adds samples i < RAY_PACKET: image position (fx, fy),
+ * pixel (px, py) and OSA sample index for the QMC offsets, where its floats go. */
+typedef struct SampleBatch {
+  int n;
+  float fx[RAY_PACKET], fy[RAY_PACKET];
+  int px[RAY_PACKET], py[RAY_PACKET], sample[RAY_PACKET];
+  float *out[RAY_PACKET];
+  RayPacket packet;
+} SampleBatch;
+
+/* Shade the batch's n samples (shi->px, py, sample are set for each), and
+ * empty it. */
+void sample_shade_batch(ShadeInput *shi, SampleBatch *b);
 
 #endif

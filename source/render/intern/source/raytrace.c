@@ -5,51 +5,11 @@
  * between triangles.  Face lists are gathered by an intersection filter that
  * records every crossing and rejects the transparent ones, so traversal goes
  * on behind them; opaque crossings are accepted and shrink the ray. */
-#include <embree3/rtcore.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "raytrace.h"
-
-typedef struct RayObject {
-  int object, mesh;
-  int flip;       /* negative-determinant matrix: the winding is mirrored */
-  int inward;     /* the faces point inward (negative signed volume in world space) */
-  float *co;      /* world-space vertices, 3 per vertex (+1 float of padding for Embree) */
-  const int *tris;
-  const int *mat_index;
-  int tottri;
-  const Object *ob;
-} RayObject;
-
-struct RayTracer {
-  /* Vertices are stored relative to this world point (the camera position):
-   * float keeps ~1e-7 of the distance from it, so scenes far from the world
-   * origin (1e6) trace as precisely as near it.  Callers see world space. */
-  float origin[3];
-  RTCDevice device;
-  RTCScene scene;
-  RayObject *objects; /* indexed by object id; tottri 0 when not traced */
-  int totobject;
-  long tottri;
-};
-
-/* The intersection context the filter sees: Embree's context first. */
-typedef struct FilterContext {
-  struct RTCIntersectContext base;
-  const RayTracer *rt;
-  const float *dir;
-  RayOpaqueFn opaque;
-  void *user;
-  RayHit *hits; /* RAY_RAW_HITS */
-  int tothit;
-  int overflow;
-} FilterContext;
-
-/* Raw reports before merging: an edge or vertex crossing is reported once per
- * triangle around it, so keep room for about two reports per crossing. */
-#define RAY_RAW_HITS (2 * RAY_MAX_HITS)
+#include "raytrace_intern.h"
 
 static void tri_normal(const RayObject *ro, int f, float r_n[3])
 {
@@ -67,42 +27,60 @@ static void tri_normal(const RayObject *ro, int f, float r_n[3])
   }
 }
 
-static void filter_fn(const struct RTCFilterFunctionNArguments *args)
+/* The SoA layout of Embree's RTCRayN / RTCHitN (rtcore_ray.h; its accessors
+ * are C++ only): field f of lane i of an N-wide packet is word f * N + i. */
+enum { RAYN_TFAR = 8, RAYN_ID = 10, HITN_U = 3, HITN_V = 4, HITN_PRIM = 5, HITN_GEOM = 6 };
+static inline float soa_float(const void *p, unsigned f, unsigned N, unsigned i)
+{
+  return ((const float *)p)[f * N + i];
+}
+static inline unsigned soa_uint(const void *p, unsigned f, unsigned N, unsigned i)
+{
+  return ((const unsigned *)p)[f * N + i];
+}
+
+void ray_filter(const struct RTCFilterFunctionNArguments *args)
 {
   FilterContext *ctx = (FilterContext *)args->context;
-  if (args->valid[0] == 0) return;
   const RayTracer *rt = ctx->rt;
-  RayHit h;
-  /* Only rtcIntersect1 is used, so N is 1 and the SoA arrays are plain
-   * RTCRay / RTCHit; Embree has written the candidate's distance in tfar. */
-  const struct RTCHit *hit = (const struct RTCHit *)args->hit;
-  const struct RTCRay *ray = (const struct RTCRay *)args->ray;
-  h.object = (int)hit->geomID;
-  h.face = (int)hit->primID;
-  h.u = hit->u;
-  h.v = hit->v;
-  h.t = ray->tfar;
-  const RayObject *ro = &rt->objects[h.object];
-  const int slot = ro->mat_index[h.face];
-  h.material = ro->ob->material_ids[slot < RE_MAX_OBJECT_MATERIALS ? slot : 0];
-  float n[3];
-  tri_normal(ro, h.face, n);
-  h.entering = (n[0] * ctx->dir[0] + n[1] * ctx->dir[1] + n[2] * ctx->dir[2]) < 0.0f;
-  const int opaque = ctx->opaque ? ctx->opaque(&h, ctx->user) : 1;
+  const unsigned N = args->N;
+  for (unsigned i = 0; i < N; i++) {
+    if (args->valid[i] == 0) continue;
+    /* Embree has written the candidate's distance in tfar */
+    const int lane = ctx->lanes > 1 ? (int)soa_uint(args->ray, RAYN_ID, N, i) : 0;
+    RayHit h;
+    h.object = (int)soa_uint(args->hit, HITN_GEOM, N, i);
+    h.face = (int)soa_uint(args->hit, HITN_PRIM, N, i);
+    h.u = soa_float(args->hit, HITN_U, N, i);
+    h.v = soa_float(args->hit, HITN_V, N, i);
+    h.t = soa_float(args->ray, RAYN_TFAR, N, i);
+    const RayObject *ro = &rt->objects[h.object];
+    const int slot = ro->mat_index[h.face];
+    h.material = ro->ob->material_ids[slot < RE_MAX_OBJECT_MATERIALS ? slot : 0];
+    float n[3];
+    tri_normal(ro, h.face, n);
+    const float *d = ctx->dir[lane];
+    h.entering = (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) < 0.0f;
+    const int opaque = ctx->opaque ? ctx->opaque(&h, ctx->user) : 1;
 
-  /* Store the hit; when full keep the nearest ones (replace the farthest). */
-  if (ctx->tothit < RAY_RAW_HITS) {
-    ctx->hits[ctx->tothit++] = h;
-  }
-  else {
-    int far = 0;
-    for (int i = 1; i < ctx->tothit; i++) {
-      if (ctx->hits[i].t > ctx->hits[far].t) far = i;
+    /* Store the hit; when full keep the nearest ones (replace the farthest). */
+    RayHit *hits = ctx->hits + (size_t)lane * (size_t)ctx->cap;
+    int *tot = &ctx->tothit[lane];
+    if (*tot < ctx->cap) {
+      hits[(*tot)++] = h;
     }
-    ctx->overflow++;
-    if (h.t < ctx->hits[far].t) ctx->hits[far] = h;
+    else {
+      ctx->overflow[lane]++;
+      if (ctx->keep_nearest) {
+        int far = 0;
+        for (int j = 1; j < *tot; j++) {
+          if (hits[j].t > hits[far].t) far = j;
+        }
+        if (h.t < hits[far].t) hits[far] = h;
+      }
+    }
+    if (!opaque) args->valid[i] = 0; /* reject: traversal goes on behind it */
   }
-  if (!opaque) args->valid[0] = 0; /* reject: traversal goes on behind it */
 }
 
 static int hit_cmp(const void *pa, const void *pb)
@@ -117,9 +95,8 @@ static int hit_cmp(const void *pa, const void *pb)
  * handful of faces, and qsort's call overhead costs more than the sort. */
 #define SMALL_SORT 16
 
-/* Sort hits by hit_cmp's order (t, then object, then face: a strict order,
- * so the result does not depend on the algorithm). */
-static void sort_hits(RayHit *h, int n)
+/* hit_cmp's order is strict, so the result does not depend on the algorithm. */
+void ray_sort_hits(RayHit *h, int n)
 {
   if (n >= SMALL_SORT) {
     qsort(h, (size_t)n, sizeof(RayHit), hit_cmp);
@@ -162,13 +139,17 @@ static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float
 {
   FilterContext ctx;
   rtcInitIntersectContext(&ctx.base);
+  int tothit = 0, overflow = 0;
   ctx.rt = rt;
-  ctx.dir = dir;
   ctx.opaque = opaque;
   ctx.user = user;
+  ctx.lanes = 1;
+  ctx.cap = RAY_RAW_HITS;
+  ctx.dir = (const float(*)[3])dir;
   ctx.hits = raw;
-  ctx.tothit = 0;
-  ctx.overflow = 0;
+  ctx.tothit = &tothit;
+  ctx.overflow = &overflow;
+  ctx.keep_nearest = 1;
 
   struct RTCRayHit rh;
   rh.ray.org_x = rel[0];
@@ -189,11 +170,11 @@ static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float
 
   const float tend = rh.ray.tfar; /* nearest accepted (opaque) hit, or tmax */
   int n = 0;
-  for (int i = 0; i < ctx.tothit; i++) {
+  for (int i = 0; i < tothit; i++) {
     if (raw[i].t <= tend) raw[n++] = raw[i];
   }
-  sort_hits(raw, n);
-  *r_overflow = ctx.overflow;
+  ray_sort_hits(raw, n);
+  *r_overflow = overflow;
   return n;
 }
 
@@ -269,13 +250,11 @@ static int joins_cluster(const RayTracer *rt, const RayHit *raw, const int *memb
   return 0;
 }
 
-int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
-                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow)
+int ray_merge_hits(const RayTracer *rt, const float orig[3], const float dir[3],
+                   const RayHit *raw, int n, int overflow, RayOpaqueFn opaque, void *user,
+                   RayHit *hits, int *r_overflow)
 {
-  RayHit raw[RAY_RAW_HITS];
   unsigned char used[RAY_RAW_HITS];
-  int overflow;
-  const int n = facelist_raw(rt, orig, dir, tmin, tmax, opaque, user, raw, &overflow);
   memset(used, 0, (size_t)n);
 
   /* Merge the reports of one crossing: the same triangle twice, or an edge
@@ -325,6 +304,15 @@ int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], f
   }
   if (r_overflow) *r_overflow = overflow;
   return m;
+}
+
+int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow)
+{
+  RayHit raw[RAY_RAW_HITS];
+  int overflow;
+  const int n = facelist_raw(rt, orig, dir, tmin, tmax, opaque, user, raw, &overflow);
+  return ray_merge_hits(rt, orig, dir, raw, n, overflow, opaque, user, hits, r_overflow);
 }
 
 void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], float r_ng[3],
@@ -471,7 +459,7 @@ RayTracer *ray_build(RE_Scene *scene)
                                3 * sizeof(float), (size_t)me->totvert);
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, me->tris, 0,
                                3 * sizeof(int), (size_t)me->tottri);
-    rtcSetGeometryIntersectFilterFunction(geom, filter_fn);
+    rtcSetGeometryIntersectFilterFunction(geom, ray_filter);
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(rt->scene, geom, (unsigned)o);
     rtcReleaseGeometry(geom);

@@ -170,6 +170,8 @@ RE_Render *RE_render_new_with_store(RE_Scene *scene, RE_LightCacheStore *store)
   const int use_osa = re->rs->osa > 0;
   re->osa = use_osa ? re->rs->osa : 1;
   osa_jitter(re->osa, re->jit);
+  const char *packets = getenv("BI_CLOUDS_PACKETS");
+  re->use_packets = !(packets && strcmp(packets, "off") == 0);
   if (use_osa) osa_filter_table(re->rs->filter, re->rs->filter_size, re->osa, re->jit, re->filt);
 
   int nomem = 0;
@@ -298,6 +300,7 @@ typedef struct TileQueue {
 typedef struct Worker {
   TileQueue *q;
   ShadeInput shi;
+  SampleBatch batch; /* its camera samples traced as packets */
 } Worker;
 
 static int max_tile_pixels(const RE_Render *re)
@@ -325,38 +328,84 @@ static void store_pixel(RE_Render *re, int x, int y, const float *v)
   re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
 }
 
-/* Render one tile.  `buf` holds (w+2)*(h+2)*osa samples of SAMPLE_FLOATS. */
-static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf)
+/* Camera samples per side of the square block traced as one packet. */
+#define PACKET_SIDE 4
+
+/* The pixels of a tile without OSA, one sample each at the pixel centre, in
+ * blocks of PACKET_SIDE x PACKET_SIDE (a packet of neighbouring rays), or one
+ * by one when packets are off.  `buf` holds a block's samples. */
+static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf,
+                                SampleBatch *b)
 {
   RE_Render *re = q->re;
-  const int osa = re->osa;
-  if (re->rs->osa == 0) {
+  if (!re->use_packets) {
     for (int y = t->y; y < t->y + t->h && !q->cancel; y++) {
       for (int x = t->x; x < t->x + t->w; x++) {
-        float v[SAMPLE_FLOATS];
         shi->px = x;
         shi->py = y;
         shi->sample = 0;
-        sample_shade(shi, x + 0.5f, y + 0.5f, v);
-        store_pixel(re, x, y, v);
+        sample_shade(shi, x + 0.5f, y + 0.5f, buf);
+        store_pixel(re, x, y, buf);
       }
     }
     return;
   }
-  /* samples of the tile and its one-pixel border */
+  for (int y0 = t->y; y0 < t->y + t->h && !q->cancel; y0 += PACKET_SIDE) {
+    for (int x0 = t->x; x0 < t->x + t->w; x0 += PACKET_SIDE) {
+      for (int y = y0; y < y0 + PACKET_SIDE && y < t->y + t->h; y++) {
+        for (int x = x0; x < x0 + PACKET_SIDE && x < t->x + t->w; x++) {
+          const int i = b->n++;
+          b->fx[i] = x + 0.5f;
+          b->fy[i] = y + 0.5f;
+          b->px[i] = x;
+          b->py[i] = y;
+          b->sample[i] = 0;
+          b->out[i] = &buf[SAMPLE_FLOATS * (size_t)i];
+        }
+      }
+      const int n = b->n;
+      sample_shade_batch(shi, b);
+      for (int i = 0; i < n; i++) store_pixel(re, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
+    }
+  }
+}
+
+/* Render one tile.  `buf` holds (w+2)*(h+2)*osa samples of SAMPLE_FLOATS. */
+static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf, SampleBatch *b)
+{
+  RE_Render *re = q->re;
+  const int osa = re->osa;
+  if (re->rs->osa == 0) {
+    render_tile_centres(q, shi, t, buf, b);
+    return;
+  }
+  /* samples of the tile and its one-pixel border, in packets of consecutive
+   * samples (the OSA samples of neighbouring pixels) */
   const int bw = t->w + 2;
   for (int by = 0; by < t->h + 2 && !q->cancel; by++) {
     for (int bx = 0; bx < bw; bx++) {
       const int x = t->x + bx - 1, y = t->y + by - 1;
       for (int s = 0; s < osa; s++) {
         float *o = &buf[SAMPLE_FLOATS * ((size_t)(by * bw + bx) * osa + s)];
-        shi->px = x;
-        shi->py = y;
-        shi->sample = s;
-        sample_shade(shi, x + re->jit[s][0], y + re->jit[s][1], o);
+        if (!re->use_packets) {
+          shi->px = x;
+          shi->py = y;
+          shi->sample = s;
+          sample_shade(shi, x + re->jit[s][0], y + re->jit[s][1], o);
+          continue;
+        }
+        const int i = b->n++;
+        b->fx[i] = x + re->jit[s][0];
+        b->fy[i] = y + re->jit[s][1];
+        b->px[i] = x;
+        b->py[i] = y;
+        b->sample[i] = s;
+        b->out[i] = o;
+        if (b->n == RAY_PACKET) sample_shade_batch(shi, b);
       }
     }
   }
+  if (b->n > 0) sample_shade_batch(shi, b);
   if (q->cancel) return;
   for (int y = 0; y < t->h; y++) {
     for (int x = 0; x < t->w; x++) {
@@ -402,7 +451,7 @@ static void *worker(void *arg)
     const int i = (q->cancel || q->next >= q->tottile) ? -1 : q->next++;
     pthread_mutex_unlock(&q->lock);
     if (i < 0) break;
-    render_tile(q, shi, &q->tiles[i], buf);
+    render_tile(q, shi, &q->tiles[i], buf, &wk->batch);
     pthread_mutex_lock(&q->lock);
     if (!q->cancel) q->done[q->totdone++] = i;
     pthread_cond_signal(&q->cond);
@@ -422,6 +471,8 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
 {
   a->camera_samples += b->camera_samples;
   a->facelist_hits += b->facelist_hits;
+  a->camera_packets += b->camera_packets;
+  a->packet_lanes_alone += b->packet_lanes_alone;
   a->surface_shades += b->surface_shades;
   a->cloud_segments += b->cloud_segments;
   a->volume_samples += b->volume_samples;

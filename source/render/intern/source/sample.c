@@ -66,19 +66,16 @@ static void composite_surface(ShadeInput *shi, const RayHit *h, const CloudSlots
   acc->T *= 1.0f - a;
 }
 
-void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS])
+/* The camera sample along shi->orig + t shi->view, tmin < t <= tmax, whose
+ * face list is hits[0..n-1]: marched, shaded and composited into r_out. */
+static void shade_facelist(ShadeInput *shi, float tmin, float tmax, const RayHit *hits, int n,
+                           float r_out[SAMPLE_FLOATS])
 {
   const RE_Render *re = shi->re;
-  float tmin, tmax;
-  camera_ray(&re->cam, fx, fy, shi->orig, shi->view, &tmin, &tmax);
   shi->stats.camera_samples++;
   memset(r_out, 0, sizeof(float) * SAMPLE_FLOATS);
   r_out[SAMPLE_DEPTH] = SAMPLE_DEPTH_NONE;
   for (int k = 0; k < 3; k++) r_out[SAMPLE_SHADOW + k] = 1.0f;
-
-  RayHit hits[RAY_MAX_HITS];
-  const int n = ray_facelist(re->tracer, shi->orig, shi->view, tmin, tmax, camera_opaque,
-                             (void *)re, hits, NULL);
   shi->stats.facelist_hits += (uint64_t)n;
   const int ends_opaque = n > 0 && camera_opaque(&hits[n - 1], (void *)re);
   const float tend = ends_opaque ? hits[n - 1].t : tmax;
@@ -133,4 +130,38 @@ void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS
   for (int k = 0; k < 3; k++) r_out[SAMPLE_COMBINED + k] = acc.C[k];
   r_out[SAMPLE_COMBINED + 3] = (float)(1.0 - acc.T);
   for (int k = 0; k < 4; k++) r_out[SAMPLE_CLOUD + k] = acc.cloud[k];
+}
+
+void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS])
+{
+  const RE_Render *re = shi->re;
+  float tmin, tmax;
+  camera_ray(&re->cam, fx, fy, shi->orig, shi->view, &tmin, &tmax);
+  RayHit hits[RAY_MAX_HITS];
+  const int n = ray_facelist(re->tracer, shi->orig, shi->view, tmin, tmax, camera_opaque,
+                             (void *)re, hits, NULL);
+  shade_facelist(shi, tmin, tmax, hits, n, r_out);
+}
+
+void sample_shade_batch(ShadeInput *shi, SampleBatch *b)
+{
+  const RE_Render *re = shi->re;
+  RayPacket *p = &b->packet;
+  p->n = b->n;
+  for (int i = 0; i < b->n; i++)
+    camera_ray(&re->cam, b->fx[i], b->fy[i], p->orig[i], p->dir[i], &p->tmin[i], &p->tmax[i]);
+  ray_packet_trace(re->tracer, p, camera_opaque, (void *)re);
+  shi->stats.camera_packets++;
+  for (int i = 0; i < b->n; i++) {
+    shi->px = b->px[i];
+    shi->py = b->py[i];
+    shi->sample = b->sample[i];
+    memcpy(shi->orig, p->orig[i], sizeof(shi->orig));
+    memcpy(shi->view, p->dir[i], sizeof(shi->view));
+    RayHit hits[RAY_MAX_HITS];
+    shi->stats.packet_lanes_alone += p->spill[i] != 0;
+    const int n = ray_packet_facelist(re->tracer, p, i, camera_opaque, (void *)re, hits, NULL);
+    shade_facelist(shi, p->tmin[i], p->tmax[i], hits, n, b->out[i]);
+  }
+  b->n = 0;
 }
