@@ -210,6 +210,10 @@ int main(int argc, char **argv)
          (unsigned long long)s.lit_samples, (unsigned long long)s.empty_samples_skipped,
          (unsigned long long)s.texture_evals, (unsigned long long)s.shadow_march_samples,
          (unsigned long long)s.halo_shades);
+  if (s.empty_cells_bounded > 0) {
+    printf("Empty space: cells bounded %llu | samples proven empty %llu\n",
+           (unsigned long long)s.empty_cells_bounded, (unsigned long long)s.samples_proven_empty);
+  }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
     printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",
            (unsigned long long)s.light_cache_nodes, (double)s.light_cache_bytes / 1048576.0,

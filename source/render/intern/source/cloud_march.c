@@ -90,10 +90,11 @@ static inline void medium_point_from(const TexChannels *ch, float dens, MediumPo
 /* One slot's medium along the line o + t d, prepared once per march segment:
  * the stack's coordinates and the empty-grid cell are affine in t, so a point
  * costs a few multiply-adds (double: Orco stays precise far from the origin,
- * and the outward-rounded cell bounds of empty_grid_build cover the rounding). */
+ * and the outward-rounded cell bounds of cloud_cell_empty cover the rounding). */
 typedef struct MediumRay {
   const TexStack *stack; /* NULL: the homogeneous medium `flat` everywhere */
   const unsigned char *empty; /* the cloud's empty grid for this material, or NULL */
+  const CloudObject *co;      /* whose cells cloud_cell_empty bounds */
   int glob;                   /* the stack reads Global (or Object) coordinates */
   float dens;                 /* Density or ShadDensity */
   double o[3], d[3];          /* world position */
@@ -122,6 +123,7 @@ static void medium_ray_init(const RE_Render *re, const CloudSlot *s, const doubl
   r->flat.emit = ma->emit;
   if (r->stack == NULL) return;
   r->empty = (co->empty != NULL && co->empty_mr == s->mr) ? co->empty : NULL;
+  r->co = co;
   r->glob = (tex_stack_flags(r->stack) & TEX_NEEDS_GLOB) != 0;
   for (int i = 0; i < 3; i++) {
     r->o[i] = o[i];
@@ -173,8 +175,7 @@ static inline int medium_empty_at(MediumRay *r, double t)
   }
   r->cell_start = t;
   r->cell_end = end;
-  return r->cell_empty =
-             r->empty[(ijk[2] * CLOUD_EMPTY_CELLS + ijk[1]) * CLOUD_EMPTY_CELLS + ijk[0]];
+  return r->cell_empty = cloud_cell_empty(r->co, ijk[0], ijk[1], ijk[2]);
 }
 
 /* Media have no normal, UV or window position: zero in a batch's inputs

@@ -102,68 +102,77 @@ static float float_up(double v)
   return (double)f < v ? nextafterf(f, INFINITY) : f;
 }
 
-/* The empty-space grid of cloud co: per cell, whether the Alpha bound of its
- * material's stack over the cell is 0.  The cell's Orco box is the hull of
- * its eight corners mapped in double (the affine map takes boxes to
- * parallelepipeds whose hull those corners span), rounded outward to float,
- * as medium_eval rounds the coordinates it evaluates.  Returns 0 when out of
- * memory (no grid is not an error: a cloud without texture has none). */
+/* The empty-space grid of cloud co, every cell unknown (cloud_cell_empty
+ * bounds them).  Returns 0 when out of memory (no grid is not an error: a
+ * cloud without texture has none). */
 static int empty_grid_build(RE_Render *re, CloudObject *co)
 {
   const MaterialRen *mr = object_cloud_material(re, co->object);
   if (mr->stack == NULL) return 1;
   const int n = CLOUD_EMPTY_CELLS;
-  co->empty = malloc((size_t)n * n * n);
+  co->empty = calloc((size_t)n * n * n, 1); /* CLOUD_CELL_UNKNOWN */
   if (!co->empty) return 0;
   co->empty_mr = mr;
-  int any = 0; /* a cell is empty */
-  double size[3];
   for (int k = 0; k < 3; k++) {
     co->empty_org[k] = co->bmin[k];
-    size[k] = ((double)co->bmax[k] - co->bmin[k]) / n;
-    if (!(size[k] > 0.0)) size[k] = 1.0; /* a flat cloud: one layer of cells */
-    co->empty_inv[k] = 1.0 / size[k];
-  }
-  for (int z = 0; z < n; z++) {
-    for (int y = 0; y < n; y++) {
-      for (int x = 0; x < n; x++) {
-        const int ijk[3] = {x, y, z};
-        double lo[3], hi[3];
-        float glo[3], ghi[3], olo[3], ohi[3];
-        for (int k = 0; k < 3; k++) {
-          lo[k] = co->empty_org[k] + size[k] * ijk[k];
-          hi[k] = co->empty_org[k] + size[k] * (ijk[k] + 1);
-          glo[k] = float_down(lo[k]);
-          ghi[k] = float_up(hi[k]);
-        }
-        double omin[3] = {INFINITY, INFINITY, INFINITY}, omax[3] = {-INFINITY, -INFINITY, -INFINITY};
-        for (int corner = 0; corner < 8; corner++) {
-          const double p[3] = {(corner & 1) ? hi[0] : lo[0], (corner & 2) ? hi[1] : lo[1],
-                               (corner & 4) ? hi[2] : lo[2]};
-          for (int i = 0; i < 3; i++) {
-            const double o = co->orco[i][0] * p[0] + co->orco[i][1] * p[1] +
-                             co->orco[i][2] * p[2] + co->orco[i][3];
-            if (o < omin[i]) omin[i] = o;
-            if (o > omax[i]) omax[i] = o;
-          }
-        }
-        for (int i = 0; i < 3; i++) {
-          olo[i] = float_down(omin[i]);
-          ohi[i] = float_up(omax[i]);
-        }
-        float alo, ahi;
-        tex_stack_alpha_bounds(mr->stack, olo, ohi, glo, ghi, mr->ma->alpha, &alo, &ahi);
-        co->empty[((size_t)z * n + y) * n + x] = ahi == 0.0f;
-        any |= ahi == 0.0f;
-      }
-    }
-  }
-  if (!any) {
-    /* nothing to skip: no grid, and the march looks nothing up */
-    free(co->empty);
-    co->empty = NULL;
+    co->empty_size[k] = ((double)co->bmax[k] - co->bmin[k]) / n;
+    if (!(co->empty_size[k] > 0.0)) co->empty_size[k] = 1.0; /* a flat cloud: one layer */
+    co->empty_inv[k] = 1.0 / co->empty_size[k];
   }
   return 1;
+}
+
+/* The cell's Orco box is the hull of its eight corners mapped in double (the
+ * affine map takes boxes to parallelepipeds whose hull those corners span),
+ * rounded outward to float, as medium_eval rounds the coordinates it
+ * evaluates. */
+int cloud_cell_empty(const CloudObject *co, int x, int y, int z)
+{
+  unsigned char *cell = &co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];
+  const unsigned char known = __atomic_load_n(cell, __ATOMIC_RELAXED);
+  if (known != CLOUD_CELL_UNKNOWN) return known == CLOUD_CELL_EMPTY;
+  const int ijk[3] = {x, y, z};
+  double lo[3], hi[3];
+  float glo[3], ghi[3], olo[3], ohi[3];
+  for (int k = 0; k < 3; k++) {
+    lo[k] = co->empty_org[k] + co->empty_size[k] * ijk[k];
+    hi[k] = co->empty_org[k] + co->empty_size[k] * (ijk[k] + 1);
+    glo[k] = float_down(lo[k]);
+    ghi[k] = float_up(hi[k]);
+  }
+  double omin[3] = {INFINITY, INFINITY, INFINITY}, omax[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int corner = 0; corner < 8; corner++) {
+    const double p[3] = {(corner & 1) ? hi[0] : lo[0], (corner & 2) ? hi[1] : lo[1],
+                         (corner & 4) ? hi[2] : lo[2]};
+    for (int i = 0; i < 3; i++) {
+      const double o = co->orco[i][0] * p[0] + co->orco[i][1] * p[1] + co->orco[i][2] * p[2] +
+                       co->orco[i][3];
+      if (o < omin[i]) omin[i] = o;
+      if (o > omax[i]) omax[i] = o;
+    }
+  }
+  for (int i = 0; i < 3; i++) {
+    olo[i] = float_down(omin[i]);
+    ohi[i] = float_up(omax[i]);
+  }
+  const MaterialRen *mr = co->empty_mr;
+  float alo, ahi;
+  tex_stack_alpha_bounds(mr->stack, olo, ohi, glo, ghi, mr->ma->alpha, &alo, &ahi);
+  const int empty = ahi == 0.0f;
+  __atomic_store_n(cell, (unsigned char)(empty ? CLOUD_CELL_EMPTY : CLOUD_CELL_FULL),
+                   __ATOMIC_RELAXED);
+  return empty;
+}
+
+uint64_t cloud_cells_bounded(const CloudSet *cs)
+{
+  uint64_t n = 0;
+  for (int c = 0; cs && c < cs->totcloud; c++) {
+    const unsigned char *e = cs->objects[c].empty;
+    const size_t cells = (size_t)CLOUD_EMPTY_CELLS * CLOUD_EMPTY_CELLS * CLOUD_EMPTY_CELLS;
+    for (size_t i = 0; e && i < cells; i++) n += __atomic_load_n(&e[i], __ATOMIC_RELAXED) != 0;
+  }
+  return n;
 }
 
 /* Widen a step so a segment across a cloud of extent `diag` takes at most

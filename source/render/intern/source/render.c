@@ -586,6 +586,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   report_tiles(&q, cb);
 
   for (int i = 0; i < started; i++) stats_add(&re->stats, &workers[i].shi.stats);
+  re->stats.empty_cells_bounded = cloud_cells_bounded(re->clouds);
   re->stats.threads = started;
   re->stats.tiles = q.totdone;
   re->stats.time_render = now_seconds() - t0;
