@@ -425,6 +425,19 @@ static void blend_avx2(const Tex *tex, const float *px, const float *py, const f
   }
 }
 
+/* tex_bricont on n values in place (n a multiple of LANES): the same
+ * operations in the same order, so the same bits; NaN stays NaN. */
+static void bricont_avx2(const Tex *tex, float *v, int n)
+{
+  const vf contrast = vset(tex->contrast), bright = vset(tex->bright);
+  const vf zero = vset(0.0f), one = vset(1.0f);
+  for (int i = 0; i < n; i += LANES) {
+    vf t = (vload(v + i) - 0.5f) * contrast + bright - 0.5f;
+    if (tex->use_clamp) t = vsel(t < 0.0f, zero, vsel(t > 1.0f, one, t));
+    _mm256_storeu_ps(v + i, t);
+  }
+}
+
 #ifdef __clang__
 #pragma clang attribute pop
 #else
@@ -635,6 +648,49 @@ static inline void blend_alpha(const TexSlot *s, int mode, const TexResult *r,
   }
 }
 
+/* A slot mapping Alpha only whose texture is an intensity from one kernel
+ * (Clouds in grey, Blend but Radial) with no ramp: tex_eval_batch's result
+ * is BRICONT of the kernel's output, so the intensity can go from the kernel
+ * through BRICONT into Alpha without a TexResult per point. */
+static int slot_direct(const TexSlot *s)
+{
+  const Tex *t = &s->tex;
+  if (!s->alpha_only || t->use_ramp) return 0;
+  if (t->type == TEX_CLOUDS) return t->cloud_type == TEX_CLOUD_GREY && basis_vectorised(t->noise_basis);
+  return t->type == TEX_BLEND && t->progression != TEX_BLEND_RAD;
+}
+
+#ifdef TEX_SIMD_X86
+/* slot_direct's evaluation at the m points tv into Alpha: the kernel, BRICONT
+ * and blend_alpha's operations, in that order. */
+static void slot_direct_eval(const TexSlot *s, float tv[3][CHUNK], const float *stencil,
+                             const int *live, TexChannels *ch, int m)
+{
+  const Tex *tex = &s->tex;
+  _Alignas(32) float tin[CHUNK];
+  run_kernel(tex->type == TEX_CLOUDS ? turbulence_avx2 : blend_avx2, tex, tv[0], tv[1], tv[2],
+             tin, m);
+  const int m8 = round_lanes(m);
+  for (int j = m; j < m8; j++) tin[j] = 0.0f; /* the last vector's idle lanes */
+  bricont_avx2(tex, tin, m8);
+  const float dvar = s->def_var, fac = s->alphafac;
+  const int neg = s->neg;
+  if (s->blend == MTEX_BLEND_MUL) {
+    for (int j = 0; j < m; j++) {
+      const int i = live[j];
+      const float t = neg ? 1.0f - tin[j] : tin[j];
+      ch[i].alpha = tex_clamp01(tex_blend_value(MTEX_BLEND_MUL, dvar, ch[i].alpha, t, fac * stencil[i]));
+    }
+    return;
+  }
+  for (int j = 0; j < m; j++) {
+    const int i = live[j];
+    const float t = neg ? 1.0f - tin[j] : tin[j];
+    ch[i].alpha = tex_clamp01(tex_blend_value(s->blend, dvar, ch[i].alpha, t, fac * stencil[i]));
+  }
+}
+#endif
+
 static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
 {
   float stencil[CHUNK];
@@ -691,6 +747,12 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
         for (int k = 0; k < 3; k++) tv[k][j] = v[k];
       }
     }
+#ifdef TEX_SIMD_X86
+    if (m >= SIMD_MIN_POINTS && slot_direct(s)) {
+      slot_direct_eval(s, tv, stencil, live, ch, m);
+      continue;
+    }
+#endif
     if (m < SIMD_MIN_POINTS) {
       for (int j = 0; j < m; j++) {
         const float co[3] = {tv[0][j], tv[1][j], tv[2][j]};
