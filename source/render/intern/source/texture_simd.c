@@ -668,10 +668,14 @@ static void slot_direct_eval(const TexSlot *s, float tv[3][CHUNK], const float *
 {
   const Tex *tex = &s->tex;
   _Alignas(32) float tin[CHUNK];
-  run_kernel(tex->type == TEX_CLOUDS ? turbulence_avx2 : blend_avx2, tex, tv[0], tv[1], tv[2],
-             tin, m);
+  /* the last vector's idle lanes padded in place (tv holds CHUNK), so the
+   * kernel runs on tv itself, without run_kernel's copy */
   const int m8 = round_lanes(m);
-  for (int j = m; j < m8; j++) tin[j] = 0.0f; /* the last vector's idle lanes */
+  for (int k = 0; k < 3; k++) {
+    for (int j = m; j < m8; j++) tv[k][j] = 0.0f;
+  }
+  if (tex->type == TEX_CLOUDS) turbulence_avx2(tex, tv[0], tv[1], tv[2], tin, m8);
+  else blend_avx2(tex, tv[0], tv[1], tv[2], tin, m8);
   bricont_avx2(tex, tin, m8);
   const float dvar = s->def_var, fac = s->alphafac;
   const int neg = s->neg;
