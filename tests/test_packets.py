@@ -1,19 +1,18 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Camera rays traced in packets (raytrace_packet.c) against the same rays
 traced one by one (BI_CLOUDS_PACKETS=off): the same face lists, so the same
-counters and, to within the rounding of Embree's two intersectors, the same
-pixels."""
+counters and the same pixels, bit for bit (each hit's t, u, v are computed
+again from the ray and the triangle alone, raytrace.c refine_hit: Embree's
+packet and single-ray kernels round theirs differently)."""
+
+import json
+import os
 
 import numpy as np
 import pytest
 
 import relib
 from test_clouds import cloud_scene, smoke_control_scene
-
-# Embree's packet and single-ray triangle tests round the distance of a hit
-# differently in the last bits (seen: 4.8e-7 on demo_smoke); a march that
-# starts 1 ulp later moves its samples by as much, nothing more.
-PACKET_TOLERANCE = 1e-5
 
 
 def render_both(scene, monkeypatch):
@@ -67,8 +66,29 @@ def test_packets_give_the_single_rays_face_lists(name, monkeypatch):
     for p in alone.passes:
         a, b = alone.passes[p], packed.passes[p]
         assert np.all(np.isfinite(b)), p
-        assert np.max(np.abs(a - b)) <= PACKET_TOLERANCE, (p, float(np.max(np.abs(a - b))))
+        assert np.array_equal(a, b), (p, float(np.max(np.abs(a - b))))
     assert packed.rgba[..., 3].max() > 0.2  # something was there to see
+
+
+def demo_smoke_noshadow():
+    """demos/demo_smoke.blend as the add-on exports it, shadows off (the
+    thesis's 0:03 picture): the column's silhouette and the ground behind it
+    are where Embree's two kernels round hits differently (8 pixels of 640 x
+    480 differed before refine_hit)."""
+    with open(os.path.join(relib.ROOT, "tests", "ref", "demo_smoke_noshadow.json")) as f:
+        return json.load(f)
+
+
+def test_demo_smoke_is_the_same_in_packets_and_in_any_tiles(monkeypatch):
+    scene = demo_smoke_noshadow()
+    alone, packed = render_both(scene, monkeypatch)
+    assert packed.stats["camera_packets"] == 640 * 480 // 16
+    assert packed.stats["facelist_hits"] == alone.stats["facelist_hits"]
+    for p in alone.passes:
+        assert np.array_equal(alone.passes[p], packed.passes[p]), p
+    for tx, ty in [(13, 29), (9, 11)]:
+        r = relib.render(relib.variant(scene, settings={"tile_x": tx, "tile_y": ty}))
+        assert np.array_equal(r.rgba, packed.rgba), (tx, ty)
 
 
 def test_a_lane_deeper_than_it_holds_is_traced_alone(monkeypatch):

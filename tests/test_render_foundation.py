@@ -22,15 +22,26 @@ def scene_for_invariance():
     return s
 
 
-@pytest.mark.parametrize("osa", [0, 8])
-def test_tiles_and_threads_do_not_change_the_image(osa):
-    base = scene_for_invariance()
+def cloud_for_invariance():
+    """A textured cloud with sun shadows in perspective: the march starts where
+    each camera ray crosses the mesh, so a crossing's t must not depend on the
+    packet of rays it was traced in (the packets follow the tiles)."""
+    from test_packets import perspective_cloud
+    s = perspective_cloud()
+    s["settings"].update(resolution_x=83, resolution_y=57)
+    return s
+
+
+@pytest.mark.parametrize("osa,scene", [(0, "quads"), (8, "quads"), (0, "cloud"), (8, "cloud")])
+def test_tiles_and_threads_do_not_change_the_image(osa, scene):
+    base = scene_for_invariance() if scene == "quads" else cloud_for_invariance()
     base["settings"]["osa"] = osa
     ref = relib.render(relib.variant(base, settings={"tile_x": 64, "tile_y": 64, "threads": 1}))
     for tx, ty, th in [(8, 8, 2), (13, 29, 2), (97, 61, 1), (200, 8, 3), (16, 16, 7)]:
         r = relib.render(relib.variant(base, settings={"tile_x": tx, "tile_y": ty, "threads": th}))
         assert r.rgba.tobytes() == ref.rgba.tobytes(), f"tiles {tx}x{ty}, {th} threads"
         assert r.passes["Depth"].tobytes() == ref.passes["Depth"].tobytes()
+        assert r.passes["Cloud"].tobytes() == ref.passes["Cloud"].tobytes()
     assert ref.stats["tiles"] == 2
 
 
@@ -136,3 +147,55 @@ def test_reference_image(tmp_path):
                         "-abs", "-o", str(tmp_path / "diff.png"), REF, out],
                        capture_output=True, text=True)
     assert p.returncode in (0, 1), p.stdout + p.stderr  # 0 pass, 1 warn
+
+
+def test_a_cancelled_frame_clears_the_tiles_it_left():
+    """Passes are written tile by tile, never cleared up front: the tiles a
+    cancel leaves get the empty values (Combined 0, Depth 1e10, Shadow 1),
+    also over an earlier frame's pixels, and a pass read before any frame is 0."""
+    import ctypes
+    c = relib.capi()
+    L = c.lib(("scene", "render", "file"))
+    # 1200 tiles: the caller's thread asks to cancel after the first, long
+    # before one worker has rendered them all
+    scene = relib.two_quads_scene(width=320, height=240, osa=16, tile_x=8, tile_y=8, threads=1)
+    path = relib.write_json(scene)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0
+    os.unlink(path)
+    r = L.RE_render_new(sp)
+    assert r
+
+    def passes():
+        w, h = L.RE_render_width(r), L.RE_render_height(r)
+        out = {}
+        for name in ("Combined", "Depth", "Shadow"):
+            ch = ctypes.c_int()
+            ptr = L.RE_render_pass(r, name.encode(), ctypes.byref(ch))
+            out[name] = np.ctypeslib.as_array(ptr, shape=(h, w, ch.value)).copy()
+        return out
+
+    try:
+        before = passes()
+        for name, a in before.items():
+            assert not a.any(), name  # zero before any frame, as calloc gave
+        full = c.Callbacks()
+        assert L.RE_render_frame(r, ctypes.byref(full)) == 0
+        whole = passes()
+        assert (whole["Combined"][..., 3] > 0).all()  # the quads and the sky everywhere
+        tiles = []
+        cb = c.Callbacks(tile_done=c.TileDoneFn(lambda u, x, y, w, h: tiles.append((x, y, w, h))),
+                         cancel=c.CancelFn(lambda u: 1 if tiles else 0))
+        assert L.RE_render_frame(r, ctypes.byref(cb)) != 0  # cancelled
+        cut = passes()
+    finally:
+        L.RE_render_free(r)
+        L.RE_scene_free(sp)
+    done = np.zeros(cut["Combined"].shape[:2], bool)
+    for x, y, w, h in tiles:
+        done[y:y + h, x:x + w] = True
+    assert 0 < done.sum() < done.size
+    assert np.array_equal(cut["Combined"][done], whole["Combined"][done])
+    assert not cut["Combined"][~done].any()
+    assert (cut["Depth"][~done] == 1e10).all() and (cut["Shadow"][~done] == 1.0).all()

@@ -57,6 +57,12 @@ typedef struct FilterContext {
  * lane and rejects the transparent ones, so traversal goes on behind them. */
 void ray_filter(const struct RTCFilterFunctionNArguments *args);
 
+/* The t, u, v of n raw reports of the ray rel + t dir (rel: relative to the
+ * tracer's origin), computed again from the ray and each triangle alone (the
+ * reports within tend kept first, by Embree's t). */
+void ray_refine_hits(const RayTracer *rt, const float rel[3], const float dir[3], RayHit *h,
+                     int n);
+
 /* Sort raw reports by (t, object, face): a strict order. */
 void ray_sort_hits(RayHit *h, int n);
 

@@ -6,6 +6,8 @@
 #ifndef RENDER_H
 #define RENDER_H
 
+#include <stddef.h>
+
 #include "RE_render.h"
 #include "camera.h"
 #include "lamp.h"
@@ -54,6 +56,8 @@ struct RE_Render {
    * environment traces them one by one, to compare */
   int use_packets;
   Pass passes[PASS_TOT];
+  void *pass_mem; /* the passes' mapping (prepare_passes) */
+  size_t pass_bytes;
   RE_Stats stats;
   char error[1024];
 };

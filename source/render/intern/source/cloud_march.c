@@ -100,6 +100,7 @@ typedef struct MediumRay {
   double o[3], d[3];          /* world position */
   double orco0[3], orcod[3];  /* its Orco: orco0 + t orcod */
   double cell0[3], celld[3];  /* its empty-grid coordinate */
+  double cellt[3];            /* 1 / celld (0 where celld is 0): t per cell */
   MediumPoint flat;
   TexChannels ch0;   /* the channels' starting values: the material's own */
   int maps_other;    /* the stack maps a channel besides Alpha */
@@ -133,6 +134,7 @@ static void medium_ray_init(const RE_Render *re, const CloudSlot *s, const doubl
     r->orcod[i] = co->orco[i][0] * d[0] + co->orco[i][1] * d[1] + co->orco[i][2] * d[2];
     r->cell0[i] = (o[i] - co->empty_org[i]) * co->empty_inv[i];
     r->celld[i] = d[i] * co->empty_inv[i];
+    r->cellt[i] = r->celld[i] != 0.0 ? 1.0 / r->celld[i] : 0.0;
   }
   r->ch0 = (TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
                          ma->ref, ma->spec, (float)ma->hard, ma->amb};
@@ -169,7 +171,8 @@ static inline int medium_empty_at(MediumRay *r, double t)
       /* where u leaves [ijk, ijk + 1], less the margin */
       const double m = CLOUD_CELL_MARGIN * (1.0 + fabs(r->cell0[k]) + fabs(t * r->celld[k]));
       const double edge = r->celld[k] > 0.0 ? ijk[k] + 1.0 - m : ijk[k] + m;
-      const double te = (edge - r->cell0[k]) / r->celld[k];
+      /* times the reciprocal: 2 ulp of te, far inside the margin */
+      const double te = (edge - r->cell0[k]) * r->cellt[k];
       if (te < end) end = te;
     }
   }

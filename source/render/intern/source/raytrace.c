@@ -83,6 +83,44 @@ void ray_filter(const struct RTCFilterFunctionNArguments *args)
   }
 }
 
+/* Distance and barycentrics of the ray rel + t dir (relative to the tracer's
+ * origin) through hit h's triangle, in double (Moller-Trumbore: t = e2 . q /
+ * det, u = s . p / det, v = dir . q / det with p = dir x e2, q = s x e1,
+ * s = rel - v0), rounded once to float.  Embree's single-ray and packet
+ * kernels round their own differently in the last bits, and a packet lane may
+ * take either; these depend on the ray and the triangle alone, so neither the
+ * tiles nor the packets change an image.  A ray in the triangle's plane
+ * (det 0) keeps Embree's. */
+static void refine_hit(const RayTracer *rt, const float rel[3], const float dir[3], RayHit *h)
+{
+  const RayObject *ro = &rt->objects[h->object];
+  const int *tri = &ro->tris[3 * h->face];
+  const float *a = &ro->co[3 * tri[0]], *b = &ro->co[3 * tri[1]], *c = &ro->co[3 * tri[2]];
+  double e1[3], e2[3], s[3], d[3];
+  for (int k = 0; k < 3; k++) {
+    e1[k] = (double)b[k] - a[k];
+    e2[k] = (double)c[k] - a[k];
+    s[k] = (double)rel[k] - a[k];
+    d[k] = dir[k];
+  }
+  const double p[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2],
+                       d[0] * e2[1] - d[1] * e2[0]};
+  const double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+  if (det == 0.0) return;
+  const double q[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2],
+                       s[0] * e1[1] - s[1] * e1[0]};
+  const double inv = 1.0 / det;
+  h->t = (float)((e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) * inv);
+  h->u = (float)((s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) * inv);
+  h->v = (float)((d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) * inv);
+}
+
+void ray_refine_hits(const RayTracer *rt, const float rel[3], const float dir[3], RayHit *h,
+                     int n)
+{
+  for (int i = 0; i < n; i++) refine_hit(rt, rel, dir, &h[i]);
+}
+
 static int hit_cmp(const void *pa, const void *pb)
 {
   const RayHit *a = pa, *b = pb;
@@ -173,6 +211,7 @@ static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float
   for (int i = 0; i < tothit; i++) {
     if (raw[i].t <= tend) raw[n++] = raw[i];
   }
+  ray_refine_hits(rt, rel, dir, raw, n);
   ray_sort_hits(raw, n);
   *r_overflow = overflow;
   return n;

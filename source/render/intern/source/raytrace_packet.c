@@ -72,6 +72,9 @@ int ray_packet_facelist(const RayTracer *rt, RayPacket *p, int lane, RayOpaqueFn
   for (int i = 0; i < p->tothit[lane]; i++) {
     if (raw[i].t <= tend) raw[n++] = raw[i];
   }
+  const float rel[3] = {p->orig[lane][0] - rt->origin[0], p->orig[lane][1] - rt->origin[1],
+                        p->orig[lane][2] - rt->origin[2]};
+  ray_refine_hits(rt, rel, p->dir[lane], raw, n);
   ray_sort_hits(raw, n);
   return ray_merge_hits(rt, p->orig[lane], p->dir[lane], raw, n, 0, opaque, user, hits,
                         r_overflow);

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include "clouds.h"
@@ -45,29 +46,50 @@ static int render_fail(RE_Render *re, const char *msg)
   return 0;
 }
 
+/* The passes live in one anonymous mapping: zero pages until written, so a
+ * pass read before any frame is 0, as calloc gave.  It is advised for huge
+ * pages, where the kernel has them: the first write of each 2 MiB then
+ * faults once, not 512 times (a 640 x 480 frame's 14.7 MB cleared up front
+ * cost 6-8 ms of page faults on one thread, 9 % of demo_smoke's frame
+ * without shadows). */
 static int prepare_passes(RE_Render *re)
 {
   static const struct { const char *name, *chan; } defs[PASS_TOT] = {
       {"Combined", "RGBA"}, {"Depth", "Z"}, {"Cloud", "RGBA"}, {"Shadow", "RGB"}};
   const size_t npix = (size_t)re->width * (size_t)re->height;
+  size_t floats = 0;
+  for (int p = 0; p < PASS_TOT; p++) floats += npix * strlen(defs[p].chan);
+  re->pass_bytes = floats * sizeof(float);
+  void *mem = mmap(NULL, re->pass_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS,
+                   -1, 0);
+  if (mem == MAP_FAILED) return render_fail(re, "out of memory for the image buffers");
+#ifdef MADV_HUGEPAGE
+  madvise(mem, re->pass_bytes, MADV_HUGEPAGE); /* a hint: no huge pages is no error */
+#endif
+  re->pass_mem = mem;
+  float *next = mem;
   for (int p = 0; p < PASS_TOT; p++) {
     Pass *pass = &re->passes[p];
     pass->name = defs[p].name;
     pass->chan = defs[p].chan;
     pass->channels = (int)strlen(defs[p].chan);
-    pass->rect = calloc(npix * (size_t)pass->channels, sizeof(float));
-    if (!pass->rect) return render_fail(re, "out of memory for the image buffers");
+    pass->rect = next;
+    next += npix * (size_t)pass->channels;
   }
   return 1;
 }
 
-static void clear_passes(RE_Render *re)
+/* The passes' values where nothing was rendered (no surface, no lamp, no
+ * cloud), over the pixels x0 <= x < x1, y0 <= y < y1. */
+static void clear_rect(RE_Render *re, int x0, int y0, int x1, int y1)
 {
-  const size_t npix = (size_t)re->width * (size_t)re->height;
   for (int p = 0; p < PASS_TOT; p++) {
-    float *r = re->passes[p].rect;
+    const int ch = re->passes[p].channels;
     const float v = (p == PASS_DEPTH) ? SAMPLE_DEPTH_NONE : (p == PASS_SHADOW ? 1.0f : 0.0f);
-    for (size_t i = 0; i < npix * (size_t)re->passes[p].channels; i++) r[i] = v;
+    for (int y = y0; y < y1; y++) {
+      float *r = &re->passes[p].rect[((size_t)y * re->width + x0) * ch];
+      for (size_t i = 0; i < (size_t)(x1 - x0) * ch; i++) r[i] = v;
+    }
   }
 }
 
@@ -216,7 +238,7 @@ void RE_render_free(RE_Render *re)
   }
   free(re->mats);
   free(re->lamps);
-  for (int p = 0; p < PASS_TOT; p++) free(re->passes[p].rect);
+  if (re->pass_mem) munmap(re->pass_mem, re->pass_bytes);
   free(re);
 }
 
@@ -431,6 +453,24 @@ static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf
   }
 }
 
+/* Every pixel of a finished tile is stored (render_tile); the tiles a
+ * cancel or a failure left are cleared, so no pass keeps an earlier frame's
+ * or uninitialised values. */
+static void clear_tiles_not_done(RE_Render *re, const TileQueue *q)
+{
+  unsigned char *done = calloc((size_t)q->tottile, 1);
+  if (!done) {
+    clear_rect(re, 0, 0, re->width, re->height); /* and the finished tiles with them */
+    return;
+  }
+  for (int i = 0; i < q->totdone; i++) done[q->done[i]] = 1;
+  for (int i = 0; i < q->tottile; i++) {
+    const Tile *t = &q->tiles[i];
+    if (!done[i]) clear_rect(re, t->x, t->y, t->x + t->w, t->y + t->h);
+  }
+  free(done);
+}
+
 static void *worker(void *arg)
 {
   Worker *wk = arg;
@@ -508,7 +548,6 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   memset(&re->stats, 0, sizeof(re->stats));
   re->stats.time_prepare = keep.time_prepare;
   re->error[0] = '\0';
-  clear_passes(re);
 
   TileQueue q;
   memset(&q, 0, sizeof(q));
@@ -533,6 +572,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
     free(q.done);
     free(workers);
     free(tids);
+    clear_rect(re, 0, 0, re->width, re->height);
     snprintf(re->error, sizeof(re->error), "out of memory starting the render");
     return RE_ERROR_NOMEM;
   }
@@ -589,6 +629,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   re->stats.empty_cells_bounded = cloud_cells_bounded(re->clouds);
   re->stats.threads = started;
   re->stats.tiles = q.totdone;
+  clear_tiles_not_done(re, &q);
   re->stats.time_render = now_seconds() - t0;
   const int failed = q.failed;
   pthread_mutex_destroy(&q.lock);
