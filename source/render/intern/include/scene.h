@@ -45,7 +45,21 @@ RE_StatusCode scene_resolve(RE_Scene *scene);
 
 /* Small matrix helpers (row-major 4x4, as the scene stores them). */
 int mat4_invert(float r[4][4], const float m[4][4]); /* 0 if singular */
-void mat4_mul_point(float r[3], const float m[4][4], const float p[3]);
-void mat4_mul_dir(float r[3], const float m[4][4], const float d[3]);
+/* r = m p (the point: with m's translation) and r = m d (a direction: without);
+ * inline, as camera rays and shading call them per sample; r may alias p / d. */
+static inline void mat4_mul_point(float r[3], const float m[4][4], const float p[3])
+{
+  const float t0 = m[0][0] * p[0] + m[0][1] * p[1] + m[0][2] * p[2] + m[0][3];
+  const float t1 = m[1][0] * p[0] + m[1][1] * p[1] + m[1][2] * p[2] + m[1][3];
+  const float t2 = m[2][0] * p[0] + m[2][1] * p[1] + m[2][2] * p[2] + m[2][3];
+  r[0] = t0, r[1] = t1, r[2] = t2;
+}
+static inline void mat4_mul_dir(float r[3], const float m[4][4], const float d[3])
+{
+  const float t0 = m[0][0] * d[0] + m[0][1] * d[1] + m[0][2] * d[2];
+  const float t1 = m[1][0] * d[0] + m[1][1] * d[1] + m[1][2] * d[2];
+  const float t2 = m[2][0] * d[0] + m[2][1] * d[1] + m[2][2] * d[2];
+  r[0] = t0, r[1] = t1, r[2] = t2;
+}
 
 #endif

@@ -5,20 +5,6 @@
 
 #include "scene.h"
 
-void mat4_mul_point(float r[3], const float m[4][4], const float p[3])
-{
-  float t[3];
-  for (int i = 0; i < 3; i++) t[i] = m[i][0] * p[0] + m[i][1] * p[1] + m[i][2] * p[2] + m[i][3];
-  memcpy(r, t, sizeof(t));
-}
-
-void mat4_mul_dir(float r[3], const float m[4][4], const float d[3])
-{
-  float t[3];
-  for (int i = 0; i < 3; i++) t[i] = m[i][0] * d[0] + m[i][1] * d[1] + m[i][2] * d[2];
-  memcpy(r, t, sizeof(t));
-}
-
 /* Gauss-Jordan elimination with partial pivoting, in double.  A matrix is
  * taken as singular when a pivot is below SINGULAR_EPS times the largest
  * element: such objects have (nearly) zero scale on some axis. */
