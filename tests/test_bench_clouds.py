@@ -76,6 +76,15 @@ def test_figure_lines_parse(out):
     assert int(scal.group(1)) > 0 and int(scal.group(2)) >= 1 and int(scal.group(3)) == 6
     lo, mid, hi = (float(scal.group(i)) for i in (5, 4, 6))
     assert 0 < lo <= mid <= hi and float(scal.group(7)) > 0
+    ctl = re.search(r"^machine control: the bare stack over as many points, 1 thread against each "
+                    r"of (\d+) threads doing as much, after each pair: speedup " + NUM +
+                    r" \(quartiles " + NUM + " / " + NUM + r"\); CPU time per unit of work \d+ "
+                    r"threads / 1 thread " + NUM + "$", text, re.M)
+    assert ctl, text
+    assert int(ctl.group(1)) == int(scal.group(2))
+    lo, mid, hi = (float(ctl.group(i)) for i in (3, 2, 4))
+    # each thread does the whole work again: the speedup is near the thread count
+    assert 0 < lo <= mid <= hi <= 1.5 * int(ctl.group(1)) and float(ctl.group(5)) > 0
     assert all(v > 0 for v in figures(
         text, r"^shadows: threads 1: " + NUM + r" lit samples/s, " + NUM +
         r" shadow-march samples/s \(per CPU second: " + NUM + ", " + NUM + r"\) \| threads \d+: " +

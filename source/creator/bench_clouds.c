@@ -16,6 +16,7 @@
  * --images PREFIX: write the last run's images as PREFIX<scene>.png to look at;
  * --profile N: render only the cloud scene N times (to run under perf). */
 #include <math.h>
+#include <pthread.h>
 #include <sched.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -396,6 +397,49 @@ static Bare bare_stack(const TexStack *st, const Material *ma, const TexInput *p
   return b;
 }
 
+/* The machine's own scaling, the control of the thread pairs: the bare stack
+ * over n points on this thread alone, then on `threads` threads at once, each
+ * the same n points.  No tiles, no queue, nothing shared but the read-only
+ * stack: threads x wall(1) / wall(all) is what the extra cores give this
+ * work here, and the CPU time per unit of work, all / 1, how much slower each
+ * core runs while the others do. */
+typedef struct ControlJob {
+  const TexStack *st;
+  const Material *ma;
+  const TexInput *pts;
+  uint64_t n;
+} ControlJob;
+
+static void *control_thread(void *arg)
+{
+  const ControlJob *j = arg;
+  bare_stack(j->st, j->ma, j->pts, j->n);
+  return NULL;
+}
+
+#define CONTROL_THREADS_MAX 64
+
+static void machine_control(const TexStack *st, const Material *ma, const TexInput *pts,
+                            uint64_t n, int threads, double *r_speedup, double *r_cpu)
+{
+  if (threads > CONTROL_THREADS_MAX) threads = CONTROL_THREADS_MAX;
+  const double w0 = now_wall(), c0 = now_cpu();
+  bare_stack(st, ma, pts, n);
+  const double w1 = now_wall() - w0, c1 = now_cpu() - c0;
+  const ControlJob job = {st, ma, pts, n};
+  pthread_t tid[CONTROL_THREADS_MAX];
+  int started = 0;
+  const double w2 = now_wall(), c2 = now_cpu();
+  for (int i = 0; i < threads; i++) {
+    if (pthread_create(&tid[i], NULL, control_thread, (void *)&job) != 0) break;
+    started++;
+  }
+  for (int i = 0; i < started; i++) pthread_join(tid[i], NULL);
+  const double wn = now_wall() - w2, cn = now_cpu() - c2;
+  *r_speedup = started > 0 ? started * w1 / wn : 0.0;
+  *r_cpu = started > 0 ? cn / (started * c1) : 0.0;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
   const double x = *(const double *)a, y = *(const double *)b;
@@ -539,7 +583,7 @@ int main(int argc, char **argv)
 
   enum { N = RUNS_MAX * PAIRS_MAX };
   double ns_wall[N], ns_cpu[N], bare_wall[N], bare_cpu[N], ovh_wall[N], ovh_cpu[N];
-  double vs1[N], vs1c[N], vsn[RUNS_MAX], speedup[N], cpu_more[N];
+  double vs1[N], vs1c[N], vsn[RUNS_MAX], speedup[N], cpu_more[N], ctl_speedup[N], ctl_cpu[N];
   double lit1[RUNS_MAX], litn[RUNS_MAX], sm1[RUNS_MAX], smn[RUNS_MAX];
   double lit1c[RUNS_MAX], sm1c[RUNS_MAX];
   double ta[RUNS_MAX * SURFACE_PAIRS], tb[RUNS_MAX * SURFACE_PAIRS];
@@ -579,6 +623,13 @@ int main(int argc, char **argv)
       else rtn = render(tn), rt1 = render(t1);
       speedup[k] = rt1.wall / rtn.wall;
       cpu_more[k] = rtn.cpu / rt1.cpu; /* above 1: the threads work slower, not wait */
+      if (stack) {
+        machine_control(stack, ma, pts, rt1.st.volume_samples, rtn.st.threads, &ctl_speedup[k],
+                        &ctl_cpu[k]);
+      }
+      else {
+        ctl_speedup[k] = ctl_cpu[k] = 0.0;
+      }
     }
     rs1 = render(s1);
     lit1[r] = (double)rs1.st.lit_samples / rs1.wall;
@@ -642,6 +693,11 @@ int main(int argc, char **argv)
          tw, th, (unsigned long long)rt1.st.volume_samples, rtn.st.threads, tpairs,
          median(speedup, tpairs), quantile(speedup, tpairs, 0.25),
          quantile(speedup, tpairs, 0.75), rtn.st.threads, median(cpu_more, tpairs));
+  printf("machine control: the bare stack over as many points, 1 thread against each of %d "
+         "threads doing as much, after each pair: speedup %.2f (quartiles %.2f / %.2f); CPU time "
+         "per unit of work %d threads / 1 thread %.3f\n",
+         rtn.st.threads, median(ctl_speedup, tpairs), quantile(ctl_speedup, tpairs, 0.25),
+         quantile(ctl_speedup, tpairs, 0.75), rtn.st.threads, median(ctl_cpu, tpairs));
   printf("cloud scene with shadows: the same cube, sun with sharp ray shadows (the cloud shadows "
          "itself), ShadStep %g, %dx%d, %.2f shadow rays and %.1f shadow-march samples per lit sample\n",
          (double)CLOUD_SHAD_STEP, sw, sh,

@@ -83,10 +83,18 @@ typedef struct CloudAccum {
 } CloudAccum;
 
 /* Whether cell (x, y, z) of cloud co's empty grid is provably empty: bounded
- * on the first look-up and kept (any thread may bound it first: the bound
- * depends on the cell alone, so every thread stores the same state).  Only
- * cells some march reaches are ever bounded. */
-int cloud_cell_empty(const CloudObject *co, int x, int y, int z);
+ * on the first look-up (cloud_cell_bound) and kept (any thread may bound it
+ * first: the bound depends on the cell alone, so every thread stores the
+ * same state).  Only cells some march reaches are ever bounded; the look-up
+ * of a known cell is inline. */
+int cloud_cell_bound(const CloudObject *co, int x, int y, int z);
+static inline int cloud_cell_empty(const CloudObject *co, int x, int y, int z)
+{
+  const unsigned char *cell =
+      &co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];
+  const unsigned char known = __atomic_load_n(cell, __ATOMIC_RELAXED);
+  return known == CLOUD_CELL_UNKNOWN ? cloud_cell_bound(co, x, y, z) : known == CLOUD_CELL_EMPTY;
+}
 
 /* Cells of every cloud's empty grid bounded so far (0 for NULL). */
 uint64_t cloud_cells_bounded(const CloudSet *cs);

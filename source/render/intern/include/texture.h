@@ -11,6 +11,8 @@
 #ifndef TEXTURE_H
 #define TEXTURE_H
 
+#include <math.h>
+
 #include "scene.h"
 
 /* ---------------------------------------------------------------- noise */
@@ -28,6 +30,15 @@ float tex_noise_generic(float size, float x, float y, float z, int hard, int bas
 /* Turbulence: sum_{i=0..depth} n(2^i p) / 2^i times 2^depth / (2^(depth+1) - 1)
  * (BI_FACTS "Textures"), with p = coordinates / size. */
 float tex_turbulence(float size, float x, float y, float z, int depth, int hard, int basis);
+/* Turbulence's normalisation 2^d / (2^(d+1) - 1): the octaves' amplitudes
+ * sum to 2 - 2^-d, so the sum is brought back under 1.  Powers of two are
+ * exact in float, so the shift gives ldexpf's bits without its library call
+ * (24 instructions a sample in the march's batches); ldexpf outside 0..30. */
+static inline float tex_turbulence_norm(int depth)
+{
+  if (depth >= 0 && depth <= 30) return (float)(1u << depth) / ((float)(1u << (depth + 1)) - 1.0f);
+  return ldexpf(1.0f, depth) / (ldexpf(1.0f, depth + 1) - 1.0f);
+}
 /* Voronoi at p: the four nearest feature-point distances in r_da (ascending)
  * and those points in r_pa (xyz each).  metric VOR_*, mexp the Minkowski exponent. */
 void tex_voronoi(float x, float y, float z, int metric, float mexp, float r_da[4],

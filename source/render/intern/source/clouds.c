@@ -126,11 +126,9 @@ static int empty_grid_build(RE_Render *re, CloudObject *co)
  * affine map takes boxes to parallelepipeds whose hull those corners span),
  * rounded outward to float, as medium_eval rounds the coordinates it
  * evaluates. */
-int cloud_cell_empty(const CloudObject *co, int x, int y, int z)
+int cloud_cell_bound(const CloudObject *co, int x, int y, int z)
 {
   unsigned char *cell = &co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];
-  const unsigned char known = __atomic_load_n(cell, __ATOMIC_RELAXED);
-  if (known != CLOUD_CELL_UNKNOWN) return known == CLOUD_CELL_EMPTY;
   const int ijk[3] = {x, y, z};
   double lo[3], hi[3];
   float glo[3], ghi[3], olo[3], ohi[3];

@@ -608,8 +608,7 @@ float tex_turbulence(float size, float x, float y, float z, int depth, int hard,
     if (hard) t = fabsf(2.0f * t - 1.0f);
     sum += t * amp;
   }
-  /* 2^d / (2^(d+1) - 1) without integer overflow for Blender's depths up to 30 */
-  return sum * (ldexpf(1.0f, depth) / (ldexpf(1.0f, depth + 1) - 1.0f));
+  return sum * tex_turbulence_norm(depth);
 }
 
 /* ------------------------------------------------------------- Musgrave */

@@ -349,7 +349,7 @@ static inline __attribute__((always_inline)) void turbulence_avx2_basis(
     int basis, const Tex *tex, const float *px, const float *py, const float *pz, float *r, int n)
 {
   const int depth = tex->noise_depth, hard = tex->noise_hard;
-  const float norm = ldexpf(1.0f, depth) / (ldexpf(1.0f, depth + 1) - 1.0f);
+  const float norm = tex_turbulence_norm(depth);
   for (int i = 0; i < n; i += LANES) {
     vf x = vload(px + i), y = vload(py + i), z = vload(pz + i);
     prepare8(tex, &x, &y, &z);
