@@ -544,25 +544,23 @@ def test_no_empty_space_claimed_for_a_homogeneous_cloud():
     assert st["empty_cells_bounded"] == 0  # no texture: no grid
 
 
-def test_only_the_cells_a_march_reaches_are_bounded():
-    """The empty grid's cells are bounded when a march first looks them up
-    (cloud_cell_empty): a view of part of the cloud bounds part of the grid,
-    a view away from it none, and the pixels are those of skipping off."""
+def test_a_grid_without_an_empty_cell_is_looked_up_nowhere():
+    """The empty grid is bounded in full before the render; kept where some
+    cell is empty (every sample looked up in it), dropped where none is: a
+    noise texture reaches 0 nowhere over a whole cell, so no sample pays for
+    a look-up, and no pixel changes."""
     cells = 16 ** 3
-    whole = relib.render(smoke_control_scene())
-    assert 0 < whole.stats["empty_cells_bounded"] <= cells
-    # an orthographic view of one corner of the cube (a quarter of its side),
-    # the sun straight above: marches cross only the columns under that corner
-    corner = relib.variant(smoke_control_scene(), camera={
-        "matrix": relib.translate(1.5, 1.5, 6), "type": "ORTHO", "ortho_scale": 1.0,
-        "clip_end": 1000})
-    part = relib.render(corner)
-    assert 0 < part.stats["empty_cells_bounded"] <= cells // 8
-    off = relib.render(relib.variant(corner, settings={"use_empty_skip": False}))
-    assert off.stats["empty_cells_bounded"] == 0
-    for name in part.passes:
-        assert np.array_equal(part.passes[name], off.passes[name]), name
-    away = relib.variant(smoke_control_scene(), camera={
-        "matrix": relib.translate(10, 10, 6), "type": "ORTHO", "ortho_scale": 1.0,
-        "clip_end": 1000})
-    assert relib.render(away).stats["empty_cells_bounded"] == 0
+    shaped = relib.render(smoke_control_scene())
+    assert shaped.stats["empty_cells_bounded"] == cells
+    assert shaped.stats["empty_grid_lookups"] == shaped.stats["volume_samples"] + \
+        shaped.stats["shadow_march_samples"]
+    assert shaped.stats["samples_proven_empty"] > 0
+    noise = textured(cloud_scene(sun=1.0), {"name": "N", "type": "CLOUDS", "noise_scale": 0.4})
+    on = relib.render(noise)
+    assert on.stats["empty_cells_bounded"] == cells
+    assert on.stats["empty_grid_lookups"] == 0 and on.stats["samples_proven_empty"] == 0
+    assert on.stats["volume_samples"] > 0
+    off = relib.render(relib.variant(noise, settings={"use_empty_skip": False}))
+    assert off.stats["empty_cells_bounded"] == 0 and off.stats["empty_grid_lookups"] == 0
+    for name in on.passes:
+        assert np.array_equal(on.passes[name], off.passes[name]), name

@@ -38,7 +38,9 @@
  * read in order, so fetching them costs next to nothing against a 400 ns stack. */
 #define BARE_POINTS (1 << 16)
 /* The machine's load changes within seconds: each figure compared is measured
- * in short pairs (about 0.2 s each side) back to back, in alternating order,
+ * in short pairs (25-100 ms each side: the overhead pairs' scene is 64 x 48,
+ * 250 k samples; at 32 x 24, 6 ms a side, their quartiles spread from 20 % to
+ * 43 %) back to back, in alternating order,
  * this many pairs per run (triples a, b, c for the surface scenes, each first
  * in turn), and the median of the pairs' ratios is printed. */
 #define OVERHEAD_PAIRS 24
@@ -520,7 +522,7 @@ int main(int argc, char **argv)
   /* image sizes: 0.2 to 1 s per render on one thread of the development machine */
   const int cw = quick ? 32 : 80, ch = quick ? 24 : 60; /* cloud, no shadows */
   /* the overhead pairs: the same view, smaller, so a pair lasts ~30 ms */
-  const int ow_px = quick ? 16 : 32, oh_px = quick ? 12 : 24;
+  const int ow_px = quick ? 16 : 64, oh_px = quick ? 12 : 48;
   const int sw = quick ? 16 : 64, sh = quick ? 12 : 48;   /* cloud with shadows */
   const int tw = quick ? 32 : 160, th = quick ? 24 : 120; /* thread scaling */
   const int pw = quick ? 64 : 480, ph = quick ? 48 : 360; /* surfaces */

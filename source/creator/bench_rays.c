@@ -3,7 +3,9 @@
  *   biclouds_bench_rays [MILLION_TRIANGLES] [RAYS]
  * Prints primary rays per second (nearest opaque hit) and face-list rays per
  * second (every crossing collected, all faces transparent), on 1 thread and
- * on all threads, measured side by side in one run. */
+ * on all threads, measured side by side in one run; then face lists of
+ * coherent camera rays (a regular grid of sqrt(RAYS)^2) one by one against
+ * packets of 16, in alternating pairs. */
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -86,6 +88,82 @@ static void *run(void *arg)
   return NULL;
 }
 
+/* Camera rays on a regular grid over the same window, as a render's pixels
+ * (side x side of them, row by row in blocks of 4 x 4), every face
+ * transparent: face lists one by one, or in packets of 16 (raytrace.h). */
+enum { GRID_BLOCK = 4 };
+
+static void grid_ray(int side, int px, int py, float r_d[3])
+{
+  const float x = (px + 0.5f) / side * 2.6f - 1.3f, z = (py + 0.5f) / side * 2.6f - 1.3f;
+  float d[3] = {x, 6.0f, z - 0.3f};
+  const float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  r_d[0] = d[0] / l, r_d[1] = d[1] / l, r_d[2] = d[2] / l;
+}
+
+typedef struct GridJob {
+  const RayTracer *rt;
+  int side, row0, row1, packets;
+  long hits, rays;
+} GridJob;
+
+static void *run_grid(void *arg)
+{
+  GridJob *j = arg;
+  static const float o[3] = {0.0f, -6.0f, 0.3f};
+  RayHit hits[RAY_MAX_HITS];
+  RayPacket *p = malloc(sizeof(RayPacket));
+  if (!p) return NULL;
+  for (int y0 = j->row0; y0 < j->row1; y0 += GRID_BLOCK) {
+    for (int x0 = 0; x0 < j->side; x0 += GRID_BLOCK) {
+      p->n = 0;
+      for (int y = y0; y < y0 + GRID_BLOCK && y < j->row1; y++) {
+        for (int x = x0; x < x0 + GRID_BLOCK && x < j->side; x++) {
+          const int i = p->n++;
+          memcpy(p->orig[i], o, sizeof(o));
+          grid_ray(j->side, x, y, p->dir[i]);
+          p->tmin[i] = 0.0f;
+          p->tmax[i] = 1e30f;
+        }
+      }
+      if (j->packets) ray_packet_trace(j->rt, p, all_transparent, NULL);
+      for (int i = 0; i < p->n; i++) {
+        j->hits += j->packets ? ray_packet_facelist(j->rt, p, i, all_transparent, NULL, hits, NULL)
+                              : ray_facelist(j->rt, p->orig[i], p->dir[i], p->tmin[i], p->tmax[i],
+                                             all_transparent, NULL, hits, NULL);
+      }
+      j->rays += p->n;
+    }
+  }
+  free(p);
+  return NULL;
+}
+
+/* Rays per second over the grid with `threads` threads (rows split in bands). */
+static double measure_grid(const RayTracer *rt, int threads, int side, int packets, double *r_hits)
+{
+  pthread_t tid[64];
+  GridJob jobs[64];
+  const int band = (side / threads + GRID_BLOCK - 1) / GRID_BLOCK * GRID_BLOCK;
+  const double t0 = now();
+  int started = 0;
+  for (int i = 0; i < threads && i * band < side; i++) {
+    const int r1 = (i + 1) * band < side ? (i + 1) * band : side;
+    jobs[i] = (GridJob){rt, side, i * band, r1, packets, 0, 0};
+    pthread_create(&tid[i], NULL, run_grid, &jobs[i]);
+    started++;
+  }
+  long hits = 0, rays = 0;
+  for (int i = 0; i < started; i++) {
+    pthread_join(tid[i], NULL);
+    hits += jobs[i].hits;
+    rays += jobs[i].rays;
+  }
+  const double dt = now() - t0;
+  *r_hits = rays ? (double)hits / rays : 0.0;
+  return rays / dt;
+}
+
 static double measure(const RayTracer *rt, int threads, int rays, int listmode, double *r_hits)
 {
   pthread_t tid[64];
@@ -149,6 +227,32 @@ int main(int argc, char **argv)
     printf("threads %d: primary %.3f Mrays/s (%.2f hits/ray) | face-list %.3f Mrays/s "
            "(%.2f crossings/ray) | face-list / primary %.2f\n",
            nthreads[k], p * 1e-6, h, f * 1e-6, hl, f / p);
+  }
+  /* coherent camera rays: one by one against packets, in alternating pairs */
+  const int side = (int)sqrt((double)rays);
+  enum { GRID_PAIRS = 5 };
+  for (int k = 0; k < 2; k++) {
+    double ratio[GRID_PAIRS], single = 0.0, packed = 0.0, hs = 0.0, hp = 0.0;
+    for (int i = 0; i < GRID_PAIRS; i++) {
+      double a, b;
+      if (i % 2) a = measure_grid(rt, nthreads[k], side, 0, &hs), b = measure_grid(rt, nthreads[k], side, 1, &hp);
+      else b = measure_grid(rt, nthreads[k], side, 1, &hp), a = measure_grid(rt, nthreads[k], side, 0, &hs);
+      ratio[i] = b / a;
+      single += a / GRID_PAIRS;
+      packed += b / GRID_PAIRS;
+    }
+    /* the median of the pairs' ratios (insertion sort of five) */
+    for (int i = 1; i < GRID_PAIRS; i++) {
+      for (int j = i; j > 0 && ratio[j] < ratio[j - 1]; j--) {
+        const double t = ratio[j];
+        ratio[j] = ratio[j - 1], ratio[j - 1] = t;
+      }
+    }
+    printf("threads %d: camera grid %dx%d, face-list one by one %.3f Mrays/s (%.2f crossings/ray) "
+           "| in packets of %d %.3f Mrays/s (%.2f crossings/ray) | packets / one by one %.2f "
+           "(median of %d pairs)\n",
+           nthreads[k], side, side, single * 1e-6, hs, RAY_PACKET, packed * 1e-6, hp,
+           ratio[GRID_PAIRS / 2], GRID_PAIRS);
   }
   ray_free(rt);
   RE_scene_free(s);

@@ -211,8 +211,9 @@ int main(int argc, char **argv)
          (unsigned long long)s.texture_evals, (unsigned long long)s.shadow_march_samples,
          (unsigned long long)s.halo_shades);
   if (s.empty_cells_bounded > 0) {
-    printf("Empty space: cells bounded %llu | samples proven empty %llu\n",
-           (unsigned long long)s.empty_cells_bounded, (unsigned long long)s.samples_proven_empty);
+    printf("Empty space: cells bounded %llu | samples looked up %llu | proven empty %llu\n",
+           (unsigned long long)s.empty_cells_bounded, (unsigned long long)s.empty_grid_lookups,
+           (unsigned long long)s.samples_proven_empty);
   }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
     printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",

@@ -57,7 +57,8 @@ class Stats(Structure):
                     "texture_evals", "shadow_rays", "shadow_march_samples", "halo_shades",
                     "light_cache_nodes", "light_cache_bytes", "light_cache_lookups",
                     "light_cache_reused", "samples_proven_empty", "light_cache_steps",
-                    "camera_packets", "packet_lanes_alone", "empty_cells_bounded")]
+                    "camera_packets", "packet_lanes_alone", "empty_cells_bounded",
+                    "empty_grid_lookups")]
 
     def as_dict(self):
         return {name: getattr(self, name) for name, _ in self._fields_}

@@ -38,22 +38,19 @@ typedef struct CloudObject {
   float texloc[3], texsize[3]; /* Orco texture space of its mesh */
   double orco[3][4];           /* world -> Orco: (imat p - texloc) / texsize, in one affine map */
   /* provably empty space (issue 8): a coarse grid over the bounds whose cells
-   * say whether the texture stack's Alpha is 0 everywhere in them
-   * (tex_stack_alpha_bounds), bounded the first time a march looks a cell up
-   * (cloud_cell_empty); NULL when the cloud has no texture or skipping is off */
-  unsigned char *empty; /* CLOUD_CELL_* */
+   * are 1 where the texture stack's Alpha is 0 everywhere (tex_stack_alpha_bounds);
+   * NULL when the cloud has no texture, no empty cell or skipping is off */
+  unsigned char *empty;
+  uint64_t cells_bounded; /* cells whose bound was computed (the grid, kept or not) */
   const MaterialRen *empty_mr; /* the material the grid is bounded for */
   double empty_org[3], empty_size[3], empty_inv[3]; /* cell of world p: floor((p - org) * inv) */
 } CloudObject;
 
-/* Cells of the empty-space grid along each axis of a cloud's bounds: a bound
- * costs ~1 us (three slots), so 16^3 would cost 4 ms if all were bounded;
- * resolves the Blend spheres that shape smoke (thesis appendix 3) to 1/16 of
+/* Cells of the empty-space grid along each axis of a cloud's bounds: 16^3
+ * bounds cost ~4 ms per cloud (~1 us each, three slots; on all threads) and
+ * resolve the Blend spheres that shape smoke (thesis appendix 3) to 1/16 of
  * the cloud. */
 #define CLOUD_EMPTY_CELLS 16
-
-/* States of an empty-grid cell: not bounded yet, bounded above 0, empty. */
-enum { CLOUD_CELL_UNKNOWN = 0, CLOUD_CELL_FULL = 1, CLOUD_CELL_EMPTY = 2 };
 
 typedef struct CloudSet {
   CloudObject *objects;
@@ -82,21 +79,14 @@ typedef struct CloudAccum {
   float cloud[4];
 } CloudAccum;
 
-/* Whether cell (x, y, z) of cloud co's empty grid is provably empty: bounded
- * on the first look-up (cloud_cell_bound) and kept (any thread may bound it
- * first: the bound depends on the cell alone, so every thread stores the
- * same state).  Only cells some march reaches are ever bounded; the look-up
- * of a known cell is inline. */
-int cloud_cell_bound(const CloudObject *co, int x, int y, int z);
+/* Whether cell (x, y, z) of cloud co's empty grid is provably empty (the grid
+ * is bounded in full by cloud_prepare). */
 static inline int cloud_cell_empty(const CloudObject *co, int x, int y, int z)
 {
-  const unsigned char *cell =
-      &co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];
-  const unsigned char known = __atomic_load_n(cell, __ATOMIC_RELAXED);
-  return known == CLOUD_CELL_UNKNOWN ? cloud_cell_bound(co, x, y, z) : known == CLOUD_CELL_EMPTY;
+  return co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];
 }
 
-/* Cells of every cloud's empty grid bounded so far (0 for NULL). */
+/* Cells of every cloud's empty grid bounded (0 for NULL). */
 uint64_t cloud_cells_bounded(const CloudSet *cs);
 
 /* Collect the cloud objects of the render (objects with a face using a Cloud

@@ -40,6 +40,14 @@ void ray_free(RayTracer *rt);
 int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
                  float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow);
 
+/* ray_facelist for camera rays: each hit's t, u, v computed again from the
+ * ray and its triangle alone, in double, so a face list is the same bits
+ * whether the ray was traced alone or in a packet (ray_packet_facelist), and
+ * so in whatever tiles.  Shadow rays, traced alone, keep Embree's. */
+int ray_facelist_camera(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                        float tmax, RayOpaqueFn opaque, void *user, RayHit *hits,
+                        int *r_overflow);
+
 /* Rays traced as one packet (Embree's widest), and the raw reports a lane
  * holds before it is traced again alone: camera rays cross a few faces, so
  * 32 is rarely reached and keeps a packet at 17 KB. */
@@ -61,8 +69,8 @@ typedef struct RayPacket {
 void ray_packet_trace(const RayTracer *rt, RayPacket *p, RayOpaqueFn opaque, void *user);
 
 /* The face list of lane `lane` of a traced packet, with the same opaque and
- * user: what ray_facelist returns for that ray (a lane whose reports did not
- * fit is traced again by ray_facelist).  Call once per lane. */
+ * user: what ray_facelist_camera returns for that ray (a lane whose reports
+ * did not fit is traced again by it).  Call once per lane. */
 int ray_packet_facelist(const RayTracer *rt, RayPacket *p, int lane, RayOpaqueFn opaque,
                         void *user, RayHit *hits, int *r_overflow);
 

@@ -94,7 +94,7 @@ static inline void medium_point_from(const TexChannels *ch, float dens, MediumPo
 typedef struct MediumRay {
   const TexStack *stack; /* NULL: the homogeneous medium `flat` everywhere */
   const unsigned char *empty; /* the cloud's empty grid for this material, or NULL */
-  const CloudObject *co;      /* whose cells cloud_cell_empty bounds */
+  const CloudObject *co;      /* whose grid cloud_cell_empty reads */
   int glob;                   /* the stack reads Global (or Object) coordinates */
   float dens;                 /* Density or ShadDensity */
   double o[3], d[3];          /* world position */
@@ -254,6 +254,7 @@ static void medium_along(ShadeInput *shi, MediumRay *r, const double *t, int n,
     at[m++] = c;
   }
   shi->stats.samples_proven_empty += empty;
+  shi->stats.empty_grid_lookups += (uint64_t)n;
   if (m > 0) medium_eval(shi, r, t, at, m, in, out);
 }
 

@@ -6,9 +6,11 @@
  * faces.  The march itself is cloud_march.c. */
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "clouds.h"
 
@@ -102,33 +104,12 @@ static float float_up(double v)
   return (double)f < v ? nextafterf(f, INFINITY) : f;
 }
 
-/* The empty-space grid of cloud co, every cell unknown (cloud_cell_empty
- * bounds them).  Returns 0 when out of memory (no grid is not an error: a
- * cloud without texture has none). */
-static int empty_grid_build(RE_Render *re, CloudObject *co)
+/* Whether cell (x, y, z) of cloud co's grid is provably empty.  The cell's
+ * Orco box is the hull of its eight corners mapped in double (the affine map
+ * takes boxes to parallelepipeds whose hull those corners span), rounded
+ * outward to float, as medium_eval rounds the coordinates it evaluates. */
+static int cell_bound_empty(const CloudObject *co, int x, int y, int z)
 {
-  const MaterialRen *mr = object_cloud_material(re, co->object);
-  if (mr->stack == NULL) return 1;
-  const int n = CLOUD_EMPTY_CELLS;
-  co->empty = calloc((size_t)n * n * n, 1); /* CLOUD_CELL_UNKNOWN */
-  if (!co->empty) return 0;
-  co->empty_mr = mr;
-  for (int k = 0; k < 3; k++) {
-    co->empty_org[k] = co->bmin[k];
-    co->empty_size[k] = ((double)co->bmax[k] - co->bmin[k]) / n;
-    if (!(co->empty_size[k] > 0.0)) co->empty_size[k] = 1.0; /* a flat cloud: one layer */
-    co->empty_inv[k] = 1.0 / co->empty_size[k];
-  }
-  return 1;
-}
-
-/* The cell's Orco box is the hull of its eight corners mapped in double (the
- * affine map takes boxes to parallelepipeds whose hull those corners span),
- * rounded outward to float, as medium_eval rounds the coordinates it
- * evaluates. */
-int cloud_cell_bound(const CloudObject *co, int x, int y, int z)
-{
-  unsigned char *cell = &co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];
   const int ijk[3] = {x, y, z};
   double lo[3], hi[3];
   float glo[3], ghi[3], olo[3], ohi[3];
@@ -156,20 +137,96 @@ int cloud_cell_bound(const CloudObject *co, int x, int y, int z)
   const MaterialRen *mr = co->empty_mr;
   float alo, ahi;
   tex_stack_alpha_bounds(mr->stack, olo, ohi, glo, ghi, mr->ma->alpha, &alo, &ahi);
-  const int empty = ahi == 0.0f;
-  __atomic_store_n(cell, (unsigned char)(empty ? CLOUD_CELL_EMPTY : CLOUD_CELL_FULL),
-                   __ATOMIC_RELAXED);
-  return empty;
+  return ahi == 0.0f;
+}
+
+/* One thread's share of the grid: the z layers first, first + step, ... */
+typedef struct GridJob {
+  CloudObject *co;
+  int first, step;
+  int any; /* an empty cell */
+} GridJob;
+
+static void *grid_layers(void *arg)
+{
+  GridJob *j = arg;
+  const int n = CLOUD_EMPTY_CELLS;
+  for (int z = j->first; z < n; z += j->step) {
+    for (int y = 0; y < n; y++) {
+      for (int x = 0; x < n; x++) {
+        const int e = cell_bound_empty(j->co, x, y, z);
+        j->co->empty[((size_t)z * n + y) * n + x] = (unsigned char)e;
+        j->any |= e;
+      }
+    }
+  }
+  return NULL;
+}
+
+/* Threads that bound a grid's layers: a 16^3 grid is 4 ms of bounds (~1 us
+ * each), half that on two cores; more would idle on 16 layers. */
+#define GRID_THREADS_MAX 16
+
+/* The empty-space grid of cloud co, every cell bounded, on the render's
+ * threads.  A grid without an empty cell is dropped, so the march looks
+ * nothing up (demo_clouds, demo_dust: their noise textures reach 0 nowhere
+ * over a whole cell).  Returns 0 when out of memory (no grid is not an
+ * error: a cloud without texture has none). */
+static int empty_grid_build(RE_Render *re, CloudObject *co)
+{
+  const MaterialRen *mr = object_cloud_material(re, co->object);
+  if (mr->stack == NULL) return 1;
+  const int n = CLOUD_EMPTY_CELLS;
+  co->empty = malloc((size_t)n * n * n);
+  if (!co->empty) return 0;
+  co->empty_mr = mr;
+  for (int k = 0; k < 3; k++) {
+    co->empty_org[k] = co->bmin[k];
+    co->empty_size[k] = ((double)co->bmax[k] - co->bmin[k]) / n;
+    if (!(co->empty_size[k] > 0.0)) co->empty_size[k] = 1.0; /* a flat cloud: one layer */
+    co->empty_inv[k] = 1.0 / co->empty_size[k];
+  }
+  long threads = re->rs->threads > 0 ? re->rs->threads : sysconf(_SC_NPROCESSORS_ONLN);
+  if (threads < 1) threads = 1;
+  if (threads > GRID_THREADS_MAX) threads = GRID_THREADS_MAX;
+  GridJob jobs[GRID_THREADS_MAX];
+  pthread_t tid[GRID_THREADS_MAX];
+  int helpers = 0; /* threads 1..helpers started; this one is thread 0 */
+  while (helpers + 1 < threads) {
+    const int t = helpers + 1;
+    jobs[t] = (GridJob){co, t, (int)threads, 0};
+    if (pthread_create(&tid[t], NULL, grid_layers, &jobs[t]) != 0) break;
+    helpers = t;
+  }
+  const int all = helpers + 1 == threads;
+  int any = 0;
+  if (all) {
+    jobs[0] = (GridJob){co, 0, (int)threads, 0};
+    grid_layers(&jobs[0]);
+    any = jobs[0].any;
+  }
+  for (int t = 1; t <= helpers; t++) {
+    pthread_join(tid[t], NULL);
+    any |= jobs[t].any;
+  }
+  if (!all) {
+    /* a thread did not start: the whole grid on this one, after the others */
+    jobs[0] = (GridJob){co, 0, 1, 0};
+    grid_layers(&jobs[0]);
+    any = jobs[0].any;
+  }
+  co->cells_bounded = (uint64_t)n * n * n;
+  if (!any) {
+    free(co->empty);
+    co->empty = NULL;
+  }
+  return 1;
 }
 
 uint64_t cloud_cells_bounded(const CloudSet *cs)
 {
   uint64_t n = 0;
-  for (int c = 0; cs && c < cs->totcloud; c++) {
-    const unsigned char *e = cs->objects[c].empty;
-    const size_t cells = (size_t)CLOUD_EMPTY_CELLS * CLOUD_EMPTY_CELLS * CLOUD_EMPTY_CELLS;
-    for (size_t i = 0; e && i < cells; i++) n += __atomic_load_n(&e[i], __ATOMIC_RELAXED) != 0;
-  }
+  for (int c = 0; cs && c < cs->totcloud; c++) n += cs->objects[c].cells_bounded;
   return n;
 }
 

@@ -172,8 +172,8 @@ static int share_vertex(const RayObject *ro, int f1, int f2)
 /* The Embree query: every report in (tmin, tend], sorted; returns the count.
  * `opaque` NULL accepts (stops at) nothing when `all` is set. */
 static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float dir[3],
-                            float tmin, float tmax, RayOpaqueFn opaque, void *user, RayHit *raw,
-                            int *r_overflow)
+                            float tmin, float tmax, RayOpaqueFn opaque, void *user, int refine,
+                            RayHit *raw, int *r_overflow)
 {
   FilterContext ctx;
   rtcInitIntersectContext(&ctx.base);
@@ -211,7 +211,7 @@ static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float
   for (int i = 0; i < tothit; i++) {
     if (raw[i].t <= tend) raw[n++] = raw[i];
   }
-  ray_refine_hits(rt, rel, dir, raw, n);
+  if (refine) ray_refine_hits(rt, rel, dir, raw, n);
   ray_sort_hits(raw, n);
   *r_overflow = overflow;
   return n;
@@ -219,11 +219,12 @@ static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float
 
 /* The same from a world-space origin. */
 static int facelist_raw(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
-                        float tmax, RayOpaqueFn opaque, void *user, RayHit *raw, int *r_overflow)
+                        float tmax, RayOpaqueFn opaque, void *user, int refine, RayHit *raw,
+                        int *r_overflow)
 {
   const float rel[3] = {orig[0] - rt->origin[0], orig[1] - rt->origin[1],
                         orig[2] - rt->origin[2]};
-  return facelist_raw_rel(rt, rel, dir, tmin, tmax, opaque, user, raw, r_overflow);
+  return facelist_raw_rel(rt, rel, dir, tmin, tmax, opaque, user, refine, raw, r_overflow);
 }
 
 static int pass_all(const RayHit *h, void *user) { return 0; }
@@ -241,7 +242,7 @@ static int inside_object(const RayTracer *rt, const float rel[3], int object)
   static const float generic[3] = {0.52186f, 0.31750f, 0.79174f};
   RayHit raw[RAY_RAW_HITS];
   int ovf;
-  const int n = facelist_raw_rel(rt, rel, generic, 0.0f, 1e30f, pass_all, NULL, raw, &ovf);
+  const int n = facelist_raw_rel(rt, rel, generic, 0.0f, 1e30f, pass_all, NULL, 0, raw, &ovf);
   int net = 0;
   for (int i = 0; i < n; i++) {
     if (raw[i].object == object) net += raw[i].entering ? -1 : 1;
@@ -345,13 +346,27 @@ int ray_merge_hits(const RayTracer *rt, const float orig[3], const float dir[3],
   return m;
 }
 
-int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
-                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow)
+static int facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                    float tmax, RayOpaqueFn opaque, void *user, int refine, RayHit *hits,
+                    int *r_overflow)
 {
   RayHit raw[RAY_RAW_HITS];
   int overflow;
-  const int n = facelist_raw(rt, orig, dir, tmin, tmax, opaque, user, raw, &overflow);
+  const int n = facelist_raw(rt, orig, dir, tmin, tmax, opaque, user, refine, raw, &overflow);
   return ray_merge_hits(rt, orig, dir, raw, n, overflow, opaque, user, hits, r_overflow);
+}
+
+int ray_facelist(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                 float tmax, RayOpaqueFn opaque, void *user, RayHit *hits, int *r_overflow)
+{
+  return facelist(rt, orig, dir, tmin, tmax, opaque, user, 0, hits, r_overflow);
+}
+
+int ray_facelist_camera(const RayTracer *rt, const float orig[3], const float dir[3], float tmin,
+                        float tmax, RayOpaqueFn opaque, void *user, RayHit *hits,
+                        int *r_overflow)
+{
+  return facelist(rt, orig, dir, tmin, tmax, opaque, user, 1, hits, r_overflow);
 }
 
 void ray_hit_geometry(const RayTracer *rt, const RayHit *hit, float r_co[3], float r_ng[3],

@@ -63,8 +63,8 @@ int ray_packet_facelist(const RayTracer *rt, RayPacket *p, int lane, RayOpaqueFn
 {
   if (p->spill[lane]) {
     /* more reports than a lane holds: the single ray, with its own room */
-    return ray_facelist(rt, p->orig[lane], p->dir[lane], p->tmin[lane], p->tmax[lane], opaque,
-                        user, hits, r_overflow);
+    return ray_facelist_camera(rt, p->orig[lane], p->dir[lane], p->tmin[lane], p->tmax[lane],
+                               opaque, user, hits, r_overflow);
   }
   RayHit *raw = p->raw[lane];
   const float tend = p->tend[lane]; /* nearest accepted (opaque) hit, or tmax */

@@ -524,6 +524,7 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->halo_shades += b->halo_shades;
   a->light_cache_lookups += b->light_cache_lookups;
   a->samples_proven_empty += b->samples_proven_empty;
+  a->empty_grid_lookups += b->empty_grid_lookups;
 }
 
 /* Report newly finished tiles to the caller (on the caller's thread). */

@@ -138,7 +138,7 @@ void sample_shade(ShadeInput *shi, float fx, float fy, float r_out[SAMPLE_FLOATS
   float tmin, tmax;
   camera_ray(&re->cam, fx, fy, shi->orig, shi->view, &tmin, &tmax);
   RayHit hits[RAY_MAX_HITS];
-  const int n = ray_facelist(re->tracer, shi->orig, shi->view, tmin, tmax, camera_opaque,
+  const int n = ray_facelist_camera(re->tracer, shi->orig, shi->view, tmin, tmax, camera_opaque,
                              (void *)re, hits, NULL);
   shade_facelist(shi, tmin, tmax, hits, n, r_out);
 }
