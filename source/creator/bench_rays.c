@@ -235,8 +235,14 @@ int main(int argc, char **argv)
     double ratio[GRID_PAIRS], single = 0.0, packed = 0.0, hs = 0.0, hp = 0.0;
     for (int i = 0; i < GRID_PAIRS; i++) {
       double a, b;
-      if (i % 2) a = measure_grid(rt, nthreads[k], side, 0, &hs), b = measure_grid(rt, nthreads[k], side, 1, &hp);
-      else b = measure_grid(rt, nthreads[k], side, 1, &hp), a = measure_grid(rt, nthreads[k], side, 0, &hs);
+      if (i % 2) {
+        a = measure_grid(rt, nthreads[k], side, 0, &hs);
+        b = measure_grid(rt, nthreads[k], side, 1, &hp);
+      }
+      else {
+        b = measure_grid(rt, nthreads[k], side, 1, &hp);
+        a = measure_grid(rt, nthreads[k], side, 0, &hs);
+      }
       ratio[i] = b / a;
       single += a / GRID_PAIRS;
       packed += b / GRID_PAIRS;

@@ -387,7 +387,9 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, fl
       }
       const int n = b->n;
       sample_shade_batch(shi, b);
-      for (int i = 0; i < n; i++) store_pixel(re, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
+      for (int i = 0; i < n; i++) {
+        store_pixel(re, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
+      }
     }
   }
 }

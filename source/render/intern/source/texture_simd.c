@@ -656,7 +656,9 @@ static int slot_direct(const TexSlot *s)
 {
   const Tex *t = &s->tex;
   if (!s->alpha_only || t->use_ramp) return 0;
-  if (t->type == TEX_CLOUDS) return t->cloud_type == TEX_CLOUD_GREY && basis_vectorised(t->noise_basis);
+  if (t->type == TEX_CLOUDS) {
+    return t->cloud_type == TEX_CLOUD_GREY && basis_vectorised(t->noise_basis);
+  }
   return t->type == TEX_BLEND && t->progression != TEX_BLEND_RAD;
 }
 
@@ -683,7 +685,8 @@ static void slot_direct_eval(const TexSlot *s, float tv[3][CHUNK], const float *
     for (int j = 0; j < m; j++) {
       const int i = live[j];
       const float t = neg ? 1.0f - tin[j] : tin[j];
-      ch[i].alpha = tex_clamp01(tex_blend_value(MTEX_BLEND_MUL, dvar, ch[i].alpha, t, fac * stencil[i]));
+      ch[i].alpha =
+          tex_clamp01(tex_blend_value(MTEX_BLEND_MUL, dvar, ch[i].alpha, t, fac * stencil[i]));
     }
     return;
   }
