@@ -564,3 +564,17 @@ def test_a_grid_without_an_empty_cell_is_looked_up_nowhere():
     assert off.stats["empty_cells_bounded"] == 0 and off.stats["empty_grid_lookups"] == 0
     for name in on.passes:
         assert np.array_equal(on.passes[name], off.passes[name]), name
+
+
+def test_a_grid_whose_empty_cells_lie_outside_the_mesh_is_dropped():
+    """demo_smoke's column: its Blend sphere is 0 only in the bounding box's
+    corners, outside the cylinder, where no sample is ever taken; the grid is
+    dropped (no look-ups), while demo_smoke_control-like Blend spheres inside
+    a box keep theirs (the test above)."""
+    from test_packets import demo_smoke_noshadow
+    scene = demo_smoke_noshadow()
+    scene["settings"]["percentage"] = 25
+    st = relib.render(scene).stats
+    assert st["empty_cells_bounded"] == 16 ** 3
+    assert st["empty_grid_lookups"] == 0 and st["volume_samples"] > 0
+    assert st["samples_proven_empty"] == 0

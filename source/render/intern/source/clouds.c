@@ -163,14 +163,51 @@ static void *grid_layers(void *arg)
   return NULL;
 }
 
+static int all_transparent(const RayHit *h, void *user) { return 0; }
+
+/* Whether some empty cell of co's grid has its centre inside co's mesh, so
+ * that a march can sample it.  Empty cells outside the mesh (a cylinder's
+ * bounding-box corners, where its Blend sphere is 0) skip nothing, and a grid
+ * of only those would cost every sample a look-up for nothing (demo_smoke
+ * without shadows: 11 % of its frame).  The centres are classified by parity
+ * along one ray per row of cells, 256 rays for the 16^3 grid. */
+static int empty_cell_inside(const RE_Render *re, const CloudObject *co)
+{
+  const int n = CLOUD_EMPTY_CELLS;
+  const double x0 = co->empty_org[0] - co->empty_size[0]; /* a cell before the grid */
+  const float dir[3] = {1.0f, 0.0f, 0.0f};
+  RayHit hits[RAY_MAX_HITS];
+  for (int z = 0; z < n; z++) {
+    for (int y = 0; y < n; y++) {
+      int row_empty = 0;
+      for (int x = 0; x < n && !row_empty; x++)
+        row_empty = co->empty[((size_t)z * n + y) * n + x];
+      if (!row_empty) continue;
+      const float orig[3] = {(float)x0, (float)(co->empty_org[1] + co->empty_size[1] * (y + 0.5)),
+                             (float)(co->empty_org[2] + co->empty_size[2] * (z + 0.5))};
+      const float tmax = (float)(co->empty_size[0] * (n + 2));
+      const int nh = ray_facelist(re->tracer, orig, dir, 0.0f, tmax, all_transparent, NULL, hits,
+                                  NULL);
+      int h = 0, inside = 0;
+      for (int x = 0; x < n; x++) {
+        /* the centre's distance along the row from the ray's origin */
+        const double tc = co->empty_size[0] * (x + 1.5);
+        for (; h < nh && hits[h].t < tc; h++) inside ^= hits[h].object == co->object;
+        if (inside && co->empty[((size_t)z * n + y) * n + x]) return 1;
+      }
+    }
+  }
+  return 0;
+}
+
 /* Threads that bound a grid's layers: a 16^3 grid is 4 ms of bounds (~1 us
  * each), half that on two cores; more would idle on 16 layers. */
 #define GRID_THREADS_MAX 16
 
 /* The empty-space grid of cloud co, every cell bounded, on the render's
- * threads.  A grid without an empty cell is dropped, so the march looks
- * nothing up (demo_clouds, demo_dust: their noise textures reach 0 nowhere
- * over a whole cell).  Returns 0 when out of memory (no grid is not an
+ * threads.  A grid without an empty cell inside the mesh is dropped, so the
+ * march looks nothing up (demo_clouds, demo_dust: their noise textures reach
+ * 0 nowhere over a whole cell; demo_smoke: only outside its cylinder).  Returns 0 when out of memory (no grid is not an
  * error: a cloud without texture has none). */
 static int empty_grid_build(RE_Render *re, CloudObject *co)
 {
@@ -216,7 +253,7 @@ static int empty_grid_build(RE_Render *re, CloudObject *co)
     any = jobs[0].any;
   }
   co->cells_bounded = (uint64_t)n * n * n;
-  if (!any) {
+  if (!any || !empty_cell_inside(re, co)) {
     free(co->empty);
     co->empty = NULL;
   }
