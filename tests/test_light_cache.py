@@ -448,3 +448,40 @@ def test_cache_builds_are_clean_under_asan(lamp, tmp_path):
     assert "ERROR" not in p.stderr and "runtime error" not in p.stderr, p.stderr
     m = re.search(r"Light cache: nodes (\d+) .* build steps (\d+)", p.stdout)
     assert m and int(m.group(1)) > 0 and int(m.group(2)) > 0, p.stdout
+
+
+def test_a_cancel_stops_the_build_within_a_fraction_of_a_second():
+    """The cache is built while the render is prepared (RE_render_new_*);
+    RE_render_new_cancellable polls the cancel callback between rows, so Esc
+    in Blender does not wait for a build of seconds (a soft sun at 256: 16
+    sweeps of 17 M nodes, 10 s here uncancelled).  Cancelled, it returns NULL
+    with "render cancelled"."""
+    import time
+    c = relib.capi()
+    L = c.lib(("scene", "render", "file", "store"))
+    s = cached(noisy_cloud(w=16, h=12), res=256)
+    s["lamps"][0].update(shadow_soft_size=0.3, shadow_ray_samples=4)
+    path = relib.write_json(s)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0
+    os.unlink(path)
+    store = L.RE_light_cache_store_new()
+    polls = []
+
+    def cancel(_user):
+        polls.append(time.perf_counter())
+        return 1 if len(polls) >= 3 else 0  # the third poll asks to stop
+
+    cb = c.Callbacks(cancel=c.CancelFn(cancel))
+    try:
+        t0 = time.perf_counter()
+        r = L.RE_render_new_cancellable(sp, store, ctypes.byref(cb))
+        dt = time.perf_counter() - t0
+        assert not r
+        assert L.RE_scene_error(sp).decode() == "render cancelled"
+        assert len(polls) == 3
+        assert dt < 0.5, f"the build took {dt:.2f} s to stop"
+    finally:
+        L.RE_light_cache_store_free(store)
+        L.RE_scene_free(sp)

@@ -125,7 +125,10 @@ STORE_SYMBOLS = {
     "RE_light_cache_store_new": (_P, []),
     "RE_light_cache_store_free": (None, [_P]),
     "RE_render_new_with_store": (_P, [_P, _P]),
+    "RE_render_new_cancellable": (_P, [_P, _P, POINTER(Callbacks)]),
 }
+# RE_render_new_cancellable's message when its cancel callback stopped it.
+CANCELLED_MESSAGE = "render cancelled"
 GROUPS = {"scene": SCENE_SYMBOLS, "render": RENDER_SYMBOLS, "file": FILE_SYMBOLS,
           "store": STORE_SYMBOLS}
 

@@ -118,7 +118,11 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                 print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s")
                 return
             self.update_stats("", "BI Clouds: preparing")
-            r = _render_new(L, sc, scene)
+            r = _render_new(L, sc, scene, self._cancel_callbacks())
+            if not r and sc.error() == capi.CANCELLED_MESSAGE:
+                self._finish_blank()
+                print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s", flush=True)
+                return
             if not r:
                 raise export.ExportError(sc.error() or "preparing the render failed")
             for wmsg in sc.warnings():
@@ -146,6 +150,18 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                 capi.lib(("scene",)).RE_render_free(r)
             if sc is not None:
                 sc.free()
+
+    def _cancel(self, _user):
+        """The library's cancel callback: Esc (test_break)."""
+        try:
+            return 1 if self.test_break() else 0
+        except Exception:
+            return 1
+
+    def _cancel_callbacks(self):
+        """Callbacks with only the cancel, for the light cache build."""
+        self._prep_cbs = capi.Callbacks(cancel=capi.CancelFn(self._cancel))
+        return self._prep_cbs
 
     def _finish_blank(self):
         """Begin and end a (transparent black) result so Blender has one."""
@@ -197,27 +213,24 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             except Exception:
                 pass
 
-        def cancel(_user):
-            try:
-                return 1 if self.test_break() else 0
-            except Exception:
-                return 1
-
         self._cbs = capi.Callbacks(capi.TileDoneFn(tile_done), capi.ProgressFn(progress),
-                                   capi.CancelFn(cancel), None)
+                                   capi.CancelFn(self._cancel), None)
         self.update_stats("", "BI Clouds: rendering")
         return L.RE_render_frame(r, ctypes.byref(self._cbs))
 
 
-def _render_new(L, sc, scene):
+def _render_new(L, sc, scene, cbs):
     """RE_render_new, with the session's light cache store when the scene
-    uses the light cache and the library has stores."""
+    uses the light cache, its build cancelled by Esc (cbs), when the library
+    has stores."""
     global _store
-    if not scene.bi_clouds.use_light_cache or L.missing.get("store"):
+    if L.missing.get("store"):
         return L.RE_render_new(sc.ptr)
+    if not scene.bi_clouds.use_light_cache:
+        return L.RE_render_new_cancellable(sc.ptr, None, ctypes.byref(cbs))
     if _store is None:
         _store = L.RE_light_cache_store_new()
-    return L.RE_render_new_with_store(sc.ptr, _store)
+    return L.RE_render_new_cancellable(sc.ptr, _store, ctypes.byref(cbs))
 
 
 def free_store():

@@ -48,8 +48,12 @@ typedef struct LightCache LightCache;
  * cache is off or nothing needs it (no cloud, no lamp with shadows that a
  * Cloud material receives); NULL with *r_failed = 1 and re->error set when
  * out of memory.  Counters of the build (shadow rays, texture evaluations,
- * nodes, bytes) are added to r_stats. */
-LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int *r_failed);
+ * nodes, bytes) are added to r_stats.  cb (may be NULL) is polled on the
+ * calling thread, about every LC_CANCEL_POLL_SECONDS, between rows: when its
+ * cancel returns nonzero the build stops, frees what it built and returns
+ * NULL with *r_cancelled = 1. */
+LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
+                              RE_Stats *r_stats, int *r_failed, int *r_cancelled);
 void light_cache_free(LightCache *lc);
 
 /* The cached shadow transmittance of lamp `lamp` (index in re->lamps) at

@@ -103,12 +103,22 @@ struct Job {
   float *accum;      /* the lamp's grid, summed over directions */
   float weight;      /* 1 / directions */
   LocalFace face; /* local sweep */
+  /* cancelling (light_cache_build's cb): polled by the caller's worker, which
+   * sets stop; every worker takes no row once stop is set, and the sweeps
+   * return at the next slice */
+  const RE_Callbacks *cb;
+  const struct Worker *caller;
+  double next_poll;
+  int stop; /* read and written with __atomic */
 };
 
 typedef struct Worker {
   Job *job;
   ShadeInput shi;
 } Worker;
+
+/* Whether the build was asked to stop (the job's cb). */
+static inline int lc_job_stopped(const Job *job) { return __atomic_load_n(&job->stop, __ATOMIC_RELAXED); }
 
 /* Run fn(job, shi, row) for rows 0..rows-1 on `threads` workers (the
  * caller's thread when one); returns when all rows are done. */

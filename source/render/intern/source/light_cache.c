@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "clouds.h"
 #include "light_cache_intern.h"
@@ -56,16 +57,38 @@ static void grid_sample(const LightCache *lc, const float *f, int ch, const floa
 
 /* ---------------------------------------------------------- parallel rows */
 
+/* The caller's thread asks cb whether to stop this often at most: a row
+ * takes well under a millisecond, a Python callback (Blender's test_break)
+ * about a microsecond. */
+#define LC_CANCEL_POLL_SECONDS 0.02
+
+static double lc_now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void poll_cancel(Job *job)
+{
+  const double t = lc_now();
+  if (t < job->next_poll) return;
+  job->next_poll = t + LC_CANCEL_POLL_SECONDS;
+  if (job->cb->cancel(job->cb->user)) __atomic_store_n(&job->stop, 1, __ATOMIC_RELAXED);
+}
+
 static void *job_worker(void *arg)
 {
   Worker *w = arg;
   Job *job = w->job;
-  for (;;) {
+  const int polls = w == job->caller && job->cb && job->cb->cancel;
+  while (!lc_job_stopped(job)) {
     pthread_mutex_lock(&job->lock);
     const int row = job->next < job->rows ? job->next++ : -1;
     pthread_mutex_unlock(&job->lock);
     if (row < 0) break;
     job->fn(job, &w->shi, row);
+    if (polls) poll_cancel(job);
   }
   return NULL;
 }
@@ -84,6 +107,7 @@ void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows)
     if (pthread_create(&tid[started], NULL, job_worker, &workers[t]) == 0) started++;
   }
   workers[0].job = job;
+  job->caller = &workers[0];
   job_worker(&workers[0]);
   for (int t = 0; t < started; t++) pthread_join(tid[t], NULL);
 }
@@ -389,7 +413,7 @@ static void sun_sweep(Job *job, Worker *workers, int threads)
   job->axis = a;
   const int step = l[a] > 0.0f ? -1 : 1;
   int s = l[a] > 0.0f ? lc->n[a] - 1 : 0;
-  for (int done = 0; done < lc->n[a]; done++, s += step) {
+  for (int done = 0; done < lc->n[a] && !lc_job_stopped(job); done++, s += step) {
     job->slice = s;
     lc_job_run(job, workers, threads, sweep_row, lc->n[c]);
     float *t = job->prev;
@@ -543,10 +567,12 @@ static int keep_grey(float **f, size_t n)
   return 1;
 }
 
-LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int *r_failed)
+LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
+                              RE_Stats *r_stats, int *r_failed, int *r_cancelled)
 {
   const RenderSettings *rs = re->rs;
   *r_failed = 0;
+  *r_cancelled = 0;
   if (!rs->use_light_cache || re->clouds == NULL || !rs->use_shadows || !rs->use_raytrace)
     return NULL;
   const Material *receiver = cloud_receiver(re);
@@ -634,11 +660,12 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   job.re = re;
   job.lc = lc;
   job.receiver = receiver;
+  job.cb = cb;
   pthread_mutex_init(&job.lock, NULL);
 
   lc_job_run(&job, workers, threads, sigma_row, lc->n[1] * lc->n[2]);
   int failed = 0;
-  for (int l = 0; l < re->totlamp && !failed; l++) {
+  for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(&job); l++) {
     const LampRen *lr = &re->lamps[l];
     if (!lr->shadow) continue;
     lc->trans[l] = calloc(3 * lc->nodes, sizeof(float));
@@ -657,7 +684,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
     }
     if (lr->type == LA_SUN) {
       job.weight = 1.0f / (float)total;
-      for (int s = 0; s < total; s++) {
+      for (int s = 0; s < total && !lc_job_stopped(&job); s++) {
         const float far[3] = {0.0f, 0.0f, 0.0f};
         lamp_shadow_target(lr, far, samples[s], job.dir);
         job.prev = slices;
@@ -671,7 +698,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
       float centre[3];
       for (int k = 0; k < 3; k++)
         centre[k] = lc->bmin[k] + 0.5f * lc->cell[k] * (float)(lc->n[k] - 1);
-      for (int s = 0; s < total && !failed; s++) {
+      for (int s = 0; s < total && !failed && !lc_job_stopped(&job); s++) {
         float dir[3];
         const float dist = lamp_shadow_target(lr, centre, samples[s], dir);
         for (int k = 0; k < 3; k++)
@@ -687,6 +714,11 @@ LightCache *light_cache_build(RE_Render *re, int threads, RE_Stats *r_stats, int
   free(slices);
   free(samples);
   if (failed) goto nomem;
+  if (lc_job_stopped(&job)) {
+    light_cache_free(lc);
+    *r_cancelled = 1;
+    return NULL;
+  }
   lc->key = light_cache_key(re);
   size_t channels = 1; /* sigma */
   for (int l = 0; l < lc->totlamp; l++) channels += lc->trans[l] ? (lc->grey[l] ? 1 : 3) : 0;

@@ -424,7 +424,7 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
       job->cur = rays + RAY_FLOATS * maxrays;
       const int step = first <= last ? 1 : -1, planes = abs(last - first) + 1;
       int started = 0;
-      for (int k = 0; k < planes; k++) {
+      for (int k = 0; k < planes && !lc_job_stopped(job); k++) {
         const int plane = first + step * k;
         job->face.plane = plane;
         job->face.first = !started;

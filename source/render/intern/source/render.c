@@ -108,10 +108,13 @@ void RE_light_cache_store_free(RE_LightCacheStore *store)
 
 /* The light cache of a render being prepared: the store's when its key
  * matches (nothing the cache depends on changed), else a new one (kept by
- * the store when there is one).  Returns 0 when out of memory. */
-static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store)
+ * the store when there is one), its build polling cb.  Returns 0 when out of
+ * memory or cancelled (*r_cancelled). */
+static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store, const RE_Callbacks *cb,
+                               int *r_cancelled)
 {
   int nomem = 0;
+  *r_cancelled = 0;
   if (!re->rs->use_light_cache) return 1;
   const uint64_t key = light_cache_key(re);
   if (store && store->lc && light_cache_key_of(store->lc) == key) {
@@ -121,9 +124,9 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store)
     re->light_cache_stats.light_cache_bytes = light_cache_bytes(store->lc);
     return 1;
   }
-  re->light_cache = light_cache_build(re, re->rs->threads > 0 ? re->rs->threads : cpu_count(),
-                                      &re->light_cache_stats, &nomem);
-  if (nomem) return 0;
+  re->light_cache = light_cache_build(re, re->rs->threads > 0 ? re->rs->threads : cpu_count(), cb,
+                                      &re->light_cache_stats, &nomem, r_cancelled);
+  if (nomem || *r_cancelled) return 0;
   if (store && re->light_cache) {
     light_cache_free(store->lc);
     store->lc = re->light_cache;
@@ -132,9 +135,15 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store)
   return 1;
 }
 
-RE_Render *RE_render_new(RE_Scene *scene) { return RE_render_new_with_store(scene, NULL); }
+RE_Render *RE_render_new(RE_Scene *scene) { return RE_render_new_cancellable(scene, NULL, NULL); }
 
 RE_Render *RE_render_new_with_store(RE_Scene *scene, RE_LightCacheStore *store)
+{
+  return RE_render_new_cancellable(scene, store, NULL);
+}
+
+RE_Render *RE_render_new_cancellable(RE_Scene *scene, RE_LightCacheStore *store,
+                                     const RE_Callbacks *cb)
 {
   const double t0 = now_seconds();
   if (!scene) return NULL;
@@ -211,8 +220,10 @@ RE_Render *RE_render_new_with_store(RE_Scene *scene, RE_LightCacheStore *store)
 
   /* the light cache: once per frame (a render is one frame), all threads,
    * or reused from the store */
-  if (!prepare_light_cache(re, store)) {
-    scene_error(scene, RE_ERROR_NOMEM, "%s", re->error);
+  int cancelled = 0;
+  if (!prepare_light_cache(re, store, cb, &cancelled)) {
+    if (cancelled) scene_error(scene, RE_ERROR_CANCELLED, "render cancelled");
+    else scene_error(scene, RE_ERROR_NOMEM, "%s", re->error);
     RE_render_free(re);
     return NULL;
   }
