@@ -118,7 +118,10 @@ typedef struct Worker {
 } Worker;
 
 /* Whether the build was asked to stop (the job's cb). */
-static inline int lc_job_stopped(const Job *job) { return __atomic_load_n(&job->stop, __ATOMIC_RELAXED); }
+static inline int lc_job_stopped(const Job *job)
+{
+  return __atomic_load_n(&job->stop, __ATOMIC_RELAXED);
+}
 
 /* Run fn(job, shi, row) for rows 0..rows-1 on `threads` workers (the
  * caller's thread when one); returns when all rows are done. */

@@ -207,8 +207,9 @@ static int empty_cell_inside(const RE_Render *re, const CloudObject *co)
 /* The empty-space grid of cloud co, every cell bounded, on the render's
  * threads.  A grid without an empty cell inside the mesh is dropped, so the
  * march looks nothing up (demo_clouds, demo_dust: their noise textures reach
- * 0 nowhere over a whole cell; demo_smoke: only outside its cylinder).  Returns 0 when out of memory (no grid is not an
- * error: a cloud without texture has none). */
+ * 0 nowhere over a whole cell; demo_smoke: only outside its cylinder).
+ * Returns 0 when out of memory (no grid is not an error: a cloud without
+ * texture has none). */
 static int empty_grid_build(RE_Render *re, CloudObject *co)
 {
   const MaterialRen *mr = object_cloud_material(re, co->object);
