@@ -196,21 +196,25 @@ def test_missing_library_command_line_exr(tmp_path):
     assert "Segmentation" not in out
 
 
-def test_cancel_stops_within_half_a_second(tmp_path):
+@pytest.mark.parametrize("mode,stage", [("tiles", "BI Clouds: rendering"),
+                                        ("cache", "BI Clouds: preparing")])
+def test_cancel_stops_within_half_a_second(tmp_path, mode, stage):
     """SIGINT is Blender's Esc in background mode (test_break); the engine
-    polls it through the library's cancel callback."""
+    polls it through the library's cancel callback, in the tiles and while
+    the light cache is built (RE_render_new_cancellable)."""
     import signal
     import time
+    size = "800" if mode == "tiles" else "64"
     args = [R.BLENDER, "-b", "--factory-startup", "--addons", "bi_clouds",
             "--python-exit-code", "1", "--python",
-            os.path.join(R.BLENDER_DIR, "addon_cancel.py"), "--", "800"]
+            os.path.join(R.BLENDER_DIR, "addon_cancel.py"), "--", size, mode]
     p = subprocess.Popen(args, env=R.blender_env(tmp_path), stdout=subprocess.PIPE,
                          stderr=subprocess.STDOUT, text=True, bufsize=1, cwd=str(tmp_path))
     out, t_sig, t_done = [], None, None
     try:
         for line in p.stdout:
             out.append(line)
-            if t_sig is None and "BI Clouds: rendering" in line:
+            if t_sig is None and stage in line:
                 time.sleep(1.0)
                 t_sig = time.perf_counter()
                 p.send_signal(signal.SIGINT)
@@ -227,7 +231,10 @@ def test_cancel_stops_within_half_a_second(tmp_path):
     assert t_done is not None, "render was not cancelled:\n" + text[-3000:]
     print(f"cancel latency {t_done - t_sig:.3f} s")
     assert t_done - t_sig < 0.5, f"cancel took {t_done - t_sig:.3f} s"
-    assert R.lines(text, "BI_CLOUDS stats: ")
+    if mode == "tiles":
+        assert R.lines(text, "BI_CLOUDS stats: ")
+    else:  # stopped before any tile: nothing rendered, nothing counted
+        assert not R.lines(text, "BI_CLOUDS stats: ") and "BI_CLOUDS error" not in text
 
 
 # Smallest per-pixel change between two frames of the animated Empty scene

@@ -706,7 +706,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
         failed = !lc_local_sweep(&job, workers, threads);
       }
     }
-    lc->grey[l] = keep_grey(&lc->trans[l], lc->nodes);
+    if (!lc_job_stopped(&job)) lc->grey[l] = keep_grey(&lc->trans[l], lc->nodes);
   }
   pthread_mutex_destroy(&job.lock);
   for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
