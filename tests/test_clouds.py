@@ -544,24 +544,29 @@ def test_no_empty_space_claimed_for_a_homogeneous_cloud():
     assert st["empty_cells_bounded"] == 0  # no texture: no grid
 
 
+def grid_cells(st):
+    """Cells of the empty grid settled: bounded, or shown dense by their centre."""
+    return st["empty_cells_bounded"] + st["empty_cells_dense"]
+
+
 def test_a_grid_without_an_empty_cell_is_looked_up_nowhere():
-    """The empty grid is bounded in full before the render; kept where some
+    """The empty grid is settled in full before the render; kept where some
     cell is empty (every sample looked up in it), dropped where none is: a
     noise texture reaches 0 nowhere over a whole cell, so no sample pays for
     a look-up, and no pixel changes."""
     cells = 16 ** 3
     shaped = relib.render(smoke_control_scene())
-    assert shaped.stats["empty_cells_bounded"] == cells
+    assert grid_cells(shaped.stats) == cells
     assert shaped.stats["empty_grid_lookups"] == shaped.stats["volume_samples"] + \
         shaped.stats["shadow_march_samples"]
     assert shaped.stats["samples_proven_empty"] > 0
     noise = textured(cloud_scene(sun=1.0), {"name": "N", "type": "CLOUDS", "noise_scale": 0.4})
     on = relib.render(noise)
-    assert on.stats["empty_cells_bounded"] == cells
+    assert grid_cells(on.stats) == cells and on.stats["empty_cells_proven"] == 0
     assert on.stats["empty_grid_lookups"] == 0 and on.stats["samples_proven_empty"] == 0
     assert on.stats["volume_samples"] > 0
     off = relib.render(relib.variant(noise, settings={"use_empty_skip": False}))
-    assert off.stats["empty_cells_bounded"] == 0 and off.stats["empty_grid_lookups"] == 0
+    assert grid_cells(off.stats) == 0 and off.stats["empty_grid_lookups"] == 0
     for name in on.passes:
         assert np.array_equal(on.passes[name], off.passes[name]), name
 
@@ -575,6 +580,30 @@ def test_a_grid_whose_empty_cells_lie_outside_the_mesh_is_dropped():
     scene = demo_smoke_noshadow()
     scene["settings"]["percentage"] = 25
     st = relib.render(scene).stats
-    assert st["empty_cells_bounded"] == 16 ** 3
+    assert grid_cells(st) == 16 ** 3 and st["empty_cells_proven"] > 0
     assert st["empty_grid_lookups"] == 0 and st["volume_samples"] > 0
     assert st["samples_proven_empty"] == 0
+    # the column's Blend sphere is above 0 at most cells' centres: those
+    # need no bound (measured: 3206 of the 4096)
+    assert st["empty_cells_dense"] > 16 ** 3 // 2
+
+
+@pytest.mark.parametrize("extra", [{}, {"threads": 1}])
+def test_cells_dense_at_their_centre_are_not_bounded(monkeypatch, extra):
+    """A cell whose centre has Alpha > 0 cannot be empty, so the grid skips
+    its bound; the grid comes out the same as bounding every cell
+    (BI_CLOUDS_GRID_CENTRES=off), so do the samples it proves empty and
+    every pixel, with fewer bounds."""
+    scene = smoke_control_scene(**extra)
+    on = relib.render(scene)
+    monkeypatch.setenv("BI_CLOUDS_GRID_CENTRES", "off")
+    off = relib.render(scene)
+    monkeypatch.delenv("BI_CLOUDS_GRID_CENTRES")
+    cells = 16 ** 3
+    assert off.stats["empty_cells_bounded"] == cells and off.stats["empty_cells_dense"] == 0
+    assert grid_cells(on.stats) == cells
+    assert 0 < on.stats["empty_cells_dense"] and on.stats["empty_cells_bounded"] < cells
+    assert on.stats["empty_cells_proven"] == off.stats["empty_cells_proven"] > 0
+    assert on.stats["samples_proven_empty"] == off.stats["samples_proven_empty"] > 0
+    for name in on.passes:
+        assert np.array_equal(on.passes[name], off.passes[name]), name

@@ -210,9 +210,11 @@ int main(int argc, char **argv)
          (unsigned long long)s.lit_samples, (unsigned long long)s.empty_samples_skipped,
          (unsigned long long)s.texture_evals, (unsigned long long)s.shadow_march_samples,
          (unsigned long long)s.halo_shades);
-  if (s.empty_cells_bounded > 0) {
-    printf("Empty space: cells bounded %llu | samples looked up %llu | proven empty %llu\n",
-           (unsigned long long)s.empty_cells_bounded, (unsigned long long)s.empty_grid_lookups,
+  if (s.empty_cells_bounded + s.empty_cells_dense > 0) {
+    printf("Empty space: cells bounded %llu, dense at centre %llu, empty %llu | samples looked "
+           "up %llu | proven empty %llu\n",
+           (unsigned long long)s.empty_cells_bounded, (unsigned long long)s.empty_cells_dense,
+           (unsigned long long)s.empty_cells_proven, (unsigned long long)s.empty_grid_lookups,
            (unsigned long long)s.samples_proven_empty);
   }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {

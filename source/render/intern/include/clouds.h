@@ -42,12 +42,15 @@ typedef struct CloudObject {
    * NULL when the cloud has no texture, no empty cell or skipping is off */
   unsigned char *empty;
   uint64_t cells_bounded; /* cells whose bound was computed (the grid, kept or not) */
+  uint64_t cells_dense;   /* cells shown not empty by their centre's Alpha, left unbounded */
+  uint64_t cells_proven;  /* cells proven empty (the grid, kept or not) */
   const MaterialRen *empty_mr; /* the material the grid is bounded for */
   double empty_org[3], empty_size[3], empty_inv[3]; /* cell of world p: floor((p - org) * inv) */
 } CloudObject;
 
 /* Cells of the empty-space grid along each axis of a cloud's bounds: 16^3
- * bounds cost ~4 ms per cloud (~1 us each, three slots; on all threads) and
+ * bounds would cost ~4 ms per cloud (~1 us each, three slots; on all
+ * threads; cells whose centre is dense skip theirs) and
  * resolve the Blend spheres that shape smoke (thesis appendix 3) to 1/16 of
  * the cloud. */
 #define CLOUD_EMPTY_CELLS 16
@@ -86,8 +89,11 @@ static inline int cloud_cell_empty(const CloudObject *co, int x, int y, int z)
   return co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];
 }
 
-/* Cells of every cloud's empty grid bounded (0 for NULL). */
+/* Cells of every cloud's empty grid bounded, shown not empty by their
+ * centre and proven empty (0 for NULL). */
 uint64_t cloud_cells_bounded(const CloudSet *cs);
+uint64_t cloud_cells_dense(const CloudSet *cs);
+uint64_t cloud_cells_proven(const CloudSet *cs);
 
 /* Collect the cloud objects of the render (objects with a face using a Cloud
  * material), check that their meshes are closed (warning naming the object

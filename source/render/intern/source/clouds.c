@@ -144,19 +144,54 @@ static int cell_bound_empty(const CloudObject *co, int x, int y, int z)
 typedef struct GridJob {
   CloudObject *co;
   int first, step;
-  int any; /* an empty cell */
+  int centres;            /* test each row's centres before bounding */
+  uint64_t dense, proven; /* cells shown not empty by a centre, cells proven empty */
 } GridJob;
+
+/* Which cells of row (y, z) are shown not empty by their centre: Alpha > 0
+ * there, as the march evaluates it (medium_eval: the material's channels
+ * blended by tex_stack_eval_n, clamped; NaN is no proof).  The bound holds
+ * for every point of the cell, so it cannot be 0 where one point is not;
+ * such a cell needs no bound (~50 ns a centre, in one batch per row, against
+ * ~1 us a bound: 3206 of demo_smoke's 4096 cells, all of demo_dust's). */
+static void row_dense(const CloudObject *co, int y, int z, unsigned char *dense)
+{
+  const int n = CLOUD_EMPTY_CELLS;
+  const Material *ma = co->empty_mr->ma;
+  const TexChannels base = {{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
+                            ma->ref, ma->spec, (float)ma->hard, ma->amb};
+  TexInput in[CLOUD_EMPTY_CELLS];
+  TexChannels ch[CLOUD_EMPTY_CELLS];
+  memset(in, 0, sizeof(in)); /* media have no normal, UV or window position */
+  for (int x = 0; x < n; x++) {
+    const int ijk[3] = {x, y, z};
+    double p[3];
+    for (int k = 0; k < 3; k++) {
+      p[k] = co->empty_org[k] + co->empty_size[k] * (ijk[k] + 0.5);
+      in[x].glob[k] = (float)p[k];
+    }
+    for (int i = 0; i < 3; i++)
+      in[x].orco[i] = (float)(co->orco[i][0] * p[0] + co->orco[i][1] * p[1] +
+                              co->orco[i][2] * p[2] + co->orco[i][3]);
+    ch[x] = base;
+  }
+  tex_stack_eval_n(co->empty_mr->stack, in, ch, n);
+  for (int x = 0; x < n; x++) dense[x] = ch[x].alpha > 0.0f; /* after clamping too */
+}
 
 static void *grid_layers(void *arg)
 {
   GridJob *j = arg;
   const int n = CLOUD_EMPTY_CELLS;
+  unsigned char dense[CLOUD_EMPTY_CELLS] = {0};
   for (int z = j->first; z < n; z += j->step) {
     for (int y = 0; y < n; y++) {
+      if (j->centres) row_dense(j->co, y, z, dense);
       for (int x = 0; x < n; x++) {
-        const int e = cell_bound_empty(j->co, x, y, z);
+        const int e = dense[x] ? 0 : cell_bound_empty(j->co, x, y, z);
         j->co->empty[((size_t)z * n + y) * n + x] = (unsigned char)e;
-        j->any |= e;
+        j->dense += dense[x];
+        j->proven += (uint64_t)e;
       }
     }
   }
@@ -200,12 +235,13 @@ static int empty_cell_inside(const RE_Render *re, const CloudObject *co)
   return 0;
 }
 
-/* Threads that bound a grid's layers: a 16^3 grid is 4 ms of bounds (~1 us
- * each), half that on two cores; more would idle on 16 layers. */
+/* Threads that settle a grid's layers: bounding all 16^3 cells would be 4 ms
+ * (~1 us each), half that on two cores; more would idle on 16 layers. */
 #define GRID_THREADS_MAX 16
 
-/* The empty-space grid of cloud co, every cell bounded, on the render's
- * threads.  A grid without an empty cell inside the mesh is dropped, so the
+/* The empty-space grid of cloud co, every cell settled (dense at its centre,
+ * or bounded), on the render's threads.  BI_CLOUDS_GRID_CENTRES=off in the
+ * environment bounds every cell, for comparison (the same grid).  A grid without an empty cell inside the mesh is dropped, so the
  * march looks nothing up (demo_clouds, demo_dust: their noise textures reach
  * 0 nowhere over a whole cell; demo_smoke: only outside its cylinder).
  * Returns 0 when out of memory (no grid is not an error: a cloud without
@@ -227,34 +263,38 @@ static int empty_grid_build(RE_Render *re, CloudObject *co)
   long threads = re->rs->threads > 0 ? re->rs->threads : sysconf(_SC_NPROCESSORS_ONLN);
   if (threads < 1) threads = 1;
   if (threads > GRID_THREADS_MAX) threads = GRID_THREADS_MAX;
+  const char *centres_env = getenv("BI_CLOUDS_GRID_CENTRES");
+  const int centres = !(centres_env && strcmp(centres_env, "off") == 0);
   GridJob jobs[GRID_THREADS_MAX];
   pthread_t tid[GRID_THREADS_MAX];
   int helpers = 0; /* threads 1..helpers started; this one is thread 0 */
   while (helpers + 1 < threads) {
     const int t = helpers + 1;
-    jobs[t] = (GridJob){co, t, (int)threads, 0};
+    jobs[t] = (GridJob){co, t, (int)threads, centres, 0, 0};
     if (pthread_create(&tid[t], NULL, grid_layers, &jobs[t]) != 0) break;
     helpers = t;
   }
   const int all = helpers + 1 == threads;
-  int any = 0;
+  uint64_t dense = 0, proven = 0;
   if (all) {
-    jobs[0] = (GridJob){co, 0, (int)threads, 0};
+    jobs[0] = (GridJob){co, 0, (int)threads, centres, 0, 0};
     grid_layers(&jobs[0]);
-    any = jobs[0].any;
+    dense = jobs[0].dense, proven = jobs[0].proven;
   }
   for (int t = 1; t <= helpers; t++) {
     pthread_join(tid[t], NULL);
-    any |= jobs[t].any;
+    dense += jobs[t].dense, proven += jobs[t].proven;
   }
   if (!all) {
     /* a thread did not start: the whole grid on this one, after the others */
-    jobs[0] = (GridJob){co, 0, 1, 0};
+    jobs[0] = (GridJob){co, 0, 1, centres, 0, 0};
     grid_layers(&jobs[0]);
-    any = jobs[0].any;
+    dense = jobs[0].dense, proven = jobs[0].proven;
   }
-  co->cells_bounded = (uint64_t)n * n * n;
-  if (!any || !empty_cell_inside(re, co)) {
+  co->cells_dense = dense;
+  co->cells_proven = proven;
+  co->cells_bounded = (uint64_t)n * n * n - dense;
+  if (!proven || !empty_cell_inside(re, co)) {
     free(co->empty);
     co->empty = NULL;
   }
@@ -265,6 +305,20 @@ uint64_t cloud_cells_bounded(const CloudSet *cs)
 {
   uint64_t n = 0;
   for (int c = 0; cs && c < cs->totcloud; c++) n += cs->objects[c].cells_bounded;
+  return n;
+}
+
+uint64_t cloud_cells_dense(const CloudSet *cs)
+{
+  uint64_t n = 0;
+  for (int c = 0; cs && c < cs->totcloud; c++) n += cs->objects[c].cells_dense;
+  return n;
+}
+
+uint64_t cloud_cells_proven(const CloudSet *cs)
+{
+  uint64_t n = 0;
+  for (int c = 0; cs && c < cs->totcloud; c++) n += cs->objects[c].cells_proven;
   return n;
 }
 

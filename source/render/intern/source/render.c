@@ -641,6 +641,8 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
 
   for (int i = 0; i < started; i++) stats_add(&re->stats, &workers[i].shi.stats);
   re->stats.empty_cells_bounded = cloud_cells_bounded(re->clouds);
+  re->stats.empty_cells_dense = cloud_cells_dense(re->clouds);
+  re->stats.empty_cells_proven = cloud_cells_proven(re->clouds);
   re->stats.threads = started;
   re->stats.tiles = q.totdone;
   clear_tiles_not_done(re, &q);
