@@ -11,6 +11,8 @@ typedef struct CameraRen {
   float clip_start, clip_end;
   float matrix[4][4]; /* camera to world, normalised axes */
   float imat[4][4];   /* world to camera */
+  float origin[3];    /* matrix * (0, 0, 0): where perspective rays start */
+  float span[2];      /* viewplane[1] - viewplane[0], viewplane[3] - viewplane[2] */
   int width, height;
 } CameraRen;
 

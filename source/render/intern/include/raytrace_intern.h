@@ -51,15 +51,16 @@ typedef struct FilterContext {
   int *tothit;   /* per lane */
   int *overflow; /* per lane: reports that found the lane full */
   int keep_nearest; /* a full lane keeps its nearest reports (else it only counts) */
+  int refined;      /* the reports go through ray_refine_hits, which sets their facing */
 } FilterContext;
 
 /* The Embree filter of every traced geometry: records each report in its
  * lane and rejects the transparent ones, so traversal goes on behind them. */
 void ray_filter(const struct RTCFilterFunctionNArguments *args);
 
-/* The t, u, v of n raw reports of the ray rel + t dir (rel: relative to the
- * tracer's origin), computed again from the ray and each triangle alone (the
- * reports within tend kept first, by Embree's t). */
+/* The t, u, v and facing of n raw reports of the ray rel + t dir (rel:
+ * relative to the tracer's origin), computed again from the ray and each
+ * triangle alone (the reports within tend kept first, by Embree's t). */
 void ray_refine_hits(const RayTracer *rt, const float rel[3], const float dir[3], RayHit *h,
                      int n);
 

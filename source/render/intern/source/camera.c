@@ -57,13 +57,18 @@ void camera_prepare(CameraRen *cam, const Camera *ca, const RenderSettings *rs, 
   cam->viewplane[1] = (0.5f * width + dx) * pixsize;
   cam->viewplane[2] = (-0.5f * ycor * height + dy) * pixsize;
   cam->viewplane[3] = (0.5f * ycor * height + dy) * pixsize;
+  /* what every ray would compute alike, once (the same operations, so the same bits) */
+  const float zero[3] = {0.0f, 0.0f, 0.0f};
+  mat4_mul_point(cam->origin, cam->matrix, zero);
+  cam->span[0] = cam->viewplane[1] - cam->viewplane[0];
+  cam->span[1] = cam->viewplane[3] - cam->viewplane[2];
 }
 
 void camera_ray(const CameraRen *cam, float px, float py, float r_orig[3], float r_dir[3],
                 float *r_tmin, float *r_tmax)
 {
-  const float x = cam->viewplane[0] + (cam->viewplane[1] - cam->viewplane[0]) * px / cam->width;
-  const float y = cam->viewplane[2] + (cam->viewplane[3] - cam->viewplane[2]) * py / cam->height;
+  const float x = cam->viewplane[0] + cam->span[0] * px / cam->width;
+  const float y = cam->viewplane[2] + cam->span[1] * py / cam->height;
   float o[3], d[3];
   if (cam->ortho) {
     const float lo[3] = {x, y, 0.0f}, ld[3] = {0.0f, 0.0f, -1.0f};
@@ -77,8 +82,7 @@ void camera_ray(const CameraRen *cam, float px, float py, float r_orig[3], float
     float ld[3] = {x, y, -1.0f};
     const float len = sqrtf(x * x + y * y + 1.0f);
     /* from the near clip plane to the far one */
-    const float lo[3] = {0.0f, 0.0f, 0.0f};
-    mat4_mul_point(o, cam->matrix, lo);
+    memcpy(o, cam->origin, sizeof(o));
     mat4_mul_dir(d, cam->matrix, ld);
     normalize3(d);
     *r_tmin = cam->clip_start * len;

@@ -6,6 +6,7 @@
  * records every crossing and rejects the transparent ones, so traversal goes
  * on behind them; opaque crossings are accepted and shrink the ray. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -57,10 +58,15 @@ void ray_filter(const struct RTCFilterFunctionNArguments *args)
     const RayObject *ro = &rt->objects[h.object];
     const int slot = ro->mat_index[h.face];
     h.material = ro->ob->material_ids[slot < RE_MAX_OBJECT_MATERIALS ? slot : 0];
-    float n[3];
-    tri_normal(ro, h.face, n);
-    const float *d = ctx->dir[lane];
-    h.entering = (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) < 0.0f;
+    if (ctx->refined) {
+      h.entering = 0; /* ray_refine_hits sets it */
+    }
+    else {
+      float n[3];
+      tri_normal(ro, h.face, n);
+      const float *d = ctx->dir[lane];
+      h.entering = (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) < 0.0f;
+    }
     const int opaque = ctx->opaque ? ctx->opaque(&h, ctx->user) : 1;
 
     /* Store the hit; when full keep the nearest ones (replace the farthest). */
@@ -89,8 +95,11 @@ void ray_filter(const struct RTCFilterFunctionNArguments *args)
  * s = rel - v0), rounded once to float.  Embree's single-ray and packet
  * kernels round their own differently in the last bits, and a packet lane may
  * take either; these depend on the ray and the triangle alone, so neither the
- * tiles nor the packets change an image.  A ray in the triangle's plane
- * (det 0) keeps Embree's. */
+ * tiles nor the packets change an image.  The facing comes from the same
+ * det = e1 . (dir x e2) = -dir . (e1 x e2): the ray enters where det > 0
+ * (det < 0 on a flipped mesh), which saves the filter a normal per report.
+ * A ray in the triangle's plane (det 0) keeps Embree's values and takes its
+ * facing from the float normal, as unrefined reports do. */
 static void refine_hit(const RayTracer *rt, const float rel[3], const float dir[3], RayHit *h)
 {
   const RayObject *ro = &rt->objects[h->object];
@@ -106,7 +115,13 @@ static void refine_hit(const RayTracer *rt, const float rel[3], const float dir[
   const double p[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2],
                        d[0] * e2[1] - d[1] * e2[0]};
   const double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
-  if (det == 0.0) return;
+  if (det == 0.0) {
+    float n[3];
+    tri_normal(ro, h->face, n);
+    h->entering = (n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]) < 0.0f;
+    return;
+  }
+  h->entering = (det > 0.0) != (ro->flip != 0);
   const double q[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2],
                        s[0] * e1[1] - s[1] * e1[0]};
   const double inv = 1.0 / det;
@@ -188,6 +203,7 @@ static int facelist_raw_rel(const RayTracer *rt, const float rel[3], const float
   ctx.tothit = &tothit;
   ctx.overflow = &overflow;
   ctx.keep_nearest = 1;
+  ctx.refined = refine;
 
   struct RTCRayHit rh;
   rh.ray.org_x = rel[0];
@@ -229,7 +245,11 @@ static int facelist_raw(const RayTracer *rt, const float orig[3], const float di
 
 static int pass_all(const RayHit *h, void *user) { return 0; }
 
-static float same_t_eps(float t) { return EDGE_MERGE_REL_EPS * fmaxf(fabsf(t), 1.0f); }
+static float same_t_eps(float t)
+{
+  const float a = fabsf(t);
+  return EDGE_MERGE_REL_EPS * (a > 1.0f ? a : 1.0f); /* t is never NaN here */
+}
 
 /* A ray through a vertex or edge where Embree reports some of the triangles
  * around it, or triangles facing both ways: it grazes the mesh or crosses
@@ -290,12 +310,34 @@ static int joins_cluster(const RayTracer *rt, const RayHit *raw, const int *memb
   return 0;
 }
 
-int ray_merge_hits(const RayTracer *rt, const float orig[3], const float dir[3],
-                   const RayHit *raw, int n, int overflow, RayOpaqueFn opaque, void *user,
-                   RayHit *hits, int *r_overflow)
+/* Raw reports already taken into a crossing, one bit each: words, not
+ * bytes, so clearing them is a few stores a byte-wise test does not stall on
+ * (a memset then byte loads cost the camera rays' merge a third of its time). */
+typedef uint64_t UsedBits[(RAY_RAW_HITS + 63) / 64];
+
+static inline int used_get(const UsedBits used, int i) { return (int)(used[i >> 6] >> (i & 63)) & 1; }
+static inline void used_set(UsedBits used, int i) { used[i >> 6] |= (uint64_t)1 << (i & 63); }
+
+/* Whether the sorted reports raw[0..n-1] are n separate crossings, none on
+ * an edge or vertex: nothing to merge or probe.  Most rays (none, one or two
+ * reports, the cloud's faces and the ground) take this way. */
+static int all_separate(const RayHit *raw, int n)
 {
-  unsigned char used[RAY_RAW_HITS];
-  memset(used, 0, (size_t)n);
+  for (int i = 0; i < n; i++) {
+    if (on_boundary(&raw[i])) return 0;
+    if (i + 1 < n && raw[i + 1].t - raw[i].t <= same_t_eps(raw[i].t)) return 0;
+  }
+  return 1;
+}
+
+/* ray_merge_hits for reports that need merging or probing: the clusters. */
+static __attribute__((noinline)) int merge_clusters(const RayTracer *rt, const float orig[3],
+                                                    const float dir[3], const RayHit *raw, int n,
+                                                    int overflow, RayOpaqueFn opaque, void *user,
+                                                    RayHit *hits, int *r_overflow)
+{
+  UsedBits used;
+  for (int w = 0; w < (n + 63) / 64; w++) used[w] = 0;
 
   /* Merge the reports of one crossing: the same triangle twice, or an edge
    * or vertex crossing reported on each triangle around it.  When those
@@ -304,14 +346,14 @@ int ray_merge_hits(const RayTracer *rt, const float orig[3], const float dir[3],
   int m = 0;
   int members[RAY_RAW_HITS];
   for (int i = 0; i < n; i++) {
-    if (used[i]) continue;
+    if (used_get(used, i)) continue;
     int k = 0, enter = 0, leave = 0;
     members[k++] = i;
-    used[i] = 1;
+    used_set(used, i);
     for (int j = i + 1; j < n && raw[j].t - raw[i].t <= same_t_eps(raw[i].t); j++) {
-      if (!used[j] && joins_cluster(rt, raw, members, k, j)) {
+      if (!used_get(used, j) && joins_cluster(rt, raw, members, k, j)) {
         members[k++] = j;
-        used[j] = 1;
+        used_set(used, j);
       }
     }
     int boundary = 0;
@@ -320,17 +362,16 @@ int ray_merge_hits(const RayTracer *rt, const float orig[3], const float dir[3],
       else leave = 1;
       boundary |= on_boundary(&raw[members[c]]);
     }
-    RayHit h = raw[i];
+    int chosen = i, entering = raw[i].entering;
     if ((enter && leave) || boundary) {
       const int net = probe_crossing(rt, orig, dir, raw[i].t, raw[members[k - 1]].t, raw[i].object);
       if (net == 0) continue;
       /* the facing a crossing has on this mesh: as the geometry says, but
        * inverted on meshes whose faces point inward */
-      const int facing = (net > 0) != rt->objects[raw[i].object].inward;
-      h.entering = facing;
+      entering = (net > 0) != rt->objects[raw[i].object].inward;
       for (int c = 0; c < k; c++) {
-        if (raw[members[c]].entering == facing) {
-          h = raw[members[c]];
+        if (raw[members[c]].entering == entering) {
+          chosen = members[c];
           break;
         }
       }
@@ -339,8 +380,28 @@ int ray_merge_hits(const RayTracer *rt, const float orig[3], const float dir[3],
       overflow++;
       continue;
     }
-    hits[m++] = h;
-    if (!opaque || opaque(&h, user)) break;
+    RayHit *h = &hits[m++];
+    *h = raw[chosen];
+    h->entering = entering;
+    if (!opaque || opaque(h, user)) break;
+  }
+  if (r_overflow) *r_overflow = overflow;
+  return m;
+}
+
+int ray_merge_hits(const RayTracer *rt, const float orig[3], const float dir[3],
+                   const RayHit *raw, int n, int overflow, RayOpaqueFn opaque, void *user,
+                   RayHit *hits, int *r_overflow)
+{
+  if (!(n <= RAY_MAX_HITS && all_separate(raw, n)))
+    return merge_clusters(rt, orig, dir, raw, n, overflow, opaque, user, hits, r_overflow);
+  /* each report a crossing as it stands: what the clusters give for
+   * clusters of one, without their bookkeeping (or their stack frame) */
+  int m = 0;
+  while (m < n) {
+    hits[m] = raw[m];
+    m++;
+    if (!opaque || opaque(&hits[m - 1], user)) break;
   }
   if (r_overflow) *r_overflow = overflow;
   return m;

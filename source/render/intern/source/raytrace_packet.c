@@ -29,6 +29,7 @@ void ray_packet_trace(const RayTracer *rt, RayPacket *p, RayOpaqueFn opaque, voi
   ctx.tothit = p->tothit;
   ctx.overflow = p->spill;
   ctx.keep_nearest = 0; /* a lane that fills is traced again alone */
+  ctx.refined = 1;      /* ray_packet_facelist refines every report it keeps */
 
   _Alignas(PACKET_ALIGN) struct RTCRayHit16 rh;
   _Alignas(PACKET_ALIGN) int valid[RAY_PACKET];

@@ -121,7 +121,9 @@ static void shade_facelist(ShadeInput *shi, float tmin, float tmax, const RayHit
     }
   }
 
-  if (re->rs->alpha_mode == ALPHA_SKY) {
+  /* behind an opaque surface the sky adds T * sky = 0: not shaded (to C,
+   * which starts at +0 and only sums, adding +0 changes no bit) */
+  if (re->rs->alpha_mode == ALPHA_SKY && acc.T != 0.0f) {
     float sky[3];
     shade_sky(shi, sky);
     for (int k = 0; k < 3; k++) acc.C[k] += (float)(acc.T * sky[k]);
