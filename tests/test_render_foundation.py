@@ -45,6 +45,23 @@ def test_tiles_and_threads_do_not_change_the_image(osa, scene):
     assert ref.stats["tiles"] == 2
 
 
+@pytest.mark.parametrize("osa", [0, 8])
+def test_a_frame_of_one_tile_keeps_every_thread_busy(osa):
+    """Without OSA a tile is cut into bands of 8 rows that any thread takes,
+    so a frame of one tile (a small preview) renders on both threads, with
+    the same bits and one tile reported; with OSA a tile filters over a
+    border of samples around it and stays whole, on one thread."""
+    base = cloud_for_invariance()
+    base["settings"].update(osa=osa, tile_x=128, tile_y=128)
+    one = relib.render(relib.variant(base, settings={"threads": 1}))
+    two = relib.render(relib.variant(base, settings={"threads": 2}))
+    for name in one.passes:
+        assert two.passes[name].tobytes() == one.passes[name].tobytes(), name
+    assert one.stats["tiles"] == two.stats["tiles"] == 1
+    assert two.stats["threads"] == (2 if osa == 0 else 1)
+    assert two.rgba[..., 3].max() > 0.1  # the cloud is there
+
+
 def test_ztransp_compositing_closed_form():
     """Shadeless green alpha 0.5 over opaque red: C = 0.5 G + 0.5 R."""
     r = relib.render(relib.two_quads_scene(width=64, height=48))

@@ -30,7 +30,7 @@ static const PropDef settings_defs[] = {
     {"filter", PROP_ENUM, F(RenderSettings, filter), {FILTER_GAUSS}, 0, 0, filter_items, 0, "OSA reconstruction filter"},
     {"filter_size", PROP_FLOAT, F(RenderSettings, filter_size), {1.0}, 0.5, 1.5, 0, 0, "filter width in pixels"},
     {"tile_x", PROP_INT, F(RenderSettings, tile_x), {64}, 8, MAX_RESOLUTION, 0, 0, "tile width in pixels"},
-    {"tile_y", PROP_INT, F(RenderSettings, tile_y), {64}, 8, MAX_RESOLUTION, 0, 0, "tile height in pixels"},
+    {"tile_y", PROP_INT, F(RenderSettings, tile_y), {64}, 8, MAX_RESOLUTION, 0, 0, "tile height in pixels (without OSA a tile renders in bands of 8 rows that any thread takes)"},
     {"threads", PROP_INT, F(RenderSettings, threads), {0}, 0, 1024, 0, 0, "worker threads, 0 = all cores"},
     {"alpha_mode", PROP_ENUM, F(RenderSettings, alpha_mode), {ALPHA_SKY}, 0, 0, alpha_items, 0, "SKY: sky under the image; PREMUL: premultiplied alpha; KEY: colour divided by alpha"},
     {"use_shadows", PROP_BOOL, F(RenderSettings, use_shadows), {1}, 0, 1, 0, 0, "compute shadows"},

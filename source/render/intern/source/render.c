@@ -311,15 +311,34 @@ void RE_render_camera_ray(const RE_Render *re, float px, float py, float r_orig[
 
 /* ---- tiles and threads ---- */
 
+/* Camera samples per side of the square block traced as one packet. */
+#define PACKET_SIDE 4
+
 typedef struct Tile {
   int x, y, w, h;
+  int bands_left; /* bands not yet rendered (under lock) */
 } Tile;
+
+/* Rows y0 <= y < y1 of a tile: what a worker takes from the queue.  Tiles
+ * without OSA are cut into bands, so a frame of few tiles (a preview at 25 %:
+ * 6 tiles of 64 x 64) still keeps every thread busy, and the last piece of a
+ * frame is a band, not a tile; tiles with OSA filter over a border of samples
+ * around them and stay whole. */
+typedef struct Band {
+  int tile, y0, y1;
+} Band;
+
+/* Rows per band: a multiple of the packets' PACKET_SIDE, so a band's packets
+ * are its tile's 4 x 4 blocks; a 64-row tile makes 8 bands. */
+#define BAND_ROWS 8
 
 typedef struct TileQueue {
   RE_Render *re;
   Tile *tiles;
   int tottile;
-  int next;          /* next tile to take (under lock) */
+  Band *bands;
+  int totband;
+  int next;          /* next band to take (under lock) */
   int *done;         /* finished tile indices, in order of completion */
   int totdone;       /* written by workers */
   int reported;      /* read by the caller */
@@ -361,18 +380,17 @@ static void store_pixel(RE_Render *re, int x, int y, const float *v)
   re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
 }
 
-/* Camera samples per side of the square block traced as one packet. */
-#define PACKET_SIDE 4
 
-/* The pixels of a tile without OSA, one sample each at the pixel centre, in
- * blocks of PACKET_SIDE x PACKET_SIDE (a packet of neighbouring rays), or one
- * by one when packets are off.  `buf` holds a block's samples. */
-static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf,
-                                SampleBatch *b)
+/* The pixels of rows y0 <= y < y1 of a tile without OSA, one sample each at
+ * the pixel centre, in blocks of PACKET_SIDE x PACKET_SIDE (a packet of
+ * neighbouring rays), or one by one when packets are off.  `buf` holds a
+ * block's samples. */
+static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, int y0, int y1,
+                                float *buf, SampleBatch *b)
 {
   RE_Render *re = q->re;
   if (!re->use_packets) {
-    for (int y = t->y; y < t->y + t->h && !q->cancel; y++) {
+    for (int y = y0; y < y1 && !q->cancel; y++) {
       for (int x = t->x; x < t->x + t->w; x++) {
         shi->px = x;
         shi->py = y;
@@ -383,9 +401,9 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, fl
     }
     return;
   }
-  for (int y0 = t->y; y0 < t->y + t->h && !q->cancel; y0 += PACKET_SIDE) {
+  for (int by = y0; by < y1 && !q->cancel; by += PACKET_SIDE) {
     for (int x0 = t->x; x0 < t->x + t->w; x0 += PACKET_SIDE) {
-      for (int y = y0; y < y0 + PACKET_SIDE && y < t->y + t->h; y++) {
+      for (int y = by; y < by + PACKET_SIDE && y < y1; y++) {
         for (int x = x0; x < x0 + PACKET_SIDE && x < t->x + t->w; x++) {
           const int i = b->n++;
           b->fx[i] = x + 0.5f;
@@ -405,13 +423,15 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, fl
   }
 }
 
-/* Render one tile.  `buf` holds (w+2)*(h+2)*osa samples of SAMPLE_FLOATS. */
-static void render_tile(TileQueue *q, ShadeInput *shi, const Tile *t, float *buf, SampleBatch *b)
+/* Render band d of its tile (with OSA: the whole tile).  `buf` holds
+ * (w+2)*(h+2)*osa samples of SAMPLE_FLOATS. */
+static void render_band(TileQueue *q, ShadeInput *shi, const Band *d, float *buf, SampleBatch *b)
 {
   RE_Render *re = q->re;
+  const Tile *t = &q->tiles[d->tile];
   const int osa = re->osa;
   if (re->rs->osa == 0) {
-    render_tile_centres(q, shi, t, buf, b);
+    render_tile_centres(q, shi, t, d->y0, d->y1, buf, b);
     return;
   }
   /* samples of the tile and its one-pixel border, in packets of consecutive
@@ -501,12 +521,14 @@ static void *worker(void *arg)
   }
   for (;;) {
     pthread_mutex_lock(&q->lock);
-    const int i = (q->cancel || q->next >= q->tottile) ? -1 : q->next++;
+    const int i = (q->cancel || q->next >= q->totband) ? -1 : q->next++;
     pthread_mutex_unlock(&q->lock);
     if (i < 0) break;
-    render_tile(q, shi, &q->tiles[i], buf, &wk->batch);
+    const Band *d = &q->bands[i];
+    render_band(q, shi, d, buf, &wk->batch);
     pthread_mutex_lock(&q->lock);
-    if (!q->cancel) q->done[q->totdone++] = i;
+    /* a tile is done with its last band (a cancelled band may be partial) */
+    if (!q->cancel && --q->tiles[d->tile].bands_left == 0) q->done[q->totdone++] = d->tile;
     pthread_cond_signal(&q->cond);
     pthread_mutex_unlock(&q->lock);
   }
@@ -571,6 +593,10 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   q.tottile = nx * ny;
   q.tiles = malloc(sizeof(Tile) * (size_t)q.tottile);
   q.done = malloc(sizeof(int) * (size_t)q.tottile);
+  const int th_max = th < re->height ? th : re->height; /* the tallest tile */
+  const int band_rows = re->rs->osa == 0 ? BAND_ROWS : th_max; /* OSA tiles stay whole */
+  const int bands_per_tile = (th_max + band_rows - 1) / band_rows;
+  q.bands = malloc(sizeof(Band) * (size_t)q.tottile * (size_t)bands_per_tile);
   int threads = re->rs->threads > 0 ? re->rs->threads : cpu_count();
   /* what building the light cache cost (RE_render_new) */
   stats_add(&re->stats, &re->light_cache_stats);
@@ -578,12 +604,12 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   re->stats.light_cache_bytes = re->light_cache_stats.light_cache_bytes;
   re->stats.light_cache_reused = re->light_cache_stats.light_cache_reused;
   re->stats.light_cache_steps = re->light_cache_stats.light_cache_steps;
-  if (threads > q.tottile) threads = q.tottile;
   Worker *workers = calloc((size_t)threads, sizeof(Worker));
   pthread_t *tids = calloc((size_t)threads, sizeof(pthread_t));
-  if (!q.tiles || !q.done || !workers || !tids) {
+  if (!q.tiles || !q.done || !q.bands || !workers || !tids) {
     free(q.tiles);
     free(q.done);
+    free(q.bands);
     free(workers);
     free(tids);
     clear_rect(re, 0, 0, re->width, re->height);
@@ -598,8 +624,15 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
       t->y = j * th;
       t->w = (t->x + tw <= re->width) ? tw : re->width - t->x;
       t->h = (t->y + th <= re->height) ? th : re->height - t->y;
+      t->bands_left = 0;
+      for (int y0 = t->y; y0 < t->y + t->h; y0 += band_rows) {
+        const int y1 = y0 + band_rows < t->y + t->h ? y0 + band_rows : t->y + t->h;
+        q.bands[q.totband++] = (Band){j * nx + i, y0, y1};
+        t->bands_left++;
+      }
     }
   }
+  if (threads > q.totband) threads = q.totband;
   pthread_mutex_init(&q.lock, NULL);
   pthread_cond_init(&q.cond, NULL);
   int started = 0;
@@ -652,6 +685,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   pthread_cond_destroy(&q.cond);
   free(q.tiles);
   free(q.done);
+  free(q.bands);
   free(workers);
   free(tids);
   if (failed) {
