@@ -380,7 +380,6 @@ static void store_pixel(RE_Render *re, int x, int y, const float *v)
   re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
 }
 
-
 /* The pixels of rows y0 <= y < y1 of a tile without OSA, one sample each at
  * the pixel centre, in blocks of PACKET_SIDE x PACKET_SIDE (a packet of
  * neighbouring rays), or one by one when packets are off.  `buf` holds a
@@ -577,6 +576,24 @@ static void report_tiles(TileQueue *q, const RE_Callbacks *cb)
   }
 }
 
+static void queue_free(TileQueue *q)
+{
+  free(q->tiles);
+  free(q->done);
+  free(q->bands);
+}
+
+/* Out of memory before any thread started: nothing rendered, the passes cleared. */
+static RE_StatusCode start_failed(RE_Render *re, TileQueue *q, Worker *workers, pthread_t *tids)
+{
+  queue_free(q);
+  free(workers);
+  free(tids);
+  clear_rect(re, 0, 0, re->width, re->height);
+  snprintf(re->error, sizeof(re->error), "out of memory starting the render");
+  return RE_ERROR_NOMEM;
+}
+
 RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
 {
   const double t0 = now_seconds();
@@ -604,18 +621,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   re->stats.light_cache_bytes = re->light_cache_stats.light_cache_bytes;
   re->stats.light_cache_reused = re->light_cache_stats.light_cache_reused;
   re->stats.light_cache_steps = re->light_cache_stats.light_cache_steps;
-  Worker *workers = calloc((size_t)threads, sizeof(Worker));
-  pthread_t *tids = calloc((size_t)threads, sizeof(pthread_t));
-  if (!q.tiles || !q.done || !q.bands || !workers || !tids) {
-    free(q.tiles);
-    free(q.done);
-    free(q.bands);
-    free(workers);
-    free(tids);
-    clear_rect(re, 0, 0, re->width, re->height);
-    snprintf(re->error, sizeof(re->error), "out of memory starting the render");
-    return RE_ERROR_NOMEM;
-  }
+  if (!q.tiles || !q.done || !q.bands) return start_failed(re, &q, NULL, NULL);
   /* tiles row by row from the bottom, as Blender fills the image */
   for (int j = 0; j < ny; j++) {
     for (int i = 0; i < nx; i++) {
@@ -633,6 +639,9 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
     }
   }
   if (threads > q.totband) threads = q.totband;
+  Worker *workers = calloc((size_t)threads, sizeof(Worker));
+  pthread_t *tids = calloc((size_t)threads, sizeof(pthread_t));
+  if (!workers || !tids) return start_failed(re, &q, workers, tids);
   pthread_mutex_init(&q.lock, NULL);
   pthread_cond_init(&q.cond, NULL);
   int started = 0;
@@ -683,9 +692,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   const int failed = q.failed;
   pthread_mutex_destroy(&q.lock);
   pthread_cond_destroy(&q.cond);
-  free(q.tiles);
-  free(q.done);
-  free(q.bands);
+  queue_free(&q);
   free(workers);
   free(tids);
   if (failed) {
