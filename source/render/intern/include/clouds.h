@@ -82,8 +82,15 @@ typedef struct CloudAccum {
   float cloud[4];
 } CloudAccum;
 
+/* The channels a medium's texture stack starts from: its material's own. */
+static inline TexChannels cloud_base_channels(const Material *ma)
+{
+  return (TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
+                       ma->ref, ma->spec, (float)ma->hard, ma->amb};
+}
+
 /* Whether cell (x, y, z) of cloud co's empty grid is provably empty (the grid
- * is bounded in full by cloud_prepare). */
+ * is settled in full by cloud_prepare). */
 static inline int cloud_cell_empty(const CloudObject *co, int x, int y, int z)
 {
   return co->empty[((size_t)z * CLOUD_EMPTY_CELLS + y) * CLOUD_EMPTY_CELLS + x];

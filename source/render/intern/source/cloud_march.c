@@ -136,8 +136,7 @@ static void medium_ray_init(const RE_Render *re, const CloudSlot *s, const doubl
     r->celld[i] = d[i] * co->empty_inv[i];
     r->cellt[i] = r->celld[i] != 0.0 ? 1.0 / r->celld[i] : 0.0;
   }
-  r->ch0 = (TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
-                         ma->ref, ma->spec, (float)ma->hard, ma->amb};
+  r->ch0 = cloud_base_channels(ma);
   r->maps_other = (tex_stack_flags(r->stack) & (TEX_MAPS_COL | TEX_MAPS_EMIT | TEX_MAPS_AMB)) != 0;
   medium_point_from(&r->ch0, r->dens, &r->fixed);
   r->cell_start = INFINITY;

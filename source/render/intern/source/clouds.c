@@ -157,9 +157,7 @@ typedef struct GridJob {
 static void row_dense(const CloudObject *co, int y, int z, unsigned char *dense)
 {
   const int n = CLOUD_EMPTY_CELLS;
-  const Material *ma = co->empty_mr->ma;
-  const TexChannels base = {{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
-                            ma->ref, ma->spec, (float)ma->hard, ma->amb};
+  const TexChannels base = cloud_base_channels(co->empty_mr->ma);
   TexInput in[CLOUD_EMPTY_CELLS];
   TexChannels ch[CLOUD_EMPTY_CELLS];
   memset(in, 0, sizeof(in)); /* media have no normal, UV or window position */
@@ -241,9 +239,10 @@ static int empty_cell_inside(const RE_Render *re, const CloudObject *co)
 
 /* The empty-space grid of cloud co, every cell settled (dense at its centre,
  * or bounded), on the render's threads.  BI_CLOUDS_GRID_CENTRES=off in the
- * environment bounds every cell, for comparison (the same grid).  A grid without an empty cell inside the mesh is dropped, so the
- * march looks nothing up (demo_clouds, demo_dust: their noise textures reach
- * 0 nowhere over a whole cell; demo_smoke: only outside its cylinder).
+ * environment bounds every cell, for comparison (the same grid).  A grid
+ * without an empty cell inside the mesh is dropped, so the march looks
+ * nothing up (demo_clouds, demo_dust: their noise textures reach 0 nowhere
+ * over a whole cell; demo_smoke: only outside its cylinder).
  * Returns 0 when out of memory (no grid is not an error: a cloud without
  * texture has none). */
 static int empty_grid_build(RE_Render *re, CloudObject *co)
