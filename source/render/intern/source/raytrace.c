@@ -28,6 +28,14 @@ static void tri_normal(const RayObject *ro, int f, float r_n[3])
   }
 }
 
+/* Whether direction d enters the mesh through face f (faces it from outside). */
+static int ray_enters(const RayObject *ro, int f, const float d[3])
+{
+  float n[3];
+  tri_normal(ro, f, n);
+  return (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) < 0.0f;
+}
+
 /* The SoA layout of Embree's RTCRayN / RTCHitN (rtcore_ray.h; its accessors
  * are C++ only): field f of lane i of an N-wide packet is word f * N + i. */
 enum { RAYN_TFAR = 8, RAYN_ID = 10, HITN_U = 3, HITN_V = 4, HITN_PRIM = 5, HITN_GEOM = 6 };
@@ -62,10 +70,7 @@ void ray_filter(const struct RTCFilterFunctionNArguments *args)
       h.entering = 0; /* ray_refine_hits sets it */
     }
     else {
-      float n[3];
-      tri_normal(ro, h.face, n);
-      const float *d = ctx->dir[lane];
-      h.entering = (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) < 0.0f;
+      h.entering = ray_enters(ro, h.face, ctx->dir[lane]);
     }
     const int opaque = ctx->opaque ? ctx->opaque(&h, ctx->user) : 1;
 
@@ -116,9 +121,7 @@ static void refine_hit(const RayTracer *rt, const float rel[3], const float dir[
                        d[0] * e2[1] - d[1] * e2[0]};
   const double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
   if (det == 0.0) {
-    float n[3];
-    tri_normal(ro, h->face, n);
-    h->entering = (n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]) < 0.0f;
+    h->entering = ray_enters(ro, h->face, dir);
     return;
   }
   h->entering = (det > 0.0) != (ro->flip != 0);
