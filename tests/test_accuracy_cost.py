@@ -7,6 +7,7 @@ setting at error 0 against the cached reference, error falling with SampStep).""
 import csv
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -254,6 +255,11 @@ def test_quick_run_writes_every_output_and_reuses_reference(tmp_path):
     axes = {r["axis"] for r in rows}
     assert {"scene", "shadow_samples", "sample_method", "osa", "converged"} <= axes
     assert "samp_step not swept: nothing in the scene uses it" in md
+    ctl = re.search(r"- machine control \(.*median of 3\): ([0-9.]+) ms at the start, "
+                    r"([0-9.]+) ms at the end", md)
+    assert ctl and 0 < float(ctl.group(1)) < 1000 and 0 < float(ctl.group(2)) < 1000, md
+    assert re.search(r"^machine control: [0-9.]+ ms at the start, [0-9.]+ ms at the end$",
+                     p.stdout, re.M)
     for r in rows:  # the converged setting is timed once (it is the slowest)
         assert int(r["runs"]) == (1 if r["axis"] == "converged" else 3), r
         assert float(r["time_s"]) > 0 and r["repeatable"] == "1"
@@ -279,6 +285,22 @@ def test_quick_run_writes_every_output_and_reuses_reference(tmp_path):
     conv2 = [r for r in rows2 if r["axis"] == "converged"][0]
     assert float(conv2["rmse"]) == 0 and conv2["cached_time"] == "0"
     assert [r["rmse"] for r in rows2] == [r["rmse"] for r in rows]
+
+
+def test_machine_control_is_a_fixed_cloud_on_one_thread():
+    """The control renders the same work every time: a cloud filling the
+    view, textured (every sample evaluates the stack), one thread, no shadow
+    ray; the same bits twice, and a positive median time."""
+    from accuracy import control as C
+    from accuracy import engine as E
+    eng = E.Engine(R.LIB)
+    a, st, warnings = eng.render(C.scene())
+    b, _, _ = eng.render(C.scene())
+    assert warnings == [] and a.tobytes() == b.tobytes()
+    assert st["threads"] == 1 and st["shadow_rays"] == 0
+    assert st["volume_samples"] > 100000 and st["texture_evals"] == st["volume_samples"]
+    assert a[..., 3].min() > 0.5  # the cloud covers every pixel
+    assert C.measure(eng, runs=3) > 0
 
 
 def test_cloud_error_falls_with_samp_step(tmp_path):

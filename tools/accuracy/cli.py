@@ -10,6 +10,7 @@ import tempfile
 import time
 
 from . import axes as A
+from . import control
 from . import engine as E
 from . import report
 from .sweep import ReferenceCache, run_sweep
@@ -129,6 +130,8 @@ def main(argv=None):
     table = A.with_reference(a.ref, scene=scene)
     axis_list = A.pick(a.axes, table)
     load_start = os.getloadavg()[0]
+    control_runs = 3 if a.quick else control.CONTROL_RUNS
+    control_start = control.measure(eng, control_runs)
     cache = None if a.no_cache else ReferenceCache(a.cache)
     res = run_sweep(eng, scene, axis_list, runs=a.runs, reference_runs=a.reference_runs,
                     quick=a.quick, cache=cache, verify_reference=a.verify_reference,
@@ -142,7 +145,9 @@ def main(argv=None):
             "height": st["resolution_y"] * st["percentage"] // 100,
             "threads": st["threads"] or f"all ({os.cpu_count()})", "library": eng.version,
             "date": time.strftime("%Y-%m-%d %H:%M"), "cpus": os.cpu_count(),
-            "load_start": load_start, "load_end": os.getloadavg()[0], "runs": a.runs}
+            "load_start": load_start, "load_end": os.getloadavg()[0], "runs": a.runs,
+            "control_start": control_start, "control_end": control.measure(eng, control_runs),
+            "control_runs": control_runs}
     report.write_csv(os.path.join(out, "results.csv"), res)
     md = report.markdown(res, meta)
     with open(os.path.join(out, "results.md"), "w") as f:
@@ -151,6 +156,8 @@ def main(argv=None):
                 f"{name}: error against time ({meta['width']}x{meta['height']})")
     report.contact_sheet(os.path.join(out, "contact_sheet.png"), res)
     print(report.table(res))
+    print(f"machine control: {meta['control_start'] * 1e3:.1f} ms at the start, "
+          f"{meta['control_end'] * 1e3:.1f} ms at the end")
     for line in report.order_lines(res):
         print(line)
     for n in res.notes:

@@ -93,6 +93,10 @@ def markdown(res, meta):
             f"threads {meta['threads']}",
             f"- library {meta['library']}; {meta['date']}; {meta['cpus']} CPUs, load average "
             f"{meta['load_start']:.2f} at the start and {meta['load_end']:.2f} at the end",
+            f"- machine control (tools/accuracy/control.py: a fixed 64 x 48 cloud on one "
+            f"thread, median of {meta['control_runs']}): {meta['control_start'] * 1e3:.1f} ms "
+            f"at the start, {meta['control_end'] * 1e3:.1f} ms at the end; compare times "
+            f"taken at the same control",
             f"- time: median of {meta['runs']} runs (in rounds) of the library's frame time "
             f"(RE_Stats time_prepare + time_render, what biclouds prints as `Time:`)",
             "- error: RMSE, maximum and PSNR (peak 1) over the RGBA float image against the "
