@@ -10,6 +10,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 import tempfile
 
 import numpy as np
@@ -21,6 +22,8 @@ BIN = os.path.join(BUILD, "bin")
 LIB = os.path.join(BUILD, "lib", "libbiclouds.so")
 BICLOUDS = os.path.join(BIN, "biclouds")
 OUT = os.path.join(ROOT, "tests", "out")
+if os.path.join(ROOT, "tools") not in sys.path:
+    sys.path.insert(0, os.path.join(ROOT, "tools"))  # tools/accuracy: the scene builders shared
 os.makedirs(OUT, exist_ok=True)
 
 _capi = None
@@ -140,15 +143,9 @@ def quad_mesh(name="Quad", size=1.0):
 
 
 def cube_mesh(name="Cube", size=1.0):
-    """Closed cube, outward counter-clockwise faces."""
-    s = size
-    v = [(-s, -s, -s), (s, -s, -s), (s, s, -s), (-s, s, -s),
-         (-s, -s, s), (s, -s, s), (s, s, s), (-s, s, s)]
-    quads = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
-    tris = []
-    for a, b, c, d in quads:
-        tris += [a, b, c, a, c, d]
-    return {"name": name, "vertices": [x for p in v for x in p], "triangles": tris}
+    """Closed cube, outward counter-clockwise faces (the accuracy tool's)."""
+    from accuracy import control
+    return control.cube_mesh(name, size)
 
 
 def uv_sphere_mesh(name="Sphere", radius=1.0, segments=24, rings=12):

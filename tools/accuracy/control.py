@@ -15,14 +15,17 @@ from . import engine as E
 CONTROL_RUNS = 7  # medians of 7: one frame is short enough to be caught by a hiccup
 
 
-def _cube(s=1.0):
+def cube_mesh(name="Cube", size=1.0):
+    """A closed cube of half-size `size`, faces outward and counter-clockwise
+    (a scene file's mesh; the tests build theirs with it too)."""
+    s = size
     v = [(-s, -s, -s), (s, -s, -s), (s, s, -s), (-s, s, -s),
          (-s, -s, s), (s, -s, s), (s, s, s), (-s, s, s)]
     quads = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
     tris = []
     for a, b, c, d in quads:
         tris += [a, b, c, a, c, d]
-    return {"name": "ControlCube", "vertices": [x for p in v for x in p], "triangles": tris}
+    return {"name": name, "vertices": [x for p in v for x in p], "triangles": tris}
 
 
 def scene():
@@ -39,7 +42,7 @@ def scene():
         "materials": [{"name": "ControlCloud", "type": "CLOUD", "density": 2.0,
                        "samp_step": 0.02, "alpha": 0.0,
                        "mtex": [{"texture": "ControlNoise", "map_alpha": 1, "map_color": 0}]}],
-        "meshes": [_cube()],
+        "meshes": [cube_mesh("ControlCube")],
         "objects": [{"name": "ControlCube", "mesh": "ControlCube",
                      "materials": ["ControlCloud"]}],
         "lamps": [{"name": "ControlSun", "type": "SUN", "energy": 1.0,
