@@ -245,6 +245,21 @@ def test_camera_inside_one_cloud():
     assert centre(r)[3] == pytest.approx(1 - math.exp(-SIGMA * 2.9), rel=1e-5)
 
 
+def test_a_near_plane_inside_a_cloud_opens_it():
+    """The camera 0.05 outside the cube's top face, its near plane at 0.1:
+    the centre ray starts inside the cloud (z = 0.95), after the face it came
+    through, so the medium opens at the start; a camera whose near plane
+    could reach no cloud skips that test for every ray, and this one must
+    not."""
+    s = cloud_scene(w=9, h=9, ortho=False)
+    s["camera"] = {"matrix": relib.translate(0, 0, 1.05), "lens": 35, "clip_start": 0.1,
+                   "clip_end": 100}
+    r = relib.render(s)
+    assert centre(r)[3] == pytest.approx(1 - math.exp(-SIGMA * 1.95), rel=1e-5)
+    far = relib.render(relib.variant(s, camera={"clip_start": 0.01}))
+    assert centre(far)[3] == pytest.approx(1 - math.exp(-SIGMA * 2.0), rel=1e-5)
+
+
 def test_camera_inside_two_clouds():
     r = relib.render(camera_inside(True))
     tau = SIGMA * 2.9 + 0.3 * 1.4

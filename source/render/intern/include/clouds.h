@@ -59,6 +59,8 @@ typedef struct CloudSet {
   CloudObject *objects;
   int totcloud;
   int *object_cloud; /* object id -> index in objects, -1 when not a cloud */
+  int camera_outside; /* no camera ray starts inside a cloud's bounds: cloud_slots_begin
+                       * opens nothing (a perspective camera away from every cloud) */
 } CloudSet;
 
 /* One open medium on a ray: a cloud slot of the thesis's cloud memory. */

@@ -335,6 +335,47 @@ static float capped_step(RE_Scene *sc, const Material *ma, const char *field, fl
   return min_step;
 }
 
+/* Pixels beyond the image a camera sample may lie: OSA's one-pixel filter
+ * border plus its jitter inside the pixel. */
+#define CAMERA_BORDER_PIXELS 2
+/* Slack, relative to the distances involved, for the float rounding of a
+ * ray's start (orig + tmin view: ~1e-7 relative). */
+#define CAMERA_START_REL_EPS 1e-4
+
+/* Whether no camera ray can start inside a cloud's bounds.  A perspective
+ * ray starts at the camera's origin plus tmin = clip_start |(x, y, -1)|
+ * along its unit direction (camera_ray), (x, y) on the view plane, so within
+ * r = clip_start |(x, y, -1)|max of the origin; a cloud box farther than r
+ * holds no start, and cloud_slots_begin has nothing to test (every camera
+ * sample asked it: the shadowless demo_smoke's workers ran 1011 M
+ * instructions with the test, 1002 M without).  Orthographic rays start all
+ * over the view plane: not decided here. */
+static int camera_starts_outside(const RE_Render *re, const CloudSet *cs)
+{
+  const CameraRen *cam = &re->cam;
+  if (cam->ortho || cam->width <= 0 || cam->height <= 0) return 0;
+  const double pw = fabs((double)cam->span[0]) / cam->width;
+  const double ph = fabs((double)cam->span[1]) / cam->height;
+  const double x = fmax(fabs((double)cam->viewplane[0]), fabs((double)cam->viewplane[1])) +
+                   CAMERA_BORDER_PIXELS * pw;
+  const double y = fmax(fabs((double)cam->viewplane[2]), fabs((double)cam->viewplane[3])) +
+                   CAMERA_BORDER_PIXELS * ph;
+  const double r = fabs((double)cam->clip_start) * sqrt(x * x + y * y + 1.0);
+  if (!isfinite(r)) return 0;
+  for (int c = 0; c < cs->totcloud; c++) {
+    const CloudObject *co = &cs->objects[c];
+    double d2 = 0.0, scale = r;
+    for (int k = 0; k < 3; k++) {
+      const double o = cam->origin[k], lo = co->bmin[k], hi = co->bmax[k];
+      const double e = o < lo ? lo - o : (o > hi ? o - hi : 0.0);
+      d2 += e * e;
+      scale += fabs(o) + fabs(lo) + fabs(hi);
+    }
+    if (!(sqrt(d2) > r + CAMERA_START_REL_EPS * scale)) return 0;
+  }
+  return 1;
+}
+
 CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
 {
   RE_Scene *sc = re->scene;
@@ -411,6 +452,7 @@ CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
       if (!empty_grid_build(re, &cs->objects[c])) goto nomem;
     }
   }
+  cs->camera_outside = camera_starts_outside(re, cs);
   if (cs->totcloud > CLOUD_MAX_SLOTS) {
     scene_warning(sc, "%d cloud objects: where more than %d overlap on a ray, the further "
                   "ones are not marched", cs->totcloud, CLOUD_MAX_SLOTS);
@@ -517,9 +559,10 @@ void cloud_slots_begin(ShadeInput *shi, CloudSlots *sl, float tmin)
 {
   const RE_Render *re = shi->re;
   const CloudSet *cs = re->clouds;
+  sl->n = 0;
+  if (cs->camera_outside) return; /* no ray of this camera starts in a cloud's bounds */
   float p[3];
   for (int k = 0; k < 3; k++) p[k] = shi->orig[k] + tmin * shi->view[k];
-  sl->n = 0;
   for (int c = 0; c < cs->totcloud; c++) {
     const CloudObject *co = &cs->objects[c];
     /* the bounds test first: the inside test traces a ray */
