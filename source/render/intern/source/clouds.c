@@ -348,7 +348,7 @@ static float capped_step(RE_Scene *sc, const Material *ma, const char *field, fl
  * r = clip_start |(x, y, -1)|max of the origin; a cloud box farther than r
  * holds no start, and cloud_slots_begin has nothing to test (every camera
  * sample asked it: the shadowless demo_smoke's workers ran 1011 M
- * instructions with the test, 1002 M without).  Orthographic rays start all
+ * instructions with the test, 995 M without).  Orthographic rays start all
  * over the view plane: not decided here. */
 static int camera_starts_outside(const RE_Render *re, const CloudSet *cs)
 {

@@ -90,7 +90,8 @@ static void shade_facelist(ShadeInput *shi, float tmin, float tmax, const RayHit
   acc.T = 1.0f;
   CloudSlots slots;
   slots.n = 0;
-  if (re->clouds) cloud_slots_begin(shi, &slots, tmin);
+  /* a camera whose rays start in no cloud's bounds opens nothing here */
+  if (re->clouds && !re->clouds->camera_outside) cloud_slots_begin(shi, &slots, tmin);
   double t_prev = tmin;
   int hi = 0, i = 0;
   int going = 1;
