@@ -73,22 +73,20 @@ def test_slab_transmittance_exact(step):
     assert r.stats["volume_samples"] > 0 and r.stats["shadow_rays"] == 0
 
 
-def test_single_scattering_sun_converges_quadratically():
+def test_single_scattering_sun_is_exact_at_any_step():
     """Sun from above, camera from above: RGB = c E / 2 (1 - exp(-2 sigma L))
-    (the single-scattering solution times 4 pi); the error falls with the
-    step at least linearly (measured: about quadratically)."""
+    (the single-scattering solution times 4 pi).  The sun's light falls
+    exponentially along the ray, which each cell integrates exactly
+    (cloud_cell.h, issue 16): the error is float rounding at every step (it
+    fell quadratically with the step under the midpoint rule)."""
     E, L = 2.0, 2.0
     exact = E / 2 * (1 - math.exp(-2 * SIGMA * L))
-    steps, errs = [0.4, 0.2, 0.1, 0.05], []
-    for st in steps:
+    for st in [0.4, 0.2, 0.1, 0.05, 3.0]:
         r = relib.render(cloud_scene(step=st, shad_step=st, sun=E))
         all_finite(r)
         c = centre(r)
         assert c[1] == pytest.approx(0.5 * c[0], rel=1e-5)  # albedo colour
-        errs.append(abs(c[0] - exact) / exact)
-    order = np.polyfit(np.log(steps), np.log(errs), 1)[0]
-    assert order >= 1.0, (errs, order)
-    assert errs[-1] < 1e-3
+        assert c[0] == pytest.approx(exact, rel=1e-6), st
 
 
 def test_emission_only():

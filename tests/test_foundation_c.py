@@ -9,7 +9,7 @@ import pytest
 
 import relib
 
-PROGRAMS = ["test_facelist", "test_osa", "test_clouds", "test_math_exp"]
+PROGRAMS = ["test_facelist", "test_osa", "test_clouds", "test_math_exp", "test_cloud_cell"]
 VARIANTS = [v for v in ("release", "asan")
             if os.path.exists(os.path.join(relib.ROOT, "build", v, "bin", "test_osa"))]
 

@@ -217,6 +217,11 @@ int main(int argc, char **argv)
            (unsigned long long)s.empty_cells_proven, (unsigned long long)s.empty_grid_lookups,
            (unsigned long long)s.samples_proven_empty);
   }
+  if (s.thick_cells + s.refined_cells > 0) {
+    printf("Thick cells: %llu, refined %llu, sub-cells %llu\n",
+           (unsigned long long)s.thick_cells, (unsigned long long)s.refined_cells,
+           (unsigned long long)s.thick_subcells);
+  }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
     printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",
            (unsigned long long)s.light_cache_nodes, (double)s.light_cache_bytes / 1048576.0,

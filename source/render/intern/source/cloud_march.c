@@ -19,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cloud_cell.h"
 #include "clouds.h"
 #include "light_cache.h"
 #include "math_exp.h"
@@ -316,57 +317,6 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
   }
 }
 
-/* One march sample: the media of every open slot at p (slot i's in med[i][c]),
- * composited over a cell of length len.  Returns 0 when the transmittance fell
- * below t_stop. */
-static int march_sample(ShadeInput *shi, const CloudSlots *sl, const double p[3], double len,
-                        float t_stop, CloudAccum *acc, const MediumPoint (*med)[CLOUD_BATCH],
-                        int c)
-{
-  const RE_Render *re = shi->re;
-  SampleMix mx;
-  mx.n = sl->n;
-  mx.sigma = 0.0f;
-  mx.receiver = 0;
-  mx.isotropic = 1;
-  for (int i = 0; i < sl->n; i++) {
-    mx.m[i] = med[i][c];
-    mx.sigma += mx.m[i].sigma;
-    if (mx.m[i].sigma > mx.m[mx.receiver].sigma) mx.receiver = i;
-    if (sl->s[i].mr->ma->phase != MA_PHASE_ISOTROPIC) mx.isotropic = 0;
-  }
-  shi->stats.volume_samples++;
-  /* a = 1 - exp(-sigma_t len) (thesis eq. 5, Beer-Lambert over the cell) */
-  /* in double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium
-   * stays continuous) at the price of one exp */
-  const double tr = exp(-(double)mx.sigma * len);
-  const float a = (float)(1.0 - tr);
-  if (!(a > 0.0f)) {
-    shi->stats.empty_samples_skipped++; /* no medium: no lighting (thesis 6.4) */
-    return 1;
-  }
-  shi->stats.lit_samples++;
-  for (int i = 0; i < sl->n; i++) mx.w[i] = mx.m[i].sigma / mx.sigma;
-  const float co[3] = {(float)p[0], (float)p[1], (float)p[2]};
-  float L[3];
-  sample_lighting(shi, sl, &mx, co, NULL, L);
-  /* + Amb * ambient * c + Emission * Emit * c (thesis eq. 11, the fire case) */
-  const float *amb = re->scene->world.ambient;
-  for (int i = 0; i < mx.n; i++) {
-    const float e = sl->s[i].mr->ma->emission * mx.m[i].emit;
-    for (int k = 0; k < 3; k++) L[k] += mx.w[i] * mx.m[i].col[k] * (mx.m[i].amb * amb[k] + e);
-  }
-  const float ta = (float)(acc->T * a);
-  for (int k = 0; k < 3; k++) {
-    const float c = isfinite(L[k]) ? ta * L[k] : 0.0f;
-    acc->C[k] += c;
-    acc->cloud[k] += c;
-  }
-  acc->cloud[3] += ta;
-  acc->T *= tr;
-  return acc->T >= t_stop;
-}
-
 /* Offset of the march grid in its cells: 0.5 (the thesis), or per pixel. */
 static double grid_offset(const ShadeInput *shi, const Material *ma, uint32_t salt)
 {
@@ -397,9 +347,9 @@ static void grid_begin(GridCells *g, double h, double offset, double ta, double 
   g->k1 = ceil(tb / h);
 }
 
-/* The next cells, at most max: positions into t, lengths into len; returns
- * how many (0: no more). */
-static inline int grid_next(GridCells *g, double *t, double *len, int max)
+/* The next cells, at most max: positions into t, starts into lo, lengths
+ * into len; returns how many (0: no more). */
+static inline int grid_next(GridCells *g, double *t, double *lo, double *len, int max)
 {
   const double h = g->h, ta = g->ta, tb = g->tb, off = g->offset;
   double k = g->k;
@@ -412,16 +362,18 @@ static inline int grid_next(GridCells *g, double *t, double *len, int max)
     if (k >= kin0 && k < kin1) {
       if (c1 > c0) {
         t[n] = (k + off) * h;
+        lo[n] = c0;
         len[n++] = c1 - c0;
       }
       continue;
     }
-    const double lo = c0 > ta ? c0 : ta, hi = c1 < tb ? c1 : tb;
-    if (!(hi > lo)) continue;
+    const double a = c0 > ta ? c0 : ta, b = c1 < tb ? c1 : tb;
+    if (!(b > a)) continue;
     double tc = (k + off) * h;
-    if (tc < lo || tc > hi) tc = 0.5 * (lo + hi);
+    if (tc < a || tc > b) tc = 0.5 * (a + b);
     t[n] = tc;
-    len[n++] = hi - lo;
+    lo[n] = a;
+    len[n++] = b - a;
   }
   g->k = k;
   return n;
@@ -433,13 +385,71 @@ static inline int grid_next(GridCells *g, double *t, double *len, int max)
  * sample_lighting (scenes have a sun or two). */
 #define CLOUD_CACHED_LAMPS 8
 
+/* Cells whose optical depth max(sigma_t, sigma_shadow) len exceeds this are
+ * integrated in sub-cells (march_thick_cell): the light's log-slope taken from
+ * neighbours a cell apart stays exact for a sun through a homogeneous medium,
+ * but a thick cell's light at its sample point may have underflowed, and
+ * light that is not exponential along the cell (a sphere lit from the side)
+ * needs points closer than a cell.  The demos' cells reach 1 (Density 5 x
+ * SampStep 0.2, 10 x 0.1), so they take no sub-cells. */
+#define CLOUD_THICK_CELL 1.5
+/* A lit cell with no lit neighbour has no log-slope: the midpoint rule's
+ * error there is up to x^2 / 8 (a slab lit from the front); past this x it
+ * would exceed 0.1 %, so such a cell takes sub-cells too. */
+#define CLOUD_LONE_CELL 0.09
+/* Sub-cells span at most this optical depth (of the larger of the camera's
+ * and the shadow's extinction): each one thin in the sense above. */
+#define CLOUD_SUBCELL_TAU 1.0
+/* Past this camera optical depth inside one cell, the rest of the cell is one
+ * more sub-cell: it holds exp(-16) ~ 1e-7 of the cell's light, which is still
+ * added (lit at its own point), only not resolved further. */
+#define CLOUD_SUBCELL_LUMP 16.0
+/* At most this many sub-cells per cell (and one for the rest): a cell whose
+ * shadow optical depth is far larger than its camera one (ShadDensity >>
+ * Density) resolves its light to 1/32 of its length. */
+#define CLOUD_SUBCELLS_MAX 32
+/* A cell whose light's log-slope changes by more than this across it (or
+ * that starts a medium with a slope above it) is refined: the exponential
+ * model's error grows with the square of that change. */
+#define CLOUD_BEND 0.25
+/* Only grid cells (and their sub-cells) of at least this optical depth
+ * max(sigma_t, sigma_shadow) len are refined: through a thinner one the
+ * light's change is not the medium's own (a shadow's edge of another
+ * object crossing the cell, a spot's cone), the march's ordinary sampling
+ * error, which a smaller SampStep resolves, and no bias of thickness. */
+#define CLOUD_REFINE_TAU 0.25
+/* Only cells that hold at least this much of the pixel's opacity (T a) are
+ * refined: what the others may be off by is bounded by their small share
+ * (most of a ray's cells, deep behind the front, in a dense medium). */
+#define CLOUD_REFINE_WEIGHT 0.05
+/* Refinement goes at most this many levels below a grid cell. */
+#define CLOUD_REFINE_LEVELS 5
+
+/* One cell of the lit march (a grid cell or a sub-cell), as the light
+ * integration needs it once its neighbours' light is known. */
+typedef struct MarchCell {
+  double t, lo, hi; /* where the light was taken, the cell's extent */
+  double T;         /* transmittance at lo */
+  double a;         /* opacity 1 - exp(-sigma_t len) */
+  double sigma;     /* sigma_t */
+  double kmax;      /* the largest log-slope the cell's own media explain */
+  float Lc[3];      /* light constant across the cell: Amb, Emit, constant lamps */
+  float Lv[3];      /* light that varies along the ray, at t */
+  float s;          /* Lv[0] + Lv[1] + Lv[2] */
+  int lit;          /* a > 0 at T > 0: the light was taken */
+  int level;        /* 0 a grid cell, 1 and more: sub-cells (thick or refined) */
+  int refinable;    /* its grid cell's optical depth reaches CLOUD_REFINE_TAU */
+  const SampleMix *mix; /* its media (the grid cell's) */
+} MarchCell;
+
 typedef struct MarchCtx {
   ShadeInput *shi;
   const CloudSlots *sl;
   CloudAccum *acc;
   float t_stop;
-  int n; /* cells of the batch: positions t, lengths len (grid_next) */
-  double t[CLOUD_BATCH], len[CLOUD_BATCH];
+  int n; /* cells of the batch: positions t, starts lo, lengths len (grid_next) */
+  double t[CLOUD_BATCH], lo[CLOUD_BATCH], len[CLOUD_BATCH];
+  int more; /* the grid has cells after this batch */
   /* a single medium: the constant lamps' light K per unit albedo (constant_lamps),
    * whether any lamp varies along the ray */
   int use_const, varying;
@@ -452,7 +462,14 @@ typedef struct MarchCtx {
    * the same at every sample (0 where not finite) */
   int uniform;
   float Lu[3];
+  /* ShadDensity / Density of each slot: the shadow extinction of its medium */
+  float shad_ratio[CLOUD_MAX_SLOTS];
   unsigned char skip[CLOUD_CONST_LAMPS];
+  /* the lit march's last two cells: prev, and cur waiting for its successor;
+   * their media in two of three mixes (the third takes the next cell's) */
+  int nwin;
+  MarchCell prev, cur;
+  SampleMix mixes[3];
   MediumRay ray[CLOUD_MAX_SLOTS]; /* the open slots' media along the ray */
   TexInput in[CLOUD_BATCH];
 } MarchCtx;
@@ -497,172 +514,376 @@ static void constant_lamps(MarchCtx *m, const CloudSlot *s)
   }
 }
 
-/* The light per unit albedo at sample j of a single-medium batch whose
- * lamps are all constant or cached: K + sum of the cached lamps' B T(p_j),
- * plus Amb * ambient + Emission * Emit; times the albedo.  Returned by value:
- * written to an array, the caller's paired load of two of its floats missed
- * store forwarding (perf: a sixth of the march's time). */
-typedef struct LightRGB {
-  float r, g, b;
-} LightRGB;
-
-static inline LightRGB cached_light(MarchCtx *m, const MediumPoint *mp, int j, float emission,
-                                    const float amb[3])
-{
-  float k0 = m->K[0], k1 = m->K[1], k2 = m->K[2]; /* scalars, for the same reason */
-  if (m->ncached > 0) {
-    const ShadeInput *shi = m->shi;
-    float co[3];
-    for (int k = 0; k < 3; k++) co[k] = (float)(shi->orig[k] + m->t[j] * (double)shi->view[k]);
-    for (int i = 0; i < m->ncached; i++) {
-      float T[3];
-      light_cache_lookup(shi->re->light_cache, m->cached_lamp[i], co, T);
-      k0 += m->cached_B[i][0] * T[0];
-      k1 += m->cached_B[i][1] * T[1];
-      k2 += m->cached_B[i][2] * T[2];
-    }
-  }
-  const float e = emission * mp->emit;
-  return (LightRGB){mp->col[0] * (k0 + mp->amb * amb[0] + e),
-                    mp->col[1] * (k1 + mp->amb * amb[1] + e),
-                    mp->col[2] * (k2 + mp->amb * amb[2] + e)};
-}
-
-/* The samples of march_flush through a single medium: the same compositing
- * as march_sample, with the constant lamps' light summed once per segment,
- * the batch's exp at once, and the batch's light and counters summed in
- * locals before they are added to the ray's. */
-static int march_single(MarchCtx *m, const MediumPoint *med, int n)
+/* The samples of a single medium whose light does not vary along the ray
+ * (no shadowed, cached or local lamp: uniform, or K and the medium's own
+ * channels): the light is constant across every cell, so T a L is exact
+ * for any optical depth.  First each sample's weight T a in order (the one
+ * dependency from sample to sample), then the light summed without a branch:
+ * loops the compiler keeps in registers. */
+static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
 {
   ShadeInput *shi = m->shi;
   const RE_Render *re = shi->re;
-  const CloudSlot *s = &m->sl->s[0];
   const float *amb = re->scene->world.ambient;
-  const float emission = s->mr->ma->emission;
-  const float *K = m->K;
+  const float emission = m->sl->s[0].mr->ma->emission;
   CloudAccum *acc = m->acc;
-  /* a = 1 - exp(-sigma_t len) (thesis eq. 5, Beer-Lambert over the cell); in
+  /* a = 1 - exp(-sigma_t len) (thesis eqs. 2-3, Beer-Lambert over the cell); in
    * double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium stays
    * continuous) */
   double tr[CLOUD_BATCH];
   for (int c = 0; c < n; c++) tr[c] = (double)med[c].sigma * m->len[c];
   math_exp_neg_n(tr, tr, n);
-  /* the sums of this batch in locals (in registers when no lamp varies: no call) */
   double T = acc->T;
-  float S[4] = {0.0f, 0.0f, 0.0f, 0.0f}; /* added light, RGB, and alpha */
-  uint64_t empty = 0, lit = 0;
+  float w[CLOUD_BATCH];
+  uint64_t empty = 0;
   int going = 1, c = 0;
-  if (!m->varying) {
-    /* first each sample's weight T a, in order (the one dependency from
-     * sample to sample), then the light summed without a branch: loops the
-     * compiler keeps in registers */
-    float w[CLOUD_BATCH];
-    const double stop = m->t_stop;
-    for (; c < n && going; c++) {
-      const float a = (float)(1.0 - tr[c]);
-      if (!(a > 0.0f)) {
-        w[c] = 0.0f; /* no medium: no lighting (thesis 6.4) */
-        empty++;
-        continue;
-      }
-      w[c] = (float)(T * a);
-      T *= tr[c];
-      going = T >= stop;
-    }
-    const float k0 = K[0], k1 = K[1], k2 = K[2], a0 = amb[0], a1 = amb[1], a2 = amb[2];
-    float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
-    for (int j = 0; j < c; j++) s3 += w[j];
-    if (m->uniform) {
-      /* the light per unit weight is the same at every sample */
-      s0 = m->Lu[0] * s3;
-      s1 = m->Lu[1] * s3;
-      s2 = m->Lu[2] * s3;
-    }
-    else if (m->ncached == 0) {
-      for (int j = 0; j < c; j++) {
-        const MediumPoint *mp = &med[j];
-        const float e = emission * mp->emit;
-        s0 += w[j] * (mp->col[0] * (k0 + mp->amb * a0 + e));
-        s1 += w[j] * (mp->col[1] * (k1 + mp->amb * a1 + e));
-        s2 += w[j] * (mp->col[2] * (k2 + mp->amb * a2 + e));
-      }
-    }
-    else {
-      /* the cached lamps at the lit samples (no lighting where a = 0, nor
-       * where T a rounds to 0) */
-      uint64_t looked = 0;
-      for (int j = 0; j < c; j++) {
-        if (!(w[j] > 0.0f)) continue;
-        const LightRGB l = cached_light(m, &med[j], j, emission, amb);
-        looked++;
-        s0 += w[j] * l.r;
-        s1 += w[j] * l.g;
-        s2 += w[j] * l.b;
-      }
-      shi->stats.light_cache_lookups += looked * (uint64_t)m->ncached;
-    }
-    if (!isfinite(s0) || !isfinite(s1) || !isfinite(s2)) {
-      /* an infinite light somewhere (absurd settings): the samples whose
-       * light is finite, as march_sample counts them */
-      s0 = s1 = s2 = 0.0f;
-      for (int j = 0; j < c; j++) {
-        const LightRGB l = cached_light(m, &med[j], j, emission, amb);
-        if (!(w[j] > 0.0f)) continue;
-        s0 += isfinite(l.r) ? w[j] * l.r : 0.0f;
-        s1 += isfinite(l.g) ? w[j] * l.g : 0.0f;
-        s2 += isfinite(l.b) ? w[j] * l.b : 0.0f;
-      }
-    }
-    lit = (uint64_t)c - empty;
-    /* one by one: packed into a vector, the sums would chain the loop on shuffles */
-    acc->C[0] += s0;
-    acc->cloud[0] += s0;
-    acc->C[1] += s1;
-    acc->cloud[1] += s1;
-    acc->C[2] += s2;
-    acc->cloud[2] += s2;
-    acc->cloud[3] += s3;
-  }
   for (; c < n && going; c++) {
-    const MediumPoint *mp = &med[c];
     const float a = (float)(1.0 - tr[c]);
     if (!(a > 0.0f)) {
+      w[c] = 0.0f; /* no medium: no lighting (thesis 6.4) */
       empty++;
       continue;
     }
-    lit++;
-    const LightRGB l = cached_light(m, mp, c, emission, amb);
-    float L[3] = {l.r, l.g, l.b};
-    shi->stats.light_cache_lookups += (uint64_t)m->ncached;
-    SampleMix mx;
-    mx.n = 1;
-    mx.sigma = mp->sigma;
-    mx.w[0] = 1.0f;
-    mx.m[0] = *mp;
-    mx.receiver = 0;
-    mx.isotropic = s->mr->ma->phase == MA_PHASE_ISOTROPIC;
-    float co[3], Lv[3];
-    for (int k = 0; k < 3; k++) co[k] = (float)(shi->orig[k] + m->t[c] * (double)shi->view[k]);
-    sample_lighting(shi, m->sl, &mx, co, m->use_const ? m->skip : NULL, Lv);
-    const float ta = (float)(T * a);
-    for (int k = 0; k < 3; k++) {
-      L[k] += Lv[k];
-      S[k] += isfinite(L[k]) ? ta * L[k] : 0.0f;
-    }
-    S[3] += ta;
+    w[c] = (float)(T * a);
     T *= tr[c];
-    going = T >= m->t_stop;
+    going = T > 0.0 && T >= m->t_stop; /* T = 0: nothing behind can add light */
   }
+  const float k0 = m->K[0], k1 = m->K[1], k2 = m->K[2], a0 = amb[0], a1 = amb[1], a2 = amb[2];
+  float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
+  for (int j = 0; j < c; j++) s3 += w[j];
+  if (m->uniform) {
+    /* the light per unit weight is the same at every sample */
+    s0 = m->Lu[0] * s3;
+    s1 = m->Lu[1] * s3;
+    s2 = m->Lu[2] * s3;
+  }
+  else {
+    for (int j = 0; j < c; j++) {
+      const MediumPoint *mp = &med[j];
+      const float e = emission * mp->emit;
+      s0 += w[j] * (mp->col[0] * (k0 + mp->amb * a0 + e));
+      s1 += w[j] * (mp->col[1] * (k1 + mp->amb * a1 + e));
+      s2 += w[j] * (mp->col[2] * (k2 + mp->amb * a2 + e));
+    }
+  }
+  if (!isfinite(s0) || !isfinite(s1) || !isfinite(s2)) {
+    /* an infinite light somewhere (absurd settings): the samples whose light
+     * is finite */
+    s0 = s1 = s2 = 0.0f;
+    for (int j = 0; j < c; j++) {
+      const MediumPoint *mp = &med[j];
+      const float e = emission * mp->emit;
+      const float l[3] = {mp->col[0] * (k0 + mp->amb * a0 + e),
+                          mp->col[1] * (k1 + mp->amb * a1 + e),
+                          mp->col[2] * (k2 + mp->amb * a2 + e)};
+      if (!(w[j] > 0.0f)) continue;
+      s0 += isfinite(l[0]) ? w[j] * l[0] : 0.0f;
+      s1 += isfinite(l[1]) ? w[j] * l[1] : 0.0f;
+      s2 += isfinite(l[2]) ? w[j] * l[2] : 0.0f;
+    }
+  }
+  /* one by one: packed into a vector, the sums would chain the loop on shuffles */
+  acc->C[0] += s0;
+  acc->cloud[0] += s0;
+  acc->C[1] += s1;
+  acc->cloud[1] += s1;
+  acc->C[2] += s2;
+  acc->cloud[2] += s2;
+  acc->cloud[3] += s3;
   acc->T = T;
-  for (int k = 0; k < 3; k++) {
-    acc->C[k] += S[k];
-    acc->cloud[k] += S[k];
-  }
-  acc->cloud[3] += S[3];
   shi->stats.volume_samples += (uint64_t)c;
   shi->stats.empty_samples_skipped += empty;
-  shi->stats.lit_samples += lit;
+  shi->stats.lit_samples += (uint64_t)c - empty;
   return going;
+}
+
+/* The media of every open slot at cell c mixed by density (overlapping clouds
+ * sum their extinctions; colours, phases, Amb and Emit weigh by extinction);
+ * returns the shadow extinction sum_i ShadDensity_i A_i. */
+static float mix_at(const MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], int c,
+                    SampleMix *mx)
+{
+  const CloudSlots *sl = m->sl;
+  float sigma_sh = 0.0f;
+  mx->n = sl->n;
+  mx->sigma = 0.0f;
+  mx->receiver = 0;
+  mx->isotropic = 1;
+  for (int i = 0; i < sl->n; i++) {
+    mx->m[i] = med[i][c];
+    mx->sigma += mx->m[i].sigma;
+    sigma_sh += m->shad_ratio[i] * mx->m[i].sigma;
+    if (mx->m[i].sigma > mx->m[mx->receiver].sigma) mx->receiver = i;
+    if (sl->s[i].mr->ma->phase != MA_PHASE_ISOTROPIC) mx->isotropic = 0;
+  }
+  if (mx->sigma > 0.0f) {
+    for (int i = 0; i < sl->n; i++) mx->w[i] = mx->m[i].sigma / mx->sigma;
+  }
+  return sigma_sh;
+}
+
+/* The extinction sum_slots sigma at cell c (what mix_at sums). */
+static inline float mix_sigma(const MediumPoint (*med)[CLOUD_BATCH], int nslots, int c)
+{
+  float s = 0.0f;
+  for (int i = 0; i < nslots; i++) s += med[i][c].sigma;
+  return s;
+}
+
+/* The light of mix mx at the point t of the ray, split into the part that is
+ * the same across the cell (the media's Amb * ambient + Emission * Emit
+ * (thesis eq. 11, the fire case), the constant lamps K) into r_Lc and the
+ * lamps' light that varies along the ray (falloff, shadows, the light
+ * cache's transmittance) into r_Lv; both per unit weight T a. */
+static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_Lc[3], float r_Lv[3])
+{
+  ShadeInput *shi = m->shi;
+  const RE_Render *re = shi->re;
+  const float *amb = re->scene->world.ambient;
+  const int single = m->use_const && mx->n == 1;
+  for (int k = 0; k < 3; k++) r_Lc[k] = r_Lv[k] = 0.0f;
+  for (int i = 0; i < mx->n; i++) {
+    const MediumPoint *mp = &mx->m[i];
+    const float e = m->sl->s[i].mr->ma->emission * mp->emit;
+    const float K[3] = {single ? m->K[0] : 0.0f, single ? m->K[1] : 0.0f,
+                        single ? m->K[2] : 0.0f};
+    for (int k = 0; k < 3; k++) r_Lc[k] += mx->w[i] * mp->col[k] * (K[k] + mp->amb * amb[k] + e);
+  }
+  const float co[3] = {(float)(shi->orig[0] + t * (double)shi->view[0]),
+                       (float)(shi->orig[1] + t * (double)shi->view[1]),
+                       (float)(shi->orig[2] + t * (double)shi->view[2])};
+  if (single && m->ncached > 0) {
+    for (int i = 0; i < m->ncached; i++) {
+      float T[3];
+      light_cache_lookup(re->light_cache, m->cached_lamp[i], co, T);
+      for (int k = 0; k < 3; k++) r_Lv[k] += mx->m[0].col[k] * m->cached_B[i][k] * T[k];
+    }
+    shi->stats.light_cache_lookups += (uint64_t)m->ncached;
+  }
+  if (m->varying) {
+    float L[3];
+    sample_lighting(shi, m->sl, mx, co, single ? m->skip : NULL, L);
+    for (int k = 0; k < 3; k++) r_Lv[k] += L[k];
+  }
+}
+
+/* The log-slopes of cell c's varying light toward its lit neighbours (NULL:
+ * none): r_k[0] toward prev, r_k[1] toward next; returns which exist (bit 0,
+ * bit 1). */
+static int cell_slopes(const MarchCell *c, const MarchCell *prev, const MarchCell *next,
+                       double r_k[2])
+{
+  int have = 0;
+  if (c->s > 0.0f && prev && prev->lit && prev->s > 0.0f && prev->t < c->t) {
+    r_k[0] = log((double)c->s / prev->s) / (c->t - prev->t);
+    have |= 1;
+  }
+  if (c->s > 0.0f && next && next->lit && next->s > 0.0f && next->t > c->t) {
+    r_k[1] = log((double)next->s / c->s) / (next->t - c->t);
+    have |= 2;
+  }
+  return have;
+}
+
+static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
+                        const MarchCell *next);
+
+/* Cell c again in n (odd) sub-cells of equal length, each lit at its middle
+ * (the middle one's is c's own, reused), their light added with the
+ * log-slopes between them (cell_finish, one level deeper): the cell's medium
+ * and T are the cell's, only its light is resolved. */
+static void cell_refine(MarchCtx *m, const MarchCell *c, int n)
+{
+  MarchCell sub[CLOUD_SUBCELLS_MAX + 1];
+  const double h = (c->hi - c->lo) / n;
+  const double tr = exp(-c->sigma * h);
+  double T = c->T;
+  for (int i = 0; i < n; i++) {
+    MarchCell *q = &sub[i];
+    *q = *c;
+    q->level = c->level + 1;
+    q->lo = c->lo + i * h;
+    q->hi = i == n - 1 ? c->hi : q->lo + h;
+    q->T = T;
+    q->a = -expm1(-c->sigma * (q->hi - q->lo));
+    T *= tr;
+    if (2 * i + 1 == n) continue; /* c's light, at c->t */
+    q->t = 0.5 * (q->lo + q->hi);
+    cell_light(m, c->mix, q->t, q->Lc, q->Lv);
+    q->s = q->Lv[0] + q->Lv[1] + q->Lv[2];
+    m->shi->stats.thick_subcells++;
+  }
+  for (int i = 0; i < n; i++)
+    cell_finish(m, &sub[i], i > 0 ? &sub[i - 1] : NULL, i + 1 < n ? &sub[i + 1] : NULL);
+}
+
+/* Sub-cells a cell needs so that each spans at most CLOUD_SUBCELL_TAU of
+ * optical depth x (at least 2, so each has a neighbour). */
+static int subcells_for(double x)
+{
+  double n = ceil(x / CLOUD_SUBCELL_TAU);
+  if (n < 2.0) n = 2.0;
+  return n > CLOUD_SUBCELLS_MAX ? CLOUD_SUBCELLS_MAX : (int)n;
+}
+
+/* Sub-cells a refined cell is cut into for a change x of its light: odd (so
+ * the middle one is lit where the cell was), at least 3. */
+static int refine_subcells(double x)
+{
+  int n = subcells_for(x);
+  if (n % 2 == 0) n++;
+  return n < 3 ? 3 : n;
+}
+
+/* Add cell c's light, now that its neighbours' is known (NULL: none):
+ *   T (Lc a + Lv W)   with W = cloud_cell_weight(sigma_t, kappa, ...)
+ * (cloud_cell.h), kappa the log-slope of the varying light (central where
+ * both neighbours are lit).  The cell is refined (cell_refine, up to
+ * CLOUD_REFINE_LEVELS) where that model fails: the light changes by more
+ * than exp(CLOUD_THICK_CELL) across it, its log-slope changes by more than
+ * CLOUD_BEND across it (the lit skin of a curved medium lit from the side),
+ * or it ends the medium (a face, or an empty neighbour) with a slope it
+ * cannot check: its light is extrapolated toward the face, where a thick
+ * medium lit from that side scatters most.  At the
+ * last level the slope is bounded by CLOUD_THICK_CELL, which keeps W within
+ * exp(CLOUD_THICK_CELL / 2) of the midpoint rule's. */
+static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
+                        const MarchCell *next)
+{
+  if (!c->lit) return;
+  double k[2] = {0.0, 0.0}, kappa = 0.0;
+  const int have = cell_slopes(c, prev, next, k);
+  if (have == 3) kappa = log((double)next->s / prev->s) / (next->t - prev->t);
+  else if (have) kappa = k[have - 1];
+  const double len = c->hi - c->lo;
+  const double change = fabs(kappa) * len;
+  /* an end of the medium: the slope from one side, extrapolated to the face */
+  const int end = (have == 2 && !(prev && prev->lit)) || (have == 1 && !(next && next->lit));
+  const int bent = (have == 3 && fabs(k[1] - k[0]) * len > CLOUD_BEND) ||
+                   (end && change > CLOUD_BEND);
+  const int weighty = c->T * c->a > CLOUD_REFINE_WEIGHT;
+  if (c->refinable && weighty && (change > CLOUD_THICK_CELL || bent) &&
+      c->level < CLOUD_REFINE_LEVELS) {
+    m->shi->stats.refined_cells++;
+    cell_refine(m, c, refine_subcells(change));
+    return;
+  }
+  if (change > CLOUD_THICK_CELL) kappa = (kappa > 0.0 ? CLOUD_THICK_CELL : -CLOUD_THICK_CELL) / len;
+  const double W = cloud_cell_weight(c->sigma, kappa, c->lo, c->hi, c->t);
+  CloudAccum *acc = m->acc;
+  for (int i = 0; i < 3; i++) {
+    const float v = (float)(c->T * ((double)c->Lc[i] * c->a + (double)c->Lv[i] * W));
+    if (!isfinite(v)) continue; /* an infinite light (absurd settings) */
+    acc->C[i] += v;
+    acc->cloud[i] += v;
+  }
+}
+
+/* Finish the waiting cell with no successor (the medium ends or changes). */
+static void march_window_end(MarchCtx *m)
+{
+  if (m->nwin == 2) cell_finish(m, &m->cur, &m->prev, NULL);
+  else if (m->nwin == 1) cell_finish(m, &m->cur, NULL, NULL);
+  m->nwin = 0;
+}
+
+/* One cell [lo, hi] of mix mx (sigma_t = mx->sigma), its light taken at t
+ * (level: as MarchCell's): composited into T, its light added once its
+ * successor's is known.  Returns 0 when T fell below the depth cutoff or
+ * to 0. */
+static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable, double lo,
+                      double hi, double t)
+{
+  CloudAccum *acc = m->acc;
+  MarchCell c;
+  c.t = t;
+  c.lo = lo;
+  c.hi = hi;
+  c.T = acc->T;
+  c.sigma = mx->sigma;
+  c.level = level;
+  c.refinable = refinable;
+  c.mix = mx;
+  c.a = -expm1(-c.sigma * (hi - lo)); /* 1 - exp(-sigma_t len) (thesis eqs. 2-3) */
+  c.lit = c.a > 0.0 && c.T > 0.0;
+  c.s = 0.0f;
+  if (c.lit) {
+    cell_light(m, mx, t, c.Lc, c.Lv);
+    c.s = c.Lv[0] + c.Lv[1] + c.Lv[2];
+    acc->cloud[3] += (float)(c.T * c.a);
+    acc->T *= exp(-c.sigma * (hi - lo));
+  }
+  if (m->nwin == 2) cell_finish(m, &m->cur, &m->prev, &c);
+  else if (m->nwin == 1) cell_finish(m, &m->cur, NULL, &c);
+  if (m->nwin > 0) m->prev = m->cur;
+  m->cur = c;
+  m->nwin = m->nwin < 2 ? m->nwin + 1 : 2;
+  return acc->T > 0.0 && acc->T >= m->t_stop;
+}
+
+/* A thick (or lone) cell [lo, lo + len] of mix mx in sub-cells of optical
+ * depth at most CLOUD_SUBCELL_TAU in the larger of the camera's and the
+ * shadow's extinction (subcells_for), up to camera optical depth
+ * CLOUD_SUBCELL_LUMP and one sub-cell for the rest, each lit at its middle:
+ * the medium stays the cell's (sampled at the grid point), only its light is
+ * resolved. */
+static int march_thick_cell(MarchCtx *m, const SampleMix *mx, float sigma_sh, double lo,
+                            double len)
+{
+  ShadeInput *shi = m->shi;
+  const double smax = mx->sigma > sigma_sh ? mx->sigma : sigma_sh;
+  double len_eff = len;
+  if ((double)mx->sigma * len > CLOUD_SUBCELL_LUMP) len_eff = CLOUD_SUBCELL_LUMP / mx->sigma;
+  const int n = subcells_for(smax * len_eff);
+  const double h = len_eff / n;
+  shi->stats.thick_cells++;
+  shi->stats.thick_subcells += (uint64_t)n + (len_eff < len);
+  for (int i = 0; i < n; i++) {
+    const double a = lo + i * h, b = i == n - 1 ? lo + len_eff : a + h;
+    if (!march_cell(m, mx, 1, 1, a, b, 0.5 * (a + b))) return 0;
+  }
+  if (len_eff < len) {
+    const double a = lo + len_eff, b = lo + len;
+    if (!march_cell(m, mx, 1, 1, a, b, 0.5 * (a + b))) return 0;
+  }
+  return 1;
+}
+
+/* The batch's cells whose light varies along the ray (shadowed, cached or
+ * local lamps, or several media), in order: thin cells lit at their grid
+ * point with the light's log-slope from their neighbours, thick ones in
+ * sub-cells. */
+static int march_lit(MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], int n)
+{
+  ShadeInput *shi = m->shi;
+  for (int c = 0; c < n; c++) {
+    /* the mix in a buffer the window's cells do not hold */
+    int slot = 0;
+    while ((m->nwin > 0 && m->cur.mix == &m->mixes[slot]) ||
+           (m->nwin > 1 && m->prev.mix == &m->mixes[slot]))
+      slot++;
+    SampleMix *mx = &m->mixes[slot];
+    const float sigma_sh = mix_at(m, med, c, mx);
+    shi->stats.volume_samples++;
+    const double len = m->len[c];
+    const double x = (double)(mx->sigma > sigma_sh ? mx->sigma : sigma_sh) * len;
+    if (!(mx->sigma * len > 0.0)) {
+      shi->stats.empty_samples_skipped++; /* no medium: no lighting (thesis 6.4) */
+      if (!march_cell(m, mx, 0, 0, m->lo[c], m->lo[c] + len, m->t[c])) return 0;
+      continue;
+    }
+    shi->stats.lit_samples++;
+    /* a lone cell: neither neighbour has medium (the next batch's first cell
+     * is taken to have some) */
+    const int prev_lit = c > 0 ? mix_sigma(med, m->sl->n, c - 1) > 0.0f : m->nwin > 0 && m->cur.lit;
+    const int next_lit = c + 1 < n ? mix_sigma(med, m->sl->n, c + 1) > 0.0f : m->more;
+    const int thick = x > CLOUD_THICK_CELL || (x > CLOUD_LONE_CELL && !prev_lit && !next_lit);
+    const int going = thick ? march_thick_cell(m, mx, sigma_sh, m->lo[c], len)
+                            : march_cell(m, mx, 0, x > CLOUD_REFINE_TAU, m->lo[c],
+                                         m->lo[c] + len, m->t[c]);
+    if (!going) return 0;
+  }
+  return 1;
 }
 
 /* The batch of cells: every slot's media at all of them, then the samples in order. */
@@ -672,16 +893,9 @@ static int march_flush(MarchCtx *m)
   m->n = 0;
   MediumPoint med[CLOUD_MAX_SLOTS][CLOUD_BATCH];
   for (int i = 0; i < m->sl->n; i++) medium_along(m->shi, &m->ray[i], m->t, n, m->in, med[i]);
-  if (m->sl->n == 1) return march_single(m, med[0], n);
-  const float *o = m->shi->orig, *d = m->shi->view;
-  for (int c = 0; c < n; c++) {
-    double p[3];
-    for (int k = 0; k < 3; k++) p[k] = o[k] + m->t[c] * d[k];
-    if (!march_sample(m->shi, m->sl, p, m->len[c], m->t_stop, m->acc,
-                      (const MediumPoint(*)[CLOUD_BATCH])med, c))
-      return 0;
-  }
-  return 1;
+  if (m->sl->n == 1 && m->use_const && !m->varying && m->ncached == 0)
+    return march_constant(m, med[0], n);
+  return march_lit(m, (const MediumPoint(*)[CLOUD_BATCH])med, n);
 }
 
 /* A march context for the sub-segment whose open slots are sl's. */
@@ -694,9 +908,14 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
   m->acc = acc;
   m->t_stop = t_stop;
   m->n = 0;
+  m->nwin = 0;
   const double o[3] = {shi->orig[0], shi->orig[1], shi->orig[2]};
   const double d[3] = {shi->view[0], shi->view[1], shi->view[2]};
-  for (int i = 0; i < sl->n; i++) medium_ray_init(re, &sl->s[i], o, d, 0, &m->ray[i]);
+  for (int i = 0; i < sl->n; i++) {
+    const Material *ma = sl->s[i].mr->ma;
+    medium_ray_init(re, &sl->s[i], o, d, 0, &m->ray[i]);
+    m->shad_ratio[i] = ma->density > 0.0f ? ma->shad_density / ma->density : 0.0f;
+  }
   clear_surface_inputs(sl->n ? m->ray[0].stack : NULL, m->in);
   for (int i = 1; i < sl->n; i++) clear_surface_inputs(m->ray[i].stack, m->in);
   m->use_const = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
@@ -742,9 +961,13 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
       GridCells g;
       march_begin(&m, shi, sl, acc, stop);
       grid_begin(&g, mr->samp_step, grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
-      while ((m.n = grid_next(&g, m.t, m.len, CLOUD_BATCH)) > 0) {
-        if (!march_flush(&m)) return 0;
+      int going = 1;
+      while (going && (m.n = grid_next(&g, m.t, m.lo, m.len, CLOUD_BATCH)) > 0) {
+        m.more = g.k < g.k1;
+        going = march_flush(&m);
       }
+      march_window_end(&m);
+      if (!going) return 0;
     }
     cloud_slots_close_at(sl, tend);
     ta = tend > ta ? tend : ta;
@@ -760,7 +983,7 @@ typedef struct ShadowCtx {
   MediumRay ray;
   double tau; /* optical depth so far */
   int n;      /* cells of the batch (as MarchCtx) */
-  double t[CLOUD_BATCH], len[CLOUD_BATCH];
+  double t[CLOUD_BATCH], lo[CLOUD_BATCH], len[CLOUD_BATCH];
   TexInput in[CLOUD_BATCH];
 } ShadowCtx;
 
@@ -809,7 +1032,7 @@ void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *m
     clear_surface_inputs(mr->stack, s.in);
     GridCells g;
     grid_begin(&g, mr->shad_step, grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta, tb);
-    while ((s.n = grid_next(&g, s.t, s.len, CLOUD_BATCH)) > 0 && shadow_flush(&s)) {
+    while ((s.n = grid_next(&g, s.t, s.lo, s.len, CLOUD_BATCH)) > 0 && shadow_flush(&s)) {
     }
     tau = s.tau;
   }

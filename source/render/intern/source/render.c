@@ -559,6 +559,9 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->light_cache_lookups += b->light_cache_lookups;
   a->samples_proven_empty += b->samples_proven_empty;
   a->empty_grid_lookups += b->empty_grid_lookups;
+  a->thick_cells += b->thick_cells;
+  a->refined_cells += b->refined_cells;
+  a->thick_subcells += b->thick_subcells;
 }
 
 /* Report newly finished tiles to the caller (on the caller's thread). */

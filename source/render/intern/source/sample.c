@@ -12,10 +12,6 @@
 #include "sample.h"
 #include "world.h"
 
-/* BI stopped a ZTransp list once alpha passed 0.999: what lies behind adds
- * less than 1/1000 of a colour step. */
-#define TRANSMITTANCE_EPS 1e-3f
-
 static const Material *hit_material(const RE_Render *re, const RayHit *h,
                                     const MaterialRen **r_mr)
 {
@@ -95,13 +91,16 @@ static void shade_facelist(ShadeInput *shi, float tmin, float tmax, const RayHit
   double t_prev = tmin;
   int hi = 0, i = 0;
   int going = 1;
-  while (going && acc.T > TRANSMITTANCE_EPS) {
+  /* the list is walked to its end (BI stopped at alpha 0.999, which loses
+   * what a bright medium or surface behind adds): only T = 0, after which
+   * nothing can add light, or a material's depth cutoff (cloud_march) ends it */
+  while (going && acc.T > 0.0) {
     while (hi < nhalo && halos[hi].t < tmin) hi++; /* before the near clip plane */
     /* the next event: a halo, a face crossing, or the end of the ray */
     const int halo_next = hi < nhalo && (i == n || halos[hi].t < hits[i].t);
     const int face_next = !halo_next && i < n;
     const double t = halo_next ? halos[hi].t : (face_next ? hits[i].t : tend);
-    if (slots.n > 0 && !cloud_march(shi, &slots, t_prev, t, TRANSMITTANCE_EPS, &acc)) break;
+    if (slots.n > 0 && !cloud_march(shi, &slots, t_prev, t, 0.0f, &acc)) break;
     if (t > t_prev) t_prev = t;
     if (halo_next) {
       float col[4];
