@@ -620,3 +620,25 @@ def test_cells_dense_at_their_centre_are_not_bounded(monkeypatch, extra):
     assert on.stats["samples_proven_empty"] == off.stats["samples_proven_empty"] > 0
     for name in on.passes:
         assert np.array_equal(on.passes[name], off.passes[name]), name
+
+
+def test_alpha_one_is_carved_by_dvar_zero_only():
+    """docs/clouds.md: a Cloud of Alpha 1 is carved by Alpha slots with DVar 0
+    (A = 1 - f), not by Neg, Map To Alpha negative or a negative factor at
+    DVar 1 (A stays 1).  The
+    gradient Blend texture rises along X: carved, the left half is denser."""
+    base = cloud_scene(w=16, h=4)
+    full = relib.render(base).rgba[..., 3]
+
+    def with_slot(**slot):
+        s = textured(base, **slot)
+        s["materials"][0]["alpha"] = 1.0
+        return relib.render(s).rgba[..., 3]
+
+    for slot in ({"invert": True}, {"map_alpha": -1}, {"alpha_factor": -1.0}):
+        a = with_slot(**slot)
+        assert np.allclose(a, full, atol=1e-6), slot
+    carved = with_slot(default_value=0.0)
+    # the cube fills the middle half of the 16 columns
+    left, right = carved[:, 4:6].mean(), carved[:, 10:12].mean()
+    assert left > right + 0.3 and carved.max() <= full.max() + 1e-6

@@ -987,9 +987,11 @@ typedef struct ShadowCtx {
   TexInput in[CLOUD_BATCH];
 } ShadowCtx;
 
-/* Transmittance below this is no light at all: the march stops
- * (exp(-16) ~ 1e-7, under half a step of a 16-bit channel). */
-#define CLOUD_SHADOW_TAU_MAX 16.0
+/* Past this optical depth the shadow march stops: exp(-104) < 2^-150, so the
+ * float transmittance it returns is 0 either way (marching on changes no
+ * bit, however bright the lamp).  A smaller bound would hide light: exp(-16)
+ * of a bright lamp behind a dense cloud is still a visible value. */
+#define CLOUD_SHADOW_TAU_MAX 104.0
 
 /* The batch's media at once, then their optical depths in order. */
 static int shadow_flush(ShadowCtx *s)
