@@ -432,7 +432,6 @@ typedef struct MarchCell {
   double T;         /* transmittance at lo */
   double a;         /* opacity 1 - exp(-sigma_t len) */
   double sigma;     /* sigma_t */
-  double kmax;      /* the largest log-slope the cell's own media explain */
   float Lc[3];      /* light constant across the cell: Amb, Emit, constant lamps */
   float Lv[3];      /* light that varies along the ray, at t */
   float s;          /* Lv[0] + Lv[1] + Lv[2] */
