@@ -85,8 +85,12 @@ def sky(horizon, zenith, ambient=(0.0, 0.0, 0.0)):
 
 def lamp(kind, location, target, energy, color=(1.0, 1.0, 1.0), samples=1, soft=0.0,
          method="ADAPTIVE_QMC"):
+    """A lamp with BI's energy (Energy: BI Energy), Blender's own Power set to
+    the same light in Watts (x100, a Sun's strength x1) for other engines."""
     la = bpy.data.lights.new(kind.title(), kind)
-    la.energy = energy
+    la.bi_clouds.energy_mode = "BI"
+    la.bi_clouds.bi_energy = energy
+    la.energy = energy if kind == "SUN" else 100.0 * energy
     la.color = color
     la.use_shadow = True
     la.shadow_soft_size = soft

@@ -47,7 +47,7 @@ for k in range(3):
     e.rotation_euler = (0, 0, k * 0.7)
     s.collection.objects.link(e)
 light = bpy.data.objects["Light"]
-light.data.energy = 3.0
+light.data.energy = 300.0  # W: BI energy 3 (Blender 2.80: BI energy x 100)
 light.data.color = (1.0, 0.9, 0.8)
 light.data.shadow_soft_size = 0.7
 light.data.bi_clouds.shadow_ray_samples = 4
@@ -116,7 +116,7 @@ same(exp_m, got_m, 1e-4, "instance matrices")
 # Lamp, world, settings.
 li = sc.find(capi.LAMP, "Light")
 check(sc.get(capi.LAMP, li, "type") == "LOCAL", "point lamp is LOCAL")
-same(sc.get(capi.LAMP, li, "energy"), 3.0, what="energy")
+same(sc.get(capi.LAMP, li, "energy"), 3.0, what="energy (300 W)")
 same(sc.get(capi.LAMP, li, "color"), (1.0, 0.9, 0.8), what="lamp colour")
 same(sc.get(capi.LAMP, li, "shadow_soft_size"), 0.7, what="soft")
 same(sc.get(capi.LAMP, li, "shadow_ray_samples"), 4, what="samples")

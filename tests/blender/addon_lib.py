@@ -65,5 +65,32 @@ def read_png(path):
     return px.reshape(h, w, 4)[::-1]
 
 
+def cloud_stats(path):
+    """Statistics of the object's pixels in a render over a plain sky (the
+    pixels that differ from the top-left corner's by more than 0.03): their
+    count, mean, spread, clipped fraction (a channel at 255), and "detail",
+    the mean absolute difference between the luminance and its 7x7 box blur
+    inside the object away from its outline (the mask eroded by 4 pixels):
+    a texture's structure, where a flat box has only its shading."""
+    import numpy as np
+    px = read_png(path)[..., :3]
+    bg = px[2, 2]
+    mask = np.abs(px - bg).max(axis=2) > 0.03
+    cloud = px[mask].max(axis=1)
+    lum = px.mean(axis=2)
+    blur = np.zeros_like(lum)
+    inner = mask.copy()
+    for dy in range(-3, 4):
+        for dx in range(-3, 4):
+            blur += np.roll(lum, (dy, dx), axis=(0, 1)) / 49.0
+    for dy in range(-4, 5):
+        for dx in range(-4, 5):
+            inner &= np.roll(mask, (dy, dx), axis=(0, 1))
+    return {"pixels": int(mask.sum()), "of": int(mask.size), "mean": float(cloud.mean()),
+            "std": float(cloud.std()), "clipped": float((cloud >= 254.5 / 255).mean()),
+            "detail": float(np.abs(lum - blur)[inner].mean()), "inner": int(inner.sum()),
+            "background": float(bg.mean())}
+
+
 def done():
     print("ADDON_TEST OK", flush=True)

@@ -23,9 +23,9 @@ if mode == "anim":
     for f, x in ((1, 0.0), (2, 0.6), (3, 1.2)):
         empty.location = (x, 0.3 * x, 0.0)
         empty.keyframe_insert("location", frame=f)
-    # BI's energy 1 (the factory 1000 W lamp would saturate the faces to white
-    # and hide the texture).
-    bpy.data.objects["Light"].data.energy = 1.0
+    # 100 W, BI's energy 1 (the factory 1000 W lamp, BI energy 10, would
+    # saturate the faces to white and hide the texture).
+    bpy.data.objects["Light"].data.energy = 100.0
     tex = bpy.data.textures.new("Puff", "CLOUDS")
     tex.noise_scale = 0.4
     slot = m.bi_clouds.texture_slots.add()

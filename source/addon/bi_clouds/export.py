@@ -26,6 +26,28 @@ ZERO_SCALE_DET = 1e-18
 DEBUG = bool(os.environ.get("BI_CLOUDS_DEBUG"))
 
 
+# Lamp energy.  Blender's lights are in Watts (a Sun's strength in W/m^2); BI
+# lamps had a dimensionless energy.  When Blender 2.80 dropped BI it converted
+# BI lamps (source/blender/blenloader/intern/versioning_cycles.c,
+# light_emission_unify(), run by do_versions_after_linking_cycles() on files
+# older than 2.80.64): every lamp but the Sun had its energy multiplied by 100,
+# a Sun kept its energy as its strength; a Hemi had become a Sun before
+# (versioning_280.c, blo_do_versions_280(), 2.80.33 "Removed Hemi lights").
+# The export applies the inverse: BI energy = W / 100, Sun (and Hemi) as is.
+WATTS_PER_BI_ENERGY = 100.0
+
+
+def bi_lamp_energy(light):
+    """The BI energy of a Blender light: its BI Energy field in BI mode, else
+    its Power (Strength) converted as Blender 2.80 converted BI lamps."""
+    bc = light.bi_clouds
+    if bc.energy_mode == "BI":
+        return bc.bi_energy
+    if light.type == "SUN":
+        return light.energy
+    return light.energy / WATTS_PER_BI_ENERGY
+
+
 class ExportError(RuntimeError):
     """Export failed; the message names the Blender datablock and the setting."""
 
@@ -81,6 +103,7 @@ class Exporter:
         self.mesh_ids = {}       # key -> C mesh id
         self.object_names = set()
         self.referenced_objects = {}  # C name -> bpy object (Object mapping)
+        self.warned_objects = set()   # original names already warned about
         self.info = {"objects": 0, "instances": 0, "meshes": 0, "triangles": 0,
                      "vertices": 0, "lamps": 0, "materials": 0, "textures": 0,
                      "mesh_time": 0.0, "time": 0.0}
@@ -193,6 +216,12 @@ class Exporter:
         if len(slots) > capi.MAX_MTEX:
             self.warn(f"{what} has {len(slots)} texture slots; only the first "
                       f"{capi.MAX_MTEX} are rendered")
+        if bc.type == "CLOUD" and bc.alpha >= 1.0 and any(
+                sl.use and sl.texture is not None and sl.map_alpha == "ON"
+                and sl.default_value >= 1.0 and sl.blend_type == "MIX" for sl in slots):
+            self.warn(f"{what}: Alpha is 1, so its Alpha textures change nothing "
+                      "(A = (1 - f) A + f DVar): set Alpha 0 for the textures to give "
+                      "the density")
         for s, slot in enumerate(list(slots)[:capi.MAX_MTEX]):
             swhat = f"{what} texture slot {s + 1}"
             if slot.texture is None:
@@ -264,8 +293,29 @@ class Exporter:
         self.object_names.add(name)
         return name
 
+    def warn_unsupported(self, ob, what):
+        """Volume data Blender users already have and BI Clouds does not render
+        yet: a warning each, instead of nothing or a uniform box."""
+        orig = ob.original
+        if orig.name in self.warned_objects:
+            return
+        if ob.type == "VOLUME":
+            self.warned_objects.add(orig.name)
+            self.warn(f"{what}: Volume objects are not rendered by BI Clouds (skipped); "
+                      "give a closed mesh a Cloud material")
+            return
+        for md in orig.modifiers:
+            if md.type == "FLUID" and md.fluid_type == "DOMAIN":
+                self.warned_objects.add(orig.name)
+                self.warn(f'{what}: fluid domain (modifier "{md.name}"): its smoke / fire '
+                          "simulation is not rendered by BI Clouds, only the domain mesh "
+                          "with its material")
+                return
+
     def export_object(self, ob, matrix, name, mesh_key, show):
         what = f'object "{name}"'
+        if show:
+            self.warn_unsupported(ob, what)
         if ob.type == "LIGHT":
             self.export_lamp(ob, matrix, name)
             return
@@ -306,7 +356,7 @@ class Exporter:
         ltype = {"POINT": "LOCAL", "SUN": "SUN", "SPOT": "SPOT", "AREA": "AREA"}[light.type]
         if ltype == "SUN" and bc.use_hemi:
             ltype = "HEMI"
-        rules = {"type": ltype, "matrix": matrix_rows(matrix)}
+        rules = {"type": ltype, "matrix": matrix_rows(matrix), "energy": bi_lamp_energy(light)}
         falloff = getattr(light, "falloff_type", None)
         if falloff in ("INVERSE_COEFFICIENTS", "CUSTOM_CURVE"):
             self.warn(f"{what}: falloff {falloff} is not a BI falloff, Inverse Square used")
@@ -343,8 +393,15 @@ class Exporter:
                          f'object "{name}"')
                 self.set(OBJECT, oid, "visible", 0.0, f'object "{name}"')
 
+    def warn_unsupported_settings(self):
+        r = self.scene.render
+        if r.use_motion_blur:
+            self.warn(f'scene "{self.scene.name}": Motion Blur (Render Properties > Motion '
+                      "Blur) is not supported by BI Clouds: rendered without")
+
     def run(self):
         t0 = time.perf_counter()
+        self.warn_unsupported_settings()
         self.export_settings()
         self.export_camera()
         self.export_world()

@@ -6,15 +6,77 @@ from bpy.props import EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from . import export
-from .properties import MAX_TEXTURE_SLOTS
+from .properties import MATERIAL_TYPES, MAX_TEXTURE_SLOTS
 
 
 def _material(context):
     return getattr(context, "material", None)
 
 
+# The Clouds texture a new Cloud slot gets (docs/addon.md, "A cloud in ten steps").
+CLOUD_NOISE_SIZE = 0.7
+CLOUD_CONTRAST = 3.0
+CLOUD_BRIGHTNESS = 0.9
+
+
+def _alpha_mapped(bc):
+    return any(sl.map_alpha == "ON" for sl in bc.texture_slots)
+
+
+def new_cloud_slot(mat):
+    """A texture slot for a Cloud material as a BI user sets one up: a new
+    Clouds texture (noise Size 0.7, Contrast 3, Brightness 0.9) mapped to Alpha (the density) and not to Col (whose
+    default magenta would tint the cloud).  When no slot mapped Alpha yet and
+    the material's Alpha is 1 (BI's default, where an Alpha texture changes
+    nothing: A = (1 - f) A + f DVar), Alpha is set to 0 so the texture alone
+    gives the density.  Returns (slot, whether Alpha was set to 0)."""
+    bc = mat.bi_clouds
+    zero_alpha = bc.alpha == 1.0 and not _alpha_mapped(bc)
+    slot = bc.texture_slots.add()
+    tex = bpy.data.textures.new("Clouds", "CLOUDS")
+    # Puffs with gaps on a 2-unit cube, not Blender's fine, even default noise:
+    # Size 0.7; BRICONT (v - 0.5) * 3 + 0.9 - 0.5 cuts the low values to 0.
+    tex.noise_scale = CLOUD_NOISE_SIZE
+    tex.contrast = CLOUD_CONTRAST
+    tex.intensity = CLOUD_BRIGHTNESS
+    slot.texture = tex
+    slot.map_color = "OFF"
+    slot.map_alpha = "ON"
+    bc.active_texture_index = len(bc.texture_slots) - 1
+    if zero_alpha:
+        bc.alpha = 0.0
+    return slot, zero_alpha
+
+
+class BICLOUDS_OT_material_type(bpy.types.Operator):
+    """Set the BI material type. Cloud on a material without texture slots also
+    sets it up to show a cloud at once: a Clouds texture mapped to Alpha, Alpha 0"""
+    bl_idname = "bi_clouds.material_type"
+    bl_label = "Material Type"
+    bl_options = {"REGISTER", "UNDO"}
+    type: EnumProperty(name="Type", items=MATERIAL_TYPES, default="NORMAL")
+
+    @classmethod
+    def poll(cls, context):
+        return _material(context) is not None
+
+    def execute(self, context):
+        mat = _material(context)
+        bc = mat.bi_clouds
+        if bc.type == self.type:
+            return {"CANCELLED"}
+        bc.type = self.type
+        if self.type == "CLOUD" and len(bc.texture_slots) == 0:
+            slot, zero = new_cloud_slot(mat)
+            self.report({"INFO"}, f'Cloud "{mat.name}": texture "{slot.texture.name}" '
+                        "(Clouds) mapped to Alpha gives the density"
+                        + (", Alpha set to 0" if zero else ""))
+        return {"FINISHED"}
+
+
 class BICLOUDS_OT_texture_slot_add(bpy.types.Operator):
-    """Add a texture slot (at most 18)"""
+    """Add a texture slot (at most 18). On a Cloud material: with a new Clouds
+    texture mapped to Alpha (Col off)"""
     bl_idname = "bi_clouds.texture_slot_add"
     bl_label = "Add Texture Slot"
     bl_options = {"REGISTER", "UNDO"}
@@ -25,7 +87,14 @@ class BICLOUDS_OT_texture_slot_add(bpy.types.Operator):
         return m is not None and len(m.bi_clouds.texture_slots) < MAX_TEXTURE_SLOTS
 
     def execute(self, context):
-        bc = _material(context).bi_clouds
+        mat = _material(context)
+        bc = mat.bi_clouds
+        if bc.type == "CLOUD":
+            slot, zero = new_cloud_slot(mat)
+            if zero:
+                self.report({"INFO"}, f'Cloud "{mat.name}": Alpha set to 0 so the Alpha '
+                            "texture gives the density")
+            return {"FINISHED"}
         bc.texture_slots.add()
         bc.active_texture_index = len(bc.texture_slots) - 1
         return {"FINISHED"}
@@ -104,7 +173,7 @@ def menu_export(self, context):
                          text="BI Clouds scene (.json)")
 
 
-CLASSES = (BICLOUDS_OT_texture_slot_add, BICLOUDS_OT_texture_slot_remove,
+CLASSES = (BICLOUDS_OT_material_type, BICLOUDS_OT_texture_slot_add, BICLOUDS_OT_texture_slot_remove,
            BICLOUDS_OT_texture_slot_move, BICLOUDS_OT_export_scene)
 
 

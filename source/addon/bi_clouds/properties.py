@@ -156,7 +156,9 @@ class BIClouds_MaterialSettings(PropertyGroup):
     hard: IntProperty(name="Hard", default=50, min=1, max=511,
                       description="Specular hardness")
     alpha: FloatProperty(name="Alpha", default=1, min=0, max=1,
-                         description="Opacity (needs ZTransp)")
+                         description="Opacity (surfaces: needs ZTransp). Cloud: the density "
+                         "factor the Alpha textures blend into (0: the textures alone give "
+                         "the density; at 1 an Alpha texture changes nothing)")
     emit: FloatProperty(name="Emit", default=0, soft_max=2, **within(0, BIG),
                         description="Light emitted by the surface")
     amb: FloatProperty(name="Amb", default=0.5, min=0, max=1,
@@ -231,7 +233,17 @@ class BIClouds_MaterialSettings(PropertyGroup):
                                 "below this: saves time in dense clouds (0: never)")
 
 
+ENERGY_MODES = [
+    ("WATTS", "Blender Watts", "Blender's Power in W (Sun: Strength in W/m^2), converted to BI's "
+     "lamp energy as Blender 2.80 converted BI lamps: W / 100, a Sun's strength as is"),
+    ("BI", "BI Energy", "BI's own dimensionless lamp energy (BI Energy), as in BI scenes")]
+
+
 class BIClouds_LightSettings(PropertyGroup):
+    energy_mode: EnumProperty(name="Energy", items=ENERGY_MODES, default="WATTS",
+                              description="Where the lamp's BI energy comes from")
+    bi_energy: FloatProperty(name="BI Energy", default=1, soft_max=10, **within(0, 1e9),
+                             description="BI lamp energy (1: BI's default lamp, 100 W)")
     use_sphere: BoolProperty(name="Sphere", default=False,
                              description="Light ends at the falloff distance")
     use_negative: BoolProperty(name="Negative", default=False,

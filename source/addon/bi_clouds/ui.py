@@ -7,7 +7,8 @@ import bpy
 from bpy.types import Panel, UIList
 
 from .engine import ENGINE_ID
-from .properties import CLOUD_TEXCO, MAX_TEXTURE_SLOTS
+from .export import bi_lamp_energy
+from .properties import CLOUD_TEXCO, MATERIAL_TYPES, MAX_TEXTURE_SLOTS
 
 
 class _BIPanel:
@@ -21,6 +22,21 @@ class _BIPanel:
 
 
 # -- Render ---------------------------------------------------------------
+PIPELINE = ("use_shadows", "use_raytrace", "use_clouds", "use_halo", "use_osa")
+# BI wrote its colours to the display as they were (sRGB, no view transform):
+# Blender's Standard. Filmic compresses highlights and lowers contrast.
+BI_VIEW_TRANSFORM = "Standard"
+
+
+def draw_view_transform(layout, scene):
+    """Colour management's View Transform, with a note when it is not BI's."""
+    layout.prop(scene.view_settings, "view_transform", text="View Transform")
+    if scene.view_settings.view_transform != BI_VIEW_TRANSFORM:
+        row = layout.row()
+        row.alignment = "RIGHT"
+        row.label(text=f"BI's look: {BI_VIEW_TRANSFORM}", icon="INFO")
+
+
 class RENDER_PT_bi_clouds(_BIPanel, Panel):
     bl_label = "BI Clouds"
     bl_context = "render"
@@ -29,16 +45,16 @@ class RENDER_PT_bi_clouds(_BIPanel, Panel):
         layout = self.layout
         bs = context.scene.bi_clouds
         rd = context.scene.render
-        col = layout.column(heading="Pipeline", align=True)
-        row = col.row(align=True)
-        row.prop(bs, "use_shadows", toggle=True)
-        row.prop(bs, "use_raytrace", toggle=True)
-        row.prop(bs, "use_clouds", toggle=True)
-        row.prop(bs, "use_halo", toggle=True)
-        row.prop(bs, "use_osa", toggle=True)
+        # A label over the toggles: a column heading would be drawn inside the
+        # row, pushing the last toggle onto a line of its own.
+        layout.label(text="Pipeline")
+        row = layout.row(align=True)
+        for p in PIPELINE:
+            row.prop(bs, p, toggle=True)
         layout.separator()
         col = layout.column()
         col.use_property_split = True
+        draw_view_transform(col, context.scene)
         sub = col.column()
         sub.active = bs.use_osa
         sub.prop(bs, "osa_samples", expand=True)
@@ -73,7 +89,12 @@ class MATERIAL_PT_bi_clouds(_BIPanel, Panel):
         mat = context.material
         bc = mat.bi_clouds
         layout = self.layout
-        layout.row().prop(bc, "type", expand=True)
+        # Operator buttons, not the enum itself: switching to Cloud sets the
+        # material up (operators.BICLOUDS_OT_material_type).
+        row = layout.row(align=True)
+        for ident, name, _doc, icon, _n in MATERIAL_TYPES:
+            row.operator("bi_clouds.material_type", text=name, icon=icon,
+                         depress=bc.type == ident).type = ident
         if bc.type == "CLOUD":
             self.draw_cloud(layout, mat, bc)
         elif bc.type == "HALO":
@@ -133,19 +154,22 @@ class MATERIAL_PT_bi_clouds(_BIPanel, Panel):
         sub = col.column()
         sub.active = bc.ztransp
         sub.prop(bc, "alpha", slider=True)
-        col = layout.column(heading="Shadows")
-        row = col.row(align=True)
-        row.prop(bc, "traceable", toggle=True)
-        row.prop(bc, "receive_shadow", toggle=True)
-        row.prop(bc, "transparent_shadow", toggle=True)
-        row.prop(bc, "only_shadow", toggle=True)
-        row.prop(bc, "cast_shadow", toggle=True)
+        draw_shadow_toggles(layout, bc, ("traceable", "cast_shadow", "receive_shadow",
+                                         "transparent_shadow", "only_shadow"))
 
     @staticmethod
     def draw_cloud(layout, mat, bc):
         col = layout.column()
         col.use_property_split = True
         col.prop(mat, "diffuse_color", text="Color")
+        col.prop(bc, "alpha", slider=True)
+        if bc.alpha >= 1.0 and any(sl.map_alpha == "ON" and sl.texture is not None
+                                   for sl in bc.texture_slots):
+            box = col.box()
+            box.alert = True
+            box.label(text="Alpha 1: Alpha textures change nothing (set 0)", icon="ERROR")
+        col.prop(bc, "emit")
+        col.prop(bc, "amb", slider=True)
         box = col.box()
         box.label(text="Camera rays", icon="VIEW_CAMERA")
         box.prop(bc, "density")
@@ -161,7 +185,15 @@ class MATERIAL_PT_bi_clouds(_BIPanel, Panel):
         col.prop(bc, "emission")
         col.prop(bc, "depth_cutoff")
         col.prop(bc, "jitter")
-        col.prop(bc, "cast_shadow")
+        draw_shadow_toggles(layout, bc, ("cast_shadow", "receive_shadow", "transparent_shadow"))
+
+
+def draw_shadow_toggles(layout, bc, names):
+    """A "Shadows" label over one row of toggles (see RENDER_PT_bi_clouds)."""
+    layout.label(text="Shadows")
+    row = layout.row(align=True)
+    for p in names:
+        row.prop(bc, p, toggle=True)
 
 
 class BICLOUDS_UL_texture_slots(UIList):
@@ -228,7 +260,8 @@ class MATERIAL_PT_bi_clouds_textures(_BIPanel, Panel):
         row.prop(slot, "mapping_z", text="")
         layout.label(text="Map To")
         layout.prop(slot, "blend_type")
-        grid = layout.grid_flow(columns=2, align=True)
+        # row by row: each channel's Off / On / Neg beside its factor
+        grid = layout.grid_flow(row_major=True, columns=2, align=True)
         chans = ("color", "alpha", "emit") if bc.type == "CLOUD" else (
             "color", "alpha", "emit", "ref", "spec", "hard", "amb", "normal")
         for ch in chans:
@@ -294,7 +327,14 @@ class DATA_PT_bi_clouds_lamp(_BIPanel, Panel):
         if light.type == "SUN":
             col.prop(bc, "use_hemi")
         col.prop(light, "color")
-        col.prop(light, "energy")
+        col.row().prop(bc, "energy_mode", expand=True)
+        if bc.energy_mode == "BI":
+            col.prop(bc, "bi_energy")
+        else:
+            col.prop(light, "energy", text="Strength" if light.type == "SUN" else "Power")
+            row = col.row()
+            row.alignment = "RIGHT"
+            row.label(text=f"BI energy {bi_lamp_energy(light):.4g}")
         if light.type in ("POINT", "SPOT", "AREA"):
             col.prop(light, "distance")
             col.prop(light, "falloff_type")
