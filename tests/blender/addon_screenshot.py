@@ -16,6 +16,7 @@ cube = bpy.data.objects["Cube"]
 m = cloud_material("Cloud", density=4.0, step=0.02)
 m.bi_clouds.phase = "HENYEY_GREENSTEIN"
 m.bi_clouds.asymmetry = 0.3
+m.bi_clouds.alpha = 0.0  # the Alpha texture gives the density
 cube.data.materials.clear()
 cube.data.materials.append(m)
 tex = bpy.data.textures.new("Puff", "CLOUDS")
@@ -47,7 +48,11 @@ def step1():
 
 def step1b():
     win, area = big_area()
-    area.spaces.active.context = "MATERIAL"
+    try:
+        area.spaces.active.context = "MATERIAL"
+    except TypeError:  # the editor's tabs are not drawn yet: try again
+        return 0.5
+    bpy.app.timers.register(step2, first_interval=1.5)
     return None
 
 
@@ -61,4 +66,3 @@ def step2():
 
 bpy.app.timers.register(step1, first_interval=1.0)
 bpy.app.timers.register(step1b, first_interval=2.0)
-bpy.app.timers.register(step2, first_interval=3.5)
