@@ -48,6 +48,14 @@ def bi_lamp_energy(light):
     return light.energy / WATTS_PER_BI_ENERGY
 
 
+def alpha_textures_ineffective(bc):
+    """A Cloud material at Alpha 1 whose Alpha slots Mix in DVar 1: BI's rule
+    A = (1 - f) A + f DVar keeps A at 1, so the textures change nothing."""
+    return bc.type == "CLOUD" and bc.alpha >= 1.0 and any(
+        sl.use and sl.texture is not None and sl.map_alpha == "ON"
+        and sl.default_value >= 1.0 and sl.blend_type == "MIX" for sl in bc.texture_slots)
+
+
 class ExportError(RuntimeError):
     """Export failed; the message names the Blender datablock and the setting."""
 
@@ -216,9 +224,7 @@ class Exporter:
         if len(slots) > capi.MAX_MTEX:
             self.warn(f"{what} has {len(slots)} texture slots; only the first "
                       f"{capi.MAX_MTEX} are rendered")
-        if bc.type == "CLOUD" and bc.alpha >= 1.0 and any(
-                sl.use and sl.texture is not None and sl.map_alpha == "ON"
-                and sl.default_value >= 1.0 and sl.blend_type == "MIX" for sl in slots):
+        if alpha_textures_ineffective(bc):
             self.warn(f"{what}: Alpha is 1, so its Alpha textures change nothing "
                       "(A = (1 - f) A + f DVar): set Alpha 0 for the textures to give "
                       "the density")

@@ -25,11 +25,11 @@ def _alpha_mapped(bc):
 
 def new_cloud_slot(mat):
     """A texture slot for a Cloud material as a BI user sets one up: a new
-    Clouds texture (noise Size 0.7, Contrast 3, Brightness 0.9) mapped to Alpha (the density) and not to Col (whose
-    default magenta would tint the cloud).  When no slot mapped Alpha yet and
-    the material's Alpha is 1 (BI's default, where an Alpha texture changes
-    nothing: A = (1 - f) A + f DVar), Alpha is set to 0 so the texture alone
-    gives the density.  Returns (slot, whether Alpha was set to 0)."""
+    Clouds texture (noise Size 0.7, Contrast 3, Brightness 0.9) mapped to
+    Alpha (the density) and not to Col (whose default magenta would tint the
+    cloud).  When no slot mapped Alpha yet and the material's Alpha is 1
+    (BI's default, where an Alpha texture changes nothing: A = (1 - f) A +
+    f DVar), Alpha is set to 0 so the texture alone gives the density.  Returns (slot, whether Alpha was set to 0)."""
     bc = mat.bi_clouds
     zero_alpha = bc.alpha == 1.0 and not _alpha_mapped(bc)
     slot = bc.texture_slots.add()

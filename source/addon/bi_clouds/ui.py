@@ -7,7 +7,7 @@ import bpy
 from bpy.types import Panel, UIList
 
 from .engine import ENGINE_ID
-from .export import bi_lamp_energy
+from .export import alpha_textures_ineffective, bi_lamp_energy
 from .properties import CLOUD_TEXCO, MATERIAL_TYPES, MAX_TEXTURE_SLOTS
 
 
@@ -45,8 +45,8 @@ class RENDER_PT_bi_clouds(_BIPanel, Panel):
         layout = self.layout
         bs = context.scene.bi_clouds
         rd = context.scene.render
-        # A label over the toggles: a column heading would be drawn inside the
-        # row, pushing the last toggle onto a line of its own.
+        # A label over the toggles: a column heading outside a split layout
+        # is drawn among the row's buttons (issue 17).
         layout.label(text="Pipeline")
         row = layout.row(align=True)
         for p in PIPELINE:
@@ -163,8 +163,7 @@ class MATERIAL_PT_bi_clouds(_BIPanel, Panel):
         col.use_property_split = True
         col.prop(mat, "diffuse_color", text="Color")
         col.prop(bc, "alpha", slider=True)
-        if bc.alpha >= 1.0 and any(sl.map_alpha == "ON" and sl.texture is not None
-                                   for sl in bc.texture_slots):
+        if alpha_textures_ineffective(bc):
             box = col.box()
             box.alert = True
             box.label(text="Alpha 1: Alpha textures change nothing (set 0)", icon="ERROR")
