@@ -45,10 +45,14 @@ def test_factory_cube_cloud_on_first_try(tmp_path):
     assert first["detail"] > 2.0 * flat["detail"], (first, flat)
     # and the check sees the old behaviour (energy 1000 passed as is) as clipped
     assert old["clipped"] > 0.5, old
+    # Standard (BI's look) clips the factory lamp's lit side; 300 W does not
+    # (docs/addon.md, step 8)
+    assert got["standard"]["clipped"] > 0.1, got["standard"]
+    assert got["standard300"]["clipped"] < 0.01, got["standard300"]
     # Alpha 1 with an Alpha texture warns at render, naming the material
     assert any('material "Material": Alpha is 1' in l
                for l in R.lines(out, "BI_CLOUDS warning: ")), out[-3000:]
-    assert len(R.lines(out, R.ENGINE_LINE)) == 3
+    assert len(R.lines(out, R.ENGINE_LINE)) == 5
 
 
 def test_unsupported_volumes_warn(tmp_path):

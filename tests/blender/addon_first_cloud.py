@@ -9,6 +9,8 @@ texture's noise size set; rendered.  Prints one line per render,
   flat       the same with Alpha back at 1 (the texture then changes nothing)
   bi1000     the lamp given as BI energy 1000 (what the add-on passed before the
              Watts conversion)
+  standard   "first" with the Standard view transform (BI's look)
+  standard300  the same with the lamp at 300 W (docs/addon.md, step 8)
 (addon_lib.cloud_stats).
 `-- OUTDIR`."""
 import json
@@ -59,6 +61,13 @@ bc.alpha = 0.0
 light.bi_clouds.energy_mode = "BI"
 light.bi_clouds.bi_energy = 1000.0
 render("bi1000")
+light.bi_clouds.energy_mode = "WATTS"
+s.view_settings.view_transform = "Standard"
+render("standard")
+light.energy = 300.0
+render("standard300")
+s.view_settings.view_transform = "Filmic"
+light.energy = 1000.0
 
 # The texture slot list's + button on a Cloud material at Alpha 1: a Clouds
 # texture mapped to Alpha, and Alpha set to 0.
