@@ -106,7 +106,7 @@ def test_parity_huge_coordinates_bit_for_bit(parity):
     ~2000 BU, every basis) agree with Texture.evaluate bit for bit: Blender's floor() gives
     a lattice fraction 0 there, its (int) casts x86-64's INT_MIN."""
     huge = [r for r in parity["configs"] if r["name"].startswith("huge")]
-    assert len(huge) > 80
+    assert len(huge) > 90
     bad = [r for r in huge if r["maxdiff"] != 0.0]
     msg = "\n".join(f"  {r['name']}: {r['maxdiff']:.3g} at {r['worst']['co']}: ours "
                     f"{r['worst']['ours']} blender {r['worst']['blender']}" for r in bad[:15])

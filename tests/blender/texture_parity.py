@@ -28,8 +28,9 @@ def points(seed, n_small=150, n_mid=40, n_large=30):
 def configs():
     out = []
 
-    def add(name, ttype, props=None, ramp=None):
-        out.append({"name": name, "type": ttype, "props": props or {}, "ramp": ramp})
+    def add(name, ttype, props=None, ramp=None, pts=None):
+        out.append({"name": name, "type": ttype, "props": props or {}, "ramp": ramp,
+                    "points": pts})
 
     for b in BASES:
         for d in (0, 1, 2, 3, 6):
@@ -77,6 +78,11 @@ def configs():
         add(f"stucci_{st}_hard", 'STUCCI', {"stucci_type": st, "noise_type": 'HARD_NOISE',
                                             "turbulence": 20.0})
     add("stucci_bricont", 'STUCCI', {"intensity": 1.3, "contrast": 2.0})
+    # Issue 16: the second sample's offset is turbulence / 200 (5 / 200 is one float step
+    # above 5 * (1 / 200)); at z = -0.02500025 that step moves the sample across a cell
+    # boundary of Cell Noise (default settings otherwise)
+    add("stucci_cell_offset_step", 'STUCCI', {"noise_basis": 'CELL_NOISE'}, None,
+        [[0.3, 0.7, -0.02500025], [-1.3, 0.45, -0.02500025], [0.3, 0.7, 0.3]])
     add("stucci_bricont_noclamp", 'STUCCI', {"intensity": 1.3, "contrast": 2.0,
                                              "use_clamp": False})
     for mg in ('MULTIFRACTAL', 'RIDGED_MULTIFRACTAL', 'HYBRID_MULTIFRACTAL', 'FBM',
@@ -188,6 +194,7 @@ def configs():
         add(f"huge_clouds_d24_far_{b}", 'CLOUDS', {"noise_basis": b, "noise_depth": 24})
         add(f"huge_size1e-4_{b}", 'CLOUDS', {"noise_basis": b, "noise_scale": 0.0001,
                                              "noise_depth": 0, "use_clamp": False})
+        add(f"huge_size1e-4_stucci_{b}", 'STUCCI', {"noise_basis": b, "noise_scale": 0.0001})
         add(f"huge_size1e-4_marble_{b}", 'MARBLE', {"noise_basis": b, "noise_scale": 0.0001})
         add(f"huge_direct_{b}", 'CLOUDS', {"noise_basis": b, "noise_scale": 1.0,
                                            "noise_depth": 0, "use_clamp": False})
@@ -256,7 +263,9 @@ def main():
     for i, c in enumerate(configs()):
         tex = bpy.data.textures.new(c["name"], c["type"])
         apply(tex, c)
-        pts = huge_points(c["name"], i) if c["name"].startswith("huge") else points(i)
+        pts = c["points"]
+        if pts is None:
+            pts = huge_points(c["name"], i) if c["name"].startswith("huge") else points(i)
         # non-finite values (Musgrave of Voronoi F1 at -2^31) as strings: JSON has no inf
         vals = [[v if math.isfinite(v) else repr(v) for v in tex.evaluate(p)] for p in pts]
         c["points"] = pts

@@ -174,15 +174,15 @@ static int tex_magic(const Tex *tex, const float v[3], TexResult *r)
   return TEX_RESULT_RGB;
 }
 
-/* Stucci: offset of the second noise sample per unit of turbulence. */
-#define STUCCI_OFS_SCALE (1.0f / 200.0f)
+/* Stucci: the second noise sample is offset by turbulence / 200 along z. */
+#define STUCCI_OFS_DIV 200.0f
 
 static int tex_stucci(const Tex *tex, const float v[3], TexResult *r)
 {
   const float sz = tex->noise_size;
   const int h = tex->noise_hard, b = tex->noise_basis;
   const float b2 = tex_noise_generic(sz, v[0], v[1], v[2], h, b);
-  float ofs = tex->turbulence * STUCCI_OFS_SCALE;
+  float ofs = tex->turbulence / STUCCI_OFS_DIV; /* divided, as Blender: not * (1 / 200) */
   if (tex->stucci_type != TEX_STUCCI_PLASTIC) ofs *= (b2 * b2);
   float tin = tex_noise_generic(sz, v[0], v[1], v[2] + ofs, h, b);
   if (tex->stucci_type == TEX_STUCCI_WALLOUT) tin = 1.0f - tin;

@@ -510,8 +510,8 @@ void tex_noise_generic_n(const Tex *tex, const float *x, const float *y, const f
 
 /* ------------------------------------------------- scalar type tails */
 
-/* Stucci: offset of the second noise sample per unit of turbulence (texture_procedural.c). */
-#define STUCCI_OFS_SCALE (1.0f / 200.0f)
+/* Stucci: the second noise sample is offset by turbulence / 200 along z (texture_procedural.c). */
+#define STUCCI_OFS_DIV 200.0f
 
 /* Whether the batch kernels cover this texture (else tex_eval per point). */
 static int tex_vectorised(const Tex *t)
@@ -594,7 +594,7 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
     case TEX_STUCCI:
       run_kernel(noise_generic_avx2, tex, x, y, z, a, n);
       for (int i = 0; i < n; i++) {
-        float ofs = tex->turbulence * STUCCI_OFS_SCALE;
+        float ofs = tex->turbulence / STUCCI_OFS_DIV; /* divided, as Blender: not * (1 / 200) */
         if (tex->stucci_type != TEX_STUCCI_PLASTIC) ofs *= (a[i] * a[i]);
         c[i] = z[i] + ofs;
       }
