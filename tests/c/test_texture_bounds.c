@@ -436,6 +436,90 @@ static void test_intensity_ranges(int ntex)
   printf("intensity bounds: %d textures, %ld samples, %ld outside\n", ntex, n, outside);
 }
 
+/* Issue 16: the intensity bounds where the noise coordinates grow large (up
+ * to and beyond int's range: float-rounded Voronoi feature points, lattice
+ * indices INT_MIN) with ordinary settings: noise size 1e-4 at up to 4e5 BU,
+ * Clouds / Marble depth 20..30, Musgrave lacunarity up to 6 with 8 octaves at
+ * up to 6000 BU; every type with noise and every basis. */
+static void test_far_intensity_ranges(int ntex)
+{
+  static const int types[] = {TEX_CLOUDS, TEX_WOOD, TEX_MARBLE, TEX_STUCCI, TEX_MUSGRAVE,
+                              TEX_VORONOI, TEX_DISTNOISE};
+  long outside = 0, n = 0, above_int = 0;
+  for (int i = 0; i < ntex; i++) {
+    Tex t;
+    random_tex(&t, types[i % 7]);
+    t.noise_basis = (i / 7) % NOISE_BASES;
+    if (i % 2) t.bright = 1.0f, t.contrast = 1.0f, t.use_clamp = 0, t.ns_outscale = 1.0f;
+    float range;
+    switch (irand(3)) {
+      case 0: t.noise_size = 1e-4f, range = frand(1e3f, 4e5f); break;
+      case 1: t.noise_depth = 20 + irand(11), range = frand(1.0f, 300.0f); break;
+      default:
+        t.mg_lacunarity = frand(3.0f, 6.0f), t.mg_octaves = 8.0f, range = frand(100.0f, 6000.0f);
+        break;
+    }
+    Box b;
+    random_box(&b, range);
+    float lo, hi;
+    tex_intensity_bounds(&t, b.mn, b.mx, &lo, &hi);
+    if (hi > 1e9f) above_int++;
+    for (int j = 0; j < 100; j++) {
+      float p[3];
+      box_point(&b, j, p);
+      TexResult r;
+      tex_eval(&t, p, (unsigned)j, &r);
+      n++;
+      if (isnan(r.tin)) continue;
+      const double tol = TOL * (1.0 + fabs((double)r.tin));
+      if (!(r.tin >= lo - tol && r.tin <= hi + tol) && outside++ < 5)
+        fprintf(stderr, "far: type %d basis %d size %g depth %d lac %g: tin %.9g outside "
+                "[%.9g, %.9g]\n", t.type, t.noise_basis, (double)t.noise_size, t.noise_depth,
+                (double)t.mg_lacunarity, r.tin, lo, hi);
+    }
+  }
+  CHECK(outside == 0, "%ld of %ld far texture values outside their intensity bounds", outside, n);
+  CHECK(above_int > 0, "no bound reached the Voronoi values beyond int's range");
+  printf("far intensity bounds: %d textures, %ld samples, %ld outside, %ld bounds above 1e9\n",
+         ntex, n, outside, above_int);
+}
+
+/* A texture type the bounds do not know (a type added to tex_eval later) is
+ * "any value", never provably empty: alone in a stack over Alpha 0 (Mix,
+ * factor 1) it leaves the upper bound at 1. */
+static void test_unknown_type(void)
+{
+  Tex t = tex_default;
+  t.type = TEX_TYPES; /* past every known type */
+  const float mn[3] = {-1, -1, -1}, mx[3] = {1, 1, 1};
+  float lo, hi;
+  tex_intensity_bounds(&t, mn, mx, &lo, &hi);
+  CHECK(lo == -INFINITY && hi == INFINITY, "unknown type: intensity [%g, %g], not any value",
+        lo, hi);
+  TexStack *st = stack_new(1);
+  TexSlot *s = &st->slots[0];
+  memset(s, 0, sizeof(*s));
+  s->tex = t;
+  s->texco = TEXCO_ORCO;
+  for (int k = 0; k < 3; k++) s->size[k] = 1.0f, s->proj[k] = k + 1;
+  s->blend = MTEX_BLEND_MIX, s->alphafac = 1.0f, s->def_var = 1.0f;
+  for (int talpha = 0; talpha < 2; talpha++) {
+    s->talpha = talpha;
+    tex_stack_alpha_bounds(st, mn, mx, mn, mx, 0.0f, &lo, &hi);
+    CHECK(lo == 0.0f && hi == 1.0f, "unknown type in a stack (talpha %d): alpha [%g, %g]",
+          talpha, lo, hi);
+  }
+  free(st);
+  /* the types tex_eval gives intensity 0 (None, Image): exactly 0 */
+  for (int ty = 0; ty < 2; ty++) {
+    t.type = ty ? TEX_IMAGE : TEX_NONE;
+    tex_intensity_bounds(&t, mn, mx, &lo, &hi);
+    CHECK(lo == 0.0f && hi == 0.0f, "type %d: intensity [%g, %g], tex_eval gives 0", t.type,
+          lo, hi);
+  }
+  printf("unknown texture type: any value\n");
+}
+
 /* Colour textures seen through a window: No RGB (t = luminance of the
  * colour, or Neg and RGB: t = luminance of 1 - colour) and Subtract with
  * factor 0.05 from alpha 0.5, so A = 0.5 - 0.05 t shows t in -10..10
@@ -749,6 +833,8 @@ int main(int argc, char **argv)
   test_point_boxes(nstacks / 3);
   test_blend_tightness(nstacks);
   test_intensity_ranges(nstacks / 3);
+  test_far_intensity_ranges(nstacks / 3);
+  test_unknown_type();
   test_colour_window(nstacks / 3);
   test_basis_ranges(20000);
   test_random_stacks(nstacks);

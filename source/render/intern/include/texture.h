@@ -166,9 +166,10 @@ void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3]);
  * Conservative: lo <= A(x) <= hi for every such x, where A(x) = clamp01(ch->alpha) for the float
  * TexInput the caller builds (its in->orco and in->glob, rounded to float, must lie in the boxes).
  * An upper bound of exactly 0 therefore means A(x) == 0 at every such point: a march may skip it.
- * UV, Normal and Window coordinates are taken as unknown (any value).  Not covered: points where
- * A(x) is NaN (clouds.c treats those as 0, so a skipped NaN changes nothing) and texture space
- * coordinates beyond the range where the noise code's (int) casts are defined (|x| < 2^31).
+ * UV, Normal and Window coordinates are taken as unknown (any value); so is a texture type the
+ * bounds do not know.  Any coordinates are covered (noise coordinates beyond int's range included,
+ * where Voronoi distances reach 1e10).  Not covered: points where A(x) is NaN (clouds.c treats
+ * those as 0, so a skipped NaN changes nothing).
  * Pure and thread-safe; st NULL: lo = hi = clamp01(base_alpha). */
 void tex_stack_alpha_bounds(const TexStack *st, const float orco_min[3], const float orco_max[3],
                             const float glob_min[3], const float glob_max[3], float base_alpha,

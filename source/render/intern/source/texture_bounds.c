@@ -15,8 +15,10 @@
  * - Blend textures are bounded from the box geometry (every progression is
  *   monotone along axes, or has its extremes at corners or the point nearest
  *   the origin); noise-based textures by their value range, derived below from
- *   texture_noise.c; BRICONT, the RGB factors, saturation and the colour ramp
- *   map those ranges.
+ *   texture_noise.c (Voronoi's from the magnitude the noise coordinates reach,
+ *   for its float rounding and the lattice beyond int's range); BRICONT, the
+ *   RGB factors, saturation and the colour ramp map those ranges.  A type not
+ *   listed here is any value in every channel: never provably empty.
  * - A scalar blend (texture_stack.c blend_value) is, within one branch, a
  *   multilinear polynomial in (t, |factor * stencil|, old value), so its range
  *   over a box is the hull of its eight corners; that hull, widened by a
@@ -193,30 +195,51 @@ static float float_up(double v)
 #define PERLIN_ORIG_MAX (1.5 * GRAD_NORM_MAX * SQRT3_2)
 #define PERLIN_IMPROVED_MAX (1.41421356237309505 * SQRT3_2)
 /* Voronoi F1 <= the distance to the own cell's feature point (both in one unit
- * cell): sqrt 3.  F2..F4: the 2x2x2 cells nearest to the point (per axis the
- * own cell and the neighbour on the point's nearer side) hold eight feature
- * points within 1.5 per axis, so F1..F4 <= the metric of (1.5, 1.5, 1.5). */
-#define VOR_F1_MAX 1.73205080756887729
+ * cell): 1 per axis.  F2..F4: the 2x2x2 cells nearest to the point (per axis
+ * the own cell and the neighbour on the point's nearer side) hold eight
+ * feature points within 1.5 per axis, so F1..F4 <= the metric of (1.5, 1.5,
+ * 1.5).  In float the feature point's coordinate p + index rounds by half an
+ * ulp of the coordinates' magnitude R, and the difference once more: per axis
+ * at most R 2^-23 more (vor_axis_err).  From VOR_REACH_INT up a lattice index
+ * may be INT_MIN, where tex_voronoi visits one index on that axis (texture_noise.c):
+ * then only "a distance is never above VORONOI_FAR, its start" holds. */
+#define VOR_F1_AXIS 1.0
 #define VOR_AXIS_MAX 1.5
+#define VOR_ROUND_REL 0x1p-23
+#define VOR_REACH_INT 0x1p30
+#define VORONOI_FAR 1e10 /* texture_noise.c: no distance is above it */
+
+static double vor_axis_err(double reach) { return reach * VOR_ROUND_REL; }
+/* whether the noise coordinates (magnitude up to reach) may leave int's range */
+static int vor_beyond_int(double reach) { return !(reach < VOR_REACH_INT); }
 /* Rounding allowance of a noise value (a few dozen float operations on values
  * of order 1), relative to 1 + its magnitude. */
 #define NOISE_MARGIN 1e-5
 
 static Ival noise_margin(Ival a) { return iv_widen(a, NOISE_MARGIN * (1.0 + iv_mag(a))); }
 
-/* tex_noise_basis: the unsigned bases. */
-static Ival basis_unsigned(int basis)
+/* tex_noise_basis: the unsigned bases, at noise coordinates of magnitude up to
+ * `reach` (infinite or NaN: unknown). */
+static Ival basis_unsigned(int basis, double reach)
 {
+  const double e = vor_axis_err(reach);
+  const int far = vor_beyond_int(reach);
   switch (basis) {
     case NOISE_PERLIN:
       return noise_margin(iv(0.5 - 0.5 * PERLIN_ORIG_MAX, 0.5 + 0.5 * PERLIN_ORIG_MAX));
     case NOISE_IMPROVED:
       return noise_margin(iv(0.5 - 0.5 * PERLIN_IMPROVED_MAX, 0.5 + 0.5 * PERLIN_IMPROVED_MAX));
-    case NOISE_VORONOI_F1: return noise_margin(iv(0.0, VOR_F1_MAX));
+    case NOISE_VORONOI_F1:
+      if (far) return iv(0.0, VORONOI_FAR);
+      return noise_margin(iv(0.0, sqrt(3.0) * (VOR_F1_AXIS + e)));
     case NOISE_VORONOI_F2:
     case NOISE_VORONOI_F3:
     case NOISE_VORONOI_F4:
-    case NOISE_VORONOI_F2F1: return noise_margin(iv(0.0, sqrt(3.0) * VOR_AXIS_MAX));
+      if (far) return iv(0.0, VORONOI_FAR);
+      return noise_margin(iv(0.0, sqrt(3.0) * (VOR_AXIS_MAX + e)));
+    case NOISE_VORONOI_F2F1: /* F2 - F1 <= F2; with no cell, or one index, visited: >= 0 */
+      if (far) return iv(0.0, VORONOI_FAR);
+      return noise_margin(iv(0.0, sqrt(3.0) * (VOR_AXIS_MAX + e)));
     case NOISE_VORONOI_CRACKLE:
     case NOISE_CELL:
     case NOISE_BLENDER:
@@ -225,13 +248,13 @@ static Ival basis_unsigned(int basis)
 }
 
 /* tex_noise_basis_signed. */
-static Ival basis_signed(int basis)
+static Ival basis_signed(int basis, double reach)
 {
   switch (basis) {
     case NOISE_PERLIN: return noise_margin(iv(-PERLIN_ORIG_MAX, PERLIN_ORIG_MAX));
     case NOISE_IMPROVED: return noise_margin(iv(-PERLIN_IMPROVED_MAX, PERLIN_IMPROVED_MAX));
     default: {
-      const Ival u = basis_unsigned(basis);
+      const Ival u = basis_unsigned(basis, reach);
       return noise_margin(iv(2.0 * u.lo - 1.0, 2.0 * u.hi - 1.0));
     }
   }
@@ -239,18 +262,35 @@ static Ival basis_signed(int basis)
 
 /* tex_noise_generic, and tex_turbulence (a weighted mean of such octaves:
  * the weights 2^-i times 2^d / (2^(d+1) - 1) sum to 1). */
-static Ival noise_generic(int basis, int hard)
+static Ival noise_generic(int basis, int hard, double reach)
 {
-  const Ival u = basis_unsigned(basis);
+  const Ival u = basis_unsigned(basis, reach);
   if (!hard) return u;
   return noise_margin(iv_abs(iv(2.0 * u.lo - 1.0, 2.0 * u.hi - 1.0)));
 }
-static Ival turbulence(int basis, int hard) { return noise_margin(noise_generic(basis, hard)); }
-
-/* Voronoi texture: the metric of (1.5, 1.5, 1.5) bounds F1..F4. */
-static double voronoi_dist_max(int metric, float mexp)
+static Ival turbulence(int basis, int hard, double reach)
 {
-  const double a = VOR_AXIS_MAX;
+  return noise_margin(noise_generic(basis, hard, reach));
+}
+
+/* Blender Original's +1 before the noise size (texture_noise.c) */
+#define BOUND_BLENDER_OFFSET 1.0
+
+/* Magnitude of the noise coordinates of tex_noise_generic (octave_scale 1) and
+ * tex_turbulence (octave_scale 2^depth) over texture coordinates up to m. */
+static double noise_reach(const Tex *tex, double m, double octave_scale)
+{
+  double r = m + BOUND_BLENDER_OFFSET;
+  if (tex->noise_size != 0.0f) r /= fabs((double)tex->noise_size);
+  r *= octave_scale;
+  return isnan(r) ? INFINITY : r * (1.0 + IV_REL);
+}
+
+/* Voronoi texture: the metric of (1.5, 1.5, 1.5), plus the rounding, bounds F1..F4. */
+static double voronoi_dist_max(int metric, float mexp, double reach)
+{
+  if (vor_beyond_int(reach)) return VORONOI_FAR;
+  const double a = VOR_AXIS_MAX + vor_axis_err(reach);
   switch (metric) {
     case VOR_DIST_SQUARED: return 3.0 * a * a;
     case VOR_MANHATTAN: return 3.0 * a;
@@ -537,14 +577,16 @@ static Ival wood_tex(const Tex *tex, const Ival v[3])
     default: amax = 10.0 * 3.0 * m; break;
   }
   if (tex->wood_type == TEX_WOOD_BANDNOISE || tex->wood_type == TEX_WOOD_RINGNOISE)
-    amax += fabs(tex->turbulence) * iv_mag(noise_generic(tex->noise_basis, tex->noise_hard));
+    amax += fabs(tex->turbulence) *
+            iv_mag(noise_generic(tex->noise_basis, tex->noise_hard, noise_reach(tex, m, 1.0)));
   return bricont(tex, wave_range(tex->wave, amax * (1.0 + NOISE_MARGIN)));
 }
 
 static Ival marble_tex(const Tex *tex, const Ival v[3])
 {
   /* 5 (x + y + z) + turbulence * turb */
-  const double turb = iv_mag(turbulence(tex->noise_basis, tex->noise_hard));
+  const double turb = iv_mag(turbulence(tex->noise_basis, tex->noise_hard,
+                                        noise_reach(tex, box_mag(v), ldexp(1.0, tex->noise_depth))));
   const double amax = (15.0 * box_mag(v) + fabs(tex->turbulence) * turb) * (1.0 + NOISE_MARGIN);
   Ival mi = wave_range(tex->wave, amax);
   if (tex->marble_type == TEX_MARBLE_SHARP) mi = iv_sqrt(mi);
@@ -575,17 +617,32 @@ static void magic_tex(const Tex *tex, TexBound *r)
   r->rgb = 1;
 }
 
-static Ival stucci_tex(const Tex *tex)
+/* Stucci's second sample is offset by turbulence / 200 along z */
+#define STUCCI_OFS_BOUND (1.0 / 200.0)
+
+static Ival stucci_tex(const Tex *tex, const Ival v[3])
 {
-  Ival tin = noise_generic(tex->noise_basis, tex->noise_hard);
+  const double m = box_mag(v) + fabs(tex->turbulence) * STUCCI_OFS_BOUND;
+  Ival tin = noise_generic(tex->noise_basis, tex->noise_hard, noise_reach(tex, m, 1.0));
   if (tex->stucci_type == TEX_STUCCI_WALLOUT) tin = iv_sub(ivf(1.0f), tin);
   return iv_max0(tin);
 }
 
-static Ival musgrave_tex(const Tex *tex)
+/* Noise coordinates of the direct divisions v / noise_size (Musgrave, Voronoi,
+ * Distorted Noise) over texture coordinates up to m, after `scale`. */
+static double divided_reach(const Tex *tex, double m, double scale)
 {
-  const Ival n = basis_signed(tex->noise_basis);
+  const double r = m / fabs((double)tex->noise_size) * scale;
+  return isnan(r) ? INFINITY : r * (1.0 + IV_REL);
+}
+
+static Ival musgrave_tex(const Tex *tex, const Ival v[3])
+{
   const float H = tex->mg_H, lac = tex->mg_lacunarity, oct = tex->mg_octaves;
+  /* the coordinates are multiplied by lac after each of up to (int)oct + 1 samples */
+  const double lac_max = fabs((double)lac) > 1.0 ? fabs((double)lac) : 1.0;
+  const double octs = oct >= 0.0f ? floor((double)oct) + 1.0 : 1.0;
+  const Ival n = basis_signed(tex->noise_basis, divided_reach(tex, box_mag(v), pow(lac_max, octs)));
   const float ofs = tex->mg_offset, gain = tex->mg_gain;
   const float pwHL = powf(lac, -H), rmd = oct - floorf(oct);
   const int noct = (int)oct;
@@ -667,14 +724,15 @@ static Ival musgrave_tex(const Tex *tex)
 /* Voronoi colour modes: outline factor min(1, 10 (F2 - F1)) */
 #define VORONOI_OUTLINE_GAIN 10.0
 
-static void voronoi_tex(const Tex *tex, TexBound *r)
+static void voronoi_tex(const Tex *tex, const Ival v[3], TexBound *r)
 {
   const float aw[4] = {fabsf(tex->vn_w[0]), fabsf(tex->vn_w[1]), fabsf(tex->vn_w[2]),
                        fabsf(tex->vn_w[3])};
   float sc = aw[0] + aw[1] + aw[2] + aw[3];
   const float awsum = sc;
   if (sc != 0.0f) sc = tex->ns_outscale / sc;
-  const double dmax = voronoi_dist_max(tex->vn_metric, tex->vn_mexp);
+  const double dmax =
+      voronoi_dist_max(tex->vn_metric, tex->vn_mexp, divided_reach(tex, box_mag(v), 1.0));
   /* |sum w_i F_i| <= sum |w_i| Fmax */
   const Ival wd = awsum == 0.0f ? iv_pt(0.0) : noise_margin(iv(0.0, (double)awsum * dmax));
   const Ival tin = iv_mul(ivf(sc), wd);
@@ -695,6 +753,27 @@ static void voronoi_tex(const Tex *tex, TexBound *r)
   r->rgb = 1;
 }
 
+/* Distorted Noise: the basis at v / size displaced by distortion times the
+ * signed distortion basis sampled at v / size and +-13.5 from it. */
+#define DIST_NOISE_OFFSET_BOUND 13.5
+
+static Ival distnoise_tex(const Tex *tex, const Ival v[3])
+{
+  const double r0 = divided_reach(tex, box_mag(v), 1.0);
+  const Ival d = basis_signed(tex->dist_basis, (r0 + DIST_NOISE_OFFSET_BOUND) * (1.0 + IV_REL));
+  const double r1 = (r0 + fabs((double)tex->dist_amount) * iv_mag(d)) * (1.0 + IV_REL);
+  return bricont(tex, basis_signed(tex->noise_basis, isnan(r1) ? INFINITY : r1));
+}
+
+/* Any value in every channel. */
+static void tex_bound_any(TexBound *r)
+{
+  r->tin = r->ta = iv_full();
+  r->col[0] = r->col[1] = r->col[2] = iv_full();
+  r->rgb = 1;
+  r->ramp = 0;
+}
+
 /* Bounds of tex_eval over texture coordinates in the box v. */
 static void tex_bound(const Tex *tex, const Ival v[3], TexBound *r)
 {
@@ -705,7 +784,8 @@ static void tex_bound(const Tex *tex, const Ival v[3], TexBound *r)
   r->col[0] = r->col[1] = r->col[2] = iv_pt(0.0);
   switch (tex->type) {
     case TEX_CLOUDS: {
-      const Ival n = turbulence(tex->noise_basis, tex->noise_hard);
+      const Ival n = turbulence(tex->noise_basis, tex->noise_hard,
+                                noise_reach(tex, box_mag(v), ldexp(1.0, tex->noise_depth)));
       if (tex->cloud_type == TEX_CLOUD_COLOR) {
         r->tin = n; /* no BRICONT on the intensity of colour clouds */
         r->col[0] = r->col[1] = r->col[2] = n;
@@ -719,12 +799,16 @@ static void tex_bound(const Tex *tex, const Ival v[3], TexBound *r)
     case TEX_WOOD: r->tin = wood_tex(tex, v); break;
     case TEX_MARBLE: r->tin = marble_tex(tex, v); break;
     case TEX_MAGIC: magic_tex(tex, r); break;
-    case TEX_STUCCI: r->tin = stucci_tex(tex); break;
+    case TEX_STUCCI: r->tin = stucci_tex(tex, v); break;
     case TEX_NOISE: r->tin = bricont(tex, iv(0.0, 1.0)); break; /* prod(bits) / 3^k */
-    case TEX_MUSGRAVE: r->tin = musgrave_tex(tex); break;
-    case TEX_VORONOI: voronoi_tex(tex, r); break;
-    case TEX_DISTNOISE: r->tin = bricont(tex, basis_signed(tex->noise_basis)); break;
-    default: return; /* tex_eval returns before the ramp */
+    case TEX_MUSGRAVE: r->tin = musgrave_tex(tex, v); break;
+    case TEX_VORONOI: voronoi_tex(tex, v, r); break;
+    case TEX_DISTNOISE: r->tin = distnoise_tex(tex, v); break;
+    case TEX_NONE:
+    case TEX_IMAGE: return; /* tex_eval: intensity 0, before the ramp */
+    default: /* a type this file does not bound: any value, never "empty" */
+      tex_bound_any(r);
+      return;
   }
   if (tex->use_ramp) {
     r->ta = ramp_functional(tex, r->tin, RAMP_ALPHA, 0);
