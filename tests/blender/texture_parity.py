@@ -115,6 +115,21 @@ def configs():
         add(f"ramp1_{ip}", 'BLEND', {"progression": 'EASING'},
             {"interpolation": ip, "elements": [[0.5, 0.2, 0.4, 0.6, 0.7]]})
     add("ramp_default", 'MARBLE', {}, {"interpolation": 'LINEAR', "elements": None})
+    # Issue 16: HSV / HSL blending and the four hue paths; B-spline and Constant too (Blender
+    # blends HSV / HSL linearly whatever the interpolation); hues either side of red
+    hue_elems = [[0.1, 0.9, 0.1, 0.2, 0.4], [0.4, 0.2, 0.3, 1.0, 1.0],
+                 [0.55, 0.2, 0.3, 1.0, 0.6], [0.8, 1.0, 0.7, 0.0, 0.2],
+                 [0.95, 0.6, 0.0, 0.9, 1.0]]
+    for cm in ('HSV', 'HSL'):
+        for hue in ('NEAR', 'FAR', 'CW', 'CCW'):
+            for ip in ('LINEAR', 'B_SPLINE', 'CONSTANT'):
+                add(f"ramp_{cm}_{hue}_{ip}", 'BLEND', {},
+                    {"interpolation": ip, "color_mode": cm, "hue_interpolation": hue,
+                     "elements": hue_elems})
+            add(f"ramp_{cm}_{hue}_clouds", 'CLOUDS', {"noise_basis": 'IMPROVED_PERLIN',
+                                                    "contrast": 2.5, "use_clamp": False},
+                {"interpolation": 'EASE', "color_mode": cm, "hue_interpolation": hue,
+                 "elements": [[0.3, 0.0, 0.2, 0.9, 1.0], [0.7, 0.95, 0.1, 0.05, 0.5]]})
     for ip in ('LINEAR', 'EASE', 'B_SPLINE', 'CARDINAL', 'CONSTANT'):
         # unclamped input outside 0..1, unsorted positions given in creation order
         add(f"ramp_unclamped_{ip}", 'CLOUDS', {"use_clamp": False, "contrast": 3.0,
@@ -246,6 +261,8 @@ def apply(tex, c):
         tex.use_color_ramp = True
         cr = tex.color_ramp
         cr.interpolation = r["interpolation"]
+        cr.color_mode = r.get("color_mode", 'RGB')
+        cr.hue_interpolation = r.get("hue_interpolation", 'NEAR')
         els = r["elements"]
         if els is not None:
             while len(cr.elements) > 1:

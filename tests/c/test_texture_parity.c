@@ -49,6 +49,13 @@ static int set_ramp(RE_Scene *sc, int id, json_t *ramp)
   if (!set_prop(sc, id, "use_color_ramp", json_true())) return 0;
   if (!set_prop(sc, id, "color_ramp_interpolation", json_object_get(ramp, "interpolation")))
     return 0;
+  static const char *const modes[] = {"color_mode", "hue_interpolation"};
+  for (int m = 0; m < 2; m++) {
+    json_t *v = json_object_get(ramp, modes[m]);
+    char field[64];
+    snprintf(field, sizeof(field), "color_ramp_%s", modes[m]);
+    if (v && !set_prop(sc, id, field, v)) return 0;
+  }
   json_t *els = json_object_get(ramp, "elements");
   if (!els || json_is_null(els)) return 1; /* Blender's default ramp */
   float pos[32], col[128];

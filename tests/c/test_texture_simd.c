@@ -208,6 +208,8 @@ static void random_ramp(Tex *t)
 {
   t->use_ramp = 1;
   t->ramp_interp = irand(5);
+  t->ramp_color_mode = chance(0.5) ? RAMP_RGB : 1 + irand(2); /* HSV, HSL */
+  t->ramp_hue_interp = irand(4);
   const int n = chance(0.1) ? 0 : 1 + irand(5);
   t->ramp_count = n;
   t->ramp_color_count = 4 * n;

@@ -28,6 +28,9 @@ enum { VOR_DIST = 0, VOR_DIST_SQUARED, VOR_MANHATTAN, VOR_CHEBYCHEV, VOR_MINK_HA
        VOR_MINK_FOUR, VOR_MINKOVSKY };
 enum { VOR_COL_INTENSITY = 0, VOR_COL_POSITION, VOR_COL_OUTLINE, VOR_COL_OUTLINE_INTENSITY };
 enum { RAMP_LINEAR = 0, RAMP_EASE, RAMP_BSPLINE, RAMP_CARDINAL, RAMP_CONSTANT };
+/* colour ramp blending ("color_ramp_color_mode") and hue path ("color_ramp_hue_interpolation") */
+enum { RAMP_RGB = 0, RAMP_HSV, RAMP_HSL };
+enum { RAMP_HUE_NEAR = 0, RAMP_HUE_FAR, RAMP_HUE_CW, RAMP_HUE_CCW };
 
 #define TEX_MAX_RAMP 32 /* colour ramp elements, as Blender's MAXCOLORBAND */
 
@@ -40,6 +43,7 @@ typedef struct Tex {
   int use_clamp;
   /* colour ramp */
   int use_ramp, ramp_interp, ramp_count, ramp_color_count;
+  int ramp_color_mode, ramp_hue_interp; /* RAMP_RGB/HSV/HSL, RAMP_HUE_* */
   float ramp_pos[TEX_MAX_RAMP];
   float ramp_col[TEX_MAX_RAMP * 4]; /* rgba per element */
   /* noise */

@@ -32,6 +32,8 @@ static const char *const mg_items[] = {"MULTIFRACTAL", "RIDGED_MULTIFRACTAL",
                                        "HYBRID_MULTIFRACTAL", "FBM", "HETERO_TERRAIN", NULL};
 static const char *const interp_items[] = {"LINEAR", "EASE", "B_SPLINE", "CARDINAL",
                                            "CONSTANT", NULL};
+static const char *const ramp_mode_items[] = {"RGB", "HSV", "HSL", NULL};
+static const char *const hue_items[] = {"NEAR", "FAR", "CW", "CCW", NULL};
 
 static const PropDef texture_defs[] = {
     {"type", PROP_ENUM, F(type), {TEX_CLOUDS}, 0, 0, type_items, 0, "texture type (IMAGE is accepted but not rendered: its slots are skipped with a warning)"},
@@ -44,6 +46,8 @@ static const PropDef texture_defs[] = {
     {"use_clamp", PROP_BOOL, F(use_clamp), {1}, 0, 1, 0, 0, "clamp intensity to 0..1 and colour below 0"},
     {"use_color_ramp", PROP_BOOL, F(use_ramp), {0}, 0, 1, 0, 0, "map intensity through the colour ramp"},
     {"color_ramp_interpolation", PROP_ENUM, F(ramp_interp), {RAMP_LINEAR}, 0, 0, interp_items, 0, "colour ramp interpolation"},
+    {"color_ramp_color_mode", PROP_ENUM, F(ramp_color_mode), {RAMP_RGB}, 0, 0, ramp_mode_items, 0, "colour ramp blending: RGB, or HSV / HSL (then always linear in position, as Blender)"},
+    {"color_ramp_hue_interpolation", PROP_ENUM, F(ramp_hue_interp), {RAMP_HUE_NEAR}, 0, 0, hue_items, 0, "colour ramp hue path in HSV / HSL: nearest, farthest, clockwise, counter-clockwise"},
     {"color_ramp_positions", PROP_FLOATS, F(ramp_pos), {0}, 0, 1, 0, 0, "colour ramp element positions 0..1 (none: Blender's default black-transparent to white ramp)", TEX_MAX_RAMP, F(ramp_count)},
     {"color_ramp_colors", PROP_FLOATS, F(ramp_col), {0}, 0, I, 0, 0, "colour ramp element colours, rgba per element", TEX_MAX_RAMP * 4, F(ramp_color_count)},
     {"noise_scale", PROP_FLOAT, F(noise_size), {0.25}, 0.0001, I, 0, 0, "noise size: coordinates are divided by it"},

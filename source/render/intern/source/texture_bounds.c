@@ -426,6 +426,40 @@ static float ramp_f_float(const float c[4], int kind, int neg)
 #define RAMP_CARDINAL_TENSION 0.71
 #define RAMP_CARDINAL_UNDERSHOOT (4.0 / 27.0 * RAMP_CARDINAL_TENSION)
 
+/* Luminance of an HSV / HSL ramp, any position: the components blend in HSV
+ * (HSL), so the colour leaves the keys' hull.  HSV: each component of
+ * ((n - 1) s + 1) v, n in [0, 1], lies in [v (1 - s), v], within [0, max v]
+ * for keys with v >= 0 and s in [0, 1] (colours >= 0); HSL: (n - 1/2) chroma
+ * + l with |chroma| <= |s| for l in [0, 1], within l -+ max |s| / 2.  Otherwise
+ * (key colours outside those ranges) any value. */
+#define RAMP_HSX_MARGIN 1e-5
+
+static Ival ramp_hsx_lum(const Tex *tex, const RampKeys *k, int neg)
+{
+  double clo = INFINITY, chi = -INFINITY, smax = 0.0;
+  for (int i = 0; i < k->tot; i++) {
+    const float *c = k->col[i];
+    const double cmax = dmax(dmax(c[0], c[1]), c[2]), cmin = dmin(dmin(c[0], c[1]), c[2]);
+    if (!(cmin >= 0.0) || !isfinite(cmax)) return iv_full();
+    if (tex->ramp_color_mode == RAMP_HSV) {
+      clo = 0.0, chi = dmax(chi, cmax); /* v = max, s in [0, 1] */
+    }
+    else {
+      const double l = dmin(1.0, (cmax + cmin) / 2.0), d = cmax - cmin;
+      double s = 0.0;
+      if (d > 0.0) s = l > 0.5 ? d / (2.0 - cmax - cmin) : d / (cmax + cmin);
+      if (!isfinite(s)) return iv_full();
+      smax = dmax(smax, fabs(s));
+      clo = dmin(clo, l), chi = dmax(chi, l);
+    }
+  }
+  if (tex->ramp_color_mode != RAMP_HSV) clo -= smax / 2.0, chi += smax / 2.0;
+  Ival c = iv(clo, chi);
+  if (neg) c = iv(1.0 - chi, 1.0 - clo);
+  /* 0.35 R + 0.45 G + 0.2 B of components in c */
+  return iv_widen(c, RAMP_HSX_MARGIN * (1.0 + iv_mag(c)));
+}
+
 /* Range of F(ramp(x)) over x in `in`.  Linear, Ease and Constant ramps are
  * monotone between key positions and take the key colours there, so the hull
  * of F at both ends and at every key inside is exact (up to rounding).  Spline
@@ -445,7 +479,9 @@ static Ival ramp_functional(const Tex *tex, Ival in, int kind, int neg)
   ramp_keys(tex, &k);
   const float lo = float_down(in.lo), hi = float_up(in.hi);
   if (isnan(lo) || isnan(hi)) return iv_full();
-  const int ip = tex->ramp_interp;
+  if (kind == RAMP_LUM && tex->ramp_color_mode != RAMP_RGB) return ramp_hsx_lum(tex, &k, neg);
+  /* HSV and HSL blend linearly (texture_colorband.c), alpha too */
+  const int ip = tex->ramp_color_mode == RAMP_RGB ? tex->ramp_interp : RAMP_LINEAR;
   const int spline = (ip == RAMP_BSPLINE || ip == RAMP_CARDINAL) && k.tot > 1;
   const int alo = ramp_index(&k, lo), ahi = ramp_index(&k, hi);
   double wsum = 0.0;

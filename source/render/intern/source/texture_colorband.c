@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * Texture colours: BRICONT (brightness/contrast), RGB factors, saturation and
- * the colour ramp, as BI's multitex applies them after the texture function. */
+ * the colour ramp (RGB, HSV or HSL blending with Blender's four hue paths), as
+ * BI's multitex applies them after the texture function. */
 #include <math.h>
 
 #include "texture.h"
@@ -59,6 +60,76 @@ void tex_bricont_rgb(const Tex *tex, float rgb[3])
   }
 }
 
+/* RGB <-> HSL as Blender's BLI math_color (rgb_to_hsl, hsl_to_rgb): lightness
+ * (max + min) / 2 capped at 1, hue in 0..1 from the largest component. */
+static void rgb_to_hsl(const float rgb[3], float r_hsl[3])
+{
+  const float r = rgb[0], g = rgb[1], b = rgb[2];
+  const float cmax = fmaxf(fmaxf(r, g), b), cmin = fminf(fminf(r, g), b);
+  float h, s;
+  const float l = fminf(1.0f, (cmax + cmin) / 2.0f);
+  if (cmax == cmin) {
+    h = s = 0.0f; /* grey */
+  }
+  else {
+    const float d = cmax - cmin;
+    s = l > 0.5f ? d / (2.0f - cmax - cmin) : d / (cmax + cmin);
+    if (cmax == r) h = (g - b) / d + (g < b ? 6.0f : 0.0f);
+    else if (cmax == g) h = (b - r) / d + 2.0f;
+    else h = (r - g) / d + 4.0f;
+  }
+  r_hsl[0] = h / 6.0f;
+  r_hsl[1] = s;
+  r_hsl[2] = l;
+}
+
+static void hsl_to_rgb(const float hsl[3], float r_rgb[3])
+{
+  const float h = hsl[0], s = hsl[1], l = hsl[2];
+  const float nr = clamp01(fabsf(h * 6.0f - 3.0f) - 1.0f);
+  const float ng = clamp01(2.0f - fabsf(h * 6.0f - 2.0f));
+  const float nb = clamp01(2.0f - fabsf(h * 6.0f - 4.0f));
+  const float chroma = (1.0f - fabsf(2.0f * l - 1.0f)) * s;
+  r_rgb[0] = (nr - 0.5f) * chroma + l;
+  r_rgb[1] = (ng - 0.5f) * chroma + l;
+  r_rgb[2] = (nb - 0.5f) * chroma + l;
+}
+
+/* Hue 1 is hue 0. */
+static inline float hue_wrap(float h) { return h < 1.0f ? h : h - 1.0f; }
+
+/* The hue between h1 (weight mfac) and h2 (weight fac) along the path `mode`
+ * (RAMP_HUE_*), as Blender's colour band: Near takes the shorter way round the
+ * circle, Far the longer (a full turn for equal hues), CW / CCW go up / down
+ * from h1 (one hue lifted by a turn, the result wrapped). */
+static float hue_interp(int mode, float mfac, float fac, float h1, float h2)
+{
+  h1 = hue_wrap(h1);
+  h2 = hue_wrap(h2);
+  int lift = 0; /* 1: h1 + 1, 2: h2 + 1 */
+  switch (mode) {
+    case RAMP_HUE_FAR:
+      if (h1 == h2) lift = 1;
+      else if (h1 < h2 && h2 - h1 < 0.5f) lift = 1;
+      else if (h1 > h2 && h2 - h1 > -0.5f) lift = 2;
+      break;
+    case RAMP_HUE_CCW:
+      if (h1 > h2) lift = 2;
+      break;
+    case RAMP_HUE_CW:
+      if (h1 < h2) lift = 1;
+      break;
+    case RAMP_HUE_NEAR:
+    default:
+      if (h1 < h2 && h2 - h1 > 0.5f) lift = 1;
+      else if (h1 > h2 && h2 - h1 < -0.5f) lift = 2;
+      break;
+  }
+  if (lift == 1) return hue_wrap(mfac * (h1 + 1.0f) + fac * h2);
+  if (lift == 2) return hue_wrap(mfac * h1 + fac * (h2 + 1.0f));
+  return mfac * h1 + fac * h2;
+}
+
 /* One ramp element. */
 typedef struct RampKey {
   float pos, col[4];
@@ -111,7 +182,9 @@ int tex_colorband_eval(const Tex *tex, float in, float r_rgba[4])
       keys[j] = k;
     }
   }
-  const int ip = tex->ramp_interp;
+  /* HSV and HSL blend linearly whatever the interpolation (Blender's colour band) */
+  const int mode = tex->ramp_color_mode;
+  const int ip = mode == RAMP_RGB ? tex->ramp_interp : RAMP_LINEAR;
   const int spline = (ip == RAMP_BSPLINE || ip == RAMP_CARDINAL);
   if (tot == 1 || (in <= keys[0].pos && !spline)) {
     for (int i = 0; i < 4; i++) r_rgba[i] = keys[0].col[i];
@@ -160,6 +233,18 @@ int tex_colorband_eval(const Tex *tex, float in, float r_rgba[4])
     fac = 3.0f * f2 - 2.0f * f2 * fac;
   }
   const float mfac = 1.0f - fac;
+  if (mode == RAMP_HSV || mode == RAMP_HSL) {
+    float c1[3], c2[3], c[3];
+    if (mode == RAMP_HSV) rgb_to_hsv(k1->col, c1), rgb_to_hsv(k2->col, c2);
+    else rgb_to_hsl(k1->col, c1), rgb_to_hsl(k2->col, c2);
+    c[0] = hue_interp(tex->ramp_hue_interp, mfac, fac, c1[0], c2[0]);
+    c[1] = mfac * c1[1] + fac * c2[1];
+    c[2] = mfac * c1[2] + fac * c2[2];
+    r_rgba[3] = mfac * k1->col[3] + fac * k2->col[3];
+    if (mode == RAMP_HSV) hsv_to_rgb(c, r_rgba);
+    else hsl_to_rgb(c, r_rgba);
+    return 1;
+  }
   for (int i = 0; i < 4; i++) r_rgba[i] = mfac * k1->col[i] + fac * k2->col[i];
   return 1;
 }
