@@ -136,6 +136,7 @@ tex.noise_scale, tex.noise_depth, tex.noise_basis = 0.7, 4, "IMPROVED_PERLIN"
 tex.contrast, tex.intensity = 1.3, 0.9
 tex.use_color_ramp = True
 tex.color_ramp.elements.new(0.4).color = (0.2, 0.3, 0.4, 0.5)
+tex.color_ramp.color_mode, tex.color_ramp.hue_interpolation = "HSL", "CW"
 slot = m2.bi_clouds.texture_slots.add()
 slot.texture = tex
 slot.texture_coords = "OBJECT"
@@ -145,7 +146,9 @@ slot.alpha_factor = 0.25
 slot.scale = (2, 3, 4)
 m2.update_tag()
 dg = bpy.context.evaluated_depsgraph_get()
-sc2, info2 = export.export_scene(dg)
+warnings2 = []
+sc2, info2 = export.export_scene(dg, warn=warnings2.append)
+check(not [w for w in warnings2 if "Puff" in w], f"texture warnings: {warnings2}")
 ti = sc2.find(capi.TEXTURE, "Puff")
 check(ti >= 0 and info2["textures"] == 1, "texture exported")
 compared = 0
@@ -163,6 +166,8 @@ n = len(tex.color_ramp.elements)
 same(sc2.get(capi.TEXTURE, ti, "color_ramp_positions", n), [e.position for e in tex.color_ramp.elements], 1e-6, "ramp positions")
 same(sc2.get(capi.TEXTURE, ti, "color_ramp_colors", 4 * n), [c for e in tex.color_ramp.elements for c in e.color], 1e-6, "ramp colours")
 check(sc2.get(capi.TEXTURE, ti, "color_ramp_interpolation") == tex.color_ramp.interpolation, "ramp interp")
+check(sc2.get(capi.TEXTURE, ti, "color_ramp_color_mode") == "HSL", "ramp colour mode")
+check(sc2.get(capi.TEXTURE, ti, "color_ramp_hue_interpolation") == "CW", "ramp hue path")
 mt = sc2.find(capi.MATERIAL, "Blue") * capi.MAX_MTEX
 check(sc2.get(capi.MTEX, mt, "texture") == "Puff", "slot texture")
 check(sc2.get(capi.MTEX, mt, "texture_coords") == "OBJECT", "slot texco")
@@ -179,6 +184,26 @@ same(sc2.get(capi.MTEX, mt, "alpha_factor"), 0.25, what="alpha factor")
 same(sc2.get(capi.MTEX, mt, "scale"), (2, 3, 4), what="slot size")
 print(f"texture fields compared: {compared}")
 sc2.free()
+# A Blender setting the library does not implement warns, naming texture and field:
+# texture nodes in use; a Stucci texture's settings are all implemented (no warning).
+tex.use_nodes = True
+nslots = len(m2.bi_clouds.texture_slots)
+for t in ("STUCCI", "MUSGRAVE", "VORONOI", "DISTORTED_NOISE", "MAGIC", "WOOD", "MARBLE",
+          "BLEND", "NOISE"):
+    extra = bpy.data.textures.new(f"Extra{t}", t)
+    m2.bi_clouds.texture_slots.add().texture = extra
+m2.update_tag()
+dg = bpy.context.evaluated_depsgraph_get()
+warnings3 = []
+sc3, _ = export.export_scene(dg, warn=warnings3.append)
+sc3.free()
+check(any('texture "Puff"' in w and "'use_nodes'" in w for w in warnings3),
+      f"no warning for texture nodes: {warnings3}")
+check(not [w for w in warnings3 if "Extra" in w], f"warnings for implemented types: {warnings3}")
+tex.use_nodes = False
+while len(m2.bi_clouds.texture_slots) > nslots:
+    m2.bi_clouds.texture_slots.remove(nslots)
+m2.update_tag()
 
 
 def camera_check(label, w, h, cam_setup, asp=(1, 1)):

@@ -68,6 +68,18 @@ def _convert(kind, value):
     return value
 
 
+# bpy.types.Texture settings with no C field that leave the value a texture gives unchanged:
+# ID bookkeeping, the preview, the colour ramp (exported as the color_ramp_* fields),
+# animation (its current values are what is exported), texture nodes (use_nodes warns),
+# and nabla (the step of the bump normal: the library maps no normals).
+TEXTURE_NO_EFFECT = frozenset((
+    "rna_type", "name", "original", "use_fake_user", "use_extra_user", "tag", "library",
+    "library_weak_reference", "asset_data", "override_library", "preview", "is_evaluated",
+    "is_embedded_data", "is_library_indirect", "is_missing", "is_runtime_data", "name_full",
+    "session_uid", "users", "id_type", "use_preview_alpha", "color_ramp", "animation_data",
+    "use_nodes", "node_tree", "nabla", "users_material", "users_object_modifier"))
+
+
 class Exporter:
     """Builds one RE_Scene from a depsgraph.  `warn(msg)` receives warnings."""
 
@@ -177,7 +189,27 @@ class Exporter:
         if "use_color_ramp" in self.sc.fields(TEXTURE):
             rules["use_color_ramp"] = ramp is not None
         self.copy_fields(TEXTURE, i, f'texture "{tex.name}"', [tex], rules)
+        self.warn_unimplemented_texture_fields(tex)
         return name
+
+    def warn_unimplemented_texture_fields(self, tex):
+        """A warning naming the texture and the field for every Blender setting of `tex`
+        that changes its evaluation and has no C field (so a difference is never silent):
+        texture nodes in use, and any setting of the type that is neither exported nor
+        known to leave the evaluation unchanged (a field added to Blender later)."""
+        if tex.type == "IMAGE":
+            return  # not rendered at all: the library warns for the slot
+        what = f'texture "{tex.name}"'
+        if getattr(tex, "use_nodes", False):
+            self.warn(f"{what}: field 'use_nodes': texture nodes are not rendered; "
+                      "the texture's own settings are used")
+        fields = self.sc.fields(TEXTURE)
+        for prop in tex.bl_rna.properties:
+            f = prop.identifier
+            if f in fields or f in TEXTURE_NO_EFFECT or (prop.is_readonly and
+                                                         prop.type != "POINTER"):
+                continue
+            self.warn(f"{what}: field '{f}' is not implemented by BI Clouds: ignored")
 
     def export_material(self, mat):
         name = cname(mat.name)
