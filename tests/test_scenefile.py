@@ -78,6 +78,14 @@ BAD_CASES = {
     "clip order": (set_(["camera", "clip_start"], 200.0), ["camera", "clip_start", "clip_end"]),
     "list expected": (set_(["objects"], {"name": "x"}), ["objects", "list"]),
     "material index": (set_(["meshes", 0, "material_index"], [0, 40]), ["material_index", "40"]),
+    # Musgrave, Voronoi and Distorted Noise divide by the noise size: below Blender's hard
+    # minimum 1e-4 (its RNA clamps there) it is refused, the texture and field named
+    "noise size 0": (lambda s: s.setdefault("textures", []).append(
+        {"name": "Puff", "type": "MUSGRAVE", "noise_scale": 0.0}),
+        ["Puff", "noise_scale", "outside"]),
+    "noise size below 1e-4": (lambda s: s.setdefault("textures", []).append(
+        {"name": "Cells", "type": "VORONOI", "noise_scale": 5e-5}),
+        ["Cells", "noise_scale", "outside"]),
 }
 
 
@@ -160,5 +168,10 @@ def test_float_bounds_compare_as_the_stored_float():
         assert b"samp_step" in L.RE_scene_error(sc)
         assert L.RE_scene_set_float(sc, 4, m, b"density", 1e300) != 0
         assert b"density" in L.RE_scene_error(sc)
+        # a texture's noise size: Blender's hard minimum float32(1e-4) is accepted, 0 not
+        t = L.RE_scene_add(sc, 3, b"T")
+        assert L.RE_scene_set_float(sc, 3, t, b"noise_scale", float(ctypes.c_float(1e-4).value)) == 0
+        assert L.RE_scene_set_float(sc, 3, t, b"noise_scale", 0.0) != 0
+        assert b"noise_scale" in L.RE_scene_error(sc) and b"T" in L.RE_scene_error(sc)
     finally:
         L.RE_scene_free(sc)

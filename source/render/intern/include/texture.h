@@ -76,7 +76,9 @@ enum { TEX_RESULT_INT = 0, TEX_RESULT_RGB = 1 };
  * and returns TEX_RESULT_RGB when the colour is meaningful.  BRICONT, the RGB
  * factors, saturation and the colour ramp are applied, as Blender's multitex.
  * `seed` feeds the Noise type (random per call in Blender; here a hash of the
- * point and the seed, so renders are reproducible). */
+ * point and the seed, so renders are reproducible).  tex->noise_size >= 1e-4:
+ * Musgrave, Voronoi and Distorted Noise divide by it, as Blender; the scene API
+ * refuses less (props_texture.c), as Blender's RNA allows no less. */
 int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 
 /* Wood and Marble wave of shape TEX_WAVE_* (sine 0.5 + 0.5 sin a, saw,
