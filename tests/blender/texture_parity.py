@@ -223,6 +223,11 @@ def configs():
             add(f"huge_musgrave_lac6_{mg}_{b}", 'MUSGRAVE',
                 {"musgrave_type": mg, "noise_basis": b, "lacunarity": 6.0, "octaves": 8.0,
                  "use_clamp": False})
+    for wt in ('BANDS', 'RINGS', 'BANDNOISE'):
+        for w in ('SIN', 'SAW', 'TRI'):
+            add(f"huge_wave_wood_{wt}_{w}", 'WOOD', {"wood_type": wt, "noise_basis_2": w,
+                                                     "use_clamp": False})
+    add("huge_wave_marble_SAW", 'MARBLE', {"noise_basis_2": 'SAW', "use_clamp": False})
     for metric in ('DISTANCE', 'MANHATTAN', 'MINKOVSKY'):
         add(f"huge_voronoi_{metric}", 'VORONOI', {"distance_metric": metric,
                                                    "noise_scale": 0.0001, "use_clamp": False})
@@ -232,7 +237,7 @@ def configs():
 HUGE_REACH = {"huge_clouds_d30": (0.5, 3.0), "huge_clouds_d24_far": (30.0, 200.0),
               "huge_size1e-4": (1.5e5, 4e5), "huge_direct": (3e9, 1e12),
               "huge_distnoise": (1.5e5, 4e5), "huge_musgrave": (1900.0, 6000.0),
-              "huge_voronoi": (1.5e5, 4e5)}
+              "huge_voronoi": (1.5e5, 4e5), "huge_wave": (1e8, 1e12)}
 
 
 def huge_points(name, seed):

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The ten BI procedural texture types, evaluated as Blender's multitex does
  * (the type's function, then BRICONT and the colour ramp).  BI_FACTS "Textures". */
+#include <limits.h>
 #include <math.h>
 
 #include "texture.h"
@@ -9,10 +10,17 @@
 
 /* Wood and Marble waves. */
 static float wave_sin(float a) { return 0.5f + 0.5f * sinf(a); }
+/* (int)q as Blender's x86-64 build computes it: INT_MIN outside int's range
+ * (and for NaN), which C leaves undefined (texture_noise.c lattice_int). */
+static inline int trunc_int(float q)
+{
+  return (q >= -2147483648.0f && q < 2147483648.0f) ? (int)q : INT_MIN;
+}
+
 static float wave_saw(float a)
 {
   const float b = TWO_PI;
-  const int n = (int)(a / b);
+  const int n = trunc_int(a / b);
   a -= (float)n * b;
   if (a < 0.0f) a += b;
   return a / b;
