@@ -40,7 +40,9 @@ static inline float tex_turbulence_norm(int depth)
   return ldexpf(1.0f, depth) / (ldexpf(1.0f, depth + 1) - 1.0f);
 }
 /* Voronoi at p: the four nearest feature-point distances in r_da (ascending)
- * and those points in r_pa (xyz each).  metric VOR_*, mexp the Minkowski exponent. */
+ * and those points in r_pa (xyz each).  metric VOR_*, mexp the Minkowski exponent.
+ * A coordinate beyond int's range searches one cell on that axis, as Blender's
+ * x86-64 build: distances may stay at their start 1e10 (their point 0, 0, 0). */
 void tex_voronoi(float x, float y, float z, int metric, float mexp, float r_da[4],
                  float r_pa[12]);
 /* Cell noise 0..1 of the unit cell containing p. */
