@@ -6,6 +6,7 @@
 # The C program tests/c/test_texture_parity.c sets the same configurations through the
 # RE_scene API and compares.
 import json
+import math
 import random
 import sys
 
@@ -27,8 +28,9 @@ def points(seed, n_small=150, n_mid=40, n_large=30):
 def configs():
     out = []
 
-    def add(name, ttype, props=None, ramp=None):
-        out.append({"name": name, "type": ttype, "props": props or {}, "ramp": ramp})
+    def add(name, ttype, props=None, ramp=None, pts=None):
+        out.append({"name": name, "type": ttype, "props": props or {}, "ramp": ramp,
+                    "points": pts})
 
     for b in BASES:
         for d in (0, 1, 2, 3, 6):
@@ -76,6 +78,11 @@ def configs():
         add(f"stucci_{st}_hard", 'STUCCI', {"stucci_type": st, "noise_type": 'HARD_NOISE',
                                             "turbulence": 20.0})
     add("stucci_bricont", 'STUCCI', {"intensity": 1.3, "contrast": 2.0})
+    # Issue 16: the second sample's offset is turbulence / 200 (5 / 200 is one float step
+    # above 5 * (1 / 200)); at z = -0.02500025 that step moves the sample across a cell
+    # boundary of Cell Noise (default settings otherwise)
+    add("stucci_cell_offset_step", 'STUCCI', {"noise_basis": 'CELL_NOISE'}, None,
+        [[0.3, 0.7, -0.02500025], [-1.3, 0.45, -0.02500025], [0.3, 0.7, 0.3]])
     add("stucci_bricont_noclamp", 'STUCCI', {"intensity": 1.3, "contrast": 2.0,
                                              "use_clamp": False})
     for mg in ('MULTIFRACTAL', 'RIDGED_MULTIFRACTAL', 'HYBRID_MULTIFRACTAL', 'FBM',
@@ -108,6 +115,21 @@ def configs():
         add(f"ramp1_{ip}", 'BLEND', {"progression": 'EASING'},
             {"interpolation": ip, "elements": [[0.5, 0.2, 0.4, 0.6, 0.7]]})
     add("ramp_default", 'MARBLE', {}, {"interpolation": 'LINEAR', "elements": None})
+    # Issue 16: HSV / HSL blending and the four hue paths; B-spline and Constant too (Blender
+    # blends HSV / HSL linearly whatever the interpolation); hues either side of red
+    hue_elems = [[0.1, 0.9, 0.1, 0.2, 0.4], [0.4, 0.2, 0.3, 1.0, 1.0],
+                 [0.55, 0.2, 0.3, 1.0, 0.6], [0.8, 1.0, 0.7, 0.0, 0.2],
+                 [0.95, 0.6, 0.0, 0.9, 1.0]]
+    for cm in ('HSV', 'HSL'):
+        for hue in ('NEAR', 'FAR', 'CW', 'CCW'):
+            for ip in ('LINEAR', 'B_SPLINE', 'CONSTANT'):
+                add(f"ramp_{cm}_{hue}_{ip}", 'BLEND', {},
+                    {"interpolation": ip, "color_mode": cm, "hue_interpolation": hue,
+                     "elements": hue_elems})
+            add(f"ramp_{cm}_{hue}_clouds", 'CLOUDS', {"noise_basis": 'IMPROVED_PERLIN',
+                                                    "contrast": 2.5, "use_clamp": False},
+                {"interpolation": 'EASE', "color_mode": cm, "hue_interpolation": hue,
+                 "elements": [[0.3, 0.0, 0.2, 0.9, 1.0], [0.7, 0.95, 0.1, 0.05, 0.5]]})
     for ip in ('LINEAR', 'EASE', 'B_SPLINE', 'CARDINAL', 'CONSTANT'):
         # unclamped input outside 0..1, unsorted positions given in creation order
         add(f"ramp_unclamped_{ip}", 'CLOUDS', {"use_clamp": False, "contrast": 3.0,
@@ -180,7 +202,60 @@ def configs():
         add(f"random{k}_{t}", t, pr, ramp)
     add("ramp_voronoi_col", 'VORONOI', {"color_mode": 'POSITION'},
         {"interpolation": 'LINEAR', "elements": ramp_elems})
+    # Issue 16: noise coordinates beyond 2^31 (Blender's floor() gives a fraction 0 there),
+    # reached with ordinary settings; "points" below picks the distances per configuration.
+    for b in BASES:
+        add(f"huge_clouds_d30_{b}", 'CLOUDS', {"noise_basis": b, "noise_depth": 30})
+        add(f"huge_clouds_d24_far_{b}", 'CLOUDS', {"noise_basis": b, "noise_depth": 24})
+        add(f"huge_size1e-4_{b}", 'CLOUDS', {"noise_basis": b, "noise_scale": 0.0001,
+                                             "noise_depth": 0, "use_clamp": False})
+        add(f"huge_size1e-4_stucci_{b}", 'STUCCI', {"noise_basis": b, "noise_scale": 0.0001})
+        add(f"huge_size1e-4_marble_{b}", 'MARBLE', {"noise_basis": b, "noise_scale": 0.0001})
+        add(f"huge_direct_{b}", 'CLOUDS', {"noise_basis": b, "noise_scale": 1.0,
+                                           "noise_depth": 0, "use_clamp": False})
+        add(f"huge_distnoise_{b}", 'DISTORTED_NOISE', {"noise_basis": b, "noise_scale": 0.0001,
+                                                       "noise_distortion": b,
+                                                       "use_clamp": False})
+    for mg in ('MULTIFRACTAL', 'RIDGED_MULTIFRACTAL', 'HYBRID_MULTIFRACTAL', 'FBM',
+               'HETERO_TERRAIN'):
+        for b in ('BLENDER_ORIGINAL', 'ORIGINAL_PERLIN', 'IMPROVED_PERLIN', 'VORONOI_F1',
+                  'CELL_NOISE'):
+            add(f"huge_musgrave_lac6_{mg}_{b}", 'MUSGRAVE',
+                {"musgrave_type": mg, "noise_basis": b, "lacunarity": 6.0, "octaves": 8.0,
+                 "use_clamp": False})
+    for wt in ('BANDS', 'RINGS', 'BANDNOISE'):
+        for w in ('SIN', 'SAW', 'TRI'):
+            add(f"huge_wave_wood_{wt}_{w}", 'WOOD', {"wood_type": wt, "noise_basis_2": w,
+                                                     "use_clamp": False})
+    add("huge_wave_marble_SAW", 'MARBLE', {"noise_basis_2": 'SAW', "use_clamp": False})
+    for metric in ('DISTANCE', 'MANHATTAN', 'MINKOVSKY'):
+        add(f"huge_voronoi_{metric}", 'VORONOI', {"distance_metric": metric,
+                                                   "noise_scale": 0.0001, "use_clamp": False})
     return out
+
+
+HUGE_REACH = {"huge_clouds_d30": (0.5, 3.0), "huge_clouds_d24_far": (30.0, 200.0),
+              "huge_size1e-4": (1.5e5, 4e5), "huge_direct": (3e9, 1e12),
+              "huge_distnoise": (1.5e5, 4e5), "huge_musgrave": (1900.0, 6000.0),
+              "huge_voronoi": (1.5e5, 4e5), "huge_wave": (1e8, 1e12)}
+
+
+def huge_points(name, seed):
+    """Points at distances lo..hi on random axes and signs, some axes small."""
+    lo, hi = next(v for k, v in HUGE_REACH.items() if name.startswith(k))
+    rnd = random.Random(seed)
+    pts = []
+    for _ in range(60):
+        p = []
+        for _ in range(3):
+            r = rnd.random()
+            if r < 0.25:
+                p.append(rnd.uniform(-1.5, 1.5))
+            else:
+                p.append(rnd.choice((-1, 1)) * rnd.uniform(lo, hi))
+        pts.append(p)
+    pts += [[lo, 0.25, 0.5], [-lo, -hi, 0.75], [-2147483648.0, 0.5, 0.5]]
+    return pts
 
 
 def apply(tex, c):
@@ -191,6 +266,8 @@ def apply(tex, c):
         tex.use_color_ramp = True
         cr = tex.color_ramp
         cr.interpolation = r["interpolation"]
+        cr.color_mode = r.get("color_mode", 'RGB')
+        cr.hue_interpolation = r.get("hue_interpolation", 'NEAR')
         els = r["elements"]
         if els is not None:
             while len(cr.elements) > 1:
@@ -208,8 +285,11 @@ def main():
     for i, c in enumerate(configs()):
         tex = bpy.data.textures.new(c["name"], c["type"])
         apply(tex, c)
-        pts = points(i)
-        vals = [list(tex.evaluate(p)) for p in pts]
+        pts = c["points"]
+        if pts is None:
+            pts = huge_points(c["name"], i) if c["name"].startswith("huge") else points(i)
+        # non-finite values (Musgrave of Voronoi F1 at -2^31) as strings: JSON has no inf
+        vals = [[v if math.isfinite(v) else repr(v) for v in tex.evaluate(p)] for p in pts]
         c["points"] = pts
         c["values"] = vals
         res.append(c)

@@ -40,7 +40,9 @@ static inline float tex_turbulence_norm(int depth)
   return ldexpf(1.0f, depth) / (ldexpf(1.0f, depth + 1) - 1.0f);
 }
 /* Voronoi at p: the four nearest feature-point distances in r_da (ascending)
- * and those points in r_pa (xyz each).  metric VOR_*, mexp the Minkowski exponent. */
+ * and those points in r_pa (xyz each).  metric VOR_*, mexp the Minkowski exponent.
+ * A coordinate beyond int's range searches one cell on that axis, as Blender's
+ * x86-64 build: distances may stay at their start 1e10 (their point 0, 0, 0). */
 void tex_voronoi(float x, float y, float z, int metric, float mexp, float r_da[4],
                  float r_pa[12]);
 /* Cell noise 0..1 of the unit cell containing p. */
@@ -76,7 +78,9 @@ enum { TEX_RESULT_INT = 0, TEX_RESULT_RGB = 1 };
  * and returns TEX_RESULT_RGB when the colour is meaningful.  BRICONT, the RGB
  * factors, saturation and the colour ramp are applied, as Blender's multitex.
  * `seed` feeds the Noise type (random per call in Blender; here a hash of the
- * point and the seed, so renders are reproducible). */
+ * point and the seed, so renders are reproducible).  tex->noise_size >= 1e-4:
+ * Musgrave, Voronoi and Distorted Noise divide by it, as Blender; the scene API
+ * refuses less (props_texture.c), as Blender's RNA allows no less. */
 int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 
 /* Wood and Marble wave of shape TEX_WAVE_* (sine 0.5 + 0.5 sin a, saw,
@@ -166,9 +170,10 @@ void tex_mesh_texspace(const Mesh *me, float r_loc[3], float r_size[3]);
  * Conservative: lo <= A(x) <= hi for every such x, where A(x) = clamp01(ch->alpha) for the float
  * TexInput the caller builds (its in->orco and in->glob, rounded to float, must lie in the boxes).
  * An upper bound of exactly 0 therefore means A(x) == 0 at every such point: a march may skip it.
- * UV, Normal and Window coordinates are taken as unknown (any value).  Not covered: points where
- * A(x) is NaN (clouds.c treats those as 0, so a skipped NaN changes nothing) and texture space
- * coordinates beyond the range where the noise code's (int) casts are defined (|x| < 2^31).
+ * UV, Normal and Window coordinates are taken as unknown (any value); so is a texture type the
+ * bounds do not know.  Any coordinates are covered (noise coordinates beyond int's range included,
+ * where Voronoi distances reach 1e10).  Not covered: points where A(x) is NaN (clouds.c treats
+ * those as 0, so a skipped NaN changes nothing).
  * Pure and thread-safe; st NULL: lo = hi = clamp01(base_alpha). */
 void tex_stack_alpha_bounds(const TexStack *st, const float orco_min[3], const float orco_max[3],
                             const float glob_min[3], const float glob_max[3], float base_alpha,

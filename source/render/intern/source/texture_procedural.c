@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The ten BI procedural texture types, evaluated as Blender's multitex does
  * (the type's function, then BRICONT and the colour ramp).  BI_FACTS "Textures". */
+#include <limits.h>
 #include <math.h>
 
 #include "texture.h"
@@ -9,10 +10,17 @@
 
 /* Wood and Marble waves. */
 static float wave_sin(float a) { return 0.5f + 0.5f * sinf(a); }
+/* (int)q as Blender's x86-64 build computes it: INT_MIN outside int's range
+ * (and for NaN), which C leaves undefined (texture_noise.c lattice_int). */
+static inline int trunc_int(float q)
+{
+  return (q >= -2147483648.0f && q < 2147483648.0f) ? (int)q : INT_MIN;
+}
+
 static float wave_saw(float a)
 {
   const float b = TWO_PI;
-  const int n = (int)(a / b);
+  const int n = trunc_int(a / b);
   a -= (float)n * b;
   if (a < 0.0f) a += b;
   return a / b;
@@ -174,15 +182,15 @@ static int tex_magic(const Tex *tex, const float v[3], TexResult *r)
   return TEX_RESULT_RGB;
 }
 
-/* Stucci: offset of the second noise sample per unit of turbulence. */
-#define STUCCI_OFS_SCALE (1.0f / 200.0f)
+/* Stucci: the second noise sample is offset by turbulence / 200 along z. */
+#define STUCCI_OFS_DIV 200.0f
 
 static int tex_stucci(const Tex *tex, const float v[3], TexResult *r)
 {
   const float sz = tex->noise_size;
   const int h = tex->noise_hard, b = tex->noise_basis;
   const float b2 = tex_noise_generic(sz, v[0], v[1], v[2], h, b);
-  float ofs = tex->turbulence * STUCCI_OFS_SCALE;
+  float ofs = tex->turbulence / STUCCI_OFS_DIV; /* divided, as Blender: not * (1 / 200) */
   if (tex->stucci_type != TEX_STUCCI_PLASTIC) ofs *= (b2 * b2);
   float tin = tex_noise_generic(sz, v[0], v[1], v[2] + ofs, h, b);
   if (tex->stucci_type == TEX_STUCCI_WALLOUT) tin = 1.0f - tin;
