@@ -84,6 +84,20 @@ typedef struct LocalFace {
   float lo[3], hi[3]; /* the grid's box grown by LC_RAY_ZONE_CELLS: rays outside it are unused */
 } LocalFace;
 
+/* The sun's sweep (light_cache_sun.c): rays parallel to the light crossing
+ * the slices along `axis` away from the sun; ray (i, j) meets the slice of
+ * rank k (0: the one facing the sun) at offsets i dX + k D from the grid's
+ * first node along the two other axes (b, c). */
+typedef struct SunFace {
+  int axis;
+  int slice, rank;      /* the slice being crossed, and its rank */
+  float h;              /* the rays' path from one slice to the next */
+  float dX[2], D[2];    /* ray spacing and shift per slice along b, c (world) */
+  int ring[2];          /* records kept per axis: ray (i, j) at (i mod ring[0], j mod ring[1]) */
+  int i0, i1, j0, j1;     /* the rays followed on this slice (in the zone) */
+  int pi0, pi1, pj0, pj1; /* ... and on the previous one */
+} SunFace;
+
 struct Job {
   RE_Render *re;
   LightCache *lc;
@@ -96,11 +110,16 @@ struct Job {
   const LampRen *lr;
   const Material *receiver;
   float dir[3];      /* sun: direction toward the sun */
-  int axis, slice;   /* sun sweep */
-  /* sweeps: the previous and current slice (sun: RGB per node; local: a
-   * record per ray) */
+  SunFace sun;       /* sun sweep */
+  /* sweeps: the rays' records (local: the previous and current plane; sun:
+   * cur, updated in place) */
   float *prev, *cur;
   float *accum;      /* the lamp's grid, summed over directions */
+  /* the extinction grid's passes over one cloud's nodes (light_cache.c) */
+  int cloud, line_axis;
+  int box_lo[3], box_hi[3]; /* the cloud's node range */
+  float *cov;               /* per node: its coverage by the cloud */
+  unsigned char *in;        /* per node: inside the cloud */
   float weight;      /* 1 / directions */
   LocalFace face; /* local sweep */
   /* cancelling (light_cache_build's cb): polled by the caller's worker, which
@@ -140,6 +159,15 @@ void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const f
  * NULL; always when the cache keeps no boxes (too many casters). */
 int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h,
                            const unsigned char *boxes, int nbox);
+
+/* Add job->weight times the transmittance from the sun (direction job->dir)
+ * to every node of job->accum (light_cache_sun.c): rays parallel to the
+ * light crossing the slices, each accumulating the extinction of the slices
+ * it crosses; nodes interpolate the four rays around them on their slice.
+ * Returns 0 when out of memory (job->accum partly summed). */
+int lc_sun_sweep(Job *job, Worker *workers, int threads);
+/* The working memory lc_sun_sweep takes at most (its rays' records). */
+size_t lc_sun_sweep_bytes(const LightCache *lc);
 
 /* Add job->weight times the transmittance from the point job->face.P to
  * every node of job->accum (light_cache_local.c): a sweep per face of the

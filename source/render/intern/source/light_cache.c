@@ -118,54 +118,165 @@ static int pass_all(const RayHit *h, void *user) { return 0; }
 
 /* Nodes evaluated in one cloud_shadow_extinction_line call at most. */
 #define LC_ROW_CHUNK 256
+/* Inside intervals of one cloud along a line kept at most (a hit opens or
+ * closes one). */
+#define LC_MAX_INTERVALS (RAY_MAX_HITS / 2 + 1)
 
-/* Row (j, k) along X: which clouds contain each node, from the crossings of
- * one ray along the row (orientation for closed meshes, parity for open
- * ones), then sigma at the nodes inside, each run of nodes inside a cloud
- * evaluated as a line (node i at the row's start + i cells along X). */
-static void sigma_row(Job *job, ShadeInput *shi, int row)
+/* The clouds' extinction at the nodes is that of the medium averaged over
+ * the node's cell along the axis where it is partly inside, not its value
+ * at the node: a face of a cloud lies anywhere between two nodes, and the
+ * interpolation between a node inside (sigma) and one outside (0) puts the
+ * face midway between them, a shift of up to half a cell along the light
+ * (a dense cube beside another cloud, whose bounds placed the grid: 4 %
+ * too dark on average at resolution 64, 17 % at worst).  With the node's
+ * value scaled by its coverage, the interpolated extinction keeps the
+ * optical depth across the face.  Per cloud c (they are summed):
+ *   w = the inside fraction of [x - cell / 2, x + cell / 2] along each
+ *       axis, from the crossings of lines of nodes along X, Y and Z;
+ *   cov = min over the axes for a node inside, max for one outside (the
+ *       axis across the face: a node near an axis-aligned face is fully
+ *       in or out along the other two);
+ *   sigma += cov ShadDensity A(x), A evaluated at the node even outside.
+ * The passes work on the nodes of the cloud's bounds (job->cov, job->in). */
+
+/* Where the line o + t e_q crosses the plane of hit h's triangle, from the
+ * mesh in world space in double: the same for any camera (the tracer's
+ * frame is the camera's, its t differs in the last bits).  The tracer's t
+ * when the line runs along the plane. */
+static float world_crossing(const RE_Render *re, const RayHit *h, const float o[3], int q)
+{
+  const Object *ob = &SCENE_OBJECTS(re->scene)[h->object];
+  const Mesh *me = &SCENE_MESHES(re->scene)[ob->mesh_id];
+  double v[3][3];
+  for (int k = 0; k < 3; k++) {
+    const float *p = &me->co[3 * me->tris[3 * h->face + k]];
+    for (int i = 0; i < 3; i++)
+      v[k][i] = (double)ob->matrix[i][0] * p[0] + (double)ob->matrix[i][1] * p[1] +
+                (double)ob->matrix[i][2] * p[2] + (double)ob->matrix[i][3];
+  }
+  double e1[3], e2[3], n[3];
+  for (int i = 0; i < 3; i++) {
+    e1[i] = v[1][i] - v[0][i];
+    e2[i] = v[2][i] - v[0][i];
+  }
+  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  if (n[q] == 0.0) return h->t;
+  double dot = 0.0;
+  for (int i = 0; i < 3; i++) dot += n[i] * (v[0][i] - (double)o[i]);
+  return (float)(dot / n[q]);
+}
+
+/* The inside intervals [iv[2q], iv[2q+1]) of cloud c along a line whose
+ * start is outside it, from the line's hits (orientation for closed meshes,
+ * parity for open ones). */
+static int line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, const float o[3],
+                          int q, float *iv)
+{
+  const CloudSet *cs = re->clouds;
+  const CloudObject *co = &cs->objects[c];
+  int inside = 0, n = 0;
+  float t0 = 0.0f;
+  for (int h = 0; h < nh; h++) {
+    if (!cloud_is_boundary(re, &hits[h]) || cs->object_cloud[hits[h].object] != c) continue;
+    const int now = co->closed ? hits[h].entering != co->flipped : !inside;
+    if (now && !inside) t0 = world_crossing(re, &hits[h], o, q);
+    if (!now && inside && n < LC_MAX_INTERVALS) {
+      iv[2 * n] = t0;
+      iv[2 * n + 1] = world_crossing(re, &hits[h], o, q);
+      n++;
+    }
+    inside = now;
+  }
+  if (inside && n < LC_MAX_INTERVALS) {
+    iv[2 * n] = t0;
+    iv[2 * n + 1] = INFINITY;
+    n++;
+  }
+  return n;
+}
+
+/* Line `row` of the cloud's nodes along axis job->line_axis: each node's
+ * inside fraction along the line, into job->cov (the X pass, which also sets
+ * job->in) or merged with it (the Y and Z passes). */
+static void coverage_line(Job *job, ShadeInput *shi, int row)
 {
   const RE_Render *re = job->re;
   LightCache *lc = job->lc;
-  const CloudSet *cs = re->clouds;
-  const int j = row % lc->n[1], k = row / lc->n[1];
+  const int q = job->line_axis, r = (q + 1) % 3, t = (q + 2) % 3;
+  const int *lo = job->box_lo, *hi = job->box_hi;
+  const int nr = hi[r] - lo[r] + 1;
+  int ijk[3];
+  ijk[q] = lo[q];
+  ijk[r] = lo[r] + row % nr;
+  ijk[t] = lo[t] + row / nr;
+  float start[3];
+  lc_node_pos(lc, ijk[0], ijk[1], ijk[2], start);
+  const float cell = lc->cell[q];
+  start[q] -= cell; /* a cell before the first node: outside the cloud's bounds */
+  float dir[3] = {0.0f, 0.0f, 0.0f};
+  dir[q] = 1.0f;
+  const int count = hi[q] - lo[q] + 1;
+  const float tmax = cell * (float)(count + 1);
+  RayHit hits[RAY_MAX_HITS];
+  const int nh = ray_facelist(re->tracer, start, dir, 0.0f, tmax, pass_all, NULL, hits, NULL);
+  float iv[2 * LC_MAX_INTERVALS];
+  const int niv = line_intervals(re, job->cloud, hits, nh, start, q, iv);
+  size_t st[3];
+  lc_strides(lc, st);
+  const size_t node0 = lc_node_index(lc, ijk[0], ijk[1], ijk[2]);
+  for (int n = 0; n < count; n++) {
+    const float tn = cell * (float)(n + 1);
+    int inside = 0;
+    float len = 0.0f;
+    for (int v = 0; v < niv; v++) {
+      inside |= iv[2 * v] <= tn && tn < iv[2 * v + 1];
+      const float a = fmaxf(iv[2 * v], tn - 0.5f * cell), b = fminf(iv[2 * v + 1], tn + 0.5f * cell);
+      if (b > a) len += b - a;
+    }
+    const float w = fminf(1.0f, len / cell);
+    const size_t node = node0 + (size_t)n * st[q];
+    if (q == 0) {
+      job->in[node] = (unsigned char)inside;
+      job->cov[node] = w;
+    }
+    else {
+      job->cov[node] = job->in[node] ? fminf(job->cov[node], w) : fmaxf(job->cov[node], w);
+    }
+  }
+}
+
+/* Row `row` (along X) of the cloud's nodes: sigma += cov ShadDensity A at
+ * the nodes it covers, each run of them evaluated as a line. */
+static void coverage_sigma_row(Job *job, ShadeInput *shi, int row)
+{
+  const RE_Render *re = job->re;
+  LightCache *lc = job->lc;
+  const int c = job->cloud;
+  const int *lo = job->box_lo, *hi = job->box_hi;
+  const int j = lo[1] + row % (hi[1] - lo[1] + 1), k = lo[2] + row / (hi[1] - lo[1] + 1);
   float start[3];
   lc_node_pos(lc, 0, j, k, start);
   const double o[3] = {start[0], start[1], start[2]}, d[3] = {lc->cell[0], 0.0, 0.0};
-  start[0] -= lc->cell[0];
-  static const float dir[3] = {1.0f, 0.0f, 0.0f};
-  const float tmax = lc->cell[0] * (float)(lc->n[0] + 1);
-  RayHit hits[RAY_MAX_HITS];
-  const int nh = ray_facelist(re->tracer, start, dir, 0.0f, tmax, pass_all, NULL, hits, NULL);
-  float *sigma = &lc->sigma[lc_node_index(lc, 0, j, k)];
-  for (int i = 0; i < lc->n[0]; i++) sigma[i] = 0.0f;
-  const int maxc = cs->totcloud < LC_MAX_CLOUDS ? cs->totcloud : LC_MAX_CLOUDS;
+  const size_t row0 = lc_node_index(lc, 0, j, k);
+  const float *cov = &job->cov[row0];
+  float *sigma = &lc->sigma[row0];
+  const MaterialRen *mr = cloud_material(re, c);
   double t[LC_ROW_CHUNK];
   float s[LC_ROW_CHUNK];
-  for (int c = 0; c < maxc; c++) {
-    const CloudObject *co = &cs->objects[c];
-    const MaterialRen *mr = cloud_material(re, c);
-    int inside = 0, h = 0, run = 0, run0 = 0;
-    for (int i = 0; i <= lc->n[0]; i++) {
-      if (i < lc->n[0]) {
-        const float ti = lc->cell[0] * (float)(i + 1);
-        for (; h < nh && hits[h].t <= ti; h++) {
-          if (!cloud_is_boundary(re, &hits[h]) || cs->object_cloud[hits[h].object] != c) continue;
-          if (co->closed) inside = hits[h].entering != co->flipped;
-          else inside = !inside;
-        }
-        if (inside) {
-          if (run == 0) run0 = i;
-          t[run++] = (double)(i - run0);
-          if (run < LC_ROW_CHUNK) continue;
-        }
-      }
-      if (run > 0) {
-        const double org[3] = {o[0] + (double)run0 * d[0], o[1], o[2]};
-        cloud_shadow_extinction_line(shi, c, mr, org, d, t, run, s);
-        for (int r = 0; r < run; r++) sigma[run0 + r] += s[r];
-        run = 0;
-      }
+  int run = 0, run0 = 0;
+  for (int i = lo[0]; i <= hi[0] + 1; i++) {
+    if (i <= hi[0] && cov[i] > 0.0f) {
+      if (run == 0) run0 = i;
+      t[run++] = (double)(i - run0);
+      if (run < LC_ROW_CHUNK) continue;
+    }
+    if (run > 0) {
+      const double org[3] = {o[0] + (double)run0 * d[0], o[1], o[2]};
+      cloud_shadow_extinction_line(shi, c, mr, org, d, t, run, s);
+      for (int r = 0; r < run; r++) sigma[run0 + r] += cov[run0 + r] * s[r];
+      run = 0;
     }
   }
 }
@@ -217,224 +328,8 @@ void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const f
   shi->shadow_skip_clouds = 0;
 }
 
-/* -------------------------------------------------------------- sun sweep */
-
-/* Axes of a slice: the sweep axis a, the two others b, c. */
-static void slice_axes(int a, int *b, int *c)
-{
-  *b = (a + 1) % 3;
-  *c = (a + 2) % 3;
-}
-
-static int slice_node(const LightCache *lc, int a, int s, int ib, int ic, int r_ijk[3])
-{
-  int b, c;
-  slice_axes(a, &b, &c);
-  r_ijk[a] = s;
-  r_ijk[b] = ib;
-  r_ijk[c] = ic;
-  return ic * lc->n[b] + ib;
-}
-
-/* The cell of a slice of axis a holding grid units (ub, uc), clamped to the
- * slice: lower node (ib, ic) and weights (wb, wc). */
-static void slice_cell(const LightCache *lc, int a, float ub, float uc, int *r_ib, int *r_ic,
-                       float *r_wb, float *r_wc)
-{
-  int b, c;
-  slice_axes(a, &b, &c);
-  const float bmax = (float)(lc->n[b] - 1), cmax = (float)(lc->n[c] - 1);
-  ub = ub > 0.0f ? (ub < bmax ? ub : bmax) : 0.0f;
-  uc = uc > 0.0f ? (uc < cmax ? uc : cmax) : 0.0f;
-  int ib = (int)ub, ic = (int)uc;
-  if (ib >= lc->n[b] - 1) ib = lc->n[b] - 2;
-  if (ic >= lc->n[c] - 1) ic = lc->n[c] - 2;
-  *r_ib = ib;
-  *r_ic = ic;
-  *r_wb = ub - (float)ib;
-  *r_wc = uc - (float)ic;
-}
-
-/* Catmull-Rom weights of the four nodes around fraction w of a cell. */
-static void catmull_rom(float w, float r[4])
-{
-  const float w2 = w * w, w3 = w2 * w;
-  r[0] = 0.5f * (-w3 + 2.0f * w2 - w);
-  r[1] = 0.5f * (3.0f * w3 - 5.0f * w2 + 2.0f);
-  r[2] = 0.5f * (-3.0f * w3 + 4.0f * w2 + w);
-  r[3] = 0.5f * (w3 - w2);
-}
-
-/* Bicubic (Catmull-Rom) sample of the slice's RGB transmittance at grid
- * units (ub, uc), clamped to the range of the four nodes of its cell so it
- * never overshoots (T stays in [0, 1] and monotone across shadow edges).
- * The sweep interpolates once per slice: bilinear weights would blur the
- * shadow by O(h^2) per slice, O(h) over the grid; cubic ones by O(h^4), O(h^3).
- * Returns 0 when outside the slice. */
-static int slice_sample_cubic(const LightCache *lc, int a, const float *f, float ub, float uc,
-                              float r[3])
-{
-  int b, c;
-  slice_axes(a, &b, &c);
-  const float eps = 1e-4f;
-  if (ub < -eps || uc < -eps || ub > (float)(lc->n[b] - 1) + eps ||
-      uc > (float)(lc->n[c] - 1) + eps)
-    return 0;
-  int ib, ic;
-  float wb, wc, kb[4], kc[4];
-  slice_cell(lc, a, ub, uc, &ib, &ic, &wb, &wc);
-  catmull_rom(wb, kb);
-  catmull_rom(wc, kc);
-  const int nb = lc->n[b], nc = lc->n[c];
-  /* the 4 x 4 nodes around, clamped to the slice, as offsets of RGB triples */
-  int xo[4];
-  const float *rows[4];
-  for (int t = 0; t < 4; t++) {
-    const int x = ib - 1 + t, y = ic - 1 + t;
-    xo[t] = 3 * (x < 0 ? 0 : (x >= nb ? nb - 1 : x));
-    rows[t] = &f[3 * (size_t)(y < 0 ? 0 : (y >= nc ? nc - 1 : y)) * (size_t)nb];
-  }
-  float sum[3] = {0.0f, 0.0f, 0.0f};
-  for (int y = 0; y < 4; y++) {
-    float row[3] = {0.0f, 0.0f, 0.0f};
-    for (int x = 0; x < 4; x++) {
-      const float *v = rows[y] + xo[x];
-      for (int k = 0; k < 3; k++) row[k] += kb[x] * v[k];
-    }
-    for (int k = 0; k < 3; k++) sum[k] += kc[y] * row[k];
-  }
-  /* clamped to the cell's four nodes (no NaN reaches here: plain compares) */
-  for (int k = 0; k < 3; k++) {
-    float lo = rows[1][xo[1] + k], hi = lo;
-    const float v[3] = {rows[1][xo[2] + k], rows[2][xo[1] + k], rows[2][xo[2] + k]};
-    for (int q = 0; q < 3; q++) {
-      lo = v[q] < lo ? v[q] : lo;
-      hi = v[q] > hi ? v[q] : hi;
-    }
-    r[k] = sum[k] < lo ? lo : (sum[k] > hi ? hi : sum[k]);
-  }
-  return 1;
-}
-
-/* Bilinear sigma on slice `slice` of axis a at grid units (ub, uc). */
-static float slice_sigma(const LightCache *lc, int a, int slice, float ub, float uc)
-{
-  int b, c, ib, ic;
-  float wb, wc;
-  slice_axes(a, &b, &c);
-  slice_cell(lc, a, ub, uc, &ib, &ic, &wb, &wc);
-  /* node (slice, ib, ic) and the index steps along b and c (no array
-   * written through run-time axes: see sweep_row) */
-  size_t st[3];
-  lc_strides(lc, st);
-  const float *v = &lc->sigma[(size_t)slice * st[a] + (size_t)ib * st[b] + (size_t)ic * st[c]];
-  const size_t sb = st[b], sc = st[c];
-  float sum = 0.0f;
-  for (int corner = 0; corner < 4; corner++) {
-    const int db = corner & 1, dc = corner >> 1;
-    sum += (db ? wb : 1.0f - wb) * (dc ? wc : 1.0f - wc) * v[db * sb + dc * sc];
-  }
-  return sum;
-}
-
-/* One row (ic) of the current slice of the sweep. */
-static void sweep_row(Job *job, ShadeInput *shi, int ic)
-{
-  LightCache *lc = job->lc;
-  const int a = job->axis;
-  int b, c;
-  slice_axes(a, &b, &c);
-  const float *l = job->dir;
-  const int first = (l[a] > 0.0f) ? job->slice == lc->n[a] - 1 : job->slice == 0;
-  const float h = lc->cell[a] / fabsf(l[a]);
-  shi->stats.light_cache_steps += (uint64_t)lc->n[b];
-  /* the row's first node and the index step along it: the nodes' positions
-   * are written axis by axis (a store through a run-time axis index, read
-   * back by a wider load, missed store forwarding: a fifth of the sweep) */
-  int ijk0[3];
-  slice_node(lc, a, job->slice, 0, ic, ijk0);
-  float p0[3];
-  lc_node_pos(lc, ijk0[0], ijk0[1], ijk0[2], p0);
-  size_t stride[3];
-  lc_strides(lc, stride);
-  const size_t node0 = lc_node_index(lc, ijk0[0], ijk0[1], ijk0[2]), dnode = stride[b];
-  for (int ib = 0; ib < lc->n[b]; ib++) {
-    const int si = ic * lc->n[b] + ib;
-    const size_t node = node0 + (size_t)ib * dnode;
-    float p[3];
-    for (int k = 0; k < 3; k++) p[k] = k == b ? lc->bmin[b] + lc->cell[b] * (float)ib : p0[k];
-    float T[3];
-    int done = 0;
-    if (!first) {
-      /* q = p + h l lies on the previous slice */
-      const float ub = (float)ib + h * l[b] / lc->cell[b];
-      const float uc = (float)ic + h * l[c] / lc->cell[c];
-      float tq[3];
-      if (slice_sample_cubic(lc, a, job->prev, ub, uc, tq)) {
-        const int prev = job->slice + (l[a] > 0.0f ? 1 : -1);
-        const float sq = slice_sigma(lc, a, prev, ub, uc);
-        const float sx = lc->sigma[node];
-        /* trapezoid over the segment: exp(-h (sigma(x) + sigma(q)) / 2) */
-        const float tr = expf(-0.5f * h * (sx + sq));
-        float st[3] = {1.0f, 1.0f, 1.0f};
-        if (lc->casters_inside && lc_segment_near_caster(lc, p, l, h, NULL, lc->ncaster_box))
-          lc_surface_trans(shi, job, p, l, h, st);
-        for (int k = 0; k < 3; k++) T[k] = tq[k] * tr * st[k];
-        done = 1;
-      }
-    }
-    if (!done) {
-      /* the slice facing the sun, or light entering through a side: march
-       * the sigma grid to its edge, surfaces all the way */
-      const float tau =
-          lc_sigma_march(lc, p, l, lc_grid_exit(lc, p, l), &shi->stats.light_cache_steps);
-      const float tr = expf(-tau);
-      float st[3];
-      lc_surface_trans(shi, job, p, l, SHADOW_SUN_TMAX, st);
-      for (int k = 0; k < 3; k++) T[k] = tr * st[k];
-    }
-    float *cur = &job->cur[3 * si];
-    for (int k = 0; k < 3; k++) cur[k] = T[k];
-    float *acc = &job->accum[3 * node];
-    for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
-  }
-}
-
-static void sun_sweep(Job *job, Worker *workers, int threads)
-{
-  LightCache *lc = job->lc;
-  const float *l = job->dir;
-  int a = 0;
-  for (int k = 1; k < 3; k++) {
-    if (fabsf(l[k]) > fabsf(l[a])) a = k;
-  }
-  int b, c;
-  slice_axes(a, &b, &c);
-  job->axis = a;
-  const int step = l[a] > 0.0f ? -1 : 1;
-  int s = l[a] > 0.0f ? lc->n[a] - 1 : 0;
-  for (int done = 0; done < lc->n[a] && !lc_job_stopped(job); done++, s += step) {
-    job->slice = s;
-    lc_job_run(job, workers, threads, sweep_row, lc->n[c]);
-    float *t = job->prev;
-    job->prev = job->cur;
-    job->cur = t;
-  }
-}
 
 /* ------------------------------------------------------------------ build */
-
-/* Nodes of the largest slice across any axis (the sun sweep's slices). */
-static size_t max_slice(const LightCache *lc)
-{
-  size_t m = 1;
-  for (int a = 0; a < 3; a++) {
-    const size_t s = (size_t)lc->n[(a + 1) % 3] * (size_t)lc->n[(a + 2) % 3];
-    if (s > m) m = s;
-  }
-  return m;
-}
-
 /* A lamp's grid is worth building when it casts shadows that some Cloud
  * material receives. */
 static const Material *cloud_receiver(const RE_Render *re)
@@ -446,12 +341,13 @@ static const Material *cloud_receiver(const RE_Render *re)
   return NULL;
 }
 
-/* World bounds of the clouds from their meshes in double precision (not from
- * the tracer, whose origin is the camera: the grid must not move with it). */
-static void clouds_bounds(const RE_Render *re, float r_min[3], float r_max[3])
+/* World bounds of clouds c0..c1-1 from their meshes in double precision (not
+ * from the tracer, whose origin is the camera: the grid must not move with
+ * it). */
+static void clouds_bounds(const RE_Render *re, int c0, int c1, float r_min[3], float r_max[3])
 {
   double mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (int c = 0; c < re->clouds->totcloud; c++) {
+  for (int c = c0; c < c1; c++) {
     const Object *ob = &SCENE_OBJECTS(re->scene)[re->clouds->objects[c].object];
     const Mesh *me = &SCENE_MESHES(re->scene)[ob->mesh_id];
     for (int v = 0; v < me->totvert; v++) {
@@ -567,6 +463,57 @@ static int keep_grey(float **f, size_t n)
   return 1;
 }
 
+/* The node range of cloud c's bounds, grown by a node (the coverage lines
+ * start outside it); 0 when it misses the grid. */
+static int cloud_node_box(const RE_Render *re, const LightCache *lc, int c, int lo[3], int hi[3])
+{
+  float mn[3], mx[3];
+  clouds_bounds(re, c, c + 1, mn, mx);
+  for (int a = 0; a < 3; a++) {
+    const float u0 = floorf((mn[a] - lc->bmin[a]) * lc->inv_cell[a]) - 1.0f;
+    const float u1 = ceilf((mx[a] - lc->bmin[a]) * lc->inv_cell[a]) + 1.0f;
+    lo[a] = (int)fmaxf(u0, 0.0f);
+    hi[a] = (int)fminf(u1, (float)(lc->n[a] - 1));
+    if (!(u1 >= 0.0f && u0 <= (float)(lc->n[a] - 1)) || lo[a] > hi[a]) return 0;
+  }
+  return 1;
+}
+
+/* lc->sigma: each cloud's coverage passes along X, Y, Z over its nodes,
+ * then its extinction (see coverage_line).  0 when out of memory. */
+static int build_sigma(Job *job, Worker *workers, int threads)
+{
+  const RE_Render *re = job->re;
+  LightCache *lc = job->lc;
+  memset(lc->sigma, 0, sizeof(float) * lc->nodes);
+  job->cov = malloc(sizeof(float) * lc->nodes);
+  job->in = malloc(lc->nodes);
+  if (!job->cov || !job->in) {
+    free(job->cov);
+    free(job->in);
+    job->cov = NULL;
+    job->in = NULL;
+    return 0;
+  }
+  const int maxc = re->clouds->totcloud < LC_MAX_CLOUDS ? re->clouds->totcloud : LC_MAX_CLOUDS;
+  for (int c = 0; c < maxc && !lc_job_stopped(job); c++) {
+    if (!cloud_node_box(re, lc, c, job->box_lo, job->box_hi)) continue;
+    job->cloud = c;
+    int len[3];
+    for (int a = 0; a < 3; a++) len[a] = job->box_hi[a] - job->box_lo[a] + 1;
+    for (int q = 0; q < 3 && !lc_job_stopped(job); q++) {
+      job->line_axis = q;
+      lc_job_run(job, workers, threads, coverage_line, len[(q + 1) % 3] * len[(q + 2) % 3]);
+    }
+    if (!lc_job_stopped(job)) lc_job_run(job, workers, threads, coverage_sigma_row, len[1] * len[2]);
+  }
+  free(job->cov);
+  free(job->in);
+  job->cov = NULL;
+  job->in = NULL;
+  return 1;
+}
+
 LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
                               RE_Stats *r_stats, int *r_failed, int *r_cancelled)
 {
@@ -584,7 +531,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   LightCache *lc = calloc(1, sizeof(*lc));
   if (!lc) goto nomem;
   float bmin[3], bmax[3];
-  clouds_bounds(re, bmin, bmax);
+  clouds_bounds(re, 0, re->clouds->totcloud, bmin, bmax);
   float ext = 0.0f;
   for (int a = 0; a < 3; a++) ext = fmaxf(ext, bmax[a] - bmin[a]);
   if (!(ext > 0.0f) || !isfinite(ext)) ext = 1.0f;
@@ -611,11 +558,13 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
     }
     lc->nodes = nodes;
     /* the grids (RGB until a grey one is shrunk), and the largest working
-     * memory of a sweep: the sun's slices or a lamp's rays */
-    double work = 6.0 * sizeof(float) * (double)max_slice(lc);
+     * memory of a stage: the extinction's coverage, a sun's rays or a lamp's */
+    double work = (double)nodes * (sizeof(float) + 1.0); /* the extinction's coverage passes */
     for (int l = 0; l < re->totlamp; l++) {
       const LampRen *lr = &re->lamps[l];
-      if (lr->shadow && lr->type != LA_SUN) work = fmax(work, (double)lc_local_sweep_bytes(lc, lr->co));
+      if (!lr->shadow) continue;
+      work = fmax(work, (double)(lr->type == LA_SUN ? lc_sun_sweep_bytes(lc)
+                                                    : lc_local_sweep_bytes(lc, lr->co)));
     }
     const double bytes = (double)nodes * sizeof(float) * (1.0 + 3.0 * ncached) + work;
     if (bytes <= limit || res <= (float)LC_MIN_NODES + 1.0f) break;
@@ -642,12 +591,9 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   if (threads < 1) threads = 1;
   if (threads > 64) threads = 64;
   Worker *workers = calloc((size_t)threads, sizeof(Worker));
-  const size_t maxslice = max_slice(lc);
-  float *slices = malloc(sizeof(float) * 6 * (size_t)maxslice);
   float(*samples)[2] = malloc(sizeof(float[2]) * LC_MAX_DIRECTIONS);
-  if (!workers || !slices || !samples) {
+  if (!workers || !samples) {
     free(workers);
-    free(slices);
     free(samples);
     goto nomem;
   }
@@ -663,8 +609,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   job.cb = cb;
   pthread_mutex_init(&job.lock, NULL);
 
-  lc_job_run(&job, workers, threads, sigma_row, lc->n[1] * lc->n[2]);
-  int failed = 0;
+  int failed = !build_sigma(&job, workers, threads);
   for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(&job); l++) {
     const LampRen *lr = &re->lamps[l];
     if (!lr->shadow) continue;
@@ -684,12 +629,10 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
     }
     if (lr->type == LA_SUN) {
       job.weight = 1.0f / (float)total;
-      for (int s = 0; s < total && !lc_job_stopped(&job); s++) {
+      for (int s = 0; s < total && !failed && !lc_job_stopped(&job); s++) {
         const float far[3] = {0.0f, 0.0f, 0.0f};
         lamp_shadow_target(lr, far, samples[s], job.dir);
-        job.prev = slices;
-        job.cur = slices + 3 * (size_t)maxslice;
-        sun_sweep(&job, workers, threads);
+        failed = !lc_sun_sweep(&job, workers, threads);
       }
     }
     else {
@@ -711,7 +654,6 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   pthread_mutex_destroy(&job.lock);
   for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
   free(workers);
-  free(slices);
   free(samples);
   if (failed) goto nomem;
   if (lc_job_stopped(&job)) {
