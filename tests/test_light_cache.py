@@ -137,7 +137,8 @@ def test_coloured_shadow_keeps_rgb_and_matches_direct_marching():
     s["objects"].append({"name": "Glass", "mesh": "Glass", "materials": ["Glass"],
                          "matrix": relib.translate(1.5, 1.0, 4.0)})
     ref, r = relib.render(s), relib.render(cached(s))
-    assert r.stats["light_cache_bytes"] == 16 * r.stats["light_cache_nodes"]
+    # per node: sigma, the lamp's optical depth and its surfaces' RGB factor
+    assert r.stats["light_cache_bytes"] == 20 * r.stats["light_cache_nodes"]
     assert rel_rmse(r, ref) < 0.10
     grey = relib.render(cached(relib.variant(s, objects=s["objects"][:1])))
     assert grey.stats["light_cache_bytes"] == 8 * grey.stats["light_cache_nodes"]
@@ -290,15 +291,15 @@ def test_memory_bound_lowers_the_resolution_with_a_warning():
 
 @pytest.mark.parametrize("lamp", [None, INSIDE], ids=["sun", "point"])
 def test_memory_bound_counts_the_sweeps_working_memory(lamp):
-    """light_cache_max_mb bounds the grids as built (sigma and an RGB grid
-    per lamp, 16 bytes a node) plus the sweep's slices: a bound that holds
-    the grids alone lowers the resolution."""
+    """light_cache_max_mb bounds the grids as built (sigma, and an RGB grid
+    and its clouds' part per lamp: 20 bytes a node) plus the sweep's working
+    memory: a bound that holds the grids alone lowers the resolution."""
     s = noisy_cloud(w=8, h=6)
     if lamp:
         s["lamps"] = [lamp]
     full = relib.render(cached(s, 48))
     assert not full.warnings, full.warnings
-    grids_mb = 16 * full.stats["light_cache_nodes"] / 2 ** 20
+    grids_mb = 20 * full.stats["light_cache_nodes"] / 2 ** 20
     tight = relib.render(cached(s, 48, light_cache_max_mb=grids_mb * 1.001))
     assert any("light_cache_max_mb" in w for w in tight.warnings), tight.warnings
     assert tight.stats["light_cache_nodes"] < full.stats["light_cache_nodes"]

@@ -30,8 +30,11 @@ struct LightCache {
   int n[3];
   size_t nodes;
   float *sigma;        /* shadow extinction per node */
-  float **trans;       /* per lamp: RGB transmittance per node, NULL when not cached */
-  unsigned char *grey; /* per lamp: 1 when trans holds one channel (R = G = B everywhere) */
+  /* per lamp, the shadow transmittance T = S exp(-tau) at each node, kept
+   * as its two factors, interpolated apart (light_cache_lookup): */
+  float **tau;         /* the clouds' optical depth; NULL when the lamp is not cached */
+  float **surf;        /* the surfaces' transmittance S (RGB); NULL when 1 everywhere */
+  unsigned char *grey; /* per lamp: 1 when surf holds one channel (R = G = B everywhere) */
   int totlamp;
   int any_casters;    /* a surface that casts shadows exists */
   int casters_inside; /* ... and one overlaps the zone around the grid (short segments need rays) */
@@ -114,7 +117,8 @@ struct Job {
   /* sweeps: the rays' records (local: the previous and current plane; sun:
    * cur, updated in place) */
   float *prev, *cur;
-  float *accum;      /* the lamp's grid, summed over directions */
+  float *accum;      /* the lamp's grid T (RGB), summed over directions */
+  float *accum_k;    /* ... and its clouds' part exp(-tau) */
   /* the extinction grid's passes over one cloud's nodes (light_cache.c) */
   int cloud, line_axis;
   int box_lo[3], box_hi[3]; /* the cloud's node range */
@@ -161,7 +165,8 @@ int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l
                            const unsigned char *boxes, int nbox);
 
 /* Add job->weight times the transmittance from the sun (direction job->dir)
- * to every node of job->accum (light_cache_sun.c): rays parallel to the
+ * to every node of job->accum, its clouds' part to job->accum_k
+ * (light_cache_sun.c): rays parallel to the
  * light crossing the slices, each accumulating the extinction of the slices
  * it crosses; nodes interpolate the four rays around them on their slice.
  * Returns 0 when out of memory (job->accum partly summed). */
@@ -170,7 +175,8 @@ int lc_sun_sweep(Job *job, Worker *workers, int threads);
 size_t lc_sun_sweep_bytes(const LightCache *lc);
 
 /* Add job->weight times the transmittance from the point job->face.P to
- * every node of job->accum (light_cache_local.c): a sweep per face of the
+ * every node of job->accum, its clouds' part to job->accum_k
+ * (light_cache_local.c): a sweep per face of the
  * cube around P, each ray from P accumulating the extinction of the planes
  * it crosses; nodes interpolate the four rays around them on their plane.
  * Returns 0 when out of memory (job->accum partly summed). */

@@ -23,6 +23,10 @@
 /* Widening of the casters' bounds, relative to their size and position: far
  * above the float rounding of the segment's end points. */
 #define LC_CASTER_BOX_MARGIN 1e-4f
+/* The optical depth kept at most: exp(-LC_TAU_MAX) is far below any visible
+ * light (and below float's smallest normal, 1.2e-38 = exp(-87)), and a
+ * finite value interpolates without NaN. */
+#define LC_TAU_MAX 100.0f
 /* Resolution is lowered by this factor until the grids fit the memory bound. */
 #define LC_SHRINK 0.8f
 
@@ -430,10 +434,12 @@ int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l
 void light_cache_free(LightCache *lc)
 {
   if (!lc) return;
-  if (lc->trans) {
-    for (int l = 0; l < lc->totlamp; l++) free(lc->trans[l]);
+  for (int l = 0; l < lc->totlamp; l++) {
+    if (lc->tau) free(lc->tau[l]);
+    if (lc->surf) free(lc->surf[l]);
   }
-  free(lc->trans);
+  free(lc->tau);
+  free(lc->surf);
   free(lc->grey);
   free(lc->sigma);
   free(lc);
@@ -514,6 +520,30 @@ static int build_sigma(Job *job, Worker *workers, int threads)
   return 1;
 }
 
+/* Lamp l's sums over directions, T (RGB) in lc->surf[l] and K = exp(-tau)
+ * in lc->tau[l], as the two factors the lookup interpolates: the optical
+ * depth -ln K and the surfaces' part S = T / K (T = S K at the nodes; S = 1
+ * everywhere frees it; one channel when grey).  A node of K = 0 (beyond
+ * float range) keeps tau = LC_TAU_MAX and S = 0. */
+static void split_factors(LightCache *lc, int l)
+{
+  float *k = lc->tau[l], *t = lc->surf[l];
+  int ones = 1;
+  for (size_t i = 0; i < lc->nodes; i++) {
+    for (int c = 0; c < 3; c++) {
+      ones &= t[3 * i + c] == k[i];
+      t[3 * i + c] = k[i] > 0.0f ? fminf(1.0f, t[3 * i + c] / k[i]) : 0.0f;
+    }
+    k[i] = k[i] > 0.0f ? fminf(-logf(k[i]), LC_TAU_MAX) : LC_TAU_MAX;
+  }
+  if (ones) {
+    free(lc->surf[l]);
+    lc->surf[l] = NULL;
+    return;
+  }
+  lc->grey[l] = keep_grey(&lc->surf[l], lc->nodes);
+}
+
 LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
                               RE_Stats *r_stats, int *r_failed, int *r_cancelled)
 {
@@ -566,7 +596,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
       work = fmax(work, (double)(lr->type == LA_SUN ? lc_sun_sweep_bytes(lc)
                                                     : lc_local_sweep_bytes(lc, lr->co)));
     }
-    const double bytes = (double)nodes * sizeof(float) * (1.0 + 3.0 * ncached) + work;
+    const double bytes = (double)nodes * sizeof(float) * (1.0 + 4.0 * ncached) + work;
     if (bytes <= limit || res <= (float)LC_MIN_NODES + 1.0f) break;
     res = fmaxf((float)LC_MIN_NODES + 1.0f, floorf(res * LC_SHRINK));
   }
@@ -578,9 +608,10 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   }
   lc->totlamp = re->totlamp;
   lc->sigma = malloc(sizeof(float) * lc->nodes);
-  lc->trans = calloc((size_t)re->totlamp, sizeof(float *));
+  lc->tau = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, sizeof(float *));
+  lc->surf = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, sizeof(float *));
   lc->grey = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, 1);
-  if (!lc->sigma || !lc->trans || !lc->grey) goto nomem;
+  if (!lc->sigma || !lc->tau || !lc->surf || !lc->grey) goto nomem;
   float zone_lo[3], zone_hi[3];
   for (int a = 0; a < 3; a++) {
     zone_lo[a] = lc->bmin[a] - LC_RAY_ZONE_CELLS * lc->cell[a];
@@ -613,14 +644,16 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(&job); l++) {
     const LampRen *lr = &re->lamps[l];
     if (!lr->shadow) continue;
-    lc->trans[l] = calloc(3 * lc->nodes, sizeof(float));
-    if (!lc->trans[l]) {
+    lc->surf[l] = calloc(3 * lc->nodes, sizeof(float));
+    lc->tau[l] = calloc(lc->nodes, sizeof(float));
+    if (!lc->surf[l] || !lc->tau[l]) {
       failed = 1;
       break;
     }
     job.lamp = l;
     job.lr = lr;
-    job.accum = lc->trans[l];
+    job.accum = lc->surf[l];
+    job.accum_k = lc->tau[l];
     int total = lr->soft ? lamp_shadow_samples(lr) : 1;
     if (total > LC_MAX_DIRECTIONS) total = LC_MAX_DIRECTIONS;
     for (int s = 0; s < total; s++) {
@@ -649,7 +682,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
         failed = !lc_local_sweep(&job, workers, threads);
       }
     }
-    if (!lc_job_stopped(&job)) lc->grey[l] = keep_grey(&lc->trans[l], lc->nodes);
+    if (!lc_job_stopped(&job) && !failed) split_factors(lc, l);
   }
   pthread_mutex_destroy(&job.lock);
   for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
@@ -663,7 +696,10 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   }
   lc->key = light_cache_key(re);
   size_t channels = 1; /* sigma */
-  for (int l = 0; l < lc->totlamp; l++) channels += lc->trans[l] ? (lc->grey[l] ? 1 : 3) : 0;
+  for (int l = 0; l < lc->totlamp; l++) {
+    channels += lc->tau[l] ? 1 : 0;
+    channels += lc->surf[l] ? (lc->grey[l] ? 1 : 3) : 0;
+  }
   lc->bytes = (uint64_t)(lc->nodes * sizeof(float) * channels);
   r_stats->light_cache_nodes += lc->nodes;
   r_stats->light_cache_bytes += lc->bytes;
@@ -728,18 +764,23 @@ static float grid_sample_grey(const LightCache *lc, const float *f, const float 
 
 int light_cache_has(const LightCache *lc, int lamp)
 {
-  return lc != NULL && lamp >= 0 && lamp < lc->totlamp && lc->trans[lamp] != NULL;
+  return lc != NULL && lamp >= 0 && lamp < lc->totlamp && lc->tau[lamp] != NULL;
 }
 
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3])
 {
   if (!light_cache_has(lc, lamp)) return 0;
-  if (lc->grey[lamp]) {
+  const float k = expf(-grid_sample_grey(lc, lc->tau[lamp], co));
+  if (lc->surf[lamp] == NULL) {
+    r_shadow[0] = r_shadow[1] = r_shadow[2] = k;
+  }
+  else if (lc->grey[lamp]) {
     /* the same operations on the same values as the RGB path: the same bits */
-    r_shadow[0] = r_shadow[1] = r_shadow[2] = grid_sample_grey(lc, lc->trans[lamp], co);
+    r_shadow[0] = r_shadow[1] = r_shadow[2] = k * grid_sample_grey(lc, lc->surf[lamp], co);
   }
   else {
-    grid_sample_rgb(lc, lc->trans[lamp], co, r_shadow);
+    grid_sample_rgb(lc, lc->surf[lamp], co, r_shadow);
+    for (int c = 0; c < 3; c++) r_shadow[c] *= k;
   }
   return 1;
 }

@@ -106,11 +106,19 @@ static void mix_rays(const float *const rec[4], const float w[4], const float no
   for (int k = 0; k < RAY_FLOATS; k++) r[k] = 0.0f;
   float ext = 0.0f;
   for (int q = 0; q < 4; q++) {
-    for (int k = 0; k < 3; k++) r[RAY_S + k] += w[q] * rec[q][RAY_S + k];
     r[RAY_SIGMA] += w[q] * rec[q][RAY_SIGMA];
     ext += w[q] * rec[q][RAY_TAU] / norms[q];
   }
   r[RAY_TAU] = ext * norm;
+  /* the surfaces as nested linear interpolations (w is bilinear: w[1] + w[3]
+   * the weight of the second ray along u, w[2] + w[3] along v): four equal
+   * records mix to the same value, so S = 1 stays 1 and the cache keeps no S */
+  const float wu = w[1] + w[3], wv = w[2] + w[3];
+  for (int k = RAY_S; k < RAY_S + 3; k++) {
+    const float x0 = rec[0][k] + wu * (rec[1][k] - rec[0][k]);
+    const float x1 = rec[2][k] + wu * (rec[3][k] - rec[2][k]);
+    r[k] = x0 + wv * (x1 - x0);
+  }
 }
 
 /* The z of plane `plane` (its distance from P along the face's axis), and
@@ -267,8 +275,10 @@ static void fill_row(Job *job, ShadeInput *shi, int ic)
     const float tr = expf(-r[RAY_TAU]);
     float T[3];
     for (int k = 0; k < 3; k++) T[k] = r[RAY_S + k] * tr;
-    float *acc = &job->accum[3 * (node0 + (size_t)ib * stride[b])];
+    const size_t node = node0 + (size_t)ib * stride[b];
+    float *acc = &job->accum[3 * node];
     for (int k = 0; k < 3; k++) acc[k] += job->weight * T[k];
+    job->accum_k[node] += job->weight * tr;
   }
 }
 
@@ -458,8 +468,10 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
     at = ijk[k] >= 0 && ijk[k] < lc->n[k] && lc->bmin[k] + lc->cell[k] * (float)ijk[k] == P[k];
   }
   if (at) {
-    float *acc = &job->accum[3 * lc_node_index(lc, ijk[0], ijk[1], ijk[2])];
+    const size_t node = lc_node_index(lc, ijk[0], ijk[1], ijk[2]);
+    float *acc = &job->accum[3 * node];
     for (int k = 0; k < 3; k++) acc[k] += job->weight;
+    job->accum_k[node] += job->weight;
   }
   free(rays);
   return 1;

@@ -187,9 +187,12 @@ static void sun_fill_row(Job *job, ShadeInput *shi, int ic)
                              row0 + SUN_FLOATS * (size_t)ring_slot(i0 + 1, f->ring[0]),
                              row1 + SUN_FLOATS * (size_t)ring_slot(i0, f->ring[0]),
                              row1 + SUN_FLOATS * (size_t)ring_slot(i0 + 1, f->ring[0])};
-      const float w[4] = {(1.0f - wu) * (1.0f - wv), wu * (1.0f - wv), (1.0f - wu) * wv, wu * wv};
+      /* nested linear interpolations: four equal records mix to the same
+       * value (surfaces' S = 1 stays 1: the cache then keeps no S) */
       for (int k = 0; k < SUN_SIGMA; k++) {
-        r[k] = w[0] * rec[0][k] + w[1] * rec[1][k] + w[2] * rec[2][k] + w[3] * rec[3][k];
+        const float x0 = rec[0][k] + wu * (rec[1][k] - rec[0][k]);
+        const float x1 = rec[2][k] + wu * (rec[3][k] - rec[2][k]);
+        r[k] = x0 + wv * (x1 - x0);
       }
     }
     else {
@@ -203,8 +206,10 @@ static void sun_fill_row(Job *job, ShadeInput *shi, int ic)
       sun_full_path(shi, job, p, r);
     }
     const float tr = expf(-r[SUN_TAU]);
-    float *acc = &job->accum[3 * (node0 + (size_t)ib * st[b])];
-    for (int k = 0; k < 3; k++) acc[k] += job->weight * r[SUN_S + k] * tr;
+    const size_t node = node0 + (size_t)ib * st[b];
+    float *acc = &job->accum[3 * node];
+    for (int k = 0; k < 3; k++) acc[k] += job->weight * (r[SUN_S + k] * tr);
+    job->accum_k[node] += job->weight * tr;
   }
 }
 
