@@ -20,14 +20,14 @@
  * per slice, a numerical diffusion across the light that rounds off the
  * kink of T where light enters a cloud through a face the sweep runs along
  * (T concave there: rounding lowers it), the deficit then carried inward
- * along the light.  A unit cube of density 2 came out 1.5-3.3 % too dark at
- * resolution 64 (0.5-1 % at 256) wherever its light entered through a side
- * face, and a dense cube beside another cloud 13-21 %; this sweep leaves
- * only the trilinear lookup's blur (tests/test_light_cache.py, the bias tests).
+ * along the light.  A unit cube of density 2 lit at (0.3, 0.2, 1) came out
+ * 1.5-3.3 % too dark at resolution 64 (0.5-1 % at 256) wherever its light
+ * entered through a side face; this sweep leaves the lookup's blur
+ * (tests/test_light_cache_bias.py).
  *
- * Cost: about 1 / LC_SUN_RAY_SPACING^2 steps a node, against 1 for the
- * previous sweep.  The records are kept in rings (ray i at i mod ring), only
- * for the rays in the zone around the grid on the current slice: a ray
+ * Cost: about 1 / LC_SUN_RAY_SPACING^2 steps a node (1.1-1.3 measured), as
+ * the previous sweep's 1.  The records are kept in rings (ray i at i mod
+ * ring), only for the rays in the zone around the grid on the current slice: a ray
  * moves at most one cell sideways per slice (|l_b|, |l_c| <= |l_a|), so it
  * cannot jump the zone, and one entering the zone starts with a full shadow
  * ray toward the sun (by convexity it met nothing of the zone before). */
@@ -37,15 +37,17 @@
 #include "light_cache_intern.h"
 #include "shadow.h"
 
-/* Spacing of the rays across the slices, in cells: a node mixes rays less
- * than this from it.  Relative RMSE against direct marching on
- * tests/test_light_cache.py's noisy_cloud at 24 / 48 / 96 nodes: 0.5 cell
- * 0.041 / 0.0118 / 0.0033 for 5.0 / 4.5 / 4.3 steps a node; 0.7 0.043 /
- * 0.0121 / 0.0034 for 2.6 / 2.3 / 2.2; 1.0 0.047 / 0.0136 / 0.0037 for
- * 1.3 / 1.1 / 1.1 (the previous sweep: 0.039 / 0.0132 / 0.0049, 1 a node). */
-#define LC_SUN_RAY_SPACING 0.7f
+/* Spacing of the rays across the slices, in cells: a node mixes the rays
+ * less than this from it.  Relative RMSE against direct marching on
+ * tests/test_light_cache.py's noisy_cloud at 24 / 48 / 96 nodes: 1 cell
+ * 0.042 / 0.0127 / 0.0035 for 1.3 / 1.1 / 1.1 steps a node; 0.7 cell 0.038 /
+ * 0.0114 / 0.0033 for 2.6 / 2.3 / 2.2 steps (the sweep that resampled T:
+ * 0.039 / 0.0132 / 0.0049, 1 step a node).  A frame of that cloud at 128,
+ * against the previous sweep: 1.43 times as long at 0.7 cell, 1.10 at 1
+ * (docs/benchmarks.md). */
+#define LC_SUN_RAY_SPACING 1.0f
 /* Rays kept at most (20 bytes each): 80 MiB; a larger slice spaces its rays
- * wider, up to a cell (then about one ray a node). */
+ * wider when they are closer than a cell (LC_SUN_RAY_SPACING < 1). */
 #define LC_SUN_MAX_RAYS (1 << 22)
 
 /* A ray's record: the surfaces' transmittance (RGB), the clouds' optical
