@@ -9,8 +9,9 @@ box's face or of a shadow edge (where the set of faces the path to the lamp
 crosses changes within that distance: T's gradient jumps there and the
 trilinear lookup blurs it over a cell, the cache's documented blur).
 
-Run as a script it prints the table docs/clouds.md quotes:
-    python3 tests/test_light_cache_bias.py
+Run as a script it prints the table docs/clouds.md quotes (the rows whose
+names hold one of the arguments, when given):
+    python3 tests/test_light_cache_bias.py [NAME...]
 """
 import ctypes
 import os
@@ -225,46 +226,57 @@ def test_two_overlapping_cubes_bias(light):
     assert errs[0] > errs[1] > errs[2], errs
 
 
+BESIDE = [((0, 0, 0), 0.3, 6.0)]
+TEXTURED = ((-0.45, -0.3, -0.75), 0.45, 3.0)  # in the cube's shadow, touching it
+
+
+def misses_textured(p):
+    """The points whose path to the sun misses the textured cloud."""
+    l = np.asarray(SUN, float) / np.linalg.norm(SUN)
+    return segment_in_box(p, np.broadcast_to(l, p.shape), np.full(len(p), np.inf),
+                          np.asarray(TEXTURED[0], float), TEXTURED[1]) == 0
+
+
+def measure_shadow_in_textured(res, n=6000, seed=5):
+    """The cube's shadow factor in the textured cloud: the cache with the
+    cube against the cache with its ShadDensity 0, relative to exp(-sigma L),
+    at the points whose path crosses the cube: (all, away from the edges)."""
+    pts = inside_points([TEXTURED], n, seed)
+    p = pts.astype(float)
+    l = np.asarray(SUN, float) / np.linalg.norm(SUN)
+    shadowed = segment_in_box(p, np.broadcast_to(l, p.shape), np.full(len(p), np.inf),
+                              np.zeros(3), BESIDE[0][1]) > 0
+    assert shadowed.mean() > 0.2
+    with_cube = relib.render(boxes_scene(BESIDE, res, SUN, TEXTURED), probe=probe(pts)).probe
+    clear = [(BESIDE[0][0], BESIDE[0][1], 0.0)]
+    without = relib.render(boxes_scene(clear, res, SUN, TEXTURED), probe=probe(pts)).probe
+    assert np.all(without > 0.02)  # the textured cloud lets light through
+    rel = (with_cube / without) / exact(p, SUN, BESIDE) - 1.0
+    allb = BESIDE + [TEXTURED]
+    edge = near_edges(p, SUN, allb, EDGE_CELLS * grid_cell(res, allb))
+    return rel[shadowed], rel[shadowed & ~edge]
+
+
 def test_cube_beside_a_textured_cloud_bias():
     """A dense cube (density 6) beside a cloud textured by noise, which lies
     in the cube's shadow and places the grid.  In the cube, whose paths to
     the sun miss the textured cloud: the closed form.  In the textured
     cloud, behind the cube: the cube's shadow factor exp(-sigma L) from the
     cache with the cube against the cache with the cube's ShadDensity 0
-    (same grid, the textured cloud's own transmittance divides out)."""
-    cube = [((0, 0, 0), 0.3, 6.0)]
-    tex = ((-0.45, -0.3, -0.75), 0.45, 3.0)
-    l = np.asarray(SUN, float) / np.linalg.norm(SUN)
-    tex_c = np.asarray(tex[0], float)
-
-    def misses_tex(p):
-        return segment_in_box(p, np.broadcast_to(l, p.shape), np.full(len(p), np.inf),
-                              tex_c, tex[1]) == 0
-
+    (same grid, the textured cloud's own transmittance divides out).
+    (Before: -6.1 % mean at 64 in the cube, -7.1 % in its shadow.)"""
+    cube, tex = BESIDE, TEXTURED
     errs = []
     for res in (16, 32, 64):
-        rel, away = measure(cube, SUN, res, texture_box=tex, select=misses_tex)
+        rel, away = measure(cube, SUN, res, texture_box=tex, select=misses_textured)
         errs.append(np.abs(rel).mean())
     # over all its points the mean is that of the blur of its edges (T's kink
     # where the paths' exit face changes; density 6 over cells of 0.023:
     # +0.40 % measured at 64, the same without the textured cloud's extinction)
     check_goals(rel, away, "cube beside a textured cloud", mean_all=0.006)
     assert errs[0] > errs[1] > errs[2], errs
-
-    # the textured cloud, in the cube's shadow
-    pts = inside_points([tex], 6000, 5)
-    p = pts.astype(float)
-    l_all = np.broadcast_to(l, p.shape)
-    shadowed = segment_in_box(p, l_all, np.full(len(p), np.inf), np.zeros(3), 0.3) > 0
-    assert shadowed.mean() > 0.2
-    res = 64
-    with_cube = relib.render(boxes_scene(cube, res, SUN, tex), probe=probe(pts)).probe
-    clear = [((0, 0, 0), 0.3, 0.0)]
-    without = relib.render(boxes_scene(clear, res, SUN, tex), probe=probe(pts)).probe
-    assert np.all(without > 0.02)  # the textured cloud lets light through
-    rel = (with_cube / without) / exact(p, SUN, cube) - 1.0
-    edge = near_edges(p, SUN, cube + [tex], EDGE_CELLS * grid_cell(res, cube + [tex]))
-    check_goals(rel[shadowed], rel[shadowed & ~edge], "the cube's shadow in the textured cloud",
+    rel, away = measure_shadow_in_textured(64)
+    check_goals(rel, away, "the cube's shadow in the textured cloud",
                 mean_all=0.006)  # +0.38 % measured, its edges' blur as above
 
 
@@ -274,11 +286,20 @@ def _table():
             ("two cubes, point lamp", TWO_CUBES, POINT)]
     print("| scene | resolution | mean bias | mean bias away from edges | worst away from edges |")
     print("|---|---|---|---|---|")
-    for name, boxes, light in rows:
-        for res in (16, 64, 256):
-            rel, away = measure(boxes, light, res, n=20000)
+    runs = [(name, lambda res, b=boxes, li=light: measure(b, li, res, n=20000))
+            for name, boxes, light in rows]
+    runs += [("dense cube beside a textured cloud, sun",
+              lambda res: measure(BESIDE, SUN, res, n=20000, texture_box=TEXTURED,
+                                  select=misses_textured)),
+             ("its shadow in the textured cloud",
+              lambda res: measure_shadow_in_textured(res, n=20000))]
+    for name, run in runs:
+        if len(sys.argv) > 1 and not any(a in name for a in sys.argv[1:]):
+            continue
+        for res in (32, 64, 256):
+            rel, away = run(res)
             print(f"| {name} | {res} | {rel.mean():+.3%} | {away.mean():+.3%} | "
-                  f"{np.abs(away).max():.2%} |")
+                  f"{np.abs(away).max():.2%} |", flush=True)
 
 
 if __name__ == "__main__":

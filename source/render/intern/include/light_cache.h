@@ -2,8 +2,12 @@
  * The light cache (issue 8; the thesis's chapter 7 names per-sample lighting
  * as its main cost): per shadow-casting lamp, a world-space grid over the
  * bounds of the clouds holding the lamp's shadow transmittance (RGB) at each
- * node, through clouds and surfaces.  Cloud samples look it up by trilinear
- * interpolation instead of casting and marching shadow rays.
+ * node, through clouds and surfaces, kept as its two factors: the clouds'
+ * optical depth tau and the surfaces' transmittance S (T = S exp(-tau)).
+ * Cloud samples look it up by trilinear interpolation of tau and S (apart:
+ * T is convex in tau, and interpolating T was biased bright, +0.9 % in the
+ * shadow of a cube of density 6 at resolution 64) instead of casting and
+ * marching shadow rays.
  *
  * The grid is fixed in world space (its nodes depend on the clouds' bounds
  * and the resolution only), so the cached lighting does not change when only
@@ -11,14 +15,16 @@
  *
  * Built when a render is prepared, i.e. once per frame (light_cache_build,
  * in parallel):
- *  1. the shadow extinction sigma(x) = sum ShadDensity * A(x) of the clouds
- *     containing each node (containment from one ray per grid row);
- *  2. sun lamps: a sweep along the light direction, slice by slice from the
- *     side facing the sun: T(x) = T(q) exp(-h (sigma(x) + sigma(q)) / 2) S(x, q)
- *     with q = x + h l on the previous slice (T bicubic, clamped; sigma
- *     bilinear), S the surfaces on the
- *     short segment: cost linear in the grid (the shadow-view slices the
- *     thesis cites as [5]);
+ *  1. the shadow extinction sigma(x) = sum cov ShadDensity * A(x) of the
+ *     clouds covering each node, cov its cell's inside fraction across the
+ *     cloud's face (from lines of nodes along X, Y and Z): interpolated, it
+ *     keeps the optical depth across a face lying anywhere between nodes;
+ *  2. sun lamps: rays parallel to the light cross the slices along its
+ *     largest axis, from the side facing the sun, each carrying its own
+ *     optical depth (trapezoid rule, sigma bilinear on the slices) and
+ *     surfaces' transmittance; the nodes of a slice mix the four rays around
+ *     them (light_cache_sun.c): cost linear in the grid (the shadow-view
+ *     slices the thesis cites as [5]);
  *     lamps at a point (Lamp, Spot, each sample of an Area lamp): the same
  *     sweep along rays from the point, over the six faces of a cube around
  *     it, each ray carrying its own transmittance across the grid's planes
@@ -57,8 +63,9 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
 void light_cache_free(LightCache *lc);
 
 /* The cached shadow transmittance of lamp `lamp` (index in re->lamps) at
- * world point co, trilinear between the nodes (clamped to the grid).
- * Returns 0 (r_shadow untouched) when the lamp has no grid. */
+ * world point co: S exp(-tau), S and tau trilinear between the nodes
+ * (clamped to the grid).  Returns 0 (r_shadow untouched) when the lamp has
+ * no grid. */
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3]);
 /* Whether lamp `lamp` has a grid (light_cache_lookup serves it); 0 for NULL. */
 int light_cache_has(const LightCache *lc, int lamp);

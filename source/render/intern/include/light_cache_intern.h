@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The light cache's internals shared by its build stages: light_cache.c (the
- * extinction grid, the sun sweep, the lookups) and light_cache_local.c (the
- * sweep for lamps at a point).  Not part of the render's interface. */
+ * extinction grid, the lookups), light_cache_sun.c (the sweep for suns) and
+ * light_cache_local.c (the sweep for lamps at a point).  Not part of the
+ * render's interface. */
 #ifndef LIGHT_CACHE_INTERN_H
 #define LIGHT_CACHE_INTERN_H
 
