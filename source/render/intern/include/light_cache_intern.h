@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The light cache's internals shared by its build stages: light_cache.c (the
- * extinction grid, the sun sweep, the lookups) and light_cache_local.c (the
- * sweep for lamps at a point).  Not part of the render's interface. */
+ * extinction grid, the lookups), light_cache_sun.c (the sweep for suns) and
+ * light_cache_local.c (the sweep for lamps at a point).  Not part of the
+ * render's interface. */
 #ifndef LIGHT_CACHE_INTERN_H
 #define LIGHT_CACHE_INTERN_H
 
@@ -30,8 +31,11 @@ struct LightCache {
   int n[3];
   size_t nodes;
   float *sigma;        /* shadow extinction per node */
-  float **trans;       /* per lamp: RGB transmittance per node, NULL when not cached */
-  unsigned char *grey; /* per lamp: 1 when trans holds one channel (R = G = B everywhere) */
+  /* per lamp, the shadow transmittance T = S exp(-tau) at each node, kept
+   * as its two factors, interpolated apart (light_cache_lookup): */
+  float **tau;         /* the clouds' optical depth; NULL when the lamp is not cached */
+  float **surf;        /* the surfaces' transmittance S (RGB); NULL when 1 everywhere */
+  unsigned char *grey; /* per lamp: 1 when surf holds one channel (R = G = B everywhere) */
   int totlamp;
   int any_casters;    /* a surface that casts shadows exists */
   int casters_inside; /* ... and one overlaps the zone around the grid (short segments need rays) */
@@ -84,6 +88,20 @@ typedef struct LocalFace {
   float lo[3], hi[3]; /* the grid's box grown by LC_RAY_ZONE_CELLS: rays outside it are unused */
 } LocalFace;
 
+/* The sun's sweep (light_cache_sun.c): rays parallel to the light crossing
+ * the slices along `axis` away from the sun; ray (i, j) meets the slice of
+ * rank k (0: the one facing the sun) at offsets i dX + k D from the grid's
+ * first node along the two other axes (b, c). */
+typedef struct SunFace {
+  int axis;
+  int slice, rank;      /* the slice being crossed, and its rank */
+  float h;              /* the rays' path from one slice to the next */
+  float dX[2], D[2];    /* ray spacing and shift per slice along b, c (world) */
+  int ring[2];          /* records kept per axis: ray (i, j) at (i mod ring[0], j mod ring[1]) */
+  int i0, i1, j0, j1;     /* the rays followed on this slice (in the zone) */
+  int pi0, pi1, pj0, pj1; /* ... and on the previous one */
+} SunFace;
+
 struct Job {
   RE_Render *re;
   LightCache *lc;
@@ -96,11 +114,17 @@ struct Job {
   const LampRen *lr;
   const Material *receiver;
   float dir[3];      /* sun: direction toward the sun */
-  int axis, slice;   /* sun sweep */
-  /* sweeps: the previous and current slice (sun: RGB per node; local: a
-   * record per ray) */
+  SunFace sun;       /* sun sweep */
+  /* sweeps: the rays' records (local: the previous and current plane; sun:
+   * cur, updated in place) */
   float *prev, *cur;
-  float *accum;      /* the lamp's grid, summed over directions */
+  float *accum;      /* the lamp's grid T (RGB), summed over directions */
+  float *accum_k;    /* ... and its clouds' part exp(-tau) */
+  /* the extinction grid's passes over one cloud's nodes (light_cache.c) */
+  int cloud, line_axis;
+  int box_lo[3], box_hi[3]; /* the cloud's node range */
+  float *cov;               /* per node: its coverage by the cloud */
+  unsigned char *in;        /* per node: inside the cloud */
   float weight;      /* 1 / directions */
   LocalFace face; /* local sweep */
   /* cancelling (light_cache_build's cb): polled by the caller's worker, which
@@ -141,8 +165,19 @@ void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const f
 int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h,
                            const unsigned char *boxes, int nbox);
 
+/* Add job->weight times the transmittance from the sun (direction job->dir)
+ * to every node of job->accum, its clouds' part to job->accum_k
+ * (light_cache_sun.c): rays parallel to the
+ * light crossing the slices, each accumulating the extinction of the slices
+ * it crosses; nodes interpolate the four rays around them on their slice.
+ * Returns 0 when out of memory (job->accum partly summed). */
+int lc_sun_sweep(Job *job, Worker *workers, int threads);
+/* The working memory lc_sun_sweep takes at most (its rays' records). */
+size_t lc_sun_sweep_bytes(const LightCache *lc);
+
 /* Add job->weight times the transmittance from the point job->face.P to
- * every node of job->accum (light_cache_local.c): a sweep per face of the
+ * every node of job->accum, its clouds' part to job->accum_k
+ * (light_cache_local.c): a sweep per face of the
  * cube around P, each ray from P accumulating the extinction of the planes
  * it crosses; nodes interpolate the four rays around them on their plane.
  * Returns 0 when out of memory (job->accum partly summed). */
