@@ -22,8 +22,8 @@ LIB_ENV = "BI_CLOUDS_LIB"
 LIB_NAME = "libbiclouds.so"
 
 # RE_DataType (RE_types.h)
-SETTINGS, CAMERA, WORLD, TEXTURE, MATERIAL, MTEX, MESH, OBJECT, LAMP = range(9)
-DATA_TYPES = 9
+SETTINGS, CAMERA, WORLD, TEXTURE, MATERIAL, MTEX, MESH, OBJECT, LAMP, IMAGE = range(10)
+DATA_TYPES = 10
 MAX_MTEX = 18
 MAX_NAME = 64
 MAX_OBJECT_MATERIALS = 32
@@ -86,6 +86,8 @@ SCENE_SYMBOLS = {
     "RE_scene_set_mesh": (c_int, [_P, c_int, c_int, c_void_p, c_int, c_void_p, c_void_p]),
     "RE_scene_get_mesh": (c_int, [_P, c_int, _IP, POINTER(_FP), _IP, POINTER(_IP),
                                   POINTER(_IP)]),
+    "RE_scene_set_image": (c_int, [_P, c_int, c_int, c_int, c_int, c_void_p, c_int]),
+    "RE_scene_get_image": (c_int, [_P, c_int, _IP, _IP, POINTER(_FP)]),
     "RE_scene_set_object_materials": (c_int, [_P, c_int, c_int, POINTER(c_char_p)]),
     "RE_scene_get_object_material_count": (c_int, [_P, c_int]),
     "RE_scene_get_object_material": (c_char_p, [_P, c_int, c_int]),
@@ -127,10 +129,14 @@ STORE_SYMBOLS = {
     "RE_render_new_with_store": (_P, [_P, _P]),
     "RE_render_new_cancellable": (_P, [_P, _P, POINTER(Callbacks)]),
 }
+# Texture evaluation (RE_texture.h): tests and tools.
+TEXTURE_SYMBOLS = {
+    "RE_texture_evaluate": (c_int, [_P, c_int, _FP, _FP]),
+}
 # RE_render_new_cancellable's message when its cancel callback stopped it.
 CANCELLED_MESSAGE = "render cancelled"
 GROUPS = {"scene": SCENE_SYMBOLS, "render": RENDER_SYMBOLS, "file": FILE_SYMBOLS,
-          "store": STORE_SYMBOLS}
+          "store": STORE_SYMBOLS, "texture": TEXTURE_SYMBOLS}
 
 _BUILD_HINT = "build it with `scons -Q -j2` in the repository ({repo})"
 
@@ -333,6 +339,22 @@ class Scene:
                                              ctypes.byref(tris), ctypes.byref(mi)),
                     "reading the mesh")
         return nv.value, co, nt.value, tris, mi
+
+    def set_image(self, image_id, pixels, premultiplied):
+        """pixels: float32 numpy array (height, width, channels), C-contiguous,
+        rows bottom to top; the library copies it."""
+        h, w, ch = pixels.shape
+        st = self.L.RE_scene_set_image(self.ptr, image_id, int(w), int(h), int(ch),
+                                       pixels.ctypes.data, 1 if premultiplied else 0)
+        self._check(st, "setting the image's pixels")
+
+    def evaluate_texture(self, tex_id, co):
+        """RE_texture_evaluate: (r, g, b, intensity) at texture coordinates co."""
+        L = lib(("scene", "texture"))
+        c = (c_float * 3)(*[float(v) for v in co])
+        out = (c_float * 4)()
+        self._check(L.RE_texture_evaluate(self.ptr, tex_id, c, out), "evaluating a texture")
+        return list(out)
 
     def set_object_materials(self, ob_id, names):
         arr = (c_char_p * max(1, len(names)))(*[n.encode() for n in names])

@@ -53,7 +53,7 @@ void prop_init_defaults(const PropTable *table, void *data);
 /* Tables defined per module (props_*.c). */
 extern const PropTable prop_table_settings, prop_table_camera, prop_table_world,
     prop_table_texture, prop_table_material, prop_table_mtex, prop_table_mesh,
-    prop_table_object, prop_table_lamp;
+    prop_table_object, prop_table_lamp, prop_table_image;
 
 #define PROP_INF 1e30
 #define PROP_COUNT(a) ((int)(sizeof(a) / sizeof((a)[0])))

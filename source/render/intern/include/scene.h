@@ -18,7 +18,7 @@ struct RE_Scene {
   RenderSettings settings;
   Camera camera;
   World world;
-  DataList lists[RE_DATA_TYPES]; /* TEXTURE, MATERIAL, MESH, OBJECT, LAMP */
+  DataList lists[RE_DATA_TYPES]; /* TEXTURE, MATERIAL, MESH, OBJECT, LAMP, IMAGE */
   char error[1024];
   char **warnings;
   int totwarning;
@@ -31,6 +31,7 @@ void *scene_data(const RE_Scene *scene, RE_DataType type, int id);
 #define SCENE_MESHES(s) ((Mesh *)(s)->lists[RE_DATA_MESH].items)
 #define SCENE_OBJECTS(s) ((Object *)(s)->lists[RE_DATA_OBJECT].items)
 #define SCENE_LAMPS(s) ((Lamp *)(s)->lists[RE_DATA_LAMP].items)
+#define SCENE_IMAGES(s) ((Image *)(s)->lists[RE_DATA_IMAGE].items)
 
 /* Set the scene's error message (printf style); returns `code`. */
 RE_StatusCode scene_error(RE_Scene *scene, RE_StatusCode code, const char *fmt, ...)

@@ -2,7 +2,8 @@
  * BI procedural textures and the MTex stack.
  *
  *   texture_noise.c       noise bases, turbulence, Voronoi, Musgrave fractals
- *   texture_procedural.c  the ten texture types (tex_eval)
+ *   texture_procedural.c  the ten procedural types (tex_eval)
+ *   texture_image.c       the Image type
  *   texture_colorband.c   BRICONT, RGB factors, saturation, colour ramp
  *   texture_stack.c       MTex slots compiled per material, blended into channels
  *
@@ -79,6 +80,15 @@ enum { TEX_RESULT_INT = 0, TEX_RESULT_RGB = 1 };
  * point and the seed, so renders are reproducible). */
 int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 
+/* Image texture (texture_image.c): tex->ima sampled at co (texture_image.c's
+ * header: the 2D map, extension, box filter, alpha, BRICONT on the colour).
+ * No image (tex->ima NULL): everything 0.  Returns TEX_RESULT_RGB. */
+int tex_image_eval(const Tex *tex, const float co[3], TexResult *r);
+/* An SRGB image's sampled colour made linear (after the ramp, as Blender). */
+void tex_image_to_linear(const Tex *tex, TexResult *r);
+/* The image `tex` names, with pixels, or NULL. */
+const Image *tex_image_find(const RE_Scene *scene, const Tex *tex);
+
 /* Wood and Marble wave of shape TEX_WAVE_* (sine 0.5 + 0.5 sin a, saw,
  * triangle) at a, 0..1. */
 float tex_wave(int shape, float a);
@@ -133,8 +143,11 @@ enum {
 };
 
 /* Compile material `ma`'s slots (after scene_resolve: mtex->texture_id /
- * object_id are set).  Slots with use = 0, no texture, a texture of type NONE
- * or IMAGE (with a scene warning), or zero factor on every mapped channel are dropped.  Object-mapped slots
+ * object_id are set).  Slots with use = 0, no texture, a texture of type NONE,
+ * or zero factor on every mapped channel are dropped.  Image slots get their
+ * image (none: a warning, the slot gives 0) and keep their size and offset
+ * for the image's own mapping (slot size 1, offset 0); fields not evaluated
+ * (filter_type other than BOX) give a warning naming the texture and field.  Object-mapped slots
  * keep their object's inverse matrix (no object: Global).  Returns NULL with
  * *r_failed = 0 when no slot is in use (nothing to do), NULL with *r_failed = 1
  * and the scene error set (scene_error) on failure (out of memory, a singular

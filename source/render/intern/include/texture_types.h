@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * Procedural textures (BI's Tex): every setting of the ten procedural types,
- * BRICONT and the colour ramp.  Field names in props_texture.c are Blender's
+ * Textures (BI's Tex): every setting of the ten procedural types and of the
+ * Image type, BRICONT and the colour ramp; the images Image textures sample.  Field names in props_texture.c are Blender's
  * Python names (bpy.types.Texture and its subclasses). */
 #ifndef TEXTURE_TYPES_H
 #define TEXTURE_TYPES_H
@@ -10,8 +10,7 @@
 /* texture types (props "type") */
 enum { TEX_NONE = 0, TEX_CLOUDS, TEX_BLEND, TEX_WOOD, TEX_MARBLE, TEX_MAGIC, TEX_STUCCI,
        TEX_NOISE, TEX_MUSGRAVE, TEX_VORONOI, TEX_DISTNOISE,
-       TEX_IMAGE /* accepted from Blender, not evaluated: slots using it are skipped */,
-       TEX_TYPES };
+       TEX_IMAGE /* texture_image.c */, TEX_TYPES };
 /* noise bases ("noise_basis", "noise_basis" of musgrave/distorted, "noise_distortion") */
 enum { NOISE_BLENDER = 0, NOISE_PERLIN, NOISE_IMPROVED, NOISE_VORONOI_F1, NOISE_VORONOI_F2,
        NOISE_VORONOI_F3, NOISE_VORONOI_F4, NOISE_VORONOI_F2F1, NOISE_VORONOI_CRACKLE,
@@ -28,6 +27,23 @@ enum { VOR_DIST = 0, VOR_DIST_SQUARED, VOR_MANHATTAN, VOR_CHEBYCHEV, VOR_MINK_HA
        VOR_MINK_FOUR, VOR_MINKOVSKY };
 enum { VOR_COL_INTENSITY = 0, VOR_COL_POSITION, VOR_COL_OUTLINE, VOR_COL_OUTLINE_INTENSITY };
 enum { RAMP_LINEAR = 0, RAMP_EASE, RAMP_BSPLINE, RAMP_CARDINAL, RAMP_CONSTANT };
+
+/* Image texture extension ("extension"), Blender's item order */
+enum { TEX_EXT_EXTEND = 0, TEX_EXT_CLIP, TEX_EXT_CLIP_CUBE, TEX_EXT_REPEAT, TEX_EXT_CHECKER };
+/* Image texture filters ("filter_type"): only BOX is evaluated (texture_image.c) */
+enum { TEX_FILTER_BOX = 0, TEX_FILTER_EWA, TEX_FILTER_FELINE, TEX_FILTER_AREA };
+/* colour space of an image's pixels ("colorspace") */
+enum { IMA_CS_LINEAR = 0, IMA_CS_SRGB };
+
+/* An image (RE_DATA_IMAGE): RGBA float pixels, shared by every texture naming it. */
+typedef struct Image {
+  char name[RE_MAX_NAME]; /* must stay first */
+  int colorspace;         /* IMA_CS_*: sampled colours of SRGB images are made linear */
+  int use_alpha;          /* 0: the alpha channel is ignored (Blender alpha_mode NONE) */
+  /* set by RE_scene_set_image */
+  int width, height;
+  float *pixels; /* width * height RGBA, premultiplied, rows bottom to top */
+} Image;
 
 #define TEX_MAX_RAMP 32 /* colour ramp elements, as Blender's MAXCOLORBAND */
 
@@ -57,6 +73,20 @@ typedef struct Tex {
   float mg_H, mg_lacunarity, mg_octaves, mg_offset, mg_gain;
   float dist_amount;       /* Distorted Noise "distortion" */
   int dist_basis;          /* Distorted Noise "noise_distortion" */
+  /* Image */
+  char image[RE_MAX_NAME]; /* "image": name of an Image datablock, "" none */
+  int extension;           /* TEX_EXT_* */
+  int repeat_x, repeat_y, mirror_x, mirror_y, checker_odd, checker_even;
+  float checker_distance;
+  float crop_min_x, crop_min_y, crop_max_x, crop_max_y;
+  int use_interpolation, use_alpha, use_calc_alpha, invert_alpha;
+  int filter_type, use_filter_size_min;
+  float filter_size;
+  /* derived: only in the copies that evaluate (slots, RE_texture_evaluate),
+   * never in the scene's own Tex (the light cache hashes those bytes) */
+  const Image *ima;         /* the image named, or NULL (the texture gives 0) */
+  int ima_slot;             /* 1: a slot's copy; co is its raw projected coordinate */
+  float ima_size[3], ima_ofs[3]; /* the slot's size and offset (applied after the 2D map) */
 } Tex;
 
 #endif

@@ -863,6 +863,13 @@ uint64_t light_cache_key(const RE_Render *re)
     if (me->tris) h = fnv(h, me->tris, sizeof(int) * 3 * (size_t)me->tottri);
     if (me->mat_index) h = fnv(h, me->mat_index, sizeof(int) * (size_t)me->tottri);
   }
+  const int nim = sc->lists[RE_DATA_IMAGE].count; /* the pixels Image textures sample */
+  for (int i = 0; i < nim; i++) {
+    const Image *im = &SCENE_IMAGES(sc)[i];
+    h = fnv(h, im->name, sizeof(im->name));
+    h = fnv(h, &im->colorspace, sizeof(int) * 4); /* colorspace, use_alpha, width, height */
+    if (im->pixels) h = fnv(h, im->pixels, sizeof(float) * 4 * (size_t)im->width * (size_t)im->height);
+  }
   return h;
 }
 

@@ -16,6 +16,7 @@ const PropTable *prop_table(RE_DataType type)
     case RE_DATA_MESH: return &prop_table_mesh;
     case RE_DATA_OBJECT: return &prop_table_object;
     case RE_DATA_LAMP: return &prop_table_lamp;
+    case RE_DATA_IMAGE: return &prop_table_image;
     default: return NULL;
   }
 }

@@ -1,10 +1,12 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * Field table of textures.  Names, items and defaults are Blender 3.4's Python
- * API (bpy.data.textures.new(name, type)), so the add-on copies them 1:1. */
+ * API (bpy.data.textures.new(name, type)), so the add-on copies them 1:1;
+ * and the field table of images. */
 #include "props.h"
 #include "render_types.h"
 
 #define F(fld) offsetof(Tex, fld)
+#define F2(type, fld) offsetof(type, fld)
 #define I PROP_INF
 
 static const char *const type_items[] = {"NONE", "CLOUDS", "BLEND", "WOOD", "MARBLE", "MAGIC",
@@ -30,11 +32,14 @@ static const char *const vcol_items[] = {"INTENSITY", "POSITION", "POSITION_OUTL
                                          "POSITION_OUTLINE_INTENSITY", NULL};
 static const char *const mg_items[] = {"MULTIFRACTAL", "RIDGED_MULTIFRACTAL",
                                        "HYBRID_MULTIFRACTAL", "FBM", "HETERO_TERRAIN", NULL};
+static const char *const ext_items[] = {"EXTEND", "CLIP", "CLIP_CUBE", "REPEAT", "CHECKER",
+                                        NULL};
+static const char *const filter_items[] = {"BOX", "EWA", "FELINE", "AREA", NULL};
 static const char *const interp_items[] = {"LINEAR", "EASE", "B_SPLINE", "CARDINAL",
                                            "CONSTANT", NULL};
 
 static const PropDef texture_defs[] = {
-    {"type", PROP_ENUM, F(type), {TEX_CLOUDS}, 0, 0, type_items, 0, "texture type (IMAGE is accepted but not rendered: its slots are skipped with a warning)"},
+    {"type", PROP_ENUM, F(type), {TEX_CLOUDS}, 0, 0, type_items, 0, "texture type"},
     {"intensity", PROP_FLOAT, F(bright), {1}, 0, 2, 0, 0, "brightness (1 neutral)"},
     {"contrast", PROP_FLOAT, F(contrast), {1}, 0, 5, 0, 0, "contrast (1 neutral)"},
     {"saturation", PROP_FLOAT, F(saturation), {1}, 0, 2, 0, 0, "colour saturation (1 neutral)"},
@@ -52,7 +57,7 @@ static const PropDef texture_defs[] = {
     {"noise_type", PROP_ENUM, F(noise_hard), {0}, 0, 0, noise_type_items, 0, "soft or hard (|2n-1|) noise"},
     {"cloud_type", PROP_ENUM, F(cloud_type), {TEX_CLOUD_GREY}, 0, 0, cloud_items, 0, "Clouds: greyscale or colour"},
     {"progression", PROP_ENUM, F(progression), {TEX_BLEND_LIN}, 0, 0, prog_items, 0, "Blend: progression"},
-    {"use_flip_axis", PROP_ENUM, F(flip_axis), {0}, 0, 0, flip_items, 0, "Blend: HORIZONTAL along X, VERTICAL swaps X and Y"},
+    {"use_flip_axis", PROP_ENUM, F(flip_axis), {0}, 0, 0, flip_items, 0, "Blend: HORIZONTAL along X, VERTICAL swaps X and Y; Image: VERTICAL swaps X and Y (Blender's boolean use_flip_axis True)"},
     {"turbulence", PROP_FLOAT, F(turbulence), {5}, 0.0001, I, 0, 0, "Wood, Marble, Magic, Stucci: turbulence"},
     {"wood_type", PROP_ENUM, F(wood_type), {TEX_WOOD_BANDS}, 0, 0, wood_items, 0, "Wood: type"},
     {"noise_basis_2", PROP_ENUM, F(wave), {TEX_WAVE_SIN}, 0, 0, wave_items, 0, "Wood, Marble: wave shape"},
@@ -74,7 +79,39 @@ static const PropDef texture_defs[] = {
     {"gain", PROP_FLOAT, F(mg_gain), {1}, 0, 6, 0, 0, "Musgrave: gain (ridged, hybrid)"},
     {"distortion", PROP_FLOAT, F(dist_amount), {1}, 0, 10, 0, 0, "Distorted Noise: amount of distortion"},
     {"noise_distortion", PROP_ENUM, F(dist_basis), {NOISE_BLENDER}, 0, 0, basis_items, 0, "Distorted Noise: basis of the distortion"},
+    {"image", PROP_REF, F(image), {0}, 0, 0, 0, RE_DATA_IMAGE, "Image: the image sampled (none: the texture gives 0, with a warning)"},
+    {"extension", PROP_ENUM, F(extension), {TEX_EXT_REPEAT}, 0, 0, ext_items, 0, "Image: outside 0..1 EXTEND repeats the edge, CLIP gives 0, CLIP_CUBE also beyond z -1..1, REPEAT tiles, CHECKER tiles a checkerboard"},
+    {"repeat_x", PROP_INT, F(repeat_x), {1}, 1, 512, 0, 0, "Image: REPEAT tiles along X"},
+    {"repeat_y", PROP_INT, F(repeat_y), {1}, 1, 512, 0, 0, "Image: REPEAT tiles along Y"},
+    {"use_mirror_x", PROP_BOOL, F(mirror_x), {0}, 0, 1, 0, 0, "Image: REPEAT mirrors every other tile along X"},
+    {"use_mirror_y", PROP_BOOL, F(mirror_y), {0}, 0, 1, 0, 0, "Image: REPEAT mirrors every other tile along Y"},
+    {"use_checker_odd", PROP_BOOL, F(checker_odd), {1}, 0, 1, 0, 0, "Image: CHECKER fills the odd tiles"},
+    {"use_checker_even", PROP_BOOL, F(checker_even), {0}, 0, 1, 0, 0, "Image: CHECKER fills the even tiles"},
+    {"checker_distance", PROP_FLOAT, F(checker_distance), {0}, 0, 0.99, 0, 0, "Image: CHECKER gap between tiles (fraction of a tile)"},
+    {"crop_min_x", PROP_FLOAT, F(crop_min_x), {0}, -10, 10, 0, 0, "Image: crop, image X at texture 0"},
+    {"crop_min_y", PROP_FLOAT, F(crop_min_y), {0}, -10, 10, 0, 0, "Image: crop, image Y at texture 0"},
+    {"crop_max_x", PROP_FLOAT, F(crop_max_x), {1}, -10, 10, 0, 0, "Image: crop, image X at texture 1"},
+    {"crop_max_y", PROP_FLOAT, F(crop_max_y), {1}, -10, 10, 0, 0, "Image: crop, image Y at texture 1"},
+    {"use_interpolation", PROP_BOOL, F(use_interpolation), {1}, 0, 1, 0, 0, "Image: box filter of filter_size pixels (bilinear at 1); off: nearest pixel"},
+    {"use_alpha", PROP_BOOL, F(use_alpha), {1}, 0, 1, 0, 0, "Image: intensity and alpha from the image's alpha (else 1)"},
+    {"use_calculate_alpha", PROP_BOOL, F(use_calc_alpha), {0}, 0, 1, 0, 0, "Image: intensity and alpha = max(R, G, B)"},
+    {"invert_alpha", PROP_BOOL, F(invert_alpha), {0}, 0, 1, 0, 0, "Image: alpha becomes 1 - alpha (the intensity keeps it)"},
+    {"filter_type", PROP_ENUM, F(filter_type), {TEX_FILTER_BOX}, 0, 0, filter_items, 0, "Image: only BOX is evaluated; EWA, FELINE and AREA are sampled as BOX with a warning"},
+    {"filter_size", PROP_FLOAT, F(filter_size), {1}, 0.1, 50, 0, 0, "Image: width of the interpolation box in pixels"},
+    {"use_filter_size_min", PROP_BOOL, F(use_filter_size_min), {0}, 0, 1, 0, 0, "Image: the box at least filter_size pixels of the image's shorter side"},
 };
 
 const PropTable prop_table_texture = {RE_DATA_TEXTURE, "textures", sizeof(Tex), texture_defs,
                                       PROP_COUNT(texture_defs)};
+
+static const char *const colorspace_items[] = {"LINEAR", "SRGB", NULL};
+
+/* The pixels themselves come from RE_scene_set_image (or the scene file's
+ * "pixels" / "filepath"), not from this table. */
+static const PropDef image_defs[] = {
+    {"colorspace", PROP_ENUM, F2(Image, colorspace), {IMA_CS_LINEAR}, 0, 0, colorspace_items, 0, "colour space of the pixels: SRGB colours are made linear after sampling (as Blender does for byte images)"},
+    {"use_alpha", PROP_BOOL, F2(Image, use_alpha), {1}, 0, 1, 0, 0, "the alpha channel is used (0: Blender's alpha mode None)"},
+};
+
+const PropTable prop_table_image = {RE_DATA_IMAGE, "images", sizeof(Image), image_defs,
+                                    PROP_COUNT(image_defs)};

@@ -10,7 +10,8 @@
 #include "scene.h"
 
 static const char *const type_names[RE_DATA_TYPES] = {
-    "settings", "camera", "world", "textures", "materials", "mtex", "meshes", "objects", "lamps"};
+    "settings", "camera", "world", "textures", "materials", "mtex", "meshes", "objects", "lamps",
+    "images"};
 
 const char *RE_data_type_name(RE_DataType type)
 {
@@ -20,7 +21,7 @@ const char *RE_data_type_name(RE_DataType type)
 static int is_list_type(RE_DataType t)
 {
   return t == RE_DATA_TEXTURE || t == RE_DATA_MATERIAL || t == RE_DATA_MESH ||
-         t == RE_DATA_OBJECT || t == RE_DATA_LAMP;
+         t == RE_DATA_OBJECT || t == RE_DATA_LAMP || t == RE_DATA_IMAGE;
 }
 
 RE_Scene *RE_scene_new(void)
@@ -48,6 +49,8 @@ void RE_scene_free(RE_Scene *scene)
   if (!scene) return;
   Mesh *meshes = SCENE_MESHES(scene);
   for (int i = 0; i < scene->lists[RE_DATA_MESH].count; i++) mesh_free_data(&meshes[i]);
+  Image *images = SCENE_IMAGES(scene);
+  for (int i = 0; i < scene->lists[RE_DATA_IMAGE].count; i++) free(images[i].pixels);
   for (int t = 0; t < RE_DATA_TYPES; t++) free(scene->lists[t].items);
   for (int i = 0; i < scene->totwarning; i++) free(scene->warnings[i]);
   free(scene->warnings);
@@ -125,7 +128,8 @@ const char *RE_scene_name(const RE_Scene *scene, RE_DataType type, int id)
 static void describe(const RE_Scene *scene, RE_DataType type, int id, char *buf, size_t len)
 {
   static const char *const single[] = {"render settings", "camera", "world", "texture",
-                                       "material", "texture slot", "mesh", "object", "lamp"};
+                                       "material", "texture slot", "mesh", "object", "lamp",
+                                       "image"};
   if (type == RE_DATA_MTEX) {
     snprintf(buf, len, "material '%s' texture slot %d",
              SCENE_MATERIALS(scene)[id / RE_MAX_MTEX].name, id % RE_MAX_MTEX);
@@ -419,6 +423,61 @@ RE_StatusCode RE_scene_set_mesh(RE_Scene *scene, int mesh, int totvert, const fl
   me->mat_index = nmat;
   me->totvert = totvert;
   me->tottri = tottri;
+  return RE_OK;
+}
+
+/* Largest image side accepted, in pixels (Blender's own limit is 65536). */
+#define IMAGE_MAX_SIDE 65536
+
+RE_StatusCode RE_scene_set_image(RE_Scene *scene, int image, int width, int height,
+                                 int channels, const float *pixels, int premultiplied)
+{
+  Image *ima = scene_data(scene, RE_DATA_IMAGE, image);
+  if (!ima) return scene_error(scene, RE_ERROR_ARGUMENT, "images: no image with id %d", image);
+  if (width < 1 || height < 1 || width > IMAGE_MAX_SIDE || height > IMAGE_MAX_SIDE)
+    return scene_error(scene, RE_ERROR_ARGUMENT,
+                       "image '%s': size %d x %d is outside 1 .. %d pixels a side", ima->name,
+                       width, height, IMAGE_MAX_SIDE);
+  if (channels != 1 && channels != 3 && channels != 4)
+    return scene_error(scene, RE_ERROR_ARGUMENT,
+                       "image '%s': %d channels (1, 3 or 4 are taken)", ima->name, channels);
+  if (!pixels) return scene_error(scene, RE_ERROR_ARGUMENT, "image '%s': no pixels", ima->name);
+  const size_t n = (size_t)width * (size_t)height;
+  for (size_t i = 0; i < n * (size_t)channels; i++) {
+    if (!isfinite(pixels[i]))
+      return scene_error(scene, RE_ERROR_ARGUMENT,
+                         "image '%s': field 'pixels'[%zu] (pixel %zu, channel %zu) is not "
+                         "finite",
+                         ima->name, i, i / (size_t)channels, i % (size_t)channels);
+  }
+  float *px = malloc(sizeof(float) * 4 * n);
+  if (!px) return scene_error(scene, RE_ERROR_NOMEM, "image '%s': out of memory", ima->name);
+  for (size_t i = 0; i < n; i++) {
+    const float *src = pixels + i * (size_t)channels;
+    float *d = px + 4 * i;
+    if (channels == 1) d[0] = d[1] = d[2] = d[3] = src[0]; /* as Blender's 1-channel buffers */
+    else {
+      d[0] = src[0], d[1] = src[1], d[2] = src[2];
+      d[3] = channels == 4 ? src[3] : 1.0f;
+    }
+    /* straight pixels premultiplied as Blender's byte buffers are when sampled */
+    if (!premultiplied && channels != 1) d[0] *= d[3], d[1] *= d[3], d[2] *= d[3];
+  }
+  free(ima->pixels);
+  ima->pixels = px;
+  ima->width = width;
+  ima->height = height;
+  return RE_OK;
+}
+
+RE_StatusCode RE_scene_get_image(const RE_Scene *scene, int image, int *r_width, int *r_height,
+                                 const float **r_pixels)
+{
+  const Image *ima = scene_data(scene, RE_DATA_IMAGE, image);
+  if (!ima) return RE_ERROR_ARGUMENT;
+  *r_width = ima->width;
+  *r_height = ima->height;
+  *r_pixels = ima->pixels;
   return RE_OK;
 }
 

@@ -74,6 +74,15 @@ RE_StatusCode scene_resolve(RE_Scene *scene)
                            mats[m].name, s, mt->object);
     }
   }
+  for (int t = 0; t < scene->lists[RE_DATA_TEXTURE].count; t++) {
+    const Tex *tex = &SCENE_TEXTURES(scene)[t];
+    int image_id;
+    if (!resolve_ref(scene, RE_DATA_IMAGE, tex->image, &image_id))
+      return scene_error(scene, RE_ERROR_SCENE,
+                         "texture '%s': field 'image' names '%s', which is not an image of "
+                         "the scene",
+                         tex->name, tex->image);
+  }
   for (int o = 0; o < scene->lists[RE_DATA_OBJECT].count; o++) {
     Object *ob = &obs[o];
     if (!resolve_ref(scene, RE_DATA_MESH, ob->mesh, &ob->mesh_id))

@@ -125,6 +125,10 @@ static int is_special_key(RE_DataType type, const char *key)
       (!strcmp(key, "vertices") || !strcmp(key, "triangles") || !strcmp(key, "material_index")))
     return 1;
   if (type == RE_DATA_OBJECT && strcmp(key, "materials") == 0) return 1;
+  if (type == RE_DATA_IMAGE &&
+      (!strcmp(key, "width") || !strcmp(key, "height") || !strcmp(key, "channels") ||
+       !strcmp(key, "premultiplied") || !strcmp(key, "pixels")))
+    return 1;
   return 0;
 }
 
@@ -215,6 +219,59 @@ static RE_StatusCode read_mesh_geometry(Reader *r, int id, const json_t *obj, co
   return st;
 }
 
+static RE_StatusCode read_int_key(Reader *r, const json_t *obj, const char *key, int def, int lo,
+                                  int hi, const char *path, int *r_v)
+{
+  const json_t *v = json_object_get(obj, key);
+  if (!v) {
+    *r_v = def;
+    return RE_OK;
+  }
+  if (json_is_boolean(v)) {
+    *r_v = json_is_true(v);
+    return RE_OK;
+  }
+  if (!json_is_integer(v) || json_integer_value(v) < lo || json_integer_value(v) > hi)
+    return fail(r, RE_ERROR_ARGUMENT, "%s.%s: must be an integer %d .. %d", path, key, lo, hi);
+  *r_v = (int)json_integer_value(v);
+  return RE_OK;
+}
+
+/* An image's pixels, inline: "width", "height", "channels" (1, 3, 4; default
+ * 4), "premultiplied" (default false) and "pixels", width * height * channels
+ * numbers, rows bottom to top (RE_scene_set_image). */
+static RE_StatusCode read_image_pixels(Reader *r, int id, const json_t *obj, const char *path)
+{
+  int w = -1, h = -1, ch = 4, pre = 0;
+  RE_StatusCode st = read_int_key(r, obj, "width", -1, 1, 65536, path, &w);
+  if (st == RE_OK) st = read_int_key(r, obj, "height", -1, 1, 65536, path, &h);
+  if (st == RE_OK) st = read_int_key(r, obj, "channels", 4, 1, 4, path, &ch);
+  if (st == RE_OK) st = read_int_key(r, obj, "premultiplied", 0, 0, 1, path, &pre);
+  if (st != RE_OK) return st;
+  const json_t *jp = json_object_get(obj, "pixels");
+  if (!jp) return RE_OK; /* an image without pixels: its textures give 0 (a warning) */
+  if (w < 0 || h < 0)
+    return fail(r, RE_ERROR_ARGUMENT, "%s: an image with 'pixels' needs 'width' and 'height'",
+                path);
+  const size_t n = (size_t)w * (size_t)h * (size_t)ch;
+  if (!json_is_array(jp) || json_array_size(jp) != n)
+    return fail(r, RE_ERROR_ARGUMENT, "%s.pixels: must be a list of %zu numbers (%d x %d x %d)",
+                path, n, w, h, ch);
+  float *px = malloc(sizeof(float) * n);
+  if (!px) return fail(r, RE_ERROR_NOMEM, "%s.pixels: out of memory", path);
+  for (size_t i = 0; i < n && st == RE_OK; i++) {
+    const json_t *e = json_array_get(jp, i);
+    if (!json_is_number(e)) st = fail(r, RE_ERROR_ARGUMENT, "%s.pixels[%zu]: must be a number", path, i);
+    else px[i] = (float)json_number_value(e);
+  }
+  if (st == RE_OK) {
+    st = RE_scene_set_image(r->scene, id, w, h, ch, px, pre);
+    if (st != RE_OK) st = fail(r, st, "%s: %s", path, RE_scene_error(r->scene));
+  }
+  free(px);
+  return st;
+}
+
 static RE_StatusCode read_object_materials(Reader *r, int id, const json_t *v, const char *path)
 {
   if (!v) return RE_OK;
@@ -254,6 +311,7 @@ static RE_StatusCode read_list(Reader *r, RE_DataType type, const json_t *root)
     RE_StatusCode st = read_fields(r, type, id, obj, path);
     if (st != RE_OK) return st;
     if (type == RE_DATA_MESH) st = read_mesh_geometry(r, id, obj, path);
+    if (type == RE_DATA_IMAGE) st = read_image_pixels(r, id, obj, path);
     if (type == RE_DATA_OBJECT) st = read_object_materials(r, id, json_object_get(obj, "materials"), path);
     if (type == RE_DATA_MATERIAL) {
       const json_t *mtex = json_object_get(obj, "mtex");
@@ -301,9 +359,9 @@ static RE_StatusCode read_root(Reader *r, const json_t *root)
       if (st != RE_OK) return st;
     }
   }
-  static const RE_DataType lists[] = {RE_DATA_TEXTURE, RE_DATA_MATERIAL, RE_DATA_MESH,
-                                      RE_DATA_OBJECT, RE_DATA_LAMP};
-  for (int i = 0; i < 5; i++) {
+  static const RE_DataType lists[] = {RE_DATA_IMAGE, RE_DATA_TEXTURE, RE_DATA_MATERIAL,
+                                      RE_DATA_MESH, RE_DATA_OBJECT, RE_DATA_LAMP};
+  for (int i = 0; i < 6; i++) {
     RE_StatusCode st = read_list(r, lists[i], root);
     if (st != RE_OK) return st;
   }
@@ -426,6 +484,19 @@ static json_t *write_list(const RE_Scene *scene, RE_DataType type)
       json_object_set_new(obj, "triangles", jt);
       json_object_set_new(obj, "material_index", jm);
     }
+    if (type == RE_DATA_IMAGE) {
+      const Image *im = scene_data(scene, RE_DATA_IMAGE, id);
+      if (im->pixels) { /* stored premultiplied RGBA */
+        json_object_set_new(obj, "width", json_integer(im->width));
+        json_object_set_new(obj, "height", json_integer(im->height));
+        json_object_set_new(obj, "channels", json_integer(4));
+        json_object_set_new(obj, "premultiplied", json_true());
+        json_t *jp = json_array();
+        const size_t n = 4 * (size_t)im->width * (size_t)im->height;
+        for (size_t i = 0; i < n; i++) json_array_append_new(jp, num(im->pixels[i]));
+        json_object_set_new(obj, "pixels", jp);
+      }
+    }
     if (type == RE_DATA_OBJECT) {
       const Object *ob = scene_data(scene, RE_DATA_OBJECT, id);
       json_t *jm = json_array();
@@ -446,9 +517,9 @@ RE_StatusCode RE_scenefile_write(const RE_Scene *scene, const char *path, char *
   static const RE_DataType singles[] = {RE_DATA_SETTINGS, RE_DATA_CAMERA, RE_DATA_WORLD};
   for (int i = 0; i < 3; i++)
     json_object_set_new(root, prop_table(singles[i])->name, write_fields(scene, singles[i], 0));
-  static const RE_DataType lists[] = {RE_DATA_TEXTURE, RE_DATA_MATERIAL, RE_DATA_MESH,
-                                      RE_DATA_OBJECT, RE_DATA_LAMP};
-  for (int i = 0; i < 5; i++)
+  static const RE_DataType lists[] = {RE_DATA_IMAGE, RE_DATA_TEXTURE, RE_DATA_MATERIAL,
+                                      RE_DATA_MESH, RE_DATA_OBJECT, RE_DATA_LAMP};
+  for (int i = 0; i < 6; i++)
     json_object_set_new(root, prop_table(lists[i])->name, write_list(scene, lists[i]));
 
   char tmp[4096];

@@ -724,11 +724,15 @@ static void tex_bound(const Tex *tex, const Ival v[3], TexBound *r)
     case TEX_MUSGRAVE: r->tin = musgrave_tex(tex); break;
     case TEX_VORONOI: voronoi_tex(tex, r); break;
     case TEX_DISTNOISE: r->tin = bricont(tex, basis_signed(tex->noise_basis)); break;
+    case TEX_IMAGE: /* pixels de-premultiplied, BRICONT, colour space: any value */
+      r->tin = r->ta = r->col[0] = r->col[1] = r->col[2] = iv_full();
+      r->rgb = 1;
+      break;
     default: return; /* tex_eval returns before the ramp */
   }
   if (tex->use_ramp) {
     r->ta = ramp_functional(tex, r->tin, RAMP_ALPHA, 0);
-    r->ramp = 1;
+    r->ramp = tex->type != TEX_IMAGE; /* an image's ramp colour changes colour space after */
     r->rgb = 1;
   }
 }

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The ten BI procedural texture types, evaluated as Blender's multitex does
- * (the type's function, then BRICONT and the colour ramp).  BI_FACTS "Textures". */
+ * (the type's function, then BRICONT and the colour ramp); the Image type's
+ * sampling is in texture_image.c.  BI_FACTS "Textures". */
 #include <math.h>
 
 #include "texture.h"
@@ -307,6 +308,7 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
     case TEX_MUSGRAVE: rgb = tex_musgrave(tex, co, r); break;
     case TEX_VORONOI: rgb = tex_voronoi_type(tex, co, r); break;
     case TEX_DISTNOISE: rgb = tex_distnoise(tex, co, r); break;
+    case TEX_IMAGE: rgb = tex_image_eval(tex, co, r); break;
     default: return TEX_RESULT_INT;
   }
   if (tex->use_ramp) {
@@ -316,5 +318,6 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
       rgb = TEX_RESULT_RGB;
     }
   }
+  if (tex->type == TEX_IMAGE) tex_image_to_linear(tex, r);
   return rgb;
 }

@@ -525,6 +525,7 @@ static int tex_vectorised(const Tex *t)
       return (t->wood_type == TEX_WOOD_BANDNOISE || t->wood_type == TEX_WOOD_RINGNOISE) &&
              basis_vectorised(t->noise_basis);
     case TEX_BLEND: return t->progression != TEX_BLEND_RAD;
+    case TEX_IMAGE: return 0; /* texture_image.c point by point */
     default: return 0;
   }
 }

@@ -120,6 +120,31 @@ static void sort_ramp(Tex *t)
   }
 }
 
+/* Slot `i` of `ma` samples an image: its texture copy gets the image and the
+ * slot's size and offset, which an image applies after its 2D map (BI 2.79
+ * texco_mapping), so the slot's own mapping passes the projected coordinate
+ * through (size 1, offset 0: size * (co + ofs) = co exactly). */
+static void image_slot(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
+{
+  static const char *const filters[] = {"BOX", "EWA", "FELINE", "AREA"};
+  Tex *t = &s->tex;
+  t->ima = tex_image_find(scene, t);
+  if (!t->ima)
+    scene_warning(scene, "material '%s' texture slot %d: texture '%s' (IMAGE): field 'image' %s: "
+                  "the slot gives 0", ma->name, i, t->name,
+                  t->image[0] ? "names an image without pixels" : "is empty");
+  if (t->filter_type != TEX_FILTER_BOX && t->filter_type >= 0 && t->filter_type < 4)
+    scene_warning(scene, "texture '%s': field 'filter_type' = %s is not evaluated (no pixel "
+                  "footprints): sampled as BOX", t->name, filters[t->filter_type]);
+  t->ima_slot = 1;
+  for (int k = 0; k < 3; k++) {
+    t->ima_size[k] = s->size[k];
+    t->ima_ofs[k] = s->ofs[k];
+    s->size[k] = 1.0f;
+    s->ofs[k] = 0.0f;
+  }
+}
+
 TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
 {
   *r_failed = 0;
@@ -130,11 +155,6 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
     if (!mt->use || mt->texture_id < 0) continue;
     const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
     if (!tex || tex->type == TEX_NONE || tex->type >= TEX_TYPES) continue;
-    if (tex->type == TEX_IMAGE) {
-      scene_warning(scene, "material '%s' texture slot %d: texture '%s' is an IMAGE texture, "
-                    "which is not supported: slot skipped", ma->name, i, tex->name);
-      continue;
-    }
     TexSlot *s = &tmp[n];
     memset(s, 0, sizeof(*s));
     s->colfac = slot_fac(mt->map_col, mt->colfac);
@@ -171,6 +191,7 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
       s->proj[k] = mt->proj[k];
       s->color[k] = mt->color[k];
     }
+    if (tex->type == TEX_IMAGE) image_slot(scene, ma, i, s);
     s->blend = mt->blend_type;
     s->neg = mt->neg;
     s->no_rgb = mt->no_rgb;
@@ -409,6 +430,7 @@ RE_StatusCode RE_texture_evaluate(RE_Scene *scene, int texture_id, const float c
     return scene_error(scene, RE_ERROR_ARGUMENT, "textures: no texture with id %d", texture_id);
   Tex t = *tex;
   sort_ramp(&t);
+  if (t.type == TEX_IMAGE) t.ima = tex_image_find(scene, &t);
   TexResult r;
   const int rgb = tex_eval(&t, co, 0u, &r);
   r_rgba[0] = rgb ? r.tr : 0.0f;
