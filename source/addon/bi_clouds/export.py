@@ -15,7 +15,8 @@ import time
 import numpy as np
 
 from . import capi
-from .capi import CAMERA, LAMP, MATERIAL, MESH, MTEX, OBJECT, SETTINGS, TEXTURE, WORLD
+from .capi import (CAMERA, IMAGE, LAMP, MATERIAL, MESH, MTEX, OBJECT, SETTINGS, TEXTURE,
+                   WORLD)
 from .properties import CLOUD_TEXCO
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT"}
@@ -24,6 +25,10 @@ MAP_VALUES = {"OFF": 0, "ON": 1, "NEGATIVE": -1}
 # such an object has no volume and no inverse (Object mapping needs one).
 ZERO_SCALE_DET = 1e-18
 DEBUG = bool(os.environ.get("BI_CLOUDS_DEBUG"))
+# Blender colour spaces whose byte pixels are linear already (no conversion).
+LINEAR_COLORSPACES = {"Linear", "Non-Color", "Raw"}
+# Image texture settings the library does not evaluate (a warning when on).
+IMAGE_IGNORED = ("use_normal_map",)
 
 
 class ExportError(RuntimeError):
@@ -78,11 +83,12 @@ class Exporter:
         self.sc = capi.Scene(L)
         self.materials = {}      # C name -> bpy material
         self.textures = {}       # C name -> bpy texture
+        self.images = {}         # C name -> bpy image (pixels copied once per image)
         self.mesh_ids = {}       # key -> C mesh id
         self.object_names = set()
         self.referenced_objects = {}  # C name -> bpy object (Object mapping)
         self.info = {"objects": 0, "instances": 0, "meshes": 0, "triangles": 0,
-                     "vertices": 0, "lamps": 0, "materials": 0, "textures": 0,
+                     "vertices": 0, "lamps": 0, "materials": 0, "textures": 0, "images": 0,
                      "mesh_time": 0.0, "time": 0.0}
 
     # -- generic field copy ---------------------------------------------------
@@ -150,12 +156,63 @@ class Exporter:
                 rules[field] = getattr(ms, field[5:])
         self.copy_fields(WORLD, 0, f'world "{world.name}"', [world.bi_clouds], rules)
 
+    def export_image(self, image, what):
+        """The C name of Blender image `image`, its pixels copied once per image
+        (every texture naming it shares them); "" when it cannot be rendered."""
+        name = cname(image.name)
+        if name in self.images:
+            return name
+        iwhat = f'image "{image.name}"'
+        if image.source in ("MOVIE", "SEQUENCE", "TILED"):
+            self.warn(f"{iwhat} (used by {what}): source {image.source}: only the pixels "
+                      "Blender holds now (the current frame, the first tile) are rendered")
+        w, h = image.size[0], image.size[1]
+        ch = image.channels
+        n = len(image.pixels) if w and h else 0
+        i = self.sc.add(IMAGE, name)
+        self.images[name] = image
+        if not n or n != w * h * ch:
+            self.warn(f"{iwhat} (used by {what}) has no pixels (file missing?): "
+                      "textures using it give 0")
+            return name
+        px = np.empty(n, dtype=np.float32)
+        image.pixels.foreach_get(px)
+        cs = image.colorspace_settings
+        if image.is_float or cs.is_data or cs.name in LINEAR_COLORSPACES:
+            colorspace = "LINEAR"  # Blender samples float buffers as scene linear
+        elif cs.name == "sRGB":
+            colorspace = "SRGB"
+        else:
+            colorspace = "LINEAR"
+            self.warn(f"{iwhat}: colour space {cs.name} is not converted: read as Linear")
+        self.set(IMAGE, i, "colorspace", colorspace, iwhat)
+        self.set(IMAGE, i, "use_alpha", 0.0 if image.alpha_mode == "NONE" else 1.0, iwhat)
+        try:
+            # float buffers are premultiplied in Blender, byte buffers straight
+            self.sc.set_image(i, px.reshape(h, w, ch), image.is_float)
+        except capi.SceneError as e:
+            raise ExportError(f"{what}, field 'image': {iwhat}: {e}") from None
+        self.info["images"] = len(self.images)
+        return name
+
     def export_texture(self, tex):
+        """Export `tex` once.  A texture the library cannot take (a type or a
+        value it refuses) is a warning naming the texture and the field; the
+        texture then renders as nothing (type NONE: its slots are skipped)."""
         name = cname(tex.name)
         if name in self.textures:
             return name
         i = self.sc.add(TEXTURE, name)
         self.textures[name] = tex
+        try:
+            self._texture_fields(tex, i)
+        except ExportError as e:
+            self.warn(f"{e}: texture not rendered")
+            self.sc.set(TEXTURE, i, "type", "NONE")
+        return name
+
+    def _texture_fields(self, tex, i):
+        what = f'texture "{tex.name}"'
         ramp = tex.color_ramp if getattr(tex, "use_color_ramp", False) else None
         rules = {}
         for field, (kind, doc) in self.sc.fields(TEXTURE).items():
@@ -176,8 +233,17 @@ class Exporter:
                 rules[field] = None
         if "use_color_ramp" in self.sc.fields(TEXTURE):
             rules["use_color_ramp"] = ramp is not None
-        self.copy_fields(TEXTURE, i, f'texture "{tex.name}"', [tex], rules)
-        return name
+        if tex.type == "IMAGE":
+            # Image's use_flip_axis is a bool where Blend's is an enum: the C
+            # field is the enum, VERTICAL swapping X and Y for both
+            rules["use_flip_axis"] = "VERTICAL" if tex.use_flip_axis else "HORIZONTAL"
+            rules["image"] = self.export_image(tex.image, what) if tex.image else ""
+            if not tex.image:
+                self.warn(f"{what} (IMAGE): field 'image' is empty: the texture gives 0")
+            for field in IMAGE_IGNORED:
+                if getattr(tex, field, False):
+                    self.warn(f"{what}: field '{field}' is not supported: ignored")
+        self.copy_fields(TEXTURE, i, what, [tex], rules)
 
     def export_material(self, mat):
         name = cname(mat.name)

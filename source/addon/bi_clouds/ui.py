@@ -255,6 +255,8 @@ def draw_texture(layout, tex):
         _BASE_TEXTURE_PROPS = {p.identifier for p in bpy.types.Texture.bl_rna.properties}
     layout.label(text="Texture")
     layout.prop(tex, "type", text="")
+    if tex.type == "IMAGE":  # the image is a pointer, which the loop below leaves out
+        layout.template_ID(tex, "image", new="image.new", open="image.open")
     for p in tex.bl_rna.properties:
         if p.identifier in _BASE_TEXTURE_PROPS or p.is_readonly or p.type in (
                 "POINTER", "COLLECTION"):

@@ -136,6 +136,9 @@ static void image_slot(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
   if (t->filter_type != TEX_FILTER_BOX && t->filter_type >= 0 && t->filter_type < 4)
     scene_warning(scene, "texture '%s': field 'filter_type' = %s is not evaluated (no pixel "
                   "footprints): sampled as BOX", t->name, filters[t->filter_type]);
+  /* BI's imagewrap sets talpha when the image's alpha is used: scalar channels
+   * then take the alpha (ta), not the colour's luminance */
+  if (t->ima && t->use_alpha && t->ima->use_alpha && !t->use_calc_alpha) s->talpha = 1;
   t->ima_slot = 1;
   for (int k = 0; k < 3; k++) {
     t->ima_size[k] = s->size[k];
