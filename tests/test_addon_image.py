@@ -66,6 +66,16 @@ def test_refused_texture_is_a_warning(run):
     assert "texture not rendered" in warn[0]
 
 
+def test_refused_field_value_is_a_warning(run):
+    """A Clouds texture whose ramp colour is NaN: refused by the library's field setter; the
+    warning names the texture and the field, the texture is left out (the plane's colours
+    above are the image's alone)."""
+    warn = [l for l in run["surface"].splitlines() if l.startswith("BI_CLOUDS warning:")
+            and '"NanRamp"' in l]
+    assert len(warn) == 1, run["surface"][-3000:]
+    assert "'color_ramp_colors'" in warn[0] and "texture not rendered" in warn[0]
+
+
 def test_unevaluated_field_is_a_warning(run):
     """Blender's default filter (EWA) is sampled as Box: the warning names texture and field."""
     assert re.search(r"BI_CLOUDS warning: texture 'Halves': field 'filter_type' = EWA",

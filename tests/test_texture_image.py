@@ -9,6 +9,9 @@ images and fields go through the RE_scene API and RE_texture_evaluate here.
 Closed forms: the bilinear weights, Clip's zero, Repeat's period, Extend's edge, and the
 stack's slot mapping f = size (f - 0.5) + ofs + 0.5 of BI 2.79's texco_mapping."""
 import json
+import os
+import re
+import subprocess
 
 import numpy as np
 import pytest
@@ -228,3 +231,20 @@ def test_scenefile_round_trip(tmp_path):
         sc2.ptr = p.value
     for co in [(-0.5, -0.5, 0), (0.5, 0.5, 0), (1.5, 0, 0)]:
         assert sc2.evaluate_texture(0, co) == sc.evaluate_texture(t, co)
+
+
+VARIANTS = [v for v in ("release", "asan")
+            if os.path.exists(os.path.join(relib.ROOT, "build", v, "bin", "test_texture_image"))]
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_batch_bounds_and_memory(variant):
+    """tests/c/test_texture_image.c: Image slots in the batch evaluation (bit for bit the
+    scalar one), in the Alpha bounds (never empty, holding every point), finite everywhere;
+    also under AddressSanitizer + UBSan."""
+    exe = os.path.join(relib.ROOT, "build", variant, "bin", "test_texture_image")
+    p = subprocess.run([exe], capture_output=True, text=True, timeout=300)
+    m = re.search(r"(\d+) passed, (\d+) failed", p.stdout)
+    assert m, p.stdout + p.stderr
+    assert p.returncode == 0 and m.group(2) == "0", p.stdout + p.stderr
+    assert int(m.group(1)) > 500

@@ -2,8 +2,9 @@
 """Image textures through the engine (`-- <outdir>`), seen from above by an orthographic camera
 whose view the objects fill (Orco x runs left to right across the picture):
   surface  a shadeless plane whose colour is an image, red on the left half, blue on the right;
-           a second slot's texture samples a float image with a NaN pixel, which the library
-           refuses: a warning naming the texture and the field, the render goes on without it
+           a second slot's texture samples a float image with a NaN pixel and a third's ramp has
+           a NaN colour, which the library refuses: warnings naming the texture and the field,
+           the render goes on without them
   cloud    a cube of Cloud material whose density (Alpha) is an image's alpha through Orco:
            1 on the left half, 0 on the right
 Prints "PIXELS <case> ..." lines for tests/test_addon_image.py."""
@@ -78,6 +79,14 @@ bad_px.pixels = p
 sl2 = m.bi_clouds.texture_slots.add()
 sl2.texture = image_texture("BrokenTex", bad_px)
 sl2.map_color = "ON"
+# a procedural texture whose ramp colour is NaN (a driver can do that): the library refuses
+# the value, the export warns naming texture and field and renders without it
+nan_ramp = bpy.data.textures.new("NanRamp", "CLOUDS")
+nan_ramp.use_color_ramp = True
+nan_ramp.color_ramp.elements[0].color = (math.nan, 0.0, 0.0, 1.0)
+sl3 = m.bi_clouds.texture_slots.add()
+sl3.texture = nan_ramp
+sl3.map_color = "ON"
 assign(plane, m)
 print("CASE surface", flush=True)
 path = os.path.join(outdir, "image_surface.png")
