@@ -210,6 +210,52 @@ def test_stack_slot_mapping():
         assert list(ch.col) == pytest.approx(want[:3], abs=1e-6), x
 
 
+def _stack_eval(sc, m, orco, alpha=1.0):
+    import ctypes
+    c = relib.capi()
+
+    class TexPoint(ctypes.Structure):
+        _fields_ = [("glob", ctypes.c_float * 3), ("orco", ctypes.c_float * 3),
+                    ("normal", ctypes.c_float * 3), ("uv", ctypes.c_float * 2),
+                    ("window", ctypes.c_float * 2)]
+
+    class Channels(ctypes.Structure):
+        _fields_ = [("col", ctypes.c_float * 3)] + [(n, ctypes.c_float) for n in
+                                                    ("alpha", "emit", "ref", "spec", "hard",
+                                                     "amb")]
+    fn = sc.L.cdll.RE_texture_stack_evaluate
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(TexPoint),
+                   ctypes.POINTER(Channels)]
+    pt = TexPoint()
+    pt.orco[:] = list(orco)
+    ch = Channels()
+    ch.alpha = alpha
+    assert fn(sc.ptr, m, ctypes.byref(pt), ctypes.byref(ch)) == c.OK, sc.error()
+    return ch
+
+
+@pytest.mark.parametrize("use_alpha", [True, False])
+def test_stack_scalar_channel_is_image_alpha(use_alpha):
+    """BI's imagewrap sets talpha when the image's alpha is used: a slot mapping Alpha (Mix,
+    factor 1, DVar 1, starting from 0) gives the image's alpha; without use_alpha the
+    texture is opaque and the value is the colour's luminance 0.35 R + 0.45 G + 0.2 B."""
+    c = relib.capi()
+    sc = c.Scene(c.lib(("scene",)))
+    i = sc.add(c.IMAGE, "I")
+    straight = np.array([0.2, 0.6, 0.9, 0.4], np.float32)
+    sc.set_image(i, straight.reshape(1, 1, 4).copy(), False)
+    t = set_texture(sc, "T", "I", {"use_alpha": use_alpha, "use_interpolation": False}, None)
+    m = sc.add(c.MATERIAL, "M")
+    sc.set(c.MTEX, m * c.MAX_MTEX, "texture", "T")
+    sc.set(c.MTEX, m * c.MAX_MTEX, "map_alpha", 1.0)
+    sc.set(c.MTEX, m * c.MAX_MTEX, "map_color", 0.0)
+    ch = _stack_eval(sc, m, (0.1, 0.2, 0.0), alpha=0.0)
+    # straight pixels are premultiplied when stored and divided back when sampled
+    want = 0.4 if use_alpha else 0.35 * 0.2 * 0.4 + 0.45 * 0.6 * 0.4 + 0.2 * 0.9 * 0.4
+    assert ch.alpha == pytest.approx(want, abs=1e-6)
+    assert sc.evaluate_texture(t, (0.1, 0.2, 0))[3] == pytest.approx(0.4 if use_alpha else 1.0)
+
+
 def test_scenefile_round_trip(tmp_path):
     """The scene file keeps an image's pixels (inline) and the texture's fields."""
     c = relib.capi()
