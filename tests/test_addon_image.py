@@ -25,7 +25,7 @@ def run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("image")
     rc, out = R.script("addon_image.py", tmp, tmp)
     assert "ADDON_TEST OK" in out, out[-4000:]
-    cases = {}
+    cases = {"_head": out.split("CASE ")[0]}
     for block in out.split("CASE ")[1:]:
         name, _, body = block.partition("\n")
         cases[name.strip()] = body
@@ -36,6 +36,13 @@ def _pixels(body, case):
     m = re.search(rf"PIXELS {case} left ((?:[0-9.]+ ?){{4}}) right ((?:[0-9.]+ ?){{4}})", body)
     assert m, body[-2000:]
     return [float(v) for v in m.group(1).split()], [float(v) for v in m.group(2).split()]
+
+
+def test_each_image_exported_once(run):
+    """Four textures, two of them on one image, one on the broken image: two images."""
+    m = re.search(r"EXPORT images (\d+) textures (\d+) info_images (\d+)", run["_head"])
+    assert m, run["_head"][-2000:]
+    assert (int(m.group(1)), int(m.group(2)), int(m.group(3))) == (2, 4, 2)
 
 
 @pytest.mark.parametrize("case", ["surface", "cloud"])

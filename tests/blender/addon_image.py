@@ -5,6 +5,7 @@ whose view the objects fill (Orco x runs left to right across the picture):
            a second slot's texture samples a float image with a NaN pixel and a third's ramp has
            a NaN colour, which the library refuses: warnings naming the texture and the field,
            the render goes on without them
+  export   each image is copied once: 2 images for 4 textures (two share one image)
   cloud    a cube of Cloud material whose density (Alpha) is an image's alpha through Orco:
            1 on the left half, 0 on the right
 Prints "PIXELS <case> ..." lines for tests/test_addon_image.py."""
@@ -15,8 +16,8 @@ import sys
 import bpy
 
 sys.path.insert(0, os.path.dirname(__file__))
-from addon_lib import (args, assign, base_scene, cloud_material, done,  # noqa: E402
-                       read_png, render_to)
+from addon_lib import (args, assign, base_scene, capi, cloud_material, done,  # noqa: E402
+                       export, read_png, render_to)
 
 outdir = args()[0]
 W, H = 40, 30
@@ -87,7 +88,16 @@ nan_ramp.color_ramp.elements[0].color = (math.nan, 0.0, 0.0, 1.0)
 sl3 = m.bi_clouds.texture_slots.add()
 sl3.texture = nan_ramp
 sl3.map_color = "ON"
+# a fourth slot whose texture shares the first one's image (and maps nothing)
+sl4 = m.bi_clouds.texture_slots.add()
+sl4.texture = image_texture("HalvesAgain", bpy.data.images["RedBlue"])
+sl4.map_color = "OFF"
 assign(plane, m)
+# the export copies each image once, whichever textures share it
+sc_, info = export.export_scene(bpy.context.evaluated_depsgraph_get(), warn=lambda msg: None)
+print(f"EXPORT images {sc_.count(capi.IMAGE)} textures {sc_.count(capi.TEXTURE)} "
+      f"info_images {info['images']}", flush=True)
+sc_.free()
 print("CASE surface", flush=True)
 path = os.path.join(outdir, "image_surface.png")
 render_to(path)

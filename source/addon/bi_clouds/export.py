@@ -192,7 +192,6 @@ class Exporter:
             self.sc.set_image(i, px.reshape(h, w, ch), image.is_float)
         except capi.SceneError as e:
             raise ExportError(f"{what}, field 'image': {iwhat}: {e}") from None
-        self.info["images"] = len(self.images)
         return name
 
     def export_texture(self, tex):
@@ -417,6 +416,7 @@ class Exporter:
         self.export_objects()
         self.info["materials"] = len(self.materials)
         self.info["textures"] = len(self.textures)
+        self.info["images"] = len(self.images)
         self.info["time"] = time.perf_counter() - t0
         return self.sc
 
