@@ -8,6 +8,7 @@ options, BRICONT, a ramp), each evaluated with Texture.evaluate at 164 points; t
 images and fields go through the RE_scene API and RE_texture_evaluate here.
 Closed forms: the bilinear weights, Clip's zero, Repeat's period, Extend's edge, and the
 stack's slot mapping f = size (f - 0.5) + ofs + 0.5 of BI 2.79's texco_mapping."""
+import ctypes
 import json
 import os
 import re
@@ -175,43 +176,24 @@ def test_bad_pixels_refused():
 
 def test_stack_slot_mapping():
     """A material slot maps an image as BI 2.79's texco_mapping: f = (co + 1) / 2 first, then
-    size (f - 0.5) + ofs + 0.5; with Orco coordinates, scale 2 and offset 0.25 the colour at
-    Orco x is the texture's at image u = 2 ((x + 1) / 2 - 0.5) + 0.75."""
+    size (f - 0.5) + ofs + 0.5; with Orco coordinates, scale 3 and offset 0.25 the colour at
+    Orco x is the texture's at image u = 3 ((x + 1) / 2 - 0.5) + 0.75 (the procedural
+    mapping, (3 (x + 0.25) + 1) / 2, would be 0.125 further right)."""
     c = relib.capi()
     sc, t, px = _grid_scene(interp=True, ext="EXTEND")
     m = sc.add(c.MATERIAL, "M")
     slot = m * c.MAX_MTEX
     sc.set(c.MTEX, slot, "texture", "T")
-    sc.set(c.MTEX, slot, "scale", [2.0, 1.0, 1.0])
+    sc.set(c.MTEX, slot, "scale", [3.0, 1.0, 1.0])
     sc.set(c.MTEX, slot, "offset", [0.25, 0.0, 0.0])
-    L = c.lib(("scene",))
-    import ctypes
-
-    class TexPoint(ctypes.Structure):
-        _fields_ = [("glob", ctypes.c_float * 3), ("orco", ctypes.c_float * 3),
-                    ("normal", ctypes.c_float * 3), ("uv", ctypes.c_float * 2),
-                    ("window", ctypes.c_float * 2)]
-
-    class Channels(ctypes.Structure):
-        _fields_ = [("col", ctypes.c_float * 3)] + [(n, ctypes.c_float) for n in
-                                                    ("alpha", "emit", "ref", "spec", "hard",
-                                                     "amb")]
-    fn = L.cdll.RE_texture_stack_evaluate
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(TexPoint),
-                   ctypes.POINTER(Channels)]
-    for x in (-0.6, -0.3, -0.1, 0.05):
-        pt = TexPoint()
-        pt.orco[:] = [x, -0.5, 0.0]
-        ch = Channels()
-        ch.alpha = 1.0
-        assert fn(sc.ptr, m, ctypes.byref(pt), ctypes.byref(ch)) == c.OK, sc.error()
-        u = 2.0 * ((x + 1) / 2 - 0.5) + 0.25 + 0.5
+    for x in (-0.45, -0.3, -0.1, 0.1):
+        ch = _stack_eval(sc, m, (x, -0.5, 0.0))
+        u = 3.0 * ((x + 1) / 2 - 0.5) + 0.25 + 0.5
         want = sc.evaluate_texture(t, (2 * u - 1, -0.5, 0.0))
         assert list(ch.col) == pytest.approx(want[:3], abs=1e-6), x
 
 
 def _stack_eval(sc, m, orco, alpha=1.0):
-    import ctypes
     c = relib.capi()
 
     class TexPoint(ctypes.Structure):
@@ -265,16 +247,13 @@ def test_scenefile_round_trip(tmp_path):
     with open(path) as f:
         doc = json.load(f)
     assert doc["images"][0]["pixels"] == px.reshape(-1).tolist()
-    sc2 = c.Scene.read(path) if hasattr(c.Scene, "read") else None
-    if sc2 is None:
-        L = c.lib(("scene", "file"))
-        import ctypes
-        p = ctypes.c_void_p()
-        buf = ctypes.create_string_buffer(1024)
-        assert L.RE_scenefile_read(path.encode(), ctypes.byref(p), buf, 1024) == c.OK, buf.value
-        sc2 = c.Scene(L)
-        L.RE_scene_free(sc2.ptr)
-        sc2.ptr = p.value
+    L = c.lib(("scene", "file"))
+    p = ctypes.c_void_p()
+    buf = ctypes.create_string_buffer(1024)
+    assert L.RE_scenefile_read(path.encode(), ctypes.byref(p), buf, 1024) == c.OK, buf.value
+    sc2 = c.Scene(L)
+    L.RE_scene_free(sc2.ptr)
+    sc2.ptr = p.value
     for co in [(-0.5, -0.5, 0), (0.5, 0.5, 0), (1.5, 0, 0)]:
         assert sc2.evaluate_texture(0, co) == sc.evaluate_texture(t, co)
 
