@@ -238,6 +238,37 @@ def test_stack_scalar_channel_is_image_alpha(use_alpha):
     assert sc.evaluate_texture(t, (0.1, 0.2, 0))[3] == pytest.approx(0.4 if use_alpha else 1.0)
 
 
+def _srgb_to_linear(c):
+    """IEC 61966-2-1's inverse transfer function."""
+    return c / 12.92 if c < 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+
+@pytest.mark.parametrize("use_alpha", [True, False])
+def test_stack_linearises_only_the_colour(use_alpha):
+    """BI 2.79's stack makes an sRGB image's colour linear where it blends into Col, and only
+    there: Col (Mix from black, factor = the texture's alpha) gets alpha x linear(colour),
+    while Spec takes the luminance of the colour as sampled (not linear)."""
+    c = relib.capi()
+    sc = c.Scene(c.lib(("scene",)))
+    i = sc.add(c.IMAGE, "I")
+    sc.set(c.IMAGE, i, "colorspace", "SRGB")
+    straight = [0.2, 0.6, 0.9, 0.4]
+    sc.set_image(i, np.array(straight, np.float32).reshape(1, 1, 4), False)
+    set_texture(sc, "T", "I", {"use_alpha": use_alpha, "use_interpolation": False}, None)
+    m = sc.add(c.MATERIAL, "M")
+    sc.set(c.MTEX, m * c.MAX_MTEX, "texture", "T")
+    sc.set(c.MTEX, m * c.MAX_MTEX, "map_spec", 1.0)
+    ch = _stack_eval(sc, m, (0.1, 0.2, 0.0))
+    a = straight[3]
+    # sampled colour: de-premultiplied with alpha, else premultiplied with alpha 1
+    col = straight[:3] if use_alpha else [v * a for v in straight[:3]]
+    fac = a if use_alpha else 1.0
+    # the channels started at 0 (col) and the C struct's 0 (spec)
+    assert list(ch.col) == pytest.approx([fac * _srgb_to_linear(v) for v in col], abs=1e-6)
+    lum = 0.35 * col[0] + 0.45 * col[1] + 0.2 * col[2]
+    assert ch.spec == pytest.approx(a if use_alpha else lum, abs=1e-6)
+
+
 def test_scenefile_round_trip(tmp_path):
     """The scene file keeps an image's pixels (inline) and the texture's fields."""
     c = relib.capi()

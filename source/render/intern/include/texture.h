@@ -84,8 +84,9 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
  * header: the 2D map, extension, box filter, alpha, BRICONT on the colour).
  * No image (tex->ima NULL): everything 0.  Returns TEX_RESULT_RGB. */
 int tex_image_eval(const Tex *tex, const float co[3], TexResult *r);
-/* An SRGB image's sampled colour made linear (after the ramp, as Blender). */
-void tex_image_to_linear(const Tex *tex, TexResult *r);
+/* An SRGB image's colour made linear (tex_eval after the ramp, as
+ * Texture.evaluate; a slot's colour blended into Col, as BI 2.79's stack). */
+void tex_image_rgb_to_linear(const Tex *tex, float rgb[3]);
 /* The image `tex` names, with pixels, or NULL. */
 const Image *tex_image_find(const RE_Scene *scene, const Tex *tex);
 

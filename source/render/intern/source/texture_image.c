@@ -22,7 +22,8 @@
  *            flips alpha only; colours divided by alpha (de-premultiplied)
  *   colour   BRICONT with the RGB factors and saturation on the colour;
  *            tex_eval applies the ramp, then an SRGB image's colour is made
- *            linear (Blender converts byte images to scene linear).
+ *            linear (Blender converts byte images to scene linear); in a
+ *            material's slot only the colour blended into Col is (BI 2.79).
  * The pixels are premultiplied RGBA (RE_scene_set_image).  Pure, thread-safe. */
 #include <math.h>
 #include <string.h>
@@ -344,12 +345,10 @@ static float srgb_to_linear(float c)
   return powf((c + 0.055f) * (1.0f / 1.055f), 2.4f);
 }
 
-void tex_image_to_linear(const Tex *tex, TexResult *r)
+void tex_image_rgb_to_linear(const Tex *tex, float rgb[3])
 {
   if (!tex->ima || tex->ima->colorspace != IMA_CS_SRGB) return;
-  r->tr = srgb_to_linear(r->tr);
-  r->tg = srgb_to_linear(r->tg);
-  r->tb = srgb_to_linear(r->tb);
+  for (int k = 0; k < 3; k++) rgb[k] = srgb_to_linear(rgb[k]);
 }
 
 const Image *tex_image_find(const RE_Scene *scene, const Tex *tex)

@@ -318,6 +318,10 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
       rgb = TEX_RESULT_RGB;
     }
   }
-  if (tex->type == TEX_IMAGE) tex_image_to_linear(tex, r);
+  if (tex->type == TEX_IMAGE && !tex->ima_slot) { /* slots: only the colour blended into Col */
+    float c[3] = {r->tr, r->tg, r->tb};
+    tex_image_rgb_to_linear(tex, c);
+    r->tr = c[0], r->tg = c[1], r->tb = c[2];
+  }
   return rgb;
 }

@@ -13,7 +13,10 @@
  *             blended with f = factor * colfac * S (blend modes below)
  *   scalars : t = tin (RGB: ramp alpha, else luminance), f = t * fac * S,
  *             Map To -1 swaps f and 1 - f; value = blend(DVar, old, f)
- *             Hard blends hard/128 and is clamped to 1..511 (truncated, as BI's int). */
+ *             Hard blends hard/128 and is clamped to 1..511 (truncated, as BI's int).
+ * Image slots (BI 2.79 texco_mapping): texvec = co[proj] into the image's own 2D
+ * map, then size (f - 0.5) + ofs + 0.5 (texture_image.c); a used image alpha is
+ * the scalar value (talpha); an sRGB image's colour is made linear for Col only. */
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -377,10 +380,12 @@ void tex_slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexC
   const float S = *stencil;
   if (s->stencil) *stencil *= rgb ? r.ta : r.tin;
   if (s->colfac != 0.0f) {
-    const float slotcol[3] = {s->color[0], s->color[1], s->color[2]};
-    const float tcol[3] = {r.tr, r.tg, r.tb};
-    blend_rgb(s->blend, ch->col, rgb ? tcol : slotcol, rgb ? r.ta : r.tin,
-              fabsf(s->colfac) * S);
+    float tcol[3] = {r.tr, r.tg, r.tb};
+    if (!rgb) tcol[0] = s->color[0], tcol[1] = s->color[1], tcol[2] = s->color[2];
+    /* BI 2.79 do_material_tex: the colour an Image slot blends into Col (after
+     * Neg, the slot's own colour too) is made linear there, and only there */
+    if (s->tex.type == TEX_IMAGE) tex_image_rgb_to_linear(&s->tex, tcol);
+    blend_rgb(s->blend, ch->col, tcol, rgb ? r.ta : r.tin, fabsf(s->colfac) * S);
   }
   float t = r.tin;
   if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
