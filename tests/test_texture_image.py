@@ -304,3 +304,39 @@ def test_batch_bounds_and_memory(variant):
     assert m, p.stdout + p.stderr
     assert p.returncode == 0 and m.group(2) == "0", p.stdout + p.stderr
     assert int(m.group(1)) > 500
+
+
+def test_scenefile_png_filepath(tmp_path):
+    """An image may name a PNG file (relative to the scene file): 8-bit RGBA, straight, read
+    as sRGB; rows bottom first as Image.pixels.  Nearest pixel at the image's four corners."""
+    from PIL import Image as PILImage
+    rgba = np.array([[[255, 0, 0, 255], [0, 255, 0, 128]],      # top row of the file
+                     [[0, 0, 255, 255], [51, 102, 153, 255]]], np.uint8)
+    PILImage.fromarray(rgba, "RGBA").save(tmp_path / "tex.png")
+    scene = {"biclouds": 1,
+             "images": [{"name": "P", "filepath": "tex.png"}],
+             "textures": [{"name": "T", "type": "IMAGE", "image": "P", "extension": "EXTEND",
+                           "use_interpolation": False, "filter_type": "BOX"}]}
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(scene))
+    c = relib.capi()
+    L = c.lib(("scene", "file"))
+    p = ctypes.c_void_p()
+    buf = ctypes.create_string_buffer(1024)
+    assert L.RE_scenefile_read(str(path).encode(), ctypes.byref(p), buf, 1024) == c.OK, buf.value
+    sc = c.Scene(L)
+    L.RE_scene_free(sc.ptr)
+    sc.ptr = p.value
+    assert sc.get(c.IMAGE, 0, "colorspace") == "SRGB"
+    # (u, v) -> file pixel (row from the top, column)
+    for (u, v), (row, col) in {(0.25, 0.75): (0, 0), (0.75, 0.75): (0, 1), (0.25, 0.25): (1, 0),
+                               (0.75, 0.25): (1, 1)}.items():
+        got = sc.evaluate_texture(0, (2 * u - 1, 2 * v - 1, 0))
+        px = rgba[row, col] / 255.0
+        assert got[3] == pytest.approx(px[3], abs=1e-6)
+        assert got[:3] == pytest.approx([_srgb_to_linear(x) for x in px[:3]], abs=1e-5)
+    # a missing file: an error naming the JSON path and the file
+    scene["images"][0]["filepath"] = "nope.png"
+    path.write_text(json.dumps(scene))
+    assert L.RE_scenefile_read(str(path).encode(), ctypes.byref(p), buf, 1024) == c.ERROR_IO
+    assert b"images[0].filepath: cannot read" in buf.value and b"nope.png" in buf.value

@@ -5,6 +5,7 @@
  * the JSON path and the field) and lenient about unknown keys (warnings). */
 #include <jansson.h>
 #include <math.h>
+#include <png.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +23,7 @@ typedef struct Reader {
   RE_Scene *scene;
   char *err;
   int errlen;
+  const char *path; /* the scene file (NULL: read from a string): image paths are relative to it */
 } Reader;
 
 static RE_StatusCode fail(Reader *r, RE_StatusCode code, const char *fmt, ...)
@@ -127,7 +129,7 @@ static int is_special_key(RE_DataType type, const char *key)
   if (type == RE_DATA_OBJECT && strcmp(key, "materials") == 0) return 1;
   if (type == RE_DATA_IMAGE &&
       (!strcmp(key, "width") || !strcmp(key, "height") || !strcmp(key, "channels") ||
-       !strcmp(key, "premultiplied") || !strcmp(key, "pixels")))
+       !strcmp(key, "premultiplied") || !strcmp(key, "pixels") || !strcmp(key, "filepath")))
     return 1;
   return 0;
 }
@@ -237,6 +239,47 @@ static RE_StatusCode read_int_key(Reader *r, const json_t *obj, const char *key,
   return RE_OK;
 }
 
+/* An image's pixels from a PNG file (libpng's simplified API: any PNG as 8-bit
+ * straight RGBA), `file` relative to the scene file's folder; colorspace SRGB
+ * unless the image says otherwise. */
+static RE_StatusCode read_image_file(Reader *r, int id, const json_t *obj, const char *file,
+                                     const char *path)
+{
+  char full[4096];
+  const char *slash = r->path ? strrchr(r->path, '/') : NULL;
+  if (file[0] != '/' && slash)
+    snprintf(full, sizeof(full), "%.*s/%s", (int)(slash - r->path), r->path, file);
+  else snprintf(full, sizeof(full), "%s", file);
+  png_image img;
+  memset(&img, 0, sizeof(img));
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&img, full))
+    return fail(r, RE_ERROR_IO, "%s.filepath: cannot read '%s' as PNG (%s)", path, full,
+                img.message);
+  img.format = PNG_FORMAT_RGBA;
+  const size_t w = img.width, h = img.height;
+  unsigned char *buf = malloc(PNG_IMAGE_SIZE(img));
+  float *px = malloc(sizeof(float) * 4 * (w ? w : 1) * (h ? h : 1));
+  RE_StatusCode st = RE_OK;
+  if (!buf || !px) st = fail(r, RE_ERROR_NOMEM, "%s.filepath: out of memory", path);
+  else if (!png_image_finish_read(&img, NULL, buf, 0, NULL))
+    st = fail(r, RE_ERROR_IO, "%s.filepath: cannot read '%s' (%s)", path, full, img.message);
+  if (st == RE_OK) {
+    for (size_t y = 0; y < h; y++) { /* PNG rows top first, the scene's bottom first */
+      const unsigned char *src = buf + 4 * w * (h - 1 - y);
+      for (size_t i = 0; i < 4 * w; i++) px[4 * w * y + i] = (float)src[i] * (1.0f / 255.0f);
+    }
+    if (!json_object_get(obj, "colorspace"))
+      RE_scene_set_string(r->scene, RE_DATA_IMAGE, id, "colorspace", "SRGB");
+    st = RE_scene_set_image(r->scene, id, (int)w, (int)h, 4, px, 0);
+    if (st != RE_OK) st = fail(r, st, "%s: %s", path, RE_scene_error(r->scene));
+  }
+  else png_image_free(&img);
+  free(buf);
+  free(px);
+  return st;
+}
+
 /* An image's pixels, inline: "width", "height", "channels" (1, 3, 4; default
  * 4), "premultiplied" (default false) and "pixels", width * height * channels
  * numbers, rows bottom to top (RE_scene_set_image). */
@@ -248,7 +291,13 @@ static RE_StatusCode read_image_pixels(Reader *r, int id, const json_t *obj, con
   if (st == RE_OK) st = read_int_key(r, obj, "channels", 4, 1, 4, path, &ch);
   if (st == RE_OK) st = read_int_key(r, obj, "premultiplied", 0, 0, 1, path, &pre);
   if (st != RE_OK) return st;
-  const json_t *jp = json_object_get(obj, "pixels");
+  const json_t *jp = json_object_get(obj, "pixels"), *jf = json_object_get(obj, "filepath");
+  if (jf) {
+    if (jp) return fail(r, RE_ERROR_ARGUMENT, "%s: give 'pixels' or 'filepath', not both", path);
+    if (!json_is_string(jf))
+      return fail(r, RE_ERROR_ARGUMENT, "%s.filepath: must be a string", path);
+    return read_image_file(r, id, obj, json_string_value(jf), path);
+  }
   if (!jp) return RE_OK; /* an image without pixels: its textures give 0 (a warning) */
   if (w < 0 || h < 0)
     return fail(r, RE_ERROR_ARGUMENT, "%s: an image with 'pixels' needs 'width' and 'height'",
@@ -369,9 +418,9 @@ static RE_StatusCode read_root(Reader *r, const json_t *root)
 }
 
 static RE_StatusCode read_json(json_t *root, const json_error_t *jerr, RE_Scene **r_scene,
-                               char *errbuf, int errlen)
+                               char *errbuf, int errlen, const char *path)
 {
-  Reader r = {NULL, errbuf, errlen};
+  Reader r = {NULL, errbuf, errlen, path};
   *r_scene = NULL;
   if (errbuf && errlen > 0) errbuf[0] = '\0';
   if (!root) {
@@ -397,7 +446,7 @@ RE_StatusCode RE_scenefile_read(const char *path, RE_Scene **r_scene, char *errb
 {
   json_error_t jerr;
   json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES, &jerr);
-  return read_json(root, &jerr, r_scene, errbuf, errlen);
+  return read_json(root, &jerr, r_scene, errbuf, errlen, path);
 }
 
 RE_StatusCode RE_scenefile_read_string(const char *text, RE_Scene **r_scene, char *errbuf,
@@ -405,7 +454,7 @@ RE_StatusCode RE_scenefile_read_string(const char *text, RE_Scene **r_scene, cha
 {
   json_error_t jerr;
   json_t *root = json_loads(text, JSON_REJECT_DUPLICATES, &jerr);
-  return read_json(root, &jerr, r_scene, errbuf, errlen);
+  return read_json(root, &jerr, r_scene, errbuf, errlen, NULL);
 }
 
 /* ---- writing ---- */
