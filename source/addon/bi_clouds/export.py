@@ -158,7 +158,9 @@ class Exporter:
 
     def export_image(self, image, what):
         """The C name of Blender image `image`, its pixels copied once per image
-        (every texture naming it shares them); "" when it cannot be rendered."""
+        (every texture naming it shares them).  An image without pixels stays
+        empty (a warning; its textures give 0); pixels the library refuses raise
+        ExportError naming the texture `what` and its field 'image'."""
         name = cname(image.name)
         if name in self.images:
             return name
