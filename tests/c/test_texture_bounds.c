@@ -512,13 +512,14 @@ static void test_unknown_type(void)
           talpha, lo, hi);
   }
   free(st);
-  /* the types tex_eval gives intensity 0 (None, Image): exactly 0 */
-  for (int ty = 0; ty < 2; ty++) {
-    t.type = ty ? TEX_IMAGE : TEX_NONE;
-    tex_intensity_bounds(&t, mn, mx, &lo, &hi);
-    CHECK(lo == 0.0f && hi == 0.0f, "type %d: intensity [%g, %g], tex_eval gives 0", t.type,
-          lo, hi);
-  }
+  /* None: tex_eval gives intensity 0, exactly 0; Image: its pixels, any value
+   * (texture_image.c), never provably empty */
+  t.type = TEX_NONE;
+  tex_intensity_bounds(&t, mn, mx, &lo, &hi);
+  CHECK(lo == 0.0f && hi == 0.0f, "None: intensity [%g, %g], tex_eval gives 0", lo, hi);
+  t.type = TEX_IMAGE;
+  tex_intensity_bounds(&t, mn, mx, &lo, &hi);
+  CHECK(lo <= 0.0f && hi >= 1.0f, "Image: intensity [%g, %g], any value", lo, hi);
   printf("unknown texture type: any value\n");
 }
 

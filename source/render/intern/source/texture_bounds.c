@@ -840,15 +840,18 @@ static void tex_bound(const Tex *tex, const Ival v[3], TexBound *r)
     case TEX_MUSGRAVE: r->tin = musgrave_tex(tex, v); break;
     case TEX_VORONOI: voronoi_tex(tex, v, r); break;
     case TEX_DISTNOISE: r->tin = distnoise_tex(tex, v); break;
-    case TEX_NONE:
-    case TEX_IMAGE: return; /* tex_eval: intensity 0, before the ramp */
+    case TEX_IMAGE: /* pixels de-premultiplied, BRICONT, colour space: any value */
+      r->tin = r->ta = r->col[0] = r->col[1] = r->col[2] = iv_full();
+      r->rgb = 1;
+      break;
+    case TEX_NONE: return; /* tex_eval: intensity 0, before the ramp */
     default: /* a type this file does not bound: any value, never "empty" */
       tex_bound_any(r);
       return;
   }
   if (tex->use_ramp) {
     r->ta = ramp_functional(tex, r->tin, RAMP_ALPHA, 0);
-    r->ramp = 1;
+    r->ramp = tex->type != TEX_IMAGE; /* an image's ramp colour changes colour space after */
     r->rgb = 1;
   }
 }

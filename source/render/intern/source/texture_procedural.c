@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The ten BI procedural texture types, evaluated as Blender's multitex does
- * (the type's function, then BRICONT and the colour ramp).  BI_FACTS "Textures". */
+ * (the type's function, then BRICONT and the colour ramp); the Image type's
+ * sampling is in texture_image.c.  BI_FACTS "Textures". */
 #include <limits.h>
 #include <math.h>
 
@@ -315,6 +316,7 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
     case TEX_MUSGRAVE: rgb = tex_musgrave(tex, co, r); break;
     case TEX_VORONOI: rgb = tex_voronoi_type(tex, co, r); break;
     case TEX_DISTNOISE: rgb = tex_distnoise(tex, co, r); break;
+    case TEX_IMAGE: rgb = tex_image_eval(tex, co, r); break;
     default: return TEX_RESULT_INT;
   }
   if (tex->use_ramp) {
@@ -323,6 +325,11 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
       r->tr = c[0], r->tg = c[1], r->tb = c[2], r->ta = c[3];
       rgb = TEX_RESULT_RGB;
     }
+  }
+  if (tex->type == TEX_IMAGE && !tex->ima_slot) { /* slots: only the colour blended into Col */
+    float c[3] = {r->tr, r->tg, r->tb};
+    tex_image_rgb_to_linear(tex, c);
+    r->tr = c[0], r->tg = c[1], r->tb = c[2];
   }
   return rgb;
 }

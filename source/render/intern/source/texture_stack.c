@@ -13,7 +13,10 @@
  *             blended with f = factor * colfac * S (blend modes below)
  *   scalars : t = tin (RGB: ramp alpha, else luminance), f = t * fac * S,
  *             Map To -1 swaps f and 1 - f; value = blend(DVar, old, f)
- *             Hard blends hard/128 and is clamped to 1..511 (truncated, as BI's int). */
+ *             Hard blends hard/128 and is clamped to 1..511 (truncated, as BI's int).
+ * Image slots (BI 2.79 texco_mapping): texvec = co[proj] into the image's own 2D
+ * map, then size (f - 0.5) + ofs + 0.5 (texture_image.c); a used image alpha is
+ * the scalar value (talpha); an sRGB image's colour is made linear for Col only. */
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -120,6 +123,34 @@ static void sort_ramp(Tex *t)
   }
 }
 
+/* Slot `i` of `ma` samples an image: its texture copy gets the image and the
+ * slot's size and offset, which an image applies after its 2D map (BI 2.79
+ * texco_mapping), so the slot's own mapping passes the projected coordinate
+ * through (size 1, offset 0: size * (co + ofs) = co exactly). */
+static void image_slot(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
+{
+  static const char *const filters[] = {"BOX", "EWA", "FELINE", "AREA"};
+  Tex *t = &s->tex;
+  t->ima = tex_image_find(scene, t);
+  if (!t->ima)
+    scene_warning(scene, "material '%s' texture slot %d: texture '%s' (IMAGE): field 'image' %s: "
+                  "the slot gives 0", ma->name, i, t->name,
+                  t->image[0] ? "names an image without pixels" : "is empty");
+  if (t->filter_type != TEX_FILTER_BOX && t->filter_type >= 0 && t->filter_type < 4)
+    scene_warning(scene, "texture '%s': field 'filter_type' = %s is not evaluated (no pixel "
+                  "footprints): sampled as BOX", t->name, filters[t->filter_type]);
+  /* BI's imagewrap sets talpha when the image's alpha is used: scalar channels
+   * then take the alpha (ta), not the colour's luminance */
+  if (t->ima && t->use_alpha && t->ima->use_alpha && !t->use_calc_alpha) s->talpha = 1;
+  t->ima_slot = 1;
+  for (int k = 0; k < 3; k++) {
+    t->ima_size[k] = s->size[k];
+    t->ima_ofs[k] = s->ofs[k];
+    s->size[k] = 1.0f;
+    s->ofs[k] = 0.0f;
+  }
+}
+
 TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
 {
   *r_failed = 0;
@@ -130,11 +161,6 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
     if (!mt->use || mt->texture_id < 0) continue;
     const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
     if (!tex || tex->type == TEX_NONE || tex->type >= TEX_TYPES) continue;
-    if (tex->type == TEX_IMAGE) {
-      scene_warning(scene, "material '%s' texture slot %d: texture '%s' is an IMAGE texture, "
-                    "which is not supported: slot skipped", ma->name, i, tex->name);
-      continue;
-    }
     TexSlot *s = &tmp[n];
     memset(s, 0, sizeof(*s));
     s->colfac = slot_fac(mt->map_col, mt->colfac);
@@ -171,6 +197,7 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
       s->proj[k] = mt->proj[k];
       s->color[k] = mt->color[k];
     }
+    if (tex->type == TEX_IMAGE) image_slot(scene, ma, i, s);
     s->blend = mt->blend_type;
     s->neg = mt->neg;
     s->no_rgb = mt->no_rgb;
@@ -353,10 +380,12 @@ void tex_slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexC
   const float S = *stencil;
   if (s->stencil) *stencil *= rgb ? r.ta : r.tin;
   if (s->colfac != 0.0f) {
-    const float slotcol[3] = {s->color[0], s->color[1], s->color[2]};
-    const float tcol[3] = {r.tr, r.tg, r.tb};
-    blend_rgb(s->blend, ch->col, rgb ? tcol : slotcol, rgb ? r.ta : r.tin,
-              fabsf(s->colfac) * S);
+    float tcol[3] = {r.tr, r.tg, r.tb};
+    if (!rgb) tcol[0] = s->color[0], tcol[1] = s->color[1], tcol[2] = s->color[2];
+    /* BI 2.79 do_material_tex: the colour an Image slot blends into Col (after
+     * Neg, the slot's own colour too) is made linear there, and only there */
+    if (s->tex.type == TEX_IMAGE) tex_image_rgb_to_linear(&s->tex, tcol);
+    blend_rgb(s->blend, ch->col, tcol, rgb ? r.ta : r.tin, fabsf(s->colfac) * S);
   }
   float t = r.tin;
   if (rgb) t = s->talpha ? r.ta : 0.35f * r.tr + 0.45f * r.tg + 0.2f * r.tb;
@@ -409,6 +438,7 @@ RE_StatusCode RE_texture_evaluate(RE_Scene *scene, int texture_id, const float c
     return scene_error(scene, RE_ERROR_ARGUMENT, "textures: no texture with id %d", texture_id);
   Tex t = *tex;
   sort_ramp(&t);
+  if (t.type == TEX_IMAGE) t.ima = tex_image_find(scene, &t);
   TexResult r;
   const int rgb = tex_eval(&t, co, 0u, &r);
   r_rgba[0] = rgb ? r.tr : 0.0f;
