@@ -53,40 +53,75 @@ static uint16_t float_to_half(float f)
 
 #define HALF_MAX 65504.0f
 
+/* The passes' channels: 4 + 1 + 4 + 3 = 12 today. */
+#define EXR_MAX_CHANNELS 64
+
 typedef struct ExrChannel {
   char name[96];
-  void *plane; /* width * height values, top row first */
+  const Pass *pass; /* the pass it is read from */
+  int chan;         /* its channel in the pass */
+  void *lines;      /* one chunk's scanlines of it, top row first */
 } ExrChannel;
 
-static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, int half, char *errbuf,
-                               int errlen)
+/* OpenEXR readers take a chunk whose stored size equals its raw size for an
+ * uncompressed one (OpenEXR's own writer stores such chunks raw: the C++
+ * library's Compressor use, and the file layout document), so a ZIP stream
+ * exactly as long as the data reads back as garbage.  The chunk is stored
+ * raw whenever compressing does not shrink it.  The library's ZIP routine
+ * leaves packed_buffer (the raw chunk) untouched. */
+typedef struct ExrCompress {
+  exr_result_t (*zip)(exr_encode_pipeline_t *enc); /* the library's routine */
+} ExrCompress;
+
+static exr_result_t compress_or_store(exr_encode_pipeline_t *enc)
+{
+  const ExrCompress *cz = enc->encoding_user_data;
+  const exr_result_t rv = cz->zip(enc);
+  if (rv != EXR_ERR_SUCCESS || enc->compressed_bytes < enc->packed_bytes) return rv;
+  if (!enc->compressed_buffer || enc->compressed_alloc_size < enc->packed_bytes)
+    return EXR_ERR_OUT_OF_MEMORY;
+  memcpy(enc->compressed_buffer, enc->packed_buffer, enc->packed_bytes);
+  enc->compressed_bytes = enc->packed_bytes;
+  return EXR_ERR_SUCCESS;
+}
+
+/* Copy scanlines y0 <= y < y1 (top row first) of every channel into its
+ * chunk buffer. */
+static void fill_chunk(const RE_Render *re, ExrChannel *chans, int nch, int half, int y0, int y1)
 {
   const int w = re->width, h = re->height;
-  const size_t npix = (size_t)w * h, esize = half ? 2 : 4;
-  ExrChannel chans[64];
+  for (int c = 0; c < nch; c++) {
+    const Pass *pass = chans[c].pass;
+    for (int y = y0; y < y1; y++) {
+      const float *src = &pass->rect[(size_t)(h - 1 - y) * w * pass->channels + chans[c].chan];
+      const size_t row = (size_t)(y - y0) * w;
+      for (int x = 0; x < w; x++) {
+        const float v = src[(size_t)x * pass->channels];
+        /* half's largest finite value: no Inf reaches a file (sky depth 1e10) */
+        if (half) ((uint16_t *)chans[c].lines)[row + x] = float_to_half(fminf(fmaxf(v, -HALF_MAX), HALF_MAX));
+        else ((float *)chans[c].lines)[row + x] = v;
+      }
+    }
+  }
+}
+
+static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, const char *path, int half,
+                               char *errbuf, int errlen)
+{
+  const int w = re->width, h = re->height;
+  const size_t esize = half ? 2 : 4;
+  ExrChannel chans[EXR_MAX_CHANNELS];
   int nch = 0;
-  for (int p = 0; p < PASS_TOT && nch < 64; p++) {
+  for (int p = 0; p < PASS_TOT; p++) {
     const Pass *pass = &re->passes[p];
-    for (int c = 0; c < pass->channels && nch < 64; c++) {
-      ExrChannel *ch = &chans[nch];
+    for (int c = 0; c < pass->channels && nch < EXR_MAX_CHANNELS; c++) {
+      ExrChannel *ch = &chans[nch++];
       if (p == PASS_COMBINED) snprintf(ch->name, sizeof(ch->name), "%c", pass->chan[c]);
       else if (p == PASS_DEPTH) snprintf(ch->name, sizeof(ch->name), "Z");
       else snprintf(ch->name, sizeof(ch->name), "%s.%c", pass->name, pass->chan[c]);
-      ch->plane = malloc(npix * esize);
-      if (!ch->plane) {
-        for (int i = 0; i < nch; i++) free(chans[i].plane);
-        return io_fail(errbuf, errlen, "out of memory writing EXR");
-      }
-      for (int y = 0; y < h; y++) {
-        const float *src = &pass->rect[(size_t)(h - 1 - y) * w * pass->channels];
-        for (int x = 0; x < w; x++) {
-          const float v = src[(size_t)x * pass->channels + c];
-          /* half's largest finite value: no Inf reaches a file (sky depth 1e10) */
-          if (half) ((uint16_t *)ch->plane)[(size_t)y * w + x] = float_to_half(fminf(fmaxf(v, -HALF_MAX), HALF_MAX));
-          else ((float *)ch->plane)[(size_t)y * w + x] = v;
-        }
-      }
-      nch++;
+      ch->pass = pass;
+      ch->chan = c;
+      ch->lines = NULL;
     }
   }
 
@@ -102,8 +137,14 @@ static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, int half, c
   if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(ctx);
   int32_t lines = 1;
   if (rv == EXR_ERR_SUCCESS) rv = exr_get_scanlines_per_chunk(ctx, part, &lines);
+  int nomem = 0;
+  for (int c = 0; c < nch && rv == EXR_ERR_SUCCESS; c++) {
+    chans[c].lines = malloc((size_t)lines * w * esize);
+    if (!chans[c].lines) nomem = 1, rv = EXR_ERR_OUT_OF_MEMORY;
+  }
   exr_encode_pipeline_t enc;
   memset(&enc, 0, sizeof(enc));
+  ExrCompress cz = {NULL};
   int enc_init = 0;
   for (int y = 0; y < h && rv == EXR_ERR_SUCCESS; y += lines) {
     exr_chunk_info_t cinfo;
@@ -112,7 +153,8 @@ static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, int half, c
     rv = enc_init ? exr_encoding_update(ctx, part, &cinfo, &enc)
                   : exr_encoding_initialize(ctx, part, &cinfo, &enc);
     if (rv != EXR_ERR_SUCCESS) break;
-    /* the library orders channels by name: match them to our planes */
+    fill_chunk(re, chans, nch, half, y, y + lines < h ? y + lines : h);
+    /* the library orders channels by name: match them to our buffers */
     for (int c = 0; c < enc.channel_count; c++) {
       exr_coding_channel_info_t *ci = &enc.channels[c];
       const ExrChannel *src = NULL;
@@ -123,22 +165,31 @@ static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, int half, c
         rv = EXR_ERR_INVALID_ARGUMENT;
         break;
       }
-      ci->encode_from_ptr = (const uint8_t *)src->plane + (size_t)y * w * esize;
+      ci->encode_from_ptr = src->lines;
       ci->user_pixel_stride = (int32_t)esize;
       ci->user_line_stride = (int32_t)(w * esize);
       ci->user_data_type = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
       ci->user_bytes_per_element = (int16_t)esize;
     }
     if (rv != EXR_ERR_SUCCESS) break;
-    if (!enc_init) rv = exr_encoding_choose_default_routines(ctx, part, &enc);
+    if (!enc_init) {
+      rv = exr_encoding_choose_default_routines(ctx, part, &enc);
+      if (rv == EXR_ERR_SUCCESS && enc.compress_fn) {
+        cz.zip = enc.compress_fn;
+        enc.compress_fn = compress_or_store;
+        enc.encoding_user_data = &cz;
+      }
+    }
     enc_init = 1;
     if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(ctx, part, &enc);
   }
   if (enc_init) exr_encoding_destroy(ctx, &enc);
   const exr_result_t frv = ctx ? exr_finish(&ctx) : EXR_ERR_SUCCESS;
-  for (int i = 0; i < nch; i++) free(chans[i].plane);
+  for (int i = 0; i < nch; i++) free(chans[i].lines);
+  if (nomem) return io_fail(errbuf, errlen, "out of memory writing '%s'", path);
   if (rv != EXR_ERR_SUCCESS || frv != EXR_ERR_SUCCESS)
-    return io_fail(errbuf, errlen, "OpenEXR: %s", exr_get_default_error_message(rv ? rv : frv));
+    return io_fail(errbuf, errlen, "OpenEXR could not write '%s': %s", path,
+                   exr_get_default_error_message(rv ? rv : frv));
   return RE_OK;
 }
 
@@ -214,7 +265,7 @@ RE_StatusCode RE_image_write(const RE_Render *re, const char *path, RE_ImageForm
   RE_StatusCode st;
   switch (format) {
     case RE_IMAGE_EXR_FLOAT:
-    case RE_IMAGE_EXR_HALF: st = write_exr(re, tmp, format == RE_IMAGE_EXR_HALF, errbuf, errlen); break;
+    case RE_IMAGE_EXR_HALF: st = write_exr(re, tmp, path, format == RE_IMAGE_EXR_HALF, errbuf, errlen); break;
     case RE_IMAGE_PNG8:
     case RE_IMAGE_PNG16: st = write_png(re, tmp, format == RE_IMAGE_PNG16, errbuf, errlen); break;
     default: return io_fail(errbuf, errlen, "unknown image format %d", (int)format);
