@@ -41,11 +41,38 @@ def capi():
     return _capi
 
 
-def run_biclouds(args, check=None, **kw):
-    """Run the command line; returns CompletedProcess (text)."""
+NONFINITE_CLI = "non-finite replaced "
+
+
+def assert_no_nonfinite(count, where):
+    """Every test fails when the renderer's guard replaced a NaN or Inf pass
+    value (RE_Stats.nonfinite_replaced): the guard keeps files clean for
+    users, it must never hide a bug from the tests (issue 22, item 6)."""
+    assert count == 0, f"{where}: {count} non-finite pass values were replaced"
+
+
+def cli_nonfinite(stdout):
+    """The non-finite counter of a biclouds run's Samples line, or None when
+    it printed no stats (nothing rendered)."""
+    for line in stdout.splitlines():
+        if line.startswith("Samples: "):
+            assert NONFINITE_CLI in line, f"stats line without the non-finite counter: {line}"
+            return int(line.split(NONFINITE_CLI)[1].split()[0])
+    return None
+
+
+def run_biclouds(args, check=None, allow_nonfinite=False, **kw):
+    """Run the command line; returns CompletedProcess (text).  A run that
+    rendered must report 0 non-finite values replaced (allow_nonfinite: a
+    test of the counter itself)."""
     p = subprocess.run([BICLOUDS] + list(args), capture_output=True, text=True, timeout=600, **kw)
     if check is not None:
         assert p.returncode == check, f"exit {p.returncode}\nstdout:{p.stdout}\nstderr:{p.stderr}"
+    if "Saved: " in p.stdout:
+        n = cli_nonfinite(p.stdout)
+        assert n is not None, f"biclouds saved an image but printed no stats:\n{p.stdout}"
+        if not allow_nonfinite:
+            assert_no_nonfinite(n, "biclouds " + " ".join(map(str, args)))
     return p
 
 
@@ -70,10 +97,11 @@ class Rendered:
         return self.passes["Combined"]
 
 
-def render(scene, callbacks=None, probe=None):
+def render(scene, callbacks=None, probe=None, allow_nonfinite=False):
     """Render a scene dict in-process; raises RuntimeError with the library's
     message on failure.  probe(render_handle), when given, is called before
-    the render is freed; its result is Rendered.probe."""
+    the render is freed; its result is Rendered.probe.  The render must have
+    replaced no non-finite value (allow_nonfinite: a test of the counter)."""
     c = capi()
     L = c.lib(("scene", "render", "file"))
     path = write_json(scene)
@@ -107,6 +135,8 @@ def render(scene, callbacks=None, probe=None):
             s = c.Stats()
             L.RE_render_stats(r, ctypes.byref(s))
             out = Rendered(passes, s.as_dict(), w, h, warnings)
+            if not allow_nonfinite:
+                assert_no_nonfinite(out.stats["nonfinite_replaced"], "render")
             out.probe = probe(r) if probe else None
             return out
         finally:

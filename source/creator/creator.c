@@ -2,8 +2,11 @@
  * biclouds: render a BI Clouds scene file without Blender, in the manner of
  * Blender's command line:
  *   biclouds -b scene.json -o out/frame_ -f 1 [-t threads] [-F EXR|EXR_HALF|PNG|PNG16]
- * Exit status: 0 rendered, 1 failed (I/O, memory), 2 bad input (the scene). */
+ * Exit status: 0 rendered, 1 failed (I/O, memory), 2 bad input (the scene or
+ * the command line), 128 + signal number when SIGINT or SIGTERM stopped it
+ * (docs/cli.md lists what is left on disk in each case). */
 #include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +19,37 @@
 
 #define EXIT_FAILED 1
 #define EXIT_BAD_INPUT 2
+/* A shell's status for a process a signal stopped: 128 + its number. */
+#define EXIT_SIGNAL_BASE 128
+
+/* The signal (SIGINT, SIGTERM) that asked to stop, 0 while none did. */
+static volatile sig_atomic_t stop_signal = 0;
+/* Set while the image is written: the temporary the handler removes. */
+static char writing_tmp[4096];
+static volatile sig_atomic_t writing = 0;
+
+/* SIGINT / SIGTERM: while rendering, a request to stop polled by the cancel
+ * callback; while writing, the temporary file is removed (unlink is
+ * async-signal-safe) and the process ends by the signal at once, leaving no
+ * file; a second signal ends it at once too. */
+static void on_signal(int sig)
+{
+  if (writing || stop_signal) {
+    if (writing) unlink(writing_tmp);
+    signal(sig, SIG_DFL);
+    raise(sig);
+    return;
+  }
+  stop_signal = sig;
+}
+
+static int on_cancel(void *user)
+{
+  (void)user;
+  return stop_signal != 0;
+}
+
+static const char *signal_name(int sig) { return sig == SIGTERM ? "SIGTERM" : "SIGINT"; }
 
 static void usage(FILE *f)
 {
@@ -97,6 +131,34 @@ static int parse_int(const char *s, const char *flag, int *r_v)
   return 1;
 }
 
+/* Set a settings field from the command line, or say why not (the library's
+ * message names the field and its range). */
+static int set_setting(RE_Scene *scene, const char *flag, const char *field, double v)
+{
+  if (RE_scene_set_float(scene, RE_DATA_SETTINGS, 0, field, v) == RE_OK) return 1;
+  fprintf(stderr, "biclouds: error: %s %g: %s\n", flag, v, RE_scene_error(scene));
+  return 0;
+}
+
+static void print_new_warnings(const RE_Scene *scene, int *r_printed)
+{
+  for (; *r_printed < RE_scene_warning_count(scene); ++*r_printed)
+    fprintf(stderr, "biclouds: warning: %s\n", RE_scene_warning(scene, *r_printed));
+}
+
+/* Stopped by a signal before anything was written: said, then the process
+ * ends by that signal (its default action), as the caller expects of
+ * SIGINT / SIGTERM (a shell's status 128 + the signal's number). */
+static int stopped(const char *when)
+{
+  const int sig = stop_signal;
+  fprintf(stderr, "biclouds: %s %s: nothing written\n", signal_name(sig), when);
+  fflush(stderr);
+  signal(sig, SIG_DFL);
+  raise(sig);
+  return EXIT_SIGNAL_BASE + sig; /* not reached */
+}
+
 int main(int argc, char **argv)
 {
   const char *scene_path = NULL, *out_pattern = "//render_", *write_scene = NULL;
@@ -144,6 +206,12 @@ int main(int argc, char **argv)
     usage(stderr);
     return EXIT_BAD_INPUT;
   }
+  struct sigaction sa;
+  memset(&sa, 0, sizeof(sa));
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
 
   char err[2048];
   RE_Scene *scene = NULL;
@@ -152,13 +220,21 @@ int main(int argc, char **argv)
     fprintf(stderr, "biclouds: error: %s: %s\n", scene_path, err);
     return st == RE_ERROR_NOMEM ? EXIT_FAILED : EXIT_BAD_INPUT;
   }
-  if (have_frame) RE_scene_set_float(scene, RE_DATA_SETTINGS, 0, "frame", frame);
+  if (have_frame) {
+    if (!set_setting(scene, "-f", "frame", frame)) {
+      RE_scene_free(scene);
+      return EXIT_BAD_INPUT;
+    }
+  }
   else {
     double f;
     RE_scene_get_float(scene, RE_DATA_SETTINGS, 0, "frame", &f);
     frame = (int)f;
   }
-  if (threads >= 0) RE_scene_set_float(scene, RE_DATA_SETTINGS, 0, "threads", threads);
+  if (threads >= 0 && !set_setting(scene, "-t", "threads", threads)) {
+    RE_scene_free(scene);
+    return EXIT_BAD_INPUT;
+  }
   if (write_scene) {
     st = RE_scenefile_write(scene, write_scene, err, sizeof(err));
     if (st != RE_OK) fprintf(stderr, "biclouds: error: %s\n", err);
@@ -166,27 +242,54 @@ int main(int argc, char **argv)
     return st == RE_OK ? 0 : EXIT_FAILED;
   }
 
-  RE_Render *re = RE_render_new(scene);
-  for (int i = 0; i < RE_scene_warning_count(scene); i++)
-    fprintf(stderr, "biclouds: warning: %s\n", RE_scene_warning(scene, i));
-  if (!re) {
-    fprintf(stderr, "biclouds: error: %s: %s\n", scene_path, RE_scene_error(scene));
-    RE_scene_free(scene);
-    return EXIT_BAD_INPUT;
-  }
-  Progress prog = {!quiet && isatty(2), -1};
-  RE_Callbacks cb = {NULL, on_progress, NULL, &prog};
-  st = RE_render_frame(re, &cb);
-  if (prog.tty) fprintf(stderr, "\n");
-  if (st != RE_OK) {
-    fprintf(stderr, "biclouds: error: %s\n", RE_render_error(re));
-    RE_render_free(re);
+  /* the output is checked before the work: a render is never lost to a
+   * missing or read-only folder */
+  char path[4096];
+  output_path(out_pattern, frame, ext, path, sizeof(path));
+  const int stale = RE_image_remove_stale_temps(path);
+  if (stale > 0)
+    fprintf(stderr, "biclouds: removed %d temporary file(s) of '%s' left by an interrupted run\n",
+            stale, path);
+  if (RE_image_check_output(path, err, sizeof(err)) != RE_OK ||
+      !RE_image_temp_path(path, writing_tmp, sizeof(writing_tmp))) {
+    fprintf(stderr, "biclouds: error: %s\n", err);
     RE_scene_free(scene);
     return EXIT_FAILED;
   }
-  char path[4096];
-  output_path(out_pattern, frame, ext, path, sizeof(path));
+
+  Progress prog = {!quiet && isatty(2), -1};
+  RE_Callbacks cb = {NULL, on_progress, on_cancel, &prog};
+  RE_Render *re = RE_render_new_cancellable(scene, NULL, &cb);
+  int warned = 0;
+  print_new_warnings(scene, &warned);
+  if (!re) {
+    const RE_StatusCode why = RE_scene_error_status(scene);
+    int rc = why == RE_ERROR_SCENE || why == RE_ERROR_ARGUMENT ? EXIT_BAD_INPUT : EXIT_FAILED;
+    if (why == RE_ERROR_CANCELLED && stop_signal) rc = stopped("while preparing");
+    else fprintf(stderr, "biclouds: error: %s: %s\n", scene_path, RE_scene_error(scene));
+    RE_scene_free(scene);
+    return rc;
+  }
+  if (stop_signal) {
+    RE_render_free(re);
+    RE_scene_free(scene);
+    return stopped("while preparing");
+  }
+  st = RE_render_frame(re, &cb);
+  if (prog.tty) fprintf(stderr, "\n");
+  print_new_warnings(scene, &warned);
+  if (st != RE_OK) {
+    int rc = EXIT_FAILED;
+    if (st == RE_ERROR_CANCELLED && stop_signal) rc = stopped("while rendering");
+    else fprintf(stderr, "biclouds: error: %s\n", RE_render_error(re));
+    RE_render_free(re);
+    RE_scene_free(scene);
+    return rc;
+  }
+  if (stop_signal) return stopped("after rendering");
+  writing = 1;
   st = RE_image_write(re, path, fmt, err, sizeof(err));
+  writing = 0;
   if (st != RE_OK) {
     fprintf(stderr, "biclouds: error: %s\n", err);
     RE_render_free(re);
@@ -200,10 +303,11 @@ int main(int argc, char **argv)
          s.time_prepare + s.time_render, s.time_prepare, s.time_render, RE_render_width(re),
          RE_render_height(re), s.threads, s.tiles);
   printf("Samples: camera %llu | face hits %llu | surface shades %llu | shadow rays %llu | "
-         "packets %llu (rays alone %llu)\n",
+         "packets %llu (rays alone %llu) | non-finite replaced %llu\n",
          (unsigned long long)s.camera_samples, (unsigned long long)s.facelist_hits,
          (unsigned long long)s.surface_shades, (unsigned long long)s.shadow_rays,
-         (unsigned long long)s.camera_packets, (unsigned long long)s.packet_lanes_alone);
+         (unsigned long long)s.camera_packets, (unsigned long long)s.packet_lanes_alone,
+         (unsigned long long)s.nonfinite_replaced);
   printf("Clouds: segments %llu | volume samples %llu | lit %llu | skipped empty %llu | "
          "texture evals %llu | shadow march %llu | halos %llu\n",
          (unsigned long long)s.cloud_segments, (unsigned long long)s.volume_samples,

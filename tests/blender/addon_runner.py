@@ -35,14 +35,33 @@ def blender_env(tmp, extra=None):
     return env
 
 
-def run(args, tmp, env_extra=None, timeout=300, check=True):
-    """Run blender with `args`; returns (returncode, combined output)."""
+STATS_LINE = "BI_CLOUDS stats: "
+NONFINITE = "nonfinite_replaced "
+
+
+def stats_nonfinite(out):
+    """The non-finite counters (RE_Stats.nonfinite_replaced) of every
+    render's stats line in Blender's output."""
+    counts = []
+    for line in lines(out, STATS_LINE):
+        assert NONFINITE in line, f"stats line without the non-finite counter: {line[:300]}"
+        counts.append(int(line.split(NONFINITE)[1].split(",")[0]))
+    return counts
+
+
+def run(args, tmp, env_extra=None, timeout=300, check=True, allow_nonfinite=False):
+    """Run blender with `args`; returns (returncode, combined output).  Every
+    render's stats line must count 0 non-finite values replaced (issue 22:
+    the guard never hides a bug from the tests)."""
     p = subprocess.run([BLENDER] + list(args), env=blender_env(tmp, env_extra),
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                        timeout=timeout, cwd=str(tmp))
     if check and p.returncode != 0:
         sys.stdout.write(p.stdout[-6000:])
         raise AssertionError(f"blender exited with {p.returncode}")
+    if not allow_nonfinite:
+        bad = [n for n in stats_nonfinite(p.stdout) if n != 0]
+        assert not bad, f"renders replaced non-finite pass values: {bad}"
     return p.returncode, p.stdout
 
 

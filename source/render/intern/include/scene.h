@@ -20,6 +20,7 @@ struct RE_Scene {
   World world;
   DataList lists[RE_DATA_TYPES]; /* TEXTURE, MATERIAL, MESH, OBJECT, LAMP */
   char error[1024];
+  RE_StatusCode error_status; /* of the failure in error (RE_OK: none) */
   char **warnings;
   int totwarning;
 };

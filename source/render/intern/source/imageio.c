@@ -3,6 +3,9 @@
  * through libpng.  Files are written under a temporary name and renamed, so
  * a failed write never leaves a half-written image behind. */
 #include <OpenEXR/openexr.h>
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <png.h>
 #include <stdarg.h>
@@ -10,6 +13,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/types.h>
 #include <unistd.h>
 
 #include "RE_imageio.h"
@@ -201,8 +207,8 @@ static float srgb_encode(float v)
   return v <= 0.0031308f ? 12.92f * v : 1.055f * powf(v, 1.0f / 2.4f) - 0.055f;
 }
 
-static RE_StatusCode write_png(const RE_Render *re, const char *tmp, int bits16, char *errbuf,
-                               int errlen)
+static RE_StatusCode write_png(const RE_Render *re, const char *tmp, const char *path,
+                               int bits16, char *errbuf, int errlen)
 {
   const int w = re->width, h = re->height;
   const float *rect = re->passes[PASS_COMBINED].rect;
@@ -216,13 +222,14 @@ static RE_StatusCode write_png(const RE_Render *re, const char *tmp, int bits16,
     free(row);
     if (f) fclose(f);
     png_destroy_write_struct(&png, &info);
-    return io_fail(errbuf, errlen, "could not open '%s' for writing", tmp);
+    return io_fail(errbuf, errlen, "could not open '%s' for writing: %s", tmp,
+                   f ? "out of memory" : strerror(errno));
   }
   if (setjmp(png_jmpbuf(png))) {
     free(row);
     fclose(f);
     png_destroy_write_struct(&png, &info);
-    return io_fail(errbuf, errlen, "libpng failed writing '%s'", tmp);
+    return io_fail(errbuf, errlen, "libpng failed writing '%s'", path);
   }
   png_init_io(png, f);
   png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, bits16 ? 16 : 8, PNG_COLOR_TYPE_RGBA,
@@ -252,7 +259,74 @@ static RE_StatusCode write_png(const RE_Render *re, const char *tmp, int bits16,
   png_write_end(png, NULL);
   png_destroy_write_struct(&png, &info);
   free(row);
-  if (fclose(f) != 0) return io_fail(errbuf, errlen, "could not finish writing '%s'", tmp);
+  if (fclose(f) != 0)
+    return io_fail(errbuf, errlen, "could not finish writing '%s': %s", path, strerror(errno));
+  return RE_OK;
+}
+
+/* The temporary file's name: "<path>" TEMP_MARK "<pid>". */
+#define TEMP_MARK ".biclouds-tmp"
+
+int RE_image_temp_path(const char *path, char *buf, int len)
+{
+  const int n = snprintf(buf, (size_t)len, "%s" TEMP_MARK "%ld", path, (long)getpid());
+  return n >= 0 && n < len;
+}
+
+/* The folder of path ("." when it names none) into dir. */
+static int dir_of(const char *path, char *dir, size_t len)
+{
+  const char *slash = strrchr(path, '/');
+  if (!slash) return snprintf(dir, len, ".") < (int)len;
+  if (slash == path) return snprintf(dir, len, "/") < (int)len;
+  return snprintf(dir, len, "%.*s", (int)(slash - path), path) < (int)len;
+}
+
+int RE_image_remove_stale_temps(const char *path)
+{
+  char dir[4096];
+  if (!dir_of(path, dir, sizeof(dir))) return 0;
+  const char *slash = strrchr(path, '/');
+  const char *base = slash ? slash + 1 : path;
+  const size_t nbase = strlen(base), nmark = strlen(TEMP_MARK);
+  DIR *d = opendir(dir);
+  if (!d) return 0;
+  int removed = 0;
+  for (struct dirent *e; (e = readdir(d));) {
+    const char *name = e->d_name;
+    if (strncmp(name, base, nbase) || strncmp(name + nbase, TEMP_MARK, nmark)) continue;
+    const char *digits = name + nbase + nmark;
+    char *end;
+    errno = 0;
+    const long pid = strtol(digits, &end, 10);
+    if (*digits == '\0' || *end != '\0' || errno || pid <= 0) continue;
+    /* a writer still running keeps its file: only dead processes' (or ours) */
+    if (pid != (long)getpid() && !(kill((pid_t)pid, 0) != 0 && errno == ESRCH)) continue;
+    char full[8192];
+    if (snprintf(full, sizeof(full), "%s/%s", dir, name) >= (int)sizeof(full)) continue;
+    if (unlink(full) == 0) removed++;
+  }
+  closedir(d);
+  return removed;
+}
+
+RE_StatusCode RE_image_check_output(const char *path, char *errbuf, int errlen)
+{
+  char dir[4096], tmp[4096];
+  struct stat st;
+  if (!path || !*path) return io_fail(errbuf, errlen, "no output path given");
+  if (!dir_of(path, dir, sizeof(dir)) || !RE_image_temp_path(path, tmp, sizeof(tmp)))
+    return io_fail(errbuf, errlen, "output path '%s' is too long", path);
+  if (stat(dir, &st) != 0)
+    return io_fail(errbuf, errlen, "cannot write '%s': folder '%s': %s", path, dir, strerror(errno));
+  if (!S_ISDIR(st.st_mode))
+    return io_fail(errbuf, errlen, "cannot write '%s': '%s' is not a folder", path, dir);
+  if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+    return io_fail(errbuf, errlen, "cannot write '%s': it is a folder", path);
+  const int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
+  if (fd < 0) return io_fail(errbuf, errlen, "cannot write '%s': %s", path, strerror(errno));
+  close(fd);
+  unlink(tmp);
   return RE_OK;
 }
 
@@ -260,17 +334,18 @@ RE_StatusCode RE_image_write(const RE_Render *re, const char *path, RE_ImageForm
                              char *errbuf, int errlen)
 {
   char tmp[4096];
-  if (snprintf(tmp, sizeof(tmp), "%s.tmp%ld", path, (long)getpid()) >= (int)sizeof(tmp))
-    return io_fail(errbuf, errlen, "output path too long");
+  if (!RE_image_temp_path(path, tmp, sizeof(tmp)))
+    return io_fail(errbuf, errlen, "output path '%s' is too long", path);
   RE_StatusCode st;
   switch (format) {
     case RE_IMAGE_EXR_FLOAT:
     case RE_IMAGE_EXR_HALF: st = write_exr(re, tmp, path, format == RE_IMAGE_EXR_HALF, errbuf, errlen); break;
     case RE_IMAGE_PNG8:
-    case RE_IMAGE_PNG16: st = write_png(re, tmp, format == RE_IMAGE_PNG16, errbuf, errlen); break;
+    case RE_IMAGE_PNG16: st = write_png(re, tmp, path, format == RE_IMAGE_PNG16, errbuf, errlen); break;
     default: return io_fail(errbuf, errlen, "unknown image format %d", (int)format);
   }
-  if (st == RE_OK && rename(tmp, path) != 0) st = io_fail(errbuf, errlen, "could not write '%s'", path);
+  if (st == RE_OK && rename(tmp, path) != 0)
+    st = io_fail(errbuf, errlen, "could not write '%s': %s", path, strerror(errno));
   if (st != RE_OK) unlink(tmp);
   return st;
 }

@@ -362,22 +362,32 @@ static int max_tile_pixels(const RE_Render *re)
   return (tw + 2) * (th + 2);
 }
 
-/* Write one finished pixel from its SAMPLE_* floats; no NaN or Inf may
- * leave the renderer. */
-static void store_pixel(RE_Render *re, int x, int y, const float *v)
+/* v if finite, else `empty` with the replacement counted. */
+static inline float finite_or(float v, float empty, uint64_t *count)
 {
+  if (isfinite(v)) return v;
+  ++*count;
+  return empty;
+}
+
+/* Write one finished pixel from its SAMPLE_* floats; no NaN or Inf may
+ * leave the renderer.  A value that is not finite (a bug upstream) is stored
+ * as its pass's empty value and counted in shi's nonfinite_replaced, so the
+ * guard hides nothing: the stats line shows it and RE_render_frame warns. */
+static void store_pixel(RE_Render *re, ShadeInput *shi, int x, int y, const float *v)
+{
+  uint64_t *bad = &shi->stats.nonfinite_replaced;
   const size_t i = (size_t)y * re->width + x;
   float *c = &re->passes[PASS_COMBINED].rect[4 * i];
-  for (int k = 0; k < 4; k++) c[k] = isfinite(v[SAMPLE_COMBINED + k]) ? v[SAMPLE_COMBINED + k] : 0.0f;
+  for (int k = 0; k < 4; k++) c[k] = finite_or(v[SAMPLE_COMBINED + k], 0.0f, bad);
   if (re->rs->alpha_mode == ALPHA_KEY && c[3] > 0.0f) {
-    for (int k = 0; k < 3; k++) c[k] /= c[3];
+    for (int k = 0; k < 3; k++) c[k] = finite_or(c[k] / c[3], 0.0f, bad); /* a tiny alpha may overflow */
   }
   float *cl = &re->passes[PASS_CLOUD].rect[4 * i];
-  for (int k = 0; k < 4; k++) cl[k] = isfinite(v[SAMPLE_CLOUD + k]) ? v[SAMPLE_CLOUD + k] : 0.0f;
+  for (int k = 0; k < 4; k++) cl[k] = finite_or(v[SAMPLE_CLOUD + k], 0.0f, bad);
   float *sh = &re->passes[PASS_SHADOW].rect[3 * i];
-  for (int k = 0; k < 3; k++) sh[k] = isfinite(v[SAMPLE_SHADOW + k]) ? v[SAMPLE_SHADOW + k] : 1.0f;
-  const float depth = v[SAMPLE_DEPTH];
-  re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
+  for (int k = 0; k < 3; k++) sh[k] = finite_or(v[SAMPLE_SHADOW + k], 1.0f, bad);
+  re->passes[PASS_DEPTH].rect[i] = finite_or(v[SAMPLE_DEPTH], SAMPLE_DEPTH_NONE, bad);
 }
 
 /* The pixels of rows y0 <= y < y1 of a tile without OSA, one sample each at
@@ -395,7 +405,7 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
         shi->py = y;
         shi->sample = 0;
         sample_shade(shi, x + 0.5f, y + 0.5f, buf);
-        store_pixel(re, x, y, buf);
+        store_pixel(re, shi, x, y, buf);
       }
     }
     return;
@@ -416,7 +426,7 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
       const int n = b->n;
       sample_shade_batch(shi, b);
       for (int i = 0; i < n; i++) {
-        store_pixel(re, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
+        store_pixel(re, shi, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
       }
     }
   }
@@ -480,7 +490,7 @@ static void render_band(TileQueue *q, ShadeInput *shi, const Band *d, float *buf
         }
       }
       acc[SAMPLE_DEPTH] = depth;
-      store_pixel(re, t->x + x, t->y + y, acc);
+      store_pixel(re, shi, t->x + x, t->y + y, acc);
     }
   }
 }
@@ -559,6 +569,7 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->light_cache_lookups += b->light_cache_lookups;
   a->samples_proven_empty += b->samples_proven_empty;
   a->empty_grid_lookups += b->empty_grid_lookups;
+  a->nonfinite_replaced += b->nonfinite_replaced;
 }
 
 /* Report newly finished tiles to the caller (on the caller's thread). */
@@ -687,6 +698,11 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   re->stats.empty_cells_proven = cloud_cells_proven(re->clouds);
   re->stats.threads = started;
   re->stats.tiles = q.totdone;
+  if (re->stats.nonfinite_replaced > 0)
+    scene_warning(re->scene,
+                  "%llu pass values came out NaN or Inf and were stored as the pass's empty value "
+                  "(0; Shadow 1; Depth 1e10): a renderer bug, please report it with the scene",
+                  (unsigned long long)re->stats.nonfinite_replaced);
   clear_tiles_not_done(re, &q);
   re->stats.time_render = now_seconds() - t0;
   const int failed = q.failed;

@@ -60,6 +60,7 @@ RE_StatusCode scene_error(RE_Scene *scene, RE_StatusCode code, const char *fmt, 
   va_start(ap, fmt);
   vsnprintf(scene->error, sizeof(scene->error), fmt, ap);
   va_end(ap);
+  scene->error_status = code;
   return code;
 }
 
@@ -81,6 +82,10 @@ void scene_warning(RE_Scene *scene, const char *fmt, ...)
 }
 
 const char *RE_scene_error(const RE_Scene *scene) { return scene ? scene->error : ""; }
+RE_StatusCode RE_scene_error_status(const RE_Scene *scene)
+{
+  return scene ? scene->error_status : RE_ERROR_ARGUMENT;
+}
 int RE_scene_warning_count(const RE_Scene *scene) { return scene ? scene->totwarning : 0; }
 const char *RE_scene_warning(const RE_Scene *scene, int index)
 {

@@ -107,6 +107,7 @@ RE_StatusCode RE_scene_validate(RE_Scene *scene)
 {
   const RenderSettings *rs = &scene->settings;
   scene->error[0] = '\0';
+  scene->error_status = RE_OK;
   long w = (long)rs->resolution_x * rs->percentage / 100;
   long h = (long)rs->resolution_y * rs->percentage / 100;
   if (w < 1 || h < 1)
