@@ -32,7 +32,31 @@ typedef struct ShadeInput {
    * cached per thread (mesh id + 1; 0 = none yet, as calloc leaves it) */
   int texspace_mesh1;
   float texspace_loc[3], texspace_size[3];
+  /* the render's stop request (render.c's tile queue; NULL: never asked),
+   * read by shade_cancelled every SHADE_CANCEL_POLL_SAMPLES samples */
+  const volatile int *cancel;
+  int cancel_countdown; /* samples left before the request is read again */
+  int stopped;          /* the request was seen: every march returns at once */
 } ShadeInput;
+
+/* Samples marched between two reads of the stop request: 4096 samples are
+ * 0.4-4 ms of marching on one thread (0.1-1 us each, texture stacks
+ * included), so a cancel stops the slowest cloud well within the 0.5 s the
+ * user waits (issue 22), and one decrement per batch of samples costs
+ * nothing measurable. */
+#define SHADE_CANCEL_POLL_SAMPLES 4096
+
+/* Whether the render was asked to stop, given the n samples marched since
+ * the last call.  Once seen, the stop holds for the rest of the render: a
+ * march asking this returns early, its sample unfinished (the cancelled
+ * band is discarded, never stored as finished). */
+static inline int shade_cancelled(ShadeInput *shi, int n)
+{
+  if (shi->stopped) return 1;
+  if ((shi->cancel_countdown -= n) > 0) return 0;
+  shi->cancel_countdown = SHADE_CANCEL_POLL_SAMPLES;
+  return shi->stopped = shi->cancel != NULL && *shi->cancel != 0;
+}
 
 /* Shade the surface hit in shi: straight colour in r_col[0..2], alpha in
  * r_col[3].  (shade_surface.c) */

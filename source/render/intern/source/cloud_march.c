@@ -743,7 +743,7 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
       march_begin(&m, shi, sl, acc, stop);
       grid_begin(&g, mr->samp_step, grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
       while ((m.n = grid_next(&g, m.t, m.len, CLOUD_BATCH)) > 0) {
-        if (!march_flush(&m)) return 0;
+        if (shade_cancelled(shi, m.n) || !march_flush(&m)) return 0; /* stopped: render.c */
       }
     }
     cloud_slots_close_at(sl, tend);
@@ -809,7 +809,8 @@ void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *m
     clear_surface_inputs(mr->stack, s.in);
     GridCells g;
     grid_begin(&g, mr->shad_step, grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta, tb);
-    while ((s.n = grid_next(&g, s.t, s.len, CLOUD_BATCH)) > 0 && shadow_flush(&s)) {
+    while ((s.n = grid_next(&g, s.t, s.len, CLOUD_BATCH)) > 0 && !shade_cancelled(shi, s.n) &&
+           shadow_flush(&s)) {
     }
     tau = s.tau;
   }

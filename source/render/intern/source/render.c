@@ -659,6 +659,8 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   for (int i = 0; i < threads; i++) {
     workers[i].q = &q;
     workers[i].shi.re = re;
+    workers[i].shi.cancel = &q.cancel; /* polled inside the marches too */
+    workers[i].shi.cancel_countdown = SHADE_CANCEL_POLL_SAMPLES;
     if (pthread_create(&tids[i], NULL, worker, &workers[i]) == 0) started++;
     else break;
   }
