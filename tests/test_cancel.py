@@ -90,3 +90,87 @@ def test_sigint_stops_the_command_line_within_half_a_second(tmp_path):
     assert "SIGINT while rendering: nothing written" in err, err
     assert latency < LATENCY, f"SIGINT took {latency:.3f} s"
     assert not list(tmp_path.glob("f_*"))
+
+
+# ---- item 3: the time is predictable ----
+
+def prepared(scene):
+    """(warnings, stats) of RE_render_new alone (no frame rendered)."""
+    c = relib.capi()
+    L = c.lib(("scene", "render", "file"))
+    path = relib.write_json(scene)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    try:
+        r = L.RE_render_new(sp)
+        assert r, L.RE_scene_error(sp)
+        st = c.Stats()
+        L.RE_render_stats(r, ctypes.byref(st))
+        L.RE_render_free(r)
+        return [L.RE_scene_warning(sp, i).decode() for i in range(L.RE_scene_warning_count(sp))], st
+    finally:
+        L.RE_scene_free(sp)
+
+
+def estimate_cases():
+    thin = dict(density=0.05)
+    return {"homogeneous": cloud_scene(**thin),
+            "textured, sun": textured(cloud_scene(sun=1, **thin)),
+            "64x48 ortho": textured(cloud_scene(64, 48, sun=1, **thin)),
+            "64x48 perspective": textured(cloud_scene(64, 48, sun=1, ortho=False, **thin)),
+            "OSA 8": textured(relib.variant(cloud_scene(32, 24, sun=1, **thin),
+                                            settings={"osa": 8}))}
+
+
+def test_the_prepare_estimates_the_samples():
+    """RE_render_new estimates the frame's volume + shadow march samples
+    from the clouds' projected boxes, mean chords (Cauchy: 4 V / S) and
+    steps: within a factor 1.5 of what the render then counts, for thin
+    clouds (no early stop)."""
+    for name, s in estimate_cases().items():
+        r = relib.render(s)
+        est = r.stats["samples_estimated"]
+        got = r.stats["volume_samples"] + r.stats["shadow_march_samples"]
+        print(f"{name}: estimated {est}, marched {got}")
+        assert got > 0 and got / 1.5 <= est <= got * 1.5, (name, est, got)
+
+
+def test_a_slow_cloud_is_warned_about_naming_the_material():
+    """The slowest settings estimate ~1e12 samples: the prepare warns, naming
+    the material and its object, above 1e9; the default cloud does not."""
+    warnings, st = prepared(slowest_scene())
+    slow = [w for w in warnings if "samples to march" in w]
+    assert len(slow) == 1 and "material 'C' on object 'Cloud'" in slow[0], warnings
+    assert st.samples_estimated > 1e9
+    warnings, st = prepared(textured(cloud_scene(64, 48, sun=1)))
+    assert not [w for w in warnings if "samples to march" in w], warnings
+    assert 0 < st.samples_estimated < 1e9
+
+
+def test_the_progress_moves_within_the_first_second():
+    """With one tile of the slowest cloud, the progress callback reports a
+    growing fraction within the first second (it runs against the sample
+    estimate, not only per tile), then the render is cancelled."""
+    c = relib.capi()
+    L = c.lib(("scene", "render", "file"))
+    path = relib.write_json(slowest_scene())
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    r = L.RE_render_new(sp)
+    assert r, L.RE_scene_error(sp)
+    calls = []
+    t0 = time.perf_counter()
+    cb = c.Callbacks(progress=c.ProgressFn(lambda u, f: calls.append((time.perf_counter() - t0, f))),
+                     cancel=c.CancelFn(lambda u: int(time.perf_counter() - t0 > 1.5)))
+    try:
+        st = L.RE_render_frame(r, ctypes.byref(cb))
+    finally:
+        L.RE_render_free(r)
+        L.RE_scene_free(sp)
+    assert st == c.ERROR_CANCELLED
+    early = [f for t, f in calls if t < 1.0 and f > 0]
+    assert early, f"no progress within 1 s: {calls[:5]}"
+    fr = [f for _, f in calls]
+    assert fr == sorted(fr) and max(fr) < 1.0, fr

@@ -77,14 +77,14 @@ typedef struct Progress {
 static void on_progress(void *user, float f)
 {
   Progress *p = user;
-  const int pct = (int)(f * 100.0f + 0.5f);
-  if (!p->tty || pct == p->last) return;
-  p->last = pct;
-  const int width = 40, fill = pct * width / 100;
+  const int permille = (int)(f * 1000.0f + 0.5f); /* a slow frame's bar moves by 0.1 % */
+  if (!p->tty || permille == p->last) return;
+  p->last = permille;
+  const int width = 40, fill = permille * width / 1000;
   char bar[64];
   for (int i = 0; i < width; i++) bar[i] = i < fill ? '#' : '.';
   bar[width] = '\0';
-  fprintf(stderr, "\r[%s] %3d%%", bar, pct);
+  fprintf(stderr, "\r[%s] %5.1f%%", bar, permille / 10.0);
   fflush(stderr);
 }
 
@@ -309,11 +309,11 @@ int main(int argc, char **argv)
          (unsigned long long)s.camera_packets, (unsigned long long)s.packet_lanes_alone,
          (unsigned long long)s.nonfinite_replaced);
   printf("Clouds: segments %llu | volume samples %llu | lit %llu | skipped empty %llu | "
-         "texture evals %llu | shadow march %llu | halos %llu\n",
+         "texture evals %llu | shadow march %llu | halos %llu | estimated %llu\n",
          (unsigned long long)s.cloud_segments, (unsigned long long)s.volume_samples,
          (unsigned long long)s.lit_samples, (unsigned long long)s.empty_samples_skipped,
          (unsigned long long)s.texture_evals, (unsigned long long)s.shadow_march_samples,
-         (unsigned long long)s.halo_shades);
+         (unsigned long long)s.halo_shades, (unsigned long long)s.samples_estimated);
   if (s.empty_cells_bounded + s.empty_cells_dense > 0) {
     printf("Empty space: cells bounded %llu, dense at centre %llu, empty %llu | samples looked "
            "up %llu | proven empty %llu\n",

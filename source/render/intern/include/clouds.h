@@ -58,6 +58,8 @@ typedef struct CloudObject {
 typedef struct CloudSet {
   CloudObject *objects;
   int totcloud;
+  double samples_estimated; /* volume + shadow march samples of a frame, estimated at
+                             * prepare (cloud_prepare) */
   int *object_cloud; /* object id -> index in objects, -1 when not a cloud */
   int camera_outside; /* no camera ray starts inside a cloud's bounds: cloud_slots_begin
                        * opens nothing (a perspective camera away from every cloud) */
@@ -104,11 +106,19 @@ uint64_t cloud_cells_bounded(const CloudSet *cs);
 uint64_t cloud_cells_dense(const CloudSet *cs);
 uint64_t cloud_cells_proven(const CloudSet *cs);
 
+/* A frame whose clouds are estimated to need more samples than this (volume
+ * and shadow march together) is warned about at prepare, naming the
+ * material: 1e9 samples are minutes of marching on a few cores (0.1-1 us
+ * each). */
+#define CLOUD_WARN_SAMPLES 1e9
+
 /* Collect the cloud objects of the render (objects with a face using a Cloud
  * material), check that their meshes are closed (warning naming the object
  * otherwise), find their bounds and orientation, and fix each Cloud
  * material's effective steps in re->mats (SampStep and ShadStep widened to
- * CLOUD_MAX_SEGMENT_SAMPLES per cloud extent, with a warning).  Needs
+ * CLOUD_MAX_SEGMENT_SAMPLES per cloud extent, with a warning).  Estimates
+ * the frame's samples (samples_estimated) and warns, naming the material
+ * and object, when a cloud's exceed CLOUD_WARN_SAMPLES.  Needs
  * re->tracer.  Returns NULL with *r_failed = 0 when the render has no cloud
  * (or use_clouds is off), NULL with *r_failed = 1 and the scene error set
  * when out of memory. */

@@ -5,6 +5,8 @@
 #ifndef SHADING_H
 #define SHADING_H
 
+#include <stdatomic.h>
+
 #include "render.h"
 
 typedef struct ShadeInput {
@@ -36,6 +38,9 @@ typedef struct ShadeInput {
    * read by shade_cancelled every SHADE_CANCEL_POLL_SAMPLES samples */
   const volatile int *cancel;
   int cancel_countdown; /* samples left before the request is read again */
+  /* the render's count of marched samples, by SHADE_CANCEL_POLL_SAMPLES
+   * (its progress against the prepare's estimate; NULL: not counted) */
+  _Atomic uint64_t *work_done;
   int stopped;          /* the request was seen: every march returns at once */
 } ShadeInput;
 
@@ -55,6 +60,8 @@ static inline int shade_cancelled(ShadeInput *shi, int n)
   if (shi->stopped) return 1;
   if ((shi->cancel_countdown -= n) > 0) return 0;
   shi->cancel_countdown = SHADE_CANCEL_POLL_SAMPLES;
+  if (shi->work_done)
+    atomic_fetch_add_explicit(shi->work_done, SHADE_CANCEL_POLL_SAMPLES, memory_order_relaxed);
   return shi->stopped = shi->cancel != NULL && *shi->cancel != 0;
 }
 

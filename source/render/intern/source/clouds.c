@@ -376,6 +376,81 @@ static int camera_starts_outside(const RE_Render *re, const CloudSet *cs)
   return 1;
 }
 
+/* Camera samples whose rays may cross the box [bmin, bmax]: the pixels of
+ * the box's projection (all of them when a corner lies behind the near
+ * plane) times the OSA samples. */
+static double camera_samples_through(const RE_Render *re, const float bmin[3],
+                                     const float bmax[3])
+{
+  const CameraRen *cam = &re->cam;
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  int whole = 0;
+  for (int i = 0; i < 8 && !whole; i++) {
+    const float c[3] = {i & 1 ? bmax[0] : bmin[0], i & 2 ? bmax[1] : bmin[1],
+                        i & 4 ? bmax[2] : bmin[2]};
+    float l[3];
+    mat4_mul_point(l, cam->imat, c);
+    double x = l[0], y = l[1];
+    const double z = -l[2];
+    if (!cam->ortho) {
+      if (!(z > cam->clip_start)) whole = 1;
+      x /= z;
+      y /= z;
+    }
+    x = (x - cam->viewplane[0]) / cam->span[0];
+    y = (y - cam->viewplane[2]) / cam->span[1];
+    x0 = fmin(x0, x), x1 = fmax(x1, x), y0 = fmin(y0, y), y1 = fmax(y1, y);
+  }
+  double fx = 1.0, fy = 1.0;
+  if (!whole) {
+    fx = fmax(0.0, fmin(x1, 1.0) - fmax(x0, 0.0));
+    fy = fmax(0.0, fmin(y1, 1.0) - fmax(y0, 0.0));
+  }
+  return ceil(fx * re->width) * ceil(fy * re->height) * re->osa;
+}
+
+/* Mean chord of a box: 4 V / S, the mean length of the lines crossing a
+ * convex body (Cauchy's formula); a flat box's rays still take one sample. */
+static double box_mean_chord(const float bmin[3], const float bmax[3])
+{
+  const double a = bmax[0] - bmin[0], b = bmax[1] - bmin[1], c = bmax[2] - bmin[2];
+  const double S = 2.0 * (a * b + b * c + c * a);
+  return S > 0.0 ? 4.0 * a * b * c / S : 0.0;
+}
+
+/* An estimate of the samples a frame marches in cloud co (material mr):
+ * every camera sample through its box marches the box's mean chord at
+ * SampStep (early stops and empty space lower the real count; a box seen
+ * face on has longer chords: 0.8-1.2 of the counts in test_cancel.py's
+ * scenes); each of those
+ * samples marches the chord at ShadStep on every shadow ray of every lamp
+ * whose shadows it takes (none with the light cache or a homogeneous
+ * medium, whose shadow is a closed form).  Warns above CLOUD_WARN_SAMPLES. */
+static double cloud_estimate(RE_Render *re, const CloudObject *co, const MaterialRen *mr)
+{
+  const Material *ma = mr->ma;
+  const double chord = box_mean_chord(co->bmin, co->bmax);
+  const double vol = camera_samples_through(re, co->bmin, co->bmax) *
+                     fmax(1.0, chord / mr->samp_step);
+  double rays = 0.0;
+  if (re->rs->use_shadows && !re->rs->use_light_cache && ma->shad_density > 0.0f && mr->stack) {
+    for (int l = 0; l < re->totlamp; l++) {
+      const LampRen *lr = &re->lamps[l];
+      if (lr->shadow) rays += lr->soft ? (double)lr->samp_x * lr->samp_y : 1.0;
+    }
+  }
+  const double shad = vol * rays * fmax(1.0, chord / mr->shad_step);
+  if (vol + shad > CLOUD_WARN_SAMPLES) {
+    scene_warning(re->scene,
+                  "material '%s' on object '%s': about %.2g samples to march (%.2g at SampStep "
+                  "%g, %.2g on %g shadow rays each at ShadStep %g): the render will be slow; a "
+                  "wider step or the light cache makes it faster",
+                  ma->name, SCENE_OBJECTS(re->scene)[co->object].name, vol + shad, vol,
+                  (double)mr->samp_step, shad, rays, (double)mr->shad_step);
+  }
+  return vol + shad;
+}
+
 CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
 {
   RE_Scene *sc = re->scene;
@@ -453,6 +528,10 @@ CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
     }
   }
   cs->camera_outside = camera_starts_outside(re, cs);
+  for (int c = 0; c < cs->totcloud; c++) {
+    const CloudObject *co = &cs->objects[c];
+    cs->samples_estimated += cloud_estimate(re, co, object_cloud_material(re, co->object));
+  }
   if (cs->totcloud > CLOUD_MAX_SLOTS) {
     scene_warning(sc, "%d cloud objects: where more than %d overlap on a ray, the further "
                   "ones are not marched", cs->totcloud, CLOUD_MAX_SLOTS);

@@ -9,6 +9,7 @@
  * the image is bitwise identical for any tile size and thread count. */
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -234,6 +235,7 @@ RE_Render *RE_render_new_cancellable(RE_Scene *scene, RE_LightCacheStore *store,
     return NULL;
   }
   re->stats.time_prepare = now_seconds() - t0;
+  re->stats.samples_estimated = re->clouds ? (uint64_t)fmin(re->clouds->samples_estimated, 1e19) : 0;
   return re;
 }
 
@@ -344,6 +346,8 @@ typedef struct TileQueue {
   int reported;      /* read by the caller */
   volatile int cancel;
   int failed;
+  _Atomic uint64_t work_done; /* samples marched, by SHADE_CANCEL_POLL_SAMPLES */
+  float progress;             /* last fraction reported (caller's thread) */
   pthread_mutex_t lock;
   pthread_cond_t cond;
 } TileQueue;
@@ -572,6 +576,23 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->nonfinite_replaced += b->nonfinite_replaced;
 }
 
+/* Samples' share of the frame's fraction before the last tile: the
+ * estimate is only an estimate, the tiles say when the frame is done. */
+#define PROGRESS_SAMPLES_MAX 0.99f
+/* Report the marched samples' fraction of the estimate when it has grown
+ * (on the caller's thread, at most once per CANCEL_POLL_SECONDS). */
+static void report_work(TileQueue *q, const RE_Callbacks *cb)
+{
+  const double est = (double)q->re->stats.samples_estimated;
+  if (!(est > 0.0) || !cb || !cb->progress) return;
+  const double done = (double)atomic_load_explicit(&q->work_done, memory_order_relaxed);
+  const float f = (float)fmin(done / est, PROGRESS_SAMPLES_MAX);
+  if (f > q->progress) {
+    q->progress = f;
+    cb->progress(cb->user, f);
+  }
+}
+
 /* Report newly finished tiles to the caller (on the caller's thread). */
 static void report_tiles(TileQueue *q, const RE_Callbacks *cb)
 {
@@ -583,7 +604,9 @@ static void report_tiles(TileQueue *q, const RE_Callbacks *cb)
     if (i < 0) break;
     const Tile *t = &q->tiles[i];
     if (cb && cb->tile_done) cb->tile_done(cb->user, t->x, t->y, t->w, t->h);
-    if (cb && cb->progress) cb->progress(cb->user, (float)reported / (float)q->tottile);
+    const float f = (float)reported / (float)q->tottile;
+    if (f > q->progress) q->progress = f;
+    if (cb && cb->progress) cb->progress(cb->user, q->progress);
   }
 }
 
@@ -611,10 +634,12 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   const RE_Stats keep = re->stats;
   memset(&re->stats, 0, sizeof(re->stats));
   re->stats.time_prepare = keep.time_prepare;
+  re->stats.samples_estimated = keep.samples_estimated;
   re->error[0] = '\0';
 
   TileQueue q;
   memset(&q, 0, sizeof(q));
+  atomic_init(&q.work_done, 0);
   q.re = re;
   const int tw = re->rs->tile_x, th = re->rs->tile_y;
   const int nx = (re->width + tw - 1) / tw, ny = (re->height + th - 1) / th;
@@ -661,6 +686,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
     workers[i].shi.re = re;
     workers[i].shi.cancel = &q.cancel; /* polled inside the marches too */
     workers[i].shi.cancel_countdown = SHADE_CANCEL_POLL_SAMPLES;
+    workers[i].shi.work_done = &q.work_done;
     if (pthread_create(&tids[i], NULL, worker, &workers[i]) == 0) started++;
     else break;
   }
@@ -672,6 +698,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   int cancelled = 0;
   for (;;) {
     report_tiles(&q, cb);
+    report_work(&q, cb);
     if (!cancelled && cb && cb->cancel && cb->cancel(cb->user)) {
       cancelled = 1;
       q.cancel = 1;
