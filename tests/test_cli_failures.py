@@ -89,7 +89,14 @@ def signal_while_writing(tmp_path, sig):
     p = start(["-b", src, "-o", str(out / "f_"), "-q", "-t", "2"])
     deadline = time.time() + 120
     while time.time() < deadline and p.poll() is None:
-        if any(TEMP_MARK in f for f in os.listdir(out)):
+        # the output check before the render creates the temporary empty for
+        # an instant: the write is under way once it holds bytes
+        tmp = [f for f in os.listdir(out) if TEMP_MARK in f]
+        try:
+            writing = bool(tmp) and os.path.getsize(out / tmp[0]) > 0
+        except FileNotFoundError:  # removed meanwhile
+            writing = False
+        if writing:
             p.send_signal(sig)
             break
         time.sleep(0.001)
@@ -109,8 +116,8 @@ def test_a_signal_while_writing_leaves_nothing(tmp_path, sig):
 def test_a_signal_while_rendering_stops_with_nothing_written(tmp_path):
     """SIGINT during the render cancels it: "nothing written", no file, the
     process ends by the signal."""
-    s = relib.two_quads_scene(width=1600, height=1200, osa=16)
-    src = relib.write_json(s, str(tmp_path / "big.json"))
+    from test_cancel import slowest_scene
+    src = relib.write_json(slowest_scene(), str(tmp_path / "slow.json"))
     p = start(["-b", src, "-o", str(tmp_path / "f_"), "-q"])
     time.sleep(1.0)
     assert p.poll() is None, "render ended before the signal"
