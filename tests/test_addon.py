@@ -197,14 +197,15 @@ def test_missing_library_command_line_exr(tmp_path):
 
 
 @pytest.mark.parametrize("mode,stage", [("tiles", "BI Clouds: rendering"),
-                                        ("cache", "BI Clouds: preparing")])
+                                        ("cache", "BI Clouds: preparing"),
+                                        ("slowcloud", "BI Clouds: rendering")])
 def test_cancel_stops_within_half_a_second(tmp_path, mode, stage):
     """SIGINT is Blender's Esc in background mode (test_break); the engine
     polls it through the library's cancel callback, in the tiles and while
     the light cache is built (RE_render_new_cancellable)."""
     import signal
     import time
-    size = "800" if mode == "tiles" else "64"
+    size = "800" if mode == "tiles" else "64"  # slowcloud: 64 x 64, one tile
     args = [R.BLENDER, "-b", "--factory-startup", "--addons", "bi_clouds",
             "--python-exit-code", "1", "--python",
             os.path.join(R.BLENDER_DIR, "addon_cancel.py"), "--", size, mode]
@@ -231,7 +232,7 @@ def test_cancel_stops_within_half_a_second(tmp_path, mode, stage):
     assert t_done is not None, "render was not cancelled:\n" + text[-3000:]
     print(f"cancel latency {t_done - t_sig:.3f} s")
     assert t_done - t_sig < 0.5, f"cancel took {t_done - t_sig:.3f} s"
-    if mode == "tiles":
+    if mode != "cache":
         assert R.lines(text, "BI_CLOUDS stats: ")
     else:  # stopped before any tile: nothing rendered, nothing counted
         assert not R.lines(text, "BI_CLOUDS stats: ") and "BI_CLOUDS error" not in text
