@@ -6,6 +6,7 @@ empty frame.  Measured from the moment the cancel callback first says stop
 (in-process) or from SIGINT (the command line)."""
 
 import ctypes
+import os
 import signal
 import subprocess
 import time
@@ -40,7 +41,9 @@ def test_a_cancel_stops_the_slowest_cloud_within_half_a_second():
     path = relib.write_json(slowest_scene())
     sp = ctypes.c_void_p()
     err = ctypes.create_string_buffer(2048)
-    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
+    os.unlink(path)
+    assert st == 0, err.value
     r = L.RE_render_new(sp)
     assert r, L.RE_scene_error(sp)
     asked = []
@@ -101,7 +104,9 @@ def prepared(scene):
     path = relib.write_json(scene)
     sp = ctypes.c_void_p()
     err = ctypes.create_string_buffer(2048)
-    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
+    os.unlink(path)
+    assert st == 0, err.value
     try:
         r = L.RE_render_new(sp)
         assert r, L.RE_scene_error(sp)
@@ -157,7 +162,9 @@ def test_the_progress_moves_within_the_first_second():
     path = relib.write_json(slowest_scene())
     sp = ctypes.c_void_p()
     err = ctypes.create_string_buffer(2048)
-    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
+    os.unlink(path)
+    assert st == 0, err.value
     r = L.RE_render_new(sp)
     assert r, L.RE_scene_error(sp)
     calls = []

@@ -11,6 +11,7 @@ bit for bit with what the passes held.  The images are random, tiny ones
 common) and incompressible ones (random bits) among them."""
 
 import ctypes
+import os
 import struct
 import subprocess
 
@@ -85,7 +86,10 @@ class Writer:
         path = relib.write_json(relib.base_scene(w, h))
         self.sp = ctypes.c_void_p()
         err = ctypes.create_string_buffer(2048)
-        assert L.RE_scenefile_read(path.encode(), ctypes.byref(self.sp), err, len(err)) == 0
+        try:
+            assert L.RE_scenefile_read(path.encode(), ctypes.byref(self.sp), err, len(err)) == 0
+        finally:
+            os.unlink(path)
         self.r = L.RE_render_new(self.sp)
         assert self.r
         assert L.RE_render_frame(self.r, ctypes.byref(c.Callbacks())) == 0
