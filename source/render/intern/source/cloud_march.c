@@ -962,6 +962,7 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
       grid_begin(&g, mr->samp_step, grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
       int going = 1;
       while (going && (m.n = grid_next(&g, m.t, m.lo, m.len, CLOUD_BATCH)) > 0) {
+        if (shade_cancelled(shi, m.n)) return 0; /* stopped: render.c */
         m.more = g.k < g.k1;
         going = march_flush(&m);
       }
@@ -1033,7 +1034,8 @@ void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *m
     clear_surface_inputs(mr->stack, s.in);
     GridCells g;
     grid_begin(&g, mr->shad_step, grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta, tb);
-    while ((s.n = grid_next(&g, s.t, s.lo, s.len, CLOUD_BATCH)) > 0 && shadow_flush(&s)) {
+    while ((s.n = grid_next(&g, s.t, s.lo, s.len, CLOUD_BATCH)) > 0 &&
+           !shade_cancelled(shi, s.n) && shadow_flush(&s)) {
     }
     tau = s.tau;
   }

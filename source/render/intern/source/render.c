@@ -9,6 +9,7 @@
  * the image is bitwise identical for any tile size and thread count. */
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -234,6 +235,7 @@ RE_Render *RE_render_new_cancellable(RE_Scene *scene, RE_LightCacheStore *store,
     return NULL;
   }
   re->stats.time_prepare = now_seconds() - t0;
+  re->stats.samples_estimated = re->clouds ? (uint64_t)fmin(re->clouds->samples_estimated, 1e19) : 0;
   return re;
 }
 
@@ -344,6 +346,8 @@ typedef struct TileQueue {
   int reported;      /* read by the caller */
   volatile int cancel;
   int failed;
+  _Atomic uint64_t work_done; /* samples marched, by SHADE_CANCEL_POLL_SAMPLES */
+  float progress;             /* last fraction reported (caller's thread) */
   pthread_mutex_t lock;
   pthread_cond_t cond;
 } TileQueue;
@@ -362,22 +366,32 @@ static int max_tile_pixels(const RE_Render *re)
   return (tw + 2) * (th + 2);
 }
 
-/* Write one finished pixel from its SAMPLE_* floats; no NaN or Inf may
- * leave the renderer. */
-static void store_pixel(RE_Render *re, int x, int y, const float *v)
+/* v if finite, else `empty` with the replacement counted. */
+static inline float finite_or(float v, float empty, uint64_t *count)
 {
+  if (isfinite(v)) return v;
+  ++*count;
+  return empty;
+}
+
+/* Write one finished pixel from its SAMPLE_* floats; no NaN or Inf may
+ * leave the renderer.  A value that is not finite (a bug upstream) is stored
+ * as its pass's empty value and counted in shi's nonfinite_replaced, so the
+ * guard hides nothing: the stats line shows it and RE_render_frame warns. */
+static void store_pixel(RE_Render *re, ShadeInput *shi, int x, int y, const float *v)
+{
+  uint64_t *bad = &shi->stats.nonfinite_replaced;
   const size_t i = (size_t)y * re->width + x;
   float *c = &re->passes[PASS_COMBINED].rect[4 * i];
-  for (int k = 0; k < 4; k++) c[k] = isfinite(v[SAMPLE_COMBINED + k]) ? v[SAMPLE_COMBINED + k] : 0.0f;
+  for (int k = 0; k < 4; k++) c[k] = finite_or(v[SAMPLE_COMBINED + k], 0.0f, bad);
   if (re->rs->alpha_mode == ALPHA_KEY && c[3] > 0.0f) {
-    for (int k = 0; k < 3; k++) c[k] /= c[3];
+    for (int k = 0; k < 3; k++) c[k] = finite_or(c[k] / c[3], 0.0f, bad); /* a tiny alpha may overflow */
   }
   float *cl = &re->passes[PASS_CLOUD].rect[4 * i];
-  for (int k = 0; k < 4; k++) cl[k] = isfinite(v[SAMPLE_CLOUD + k]) ? v[SAMPLE_CLOUD + k] : 0.0f;
+  for (int k = 0; k < 4; k++) cl[k] = finite_or(v[SAMPLE_CLOUD + k], 0.0f, bad);
   float *sh = &re->passes[PASS_SHADOW].rect[3 * i];
-  for (int k = 0; k < 3; k++) sh[k] = isfinite(v[SAMPLE_SHADOW + k]) ? v[SAMPLE_SHADOW + k] : 1.0f;
-  const float depth = v[SAMPLE_DEPTH];
-  re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
+  for (int k = 0; k < 3; k++) sh[k] = finite_or(v[SAMPLE_SHADOW + k], 1.0f, bad);
+  re->passes[PASS_DEPTH].rect[i] = finite_or(v[SAMPLE_DEPTH], SAMPLE_DEPTH_NONE, bad);
 }
 
 /* The pixels of rows y0 <= y < y1 of a tile without OSA, one sample each at
@@ -395,7 +409,7 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
         shi->py = y;
         shi->sample = 0;
         sample_shade(shi, x + 0.5f, y + 0.5f, buf);
-        store_pixel(re, x, y, buf);
+        store_pixel(re, shi, x, y, buf);
       }
     }
     return;
@@ -416,7 +430,7 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
       const int n = b->n;
       sample_shade_batch(shi, b);
       for (int i = 0; i < n; i++) {
-        store_pixel(re, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
+        store_pixel(re, shi, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
       }
     }
   }
@@ -480,7 +494,7 @@ static void render_band(TileQueue *q, ShadeInput *shi, const Band *d, float *buf
         }
       }
       acc[SAMPLE_DEPTH] = depth;
-      store_pixel(re, t->x + x, t->y + y, acc);
+      store_pixel(re, shi, t->x + x, t->y + y, acc);
     }
   }
 }
@@ -562,6 +576,24 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->thick_cells += b->thick_cells;
   a->refined_cells += b->refined_cells;
   a->thick_subcells += b->thick_subcells;
+  a->nonfinite_replaced += b->nonfinite_replaced;
+}
+
+/* Samples' share of the frame's fraction before the last tile: the
+ * estimate is only an estimate, the tiles say when the frame is done. */
+#define PROGRESS_SAMPLES_MAX 0.99f
+/* Report the marched samples' fraction of the estimate when it has grown
+ * (on the caller's thread, at most once per CANCEL_POLL_SECONDS). */
+static void report_work(TileQueue *q, const RE_Callbacks *cb)
+{
+  const double est = (double)q->re->stats.samples_estimated;
+  if (!(est > 0.0) || !cb || !cb->progress) return;
+  const double done = (double)atomic_load_explicit(&q->work_done, memory_order_relaxed);
+  const float f = (float)fmin(done / est, PROGRESS_SAMPLES_MAX);
+  if (f > q->progress) {
+    q->progress = f;
+    cb->progress(cb->user, f);
+  }
 }
 
 /* Report newly finished tiles to the caller (on the caller's thread). */
@@ -575,7 +607,9 @@ static void report_tiles(TileQueue *q, const RE_Callbacks *cb)
     if (i < 0) break;
     const Tile *t = &q->tiles[i];
     if (cb && cb->tile_done) cb->tile_done(cb->user, t->x, t->y, t->w, t->h);
-    if (cb && cb->progress) cb->progress(cb->user, (float)reported / (float)q->tottile);
+    const float f = (float)reported / (float)q->tottile;
+    if (f > q->progress) q->progress = f;
+    if (cb && cb->progress) cb->progress(cb->user, q->progress);
   }
 }
 
@@ -603,10 +637,12 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   const RE_Stats keep = re->stats;
   memset(&re->stats, 0, sizeof(re->stats));
   re->stats.time_prepare = keep.time_prepare;
+  re->stats.samples_estimated = keep.samples_estimated;
   re->error[0] = '\0';
 
   TileQueue q;
   memset(&q, 0, sizeof(q));
+  atomic_init(&q.work_done, 0);
   q.re = re;
   const int tw = re->rs->tile_x, th = re->rs->tile_y;
   const int nx = (re->width + tw - 1) / tw, ny = (re->height + th - 1) / th;
@@ -651,6 +687,9 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   for (int i = 0; i < threads; i++) {
     workers[i].q = &q;
     workers[i].shi.re = re;
+    workers[i].shi.cancel = &q.cancel; /* polled inside the marches too */
+    workers[i].shi.cancel_countdown = SHADE_CANCEL_POLL_SAMPLES;
+    workers[i].shi.work_done = &q.work_done;
     if (pthread_create(&tids[i], NULL, worker, &workers[i]) == 0) started++;
     else break;
   }
@@ -662,6 +701,7 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   int cancelled = 0;
   for (;;) {
     report_tiles(&q, cb);
+    report_work(&q, cb);
     if (!cancelled && cb && cb->cancel && cb->cancel(cb->user)) {
       cancelled = 1;
       q.cancel = 1;
@@ -690,6 +730,11 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   re->stats.empty_cells_proven = cloud_cells_proven(re->clouds);
   re->stats.threads = started;
   re->stats.tiles = q.totdone;
+  if (re->stats.nonfinite_replaced > 0)
+    scene_warning(re->scene,
+                  "%llu pass values came out NaN or Inf and were stored as the pass's empty value "
+                  "(0; Shadow 1; Depth 1e10): a renderer bug, please report it with the scene",
+                  (unsigned long long)re->stats.nonfinite_replaced);
   clear_tiles_not_done(re, &q);
   re->stats.time_render = now_seconds() - t0;
   const int failed = q.failed;
