@@ -2,6 +2,8 @@
 #   scons                      release build into build/release
 #   scons variant=debug        debug build (-O0 -g) into build/debug
 #   scons variant=asan         AddressSanitizer + UBSan into build/asan
+#   scons variant=clang-ubsan  clang, ASan + UBSan with float-cast-overflow, and the
+#                              libFuzzer targets (bin/fuzz_*) into build/clang-ubsan
 #   scons -j2 variant=...      parallel
 # Each variant is a file in scons_overrides/ that adjusts the environment.
 # Outputs (build/<variant>/):
@@ -36,3 +38,5 @@ env.Append(LIBS=['embree3', 'OpenEXRCore', 'png', 'jansson', 'm'],
 Export('env')
 SConscript('source/SConscript', variant_dir=build + '/source', duplicate=0)
 SConscript('tests/c/SConscript', variant_dir=build + '/tests', duplicate=0)
+if env.get('FUZZ'):
+    SConscript('tests/fuzz/SConscript', variant_dir=build + '/fuzz', duplicate=0)
