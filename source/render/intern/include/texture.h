@@ -11,6 +11,7 @@
 #ifndef TEXTURE_H
 #define TEXTURE_H
 
+#include <limits.h>
 #include <math.h>
 
 #include "scene.h"
@@ -80,8 +81,21 @@ enum { TEX_RESULT_INT = 0, TEX_RESULT_RGB = 1 };
 int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 
 /* Wood and Marble wave of shape TEX_WAVE_* (sine 0.5 + 0.5 sin a, saw,
- * triangle) at a, 0..1. */
+ * triangle) at a, 0..1 (the saw leaves 0..1 where a / 2pi does not fit an int:
+ * tex_trunc_int). */
 float tex_wave(int shape, float a);
+
+/* 2^31 as a float: floats at or above it (or below -2^31) truncate outside int. */
+#define TEX_INT_LIMIT_F 2147483648.0f
+/* (int)x as x86-64's CVTTSS2SI computes it, which Blender (built for x86-64)
+ * relies on where BI truncates a float that may not fit an int (tex_saw, Map
+ * To Hard): NaN, the infinities and values whose truncation falls outside int
+ * give INT_MIN, the "integer indefinite" (Intel SDM vol. 2, CVTTSS2SI).  The
+ * C cast is undefined there; this is defined for every float. */
+static inline int tex_trunc_int(float x)
+{
+  return (x >= -TEX_INT_LIMIT_F && x < TEX_INT_LIMIT_F) ? (int)x : INT_MIN;
+}
 
 /* BRICONT on the intensity: (tin - 0.5) * contrast + bright - 0.5, clamped to
  * 0..1 when use_clamp (BI_FACTS "Textures", brightness 1 neutral).  Inline:

@@ -12,7 +12,7 @@ static float wave_sin(float a) { return 0.5f + 0.5f * sinf(a); }
 static float wave_saw(float a)
 {
   const float b = TWO_PI;
-  const int n = (int)(a / b);
+  const int n = tex_trunc_int(a / b); /* Blender's (int)(a / b), INT_MIN past int */
   a -= (float)n * b;
   if (a < 0.0f) a += b;
   return a / b;

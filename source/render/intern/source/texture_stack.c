@@ -379,7 +379,9 @@ void tex_slot_blend(const TexSlot *s, TexResult r, int rgb, float *stencil, TexC
   if (s->hardfac != 0.0f) {
     float h = HARD_SCALE * tex_blend_value(s->blend, s->def_var, ch->hard / HARD_SCALE, t,
                                        s->hardfac * S);
-    ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)(int)h);
+    /* BI: har < 1 -> 1, > 511 -> 511, else (int)har; NaN passes both tests and
+     * truncates to INT_MIN on x86-64 (tex_trunc_int), as in BI */
+    ch->hard = h < HARD_MIN ? HARD_MIN : (h > HARD_MAX ? HARD_MAX : (float)tex_trunc_int(h));
   }
 }
 
