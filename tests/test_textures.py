@@ -78,7 +78,7 @@ def _check(results, what):
 
 
 TYPES = ["clouds", "blend", "wood", "marble", "magic", "stucci", "musgrave", "voronoi",
-         "distnoise", "ramp", "random"]
+         "distnoise", "ramp", "random", "huge"]
 BASES = ["BLENDER_ORIGINAL", "ORIGINAL_PERLIN", "IMPROVED_PERLIN", "VORONOI_F1", "VORONOI_F2",
          "VORONOI_F3", "VORONOI_F4", "VORONOI_F2_F1", "VORONOI_CRACKLE", "CELL_NOISE"]
 
@@ -98,6 +98,19 @@ def test_parity_noise_basis(parity, basis):
         rest = name[i + len(basis):]
         return rest == "" or (rest.startswith("_") and not rest.startswith("_F1"))
     _check([r for r in parity["configs"] if uses(r["name"])], basis)
+
+
+def test_parity_huge_coordinates_bit_for_bit(parity):
+    """Issue 16: noise coordinates beyond 2^31, reached with ordinary settings (Clouds depth
+    30, depth 24 at 30-200 BU, noise size 1e-4 at 2e5 BU, Musgrave lacunarity 6 octaves 8 at
+    ~2000 BU, every basis) agree with Texture.evaluate bit for bit: Blender's floor() gives
+    a lattice fraction 0 there, its (int) casts x86-64's INT_MIN."""
+    huge = [r for r in parity["configs"] if r["name"].startswith("huge")]
+    assert len(huge) > 80
+    bad = [r for r in huge if r["maxdiff"] != 0.0]
+    msg = "\n".join(f"  {r['name']}: {r['maxdiff']:.3g} at {r['worst']['co']}: ours "
+                    f"{r['worst']['ours']} blender {r['worst']['blender']}" for r in bad[:15])
+    assert not bad, f"{len(bad)} of {len(huge)} configurations differ:\n{msg}"
 
 
 def test_parity_covers_everything(parity):

@@ -6,6 +6,7 @@
 # The C program tests/c/test_texture_parity.c sets the same configurations through the
 # RE_scene API and compares.
 import json
+import math
 import random
 import sys
 
@@ -180,7 +181,54 @@ def configs():
         add(f"random{k}_{t}", t, pr, ramp)
     add("ramp_voronoi_col", 'VORONOI', {"color_mode": 'POSITION'},
         {"interpolation": 'LINEAR', "elements": ramp_elems})
+    # Issue 16: noise coordinates beyond 2^31 (Blender's floor() gives a fraction 0 there),
+    # reached with ordinary settings; "points" below picks the distances per configuration.
+    for b in BASES:
+        add(f"huge_clouds_d30_{b}", 'CLOUDS', {"noise_basis": b, "noise_depth": 30})
+        add(f"huge_clouds_d24_far_{b}", 'CLOUDS', {"noise_basis": b, "noise_depth": 24})
+        add(f"huge_size1e-4_{b}", 'CLOUDS', {"noise_basis": b, "noise_scale": 0.0001,
+                                             "noise_depth": 0, "use_clamp": False})
+        add(f"huge_size1e-4_marble_{b}", 'MARBLE', {"noise_basis": b, "noise_scale": 0.0001})
+        add(f"huge_direct_{b}", 'CLOUDS', {"noise_basis": b, "noise_scale": 1.0,
+                                           "noise_depth": 0, "use_clamp": False})
+        add(f"huge_distnoise_{b}", 'DISTORTED_NOISE', {"noise_basis": b, "noise_scale": 0.0001,
+                                                       "noise_distortion": b,
+                                                       "use_clamp": False})
+    for mg in ('MULTIFRACTAL', 'RIDGED_MULTIFRACTAL', 'HYBRID_MULTIFRACTAL', 'FBM',
+               'HETERO_TERRAIN'):
+        for b in ('BLENDER_ORIGINAL', 'ORIGINAL_PERLIN', 'IMPROVED_PERLIN', 'VORONOI_F1',
+                  'CELL_NOISE'):
+            add(f"huge_musgrave_lac6_{mg}_{b}", 'MUSGRAVE',
+                {"musgrave_type": mg, "noise_basis": b, "lacunarity": 6.0, "octaves": 8.0,
+                 "use_clamp": False})
+    for metric in ('DISTANCE', 'MANHATTAN', 'MINKOVSKY'):
+        add(f"huge_voronoi_{metric}", 'VORONOI', {"distance_metric": metric,
+                                                   "noise_scale": 0.0001, "use_clamp": False})
     return out
+
+
+HUGE_REACH = {"huge_clouds_d30": (0.5, 3.0), "huge_clouds_d24_far": (30.0, 200.0),
+              "huge_size1e-4": (1.5e5, 4e5), "huge_direct": (3e9, 1e12),
+              "huge_distnoise": (1.5e5, 4e5), "huge_musgrave": (1900.0, 6000.0),
+              "huge_voronoi": (1.5e5, 4e5)}
+
+
+def huge_points(name, seed):
+    """Points at distances lo..hi on random axes and signs, some axes small."""
+    lo, hi = next(v for k, v in HUGE_REACH.items() if name.startswith(k))
+    rnd = random.Random(seed)
+    pts = []
+    for _ in range(60):
+        p = []
+        for _ in range(3):
+            r = rnd.random()
+            if r < 0.25:
+                p.append(rnd.uniform(-1.5, 1.5))
+            else:
+                p.append(rnd.choice((-1, 1)) * rnd.uniform(lo, hi))
+        pts.append(p)
+    pts += [[lo, 0.25, 0.5], [-lo, -hi, 0.75], [-2147483648.0, 0.5, 0.5]]
+    return pts
 
 
 def apply(tex, c):
@@ -208,8 +256,9 @@ def main():
     for i, c in enumerate(configs()):
         tex = bpy.data.textures.new(c["name"], c["type"])
         apply(tex, c)
-        pts = points(i)
-        vals = [list(tex.evaluate(p)) for p in pts]
+        pts = huge_points(c["name"], i) if c["name"].startswith("huge") else points(i)
+        # non-finite values (Musgrave of Voronoi F1 at -2^31) as strings: JSON has no inf
+        vals = [[v if math.isfinite(v) else repr(v) for v in tex.evaluate(p)] for p in pts]
         c["points"] = pts
         c["values"] = vals
         res.append(c)

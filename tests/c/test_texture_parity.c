@@ -10,10 +10,25 @@
 #include <jansson.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "RE_scene.h"
 #include "RE_texture.h"
+
+/* A number, or a non-finite one written as a string ("inf", "-inf", "nan"). */
+static float json_float(json_t *v)
+{
+  if (json_is_string(v)) return strtof(json_string_value(v), NULL);
+  return (float)json_number_value(v);
+}
+
+/* v as JSON: a number, or a string for inf / nan (JSON has neither). */
+static void json_number(char buf[40], float v)
+{
+  if (isfinite(v)) snprintf(buf, 40, "%.9g", (double)v);
+  else snprintf(buf, 40, "\"%s\"", isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+}
 
 static int set_prop(RE_Scene *sc, int id, const char *key, json_t *v)
 {
@@ -79,11 +94,14 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < json_array_size(pts); i++) {
       float co[3], ours[4], bl[4];
       for (int k = 0; k < 3; k++) co[k] = (float)json_number_value(json_array_get(json_array_get(pts, i), (size_t)k));
-      for (int k = 0; k < 4; k++) bl[k] = (float)json_number_value(json_array_get(json_array_get(vals, i), (size_t)k));
+      for (int k = 0; k < 4; k++) bl[k] = json_float(json_array_get(json_array_get(vals, i), (size_t)k));
       RE_texture_evaluate(sc, id, co, ours);
       double d = 0;
       for (int k = 0; k < 4; k++) {
-        double e = fabs((double)ours[k] - (double)bl[k]);
+        /* equal values (infinities included) and NaN against NaN agree */
+        double e = (ours[k] == bl[k] || (isnan(ours[k]) && isnan(bl[k])))
+                       ? 0.0
+                       : fabs((double)ours[k] - (double)bl[k]);
         if (!(e <= 1e30)) e = 1e30; /* NaN */
         if (e > d) d = e;
       }
@@ -94,10 +112,14 @@ int main(int argc, char **argv)
         memcpy(wbl, bl, sizeof(bl));
       }
     }
-    printf("{\"name\": \"%s\", \"maxdiff\": %.9g, \"worst\": {\"co\": [%.9g, %.9g, %.9g], "
-           "\"ours\": [%.9g, %.9g, %.9g, %.9g], \"blender\": [%.9g, %.9g, %.9g, %.9g]}}\n",
-           json_string_value(json_object_get(c, "name")), maxd, wco[0], wco[1], wco[2],
-           wours[0], wours[1], wours[2], wours[3], wbl[0], wbl[1], wbl[2], wbl[3]);
+    char f[11][40];
+    const float show[11] = {wco[0], wco[1], wco[2], wours[0], wours[1], wours[2], wours[3],
+                            wbl[0], wbl[1], wbl[2], wbl[3]};
+    for (int k = 0; k < 11; k++) json_number(f[k], show[k]);
+    printf("{\"name\": \"%s\", \"maxdiff\": %.9g, \"worst\": {\"co\": [%s, %s, %s], "
+           "\"ours\": [%s, %s, %s, %s], \"blender\": [%s, %s, %s, %s]}}\n",
+           json_string_value(json_object_get(c, "name")), maxd, f[0], f[1], f[2], f[3], f[4],
+           f[5], f[6], f[7], f[8], f[9], f[10]);
     RE_scene_free(sc);
   }
   /* our Noise type, depth 2, over many points: mean, min, max and distinct values */

@@ -16,10 +16,11 @@
  * forced portable fallback (tex_simd_set_mode(TEX_SIMD_SCALAR)):
  * - dispatch: the kernels are AVX2 exactly when the CPU has it; forcing works;
  * - tex_turbulence_n / tex_noise_generic_n against tex_turbulence /
- *   tex_noise_generic for every basis, noise size (0 included), depth 0..8 and
+ *   tex_noise_generic for every basis, noise size (0 included), depth 0..8, 20..30 and
  *   hardness, at points of several kinds: spread over +-300 (every lattice hash
  *   residue, both signs), near 0, on integers and one ulp either side, far out
- *   (1e4..1e5) and around Perlin's -10000 offset, and half the time along a
+ *   (1e4..1e5), beyond int's range (up to 1e12; 2^23 and 2^31 and the floats
+ *   either side) and around Perlin's -10000 offset, and half the time along a
  *   ray with a short step (lanes sharing one lattice cell, the kernels'
  *   shared-cell path, and crossing cells); every n from 1 to 70 (vector
  *   tails, chunk edges);
@@ -59,20 +60,29 @@ static int chance(double p) { return urand() < p; }
 
 static int same_bits(float a, float b) { return memcmp(&a, &b, sizeof(float)) == 0; }
 
-/* A coordinate of one of the kinds listed above.  At most FAR_COORD: times
- * 1 / size (<= 20) and 2^depth (<= 256), the noise's (int) casts stay defined
- * (|x| < 2^31, the contract of the scalar code as well). */
+/* A coordinate of one of the kinds listed above, or beyond int's range: up to
+ * 1e12 (times 1 / size and 2^depth, depth up to 30, far beyond 2^31: issue 16,
+ * where the lattice floor is x itself and the index INT_MIN), and the edges
+ * 2^23 (whole floats from there) and 2^31 (the end of int's range) and their
+ * neighbouring floats. */
 #define FAR_COORD 1e5f
+#define HUGE_COORD_EXP 12.0
 
 static float rand_coord(void)
 {
-  switch (irand(7)) {
+  switch (irand(9)) {
     case 0: return frand(-2.0f, 2.0f);
     case 1: return (float)(irand(601) - 300);
     case 2: return nextafterf((float)(irand(601) - 300), chance(0.5) ? INFINITY : -INFINITY);
     case 3: return (chance(0.5) ? 1.0f : -1.0f) * frand(1e4f, FAR_COORD);
     case 4: return -10000.0f + frand(-3.0f, 3.0f);
     case 5: return chance(0.5) ? 0.0f : -0.0f;
+    case 6: return (chance(0.5) ? 1.0f : -1.0f) * powf(10.0f, frand(6.0f, HUGE_COORD_EXP));
+    case 7: {
+      const float edge = (chance(0.5) ? 1.0f : -1.0f) * (chance(0.5) ? 0x1p23f : 0x1p31f);
+      const int k = irand(3);
+      return k == 0 ? edge : nextafterf(edge, k == 1 ? INFINITY : -INFINITY);
+    }
     default: return frand(-300.0f, 300.0f);
   }
 }
@@ -180,7 +190,7 @@ static void test_noise(int rounds, const char *label)
     t.noise_basis = chance(0.8) ? irand(3) : irand(NOISE_BASES); /* the lattice bases mostly */
     const double c = urand();
     t.noise_size = c < 0.05 ? 0.0f : c < 0.2 ? 1.0f : frand(0.05f, 3.0f);
-    t.noise_depth = irand(9);
+    t.noise_depth = chance(0.1) ? 20 + irand(11) : irand(9); /* up to 30, the panel's maximum */
     t.noise_hard = irand(2);
     const int npts = 1 + k % NOISE_MAX;
     bad += check_noise(&t, npts);

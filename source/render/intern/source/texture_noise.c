@@ -24,6 +24,7 @@
  * Every measured value sits within ~1e-7 of a six-decimal number (the tables
  * were evidently written with six decimals), so they are stored rounded to six
  * decimals: the measured noise is reproduced to float precision. */
+#include <limits.h>
 #include <math.h>
 
 #include "texture.h"
@@ -293,13 +294,31 @@ static const float noise_cellpoint[256][3] = {
 
 #define HASH(i) ((int)noise_hash[(i) & 255])
 
+/* Floats of magnitude 2^23 and above are whole numbers (24-bit significand). */
+#define NOISE_WHOLE_FLOATS 8388608.0f
+/* int's range as floats: [-2^31, 2^31). */
+#define NOISE_INT_LO -2147483648.0f
+#define NOISE_INT_HI 2147483648.0f
+
 /* floorf without the libm call (x86-64 without SSE4.1 has no floor
- * instruction): identical for |x| < 2^31, the range where the (int) casts
- * that follow are defined anyway. */
+ * instruction), for every float: below 2^23 through the (int) truncation,
+ * from 2^23 up (and infinities, NaN) x itself, which is whole already.  So the
+ * lattice fraction x - ffloor(x) is 0 there, as Blender's floor() gives. */
 static inline float ffloor(float x)
 {
+  if (!(fabsf(x) < NOISE_WHOLE_FLOATS)) return x;
   const int i = (int)x;
   return (float)(x < (float)i ? i - 1 : i);
+}
+
+/* The lattice index of a float: (int)f inside int's range; outside it (and for
+ * NaN) INT_MIN, the "integer indefinite" that x86-64's cvttss2si / cvttsd2si
+ * return, which is what Blender's x86-64 build computes for its (int) casts of
+ * coordinates beyond 2^31 (measured with Texture.evaluate: tests/test_textures.py
+ * "huge").  C leaves that cast undefined, so it is spelt out here. */
+static inline int lattice_int(float f)
+{
+  return (f >= NOISE_INT_LO && f < NOISE_INT_HI) ? (int)f : INT_MIN;
 }
 
 /* ------------------------------------------------------ Blender Original */
@@ -311,7 +330,7 @@ static float noise_blender(float x, float y, float z)
   const float fx = ffloor(x), fy = ffloor(y), fz = ffloor(z);
   const float ox = x - fx, oy = y - fy, oz = z - fz;
   const float jx = ox - 1.0f, jy = oy - 1.0f, jz = oz - 1.0f;
-  const int ix = (int)fx, iy = (int)fy, iz = (int)fz;
+  const int ix = lattice_int(fx), iy = lattice_int(fy), iz = lattice_int(fz);
   float cn1 = ox * ox, cn2 = oy * oy, cn3 = oz * oz;
   float cn4 = jx * jx, cn5 = jy * jy, cn6 = jz * jz;
   cn1 = 1.0f - 3.0f * cn1 + 2.0f * cn1 * ox;
@@ -320,9 +339,11 @@ static float noise_blender(float x, float y, float z)
   cn4 = 1.0f - 3.0f * cn4 - 2.0f * cn4 * jx;
   cn5 = 1.0f - 3.0f * cn5 - 2.0f * cn5 * jy;
   cn6 = 1.0f - 3.0f * cn6 - 2.0f * cn6 * jz;
-  const int b00 = HASH(HASH(ix) + iy), b10 = HASH(HASH(ix + 1) + iy);
-  const int b01 = HASH(HASH(ix) + iy + 1), b11 = HASH(HASH(ix + 1) + iy + 1);
-  const int b20 = iz, b21 = iz + 1;
+  /* the indices' low 8 bits first (all the hash uses), so no sum overflows */
+  const int ly = iy & 255, lz = iz & 255;
+  const int b00 = HASH(HASH(ix) + ly), b10 = HASH(HASH(ix + 1) + ly);
+  const int b01 = HASH(HASH(ix) + ly + 1), b11 = HASH(HASH(ix + 1) + ly + 1);
+  const int b20 = lz, b21 = lz + 1;
   const float *h;
   float n = 0.5f, w;
 #define CORNER(wt, b, px, py, pz) \
@@ -359,13 +380,13 @@ static float noise_perlin(float x, float y, float z)
 {
   float t;
   t = x + PERLIN_OFFSET;
-  const int bx0 = ((int)t) & 255, bx1 = (bx0 + 1) & 255;
+  const int bx0 = lattice_int(t) & 255, bx1 = (bx0 + 1) & 255;
   const float rx0 = t - ffloor(t), rx1 = rx0 - 1.0f;
   t = y + PERLIN_OFFSET;
-  const int by0 = ((int)t) & 255, by1 = (by0 + 1) & 255;
+  const int by0 = lattice_int(t) & 255, by1 = (by0 + 1) & 255;
   const float ry0 = t - ffloor(t), ry1 = ry0 - 1.0f;
   t = z + PERLIN_OFFSET;
-  const int bz0 = ((int)t) & 255, bz1 = (bz0 + 1) & 255;
+  const int bz0 = lattice_int(t) & 255, bz1 = (bz0 + 1) & 255;
   const float rz0 = t - ffloor(t), rz1 = rz0 - 1.0f;
   const int i = HASH(bx0), j = HASH(bx1);
   const int b00 = HASH(i + by0), b10 = HASH(j + by0), b01 = HASH(i + by1), b11 = HASH(j + by1);
@@ -406,7 +427,7 @@ static inline float grad(int hash, float x, float y, float z)
 static float noise_improved(float x, float y, float z)
 {
   const float fx = ffloor(x), fy = ffloor(y), fz = ffloor(z);
-  const int X = ((int)fx) & 255, Y = ((int)fy) & 255, Z = ((int)fz) & 255;
+  const int X = lattice_int(fx) & 255, Y = lattice_int(fy) & 255, Z = lattice_int(fz) & 255;
   x -= fx;
   y -= fy;
   z -= fz;
@@ -453,9 +474,12 @@ static inline float dist_metric(int metric, float x, float y, float z, float e)
   }
 }
 
+/* The feature point of cell (x, y, z); the sums modulo 2^32 (only their low 8
+ * bits matter), so an index near INT_MAX (tex_voronoi) cannot overflow. */
 static inline const float *cellpoint(int x, int y, int z)
 {
-  return noise_cellpoint[HASH(HASH(HASH(z) + y) + x)];
+  const unsigned h = (unsigned)HASH(z) + (unsigned)y;
+  return noise_cellpoint[HASH((unsigned)HASH(h) + (unsigned)x)];
 }
 
 /* "No distance yet": larger than any distance within the 27 cells searched. */
@@ -464,12 +488,24 @@ static inline const float *cellpoint(int x, int y, int z)
 void tex_voronoi(float x, float y, float z, int metric, float mexp, float r_da[4],
                  float r_pa[12])
 {
-  const int xi = (int)ffloor(x), yi = (int)ffloor(y), zi = (int)ffloor(z);
+  const int xi = lattice_int(ffloor(x)), yi = lattice_int(ffloor(y)), zi = lattice_int(ffloor(z));
   r_da[0] = r_da[1] = r_da[2] = r_da[3] = VORONOI_FAR;
   for (int i = 0; i < 12; i++) r_pa[i] = 0.0f;
-  for (int xx = xi - 1; xx <= xi + 1; xx++) {
-    for (int yy = yi - 1; yy <= yi + 1; yy++) {
-      for (int zz = zi - 1; zz <= zi + 1; zz++) {
+  /* The 27 cells index - 1 .. index + 1 per axis; at a lattice index INT_MIN
+   * (a coordinate beyond int's range, lattice_int, or exactly -2^31) Blender's
+   * x86-64 build visits the one index INT_MAX on that axis (its loop starts at
+   * index - 1, wrapped, and stops once the index before the step is not below
+   * index + 1: measured, F1 = 2^32 at x = -2^31 and one cell's distance at all
+   * three axes beyond 2^31). */
+  const int nx = xi == INT_MIN ? 1 : 3, ny = yi == INT_MIN ? 1 : 3, nz = zi == INT_MIN ? 1 : 3;
+  const int x0 = xi == INT_MIN ? INT_MAX : xi - 1, y0 = yi == INT_MIN ? INT_MAX : yi - 1,
+            z0 = zi == INT_MIN ? INT_MAX : zi - 1;
+  for (int a = 0; a < nx; a++) {
+    const int xx = x0 + a;
+    for (int b = 0; b < ny; b++) {
+      const int yy = y0 + b;
+      for (int c = 0; c < nz; c++) {
+        const int zz = z0 + c;
         const float *p = cellpoint(xx, yy, zz);
         const float px = p[0] + (float)xx, py = p[1] + (float)yy, pz = p[2] + (float)zz;
         const float d = dist_metric(metric, x - px, y - py, z - pz, mexp);
@@ -503,7 +539,7 @@ float tex_cell_noise(float x, float y, float z)
   x = (x + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   y = (y + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   z = (z + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
-  const int xi = (int)ffloor(x), yi = (int)ffloor(y), zi = (int)ffloor(z);
+  const int xi = lattice_int(ffloor(x)), yi = lattice_int(ffloor(y)), zi = lattice_int(ffloor(z));
   /* integer hash of the cell (the classic 15731 / 789221 / 1376312589 lattice hash) */
   unsigned n = (unsigned)xi + (unsigned)yi * 1301u + (unsigned)zi * 314159u;
   n ^= n << 13;
@@ -515,7 +551,7 @@ void tex_cell_noise_v3(float x, float y, float z, float r_col[3])
   x = (x + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   y = (y + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
   z = (z + CELL_NUDGE_ADD) * CELL_NUDGE_MUL;
-  const float *p = cellpoint((int)ffloor(x), (int)ffloor(y), (int)ffloor(z));
+  const float *p = cellpoint(lattice_int(ffloor(x)), lattice_int(ffloor(y)), lattice_int(ffloor(z)));
   r_col[0] = p[0];
   r_col[1] = p[1];
   r_col[2] = p[2];

@@ -120,12 +120,10 @@ static inline vf vabs(vf x) { return (vf)((vi)x & 0x7fffffff); }
 static inline vf vload(const float *p) { return _mm256_loadu_ps(p); }
 static inline vf vset(float v) { return _mm256_set1_ps(v); }
 
-/* texture_noise.c's ffloor: (float)(x < (float)(int)x ? (int)x - 1 : (int)x) */
-static inline vf vffloor(vf x)
-{
-  const vi i = vtrunc(x);
-  return vfloat(i + (x < vfloat(i))); /* the comparison is -1 where true */
-}
+/* texture_noise.c's ffloor, floorf of every float (x itself from 2^23 up, for
+ * infinities and NaN): AVX's round toward minus infinity.  vtrunc of it is
+ * lattice_int: cvttps2dq gives INT_MIN outside int's range, as lattice_int. */
+static inline vf vffloor(vf x) { return _mm256_round_ps(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC); }
 
 /* The gradients at rows j and j + 1 for the 8 lanes, row[lane] = &rows[j]:
  * a[c] component c at j, b[c] at j + 1 (a 4 x 4 transpose per half). */
@@ -196,9 +194,10 @@ static vf noise_blender8(vf x, vf y, vf z)
   const int one = one_cell(ix, iy, iz);
   for (int k = 0; k < (one ? 1 : 8); k++) {
     const int h = hash_pair[ix[k] & 255];
-    const int p0 = hash_pair[((h & 255) + iy[k]) & 255], p1 = hash_pair[((h >> 8) + iy[k]) & 255];
-    r00[k] = rows[(iz[k] + (p0 & 255)) & 255], r01[k] = rows[(iz[k] + (p0 >> 8)) & 255];
-    r10[k] = rows[(iz[k] + (p1 & 255)) & 255], r11[k] = rows[(iz[k] + (p1 >> 8)) & 255];
+    const int y = iy[k] & 255, z = iz[k] & 255; /* the low bits first: no overflow */
+    const int p0 = hash_pair[((h & 255) + y) & 255], p1 = hash_pair[((h >> 8) + y) & 255];
+    r00[k] = rows[(z + (p0 & 255)) & 255], r01[k] = rows[(z + (p0 >> 8)) & 255];
+    r10[k] = rows[(z + (p1 & 255)) & 255], r11[k] = rows[(z + (p1 >> 8)) & 255];
   }
   vf cn1 = ox * ox, cn2 = oy * oy, cn3 = oz * oz;
   vf cn4 = jx * jx, cn5 = jy * jy, cn6 = jz * jz;
