@@ -203,3 +203,12 @@ def variant(scene, **changes):
         else:
             s[k] = v
     return s
+
+
+def build_variant(name):
+    """Bring build/<name> up to date (tools/build NAME: a no-op when it is, as under
+    tools/check, which builds it first) and return its bin directory."""
+    p = subprocess.run([os.path.join(ROOT, "tools", "build"), name], capture_output=True,
+                       text=True, timeout=3600)
+    assert p.returncode == 0, f"tools/build {name} failed\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}"
+    return os.path.join(ROOT, "build", name, "bin")

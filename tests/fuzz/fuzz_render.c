@@ -1,0 +1,127 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * libFuzzer target: the render path.  A scene file is read and validated as
+ * fuzz_scenefile.c does; a scene that passes is then rendered at most
+ * FUZZ_MAX_SIDE pixels square on one thread, under a time budget enforced by
+ * the cancel callback (RE_render_new_cancellable for the light cache build,
+ * RE_render_frame for the tiles).  Any failure must come with a message, and
+ * every value of every pass must be finite: abort() otherwise, naming the
+ * pass and the pixel.  Built by the clang-ubsan variant (bin/fuzz_render,
+ * ASan + UBSan with float-cast-overflow), run by tests/test_fuzz.py on the
+ * corpus in tests/fuzz/corpus_render. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "RE_render.h"
+#include "RE_scene.h"
+#include "RE_scenefile.h"
+
+/* Image side cap: 64 pixels reach every stage (tiles, filter border, OSA) and
+ * keep one input to milliseconds for the scenes the corpus holds. */
+#define FUZZ_MAX_SIDE 8
+/* Light cache nodes per axis cap (the field's minimum is 3): its build is the
+ * longest part of preparing a cloud at 8 x 8. */
+#define FUZZ_MAX_LIGHT_CACHE 8
+/* Seconds an input may render before it is cancelled (well under the
+ * -timeout=10 that tests/test_fuzz.py gives libFuzzer). */
+#define FUZZ_BUDGET_S 1.0
+
+static double now_s(void)
+{
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int over_budget(void *user)
+{
+  return now_s() > *(const double *)user;
+}
+
+/* A failure without a message is a bug. */
+static void need_message(const char *where, const char *msg)
+{
+  if (!msg || msg[0] == '\0') {
+    fprintf(stderr, "fuzz_render: %s failed without a message\n", where);
+    abort();
+  }
+}
+
+static void cap_field(RE_Scene *scene, const char *field, double cap)
+{
+  double v;
+  if (RE_scene_get_float(scene, RE_DATA_SETTINGS, 0, field, &v) == RE_OK && v > cap)
+    RE_scene_set_float(scene, RE_DATA_SETTINGS, 0, field, cap);
+}
+
+static void check_passes(const RE_Render *r)
+{
+  const int w = RE_render_width(r), h = RE_render_height(r);
+  if (w < 1 || h < 1 || w > FUZZ_MAX_SIDE || h > FUZZ_MAX_SIDE) {
+    fprintf(stderr, "fuzz_render: image %d x %d outside 1..%d\n", w, h, FUZZ_MAX_SIDE);
+    abort();
+  }
+  for (int p = 0; p < RE_render_pass_count(r); p++) {
+    const char *name = RE_render_pass_name(r, p);
+    int ch = 0;
+    const float *px = RE_render_pass(r, name, &ch);
+    if (!px || ch < 1) {
+      fprintf(stderr, "fuzz_render: pass %s has no pixels\n", name);
+      abort();
+    }
+    for (int i = 0; i < w * h * ch; i++) {
+      if (!isfinite(px[i])) {
+        fprintf(stderr, "fuzz_render: pass %s pixel (%d, %d) channel %d is %g\n", name,
+                (i / ch) % w, (i / ch) / w, i % ch, (double)px[i]);
+        abort();
+      }
+    }
+  }
+}
+
+static void render_scene(RE_Scene *scene)
+{
+  RE_scene_set_float(scene, RE_DATA_SETTINGS, 0, "percentage", 100);
+  cap_field(scene, "resolution_x", FUZZ_MAX_SIDE);
+  cap_field(scene, "resolution_y", FUZZ_MAX_SIDE);
+  RE_scene_set_float(scene, RE_DATA_SETTINGS, 0, "threads", 1);
+  cap_field(scene, "light_cache_resolution", FUZZ_MAX_LIGHT_CACHE);
+  if (RE_scene_validate(scene) != RE_OK) {
+    need_message("RE_scene_validate", RE_scene_error(scene));
+    return;
+  }
+  double deadline = now_s() + FUZZ_BUDGET_S;
+  RE_Callbacks cb = {NULL, NULL, over_budget, &deadline};
+  RE_Render *r = RE_render_new_cancellable(scene, NULL, &cb);
+  if (!r) {
+    need_message("RE_render_new_cancellable", RE_scene_error(scene));
+    return;
+  }
+  const RE_StatusCode st = RE_render_frame(r, &cb);
+  if (st != RE_OK && st != RE_ERROR_CANCELLED) need_message("RE_render_frame", RE_render_error(r));
+  check_passes(r);
+  RE_render_free(r);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+  char *text = malloc(size + 1);
+  if (!text) return 0;
+  memcpy(text, data, size);
+  text[size] = '\0';
+  char err[512];
+  err[0] = '\0';
+  RE_Scene *scene = NULL;
+  if (RE_scenefile_read_string(text, &scene, err, sizeof(err)) == RE_OK) {
+    render_scene(scene);
+    RE_scene_free(scene);
+  }
+  else {
+    need_message("RE_scenefile_read_string", err);
+  }
+  free(text);
+  return 0;
+}
