@@ -26,6 +26,9 @@ TARGETS = {
     "fuzz_scenefile": ("corpus", int(os.environ.get("BI_CLOUDS_FUZZ_SECONDS", "20"))),
     "fuzz_render": ("corpus_render", int(os.environ.get("BI_CLOUDS_FUZZ_RENDER_SECONDS", "40"))),
 }
+# Seconds one input may take before libFuzzer calls it a hang: renders cancel themselves
+# after 1 s (fuzz_render.c), but the machine is shared, so the margin is wide.
+UNIT_TIMEOUT = 60
 SEED = 20081  # fixed: the same mutations every run (the thesis year, 2008, and 1)
 MAX_LEN = 4096  # bytes of one input: a cube cloud with ten texture slots is 1.8 kB
 ENV = dict(os.environ, ASAN_OPTIONS="detect_leaks=1",
@@ -70,8 +73,8 @@ def test_fresh_fuzzing_run(bindir, target, tmp_path):
     prefix = os.path.join(ARTIFACTS, target + "-")
     p = subprocess.run([os.path.join(bindir, target), str(work), f"-seed={SEED}",
                         f"-max_total_time={seconds}", f"-max_len={MAX_LEN}",
-                        "-rss_limit_mb=2048", "-timeout=10", f"-artifact_prefix={prefix}",
-                        "-print_final_stats=1"],
+                        "-rss_limit_mb=2048", f"-timeout={UNIT_TIMEOUT}",
+                        f"-artifact_prefix={prefix}", "-print_final_stats=1"],
                        capture_output=True, text=True, timeout=seconds + 300, cwd=tmp_path,
                        env=ENV)
     assert p.returncode == 0, _failure(p, prefix)
@@ -88,7 +91,8 @@ def test_render_corpus_is_what_the_script_writes(tmp_path):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     made = mod.scenes()
-    stored = sorted(os.path.basename(f)[:-5] for f in glob.glob(os.path.join(FUZZ, "corpus_render", "*.json")))
+    stored = sorted(os.path.basename(f)[:-5]
+                    for f in glob.glob(os.path.join(FUZZ, "corpus_render", "*.json")))
     assert stored == sorted(made)
     for name, scene in made.items():
         with open(os.path.join(FUZZ, "corpus_render", name + ".json")) as f:

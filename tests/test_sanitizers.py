@@ -2,8 +2,9 @@
 """The clang-ubsan variant (scons_overrides/clang-ubsan.py: clang, AddressSanitizer and
 UBSan with float-cast-overflow, which gcc's -fsanitize=undefined leaves out; every finding
 fatal): the C test programs and a set of rendered scenes (the fuzz corpora, the foundation
-demo, every texture type with every noise basis at high noise depth) must run with no
-report.  tools/check builds the variant (tools/build clang-ubsan)."""
+demo, every texture type with every noise basis at high noise depth, far from the origin)
+must run with no report and no NaN or infinite pass value (the render's nonfinite_values,
+which biclouds prints as a warning).  tools/check builds the variant (tools/build clang-ubsan)."""
 import glob
 import json
 import os
@@ -75,6 +76,7 @@ def _render(scene, tmp_path, name, expect_ok=True):
     p = subprocess.run([BICLOUDS, "-b", str(path), "-o", str(tmp_path / f"{name}_#.exr"),
                         "-q", "-t", "2"], capture_output=True, text=True, timeout=900, env=ENV)
     _clean(p, name)
+    assert "came out NaN or infinite" not in p.stderr, f"{name}: {p.stderr[-2000:]}"
     if expect_ok:
         assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
         assert os.path.exists(tmp_path / f"{name}_1.exr")

@@ -33,3 +33,41 @@ def test_map_to_hard_of_nan_and_inf():
     p, passed, failed = _run([])
     assert p.returncode == 0 and failed == 0, p.stdout + p.stderr
     assert passed >= 14
+
+
+def _hard_nan_scene(clamp):
+    """A Phong quad whose Map To Hard slot (factor 1e30) gets Wood's unclamped Saw of
+    Global coordinates times 1e29: tin up to ~1e31, so 128 (tin f + (1 - tin f) 50 / 128)
+    is inf - inf = NaN where tin f overflows, hardness INT_MIN (as BI), and
+    powf(n.h, INT_MIN) an infinite specular.  Clamped, tin stays 0..1: all finite."""
+    s = relib.base_scene(16, 12)
+    s["textures"] = [{"name": "W", "type": "WOOD", "noise_basis_2": "SAW", "use_clamp": clamp}]
+    s["materials"] = [{"name": "S", "spec": 0.5, "hard": 50, "specular_shader": "PHONG",
+                       "mtex": [{"texture": "W", "texture_coords": "GLOBAL", "map_color": 0,
+                                 "map_hard": 1, "hard_factor": 1e30, "scale": [1e29] * 3}]}]
+    s["meshes"] = [relib.quad_mesh(size=2)]
+    s["objects"] = [{"name": "Q", "mesh": "Quad", "materials": ["S"]}]
+    s["lamps"] = [{"name": "P", "type": "LOCAL", "matrix": relib.translate(0.5, 0.3, 2)}]
+    return s
+
+
+def test_nonfinite_pass_values_counted_and_reported():
+    """store_pixel replaces a NaN or infinite value (Combined 0) and counts it in the
+    render's nonfinite_values; biclouds warns.  The clamped control counts none."""
+    import numpy as np
+    bad, good = relib.render(_hard_nan_scene(False)), relib.render(_hard_nan_scene(True))
+    assert good.stats["nonfinite_values"] == 0
+    n = bad.stats["nonfinite_values"]
+    assert n > 0
+    for r in (bad, good):
+        assert all(np.isfinite(p).all() for p in r.passes.values())
+    # each bad value zeroed one Combined channel of a lit pixel: as many exact zeros more
+    zeros = int((bad.rgba == 0).sum()) - int((good.rgba == 0).sum())
+    assert 0 < zeros <= n
+    path = relib.write_json(_hard_nan_scene(False))
+    try:
+        p = relib.run_biclouds(["-b", path, "-o", os.path.join(relib.OUT, "hard_nan_#.exr"), "-q"],
+                               check=0)
+    finally:
+        os.unlink(path)
+    assert f"warning: {n} pass values came out NaN or infinite" in p.stderr, p.stderr

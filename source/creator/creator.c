@@ -223,6 +223,10 @@ int main(int argc, char **argv)
            (unsigned long long)s.light_cache_steps, (unsigned long long)s.light_cache_lookups,
            (unsigned long long)s.light_cache_reused);
   }
+  if (s.nonfinite_values > 0) {
+    fprintf(stderr, "biclouds: warning: %llu pass values came out NaN or infinite and were "
+            "replaced (a bug: please report the scene)\n", (unsigned long long)s.nonfinite_values);
+  }
   RE_render_free(re);
   RE_scene_free(scene);
   return 0;

@@ -4,10 +4,12 @@
  * FUZZ_MAX_SIDE pixels square on one thread, under a time budget enforced by
  * the cancel callback (RE_render_new_cancellable for the light cache build,
  * RE_render_frame for the tiles).  Any failure must come with a message, and
- * every value of every pass must be finite: abort() otherwise, naming the
- * pass and the pixel.  Built by the clang-ubsan variant (bin/fuzz_render,
- * ASan + UBSan with float-cast-overflow), run by tests/test_fuzz.py on the
- * corpus in tests/fuzz/corpus_render. */
+ * every value of every pass must be finite, both as computed (the render's
+ * nonfinite_values counter, of the values the renderer replaced) and as
+ * stored: abort() otherwise, naming the count or the pass and the pixel.
+ * Built by the clang-ubsan variant (bin/fuzz_render, ASan + UBSan with
+ * float-cast-overflow), run by tests/test_fuzz.py on the corpus in
+ * tests/fuzz/corpus_render. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -26,7 +28,7 @@
  * longest part of preparing a cloud at 8 x 8. */
 #define FUZZ_MAX_LIGHT_CACHE 8
 /* Seconds an input may render before it is cancelled (well under the
- * -timeout=10 that tests/test_fuzz.py gives libFuzzer). */
+ * -timeout that tests/test_fuzz.py gives libFuzzer, UNIT_TIMEOUT = 60 s). */
 #define FUZZ_BUDGET_S 1.0
 
 static double now_s(void)
@@ -102,6 +104,14 @@ static void render_scene(RE_Scene *scene)
   }
   const RE_StatusCode st = RE_render_frame(r, &cb);
   if (st != RE_OK && st != RE_ERROR_CANCELLED) need_message("RE_render_frame", RE_render_error(r));
+  RE_Stats stats;
+  RE_render_stats(r, &stats);
+  if (stats.nonfinite_values > 0) {
+    /* the renderer replaced them before they reached a pass: still a bug */
+    fprintf(stderr, "fuzz_render: %llu pass values came out NaN or infinite\n",
+            (unsigned long long)stats.nonfinite_values);
+    abort();
+  }
   check_passes(r);
   RE_render_free(r);
 }

@@ -72,7 +72,8 @@ def scenes():
                                  "map_spec": 1, "map_normal": 1}]},
                       {"name": "G", "ztransp": True, "alpha": 0.4, "diffuse_shader": "OREN_NAYAR"}]
     s["meshes"] = [relib.quad_mesh()]
-    s["objects"] = [{"name": "Q", "mesh": "Quad", "materials": ["S"], "matrix": relib.translate(0, 0, -1)},
+    s["objects"] = [{"name": "Q", "mesh": "Quad", "materials": ["S"],
+                     "matrix": relib.translate(0, 0, -1)},
                     {"name": "F", "mesh": "Quad", "materials": ["G"],
                      "matrix": relib.translate(0.5, 0, 0, 0.5)}]
     s["lamps"] = [{"name": "P", "type": "LOCAL", "matrix": relib.translate(1, 1, 2),

@@ -58,7 +58,8 @@ class Stats(Structure):
                     "light_cache_nodes", "light_cache_bytes", "light_cache_lookups",
                     "light_cache_reused", "samples_proven_empty", "light_cache_steps",
                     "camera_packets", "packet_lanes_alone", "empty_cells_bounded",
-                    "empty_grid_lookups", "empty_cells_dense", "empty_cells_proven")]
+                    "empty_grid_lookups", "empty_cells_dense", "empty_cells_proven",
+                    "nonfinite_values")]
 
     def as_dict(self):
         return {name: getattr(self, name) for name, _ in self._fields_}

@@ -141,6 +141,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                 w, h = L.RE_render_width(r), L.RE_render_height(r)
                 print(f"BI_CLOUDS: rendered {w}x{h} in {dt:.3f} s", flush=True)
             print(f"BI_CLOUDS stats: {format_stats(st, info)}", flush=True)
+            if st.nonfinite_values:
+                self._warn(f"{st.nonfinite_values} pass values came out NaN or infinite and "
+                           "were replaced (a bug: please report the scene)")
         except Exception as e:  # never let an error reach Blender unreported
             self._error(str(e) or type(e).__name__)
         finally:

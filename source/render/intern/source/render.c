@@ -362,22 +362,31 @@ static int max_tile_pixels(const RE_Render *re)
   return (tw + 2) * (th + 2);
 }
 
-/* Write one finished pixel from its SAMPLE_* floats; no NaN or Inf may
- * leave the renderer. */
-static void store_pixel(RE_Render *re, int x, int y, const float *v)
+/* v if finite, else `instead`, counted in *bad. */
+static inline float finite_or(float v, float instead, uint64_t *bad)
 {
+  if (isfinite(v)) return v;
+  (*bad)++;
+  return instead;
+}
+
+/* Write one finished pixel from its SAMPLE_* floats; no NaN or Inf may
+ * leave the renderer: each one is replaced and counted in
+ * st->nonfinite_values (the worker's counters). */
+static void store_pixel(RE_Render *re, RE_Stats *st, int x, int y, const float *v)
+{
+  uint64_t *bad = &st->nonfinite_values;
   const size_t i = (size_t)y * re->width + x;
   float *c = &re->passes[PASS_COMBINED].rect[4 * i];
-  for (int k = 0; k < 4; k++) c[k] = isfinite(v[SAMPLE_COMBINED + k]) ? v[SAMPLE_COMBINED + k] : 0.0f;
+  for (int k = 0; k < 4; k++) c[k] = finite_or(v[SAMPLE_COMBINED + k], 0.0f, bad);
   if (re->rs->alpha_mode == ALPHA_KEY && c[3] > 0.0f) {
-    for (int k = 0; k < 3; k++) c[k] /= c[3];
+    for (int k = 0; k < 3; k++) c[k] = finite_or(c[k] / c[3], 0.0f, bad);
   }
   float *cl = &re->passes[PASS_CLOUD].rect[4 * i];
-  for (int k = 0; k < 4; k++) cl[k] = isfinite(v[SAMPLE_CLOUD + k]) ? v[SAMPLE_CLOUD + k] : 0.0f;
+  for (int k = 0; k < 4; k++) cl[k] = finite_or(v[SAMPLE_CLOUD + k], 0.0f, bad);
   float *sh = &re->passes[PASS_SHADOW].rect[3 * i];
-  for (int k = 0; k < 3; k++) sh[k] = isfinite(v[SAMPLE_SHADOW + k]) ? v[SAMPLE_SHADOW + k] : 1.0f;
-  const float depth = v[SAMPLE_DEPTH];
-  re->passes[PASS_DEPTH].rect[i] = isfinite(depth) ? depth : SAMPLE_DEPTH_NONE;
+  for (int k = 0; k < 3; k++) sh[k] = finite_or(v[SAMPLE_SHADOW + k], 1.0f, bad);
+  re->passes[PASS_DEPTH].rect[i] = finite_or(v[SAMPLE_DEPTH], SAMPLE_DEPTH_NONE, bad);
 }
 
 /* The pixels of rows y0 <= y < y1 of a tile without OSA, one sample each at
@@ -395,7 +404,7 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
         shi->py = y;
         shi->sample = 0;
         sample_shade(shi, x + 0.5f, y + 0.5f, buf);
-        store_pixel(re, x, y, buf);
+        store_pixel(re, &shi->stats, x, y, buf);
       }
     }
     return;
@@ -416,7 +425,7 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
       const int n = b->n;
       sample_shade_batch(shi, b);
       for (int i = 0; i < n; i++) {
-        store_pixel(re, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
+        store_pixel(re, &shi->stats, b->px[i], b->py[i], &buf[SAMPLE_FLOATS * (size_t)i]);
       }
     }
   }
@@ -480,7 +489,7 @@ static void render_band(TileQueue *q, ShadeInput *shi, const Band *d, float *buf
         }
       }
       acc[SAMPLE_DEPTH] = depth;
-      store_pixel(re, t->x + x, t->y + y, acc);
+      store_pixel(re, &shi->stats, t->x + x, t->y + y, acc);
     }
   }
 }
@@ -559,6 +568,7 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->light_cache_lookups += b->light_cache_lookups;
   a->samples_proven_empty += b->samples_proven_empty;
   a->empty_grid_lookups += b->empty_grid_lookups;
+  a->nonfinite_values += b->nonfinite_values;
 }
 
 /* Report newly finished tiles to the caller (on the caller's thread). */
