@@ -4,11 +4,13 @@ UBSan with float-cast-overflow, which gcc's -fsanitize=undefined leaves out; eve
 fatal): the C test programs and a set of rendered scenes (the fuzz corpora, the foundation
 demo, every texture type with every noise basis at high noise depth, far from the origin)
 must run with no report and no NaN or infinite pass value (the render's nonfinite_values,
-which biclouds prints as a warning).  tools/check builds the variant (tools/build clang-ubsan)."""
+which biclouds prints as a warning).  tools/check builds the variant first
+(tools/build clang-ubsan)."""
 import glob
 import json
 import os
 import re
+import shutil
 import subprocess
 
 import pytest
@@ -24,9 +26,14 @@ ENV = dict(os.environ, ASAN_OPTIONS="detect_leaks=1",
            UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
 REPORT = re.compile(r"runtime error:|ERROR: AddressSanitizer|ERROR: LeakSanitizer")
 
-pytestmark = pytest.mark.skipif(not os.path.exists(BICLOUDS),
-                                reason=f"{BICLOUDS} missing: tools/build {VARIANT} "
-                                       "(tools/check builds it)")
+
+@pytest.fixture(scope="module", autouse=True)
+def built():
+    """The variant up to date (a no-op under tools/check, which builds it first)."""
+    if not shutil.which("clang"):
+        pytest.skip("clang is not installed (tools/bootstrap installs it)")
+    relib.build_variant(VARIANT)
+
 
 TYPES = ["CLOUDS", "BLEND", "WOOD", "MARBLE", "MAGIC", "STUCCI", "NOISE", "MUSGRAVE",
          "VORONOI", "DISTORTED_NOISE"]
@@ -42,8 +49,8 @@ def _clean(p, what):
 def _c_runs():
     """(program, args) of every C test program: those needing Blender's output get it."""
     runs = []
-    for exe in sorted(glob.glob(os.path.join(BIN, "test_*"))):
-        name = os.path.basename(exe)
+    for src in sorted(glob.glob(os.path.join(relib.ROOT, "tests", "c", "test_*.c"))):
+        name = os.path.basename(src)[:-2]
         if name == "test_texture_parity":
             runs.append((name, ("parity",)))
         elif name == "test_texture_limits":
@@ -60,7 +67,7 @@ REFS = {"parity": ("texture_parity.py", "texture_parity"),
         "texspace": ("texture_texspace.py", "texture_texspace")}
 
 
-@pytest.mark.parametrize("program,args", _c_runs() if os.path.isdir(BIN) else [],
+@pytest.mark.parametrize("program,args", _c_runs(),
                          ids=lambda v: v if isinstance(v, str) else "-".join(v) or "plain")
 def test_c_program(program, args):
     argv = [_blender_json(*REFS[a]) if a in REFS else a for a in args]
