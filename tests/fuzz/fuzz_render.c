@@ -2,7 +2,8 @@
  * libFuzzer target: the render path.  A scene file is read and validated as
  * fuzz_scenefile.c does; a scene that passes is then rendered at most
  * FUZZ_MAX_SIDE pixels square on one thread, with its march steps and shadow
- * samples bounded (cap_work), under a time budget given to the cancel callback (RE_render_new_cancellable for the light cache build,
+ * samples bounded (cap_work), under a time budget given to the cancel
+ * callback (RE_render_new_cancellable for the light cache build,
  * RE_render_frame for the tiles).  Any failure must come with a message, and
  * every value of every pass must be finite, both as computed (the render's
  * nonfinite_values counter, of the values the renderer replaced) and as
