@@ -2,7 +2,6 @@
  * The ten BI procedural texture types, evaluated as Blender's multitex does
  * (the type's function, then BRICONT and the colour ramp); the Image type's
  * sampling is in texture_image.c.  BI_FACTS "Textures". */
-#include <limits.h>
 #include <math.h>
 
 #include "texture.h"
@@ -11,17 +10,11 @@
 
 /* Wood and Marble waves. */
 static float wave_sin(float a) { return 0.5f + 0.5f * sinf(a); }
-/* (int)q as Blender's x86-64 build computes it: INT_MIN outside int's range
- * (and for NaN), which C leaves undefined (texture_noise.c lattice_int). */
-static inline int trunc_int(float q)
-{
-  return (q >= -2147483648.0f && q < 2147483648.0f) ? (int)q : INT_MIN;
-}
 
 static float wave_saw(float a)
 {
   const float b = TWO_PI;
-  const int n = trunc_int(a / b);
+  const int n = tex_trunc_int(a / b); /* Blender's (int)(a / b), INT_MIN past int */
   a -= (float)n * b;
   if (a < 0.0f) a += b;
   return a / b;

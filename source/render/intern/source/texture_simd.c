@@ -115,7 +115,6 @@ typedef int vi __attribute__((vector_size(32)));     /* 8 ints */
 
 static inline vf vsel(vi mask, vf a, vf b) { return _mm256_blendv_ps(b, a, (__m256)mask); }
 static inline vi vtrunc(vf x) { return (vi)_mm256_cvttps_epi32(x); } /* C's (int) */
-static inline vf vfloat(vi i) { return _mm256_cvtepi32_ps((__m256i)i); }
 static inline vf vabs(vf x) { return (vf)((vi)x & 0x7fffffff); }
 static inline vf vload(const float *p) { return _mm256_loadu_ps(p); }
 static inline vf vset(float v) { return _mm256_set1_ps(v); }
