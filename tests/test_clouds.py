@@ -78,7 +78,9 @@ def test_single_scattering_sun_is_exact_at_any_step():
     (the single-scattering solution times 4 pi).  The sun's light falls
     exponentially along the ray, which each cell integrates exactly
     (cloud_cell.h, issue 16): the error is float rounding at every step (it
-    fell quadratically with the step under the midpoint rule)."""
+    fell quadratically with the step under the midpoint rule), but for cells
+    thinner than CLOUD_MIDPOINT_TAU (0.05: step 0.05 here), which keep the
+    midpoint rule, off by x^2 / 8 = 3e-4 (1 / cosh(x / 2))."""
     E, L = 2.0, 2.0
     exact = E / 2 * (1 - math.exp(-2 * SIGMA * L))
     for st in [0.4, 0.2, 0.1, 0.05, 3.0]:
@@ -86,7 +88,8 @@ def test_single_scattering_sun_is_exact_at_any_step():
         all_finite(r)
         c = centre(r)
         assert c[1] == pytest.approx(0.5 * c[0], rel=1e-5)  # albedo colour
-        assert c[0] == pytest.approx(exact, rel=1e-6), st
+        x = SIGMA * st
+        assert c[0] == pytest.approx(exact, rel=1e-6 if x > 0.05 else 1.1 * x * x / 8), st
 
 
 def test_emission_only():

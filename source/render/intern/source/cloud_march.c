@@ -422,6 +422,13 @@ static inline int grid_next(GridCells *g, double *t, double *lo, double *len, in
  * refined: what the others may be off by is bounded by their small share
  * (most of a ray's cells, deep behind the front, in a dense medium). */
 #define CLOUD_REFINE_WEIGHT 0.05
+/* Cells thinner than this (and not refinable) take the midpoint rule W = a:
+ * the light's slope would change W by x kappa len / 12 + (kappa len)^2 / 24,
+ * whose first term is the thickness bias (x^2 / 8 = 3e-4 at most through
+ * the medium's own shadow, |kappa len| <= x) and whose second the midpoint
+ * rule's ordinary sampling error; and they skip two logarithms and two
+ * exponentials (a tenth of a thin medium's sample, demo_dust). */
+#define CLOUD_MIDPOINT_TAU 0.05
 /* Refinement goes at most this many levels below a grid cell. */
 #define CLOUD_REFINE_LEVELS 5
 
@@ -438,6 +445,7 @@ typedef struct MarchCell {
   int lit;          /* a > 0 at T > 0: the light was taken */
   int level;        /* 0 a grid cell, 1 and more: sub-cells (thick or refined) */
   int refinable;    /* its grid cell's optical depth reaches CLOUD_REFINE_TAU */
+  float x;          /* its optical depth max(sigma_t, sigma_shadow) len */
   const SampleMix *mix; /* its media (the grid cell's) */
 } MarchCell;
 
@@ -666,6 +674,33 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_Lc[3]
   }
 }
 
+/* Opacity a = 1 - exp(-x) and transmittance tr = exp(-x) of optical depth x
+ * (thesis eqs. 2-3) with one transcendental: each from the one that keeps
+ * its digits (a thin cell's opacity, a thick cell's transmittance). */
+static inline void cell_opacity(double x, double *r_a, double *r_tr)
+{
+  if (x < 0.5) {
+    *r_a = -expm1(-x);
+    *r_tr = 1.0 - *r_a;
+  }
+  else {
+    *r_tr = exp(-x);
+    *r_a = 1.0 - *r_tr;
+  }
+}
+
+/* Add cell c's light with the weight W of its varying part: T (Lc a + Lv W). */
+static inline void cell_add(MarchCtx *m, const MarchCell *c, double W)
+{
+  CloudAccum *acc = m->acc;
+  for (int i = 0; i < 3; i++) {
+    const float v = (float)(c->T * ((double)c->Lc[i] * c->a + (double)c->Lv[i] * W));
+    if (!isfinite(v)) continue; /* an infinite light (absurd settings) */
+    acc->C[i] += v;
+    acc->cloud[i] += v;
+  }
+}
+
 /* The log-slopes of cell c's varying light toward its lit neighbours (NULL:
  * none): r_k[0] toward prev, r_k[1] toward next; returns which exist (bit 0,
  * bit 1). */
@@ -695,7 +730,8 @@ static void cell_refine(MarchCtx *m, const MarchCell *c, int n)
 {
   MarchCell sub[CLOUD_SUBCELLS_MAX + 1];
   const double h = (c->hi - c->lo) / n;
-  const double tr = exp(-c->sigma * h);
+  double a, tr;
+  cell_opacity(c->sigma * h, &a, &tr);
   double T = c->T;
   for (int i = 0; i < n; i++) {
     MarchCell *q = &sub[i];
@@ -704,7 +740,8 @@ static void cell_refine(MarchCtx *m, const MarchCell *c, int n)
     q->lo = c->lo + i * h;
     q->hi = i == n - 1 ? c->hi : q->lo + h;
     q->T = T;
-    q->a = -expm1(-c->sigma * (q->hi - q->lo));
+    q->x = c->x / n;
+    q->a = i == n - 1 ? -expm1(-c->sigma * (q->hi - q->lo)) : a;
     T *= tr;
     if (2 * i + 1 == n) continue; /* c's light, at c->t */
     q->t = 0.5 * (q->lo + q->hi);
@@ -750,6 +787,10 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
                         const MarchCell *next)
 {
   if (!c->lit) return;
+  if (!c->refinable && c->x <= CLOUD_MIDPOINT_TAU) {
+    cell_add(m, c, c->a); /* CLOUD_MIDPOINT_TAU */
+    return;
+  }
   double k[2] = {0.0, 0.0}, kappa = 0.0;
   const int have = cell_slopes(c, prev, next, k);
   if (have == 3) kappa = log((double)next->s / prev->s) / (next->t - prev->t);
@@ -768,14 +809,7 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
     return;
   }
   if (change > CLOUD_THICK_CELL) kappa = (kappa > 0.0 ? CLOUD_THICK_CELL : -CLOUD_THICK_CELL) / len;
-  const double W = cloud_cell_weight(c->sigma, kappa, c->lo, c->hi, c->t);
-  CloudAccum *acc = m->acc;
-  for (int i = 0; i < 3; i++) {
-    const float v = (float)(c->T * ((double)c->Lc[i] * c->a + (double)c->Lv[i] * W));
-    if (!isfinite(v)) continue; /* an infinite light (absurd settings) */
-    acc->C[i] += v;
-    acc->cloud[i] += v;
-  }
+  cell_add(m, c, cloud_cell_weight(c->sigma, kappa, c->lo, c->hi, c->t));
 }
 
 /* Finish the waiting cell with no successor (the medium ends or changes). */
@@ -790,8 +824,8 @@ static void march_window_end(MarchCtx *m)
  * (level: as MarchCell's): composited into T, its light added once its
  * successor's is known.  Returns 0 when T fell below the depth cutoff or
  * to 0. */
-static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable, double lo,
-                      double hi, double t)
+static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable, double x,
+                      double lo, double hi, double t)
 {
   CloudAccum *acc = m->acc;
   MarchCell c;
@@ -802,15 +836,17 @@ static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable
   c.sigma = mx->sigma;
   c.level = level;
   c.refinable = refinable;
+  c.x = (float)x;
   c.mix = mx;
-  c.a = -expm1(-c.sigma * (hi - lo)); /* 1 - exp(-sigma_t len) (thesis eqs. 2-3) */
+  double tr;
+  cell_opacity(c.sigma * (hi - lo), &c.a, &tr);
   c.lit = c.a > 0.0 && c.T > 0.0;
   c.s = 0.0f;
   if (c.lit) {
     cell_light(m, mx, t, c.Lc, c.Lv);
     c.s = c.Lv[0] + c.Lv[1] + c.Lv[2];
     acc->cloud[3] += (float)(c.T * c.a);
-    acc->T *= exp(-c.sigma * (hi - lo));
+    acc->T *= tr;
   }
   if (m->nwin == 2) cell_finish(m, &m->cur, &m->prev, &c);
   else if (m->nwin == 1) cell_finish(m, &m->cur, NULL, &c);
@@ -839,11 +875,11 @@ static int march_thick_cell(MarchCtx *m, const SampleMix *mx, float sigma_sh, do
   shi->stats.thick_subcells += (uint64_t)n + (len_eff < len);
   for (int i = 0; i < n; i++) {
     const double a = lo + i * h, b = i == n - 1 ? lo + len_eff : a + h;
-    if (!march_cell(m, mx, 1, 1, a, b, 0.5 * (a + b))) return 0;
+    if (!march_cell(m, mx, 1, 1, smax * (b - a), a, b, 0.5 * (a + b))) return 0;
   }
   if (len_eff < len) {
     const double a = lo + len_eff, b = lo + len;
-    if (!march_cell(m, mx, 1, 1, a, b, 0.5 * (a + b))) return 0;
+    if (!march_cell(m, mx, 1, 1, smax * (b - a), a, b, 0.5 * (a + b))) return 0;
   }
   return 1;
 }
@@ -868,7 +904,7 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], int n)
     const double x = (double)(mx->sigma > sigma_sh ? mx->sigma : sigma_sh) * len;
     if (!(mx->sigma * len > 0.0)) {
       shi->stats.empty_samples_skipped++; /* no medium: no lighting (thesis 6.4) */
-      if (!march_cell(m, mx, 0, 0, m->lo[c], m->lo[c] + len, m->t[c])) return 0;
+      if (!march_cell(m, mx, 0, 0, 0.0, m->lo[c], m->lo[c] + len, m->t[c])) return 0;
       continue;
     }
     shi->stats.lit_samples++;
@@ -878,7 +914,7 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], int n)
     const int next_lit = c + 1 < n ? mix_sigma(med, m->sl->n, c + 1) > 0.0f : m->more;
     const int thick = x > CLOUD_THICK_CELL || (x > CLOUD_LONE_CELL && !prev_lit && !next_lit);
     const int going = thick ? march_thick_cell(m, mx, sigma_sh, m->lo[c], len)
-                            : march_cell(m, mx, 0, x > CLOUD_REFINE_TAU, m->lo[c],
+                            : march_cell(m, mx, 0, x > CLOUD_REFINE_TAU, x, m->lo[c],
                                          m->lo[c] + len, m->t[c]);
     if (!going) return 0;
   }
