@@ -289,7 +289,6 @@ class Exporter:
                     self.warn(f"{what}: field '{field}' is not supported: ignored")
         self.copy_fields(TEXTURE, i, what, [tex], rules)
         self.warn_unimplemented_texture_fields(tex)
-        return name
 
     def warn_unimplemented_texture_fields(self, tex):
         """A warning naming the texture and the field for every Blender setting of `tex`
