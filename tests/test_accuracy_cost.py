@@ -24,7 +24,9 @@ from accuracy import sweep as S  # noqa: E402
 
 TOOL = os.path.join(TOOLS, "accuracy_cost")
 REF_STEP = A.REF_STEP_FACTOR
-FLOOR_REL_TOL = 1e-4  # relative wobble of an error already at the floor of the other axes
+# relative wobble of an error already at the floor of the other axes (OSA 16 in the
+# reference): 3.3e-4 measured between the two finest SampSteps with the cell integration
+FLOOR_REL_TOL = 5e-4
 
 
 # ---- metrics
@@ -318,7 +320,7 @@ def test_cloud_error_falls_with_samp_step(tmp_path):
         iso = [float(r["rmse_vs_axis_finest"]) for r in rs]
         assert all(a > b for a, b in zip(iso, iso[1:])) and iso[-1] == 0, (axis, iso)
         ref = [float(r["rmse"]) for r in rs]
-        # at the floor the error moves in its 5th digit either way
+        # at the floor the error moves in its 4th digit either way
         assert all(b <= a * (1 + FLOOR_REL_TOL) for a, b in zip(ref, ref[1:])), (axis, ref)
         assert ref[0] > ref[-1], (axis, ref)
         # halving the step costs time: the finest is the slowest of the axis
