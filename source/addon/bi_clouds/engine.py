@@ -26,6 +26,14 @@ BASE_PASSES = [("Combined", 4, "RGBA", "COLOR"), ("Depth", 1, "Z", "VALUE")]
 # yet): the passes the render library is specified to add (issue 6).
 FALLBACK_EXTRA_PASSES = [("Cloud", 4, "RGBA", "COLOR"), ("Shadow", 3, "RGB", "COLOR")]
 
+# In Blender's window the tile workers run this much nicer than Blender's own
+# threads (RenderSettings.thread_nice): the UI and its software GL drawing
+# then get the CPU they ask for while the render uses what is left, so the
+# window stays as responsive as during a Cycles render and Esc is seen
+# promptly (tests/test_addon_gui.py; measured in docs/benchmarks.md).  A
+# background render (blender -b) keeps the workers at full priority.
+GUI_THREAD_NICE = 10
+
 _extra_passes = None  # cached [(name, channels, chan_letters, type)] from the library
 # The light cache kept across renders of this Blender session (frames of an
 # animation): the library reuses it when only camera, world or frame changed.
@@ -107,12 +115,14 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         self._layer = depsgraph.view_layer.name
         self._begun = False
         self._callback_error = None
+        self._break_seen = False
         t0 = time.perf_counter()
         sc = None
         r = None
         try:
             L = capi.lib()
             sc, info = export.export_scene(depsgraph, warn=self._warn, L=L)
+            sc.set(capi.SETTINGS, 0, "thread_nice", 0 if bpy.app.background else GUI_THREAD_NICE)
             if self.test_break():
                 self._finish_blank()
                 print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s")
@@ -154,7 +164,13 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
     def _cancel(self, _user):
         """The library's cancel callback: Esc (test_break)."""
         try:
-            return 1 if self.test_break() else 0
+            if not self.test_break():
+                return 0
+            if not self._break_seen:
+                self._break_seen = True
+                # perf_counter (CLOCK_MONOTONIC): tests time Esc against it
+                print(f"BI_CLOUDS: cancel seen at {time.perf_counter():.4f}", flush=True)
+            return 1
         except Exception:
             return 1
 
@@ -183,40 +199,128 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             if ptr:
                 arr = np.ctypeslib.as_array(ptr, shape=(H * W * n.value,))
                 passes.append((name, arr.reshape(H, W, n.value)))
+        updates = ResultUpdates(self, passes, time.perf_counter())
 
         def tile_done(_user, x, y, w, h):
-            try:
-                result = self.begin_result(x, y, w, h, layer=self._layer)
-                self._begun = True
-                try:
-                    layer = result.layers[0]
-                    for name, img in passes:
-                        rp = layer.passes.find_by_name(name, "") if hasattr(
-                            layer.passes, "find_by_name") else None
-                        if rp is None:
-                            rp = layer.passes.get(name)
-                        if rp is None:
-                            continue
-                        # foreach_set takes the (pixels, channels) shape of rect:
-                        # a copy of the tile rows, C-contiguous float32.
-                        tile = np.empty((h, w, img.shape[2]), dtype=np.float32)
-                        tile[...] = img[y:y + h, x:x + w, :]
-                        rp.rect.foreach_set(tile.reshape(w * h, -1))
-                finally:
-                    self.end_result(result)
-            except Exception as e:
-                self._callback_error = self._callback_error or e
+            updates.tiles.append((x, y, w, h))
 
-        def progress(_user, fraction):
+        def progress(_user, fraction):  # called right after each tile_done
+            updates.fraction = float(fraction)
+            updates.poll()
+
+        def cancel(user):
+            # asked every 0.05 s (render.c): pending tiles go out on time
+            updates.poll()
+            return self._cancel(user)
+
+        self._cbs = capi.Callbacks(capi.TileDoneFn(tile_done), capi.ProgressFn(progress),
+                                   capi.CancelFn(cancel), None)
+        self.update_stats("", "BI Clouds: rendering")
+        try:
+            return L.RE_render_frame(r, ctypes.byref(self._cbs))
+        finally:
+            updates.flush()  # every finished tile reaches Blender, cancelled or not
+
+
+# Finished tiles reach Blender's render result in batches.  Every batch makes
+# Blender's window redraw the render view, which with software GL at
+# 1920x1080 on a loaded machine takes the main thread about a second; tile by
+# tile (several a second) kept the window busy the whole render and Esc
+# waited behind the redraws (issue 17).  So a batch waits until the view has
+# drawn the previous one (a draw handler of the Image editor notes when) and
+# then RESULT_UPDATE_IDLE_RATIO times as long as that took, at least
+# RESULT_UPDATE_MIN_SECONDS: the main thread spends at most about a quarter
+# of its time on the render's updates, a fast machine still sees tiles a few
+# times a second.  Without a view that draws (none open, minimised), a batch
+# goes after RESULT_UPDATE_NO_DRAW_SECONDS.  Measured against Cycles in
+# tests/test_addon_gui.py and docs/benchmarks.md.
+RESULT_UPDATE_MIN_SECONDS = 0.25
+RESULT_UPDATE_IDLE_RATIO = 3.0
+RESULT_UPDATE_NO_DRAW_SECONDS = 2.0
+
+_last_view_draw = [0.0]  # perf_counter of the Image editor's last draw (main thread)
+_draw_handle = None
+
+
+def _note_view_draw():
+    _last_view_draw[0] = time.perf_counter()
+
+
+def row_runs(tiles):
+    """Rectangles covering exactly the given tiles (x, y, w, h): side by side
+    tiles of one row (same y and h, touching in x) become one, so a batch of
+    a hundred tiles is a few calls of begin_result/end_result (each costs
+    Blender a merge and a display update, under the GIL) instead of a hundred."""
+    out = []
+    for x, y, w, h in sorted(tiles, key=lambda t: (t[1], t[3], t[0])):
+        if out and out[-1][1] == y and out[-1][3] == h and out[-1][0] + out[-1][2] == x:
+            out[-1][2] += w
+        else:
+            out.append([x, y, w, h])
+    return [tuple(r) for r in out]
+
+
+class ResultUpdates:
+    """Finished tiles waiting to be written to Blender's render result, and
+    the progress to report with them; called on the render thread only."""
+
+    def __init__(self, engine, passes, t0):
+        self.engine = engine
+        self.passes = passes
+        self.t0 = t0
+        self.last = None  # time of the last batch
+        self.tiles = []   # (x, y, w, h) not yet written
+        self.fraction = 0.0
+
+    def due(self, now):
+        """Whether the pending tiles may go now."""
+        if self.last is None:
+            return True
+        drawn = _last_view_draw[0]
+        if drawn > self.last:  # the view showed the last batch: it took drawn - last
+            wait = max(RESULT_UPDATE_MIN_SECONDS, RESULT_UPDATE_IDLE_RATIO * (drawn - self.last))
+            return now >= drawn + wait
+        return now - self.last >= RESULT_UPDATE_NO_DRAW_SECONDS
+
+    def poll(self):
+        """Write the pending tiles if they are due."""
+        if self.tiles and self.due(time.perf_counter()):
+            self.flush()
+
+    def flush(self):
+        tiles, self.tiles = self.tiles, []
+        self.last = time.perf_counter()
+        for x, y, w, h in row_runs(tiles):
+            self.write_tile(x, y, w, h)
+        if tiles:
             try:
-                self.update_progress(float(fraction))
+                self.engine.update_progress(self.fraction)
             except Exception:
                 pass
 
-        self._cbs = capi.Callbacks(capi.TileDoneFn(tile_done), capi.ProgressFn(progress),
-                                   capi.CancelFn(self._cancel), None)
-        self.update_stats("", "BI Clouds: rendering")
-        return L.RE_render_frame(r, ctypes.byref(self._cbs))
+    def write_tile(self, x, y, w, h):
+        eng = self.engine
+        try:
+            result = eng.begin_result(x, y, w, h, layer=eng._layer)
+            eng._begun = True
+            try:
+                layer = result.layers[0]
+                for name, img in self.passes:
+                    rp = layer.passes.find_by_name(name, "") if hasattr(
+                        layer.passes, "find_by_name") else None
+                    if rp is None:
+                        rp = layer.passes.get(name)
+                    if rp is None:
+                        continue
+                    # foreach_set takes the (pixels, channels) shape of rect:
+                    # a copy of the tile rows, C-contiguous float32.
+                    tile = np.empty((h, w, img.shape[2]), dtype=np.float32)
+                    tile[...] = img[y:y + h, x:x + w, :]
+                    rp.rect.foreach_set(tile.reshape(w * h, -1))
+            finally:
+                eng.end_result(result)
+        except Exception as e:
+            eng._callback_error = eng._callback_error or e
 
 
 def _render_new(L, sc, scene, cbs):
@@ -259,12 +363,19 @@ def get_panels():
 
 
 def register():
+    global _draw_handle
     bpy.utils.register_class(BIClouds_RenderEngine)
+    _draw_handle = bpy.types.SpaceImageEditor.draw_handler_add(
+        _note_view_draw, (), "WINDOW", "POST_PIXEL")
     for p in get_panels():
         p.COMPAT_ENGINES.add(ENGINE_ID)
 
 
 def unregister():
+    global _draw_handle
+    if _draw_handle is not None:
+        bpy.types.SpaceImageEditor.draw_handler_remove(_draw_handle, "WINDOW")
+        _draw_handle = None
     try:
         free_store()
     except capi.LibraryError:

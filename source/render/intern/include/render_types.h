@@ -24,6 +24,7 @@ typedef struct RenderSettings {
   float filter_size; /* 0.5 .. 1.5 pixels */
   int tile_x, tile_y;
   int threads;       /* 0 = all cores */
+  int thread_nice;   /* worker threads this much nicer than the caller (Linux) */
   int alpha_mode;    /* ALPHA_* */
   int use_shadows, use_raytrace, use_clouds, use_halo;
   int use_empty_skip;         /* skip cloud samples whose texture Alpha is provably 0 */

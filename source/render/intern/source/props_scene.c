@@ -32,6 +32,7 @@ static const PropDef settings_defs[] = {
     {"tile_x", PROP_INT, F(RenderSettings, tile_x), {64}, 8, MAX_RESOLUTION, 0, 0, "tile width in pixels"},
     {"tile_y", PROP_INT, F(RenderSettings, tile_y), {64}, 8, MAX_RESOLUTION, 0, 0, "tile height in pixels (without OSA a tile renders in bands of 8 rows that any thread takes)"},
     {"threads", PROP_INT, F(RenderSettings, threads), {0}, 0, 1024, 0, 0, "worker threads, 0 = all cores"},
+    {"thread_nice", PROP_INT, F(RenderSettings, thread_nice), {0}, 0, 19, 0, 0, "the tile workers run this much nicer (lower priority) than the caller's thread, on Linux; an interactive caller (Blender's window) then keeps the CPU it needs to draw and answer Esc, while an idle one leaves the workers all of it; 0 = the caller's priority"},
     {"alpha_mode", PROP_ENUM, F(RenderSettings, alpha_mode), {ALPHA_SKY}, 0, 0, alpha_items, 0, "SKY: sky under the image; PREMUL: premultiplied alpha; KEY: colour divided by alpha"},
     {"use_shadows", PROP_BOOL, F(RenderSettings, use_shadows), {1}, 0, 1, 0, 0, "compute shadows"},
     {"use_raytrace", PROP_BOOL, F(RenderSettings, use_raytrace), {1}, 0, 1, 0, 0, "ray tracing (ray shadows)"},

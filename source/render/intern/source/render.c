@@ -7,6 +7,7 @@
  * then gathers every pixel from the samples of its 3x3 neighbourhood with the
  * filter weights; so a pixel's value depends on nothing but its position and
  * the image is bitwise identical for any tile size and thread count. */
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -15,6 +16,10 @@
 #include <time.h>
 #include <sys/mman.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#endif
 
 #include "clouds.h"
 #include "halo.h"
@@ -390,7 +395,7 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
   RE_Render *re = q->re;
   if (!re->use_packets) {
     for (int y = y0; y < y1 && !q->cancel; y++) {
-      for (int x = t->x; x < t->x + t->w; x++) {
+      for (int x = t->x; x < t->x + t->w && !q->cancel; x++) {
         shi->px = x;
         shi->py = y;
         shi->sample = 0;
@@ -401,7 +406,9 @@ static void render_tile_centres(TileQueue *q, ShadeInput *shi, const Tile *t, in
     return;
   }
   for (int by = y0; by < y1 && !q->cancel; by += PACKET_SIDE) {
-    for (int x0 = t->x; x0 < t->x + t->w; x0 += PACKET_SIDE) {
+    /* cancel asked before each packet: a packet of dense cloud may take
+     * milliseconds, a row of them a large part of a second on a busy machine */
+    for (int x0 = t->x; x0 < t->x + t->w && !q->cancel; x0 += PACKET_SIDE) {
       for (int y = by; y < by + PACKET_SIDE && y < y1; y++) {
         for (int x = x0; x < x0 + PACKET_SIDE && x < t->x + t->w; x++) {
           const int i = b->n++;
@@ -437,7 +444,7 @@ static void render_band(TileQueue *q, ShadeInput *shi, const Band *d, float *buf
    * samples (the OSA samples of neighbouring pixels) */
   const int bw = t->w + 2;
   for (int by = 0; by < t->h + 2 && !q->cancel; by++) {
-    for (int bx = 0; bx < bw; bx++) {
+    for (int bx = 0; bx < bw && !q->cancel; bx++) {
       const int x = t->x + bx - 1, y = t->y + by - 1;
       for (int s = 0; s < osa; s++) {
         float *o = &buf[SAMPLE_FLOATS * ((size_t)(by * bw + bx) * osa + s)];
@@ -503,10 +510,27 @@ static void clear_tiles_not_done(RE_Render *re, const TileQueue *q)
   free(done);
 }
 
+/* Make the calling thread `nice` steps nicer (a lower priority): Linux
+ * keeps a nice value per thread, so this leaves the caller's thread and the
+ * rest of the process as they were.  Elsewhere, or if refused, nothing. */
+static void lower_thread_priority(int nice)
+{
+#ifdef __linux__
+  if (nice <= 0) return;
+  const id_t tid = (id_t)syscall(SYS_gettid);
+  errno = 0;
+  const int now = getpriority(PRIO_PROCESS, tid);
+  if (errno == 0) setpriority(PRIO_PROCESS, tid, now + nice);
+#else
+  (void)nice;
+#endif
+}
+
 static void *worker(void *arg)
 {
   Worker *wk = arg;
   TileQueue *q = wk->q;
+  lower_thread_priority(q->re->rs->thread_nice);
   ShadeInput *shi = &wk->shi;
   float *buf = malloc(sizeof(float) * SAMPLE_FLOATS * (size_t)max_tile_pixels(q->re) *
                       (size_t)q->re->osa);
