@@ -57,8 +57,8 @@ elif mode == "light_cache":
         render_to(os.path.join(outdir, f"light_cache_{int(use)}.png"))
 elif mode == "tiles":
     # Record the tiles and progress fractions the library hands the engine
-    # (each tile becomes its own begin_result/end_result, so the image fills
-    # in live), by wrapping the callback types engine.py builds them with.
+    # (the engine writes them to Blender's result in batches while the render
+    # runs), by wrapping the callback types engine.py builds them with.
     rects, fractions = [], []
     tile_fn, progress_fn = capi.TileDoneFn, capi.ProgressFn
 

@@ -209,9 +209,10 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             updates.poll()
 
         def cancel(user):
-            # asked every 0.05 s (render.c): pending tiles go out on time
-            updates.poll()
-            return self._cancel(user)
+            if self._cancel(user):
+                return 1
+            updates.poll()  # asked every 0.05 s (render.c): pending tiles go out on time
+            return 0
 
         self._cbs = capi.Callbacks(capi.TileDoneFn(tile_done), capi.ProgressFn(progress),
                                    capi.CancelFn(cancel), None)
