@@ -55,7 +55,10 @@ def gui_render(tmp, blend, engine, shot=None):
         assert lines, f"no {prefix!r} line ({engine}):\n{out[-3000:]}"
         return lines[0][len(prefix):].split()
 
+    # every render here is the first of its Blender session at 1920x1080, the case
+    # of the foreach_set error of issue 17 item 6 (1 render in ~26 before)
     assert "GUI_ERROR" not in out and "Traceback" not in out, out[-3000:]
+    assert "BI_CLOUDS error" not in out, out[-3000:]
     r = {"out": out, "ticks": [float(t) for t in one("GUI_TICKS")],
          "nice": [int(n) for n in one("GUI_NICE")]}
     for k in ("start", "esc", "end"):

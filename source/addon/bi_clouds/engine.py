@@ -13,6 +13,7 @@ result is still begun and ended (Blender 3.4.1 crashes saving EXR otherwise).
 
 import ctypes
 import time
+import traceback
 
 import bpy
 import numpy as np
@@ -141,6 +142,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             st = capi.Stats()
             L.RE_render_stats(r, ctypes.byref(st))
             if self._callback_error:
+                # where it happened: the message alone did not say (issue 17, item 6)
+                print("BI_CLOUDS: writing the render result failed:\n" + "".join(
+                    traceback.format_exception(self._callback_error)), end="", flush=True)
                 raise self._callback_error
             dt = time.perf_counter() - t0
             if status == capi.ERROR_CANCELLED:
