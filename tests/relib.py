@@ -137,6 +137,8 @@ def render(scene, callbacks=None, probe=None, allow_nonfinite=False):
             out = Rendered(passes, s.as_dict(), w, h, warnings)
             if not allow_nonfinite:
                 assert_no_nonfinite(out.stats["nonfinite_replaced"], "render")
+                assert out.stats["nonfinite_march"] == 0, (
+                    f"render: {out.stats['nonfinite_march']} non-finite march values taken as 0")
             out.probe = probe(r) if probe else None
             return out
         finally:

@@ -3,6 +3,7 @@
 scattering convention, numerical stability in the hard cases, and the
 counters that prove only the work a scene calls for is done."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -645,3 +646,25 @@ def test_alpha_one_is_carved_by_dvar_zero_only():
     # the cube fills the middle half of the 16 columns
     left, right = carved[:, 4:6].mean(), carved[:, 10:12].mean()
     assert left > right + 0.3 and carved.max() <= full.max() + 1e-6
+
+
+def test_an_infinite_light_is_counted_and_warned_not_hidden():
+    """A sample whose light overflows (Emit 1e30 times factor 1e30: absurd
+    settings) is not added, and that guard is counted (nonfinite_march) and
+    warned; the pixels stay finite, and a sane factor counts nothing."""
+    def sc(factor):
+        s = textured(cloud_scene(sun=1.0, emission=1e30), map_emit=1, emit_factor=factor)
+        s["materials"][0]["alpha"] = 1.0
+        return s
+    bad = relib.render(sc(1e30), allow_nonfinite=True)
+    all_finite(bad)
+    assert bad.stats["nonfinite_march"] > 0
+    path = relib.write_json(sc(1e30))
+    try:
+        p = relib.run_biclouds(["-b", path, "-o", os.path.join(relib.OUT, "inf_light_#.png"),
+                                "-F", "PNG", "-q"], check=0, allow_nonfinite=True)
+    finally:
+        os.unlink(path)
+    assert "came out NaN or Inf and were taken as 0" in p.stderr, p.stderr
+    good = relib.render(sc(1.0))
+    assert good.stats["nonfinite_march"] == 0

@@ -213,6 +213,7 @@ static void medium_eval(ShadeInput *shi, const MediumRay *r, const double *t, co
   }
   tex_stack_eval_n(r->stack, in, ch, m); /* as m calls of tex_stack_eval, bit for bit */
   shi->stats.texture_evals += (uint64_t)m;
+  for (int j = 0; j < m; j++) shi->stats.nonfinite_march += !isfinite(ch[j].alpha);
   if (r->maps_other) {
     for (int j = 0; j < m; j++) medium_point_from(&ch[j], r->dens, &out[at[j]]);
     return;
@@ -587,6 +588,7 @@ static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
       s0 += isfinite(l[0]) ? w[j] * l[0] : 0.0f;
       s1 += isfinite(l[1]) ? w[j] * l[1] : 0.0f;
       s2 += isfinite(l[2]) ? w[j] * l[2] : 0.0f;
+      shi->stats.nonfinite_march += !isfinite(l[0]) + !isfinite(l[1]) + !isfinite(l[2]);
     }
   }
   /* one by one: packed into a vector, the sums would chain the loop on shuffles */
@@ -695,7 +697,10 @@ static inline void cell_add(MarchCtx *m, const MarchCell *c, double W)
   CloudAccum *acc = m->acc;
   for (int i = 0; i < 3; i++) {
     const float v = (float)(c->T * ((double)c->Lc[i] * c->a + (double)c->Lv[i] * W));
-    if (!isfinite(v)) continue; /* an infinite light (absurd settings) */
+    if (!isfinite(v)) { /* an infinite light (absurd settings): counted, not added */
+      m->shi->stats.nonfinite_march++;
+      continue;
+    }
     acc->C[i] += v;
     acc->cloud[i] += v;
   }
@@ -972,6 +977,7 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
     for (int k = 0; k < 3; k++) {
       const float l = u->col[k] * (m->K[k] + u->amb * amb[k] + e);
       m->Lu[k] = isfinite(l) ? l : 0.0f;
+      shi->stats.nonfinite_march += !isfinite(l);
     }
   }
 }

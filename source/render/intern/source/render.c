@@ -601,6 +601,7 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->refined_cells += b->refined_cells;
   a->thick_subcells += b->thick_subcells;
   a->nonfinite_replaced += b->nonfinite_replaced;
+  a->nonfinite_march += b->nonfinite_march;
 }
 
 /* Samples' share of the frame's fraction before the last tile: the
@@ -759,6 +760,12 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
                   "%llu pass values came out NaN or Inf and were stored as the pass's empty value "
                   "(0; Shadow 1; Depth 1e10): a renderer bug, please report it with the scene",
                   (unsigned long long)re->stats.nonfinite_replaced);
+  if (re->stats.nonfinite_march > 0)
+    scene_warning(re->scene,
+                  "%llu values of the clouds' march (a texture's Alpha, a sample's light) came "
+                  "out NaN or Inf and were taken as 0: check the lamps' energies and the "
+                  "textures' settings",
+                  (unsigned long long)re->stats.nonfinite_march);
   clear_tiles_not_done(re, &q);
   re->stats.time_render = now_seconds() - t0;
   const int failed = q.failed;
