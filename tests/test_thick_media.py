@@ -230,17 +230,35 @@ def test_sphere_single_scattering_against_quadrature(sun):
             if sun == "side":
                 half = np.array([[v for _, v in row] for row in ref])
                 assert np.allclose(want, half, rtol=1e-3, atol=ABS_TOL), "quadrature converged"
-            tol = REL_TOL if sun != "side" else SIDE_TOL
+            tol = np.full((h, w), REL_TOL)
+            if sun == "side":
+                ell = np.array([[skin_length(tris, sigma, xs[j, i], ys[j, i]) for i in range(w)]
+                                for j in range(h)])
+                tol[ell < FLOAT_SKIN] = FLOAT_SKIN_TOL
             err = np.abs(got - want)
             bad = err > tol * np.abs(want) + ABS_TOL
             assert not bad.any(), (f"sphere lit from {sun}, step {step}, cell optical depth "
                                    f"{tau}: got {got[bad][:3]}, exact {want[bad][:3]}")
 
 
-# Lit from the side, the sun's optical depth along a camera ray through a
-# sphere is no exponential (it rises like a square root under the lit
-# skin): the march refines the cells where its log-slope bends
-# (cloud_march.c, CLOUD_BEND), to 1 % at SampStep up to 0.13 and every
-# optical depth, but at SampSteps of 0.7 and 2 (two or three cells per
-# chord) with a cell optical depth of 1 it measures 1.9 % (issue 16 note).
-SIDE_TOL = 0.02
+# Lit from the side, the light a dense sphere scatters toward the camera
+# comes from a skin under its lit faces whose depth is the e-folding length
+# of sigma (t + d(t)), d the sun's path (skin_length).  A sample's position
+# is float (relative to the world origin, as the ray tracer's rays are): at
+# 1 BU it is rounded by up to 6e-8, which moves it within the skin and
+# changes its light by up to 6e-8 / skin.  Past FLOAT_SKIN (a skin of ~160
+# roundings) that exceeds the 1 % goal; of the cases below only the densest
+# at the finest step is there (sigma 1e5, skin 1e-6: 1.3 % measured), and it
+# is held to FLOAT_SKIN_TOL.  docs/clouds.md, "Precision".
+FLOAT_SKIN = 1e-5
+FLOAT_SKIN_TOL = 0.05
+
+
+def skin_length(tris, sigma, x, y, depth=1e-4):
+    """1 / (sigma (1 + d'(0))): the depth over which the light scattered at
+    the vertical camera ray's entry through (x, y) falls by e, d' the rate at
+    which the sun's path grows with depth (from the mesh's faces)."""
+    ztop, _ = chord(tris, x, y)
+    p = np.array([[x, y, ztop - 1e-12], [x, y, ztop - depth]])
+    d = convex_exit(tris, p, np.array([1.0, 0.0, 0.0]))
+    return 1.0 / (sigma * (1.0 + max((d[1] - d[0]) / depth, 0.0)))

@@ -322,9 +322,9 @@ int main(int argc, char **argv)
            (unsigned long long)s.samples_proven_empty);
   }
   if (s.thick_cells + s.refined_cells > 0) {
-    printf("Thick cells: %llu, refined %llu, sub-cells %llu\n",
+    printf("Thick cells: %llu, refined %llu, sub-cells %llu, end probes %llu\n",
            (unsigned long long)s.thick_cells, (unsigned long long)s.refined_cells,
-           (unsigned long long)s.thick_subcells);
+           (unsigned long long)s.thick_subcells, (unsigned long long)s.end_probes);
   }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
     printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",

@@ -60,7 +60,8 @@ class Stats(Structure):
                     "camera_packets", "packet_lanes_alone", "empty_cells_bounded",
                     "empty_grid_lookups", "empty_cells_dense", "empty_cells_proven",
                     "thick_cells", "refined_cells", "thick_subcells",
-                    "nonfinite_replaced", "samples_estimated", "nonfinite_march")]
+                    "nonfinite_replaced", "samples_estimated", "nonfinite_march",
+                    "end_probes")]
 
     def as_dict(self):
         return {name: getattr(self, name) for name, _ in self._fields_}

@@ -413,6 +413,12 @@ static inline int grid_next(GridCells *g, double *t, double *lo, double *len, in
  * that starts a medium with a slope above it) is refined: the exponential
  * model's error grows with the square of that change. */
 #define CLOUD_BEND 0.25
+/* A cell that ends a medium is refined when one more light sample toward the
+ * open side (end_bends) shows its log-slope changing by more than this: the
+ * model's error at an end is not halved by a second neighbour, and the
+ * side-lit sphere at two or three cells per chord needs 0.1 for 1 %
+ * (0.15 leaves 1.0 %). */
+#define CLOUD_END_BEND 0.1
 /* Only grid cells (and their sub-cells) of at least this optical depth
  * max(sigma_t, sigma_shadow) len are refined: through a thinner one the
  * light's change is not the medium's own (a shadow's edge of another
@@ -421,8 +427,11 @@ static inline int grid_next(GridCells *g, double *t, double *lo, double *len, in
 #define CLOUD_REFINE_TAU 0.25
 /* Only cells that hold at least this much of the pixel's opacity (T a) are
  * refined: what the others may be off by is bounded by their small share
- * (most of a ray's cells, deep behind the front, in a dense medium). */
-#define CLOUD_REFINE_WEIGHT 0.05
+ * (most of a ray's cells, deep behind the front, in a dense medium).  At
+ * 0.05 demo_smoke's refinement cost 10 % more light evaluations for
+ * differences below its images' noise; at 0.1, 4 %, and the closed-form
+ * tests keep their 1 % (at 0.2 the side-lit sphere misses it). */
+#define CLOUD_REFINE_WEIGHT 0.1
 /* Cells thinner than this (and not refinable) take the midpoint rule W = a:
  * the light's slope would change W by x kappa len / 12 + (kappa len)^2 / 24,
  * whose first term is the thickness bias (x^2 / 8 = 3e-4 at most through
@@ -776,6 +785,27 @@ static int refine_subcells(double x)
   return n < 3 ? 3 : n;
 }
 
+/* Whether the light of cell c, which ends the medium on one side (have: 1
+ * its predecessor's light known, 2 its successor's), bends toward that
+ * side: its log-slope k from the known side is checked against one more
+ * light sample halfway from c's point to the open face.  Without it a
+ * medium lit across the ray hides its bend: a sphere lit from the side is
+ * brightest at both faces and darkest between, and the light of two cells
+ * meeting in the middle is equal, slope 0 (1.9 % too dark at two or three
+ * cells per chord).  A probe that finds no light is a bend. */
+static int end_bends(MarchCtx *m, const MarchCell *c, int have, double k)
+{
+  const double tp = have == 2 ? 0.5 * (c->lo + c->t) : 0.5 * (c->t + c->hi);
+  if (!(fabs(tp - c->t) > 0.0)) return 0;
+  float Lc[3], Lv[3];
+  cell_light(m, c->mix, tp, Lc, Lv);
+  m->shi->stats.end_probes++;
+  const float sp = Lv[0] + Lv[1] + Lv[2];
+  if (!(sp > 0.0f)) return 1;
+  const double kp = log((double)sp / c->s) / (tp - c->t);
+  return fabs(kp - k) * (c->hi - c->lo) > CLOUD_END_BEND;
+}
+
 /* Add cell c's light, now that its neighbours' is known (NULL: none):
  *   T (Lc a + Lv W)   with W = cloud_cell_weight(sigma_t, kappa, ...)
  * (cloud_cell.h), kappa the log-slope of the varying light (central where
@@ -804,11 +834,13 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
   const double change = fabs(kappa) * len;
   /* an end of the medium: the slope from one side, extrapolated to the face */
   const int end = (have == 2 && !(prev && prev->lit)) || (have == 1 && !(next && next->lit));
-  const int bent = (have == 3 && fabs(k[1] - k[0]) * len > CLOUD_BEND) ||
-                   (end && change > CLOUD_BEND);
   const int weighty = c->T * c->a > CLOUD_REFINE_WEIGHT;
-  if (c->refinable && weighty && (change > CLOUD_THICK_CELL || bent) &&
-      c->level < CLOUD_REFINE_LEVELS) {
+  const int may_refine = c->refinable && weighty && c->level < CLOUD_REFINE_LEVELS;
+  int bent = (have == 3 && fabs(k[1] - k[0]) * len > CLOUD_BEND) ||
+             (end && change > CLOUD_BEND);
+  if (may_refine && end && !bent && change <= CLOUD_THICK_CELL)
+    bent = end_bends(m, c, have, k[have - 1]);
+  if (may_refine && (change > CLOUD_THICK_CELL || bent)) {
     m->shi->stats.refined_cells++;
     cell_refine(m, c, refine_subcells(change));
     return;

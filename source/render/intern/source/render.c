@@ -602,6 +602,7 @@ static void stats_add(RE_Stats *a, const RE_Stats *b)
   a->thick_subcells += b->thick_subcells;
   a->nonfinite_replaced += b->nonfinite_replaced;
   a->nonfinite_march += b->nonfinite_march;
+  a->end_probes += b->end_probes;
 }
 
 /* Samples' share of the frame's fraction before the last tile: the
