@@ -9,7 +9,8 @@ import pytest
 
 import relib
 
-PROGRAMS = ["test_facelist", "test_osa", "test_clouds", "test_math_exp", "test_cloud_cell"]
+PROGRAMS = ["test_facelist", "test_osa", "test_clouds", "test_math_exp", "test_cloud_cell",
+            "test_task_pool"]
 VARIANTS = [v for v in ("release", "asan")
             if os.path.exists(os.path.join(relib.ROOT, "build", v, "bin", "test_osa"))]
 

@@ -8,7 +8,9 @@
  * segment between two crossings is ray-marched on a grid fixed along the ray
  * (cloud_march).  Shadow rays attenuate through every cloud they cross
  * (cloud_shadow_transmittance, called by shadow.c).  clouds.c prepares the
- * clouds and keeps the slots; cloud_march.c marches.
+ * clouds (its stages: clouds_object.c, clouds_empty_grid.c,
+ * clouds_estimate.c), clouds_slots.c keeps the slots, cloud_march.c
+ * marches.
  *
  * Everything here is read-only after cloud_prepare and thread-safe; the
  * per-sample state lives on the caller's stack, the counters in shi->stats. */
@@ -101,7 +103,7 @@ static inline int cloud_cell_empty(const CloudObject *co, int x, int y, int z)
 }
 
 /* Cells of every cloud's empty grid bounded, shown not empty by their
- * centre and proven empty (0 for NULL). */
+ * centre and proven empty (0 for NULL; clouds_empty_grid.c). */
 uint64_t cloud_cells_bounded(const CloudSet *cs);
 uint64_t cloud_cells_dense(const CloudSet *cs);
 uint64_t cloud_cells_proven(const CloudSet *cs);
@@ -125,6 +127,8 @@ uint64_t cloud_cells_proven(const CloudSet *cs);
 CloudSet *cloud_prepare(RE_Render *re, int *r_failed);
 void cloud_free(CloudSet *cs);
 
+/* ---- the cloud memory (clouds_slots.c) ---- */
+
 /* Whether hit h is a cloud boundary the render marches (clouds on). */
 int cloud_is_boundary(const RE_Render *re, const RayHit *h);
 
@@ -145,6 +149,8 @@ void cloud_slots_close_at(CloudSlots *sl, double t);
  * runs parallel inside a slab; 0 when it starts beyond). */
 double cloud_box_exit(const float bmin[3], const float bmax[3], const float orig[3],
                       const float dir[3]);
+
+/* ---- the march (cloud_march.c) ---- */
 
 /* March the open slots along the camera ray of shi over [ta, tb] and
  * composite into acc (thesis 6.2-6.4):

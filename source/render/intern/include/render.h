@@ -62,4 +62,7 @@ struct RE_Render {
   char error[1024];
 };
 
+/* Seconds on a monotonic clock (render.c): the stats' times. */
+double render_now_seconds(void);
+
 #endif

@@ -12,6 +12,7 @@
 #include "light_cache_intern.h"
 #include "qmc.h"
 #include "shadow.h"
+#include "task_pool.h"
 
 /* Clouds the cache's containment rows track; further ones (an unusual
  * scene) are left out of the cached extinction. */
@@ -81,39 +82,41 @@ static void poll_cancel(Job *job)
   if (job->cb->cancel(job->cb->user)) __atomic_store_n(&job->stop, 1, __ATOMIC_RELAXED);
 }
 
-static void *job_worker(void *arg)
+/* The rows of one lc_job_run, as the task pool runs them. */
+typedef struct JobRun {
+  Job *job;
+  Worker *workers;
+} JobRun;
+
+/* Task `row` on thread `thread`: that thread's worker runs it. */
+static void job_worker(void *user, int thread, int row)
 {
-  Worker *w = arg;
-  Job *job = w->job;
-  const int polls = w == job->caller && job->cb && job->cb->cancel;
-  while (!lc_job_stopped(job)) {
-    pthread_mutex_lock(&job->lock);
-    const int row = job->next < job->rows ? job->next++ : -1;
-    pthread_mutex_unlock(&job->lock);
-    if (row < 0) break;
-    job->fn(job, &w->shi, row);
-    if (polls) poll_cancel(job);
-  }
-  return NULL;
+  const JobRun *run = user;
+  run->job->fn(run->job, &run->workers[thread].shi, row);
+}
+
+/* The caller's thread after each of its rows: whether cb asked to stop. */
+static int job_poll(void *user)
+{
+  Job *job = ((const JobRun *)user)->job;
+  poll_cancel(job);
+  return lc_job_stopped(job);
 }
 
 /* Run job->fn over rows 0..rows-1 on the workers' threads (the caller's
- * thread when only one). */
+ * thread when only one), by the task pool; nothing once the job stopped. */
 void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows)
 {
   job->fn = fn;
   job->rows = rows;
-  job->next = 0;
-  pthread_t tid[64];
-  int started = 0;
-  for (int t = 1; t < threads && t < 64; t++) {
-    workers[t].job = job;
-    if (pthread_create(&tid[started], NULL, job_worker, &workers[t]) == 0) started++;
-  }
-  workers[0].job = job;
+  if (lc_job_stopped(job)) return;
+  for (int t = 0; t < threads; t++) workers[t].job = job;
   job->caller = &workers[0];
-  job_worker(&workers[0]);
-  for (int t = 0; t < started; t++) pthread_join(tid[t], NULL);
+  JobRun run = {job, workers};
+  TaskPool pool = task_pool_init(rows, threads, job_worker, &run);
+  pool.caller_works = 1;
+  if (job->cb && job->cb->cancel) pool.poll = job_poll;
+  task_pool_run(&pool);
 }
 
 /* ----------------------------------------------------------- the medium */
