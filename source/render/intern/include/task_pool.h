@@ -38,7 +38,7 @@ typedef struct TaskPool {
   volatile int cancel;
   /* the run's state (task_pool.c) */
   int next;     /* next task to take */
-  int finished; /* tasks that returned */
+  int finished; /* tasks that returned (counted for a waiting caller only) */
   int running;  /* started threads still taking tasks */
   pthread_mutex_t lock; /* guards next, finished, running */
   pthread_cond_t cond;  /* a task returned or a thread stopped (wakes the waiting caller) */

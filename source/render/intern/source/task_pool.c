@@ -67,12 +67,14 @@ static void task_returned(TaskPool *p)
 }
 
 /* Thread `thread` takes tasks until none is left; the caller's (polls)
- * asks pool->poll after each. */
+ * asks pool->poll after each.  Only a waiting caller needs to hear of each
+ * task's end: a working one joins the threads (a light-cache row takes well
+ * under a millisecond: no second lock per row for nothing). */
 static void run_tasks(TaskPool *p, int thread, int polls)
 {
   for (int i; (i = take_task(p)) >= 0;) {
     p->run(p->user, thread, i);
-    task_returned(p);
+    if (!p->caller_works) task_returned(p);
     if (polls && p->poll(p->user)) task_pool_cancel(p);
   }
 }
