@@ -685,12 +685,25 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_Lc[3]
   }
 }
 
+/* Below this optical depth a cell's opacity comes from six terms of its
+ * series, within x^6 / 5040 < 2e-10 of 1 - exp(-x) (relative; float holds
+ * 6e-8): a thin medium's cell without a call to expm1 (a fifth of demo_dust's
+ * march outside its textures). */
+#define CLOUD_SERIES_TAU 0.1
+
 /* Opacity a = 1 - exp(-x) and transmittance tr = exp(-x) of optical depth x
  * (thesis eqs. 2-3) with one transcendental: each from the one that keeps
  * its digits (a thin cell's opacity, a thick cell's transmittance). */
 static inline void cell_opacity(double x, double *r_a, double *r_tr)
 {
-  if (x < 0.5) {
+  if (x < CLOUD_SERIES_TAU) {
+    /* 1 - exp(-x) = x - x^2/2 + x^3/6 - ...: six terms */
+    const double h = 0.5 * x;
+    *r_a = x * (1.0 - h * (1.0 - x * (1.0 / 3.0) *
+                           (1.0 - 0.25 * x * (1.0 - 0.2 * x * (1.0 - x * (1.0 / 6.0))))));
+    *r_tr = 1.0 - *r_a;
+  }
+  else if (x < 0.5) {
     *r_a = -expm1(-x);
     *r_tr = 1.0 - *r_a;
   }
