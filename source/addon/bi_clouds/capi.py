@@ -136,10 +136,19 @@ STORE_SYMBOLS = {
 TEXTURE_SYMBOLS = {
     "RE_texture_evaluate": (c_int, [_P, c_int, _FP, _FP]),
 }
+# Field defaults, ranges and enum items (properties.py builds its properties from them).
+FIELD_SYMBOLS = {
+    "RE_scene_field_index": (c_int, [c_int, c_char_p]),
+    "RE_scene_field_range": (c_int, [c_int, c_int, POINTER(c_double), POINTER(c_double),
+                                     POINTER(c_double)]),
+    "RE_scene_field_item_count": (c_int, [c_int, c_int]),
+    "RE_scene_field_item": (c_char_p, [c_int, c_int, c_int]),
+}
 # RE_render_new_cancellable's message when its cancel callback stopped it.
 CANCELLED_MESSAGE = "render cancelled"
 GROUPS = {"scene": SCENE_SYMBOLS, "render": RENDER_SYMBOLS, "file": FILE_SYMBOLS,
-          "store": STORE_SYMBOLS, "texture": TEXTURE_SYMBOLS}
+          "store": STORE_SYMBOLS, "texture": TEXTURE_SYMBOLS,
+          "fields": FIELD_SYMBOLS}
 
 _BUILD_HINT = "build it with `scons -Q -j2` in the repository ({repo})"
 
@@ -239,6 +248,26 @@ def fields(L, dtype):
         out[_s(L.RE_scene_field_name(dtype, i))] = (_s(L.RE_scene_field_kind(dtype, i)),
                                                     _s(L.RE_scene_field_doc(dtype, i)))
     return out
+
+
+def field_info(L, dtype, name):
+    """The C table's entry of field `name` of a datablock type: {"kind", "default"
+    (a float, or a 3-tuple for vec3/color), "min", "max" (None where the library
+    leaves it unbounded, |bound| >= 1e30), "items" (enum identifiers, item k is
+    value k)}.  KeyError when the type has no such field."""
+    i = L.RE_scene_field_index(dtype, name.encode())
+    if i < 0:
+        raise KeyError(f"{name}: no such field of data type {dtype}")
+    d = (c_double * 3)()
+    lo, hi = c_double(), c_double()
+    L.RE_scene_field_range(dtype, i, d, ctypes.byref(lo), ctypes.byref(hi))
+    kind = _s(L.RE_scene_field_kind(dtype, i))
+    items = [_s(L.RE_scene_field_item(dtype, i, k))
+             for k in range(L.RE_scene_field_item_count(dtype, i))]
+    unbounded = 1e30 * (1 - 1e-12)
+    return {"kind": kind, "default": tuple(d) if kind in ("vec3", "color") else d[0],
+            "min": None if lo.value <= -unbounded else lo.value,
+            "max": None if hi.value >= unbounded else hi.value, "items": items}
 
 
 class SceneError(RuntimeError):

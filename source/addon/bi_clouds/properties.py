@@ -15,6 +15,8 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
                        FloatVectorProperty, IntProperty, PointerProperty)
 from bpy.types import PropertyGroup
 
+from . import capi
+
 MAX_TEXTURE_SLOTS = 18  # RE_MAX_MTEX, as BI 2.5+
 
 # The library's hard ranges of fields whose Blender property needs one
@@ -49,22 +51,24 @@ def within(lo, hi):
 
 _TIME = " Render time grows roughly as 1 / step"
 
-MATERIAL_TYPES = [
+# UI text of enum items: {C identifier: (label, description[, icon])}; the
+# identifiers, their order and the default are the C table's (props_material.c).
+MATERIAL_TYPES = [  # also the items of the add-material operator and the type buttons (ui)
     ("NORMAL", "Surface", "Shaded surface (BI Normal material)", "MATERIAL", 0),
     ("HALO", "Halo", "Each vertex is a glowing halo sprite", "LIGHT_POINT", 1),
     ("CLOUD", "Cloud", "The closed mesh bounds a participating medium whose density comes "
      "from the texture stack's alpha (thesis chapter 6)", "OUTLINER_DATA_VOLUME", 2),
 ]
-DIFFUSE_SHADERS = [("LAMBERT", "Lambert", ""), ("OREN_NAYAR", "Oren-Nayar", ""),
-                   ("TOON", "Toon", ""), ("MINNAERT", "Minnaert", ""),
-                   ("FRESNEL", "Fresnel", "")]
-SPECULAR_SHADERS = [("COOKTORR", "CookTorr", ""), ("PHONG", "Phong", ""),
-                    ("BLINN", "Blinn", ""), ("TOON", "Toon", ""),
-                    ("WARDISO", "WardIso", "")]
-PHASES = [("ISOTROPIC", "Isotropic", "Scatters equally in all directions"),
-          ("RAYLEIGH", "Rayleigh", "Small particles (clear sky)"),
-          ("HENYEY_GREENSTEIN", "Henyey-Greenstein", "Forward/back scattering by Asymmetry"),
-          ("SCHLICK", "Schlick", "Fast approximation of Henyey-Greenstein")]
+DIFFUSE_SHADERS = {"LAMBERT": ("Lambert", ""), "OREN_NAYAR": ("Oren-Nayar", ""),
+                   "TOON": ("Toon", ""), "MINNAERT": ("Minnaert", ""),
+                   "FRESNEL": ("Fresnel", "")}
+SPECULAR_SHADERS = {"COOKTORR": ("CookTorr", ""), "PHONG": ("Phong", ""),
+                    "BLINN": ("Blinn", ""), "TOON": ("Toon", ""),
+                    "WARDISO": ("WardIso", "")}
+PHASES = {"ISOTROPIC": ("Isotropic", "Scatters equally in all directions"),
+          "RAYLEIGH": ("Rayleigh", "Small particles (clear sky)"),
+          "HENYEY_GREENSTEIN": ("Henyey-Greenstein", "Forward/back scattering by Asymmetry"),
+          "SCHLICK": ("Schlick", "Fast approximation of Henyey-Greenstein")}
 
 
 def _map_enum(name, default="OFF", negative=True):
@@ -140,97 +144,119 @@ class BIClouds_TextureSlot(PropertyGroup):
                               description="Mask the slots below by this one's intensity")
 
 
+class _CField:
+    """A property whose kind, default, range and enum items come from the C
+    library's field table (capi.field_info), with the UI text C has none of:
+    `labels` {identifier: (label, description[, icon])} for enum items, and
+    bpy keyword arguments (name, description, soft ranges, unit...).
+    `exact` False: the float range is the float32 just inside C's (within()),
+    as these properties always had; True: C's bounds as given."""
+
+    def __init__(self, dtype, field, labels=None, exact=True, **ui):
+        self.dtype, self.field, self.labels, self.exact, self.ui = dtype, field, labels, exact, ui
+
+    def build(self, L):
+        info = capi.field_info(L, self.dtype, self.field)
+        kind, ui = info["kind"], dict(self.ui)
+        labels = self.labels or {}
+        if isinstance(labels, list):  # (identifier, label, description, icon, number) items
+            labels = {t[0]: t[1:4] for t in labels}
+        lo, hi = info["min"], info["max"]
+        if kind == "enum":
+            items = []
+            for k, ident in enumerate(info["items"]):
+                text = labels.get(ident, (ident.replace("_", " ").title(), ""))
+                items.append((ident, text[0], text[1], *text[2:], k) if len(text) > 2
+                             else (ident, text[0], text[1]))
+            return EnumProperty(items=items, default=info["items"][int(info["default"])], **ui)
+        if kind == "bool":
+            return BoolProperty(default=bool(info["default"]), **ui)
+        if kind == "int":
+            return IntProperty(default=int(info["default"]), min=int(lo), max=int(hi), **ui)
+        if kind == "float":
+            if not self.exact:
+                ui.update(within(-BIG if lo is None else lo, BIG if hi is None else hi))
+            else:
+                ui.update({k: v for k, v in (("min", lo), ("max", hi)) if v is not None})
+            return FloatProperty(default=info["default"], **ui)
+        raise TypeError(f"{self.field}: C kind {kind} has no property builder")
+
+
+def _c(field, **kw):
+    return _CField(capi.MATERIAL, field, **kw)
+
+
 class BIClouds_MaterialSettings(PropertyGroup):
+    """Every property but the slots is the C material table's field of its name."""
     texture_slots: CollectionProperty(type=BIClouds_TextureSlot)
     active_texture_index: IntProperty(name="Active Slot", default=0, min=0)
-    type: EnumProperty(name="Type", items=MATERIAL_TYPES, default="NORMAL",
-                       description="BI material type")
-    diffuse_shader: EnumProperty(name="Diffuse Shader", items=DIFFUSE_SHADERS,
-                                 default="LAMBERT")
-    specular_shader: EnumProperty(name="Specular Shader", items=SPECULAR_SHADERS,
-                                  default="COOKTORR")
-    ref: FloatProperty(name="Ref", default=0.8, min=0, max=1,
-                       description="Diffuse reflectivity")
-    spec: FloatProperty(name="Spec", default=0.5, min=0, max=2,
-                        description="Specular intensity")
-    hard: IntProperty(name="Hard", default=50, min=1, max=511,
-                      description="Specular hardness")
-    alpha: FloatProperty(name="Alpha", default=1, min=0, max=1,
-                         description="Opacity (surfaces: needs ZTransp). Cloud: the density "
-                         "factor the Alpha textures blend into (0: the textures alone give "
-                         "the density; at 1 an Alpha texture changes nothing)")
-    emit: FloatProperty(name="Emit", default=0, soft_max=2, **within(0, BIG),
-                        description="Light emitted by the surface")
-    amb: FloatProperty(name="Amb", default=0.5, min=0, max=1,
-                       description="How much world ambient light the material receives")
-    roughness: FloatProperty(name="Rough", default=0.5, **within(0, 3.14),
-                             description="Oren-Nayar roughness")
-    diffuse_toon_size: FloatProperty(name="Size", default=0.5, **within(0, 3.14))
-    diffuse_toon_smooth: FloatProperty(name="Smooth", default=0.1, min=0, max=1)
-    darkness: FloatProperty(name="Dark", default=1, min=0, max=2,
-                            description="Minnaert darkness")
-    diffuse_fresnel: FloatProperty(name="Fresnel", default=0.5, min=0, max=5)
-    diffuse_fresnel_factor: FloatProperty(name="Factor", default=0.5, min=0, max=5)
-    specular_ior: FloatProperty(name="IOR", default=4, min=1, max=10,
-                                description="Blinn index of refraction")
-    specular_toon_size: FloatProperty(name="Size", default=0.5, min=0, max=1.53)
-    specular_toon_smooth: FloatProperty(name="Smooth", default=0.1, min=0, max=1)
-    specular_slope: FloatProperty(name="rms", default=0.1, **within(0, 0.4),
-                                  description="WardIso rms slope")
-    shadeless: BoolProperty(name="Shadeless", default=False,
-                            description="No lighting: the colour as is")
-    ztransp: BoolProperty(name="ZTransp", default=False,
-                          description="Alpha transparency through face lists")
-    traceable: BoolProperty(name="Traceable", default=True,
-                            description="Seen by shadow rays")
-    receive_shadow: BoolProperty(name="Shadow", default=True,
-                                 description="Receives shadows")
-    transparent_shadow: BoolProperty(name="TraShadow", default=False,
-                                     description="Receives coloured transparent shadows")
-    only_shadow: BoolProperty(name="OnlyShadow", default=False,
-                              description="Renders only the shadow it receives")
-    cast_shadow: BoolProperty(name="Cast Shadow", default=True,
-                              description="Casts shadows")
-    halo_size: FloatProperty(name="HaloSize", default=0.5, min=0, max=100, unit='LENGTH',
-                             description="Halo radius in Blender units")
-    halo_hard: IntProperty(name="Hard", default=50, min=1, max=127,
-                           description="Halo hardness")
-    halo_add: FloatProperty(name="Add", default=0, min=0, max=1,
-                            description="Additive blending of the halo")
+    type: _c("type", labels=MATERIAL_TYPES, name="Type", description="BI material type")
+    diffuse_shader: _c("diffuse_shader", labels=DIFFUSE_SHADERS, name="Diffuse Shader")
+    specular_shader: _c("specular_shader", labels=SPECULAR_SHADERS, name="Specular Shader")
+    ref: _c("ref", name="Ref", description="Diffuse reflectivity")
+    spec: _c("spec", name="Spec", description="Specular intensity")
+    hard: _c("hard", name="Hard", description="Specular hardness")
+    alpha: _c("alpha", name="Alpha",
+              description="Opacity (surfaces: needs ZTransp). Cloud: the density "
+              "factor the Alpha textures blend into (0: the textures alone give "
+              "the density; at 1 an Alpha texture changes nothing)")
+    emit: _c("emit", exact=False, name="Emit", soft_max=2,
+             description="Light emitted by the surface")
+    amb: _c("amb", name="Amb", description="How much world ambient light the material receives")
+    roughness: _c("roughness", exact=False, name="Rough", description="Oren-Nayar roughness")
+    diffuse_toon_size: _c("diffuse_toon_size", exact=False, name="Size")
+    diffuse_toon_smooth: _c("diffuse_toon_smooth", name="Smooth")
+    darkness: _c("darkness", name="Dark", description="Minnaert darkness")
+    diffuse_fresnel: _c("diffuse_fresnel", name="Fresnel")
+    diffuse_fresnel_factor: _c("diffuse_fresnel_factor", name="Factor")
+    specular_ior: _c("specular_ior", name="IOR", description="Blinn index of refraction")
+    specular_toon_size: _c("specular_toon_size", name="Size")
+    specular_toon_smooth: _c("specular_toon_smooth", name="Smooth")
+    specular_slope: _c("specular_slope", exact=False, name="rms", description="WardIso rms slope")
+    shadeless: _c("shadeless", name="Shadeless", description="No lighting: the colour as is")
+    ztransp: _c("ztransp", name="ZTransp", description="Alpha transparency through face lists")
+    traceable: _c("traceable", name="Traceable", description="Seen by shadow rays")
+    receive_shadow: _c("receive_shadow", name="Shadow", description="Receives shadows")
+    transparent_shadow: _c("transparent_shadow", name="TraShadow",
+                           description="Receives coloured transparent shadows")
+    only_shadow: _c("only_shadow", name="OnlyShadow",
+                    description="Renders only the shadow it receives")
+    cast_shadow: _c("cast_shadow", name="Cast Shadow", description="Casts shadows")
+    halo_size: _c("halo_size", name="HaloSize", unit='LENGTH',
+                  description="Halo radius in Blender units")
+    halo_hard: _c("halo_hard", name="Hard", description="Halo hardness")
+    halo_add: _c("halo_add", name="Add", description="Additive blending of the halo")
     # Cloud (thesis appendix 3)
-    density: FloatProperty(
-        name="Density", default=1, soft_max=50, **within(0, BIG_CLOUD),
+    density: _c(
+        "density", exact=False, name="Density", soft_max=50,
         description="Extinction per Blender unit where the texture alpha is 1: higher is "
         "more opaque. Costs no time by itself")
-    samp_step: FloatProperty(
-        name="SampStep", default=0.1, soft_min=0.001, soft_max=1, precision=4,
-        **within(MIN_STEP, BIG_CLOUD),
+    samp_step: _c(
+        "samp_step", exact=False, name="SampStep", soft_min=0.001, soft_max=1, precision=4,
         unit='LENGTH',
         description="Ray-march step along camera rays, in Blender units: smaller is "
         "more accurate; halving it doubles the cloud's render time")
-    shad_density: FloatProperty(
-        name="ShadDensity", default=1, soft_max=50, **within(0, BIG_CLOUD),
+    shad_density: _c(
+        "shad_density", exact=False, name="ShadDensity", soft_max=50,
         description="Extinction per Blender unit on shadow rays (how dark the cloud's "
         "shadows are, on itself and on other objects)")
-    shad_step: FloatProperty(
-        name="ShadStep", default=0.1, soft_min=0.001, soft_max=1, precision=4,
-        **within(MIN_STEP, BIG_CLOUD),
+    shad_step: _c(
+        "shad_step", exact=False, name="ShadStep", soft_min=0.001, soft_max=1, precision=4,
         unit='LENGTH',
         description="Ray-march step along shadow rays, in Blender units: halving it "
         "doubles the shadow time (usually most of a cloud render)")
-    phase: EnumProperty(name="Phase", items=PHASES, default="ISOTROPIC",
-                        description="Phase function (normalised to mean 1)")
-    asymmetry: FloatProperty(name="Asymmetry", default=0, **within(-0.999, 0.999),
-                             description="Phase asymmetry g: > 0 scatters forward "
-                             "(bright towards the light), < 0 backward")
-    emission: FloatProperty(name="Emission", default=1, soft_max=10, **within(0, BIG),
-                            description="Factor of the cloud's Emit texture channel (fire)")
-    jitter: BoolProperty(name="Jitter", default=False,
-                         description="Per-pixel random march offset: noise instead of "
-                         "banding, same time")
-    depth_cutoff: FloatProperty(name="Depth Cutoff", default=0, min=0, max=1,
-                                description="Stop marching once the transmittance falls "
-                                "below this: saves time in dense clouds (0: never)")
+    phase: _c("phase", labels=PHASES, name="Phase",
+              description="Phase function (normalised to mean 1)")
+    asymmetry: _c("asymmetry", exact=False, name="Asymmetry",
+                  description="Phase asymmetry g: > 0 scatters forward "
+                  "(bright towards the light), < 0 backward")
+    emission: _c("emission", exact=False, name="Emission", soft_max=10,
+                 description="Factor of the cloud's Emit texture channel (fire)")
+    jitter: _c("jitter", name="Jitter",
+               description="Per-pixel random march offset: noise instead of banding, same time")
+    depth_cutoff: _c("depth_cutoff", name="Depth Cutoff",
+                     description="Stop marching once the transmittance falls "
+                     "below this: saves time in dense clouds (0: never)")
 
 
 ENERGY_MODES = [
@@ -337,7 +363,29 @@ CLASSES = (BIClouds_TextureSlot, BIClouds_MaterialSettings,
            BIClouds_LightSettings, BIClouds_WorldSettings, BIClouds_SceneSettings)
 
 
+def _resolve_c_fields():
+    """Turn every _CField annotation into its bpy property, from the loaded
+    library's field table.  Without a library (not built, BI_CLOUDS_LIB wrong)
+    those properties are left out, with a message: the engine reports the
+    missing library at render time, and values saved in .blend files stay in
+    the files until a library is there again."""
+    try:
+        L = capi.lib(("scene", "fields"))
+    except capi.LibraryError as e:
+        L = None
+        print(f"BI Clouds: properties from the library's field table unavailable: {e}")
+    for c in CLASSES:
+        ann = c.__dict__.get("__annotations__", {})
+        for k, v in list(ann.items()):
+            if isinstance(v, _CField):
+                if L is None:
+                    del ann[k]
+                else:
+                    ann[k] = v.build(L)
+
+
 def register():
+    _resolve_c_fields()
     for c in CLASSES:
         bpy.utils.register_class(c)
     bpy.types.Material.bi_clouds = PointerProperty(type=BIClouds_MaterialSettings)

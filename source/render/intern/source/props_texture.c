@@ -12,6 +12,9 @@
 static const char *const type_items[] = {"NONE", "CLOUDS", "BLEND", "WOOD", "MARBLE", "MAGIC",
                                          "STUCCI", "NOISE", "MUSGRAVE", "VORONOI",
                                          "DISTORTED_NOISE", "IMAGE", NULL};
+/* the "type" items are the texture-type table's rows (texture_table.c), plus the terminator */
+_Static_assert(sizeof(type_items) / sizeof(type_items[0]) == TEX_TYPES + 1,
+               "props_texture.c: one \"type\" item per TEX_* type");
 static const char *const basis_items[] = {"BLENDER_ORIGINAL", "ORIGINAL_PERLIN",
                                           "IMPROVED_PERLIN", "VORONOI_F1", "VORONOI_F2",
                                           "VORONOI_F3", "VORONOI_F4", "VORONOI_F2_F1",

@@ -29,12 +29,9 @@
 
 #include "texture.h"
 #include "texture_stack.h"
+#include "texture_table.h"
 
 /* ------------------------------------------------------------- intervals */
-
-typedef struct Ival {
-  double lo, hi;
-} Ival;
 
 /* Relative outward widening per mirrored operation: 4 float roundings (2^-24). */
 #define IV_REL 0x1p-22
@@ -523,13 +520,6 @@ static Ival ramp_functional(const Tex *tex, Ival in, int kind, int neg)
 /* ------------------------------------------------------------ texture types */
 
 /* Bounds of one tex_eval. */
-typedef struct TexBound {
-  int rgb;      /* TEX_RESULT_RGB */
-  Ival tin, ta;
-  Ival col[3];  /* the colour, when rgb and not from the ramp */
-  int ramp;     /* colour and ta from the ramp at tin */
-} TexBound;
-
 static float ease_f(float t) /* tex_blend's EASING on a clamped t */
 {
   if (t <= 0.0f) return 0.0f;
@@ -810,7 +800,54 @@ static void tex_bound_any(TexBound *r)
   r->ramp = 0;
 }
 
-/* Bounds of tex_eval over texture coordinates in the box v. */
+/* ---- the table's bound functions (texture_table.h): r arrives as intensity 0,
+ * alpha 1, no colour, no ramp */
+
+void tex_bound_clouds(const Tex *tex, const Ival v[3], TexBound *r)
+{
+  const Ival n = turbulence(tex->noise_basis, tex->noise_hard,
+                            noise_reach(tex, box_mag(v), ldexp(1.0, tex->noise_depth)));
+  if (tex->cloud_type == TEX_CLOUD_COLOR) {
+    r->tin = n; /* no BRICONT on the intensity of colour clouds */
+    r->col[0] = r->col[1] = r->col[2] = n;
+    bricont_rgb(tex, r->col);
+    r->rgb = 1;
+  }
+  else r->tin = bricont(tex, n);
+}
+
+void tex_bound_blend(const Tex *tex, const Ival v[3], TexBound *r) { r->tin = blend_tex(tex, v); }
+void tex_bound_wood(const Tex *tex, const Ival v[3], TexBound *r) { r->tin = wood_tex(tex, v); }
+void tex_bound_marble(const Tex *tex, const Ival v[3], TexBound *r) { r->tin = marble_tex(tex, v); }
+void tex_bound_magic(const Tex *tex, const Ival v[3], TexBound *r)
+{
+  (void)v; /* its sines are bounded everywhere */
+  magic_tex(tex, r);
+}
+void tex_bound_stucci(const Tex *tex, const Ival v[3], TexBound *r) { r->tin = stucci_tex(tex, v); }
+void tex_bound_noise(const Tex *tex, const Ival v[3], TexBound *r)
+{
+  (void)v;
+  r->tin = bricont(tex, iv(0.0, 1.0)); /* prod(bits) / 3^k */
+}
+void tex_bound_musgrave(const Tex *tex, const Ival v[3], TexBound *r)
+{
+  r->tin = musgrave_tex(tex, v);
+}
+void tex_bound_voronoi(const Tex *tex, const Ival v[3], TexBound *r) { voronoi_tex(tex, v, r); }
+void tex_bound_distnoise(const Tex *tex, const Ival v[3], TexBound *r)
+{
+  r->tin = distnoise_tex(tex, v);
+}
+void tex_bound_image(const Tex *tex, const Ival v[3], TexBound *r)
+{
+  (void)tex, (void)v; /* pixels de-premultiplied, BRICONT, colour space: any value */
+  r->tin = r->ta = r->col[0] = r->col[1] = r->col[2] = iv_full();
+  r->rgb = 1;
+}
+
+/* Bounds of tex_eval over texture coordinates in the box v: the type's row of
+ * the table, then the ramp as tex_eval applies it. */
 static void tex_bound(const Tex *tex, const Ival v[3], TexBound *r)
 {
   r->rgb = 0;
@@ -818,40 +855,17 @@ static void tex_bound(const Tex *tex, const Ival v[3], TexBound *r)
   r->tin = iv_pt(0.0);
   r->ta = iv_pt(1.0);
   r->col[0] = r->col[1] = r->col[2] = iv_pt(0.0);
-  switch (tex->type) {
-    case TEX_CLOUDS: {
-      const Ival n = turbulence(tex->noise_basis, tex->noise_hard,
-                                noise_reach(tex, box_mag(v), ldexp(1.0, tex->noise_depth)));
-      if (tex->cloud_type == TEX_CLOUD_COLOR) {
-        r->tin = n; /* no BRICONT on the intensity of colour clouds */
-        r->col[0] = r->col[1] = r->col[2] = n;
-        bricont_rgb(tex, r->col);
-        r->rgb = 1;
-      }
-      else r->tin = bricont(tex, n);
-      break;
-    }
-    case TEX_BLEND: r->tin = blend_tex(tex, v); break;
-    case TEX_WOOD: r->tin = wood_tex(tex, v); break;
-    case TEX_MARBLE: r->tin = marble_tex(tex, v); break;
-    case TEX_MAGIC: magic_tex(tex, r); break;
-    case TEX_STUCCI: r->tin = stucci_tex(tex, v); break;
-    case TEX_NOISE: r->tin = bricont(tex, iv(0.0, 1.0)); break; /* prod(bits) / 3^k */
-    case TEX_MUSGRAVE: r->tin = musgrave_tex(tex, v); break;
-    case TEX_VORONOI: voronoi_tex(tex, v, r); break;
-    case TEX_DISTNOISE: r->tin = distnoise_tex(tex, v); break;
-    case TEX_IMAGE: /* pixels de-premultiplied, BRICONT, colour space: any value */
-      r->tin = r->ta = r->col[0] = r->col[1] = r->col[2] = iv_full();
-      r->rgb = 1;
-      break;
-    case TEX_NONE: return; /* tex_eval: intensity 0, before the ramp */
-    default: /* a type this file does not bound: any value, never "empty" */
-      tex_bound_any(r);
-      return;
+  const TexTypeDef *def = tex_type_def(tex->type);
+  if (def && !def->eval) return; /* tex_eval: intensity 0 everywhere, before the ramp */
+  if (!def || !def->bound) { /* a type without a bound: any value, never "empty" */
+    tex_bound_any(r);
+    return;
   }
+  def->bound(tex, v, r);
   if (tex->use_ramp) {
     r->ta = ramp_functional(tex, r->tin, RAMP_ALPHA, 0);
-    r->ramp = tex->type != TEX_IMAGE; /* an image's ramp colour changes colour space after */
+    /* an image's ramp colour changes colour space after (tex_eval) */
+    r->ramp = !(def->flags & TEX_TYPE_IMAGE_COLOR);
     r->rgb = 1;
   }
 }

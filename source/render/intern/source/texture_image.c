@@ -29,6 +29,7 @@
 #include <string.h>
 
 #include "texture.h"
+#include "texture_table.h"
 
 /* imagewraposa's bounds on the box half width, in 0..1 texture units: the
  * lower one stands for a zero footprint ("side faces of unit-cube"), the upper
@@ -357,4 +358,10 @@ const Image *tex_image_find(const RE_Scene *scene, const Tex *tex)
   const int id = RE_scene_find(scene, RE_DATA_IMAGE, tex->image);
   const Image *ima = id >= 0 ? scene_data(scene, RE_DATA_IMAGE, id) : NULL;
   return ima && ima->pixels ? ima : NULL;
+}
+
+int tex_eval_image(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
+{
+  (void)seed; /* deterministic type */
+  return tex_image_eval(tex, co, r);
 }

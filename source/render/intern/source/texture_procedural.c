@@ -5,6 +5,7 @@
 #include <math.h>
 
 #include "texture.h"
+#include "texture_table.h"
 
 #define TWO_PI 6.28318530717958647692f
 
@@ -33,8 +34,9 @@ float tex_wave(int shape, float a)
   }
 }
 
-static int tex_clouds(const Tex *tex, const float v[3], TexResult *r)
+int tex_eval_clouds(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
+  (void)seed; /* deterministic type */
   const float sz = tex->noise_size;
   const int d = tex->noise_depth, h = tex->noise_hard, b = tex->noise_basis;
   r->tin = tex_turbulence(sz, v[0], v[1], v[2], d, h, b);
@@ -53,8 +55,9 @@ static int tex_clouds(const Tex *tex, const float v[3], TexResult *r)
   return TEX_RESULT_INT;
 }
 
-static int tex_blend(const Tex *tex, const float v[3], TexResult *r)
+int tex_eval_blend(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
+  (void)seed; /* deterministic type */
   float x, y, t;
   if (tex->flip_axis) {
     x = v[1];
@@ -126,8 +129,9 @@ static float marble_int(const Tex *tex, const float v[3])
 }
 
 /* Magic: nested sines and cosines, one more level per depth step (up to 10). */
-static int tex_magic(const Tex *tex, const float v[3], TexResult *r)
+int tex_eval_magic(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
+  (void)seed; /* deterministic type */
   const int n = tex->noise_depth;
   float turb = tex->turbulence / 5.0f;
   float x = sinf((v[0] + v[1] + v[2]) * 5.0f);
@@ -179,8 +183,9 @@ static int tex_magic(const Tex *tex, const float v[3], TexResult *r)
 /* Stucci: the second noise sample is offset by turbulence / 200 along z. */
 #define STUCCI_OFS_DIV 200.0f
 
-static int tex_stucci(const Tex *tex, const float v[3], TexResult *r)
+int tex_eval_stucci(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
+  (void)seed; /* deterministic type */
   const float sz = tex->noise_size;
   const int h = tex->noise_hard, b = tex->noise_basis;
   const float b2 = tex_noise_generic(sz, v[0], v[1], v[2], h, b);
@@ -210,7 +215,7 @@ static unsigned hash_point(const float v[3], unsigned seed)
   return h;
 }
 
-static int tex_noise(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
+int tex_eval_noise(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
   const unsigned ran = hash_point(v, seed) >> 1; /* 31 bits, as BI's rand */
   int shift = 29, loop = tex->noise_depth;
@@ -225,8 +230,9 @@ static int tex_noise(const Tex *tex, const float v[3], unsigned seed, TexResult 
   return TEX_RESULT_INT;
 }
 
-static int tex_musgrave(const Tex *tex, const float v[3], TexResult *r)
+int tex_eval_musgrave(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
+  (void)seed; /* deterministic type */
   const float s = 1.0f / tex->noise_size;
   const float x = v[0] * s, y = v[1] * s, z = v[2] * s;
   const float H = tex->mg_H, lac = tex->mg_lacunarity, oct = tex->mg_octaves;
@@ -251,8 +257,9 @@ static int tex_musgrave(const Tex *tex, const float v[3], TexResult *r)
 /* Colour modes with outlines: F2 - F1 times 10, saturated at 1. */
 #define VORONOI_OUTLINE_GAIN 10.0f
 
-static int tex_voronoi_type(const Tex *tex, const float v[3], TexResult *r)
+int tex_eval_voronoi(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
+  (void)seed; /* deterministic type */
   const float s = 1.0f / tex->noise_size;
   float da[4], pa[12];
   const float aw[4] = {fabsf(tex->vn_w[0]), fabsf(tex->vn_w[1]), fabsf(tex->vn_w[2]),
@@ -284,8 +291,9 @@ static int tex_voronoi_type(const Tex *tex, const float v[3], TexResult *r)
   return TEX_RESULT_RGB; /* colour modes: BRICONT on the colour only (Blender) */
 }
 
-static int tex_distnoise(const Tex *tex, const float v[3], TexResult *r)
+int tex_eval_distnoise(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
 {
+  (void)seed; /* deterministic type */
   const float s = 1.0f / tex->noise_size;
   const float t = tex_mg_distorted(v[0] * s, v[1] * s, v[2] * s, tex->dist_amount,
                                    tex->dist_basis, tex->noise_basis);
@@ -293,25 +301,27 @@ static int tex_distnoise(const Tex *tex, const float v[3], TexResult *r)
   return TEX_RESULT_INT;
 }
 
+int tex_eval_wood(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
+{
+  (void)seed; /* deterministic type */
+  r->tin = tex_bricont(tex, wood_int(tex, v));
+  return TEX_RESULT_INT;
+}
+
+int tex_eval_marble(const Tex *tex, const float v[3], unsigned seed, TexResult *r)
+{
+  (void)seed; /* deterministic type */
+  r->tin = tex_bricont(tex, marble_int(tex, v));
+  return TEX_RESULT_INT;
+}
+
 int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
 {
-  int rgb;
   r->tin = r->tr = r->tg = r->tb = 0.0f;
   r->ta = 1.0f;
-  switch (tex->type) {
-    case TEX_CLOUDS: rgb = tex_clouds(tex, co, r); break;
-    case TEX_BLEND: rgb = tex_blend(tex, co, r); break;
-    case TEX_WOOD: r->tin = tex_bricont(tex, wood_int(tex, co)); rgb = TEX_RESULT_INT; break;
-    case TEX_MARBLE: r->tin = tex_bricont(tex, marble_int(tex, co)); rgb = TEX_RESULT_INT; break;
-    case TEX_MAGIC: rgb = tex_magic(tex, co, r); break;
-    case TEX_STUCCI: rgb = tex_stucci(tex, co, r); break;
-    case TEX_NOISE: rgb = tex_noise(tex, co, seed, r); break;
-    case TEX_MUSGRAVE: rgb = tex_musgrave(tex, co, r); break;
-    case TEX_VORONOI: rgb = tex_voronoi_type(tex, co, r); break;
-    case TEX_DISTNOISE: rgb = tex_distnoise(tex, co, r); break;
-    case TEX_IMAGE: rgb = tex_image_eval(tex, co, r); break;
-    default: return TEX_RESULT_INT;
-  }
+  const TexTypeDef *def = tex_type_def(tex->type);
+  if (!def || !def->eval) return TEX_RESULT_INT; /* NONE, or a type out of range: 0 */
+  int rgb = def->eval(tex, co, seed, r);
   if (tex->use_ramp) {
     float c[4];
     if (tex_colorband_eval(tex, r->tin, c)) {
@@ -319,7 +329,7 @@ int tex_eval(const Tex *tex, const float co[3], unsigned seed, TexResult *r)
       rgb = TEX_RESULT_RGB;
     }
   }
-  if (tex->type == TEX_IMAGE && !tex->ima_slot) { /* slots: only the colour blended into Col */
+  if ((def->flags & TEX_TYPE_IMAGE_COLOR) && !tex->ima_slot) { /* slots: only the colour blended into Col */
     float c[3] = {r->tr, r->tg, r->tb};
     tex_image_rgb_to_linear(tex, c);
     r->tr = c[0], r->tg = c[1], r->tb = c[2];

@@ -32,6 +32,7 @@
 
 #include "texture.h"
 #include "texture_stack.h"
+#include "texture_table.h"
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #  define TEX_SIMD_X86 1
@@ -509,105 +510,123 @@ void tex_noise_generic_n(const Tex *tex, const float *x, const float *y, const f
 
 /* ------------------------------------------------- scalar type tails */
 
-/* Stucci: the second noise sample is offset by turbulence / 200 along z (texture_procedural.c). */
-#define STUCCI_OFS_DIV 200.0f
+/* Whether the batch kernels cover these settings (the table's batch_covers). */
+int tex_batch_covers_basis(const Tex *t) { return basis_vectorised(t->noise_basis); }
 
-/* Whether the batch kernels cover this texture (else tex_eval per point). */
-static int tex_vectorised(const Tex *t)
+int tex_batch_covers_wood(const Tex *t)
 {
-  switch (t->type) {
-    case TEX_CLOUDS:
-    case TEX_MARBLE:
-    case TEX_STUCCI: return basis_vectorised(t->noise_basis);
-    case TEX_WOOD:
-      return (t->wood_type == TEX_WOOD_BANDNOISE || t->wood_type == TEX_WOOD_RINGNOISE) &&
-             basis_vectorised(t->noise_basis);
-    case TEX_BLEND: return t->progression != TEX_BLEND_RAD;
-    case TEX_IMAGE: return 0; /* texture_image.c point by point */
-    default: return 0;
+  return (t->wood_type == TEX_WOOD_BANDNOISE || t->wood_type == TEX_WOOD_RINGNOISE) &&
+         basis_vectorised(t->noise_basis);
+}
+
+int tex_batch_covers_blend(const Tex *t) { return t->progression != TEX_BLEND_RAD; }
+
+#ifdef TEX_SIMD_X86
+void tex_batch_clouds(const Tex *tex, const float *x, const float *y, const float *z,
+                      TexResult *r, int *rgb, int n)
+{
+  _Alignas(32) float a[CHUNK], b[CHUNK], c[CHUNK];
+  run_kernel(turbulence_avx2, tex, x, y, z, a, n);
+  if (tex->cloud_type != TEX_CLOUD_COLOR) {
+    for (int i = 0; i < n; i++) r[i].tin = tex_bricont(tex, a[i]);
+    return;
+  }
+  /* R = tin, G at (y, x, z), B at (y, z, x); no BRICONT on the intensity */
+  run_kernel(turbulence_avx2, tex, y, x, z, b, n);
+  run_kernel(turbulence_avx2, tex, y, z, x, c, n);
+  for (int i = 0; i < n; i++) {
+    float col[3] = {a[i], b[i], c[i]};
+    tex_bricont_rgb(tex, col);
+    r[i].tin = a[i];
+    r[i].tr = col[0], r[i].tg = col[1], r[i].tb = col[2];
+    rgb[i] = TEX_RESULT_RGB;
   }
 }
 
-/* tex_eval at the n points (x[i], y[i], z[i]) into r[i], returning rgb[i]
- * (the AVX2 kernels run: tex_stack_eval_n checked). */
+void tex_batch_blend(const Tex *tex, const float *x, const float *y, const float *z,
+                     TexResult *r, int *rgb, int n)
+{
+  (void)rgb; /* intensity */
+  _Alignas(32) float a[CHUNK];
+  run_kernel(blend_avx2, tex, x, y, z, a, n);
+  for (int i = 0; i < n; i++) r[i].tin = tex_bricont(tex, a[i]);
+}
+
+void tex_batch_marble(const Tex *tex, const float *x, const float *y, const float *z,
+                      TexResult *r, int *rgb, int n)
+{
+  (void)rgb; /* intensity */
+  _Alignas(32) float a[CHUNK];
+  run_kernel(turbulence_avx2, tex, x, y, z, a, n);
+  for (int i = 0; i < n; i++) {
+    const float nn = 5.0f * (x[i] + y[i] + z[i]);
+    float mi = nn + tex->turbulence * a[i];
+    mi = tex_wave(tex->wave, mi);
+    if (tex->marble_type == TEX_MARBLE_SHARP) mi = sqrtf(mi);
+    else if (tex->marble_type == TEX_MARBLE_SHARPER) mi = sqrtf(sqrtf(mi));
+    r[i].tin = tex_bricont(tex, mi);
+  }
+}
+
+void tex_batch_wood(const Tex *tex, const float *x, const float *y, const float *z,
+                    TexResult *r, int *rgb, int n)
+{
+  (void)rgb; /* intensity */
+  _Alignas(32) float a[CHUNK];
+  run_kernel(noise_generic_avx2, tex, x, y, z, a, n);
+  for (int i = 0; i < n; i++) {
+    const float nn = tex->turbulence * a[i];
+    float w;
+    if (tex->wood_type == TEX_WOOD_BANDNOISE) w = tex_wave(tex->wave, (x[i] + y[i] + z[i]) * 10.0f + nn);
+    else w = tex_wave(tex->wave, sqrtf(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]) * 20.0f + nn);
+    r[i].tin = tex_bricont(tex, w);
+  }
+}
+
+/* Stucci: the second noise sample is offset by turbulence / 200 along z (texture_procedural.c). */
+#define STUCCI_OFS_DIV 200.0f
+
+void tex_batch_stucci(const Tex *tex, const float *x, const float *y, const float *z,
+                      TexResult *r, int *rgb, int n)
+{
+  (void)rgb; /* intensity */
+  _Alignas(32) float a[CHUNK], b[CHUNK], c[CHUNK];
+  run_kernel(noise_generic_avx2, tex, x, y, z, a, n);
+  for (int i = 0; i < n; i++) {
+    float ofs = tex->turbulence / STUCCI_OFS_DIV; /* divided, as Blender: not * (1 / 200) */
+    if (tex->stucci_type != TEX_STUCCI_PLASTIC) ofs *= (a[i] * a[i]);
+    c[i] = z[i] + ofs;
+  }
+  run_kernel(noise_generic_avx2, tex, x, y, c, b, n);
+  for (int i = 0; i < n; i++) {
+    float tin = b[i];
+    if (tex->stucci_type == TEX_STUCCI_WALLOUT) tin = 1.0f - tin;
+    if (tin < 0.0f) tin = 0.0f;
+    r[i].tin = tin; /* no BRICONT (texture_procedural.c) */
+  }
+}
+#endif
+
+/* tex_eval at the n points (x[i], y[i], z[i]) into r[i], returning rgb[i]: the
+ * type's batch kernel where the table has one covering these settings (the AVX2
+ * kernels run: tex_stack_eval_n checked), else tex_eval per point. */
 static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const float *z,
                            unsigned seed, TexResult *r, int *rgb, int n)
 {
-  if (!tex_vectorised(tex)) {
+  const TexTypeDef *def = tex_type_def(tex->type);
+  if (!def || !def->batch || !def->batch_covers(tex)) {
     for (int i = 0; i < n; i++) {
       const float co[3] = {x[i], y[i], z[i]};
       rgb[i] = tex_eval(tex, co, seed, &r[i]);
     }
     return;
   }
-#ifdef TEX_SIMD_X86
-  _Alignas(32) float a[CHUNK], b[CHUNK], c[CHUNK];
   for (int i = 0; i < n; i++) {
     r[i].tin = r[i].tr = r[i].tg = r[i].tb = 0.0f;
     r[i].ta = 1.0f;
     rgb[i] = TEX_RESULT_INT;
   }
-  switch (tex->type) {
-    case TEX_CLOUDS:
-      run_kernel(turbulence_avx2, tex, x, y, z, a, n);
-      if (tex->cloud_type == TEX_CLOUD_COLOR) {
-        /* R = tin, G at (y, x, z), B at (y, z, x); no BRICONT on the intensity */
-        run_kernel(turbulence_avx2, tex, y, x, z, b, n);
-        run_kernel(turbulence_avx2, tex, y, z, x, c, n);
-        for (int i = 0; i < n; i++) {
-          float col[3] = {a[i], b[i], c[i]};
-          tex_bricont_rgb(tex, col);
-          r[i].tin = a[i];
-          r[i].tr = col[0], r[i].tg = col[1], r[i].tb = col[2];
-          rgb[i] = TEX_RESULT_RGB;
-        }
-      }
-      else {
-        for (int i = 0; i < n; i++) r[i].tin = tex_bricont(tex, a[i]);
-      }
-      break;
-    case TEX_BLEND:
-      run_kernel(blend_avx2, tex, x, y, z, a, n);
-      for (int i = 0; i < n; i++) r[i].tin = tex_bricont(tex, a[i]);
-      break;
-    case TEX_MARBLE:
-      run_kernel(turbulence_avx2, tex, x, y, z, a, n);
-      for (int i = 0; i < n; i++) {
-        const float nn = 5.0f * (x[i] + y[i] + z[i]);
-        float mi = nn + tex->turbulence * a[i];
-        mi = tex_wave(tex->wave, mi);
-        if (tex->marble_type == TEX_MARBLE_SHARP) mi = sqrtf(mi);
-        else if (tex->marble_type == TEX_MARBLE_SHARPER) mi = sqrtf(sqrtf(mi));
-        r[i].tin = tex_bricont(tex, mi);
-      }
-      break;
-    case TEX_WOOD:
-      run_kernel(noise_generic_avx2, tex, x, y, z, a, n);
-      for (int i = 0; i < n; i++) {
-        const float nn = tex->turbulence * a[i];
-        float w;
-        if (tex->wood_type == TEX_WOOD_BANDNOISE) w = tex_wave(tex->wave, (x[i] + y[i] + z[i]) * 10.0f + nn);
-        else w = tex_wave(tex->wave, sqrtf(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]) * 20.0f + nn);
-        r[i].tin = tex_bricont(tex, w);
-      }
-      break;
-    case TEX_STUCCI:
-      run_kernel(noise_generic_avx2, tex, x, y, z, a, n);
-      for (int i = 0; i < n; i++) {
-        float ofs = tex->turbulence / STUCCI_OFS_DIV; /* divided, as Blender: not * (1 / 200) */
-        if (tex->stucci_type != TEX_STUCCI_PLASTIC) ofs *= (a[i] * a[i]);
-        c[i] = z[i] + ofs;
-      }
-      run_kernel(noise_generic_avx2, tex, x, y, c, b, n);
-      for (int i = 0; i < n; i++) {
-        float tin = b[i];
-        if (tex->stucci_type == TEX_STUCCI_WALLOUT) tin = 1.0f - tin;
-        if (tin < 0.0f) tin = 0.0f;
-        r[i].tin = tin; /* no BRICONT (texture_procedural.c) */
-      }
-      break;
-    default: break; /* not reached: tex_vectorised */
-  }
+  def->batch(tex, x, y, z, r, rgb, n);
   if (tex->use_ramp) {
     for (int i = 0; i < n; i++) {
       float col[4];
@@ -617,7 +636,6 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
       }
     }
   }
-#endif
 }
 
 /* Below this many points the vector kernels cost more than they save (most

@@ -25,6 +25,7 @@
 #include "RE_texture.h"
 #include "texture.h"
 #include "texture_stack.h"
+#include "texture_table.h"
 
 /* Slot s maps Alpha only, blending by Multiply: an Alpha of 0 stays 0. */
 static int slot_multiplies_alpha_only(const TexSlot *s)
@@ -160,7 +161,8 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
     const MTex *mt = &ma->mtex[i];
     if (!mt->use || mt->texture_id < 0) continue;
     const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
-    if (!tex || tex->type == TEX_NONE || tex->type >= TEX_TYPES) continue;
+    /* a type that evaluates to nothing (NONE) or is out of range: no slot */
+    if (!tex || !tex_type_def(tex->type) || !tex_type_def(tex->type)->eval) continue;
     TexSlot *s = &tmp[n];
     memset(s, 0, sizeof(*s));
     s->colfac = slot_fac(mt->map_col, mt->colfac);
