@@ -115,7 +115,7 @@ def render(scene, callbacks=None, probe=None, allow_nonfinite=False):
         raise RuntimeError(err.value.decode())
     try:
         warnings = []
-        r = L.RE_render_new(sp)
+        r = L.RE_render_new(sp, None)
         warnings = [L.RE_scene_warning(sp, i).decode() for i in range(L.RE_scene_warning_count(sp))]
         if not r:
             raise RuntimeError(L.RE_scene_error(sp).decode())

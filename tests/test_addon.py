@@ -202,7 +202,7 @@ def test_missing_library_command_line_exr(tmp_path):
 def test_cancel_stops_within_half_a_second(tmp_path, mode, stage):
     """SIGINT is Blender's Esc in background mode (test_break); the engine
     polls it through the library's cancel callback, in the tiles and while
-    the light cache is built (RE_render_new_cancellable)."""
+    the light cache is built (RE_render_new with a cancel callback)."""
     import signal
     import time
     size = "800" if mode == "tiles" else "64"  # slowcloud: 64 x 64, one tile

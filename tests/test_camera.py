@@ -34,7 +34,7 @@ def make_render(case):
     err = ctypes.create_string_buffer(1024)
     assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
     os.unlink(path)
-    r = L.RE_render_new(sp)
+    r = L.RE_render_new(sp, None)
     assert r, L.RE_scene_error(sp)
     return L, sp, r
 

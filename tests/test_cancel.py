@@ -44,7 +44,7 @@ def test_a_cancel_stops_the_slowest_cloud_within_half_a_second():
     st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
     os.unlink(path)
     assert st == 0, err.value
-    r = L.RE_render_new(sp)
+    r = L.RE_render_new(sp, None)
     assert r, L.RE_scene_error(sp)
     asked = []
     t0 = time.perf_counter()
@@ -108,7 +108,7 @@ def prepared(scene):
     os.unlink(path)
     assert st == 0, err.value
     try:
-        r = L.RE_render_new(sp)
+        r = L.RE_render_new(sp, None)
         assert r, L.RE_scene_error(sp)
         st = c.Stats()
         L.RE_render_stats(r, ctypes.byref(st))
@@ -165,7 +165,7 @@ def test_the_progress_moves_within_the_first_second():
     st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
     os.unlink(path)
     assert st == 0, err.value
-    r = L.RE_render_new(sp)
+    r = L.RE_render_new(sp, None)
     assert r, L.RE_scene_error(sp)
     calls = []
     t0 = time.perf_counter()

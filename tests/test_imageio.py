@@ -90,7 +90,7 @@ class Writer:
             assert L.RE_scenefile_read(path.encode(), ctypes.byref(self.sp), err, len(err)) == 0
         finally:
             os.unlink(path)
-        self.r = L.RE_render_new(self.sp)
+        self.r = L.RE_render_new(self.sp, None)
         assert self.r
         assert L.RE_render_frame(self.r, ctypes.byref(c.Callbacks())) == 0
         self.w, self.h = w, h

@@ -325,7 +325,7 @@ def _lib():
     P = ctypes.c_void_p
     for name, res, args in [
             ("RE_light_cache_store_new", P, []), ("RE_light_cache_store_free", None, [P]),
-            ("RE_render_new_with_store", P, [P, P]), ("RE_render_frame", ctypes.c_int, [P, P]),
+            ("RE_render_new", P, [P, P]), ("RE_render_frame", ctypes.c_int, [P, P]),
             ("RE_render_free", None, [P]), ("RE_scene_free", None, [P]),
             ("RE_render_stats", None, [P, P]),
             ("RE_render_pass", ctypes.POINTER(ctypes.c_float), [P, ctypes.c_char_p, P]),
@@ -350,7 +350,7 @@ def test_cache_is_reused_across_frames_when_only_the_camera_moves():
     store = lib.RE_light_cache_store_new()
 
     def frame(st):
-        r = lib.RE_render_new_with_store(sp, st)
+        r = lib.RE_render_new(sp, ctypes.byref(capi.RenderOptions(store=st)))
         assert r
         assert lib.RE_render_frame(r, None) == 0
         stats = capi.Stats()
@@ -397,7 +397,7 @@ def test_key_ignores_empties_no_texture_maps_through():
     capi = relib.capi()
 
     def reused():
-        r = lib.RE_render_new_with_store(sp, store)
+        r = lib.RE_render_new(sp, ctypes.byref(capi.RenderOptions(store=store)))
         assert r and lib.RE_render_frame(r, None) == 0
         st = capi.Stats()
         lib.RE_render_stats(r, ctypes.byref(st))
@@ -452,8 +452,8 @@ def test_cache_builds_are_clean_under_asan(lamp, tmp_path):
 
 
 def test_a_cancel_stops_the_build_within_a_fraction_of_a_second():
-    """The cache is built while the render is prepared (RE_render_new_*);
-    RE_render_new_cancellable polls the cancel callback between rows, so Esc
+    """The cache is built while the render is prepared (RE_render_new);
+    RE_render_new with a cancel callback polls the cancel callback between rows, so Esc
     in Blender does not wait for a build of seconds (a soft sun at 256: 16
     sweeps of 17 M nodes, 10 s here uncancelled).  Cancelled, it returns NULL
     with "render cancelled"."""
@@ -477,7 +477,8 @@ def test_a_cancel_stops_the_build_within_a_fraction_of_a_second():
     cb = c.Callbacks(cancel=c.CancelFn(cancel))
     try:
         t0 = time.perf_counter()
-        r = L.RE_render_new_cancellable(sp, store, ctypes.byref(cb))
+        opt = c.RenderOptions(store=store, callbacks=ctypes.pointer(cb))
+        r = L.RE_render_new(sp, ctypes.byref(opt))
         dt = time.perf_counter() - t0
         assert not r
         assert L.RE_scene_error(sp).decode() == "render cancelled"

@@ -181,7 +181,7 @@ def test_a_cancelled_frame_clears_the_tiles_it_left():
     err = ctypes.create_string_buffer(2048)
     assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0
     os.unlink(path)
-    r = L.RE_render_new(sp)
+    r = L.RE_render_new(sp, None)
     assert r
 
     def passes():

@@ -324,7 +324,7 @@ typedef struct Run {
 
 static RE_Render *prepare(RE_Scene *sc, const char *what)
 {
-  RE_Render *re = RE_render_new(sc);
+  RE_Render *re = RE_render_new(sc, NULL);
   if (!re) {
     fprintf(stderr, "%s: %s\n", what, RE_scene_error(sc));
     exit(1);

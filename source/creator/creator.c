@@ -259,7 +259,7 @@ int main(int argc, char **argv)
 
   Progress prog = {!quiet && isatty(2), -1};
   RE_Callbacks cb = {NULL, on_progress, on_cancel, &prog};
-  RE_Render *re = RE_render_new_cancellable(scene, NULL, &cb);
+  RE_Render *re = RE_render_new(scene, &(RE_RenderOptions){.callbacks = &cb});
   int warned = 0;
   print_new_warnings(scene, &warned);
   if (!re) {

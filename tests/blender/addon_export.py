@@ -213,7 +213,7 @@ def camera_check(label, w, h, cam_setup, asp=(1, 1)):
     cam_setup(cam_ob.data)
     dg = bpy.context.evaluated_depsgraph_get()
     sc, _ = export.export_scene(dg)
-    r = L.RE_render_new(sc.ptr)
+    r = L.RE_render_new(sc.ptr, None)
     check(bool(r), f"{label}: RE_render_new failed: {sc.error()}")
     rnd = random.Random(1)
     out = (ctypes.c_float * 3)()

@@ -55,7 +55,7 @@ static inline int ts_lamp(RE_Scene *sc, const char *name, const char *type, floa
 /* RE_render_new, and the lamps prepared if the render did not do it yet. */
 static inline RE_Render *ts_render_new(RE_Scene *sc)
 {
-  RE_Render *re = RE_render_new(sc);
+  RE_Render *re = RE_render_new(sc, NULL);
   if (!re) {
     printf("RE_render_new: %s\n", RE_scene_error(sc));
     exit(2);

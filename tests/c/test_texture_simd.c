@@ -613,7 +613,7 @@ static int bench_render(const char *path, int percent, int threads, int rounds, 
       const int mode = r % 2 ? 1 - j : j;
       tex_simd_set_mode(mode ? TEX_SIMD_SCALAR : TEX_SIMD_AUTO);
       const double c0 = now_process(), w0 = now_wall();
-      RE_Render *re = RE_render_new(scene);
+      RE_Render *re = RE_render_new(scene, NULL);
       if (!re || RE_render_frame(re, NULL) != RE_OK) {
         printf("FAIL rendering %s: %s\n", path, re ? RE_render_error(re) : RE_scene_error(scene));
         RE_render_free(re);

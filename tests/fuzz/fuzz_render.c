@@ -3,7 +3,7 @@
  * fuzz_scenefile.c does; a scene that passes is then rendered at most
  * FUZZ_MAX_SIDE pixels square on one thread, with its march steps and shadow
  * samples bounded (cap_work), under a time budget given to the cancel
- * callback (RE_render_new_cancellable for the light cache build,
+ * callback (RE_render_new with a cancel callback for the light cache build,
  * RE_render_frame for the tiles).  Any failure must come with a message, and
  * every value of every pass must be finite, both as computed (the render's
  * nonfinite_replaced counter, of the values the renderer replaced) and as
@@ -164,9 +164,9 @@ static void render_scene(RE_Scene *scene)
   }
   double deadline = now_s() + FUZZ_BUDGET_S;
   RE_Callbacks cb = {NULL, NULL, over_budget, &deadline};
-  RE_Render *r = RE_render_new_cancellable(scene, NULL, &cb);
+  RE_Render *r = RE_render_new(scene, &(RE_RenderOptions){.callbacks = &cb});
   if (!r) {
-    need_message("RE_render_new_cancellable", RE_scene_error(scene));
+    need_message("RE_render_new", RE_scene_error(scene));
     return;
   }
   const RE_StatusCode st = RE_render_frame(r, &cb);

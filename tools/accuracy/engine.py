@@ -88,7 +88,7 @@ class Engine:
         c, L = self.capi, self.L
         sp = self._read(scene)
         try:
-            r = L.RE_render_new(sp)
+            r = L.RE_render_new(sp, None)
             warnings = [L.RE_scene_warning(sp, i).decode()
                         for i in range(L.RE_scene_warning_count(sp))]
             if not r:

@@ -47,7 +47,7 @@ class BIClouds:
             os.unlink(path)
         try:
             c0 = time.process_time()
-            r = L.RE_render_new(sp)
+            r = L.RE_render_new(sp, None)
             if not r:
                 raise RuntimeError(L.RE_scene_error(sp).decode())
             try:

@@ -49,22 +49,39 @@ class Callbacks(Structure):
                 ("user", c_void_p)]
 
 
-class Stats(Structure):
-    _fields_ = [("time_prepare", c_double), ("time_render", c_double), ("threads", c_int),
-                ("tiles", c_int)] + [(n, c_uint64) for n in (
-                    "camera_samples", "facelist_hits", "surface_shades", "cloud_segments",
-                    "volume_samples", "lit_samples", "empty_samples_skipped",
-                    "texture_evals", "shadow_rays", "shadow_march_samples", "halo_shades",
-                    "light_cache_nodes", "light_cache_bytes", "light_cache_lookups",
-                    "light_cache_reused", "samples_proven_empty", "light_cache_steps",
-                    "camera_packets", "packet_lanes_alone", "empty_cells_bounded",
-                    "empty_grid_lookups", "empty_cells_dense", "empty_cells_proven",
-                    "thick_cells", "refined_cells", "thick_subcells",
-                    "nonfinite_replaced", "samples_estimated", "nonfinite_march",
-                    "end_probes")]
+class RenderOptions(Structure):
+    """RE_RenderOptions (RE_render.h): a light cache store and callbacks
+    whose cancel stops the light cache build; zeroed is the default."""
+    _fields_ = [("store", c_void_p), ("callbacks", POINTER(Callbacks))]
 
-    def as_dict(self):
-        return {name: getattr(self, name) for name, _ in self._fields_}
+
+# RE_Stats begins with these; the uint64 counters after them are named by
+# the library (RE_stats_count / RE_stats_name), in the struct's order.
+STATS_HEAD = [("time_prepare", c_double), ("time_render", c_double), ("threads", c_int),
+              ("tiles", c_int)]
+
+
+def stats_type(L):
+    """The ctypes mirror of RE_Stats, its counter fields read from the
+    library L (built once per library)."""
+    if L._stats_type is None:
+        names = [_s(L.RE_stats_name(i)) for i in range(L.RE_stats_count())]
+
+        class Stats(Structure):
+            _fields_ = STATS_HEAD + [(n, c_uint64) for n in names]
+
+            def as_dict(self):
+                return {name: getattr(self, name) for name, _ in self._fields_}
+
+        L._stats_type = Stats
+    return L._stats_type
+
+
+def __getattr__(name):
+    # capi.Stats: the mirror of the loaded library's RE_Stats
+    if name == "Stats":
+        return stats_type(lib())
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 _P = c_void_p  # opaque RE_Scene* / RE_Render*
@@ -106,7 +123,7 @@ SCENE_SYMBOLS = {
 }
 RENDER_SYMBOLS = {
     "RE_version": (c_char_p, []),
-    "RE_render_new": (_P, [_P]),
+    "RE_render_new": (_P, [_P, POINTER(RenderOptions)]),
     "RE_render_free": (None, [_P]),
     "RE_render_frame": (c_int, [_P, POINTER(Callbacks)]),
     "RE_render_width": (c_int, [_P]),
@@ -115,7 +132,10 @@ RENDER_SYMBOLS = {
     "RE_render_pass_name": (c_char_p, [_P, c_int]),
     "RE_render_pass_channels": (c_char_p, [_P, c_int]),
     "RE_render_pass": (_FP, [_P, c_char_p, _IP]),
-    "RE_render_stats": (None, [_P, POINTER(Stats)]),
+    "RE_render_stats": (None, [_P, c_void_p]),  # RE_Stats *: byref(stats_type(L)())
+    "RE_stats_count": (c_int, []),
+    "RE_stats_name": (c_char_p, [c_int]),
+    "RE_stats_doc": (c_char_p, [c_int]),
     "RE_render_error": (c_char_p, [_P]),
     "RE_render_world_to_camera_view": (None, [_P, _FP, _FP]),
     "RE_render_camera_ray": (None, [_P, c_float, c_float, _FP, _FP]),
@@ -129,14 +149,12 @@ FILE_SYMBOLS = {
 STORE_SYMBOLS = {
     "RE_light_cache_store_new": (_P, []),
     "RE_light_cache_store_free": (None, [_P]),
-    "RE_render_new_with_store": (_P, [_P, _P]),
-    "RE_render_new_cancellable": (_P, [_P, _P, POINTER(Callbacks)]),
 }
 # Texture evaluation (RE_texture.h): tests and tools.
 TEXTURE_SYMBOLS = {
     "RE_texture_evaluate": (c_int, [_P, c_int, _FP, _FP]),
 }
-# RE_render_new_cancellable's message when its cancel callback stopped it.
+# RE_render_new's message when its options' cancel callback stopped it.
 CANCELLED_MESSAGE = "render cancelled"
 GROUPS = {"scene": SCENE_SYMBOLS, "render": RENDER_SYMBOLS, "file": FILE_SYMBOLS,
           "store": STORE_SYMBOLS, "texture": TEXTURE_SYMBOLS}
@@ -165,6 +183,7 @@ class _Library:
         self.path = path
         self.cdll = ctypes.CDLL(path)
         self.missing = {}
+        self._stats_type = None
         for group, table in GROUPS.items():
             for name, (restype, argtypes) in table.items():
                 try:

@@ -58,7 +58,7 @@ def extra_passes():
         try:
             sc.set(capi.SETTINGS, 0, "resolution_x", 8)
             sc.set(capi.SETTINGS, 0, "resolution_y", 8)
-            r = L.RE_render_new(sc.ptr)
+            r = L.RE_render_new(sc.ptr, None)
             if not r:
                 raise capi.LibraryError(sc.error())
             try:
@@ -139,7 +139,7 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             for wmsg in sc.warnings():
                 self._warn(wmsg)
             status = self._render_frame(L, r)
-            st = capi.Stats()
+            st = capi.stats_type(L)()
             L.RE_render_stats(r, ctypes.byref(st))
             if self._callback_error:
                 # where it happened: the message alone did not say (issue 17, item 6)
@@ -337,12 +337,13 @@ def _render_new(L, sc, scene, cbs):
     has stores."""
     global _store
     if L.missing.get("store"):
-        return L.RE_render_new(sc.ptr)
-    if not scene.bi_clouds.use_light_cache:
-        return L.RE_render_new_cancellable(sc.ptr, None, ctypes.byref(cbs))
-    if _store is None:
-        _store = L.RE_light_cache_store_new()
-    return L.RE_render_new_cancellable(sc.ptr, _store, ctypes.byref(cbs))
+        return L.RE_render_new(sc.ptr, None)
+    opt = capi.RenderOptions(None, ctypes.pointer(cbs))
+    if scene.bi_clouds.use_light_cache:
+        if _store is None:
+            _store = L.RE_light_cache_store_new()
+        opt.store = _store
+    return L.RE_render_new(sc.ptr, ctypes.byref(opt))
 
 
 def free_store():

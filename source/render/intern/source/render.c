@@ -141,17 +141,13 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store, const R
   return 1;
 }
 
-RE_Render *RE_render_new(RE_Scene *scene) { return RE_render_new_cancellable(scene, NULL, NULL); }
-
-RE_Render *RE_render_new_with_store(RE_Scene *scene, RE_LightCacheStore *store)
-{
-  return RE_render_new_cancellable(scene, store, NULL);
-}
-
-RE_Render *RE_render_new_cancellable(RE_Scene *scene, RE_LightCacheStore *store,
-                                     const RE_Callbacks *cb)
+RE_Render *RE_render_new(RE_Scene *scene, const RE_RenderOptions *opt)
 {
   const double t0 = now_seconds();
+  static const RE_RenderOptions defaults = {0};
+  if (!opt) opt = &defaults;
+  RE_LightCacheStore *store = opt->store;
+  const RE_Callbacks *cb = opt->callbacks;
   if (!scene) return NULL;
   if (RE_scene_validate(scene) != RE_OK) return NULL;
   RE_Render *re = calloc(1, sizeof(*re));
@@ -579,30 +575,17 @@ static int cpu_count(void)
   return n > 0 ? (int)n : 1;
 }
 
+/* a += b over the counters merged by SUM (RE_STATS_COUNTERS); the ONCE
+ * ones are set by RE_render_frame itself. */
 static void stats_add(RE_Stats *a, const RE_Stats *b)
 {
-  a->camera_samples += b->camera_samples;
-  a->facelist_hits += b->facelist_hits;
-  a->camera_packets += b->camera_packets;
-  a->packet_lanes_alone += b->packet_lanes_alone;
-  a->surface_shades += b->surface_shades;
-  a->cloud_segments += b->cloud_segments;
-  a->volume_samples += b->volume_samples;
-  a->lit_samples += b->lit_samples;
-  a->empty_samples_skipped += b->empty_samples_skipped;
-  a->texture_evals += b->texture_evals;
-  a->shadow_rays += b->shadow_rays;
-  a->shadow_march_samples += b->shadow_march_samples;
-  a->halo_shades += b->halo_shades;
-  a->light_cache_lookups += b->light_cache_lookups;
-  a->samples_proven_empty += b->samples_proven_empty;
-  a->empty_grid_lookups += b->empty_grid_lookups;
-  a->thick_cells += b->thick_cells;
-  a->refined_cells += b->refined_cells;
-  a->thick_subcells += b->thick_subcells;
-  a->nonfinite_replaced += b->nonfinite_replaced;
-  a->nonfinite_march += b->nonfinite_march;
-  a->end_probes += b->end_probes;
+#define STATS_ADD_SUM(name) a->name += b->name;
+#define STATS_ADD_ONCE(name)
+#define STATS_ADD(name, merge, doc) STATS_ADD_##merge(name)
+  RE_STATS_COUNTERS(STATS_ADD)
+#undef STATS_ADD
+#undef STATS_ADD_ONCE
+#undef STATS_ADD_SUM
 }
 
 /* Samples' share of the frame's fraction before the last tile: the
