@@ -609,13 +609,11 @@ def test_a_grid_whose_empty_cells_lie_outside_the_mesh_is_dropped():
 def test_cells_dense_at_their_centre_are_not_bounded(monkeypatch, extra):
     """A cell whose centre has Alpha > 0 cannot be empty, so the grid skips
     its bound; the grid comes out the same as bounding every cell
-    (BI_CLOUDS_GRID_CENTRES=off), so do the samples it proves empty and
+    (the setting use_grid_centres off), so do the samples it proves empty and
     every pixel, with fewer bounds."""
     scene = smoke_control_scene(**extra)
     on = relib.render(scene)
-    monkeypatch.setenv("BI_CLOUDS_GRID_CENTRES", "off")
-    off = relib.render(scene)
-    monkeypatch.delenv("BI_CLOUDS_GRID_CENTRES")
+    off = relib.render(relib.variant(scene, settings={"use_grid_centres": False}))
     cells = 16 ** 3
     assert off.stats["empty_cells_bounded"] == cells and off.stats["empty_cells_dense"] == 0
     assert grid_cells(on.stats) == cells

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Camera rays traced in packets (raytrace_packet.c) against the same rays
-traced one by one (BI_CLOUDS_PACKETS=off): the same face lists, so the same
+traced one by one (the setting use_ray_packets off): the same face lists, so the same
 counters and the same pixels, bit for bit (each hit's t, u, v are computed
 again from the ray and the triangle alone, raytrace.c refine_hit: Embree's
 packet and single-ray kernels round theirs differently)."""
@@ -16,9 +16,7 @@ from test_clouds import cloud_scene, smoke_control_scene
 
 
 def render_both(scene, monkeypatch):
-    monkeypatch.setenv("BI_CLOUDS_PACKETS", "off")
-    alone = relib.render(scene)
-    monkeypatch.delenv("BI_CLOUDS_PACKETS")
+    alone = relib.render(relib.variant(scene, settings={"use_ray_packets": False}))
     packed = relib.render(scene)
     return alone, packed
 

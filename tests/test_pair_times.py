@@ -36,15 +36,15 @@ def test_same_build_pairs_and_identical_images():
 
 
 def test_a_different_image_is_reported(tmp_path):
-    # a "build" that forces the scalar stack
+    # a "build" that renders with one thread (the tiles on one worker)
     other = tmp_path / "other_biclouds"
-    other.write_text("#!/bin/sh\nexec env BI_CLOUDS_SIMD=scalar \"%s\" \"$@\"\n" % relib.BICLOUDS)
+    other.write_text("#!/bin/sh\nexec \"%s\" \"$@\" -t 1\n" % relib.BICLOUDS)
     other.chmod(0o755)
     s = tc.cloud_scene(w=96, h=72, step=0.01)
     a = relib.write_json(s)
     p = run("--old", relib.BICLOUDS, "--new", str(other), "--pairs", "1", a)
     assert p.returncode == 0, p.stdout + p.stderr
-    # the scalar fallback is bit for bit the kernels: still identical
+    # the image does not depend on the thread count: still identical
     assert "images identical: yes" in p.stdout, p.stdout
     # a wrapper that renders a denser cloud instead: different bytes
     shifted = tmp_path / "shifted_biclouds"

@@ -29,11 +29,8 @@ def cpu_has_avx2():
     return False
 
 
-def run(args, env=None, timeout=600):
-    e = dict(os.environ)
-    e.pop("BI_CLOUDS_SIMD", None)
-    e.update(env or {})
-    p = subprocess.run(args, capture_output=True, text=True, timeout=timeout, env=e)
+def run(args, timeout=600):
+    p = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
     print(p.stdout)
     return p
 
@@ -61,10 +58,12 @@ def test_batch_is_bitwise_scalar(variant):
         assert int(points) >= (50000 if mode == "run-time kernels" else 20000), (kind, mode, points)
 
 
-def test_environment_forces_the_fallback():
-    p = run([RELEASE, "300"], env={"BI_CLOUDS_SIMD": "scalar"})
-    check_summary(p, 7)
-    assert "kernels: scalar " in p.stdout and "BI_CLOUDS_SIMD=scalar" in p.stdout, p.stdout
+def test_the_test_hook_forces_the_fallback():
+    """tex_simd_set_mode (texture.h), a test hook: the library reads no
+    environment, the program forces the fallback before anything runs."""
+    p = run([RELEASE, "300", "--scalar"])
+    check_summary(p, 8)
+    assert "kernels: scalar " in p.stdout and ", forced scalar)" in p.stdout, p.stdout
 
 
 def cloud_scene():

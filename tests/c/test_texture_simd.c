@@ -89,21 +89,22 @@ static float rand_coord(void)
 
 /* ------------------------------------------------------------- dispatch */
 
-static void test_dispatch(void)
+/* forced: the program was asked for the fallback (--scalar after the
+ * count), so it is the mode in use from the start */
+static void test_dispatch(int forced)
 {
   __builtin_cpu_init();
   const int avx2 = __builtin_cpu_supports("avx2") != 0;
-  const char *env = getenv("BI_CLOUDS_SIMD");
-  const int env_scalar = env && strcmp(env, "scalar") == 0;
   const int mode = tex_simd_mode();
   printf("kernels: %s (cpu avx2 %s%s)\n", mode == TEX_SIMD_AVX2 ? "avx2" : "scalar",
-         avx2 ? "yes" : "no", env_scalar ? ", BI_CLOUDS_SIMD=scalar" : "");
-  CHECK(mode == ((avx2 && !env_scalar) ? TEX_SIMD_AVX2 : TEX_SIMD_SCALAR), "mode %d", mode);
+         avx2 ? "yes" : "no", forced ? ", forced scalar" : "");
+  CHECK(mode == ((avx2 && !forced) ? TEX_SIMD_AVX2 : TEX_SIMD_SCALAR), "mode %d", mode);
   const int old = tex_simd_set_mode(TEX_SIMD_SCALAR);
   CHECK(tex_simd_mode() == TEX_SIMD_SCALAR, "forced scalar: mode %d", tex_simd_mode());
   tex_simd_set_mode(TEX_SIMD_AUTO);
-  CHECK(tex_simd_mode() == ((avx2 && !env_scalar) ? TEX_SIMD_AVX2 : TEX_SIMD_SCALAR), "auto again");
+  CHECK(tex_simd_mode() == (avx2 ? TEX_SIMD_AVX2 : TEX_SIMD_SCALAR), "auto again");
   tex_simd_set_mode(old);
+  CHECK(tex_simd_mode() == mode, "restored: mode %d", tex_simd_mode());
 }
 
 /* ---------------------------------------------------------------- noise */
@@ -680,7 +681,9 @@ int main(int argc, char **argv)
   if (argc > 1 && strcmp(argv[1], "--bench") == 0) return bench(1);
   if (argc > 1 && strcmp(argv[1], "--bench-quick") == 0) return bench(0);
   const int nstacks = argc > 1 ? atoi(argv[1]) : 3000;
-  test_dispatch();
+  const int forced = argc > 2 && strcmp(argv[2], "--scalar") == 0;
+  if (forced) tex_simd_set_mode(TEX_SIMD_SCALAR);
+  test_dispatch(forced);
   test_noise(20000, "run-time kernels");
   test_stacks(nstacks, "run-time kernels");
   const int old = tex_simd_set_mode(TEX_SIMD_SCALAR);

@@ -52,8 +52,8 @@ struct RE_Render {
   int osa;              /* samples per pixel (1 when OSA is off) */
   float jit[16][2];     /* sample positions in the pixel, 0..1 */
   float filt[16][3][3]; /* weight of sample s for pixel offset (dx+1, dy+1), normalised */
-  /* camera rays traced in packets (raytrace.h); BI_CLOUDS_PACKETS=off in the
-   * environment traces them one by one, to compare */
+  /* camera rays traced in packets (raytrace.h); the setting use_ray_packets
+   * off traces them one by one, to compare */
   int use_packets;
   Pass passes[PASS_TOT];
   void *pass_mem; /* the passes' mapping (prepare_passes) */

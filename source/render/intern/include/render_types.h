@@ -28,6 +28,8 @@ typedef struct RenderSettings {
   int alpha_mode;    /* ALPHA_* */
   int use_shadows, use_raytrace, use_clouds, use_halo;
   int use_empty_skip;         /* skip cloud samples whose texture Alpha is provably 0 */
+  int use_grid_centres;       /* the empty-space grid bounds only cells with Alpha 0 at the centre */
+  int use_ray_packets;        /* camera rays traced in packets (raytrace_packet.c) */
   int use_light_cache;        /* cloud samples read lamp shadows from a grid (light_cache.h) */
   int light_cache_resolution; /* grid nodes along the clouds' longest axis */
   float light_cache_max_mb;   /* memory bound of the grids and the build's working memory */

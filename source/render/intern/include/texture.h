@@ -228,14 +228,13 @@ void tex_noise_generic_n(const Tex *tex, const float *x, const float *y, const f
                          float *r, int n);
 
 /* Kernels of the batch functions: chosen at run time (AVX2 when the CPU has it),
- * TEX_SIMD_SCALAR when forced by tex_simd_set_mode or BI_CLOUDS_SIMD=scalar in
- * the environment (then tex_stack_eval point by point, tex_turbulence and
+ * TEX_SIMD_SCALAR when forced by tex_simd_set_mode (then tex_stack_eval point by point, tex_turbulence and
  * tex_noise_generic call by call). */
 enum { TEX_SIMD_AUTO = 0, TEX_SIMD_SCALAR, TEX_SIMD_AVX2 };
 /* Force the portable fallback (TEX_SIMD_SCALAR) or return to the run-time choice
- * (TEX_SIMD_AUTO: AVX2 if the CPU has it and BI_CLOUDS_SIMD is not "scalar"); returns
- * the previous setting.  For tests and benchmarks: set it while no other thread
- * evaluates. */
+ * (TEX_SIMD_AUTO: AVX2 if the CPU has it); returns the previous setting.  A test
+ * hook, process-wide (the library reads no environment): the C tests and benchmarks
+ * linked with the static library call it while no other thread evaluates. */
 int tex_simd_set_mode(int mode);
 /* The kernels in use now: TEX_SIMD_AVX2 or TEX_SIMD_SCALAR. */
 int tex_simd_mode(void);

@@ -262,8 +262,7 @@ static int empty_grid_build(RE_Render *re, CloudObject *co)
   long threads = re->rs->threads > 0 ? re->rs->threads : sysconf(_SC_NPROCESSORS_ONLN);
   if (threads < 1) threads = 1;
   if (threads > GRID_THREADS_MAX) threads = GRID_THREADS_MAX;
-  const char *centres_env = getenv("BI_CLOUDS_GRID_CENTRES");
-  const int centres = !(centres_env && strcmp(centres_env, "off") == 0);
+  const int centres = re->rs->use_grid_centres;
   GridJob jobs[GRID_THREADS_MAX];
   pthread_t tid[GRID_THREADS_MAX];
   int helpers = 0; /* threads 1..helpers started; this one is thread 0 */

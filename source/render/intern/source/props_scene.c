@@ -38,6 +38,8 @@ static const PropDef settings_defs[] = {
     {"use_raytrace", PROP_BOOL, F(RenderSettings, use_raytrace), {1}, 0, 1, 0, 0, "ray tracing (ray shadows)"},
     {"use_clouds", PROP_BOOL, F(RenderSettings, use_clouds), {1}, 0, 1, 0, 0, "render Cloud materials"},
     {"use_empty_skip", PROP_BOOL, F(RenderSettings, use_empty_skip), {1}, 0, 1, 0, 0, "skip cloud samples where the textures provably give no density (the image does not change; only time does)"},
+    {"use_grid_centres", PROP_BOOL, F(RenderSettings, use_grid_centres), {1}, 0, 1, 0, 0, "the empty-space grid bounds the Alpha only of cells whose centre has none (a cell dense at its centre cannot be empty); off, every cell is bounded (the image does not change; only time does)"},
+    {"use_ray_packets", PROP_BOOL, F(RenderSettings, use_ray_packets), {1}, 0, 1, 0, 0, "trace camera rays in packets of 16 (the same face lists as one by one: the image does not change; only time does)"},
     {"use_light_cache", PROP_BOOL, F(RenderSettings, use_light_cache), {0}, 0, 1, 0, 0, "Cloud samples read lamp shadows from a world-space grid built once per frame instead of marching shadow rays: much faster, slightly blurred shadows"},
     {"light_cache_resolution", PROP_INT, F(RenderSettings, light_cache_resolution), {64}, 3, 256, 0, 0, "light cache resolution: about this many nodes cubed over the clouds' box (nodes per axis of a cube of its volume); memory and build time grow with its cube"},
     {"light_cache_max_mb", PROP_FLOAT, F(RenderSettings, light_cache_max_mb), {512}, 1, 1e6, 0, 0, "memory bound of the light cache in MiB, its grids and the build's working memory (the resolution is lowered to fit)"},

@@ -203,8 +203,7 @@ RE_Render *RE_render_new(RE_Scene *scene, const RE_RenderOptions *opt)
   const int use_osa = re->rs->osa > 0;
   re->osa = use_osa ? re->rs->osa : 1;
   osa_jitter(re->osa, re->jit);
-  const char *packets = getenv("BI_CLOUDS_PACKETS");
-  re->use_packets = !(packets && strcmp(packets, "off") == 0);
+  re->use_packets = re->rs->use_ray_packets;
   if (use_osa) osa_filter_table(re->rs->filter, re->rs->filter_size, re->osa, re->jit, re->filt);
 
   int nomem = 0;

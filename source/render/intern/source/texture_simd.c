@@ -17,9 +17,8 @@
  * run per point in scalar code.  Other types and bases: tex_eval per point.
  *
  * Dispatch at run time: the kernels run when __builtin_cpu_supports("avx2")
- * (which checks the OS saves the YMM state too); otherwise, or with
- * BI_CLOUDS_SIMD=scalar in the environment or tex_simd_set_mode(TEX_SIMD_SCALAR),
- * the portable fallback: tex_stack_eval point by point (the batch layout gains
+ * (which checks the OS saves the YMM state too); otherwise, or forced by the
+ * test hook tex_simd_set_mode(TEX_SIMD_SCALAR), the portable fallback: tex_stack_eval point by point (the batch layout gains
  * nothing without the kernels: measured 3-8 % slower).
  *
  * The blend and the scalar tails of the types are copies of texture_stack.c's
@@ -48,7 +47,6 @@
 
 static pthread_once_t simd_once = PTHREAD_ONCE_INIT;
 static int simd_have_avx2; /* CPU and OS run AVX2 */
-static int simd_env_scalar; /* BI_CLOUDS_SIMD=scalar */
 static int simd_forced;    /* TEX_SIMD_AUTO or TEX_SIMD_SCALAR (tex_simd_set_mode) */
 
 #ifdef TEX_SIMD_X86
@@ -80,8 +78,6 @@ static void simd_init(void)
   __builtin_cpu_init();
   simd_have_avx2 = __builtin_cpu_supports("avx2") != 0;
 #endif
-  const char *e = getenv("BI_CLOUDS_SIMD");
-  simd_env_scalar = e && strcmp(e, "scalar") == 0;
 }
 
 int tex_simd_set_mode(int mode)
@@ -95,8 +91,7 @@ int tex_simd_set_mode(int mode)
 int tex_simd_mode(void)
 {
   pthread_once(&simd_once, simd_init);
-  return (simd_have_avx2 && !simd_env_scalar && simd_forced != TEX_SIMD_SCALAR) ? TEX_SIMD_AVX2
-                                                                                : TEX_SIMD_SCALAR;
+  return simd_have_avx2 && simd_forced != TEX_SIMD_SCALAR ? TEX_SIMD_AVX2 : TEX_SIMD_SCALAR;
 }
 
 /* -------------------------------------------------------- AVX2 kernels */
