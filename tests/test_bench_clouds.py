@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""The Cloud benchmark program (source/creator/bench_clouds.c) in its quick mode:
+"""The Cloud benchmark program (source/bench/bench_clouds.c) in its quick mode:
 every figure line is printed and parses, and the counters it prints agree with
 each other and with the scenes it builds.  Timings are printed, never asserted."""
 import math
