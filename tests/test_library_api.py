@@ -34,6 +34,11 @@ def test_the_shared_library_exports_only_re_symbols():
     declared = set(re.findall(r"^RE_API [^;(]*?\b(RE_\w+)\(", headers, re.M))
     assert len(declared) > 50
     assert declared - set(names) == set(), declared - set(names)
+    # and every function they declare is marked RE_API (else it is not exported)
+    unmarked = [ln for ln in headers.splitlines()
+                if re.match(r"[A-Za-z_][\w \*]*\bRE_\w+\(", ln)
+                and not ln.startswith(("RE_API ", "typedef "))]
+    assert unmarked == [], unmarked
 
 
 def test_counters_are_named_by_the_library():
