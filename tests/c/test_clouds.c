@@ -7,6 +7,7 @@
 #include <math.h>
 
 #include "clouds.h"
+#include "medium.h"
 #include "ctest.h"
 
 /* midpoint intervals on [-1, 1]: the HG peak at g = 0.95 spans ~0.0025 in mu */
@@ -17,7 +18,7 @@ static double phase_mean(const Material *ma)
   double sum = 0.0;
   for (int i = 0; i < PHASE_STEPS; i++) {
     const double mu = -1.0 + (i + 0.5) * (2.0 / PHASE_STEPS);
-    sum += cloud_phase(ma, (float)mu);
+    sum += medium_phase(ma, (float)mu);
   }
   return 0.5 * sum * (2.0 / PHASE_STEPS);
 }
@@ -34,7 +35,7 @@ int main(void)
       ma.asymmetry = gs[j];
       const double m = phase_mean(&ma);
       CHECK(fabs(m - 1.0) < 2e-3, "phase %d g %g: mean %.6f", phases[p], gs[j], m);
-      const float fwd = cloud_phase(&ma, 1.0f), back = cloud_phase(&ma, -1.0f);
+      const float fwd = medium_phase(&ma, 1.0f), back = medium_phase(&ma, -1.0f);
       CHECK(isfinite(fwd) && isfinite(back) && fwd >= 0.0f && back >= 0.0f,
             "phase %d g %g: finite and positive", phases[p], gs[j]);
       if (phases[p] == MA_PHASE_HG || phases[p] == MA_PHASE_SCHLICK) {
@@ -45,15 +46,15 @@ int main(void)
   }
   /* closed forms at a few angles */
   ma.phase = MA_PHASE_RAYLEIGH;
-  CHECK(fabsf(cloud_phase(&ma, 0.0f) - 0.75f) < 1e-6f, "Rayleigh at 90 degrees is 3/4");
-  CHECK(fabsf(cloud_phase(&ma, 1.0f) - 1.5f) < 1e-6f, "Rayleigh forward is 3/2");
+  CHECK(fabsf(medium_phase(&ma, 0.0f) - 0.75f) < 1e-6f, "Rayleigh at 90 degrees is 3/4");
+  CHECK(fabsf(medium_phase(&ma, 1.0f) - 1.5f) < 1e-6f, "Rayleigh forward is 3/2");
   ma.phase = MA_PHASE_HG;
   ma.asymmetry = 0.5f;
-  CHECK(fabsf(cloud_phase(&ma, 1.0f) - 0.75f / 0.125f) < 1e-4f, "HG g=0.5 forward (1-g^2)/(1-g)^3");
+  CHECK(fabsf(medium_phase(&ma, 1.0f) - 0.75f / 0.125f) < 1e-4f, "HG g=0.5 forward (1-g^2)/(1-g)^3");
   ma.asymmetry = 0.0f;
-  CHECK(fabsf(cloud_phase(&ma, 0.3f) - 1.0f) < 1e-6f, "HG g=0 is isotropic");
+  CHECK(fabsf(medium_phase(&ma, 0.3f) - 1.0f) < 1e-6f, "HG g=0 is isotropic");
   /* cos outside [-1, 1] by rounding stays finite */
   ma.asymmetry = 0.95f;
-  CHECK(isfinite(cloud_phase(&ma, 1.0000001f)), "rounding past 1 is clamped");
+  CHECK(isfinite(medium_phase(&ma, 1.0000001f)), "rounding past 1 is clamped");
   return ctest_finish();
 }

@@ -7,8 +7,8 @@
  * ray is inside, opened and closed at the crossings of the face list; the
  * segment between two crossings is ray-marched on a grid fixed along the ray
  * (cloud_march).  Shadow rays attenuate through every cloud they cross
- * (cloud_shadow_transmittance, called by shadow.c).  clouds.c prepares the
- * clouds and keeps the slots; cloud_march.c marches.
+ * (shadow.c's shadow march).  clouds.c prepares the clouds and keeps the
+ * slots; cloud_march.c marches; both marches ask medium.h for the medium.
  *
  * Everything here is read-only after cloud_prepare and thread-safe; the
  * per-sample state lives on the caller's stack, the counters in shi->stats. */
@@ -160,35 +160,7 @@ double cloud_box_exit(const float bmin[3], const float bmax[3], const float orig
 int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,
                 CloudAccum *acc);
 
-/* Transmittance of cloud `cloud` (material mr) along the shadow ray
- * orig + t dir over [ta, tb] (clipped to the cloud's bounds):
- * exp(-sum ShadDensity * A(x_k) * len_k) on the ShadStep grid, multiplied into
- * r_trans.  No work (1) when ShadDensity is 0; the closed form
- * exp(-ShadDensity * A * (tb - ta)) without samples when the material has no
- * texture (A constant). */
-void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *mr,
-                                const float orig[3], const float dir[3], double ta, double tb,
-                                float r_trans[3]);
-
-/* Shadow extinction ShadDensity * A(p) of cloud `cloud` (material mr) at
- * world point p, whether or not p lies inside it (one texture-stack
- * evaluation, counted). */
-float cloud_shadow_extinction(ShadeInput *shi, int cloud, const MaterialRen *mr,
-                              const double p[3]);
-/* cloud_shadow_extinction at the n points o + t[i] d (t increasing) into
- * r_sigma[i], the stack evaluated in batches (the light cache's rows). */
-void cloud_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen *mr,
-                                  const double o[3], const double d[3], const double *t, int n,
-                                  float *r_sigma);
-
 /* The Cloud material of cloud `cloud`'s medium (that of its first Cloud face). */
 const MaterialRen *cloud_material(const RE_Render *re, int cloud);
-
-/* Phase function of material ma for cos_theta = dot(light propagation
- * direction, direction toward the viewer), normalised so that its mean over
- * the sphere is 1 (isotropic: 1):
- *   Rayleigh 3/4 (1 + cos^2), Henyey-Greenstein (1 - g^2) / (1 + g^2 - 2 g cos)^1.5,
- *   Schlick (1 - k^2) / (1 - k cos)^2 with k = 1.55 g - 0.55 g^3. */
-float cloud_phase(const Material *ma, float cos_theta);
 
 #endif

@@ -13,7 +13,7 @@
  *  - traceable = 0 or cast_shadow = 0 materials and Halo faces: 1;
  *  - Cloud boundaries open and close the cloud's medium on the ray, which
  *    attenuates by exp(-sum ShadDensity * A(x) * ShadStep) (clouds.h,
- *    cloud_shadow_transmittance), whichever object the cloud belongs to.
+ *    the shadow march of shadow.c), whichever object the cloud belongs to.
  * Soft lamps are sampled with QMC (qmc.h): Constant QMC (Hammersley + a
  * per-pixel rotation), Adaptive QMC (rotated Halton, early exit), Constant
  * Jittered (area lamps). */

@@ -23,241 +23,12 @@
 #include "clouds.h"
 #include "light_cache.h"
 #include "math_exp.h"
-#include "qmc.h"
+#include "medium.h"
 #include "shadow.h"
 
-/* Salts of the per-pixel march offsets (jitter on): decorrelate camera and
- * shadow grids from each other and from the lamps' QMC offsets. */
+/* Salt of the per-pixel march offsets (jitter on): decorrelates the camera
+ * grid from the shadow grid (shadow.c) and from the lamps' QMC offsets. */
 #define CLOUD_JITTER_SALT 0x636c6f75u
-#define CLOUD_SHADOW_JITTER_SALT 0x73686164u
-
-static float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
-
-/* ------------------------------------------------------------- the medium */
-
-/* Schlick's fit k = 1.55 g - 0.55 g^3 passes |k| = 1 for |g| > 0.94, where
- * the function stops being a distribution; any |k| < 1 keeps its mean 1. */
-#define SCHLICK_K_MAX 0.999f
-
-float cloud_phase(const Material *ma, float cos_theta)
-{
-  const float c = cos_theta < -1.0f ? -1.0f : (cos_theta > 1.0f ? 1.0f : cos_theta);
-  const float g = ma->asymmetry;
-  switch (ma->phase) {
-    case MA_PHASE_RAYLEIGH: return 0.75f * (1.0f + c * c);
-    case MA_PHASE_HG: {
-      const float d = 1.0f + g * g - 2.0f * g * c;
-      return (1.0f - g * g) / (d * sqrtf(d));
-    }
-    case MA_PHASE_SCHLICK: {
-      float k = 1.55f * g - 0.55f * g * g * g;
-      if (k > SCHLICK_K_MAX) k = SCHLICK_K_MAX;
-      if (k < -SCHLICK_K_MAX) k = -SCHLICK_K_MAX;
-      const float d = 1.0f - k * c;
-      return (1.0f - k * k) / (d * d);
-    }
-    default: return 1.0f;
-  }
-}
-
-/* The medium of one slot at a point: what the march composites. */
-typedef struct MediumPoint {
-  float sigma;      /* extinction (Density or ShadDensity times A) */
-  float col[3];     /* albedo c */
-  float amb, emit;  /* Amb and Emit channels */
-} MediumPoint;
-
-/* The medium a point's stacked channels give: extinction Density (or
- * ShadDensity) times A clamped to [0, 1], a NaN A giving none; colour and
- * Emit at least 0. */
-static inline void medium_point_from(const TexChannels *ch, float dens, MediumPoint *q)
-{
-  const float a = clamp01(ch->alpha);
-  q->sigma = isfinite(a) ? dens * a : 0.0f;
-  for (int k = 0; k < 3; k++) q->col[k] = ch->col[k] > 0.0f ? ch->col[k] : 0.0f;
-  q->amb = ch->amb;
-  q->emit = ch->emit > 0.0f ? ch->emit : 0.0f;
-}
-
-/* Cells a march queues before evaluating their media together
- * (tex_stack_eval_n: SIMD across the cells, two AVX2 vectors); then it
- * composites them one by one exactly as before.  A march that stops inside a
- * batch (depth cutoff, shadow optical depth) has evaluated the rest for
- * nothing: 0.7 % more evaluations on demo_clouds, none on demo_smoke; starting
- * with batches of 4 or 8 and doubling measured no faster (docs/benchmarks.md
- * "Vectorised stack"). */
-#define CLOUD_BATCH 16
-
-/* One slot's medium along the line o + t d, prepared once per march segment:
- * the stack's coordinates and the empty-grid cell are affine in t, so a point
- * costs a few multiply-adds (double: Orco stays precise far from the origin,
- * and the outward-rounded cell bounds of cloud_cell_empty cover the rounding). */
-typedef struct MediumRay {
-  const TexStack *stack; /* NULL: the homogeneous medium `flat` everywhere */
-  const unsigned char *empty; /* the cloud's empty grid for this material, or NULL */
-  const CloudObject *co;      /* whose grid cloud_cell_empty reads */
-  int glob;                   /* the stack reads Global (or Object) coordinates */
-  float dens;                 /* Density or ShadDensity */
-  double o[3], d[3];          /* world position */
-  double orco0[3], orcod[3];  /* its Orco: orco0 + t orcod */
-  double cell0[3], celld[3];  /* its empty-grid coordinate */
-  double cellt[3];            /* 1 / celld (0 where celld is 0): t per cell */
-  MediumPoint flat;
-  TexChannels ch0;   /* the channels' starting values: the material's own */
-  int maps_other;    /* the stack maps a channel besides Alpha */
-  MediumPoint fixed; /* then the channels but Alpha as ch0 gives them (sigma unset) */
-  /* the empty-grid cell of the last point looked up: until t reaches
-   * cell_end the ray stays in it, and it is empty or not (cell_empty) */
-  double cell_start, cell_end;
-  int cell_empty;
-} MediumRay;
-
-static void medium_ray_init(const RE_Render *re, const CloudSlot *s, const double o[3],
-                            const double d[3], int shadow, MediumRay *r)
-{
-  const Material *ma = s->mr->ma;
-  const CloudObject *co = &re->clouds->objects[s->cloud];
-  r->stack = s->mr->stack;
-  r->dens = shadow ? ma->shad_density : ma->density;
-  r->flat.sigma = r->dens * clamp01(ma->alpha);
-  for (int k = 0; k < 3; k++) r->flat.col[k] = ma->color[k];
-  r->flat.amb = ma->amb;
-  r->flat.emit = ma->emit;
-  if (r->stack == NULL) return;
-  r->empty = (co->empty != NULL && co->empty_mr == s->mr) ? co->empty : NULL;
-  r->co = co;
-  r->glob = (tex_stack_flags(r->stack) & TEX_NEEDS_GLOB) != 0;
-  for (int i = 0; i < 3; i++) {
-    r->o[i] = o[i];
-    r->d[i] = d[i];
-    r->orco0[i] = co->orco[i][0] * o[0] + co->orco[i][1] * o[1] + co->orco[i][2] * o[2] +
-                  co->orco[i][3];
-    r->orcod[i] = co->orco[i][0] * d[0] + co->orco[i][1] * d[1] + co->orco[i][2] * d[2];
-    r->cell0[i] = (o[i] - co->empty_org[i]) * co->empty_inv[i];
-    r->celld[i] = d[i] * co->empty_inv[i];
-    r->cellt[i] = r->celld[i] != 0.0 ? 1.0 / r->celld[i] : 0.0;
-  }
-  r->ch0 = cloud_base_channels(ma);
-  r->maps_other = (tex_stack_flags(r->stack) & (TEX_MAPS_COL | TEX_MAPS_EMIT | TEX_MAPS_AMB)) != 0;
-  medium_point_from(&r->ch0, r->dens, &r->fixed);
-  r->cell_start = INFINITY;
-  r->cell_end = -INFINITY;
-  r->cell_empty = 0;
-}
-
-/* Margin, in cells, by which medium_empty_at ends a cell early: far more than
- * the rounding of cell0 + t celld in double (~1e-16 of its terms, which reach
- * 1e7 cells for a camera 1e6 units from a small cloud), so a point before the
- * shortened end is in the cell by the point-wise test too. */
-#define CLOUD_CELL_MARGIN 1e-9
-
-/* Whether the point at t lies in a provably empty cell (Alpha bound 0).
- * Points outside the grid (rounding at the bounds) are not.  The points of a
- * march come in increasing t: the cell of one is kept from it (cell_start)
- * until the ray leaves it (cell_end), so most points cost two comparisons. */
-static inline int medium_empty_at(MediumRay *r, double t)
-{
-  if (t < r->cell_end && t >= r->cell_start) return r->cell_empty;
-  int ijk[3];
-  double end = INFINITY;
-  for (int k = 0; k < 3; k++) {
-    const double u = r->cell0[k] + t * r->celld[k];
-    if (!(u >= 0.0) || u >= (double)CLOUD_EMPTY_CELLS) {
-      r->cell_end = -INFINITY; /* outside: every point is looked up */
-      return r->cell_empty = 0;
-    }
-    ijk[k] = (int)u;
-    if (r->celld[k] != 0.0) {
-      /* where u leaves [ijk, ijk + 1], less the margin */
-      const double m = CLOUD_CELL_MARGIN * (1.0 + fabs(r->cell0[k]) + fabs(t * r->celld[k]));
-      const double edge = r->celld[k] > 0.0 ? ijk[k] + 1.0 - m : ijk[k] + m;
-      /* times the reciprocal: 2 ulp of te, far inside the margin */
-      const double te = (edge - r->cell0[k]) * r->cellt[k];
-      if (te < end) end = te;
-    }
-  }
-  r->cell_start = t;
-  r->cell_end = end;
-  return r->cell_empty = cloud_cell_empty(r->co, ijk[0], ijk[1], ijk[2]);
-}
-
-/* Media have no normal, UV or window position: zero in a batch's inputs
- * when the stack reads them (the march writes Orco and Global only). */
-static void clear_surface_inputs(const TexStack *stack, TexInput *in)
-{
-  if (!(tex_stack_flags(stack) & (TEX_NEEDS_NORMAL | TEX_NEEDS_UV | TEX_NEEDS_WINDOW))) return;
-  for (int c = 0; c < CLOUD_BATCH; c++) {
-    for (int k = 0; k < 3; k++) in[c].normal[k] = 0.0f;
-    in[c].uv[0] = in[c].uv[1] = in[c].window[0] = in[c].window[1] = 0.0f;
-  }
-}
-
-/* The stack at the m points t[at[j]] (at[j] < CLOUD_BATCH), their media into
- * out[at[j]]: one tex_stack_eval_n. */
-static void medium_eval(ShadeInput *shi, const MediumRay *r, const double *t, const int *at,
-                        int m, TexInput *in, MediumPoint *out)
-{
-  TexChannels ch[CLOUD_BATCH];
-  for (int j = 0; j < m; j++) {
-    const double tc = t[at[j]];
-    in[j].orco[0] = (float)(r->orco0[0] + tc * r->orcod[0]);
-    in[j].orco[1] = (float)(r->orco0[1] + tc * r->orcod[1]);
-    in[j].orco[2] = (float)(r->orco0[2] + tc * r->orcod[2]);
-    ch[j] = r->ch0;
-  }
-  if (r->glob) {
-    for (int j = 0; j < m; j++) {
-      const double tc = t[at[j]];
-      for (int k = 0; k < 3; k++) in[j].glob[k] = (float)(r->o[k] + tc * r->d[k]);
-    }
-  }
-  tex_stack_eval_n(r->stack, in, ch, m); /* as m calls of tex_stack_eval, bit for bit */
-  shi->stats.texture_evals += (uint64_t)m;
-  for (int j = 0; j < m; j++) shi->stats.nonfinite_march += !isfinite(ch[j].alpha);
-  if (r->maps_other) {
-    for (int j = 0; j < m; j++) medium_point_from(&ch[j], r->dens, &out[at[j]]);
-    return;
-  }
-  /* only Alpha varies: the rest is the material's, as medium_point_from sets it */
-  for (int j = 0; j < m; j++) {
-    MediumPoint *q = &out[at[j]];
-    const float a = clamp01(ch[j].alpha);
-    *q = r->fixed;
-    q->sigma = isfinite(a) ? r->dens * a : 0.0f;
-  }
-}
-
-/* The medium at the n <= CLOUD_BATCH points t[c] into out[c]: the points not
- * provably empty evaluated in one tex_stack_eval_n.  in is the caller's
- * buffer of CLOUD_BATCH inputs, cleared by clear_surface_inputs. */
-static void medium_along(ShadeInput *shi, MediumRay *r, const double *t, int n,
-                         TexInput *in, MediumPoint *out)
-{
-  static const int every[CLOUD_BATCH] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-  _Static_assert(CLOUD_BATCH == 16, "every[] lists the batch");
-  if (r->stack == NULL) {
-    for (int c = 0; c < n; c++) out[c] = r->flat;
-    return;
-  }
-  if (r->empty == NULL) {
-    medium_eval(shi, r, t, every, n, in, out);
-    return;
-  }
-  int at[CLOUD_BATCH], m = 0; /* the points evaluated, in[j] for t[at[j]] */
-  uint64_t empty = 0;
-  for (int c = 0; c < n; c++) {
-    if (medium_empty_at(r, t[c])) {
-      /* the stack's Alpha is provably 0 here: the same zero, no evaluation */
-      out[c] = (MediumPoint){0.0f, {0.0f, 0.0f, 0.0f}, 0.0f, 0.0f};
-      empty++;
-      continue;
-    }
-    at[m++] = c;
-  }
-  shi->stats.samples_proven_empty += empty;
-  shi->stats.empty_grid_lookups += (uint64_t)n;
-  if (m > 0) medium_eval(shi, r, t, at, m, in, out);
-}
 
 /* The slots' media at one sample, mixed by density (overlapping clouds sum
  * their extinctions; colours, phases, Amb and Emit weigh by extinction). */
@@ -302,7 +73,7 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
       const float cos_t = lv[0] * shi->view[0] + lv[1] * shi->view[1] + lv[2] * shi->view[2];
       pc[0] = pc[1] = pc[2] = 0.0f;
       for (int i = 0; i < mx->n; i++) {
-        const float p = mx->w[i] * cloud_phase(sl->s[i].mr->ma, cos_t);
+        const float p = mx->w[i] * medium_phase(sl->s[i].mr->ma, cos_t);
         for (int k = 0; k < 3; k++) pc[k] += p * mx->m[i].col[k];
       }
     }
@@ -316,68 +87,6 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
       r_L[k] += e * lc * pc[k];
     }
   }
-}
-
-/* Offset of the march grid in its cells: 0.5 (the thesis), or per pixel. */
-static double grid_offset(const ShadeInput *shi, const Material *ma, uint32_t salt)
-{
-  if (!ma->jitter) return 0.5;
-  float ofs[2];
-  qmc_pixel_offset(shi->px, shi->py, shi->sample, salt, ofs);
-  return ofs[0];
-}
-
-/* The cells of the grid t_k = (k + offset) h that overlap [ta, tb], in
- * order: each with its sample position (the grid point, or the middle of the
- * overlap when the grid point lies outside it) and the overlap length.  The
- * grid is fixed along the ray, so crossings never shift it. */
-typedef struct GridCells {
-  double h, offset, ta, tb;
-  double k0, k, k1; /* the first cell, the next, and the end */
-} GridCells;
-
-static void grid_begin(GridCells *g, double h, double offset, double ta, double tb)
-{
-  g->h = h;
-  g->offset = offset;
-  g->ta = ta;
-  g->tb = tb;
-  g->k0 = g->k = g->k1 = 0.0;
-  if (!(tb > ta) || !(h > 0.0)) return;
-  g->k0 = g->k = floor(ta / h);
-  g->k1 = ceil(tb / h);
-}
-
-/* The next cells, at most max: positions into t, starts into lo, lengths
- * into len; returns how many (0: no more). */
-static inline int grid_next(GridCells *g, double *t, double *lo, double *len, int max)
-{
-  const double h = g->h, ta = g->ta, tb = g->tb, off = g->offset;
-  double k = g->k;
-  int n = 0;
-  /* the cells inside [ta, tb] but the first and the last: whole, the grid
-   * point inside (0 <= offset <= 1) */
-  const double kin0 = g->k0 + 1.0, kin1 = g->k1 - 1.0;
-  for (; n < max && k < g->k1; k += 1.0) {
-    const double c0 = k * h, c1 = (k + 1.0) * h;
-    if (k >= kin0 && k < kin1) {
-      if (c1 > c0) {
-        t[n] = (k + off) * h;
-        lo[n] = c0;
-        len[n++] = c1 - c0;
-      }
-      continue;
-    }
-    const double a = c0 > ta ? c0 : ta, b = c1 < tb ? c1 : tb;
-    if (!(b > a)) continue;
-    double tc = (k + off) * h;
-    if (tc < a || tc > b) tc = 0.5 * (a + b);
-    t[n] = tc;
-    lo[n] = a;
-    len[n++] = b - a;
-  }
-  g->k = k;
-  return n;
 }
 
 /* Lamps a constant_lamps mask can hold (more: no lamp is taken as constant). */
@@ -464,8 +173,8 @@ typedef struct MarchCtx {
   const CloudSlots *sl;
   CloudAccum *acc;
   float t_stop;
-  int n; /* cells of the batch: positions t, starts lo, lengths len (grid_next) */
-  double t[CLOUD_BATCH], lo[CLOUD_BATCH], len[CLOUD_BATCH];
+  int n; /* cells of the batch: positions t, starts lo, lengths len (cloud_grid_next) */
+  double t[MEDIUM_BATCH], lo[MEDIUM_BATCH], len[MEDIUM_BATCH];
   int more; /* the grid has cells after this batch */
   /* a single medium: the constant lamps' light K per unit albedo (constant_lamps),
    * whether any lamp varies along the ray */
@@ -488,7 +197,6 @@ typedef struct MarchCtx {
   MarchCell prev, cur;
   SampleMix mixes[3];
   MediumRay ray[CLOUD_MAX_SLOTS]; /* the open slots' media along the ray */
-  TexInput in[CLOUD_BATCH];
 } MarchCtx;
 
 /* Lamps whose light is the same at every sample of a ray through one medium:
@@ -517,7 +225,7 @@ static void constant_lamps(MarchCtx *m, const CloudSlot *s)
     /* light travels along vec; the viewer is along -view */
     const float cos_t = -(lr->vec[0] * shi->view[0] + lr->vec[1] * shi->view[1] +
                           lr->vec[2] * shi->view[2]);
-    const float ph = cloud_phase(s->mr->ma, cos_t);
+    const float ph = medium_phase(s->mr->ma, cos_t);
     if (!cached) {
       for (int k = 0; k < 3; k++) m->K[k] += ph * lr->col[k];
       continue;
@@ -547,11 +255,11 @@ static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
   /* a = 1 - exp(-sigma_t len) (thesis eqs. 2-3, Beer-Lambert over the cell); in
    * double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium stays
    * continuous) */
-  double tr[CLOUD_BATCH];
+  double tr[MEDIUM_BATCH];
   for (int c = 0; c < n; c++) tr[c] = (double)med[c].sigma * m->len[c];
   math_exp_neg_n(tr, tr, n);
   double T = acc->T;
-  float w[CLOUD_BATCH];
+  float w[MEDIUM_BATCH];
   uint64_t empty = 0;
   int going = 1, c = 0;
   for (; c < n && going; c++) {
@@ -618,7 +326,7 @@ static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
 /* The media of every open slot at cell c mixed by density (overlapping clouds
  * sum their extinctions; colours, phases, Amb and Emit weigh by extinction);
  * returns the shadow extinction sum_i ShadDensity_i A_i. */
-static float mix_at(const MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], int c,
+static float mix_at(const MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int c,
                     SampleMix *mx)
 {
   const CloudSlots *sl = m->sl;
@@ -632,7 +340,7 @@ static float mix_at(const MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], in
     mx->sigma += mx->m[i].sigma;
     sigma_sh += m->shad_ratio[i] * mx->m[i].sigma;
     if (mx->m[i].sigma > mx->m[mx->receiver].sigma) mx->receiver = i;
-    if (sl->s[i].mr->ma->phase != MA_PHASE_ISOTROPIC) mx->isotropic = 0;
+    if (!medium_phase_isotropic(sl->s[i].mr->ma)) mx->isotropic = 0;
   }
   if (mx->sigma > 0.0f) {
     for (int i = 0; i < sl->n; i++) mx->w[i] = mx->m[i].sigma / mx->sigma;
@@ -641,7 +349,7 @@ static float mix_at(const MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], in
 }
 
 /* The extinction sum_slots sigma at cell c (what mix_at sums). */
-static inline float mix_sigma(const MediumPoint (*med)[CLOUD_BATCH], int nslots, int c)
+static inline float mix_sigma(const MediumPoint (*med)[MEDIUM_BATCH], int nslots, int c)
 {
   float s = 0.0f;
   for (int i = 0; i < nslots; i++) s += med[i][c].sigma;
@@ -938,7 +646,7 @@ static int march_thick_cell(MarchCtx *m, const SampleMix *mx, float sigma_sh, do
  * local lamps, or several media), in order: thin cells lit at their grid
  * point with the light's log-slope from their neighbours, thick ones in
  * sub-cells. */
-static int march_lit(MarchCtx *m, const MediumPoint (*med)[CLOUD_BATCH], int n)
+static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
 {
   ShadeInput *shi = m->shi;
   for (int c = 0; c < n; c++) {
@@ -976,11 +684,11 @@ static int march_flush(MarchCtx *m)
 {
   const int n = m->n;
   m->n = 0;
-  MediumPoint med[CLOUD_MAX_SLOTS][CLOUD_BATCH];
-  for (int i = 0; i < m->sl->n; i++) medium_along(m->shi, &m->ray[i], m->t, n, m->in, med[i]);
+  MediumPoint med[CLOUD_MAX_SLOTS][MEDIUM_BATCH];
+  for (int i = 0; i < m->sl->n; i++) medium_along(m->shi, &m->ray[i], m->t, n, med[i]);
   if (m->sl->n == 1 && m->use_const && !m->varying && m->ncached == 0)
     return march_constant(m, med[0], n);
-  return march_lit(m, (const MediumPoint(*)[CLOUD_BATCH])med, n);
+  return march_lit(m, (const MediumPoint(*)[MEDIUM_BATCH])med, n);
 }
 
 /* A march context for the sub-segment whose open slots are sl's. */
@@ -998,11 +706,9 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
   const double d[3] = {shi->view[0], shi->view[1], shi->view[2]};
   for (int i = 0; i < sl->n; i++) {
     const Material *ma = sl->s[i].mr->ma;
-    medium_ray_init(re, &sl->s[i], o, d, 0, &m->ray[i]);
+    medium_ray_init(re, sl->s[i].cloud, sl->s[i].mr, o, d, 0, &m->ray[i]);
     m->shad_ratio[i] = ma->density > 0.0f ? ma->shad_density / ma->density : 0.0f;
   }
-  clear_surface_inputs(sl->n ? m->ray[0].stack : NULL, m->in);
-  for (int i = 1; i < sl->n; i++) clear_surface_inputs(m->ray[i].stack, m->in);
   m->use_const = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
   m->varying = re->totlamp > 0;
   m->K[0] = m->K[1] = m->K[2] = 0.0f;
@@ -1044,11 +750,11 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
       shi->stats.cloud_segments++;
       const MaterialRen *mr = sl->s[fine].mr;
       MarchCtx m;
-      GridCells g;
+      CloudGrid g;
       march_begin(&m, shi, sl, acc, stop);
-      grid_begin(&g, mr->samp_step, grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
+      cloud_grid_begin(&g, mr->samp_step, cloud_grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
       int going = 1;
-      while (going && (m.n = grid_next(&g, m.t, m.lo, m.len, CLOUD_BATCH)) > 0) {
+      while (going && (m.n = cloud_grid_next(&g, m.t, m.lo, m.len, MEDIUM_BATCH)) > 0) {
         if (shade_cancelled(shi, m.n)) return 0; /* stopped: render.c */
         m.more = g.k < g.k1;
         going = march_flush(&m);
@@ -1061,101 +767,4 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
     if (tend >= tb) break;
   }
   return 1;
-}
-
-/* ---------------------------------------------------------------- shadows */
-
-typedef struct ShadowCtx {
-  ShadeInput *shi;
-  MediumRay ray;
-  double tau; /* optical depth so far */
-  int n;      /* cells of the batch (as MarchCtx) */
-  double t[CLOUD_BATCH], lo[CLOUD_BATCH], len[CLOUD_BATCH];
-  TexInput in[CLOUD_BATCH];
-} ShadowCtx;
-
-/* Past this optical depth the shadow march stops: exp(-104) < 2^-150, so the
- * float transmittance it returns is 0 either way (marching on changes no
- * bit, however bright the lamp).  A smaller bound would hide light: exp(-16)
- * of a bright lamp behind a dense cloud is still a visible value. */
-#define CLOUD_SHADOW_TAU_MAX 104.0
-
-/* The batch's media at once, then their optical depths in order. */
-static int shadow_flush(ShadowCtx *s)
-{
-  const int n = s->n;
-  s->n = 0;
-  MediumPoint m[CLOUD_BATCH];
-  medium_along(s->shi, &s->ray, s->t, n, s->in, m);
-  for (int c = 0; c < n; c++) {
-    s->shi->stats.shadow_march_samples++;
-    s->tau += (double)m[c].sigma * s->len[c];
-    if (!(s->tau < CLOUD_SHADOW_TAU_MAX)) return 0;
-  }
-  return 1;
-}
-
-void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *mr,
-                                const float orig[3], const float dir[3], double ta, double tb,
-                                float r_trans[3])
-{
-  const Material *ma = mr->ma;
-  if (!(ma->shad_density > 0.0f)) return;
-  const CloudObject *co = &shi->re->clouds->objects[cloud];
-  const double tlim = cloud_box_exit(co->bmin, co->bmax, orig, dir);
-  if (tb > tlim) tb = tlim;
-  if (!(tb > ta)) return;
-  double tau;
-  if (mr->stack == NULL) {
-    /* homogeneous: exp(-ShadDensity * A * L) exactly, no samples needed */
-    tau = (double)ma->shad_density * clamp01(ma->alpha) * (tb - ta);
-  }
-  else {
-    ShadowCtx s;
-    const CloudSlot slot = {cloud, mr, ta, tlim};
-    const double o[3] = {orig[0], orig[1], orig[2]}, d[3] = {dir[0], dir[1], dir[2]};
-    s.shi = shi;
-    medium_ray_init(shi->re, &slot, o, d, 1, &s.ray);
-    s.tau = 0.0;
-    s.n = 0;
-    clear_surface_inputs(mr->stack, s.in);
-    GridCells g;
-    grid_begin(&g, mr->shad_step, grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta, tb);
-    while ((s.n = grid_next(&g, s.t, s.lo, s.len, CLOUD_BATCH)) > 0 &&
-           !shade_cancelled(shi, s.n) && shadow_flush(&s)) {
-    }
-    tau = s.tau;
-  }
-  const float f = (float)exp(-tau);
-  for (int k = 0; k < 3; k++) r_trans[k] *= f;
-}
-
-float cloud_shadow_extinction(ShadeInput *shi, int cloud, const MaterialRen *mr,
-                              const double p[3])
-{
-  const CloudSlot s = {cloud, mr, 0.0, INFINITY};
-  const double d[3] = {0.0, 0.0, 0.0}, t = 0.0;
-  MediumRay r;
-  TexInput in = {{0.0f}};
-  MediumPoint m;
-  medium_ray_init(shi->re, &s, p, d, 1, &r);
-  medium_along(shi, &r, &t, 1, &in, &m);
-  return m.sigma;
-}
-
-void cloud_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen *mr,
-                                  const double o[3], const double d[3], const double *t, int n,
-                                  float *r_sigma)
-{
-  const CloudSlot s = {cloud, mr, 0.0, INFINITY};
-  MediumRay r;
-  TexInput in[CLOUD_BATCH];
-  MediumPoint m[CLOUD_BATCH];
-  memset(in, 0, sizeof(in));
-  medium_ray_init(shi->re, &s, o, d, 1, &r);
-  for (int b = 0; b < n; b += CLOUD_BATCH) {
-    const int k = n - b < CLOUD_BATCH ? n - b : CLOUD_BATCH;
-    medium_along(shi, &r, t + b, k, in, m);
-    for (int i = 0; i < k; i++) r_sigma[b + i] = m[i].sigma;
-  }
 }

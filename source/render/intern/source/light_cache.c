@@ -10,6 +10,7 @@
 
 #include "clouds.h"
 #include "light_cache_intern.h"
+#include "medium.h"
 #include "qmc.h"
 #include "shadow.h"
 
@@ -120,7 +121,7 @@ void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows)
 
 static int pass_all(const RayHit *h, void *user) { return 0; }
 
-/* Nodes evaluated in one cloud_shadow_extinction_line call at most. */
+/* Nodes evaluated in one medium_shadow_extinction_line call at most. */
 #define LC_ROW_CHUNK 256
 /* Inside intervals of one cloud along a line kept at most (a hit opens or
  * closes one). */
@@ -278,7 +279,7 @@ static void coverage_sigma_row(Job *job, ShadeInput *shi, int row)
     }
     if (run > 0) {
       const double org[3] = {o[0] + (double)run0 * d[0], o[1], o[2]};
-      cloud_shadow_extinction_line(shi, c, mr, org, d, t, run, s);
+      medium_shadow_extinction_line(shi, c, mr, org, d, t, run, s);
       for (int r = 0; r < run; r++) sigma[run0 + r] += cov[run0 + r] * s[r];
       run = 0;
     }

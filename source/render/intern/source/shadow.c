@@ -8,7 +8,9 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "cloud_cell.h"
 #include "clouds.h"
+#include "medium.h"
 #include "qmc.h"
 #include "shadow.h"
 
@@ -42,6 +44,84 @@ static int shadow_opaque_fn(const RayHit *hit, void *user)
 {
   const ShadowWalk *w = user;
   return shadow_blocks(w, hit_material(w->re, hit));
+}
+
+/* ------------------------------------------------------ the clouds' media */
+
+/* Salt of the per-pixel shadow-march offsets (jitter on): decorrelates the
+ * shadow grid from the camera grid (cloud_march.c) and the lamps' QMC
+ * offsets. */
+#define CLOUD_SHADOW_JITTER_SALT 0x73686164u
+
+static float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+typedef struct ShadowCtx {
+  ShadeInput *shi;
+  MediumRay ray;
+  double tau; /* optical depth so far */
+  int n;      /* cells of the batch (cloud_grid_next) */
+  double t[MEDIUM_BATCH], lo[MEDIUM_BATCH], len[MEDIUM_BATCH];
+} ShadowCtx;
+
+/* Past this optical depth the shadow march stops: exp(-104) < 2^-150, so the
+ * float transmittance it returns is 0 either way (marching on changes no
+ * bit, however bright the lamp).  A smaller bound would hide light: exp(-16)
+ * of a bright lamp behind a dense cloud is still a visible value. */
+#define CLOUD_SHADOW_TAU_MAX 104.0
+
+/* The batch's media at once, then their optical depths in order. */
+static int shadow_flush(ShadowCtx *s)
+{
+  const int n = s->n;
+  s->n = 0;
+  MediumPoint m[MEDIUM_BATCH];
+  medium_along(s->shi, &s->ray, s->t, n, m);
+  for (int c = 0; c < n; c++) {
+    s->shi->stats.shadow_march_samples++;
+    s->tau += (double)m[c].sigma * s->len[c];
+    if (!(s->tau < CLOUD_SHADOW_TAU_MAX)) return 0;
+  }
+  return 1;
+}
+
+/* Transmittance of cloud `cloud` (material mr) along the shadow ray
+ * orig + t dir over [ta, tb] (clipped to the cloud's bounds):
+ * exp(-sum ShadDensity * A(x_k) * len_k) on the ShadStep grid (thesis eqs.
+ * 2-3, Beer-Lambert), multiplied into r_trans.  No work (1) when ShadDensity
+ * is 0; the closed form exp(-ShadDensity * A * (tb - ta)) without samples
+ * when the medium is homogeneous (no texture: A constant). */
+static void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                                       const float orig[3], const float dir[3], double ta,
+                                       double tb, float r_trans[3])
+{
+  const Material *ma = mr->ma;
+  if (!(ma->shad_density > 0.0f)) return;
+  const CloudObject *co = &shi->re->clouds->objects[cloud];
+  const double tlim = cloud_box_exit(co->bmin, co->bmax, orig, dir);
+  if (tb > tlim) tb = tlim;
+  if (!(tb > ta)) return;
+  double tau;
+  if (mr->stack == NULL) {
+    /* homogeneous: exp(-ShadDensity * A * L) exactly, no samples needed */
+    tau = (double)ma->shad_density * clamp01(ma->alpha) * (tb - ta);
+  }
+  else {
+    ShadowCtx s;
+    const double o[3] = {orig[0], orig[1], orig[2]}, d[3] = {dir[0], dir[1], dir[2]};
+    s.shi = shi;
+    medium_ray_init(shi->re, cloud, mr, o, d, 1, &s.ray);
+    s.tau = 0.0;
+    s.n = 0;
+    CloudGrid g;
+    cloud_grid_begin(&g, mr->shad_step, cloud_grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta,
+                     tb);
+    while ((s.n = cloud_grid_next(&g, s.t, s.lo, s.len, MEDIUM_BATCH)) > 0 &&
+           !shade_cancelled(shi, s.n) && shadow_flush(&s)) {
+    }
+    tau = s.tau;
+  }
+  const float f = (float)exp(-tau);
+  for (int k = 0; k < 3; k++) r_trans[k] *= f;
 }
 
 /* A cloud open on the shadow ray: where its medium began. */
