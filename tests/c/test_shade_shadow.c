@@ -59,7 +59,7 @@ static double shadow_at(RE_Render *re, const float co[3], int npix, double exact
     shi.px = p % 8;
     shi.py = p / 8;
     float sh[3];
-    shadow_lamp(&shi, &re->lamps[0], co, UP, sh);
+    shadow_lamp(&shi, &re->lamps[0], &(ShadowReceiver){shi.ma, shi.hit, shi.media}, co, UP, sh);
     sum += sh[0];
     se += (sh[0] - exact) * (sh[0] - exact);
   }
@@ -168,19 +168,19 @@ static void test_transparent(void)
               pd[3] = {6.2f, 0, 0}, pe[3] = {9, 0, 0};
   /* without TraShadow, ZTransp surfaces block */
   ts_shi(&shi, re, g);
-  shadow_lamp(&shi, &re->lamps[0], pa, UP, sh);
+  shadow_lamp(&shi, &re->lamps[0], &(ShadowReceiver){shi.ma, shi.hit, shi.media}, pa, UP, sh);
   CHECK(sh[0] == 0 && sh[1] == 0 && sh[2] == 0, "ztransp blocks without TraShadow");
-  shadow_lamp(&shi, &re->lamps[0], pc, UP, sh);
+  shadow_lamp(&shi, &re->lamps[0], &(ShadowReceiver){shi.ma, shi.hit, shi.media}, pc, UP, sh);
   CHECK(sh[0] == 1 && sh[1] == 1, "traceable 0 skipped");
-  shadow_lamp(&shi, &re->lamps[0], pd, UP, sh);
+  shadow_lamp(&shi, &re->lamps[0], &(ShadowReceiver){shi.ma, shi.hit, shi.media}, pd, UP, sh);
   CHECK(sh[0] == 1 && sh[1] == 1, "cast_shadow 0 skipped");
-  shadow_lamp(&shi, &re->lamps[0], pe, UP, sh);
+  shadow_lamp(&shi, &re->lamps[0], &(ShadowReceiver){shi.ma, shi.hit, shi.media}, pe, UP, sh);
   CHECK(sh[0] == 1 && sh[1] == 1 && sh[2] == 1, "open sky lit");
   /* with TraShadow: (1 - alpha) * colour per surface */
   ts_shi(&shi, re, gt);
-  shadow_lamp(&shi, &re->lamps[0], pa, UP, sh);
+  shadow_lamp(&shi, &re->lamps[0], &(ShadowReceiver){shi.ma, shi.hit, shi.media}, pa, UP, sh);
   for (int k = 0; k < 3; k++) CHECK_NEAR(sh[k], 0.7 * c1[k], 1e-6, "trashadow one glass");
-  shadow_lamp(&shi, &re->lamps[0], pb, UP, sh);
+  shadow_lamp(&shi, &re->lamps[0], &(ShadowReceiver){shi.ma, shi.hit, shi.media}, pb, UP, sh);
   for (int k = 0; k < 3; k++)
     CHECK_NEAR(sh[k], 0.7 * c1[k] * 0.5 * c2[k], 1e-6, "trashadow two glasses");
   CHECK(shi.stats.shadow_rays == 2, "one ray per hard shadow query");
@@ -273,7 +273,7 @@ static void test_acne(float ox, float scale)
       shi.hit = &hit;
       float p[3], sh[3];
       for (int k = 0; k < 3; k++) p[k] = (1 - u - v) * w[0][k] + u * w[1][k] + v * w[2][k];
-      shadow_lamp(&shi, lr, p, n, sh);
+      shadow_lamp(&shi, lr, &(ShadowReceiver){shi.ma, shi.hit, shi.media}, p, n, sh);
       if (nl / len > 0.05) {
         lit++;
         if (sh[0] < 1.0f) acne++;

@@ -80,7 +80,4 @@ uint64_t light_cache_key_of(const LightCache *lc);
 /* Memory of the cache in bytes. */
 uint64_t light_cache_bytes(const LightCache *lc);
 
-/* Grid nodes per axis and world bounds (tests). */
-void light_cache_dims(const LightCache *lc, int r_n[3], float r_min[3], float r_max[3]);
-
 #endif

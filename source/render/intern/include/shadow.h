@@ -39,17 +39,34 @@
  * lamp casts shadows, the material receives them (receive_shadow). */
 int shadow_enabled(const ShadeInput *shi, const LampRen *lr);
 
-/* Light fraction of lamp lr reaching co, per channel, in r_shadow (1 = fully
- * lit, 0 = fully shadowed).  ng: the geometric normal of the surface at co
- * (any orientation; the ray origin is pushed to the side facing the lamp
- * sample) or NULL for points inside media (no offset).  The receiver
- * material is shi->ma (TraShadow flag); shi->hit, when set, must be the hit
- * at co (it sizes the bias).  Casts lamp_shadow_samples(lr) rays or fewer
- * (Adaptive QMC), each counted in shi->stats.shadow_rays; casts none and
- * returns 1 when !shadow_enabled(shi, lr).  Deterministic for given shi px,
- * py, sample. */
-void shadow_lamp(ShadeInput *shi, const LampRen *lr, const float co[3], const float ng[3],
-                 float r_shadow[3]);
+/* What receives a lamp's light at a point: its material (receive_shadow,
+ * TraShadow), the surface hit there (it sizes the self-hit bias; NULL inside
+ * media) and the clouds' media the point lies in (shadow rays start inside
+ * them; NULL: none). */
+typedef struct ShadowReceiver {
+  const Material *ma;
+  const RayHit *hit;
+  const struct CloudSlots *media;
+} ShadowReceiver;
+
+/* The receiver of the surface shi shades: shi->ma, shi->hit, shi->media. */
+static inline ShadowReceiver shadow_receiver_of(const ShadeInput *shi)
+{
+  return (ShadowReceiver){shi->ma, shi->hit, shi->media};
+}
+
+/* Light fraction of lamp lr reaching co on receiver rcv, per channel, in
+ * r_shadow (1 = fully lit, 0 = fully shadowed).  ng: the geometric normal of
+ * the surface at co (any orientation; the ray origin is pushed to the side
+ * facing the lamp sample) or NULL for points inside media (no offset);
+ * rcv->hit, when set, must be the hit at co.  Casts lamp_shadow_samples(lr)
+ * rays or fewer (Adaptive QMC), each counted in shi->stats.shadow_rays;
+ * casts none and returns 1 when the render, the lamp or rcv->ma disable
+ * shadows (shadow_enabled's test for rcv->ma).  Reads no shading field of
+ * shi but re, px, py, sample and shadow_skip_clouds.  Deterministic for
+ * given px, py, sample. */
+void shadow_lamp(ShadeInput *shi, const LampRen *lr, const ShadowReceiver *rcv, const float co[3],
+                 const float ng[3], float r_shadow[3]);
 
 /* Transmittance of a single shadow ray from `orig` along unit `dir` up to
  * tmax, multiplied into r_trans (RGB); returns 0 as soon as it is 0.  One ray

@@ -52,10 +52,9 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
     for (int k = 0; k < 3; k++) cmix[k] += mx->w[i] * mx->m[i].col[k];
   }
   r_L[0] = r_L[1] = r_L[2] = 0.0f;
-  shi->hit = NULL;
-  shi->media = sl;
-  shi->ma = sl->s[mx->receiver].mr->ma;
-  shi->mr = sl->s[mx->receiver].mr;
+  /* the densest medium receives the shadows; its rays start inside every open one */
+  const ShadowReceiver rcv = {sl->s[mx->receiver].mr->ma, NULL, sl};
+  shi->ma = rcv.ma; /* shadow_enabled's receiver */
   for (int li = 0; li < re->totlamp; li++) {
     if (skip && skip[li]) continue;
     const LampRen *lr = &re->lamps[li];
@@ -80,7 +79,7 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
     float sh[3] = {1.0f, 1.0f, 1.0f};
     if (shadow_enabled(shi, lr)) {
       if (light_cache_lookup(re->light_cache, li, co, sh)) shi->stats.light_cache_lookups++;
-      else shadow_lamp(shi, lr, co, NULL, sh);
+      else shadow_lamp(shi, lr, &rcv, co, NULL, sh);
     }
     for (int k = 0; k < 3; k++) {
       const float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * lr->la->shadow_color[k];

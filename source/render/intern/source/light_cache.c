@@ -36,8 +36,12 @@
 /* Nodes stand this fraction of a cell outside the clouds' bounds, so samples
  * on the boundary interpolate between nodes on both sides. */
 #define LC_MARGIN_CELLS 0.5f
-/* Trilinear sample of a per-node field with `ch` floats per node. */
-static void grid_sample(const LightCache *lc, const float *f, int ch, const float p[3], float *r)
+/* Trilinear sample of the one-channel sigma field at p for the build's
+ * optical-depth march (lc_sigma_march): the corner weights summed (zero
+ * weights skipped), the cell found by division.  Not grid_sample's nested
+ * interpolation: the cached tau, and so every cached picture, depend on
+ * these bits. */
+static float sigma_sample(const LightCache *lc, const float *f, const float p[3])
 {
   int i0[3];
   float w[3];
@@ -49,15 +53,15 @@ static void grid_sample(const LightCache *lc, const float *f, int ch, const floa
     if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
     w[a] = u - (float)i0[a];
   }
-  for (int c = 0; c < ch; c++) r[c] = 0.0f;
+  float r = 0.0f;
   for (int corner = 0; corner < 8; corner++) {
     const int di = corner & 1, dj = (corner >> 1) & 1, dk = corner >> 2;
     const float wt = (di ? w[0] : 1.0f - w[0]) * (dj ? w[1] : 1.0f - w[1]) *
                      (dk ? w[2] : 1.0f - w[2]);
     if (wt == 0.0f) continue;
-    const float *v = &f[ch * lc_node_index(lc, i0[0] + di, i0[1] + dj, i0[2] + dk)];
-    for (int c = 0; c < ch; c++) r[c] += wt * v[c];
+    r += wt * f[lc_node_index(lc, i0[0] + di, i0[1] + dj, i0[2] + dk)];
   }
+  return r;
 }
 
 /* ---------------------------------------------------------- parallel rows */
@@ -300,9 +304,7 @@ float lc_sigma_march(const LightCache *lc, const float p[3], const float dir[3],
   for (int s = 0; s < n; s++) {
     const float t = ((float)s + 0.5f) * step;
     const float q[3] = {p[0] + t * dir[0], p[1] + t * dir[1], p[2] + t * dir[2]};
-    float v;
-    grid_sample(lc, lc->sigma, 1, q, &v);
-    tau += v * step;
+    tau += sigma_sample(lc, lc->sigma, q) * step;
   }
   return tau;
 }
@@ -727,17 +729,20 @@ static inline void grid_cell(const LightCache *lc, const float p[3], int i0[3], 
   }
 }
 
-/* grid_sample of an RGB field, the eight corners as nested linear
+/* Trilinear sample of a per-node field of ch floats per node at p (clamped
+ * to the grid) into r[0..ch-1]: the eight corners as nested linear
  * interpolations along x, y, then z (the march looks it up at every lit
- * sample). */
-static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[3], float r[3])
+ * sample; ch is a constant at each call, so each inlined copy loops over
+ * its own channels). */
+static inline void grid_sample(const LightCache *lc, const float *f, int ch, const float p[3],
+                               float *r)
 {
   int i0[3];
   float w[3];
   grid_cell(lc, p, i0, w);
-  const size_t sx = 3, sy = 3 * (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
-  const float *v = &f[3 * lc_node_index(lc, i0[0], i0[1], i0[2])];
-  for (int c = 0; c < 3; c++) {
+  const size_t sx = (size_t)ch, sy = (size_t)ch * lc->n[0], sz = sy * (size_t)lc->n[1];
+  const float *v = &f[(size_t)ch * lc_node_index(lc, i0[0], i0[1], i0[2])];
+  for (int c = 0; c < ch; c++) {
     const float x00 = v[c] + w[0] * (v[sx + c] - v[c]);
     const float x10 = v[sy + c] + w[0] * (v[sy + sx + c] - v[sy + c]);
     const float x01 = v[sz + c] + w[0] * (v[sz + sx + c] - v[sz + c]);
@@ -745,22 +750,6 @@ static void grid_sample_rgb(const LightCache *lc, const float *f, const float p[
     const float y0 = x00 + w[1] * (x10 - x00), y1 = x01 + w[1] * (x11 - x01);
     r[c] = y0 + w[2] * (y1 - y0);
   }
-}
-
-/* grid_sample_rgb of a one-channel field. */
-static float grid_sample_grey(const LightCache *lc, const float *f, const float p[3])
-{
-  int i0[3];
-  float w[3];
-  grid_cell(lc, p, i0, w);
-  const size_t sy = (size_t)lc->n[0], sz = sy * (size_t)lc->n[1];
-  const float *v = &f[lc_node_index(lc, i0[0], i0[1], i0[2])];
-  const float x00 = v[0] + w[0] * (v[1] - v[0]);
-  const float x10 = v[sy] + w[0] * (v[sy + 1] - v[sy]);
-  const float x01 = v[sz] + w[0] * (v[sz + 1] - v[sz]);
-  const float x11 = v[sz + sy] + w[0] * (v[sz + sy + 1] - v[sz + sy]);
-  const float y0 = x00 + w[1] * (x10 - x00), y1 = x01 + w[1] * (x11 - x01);
-  return y0 + w[2] * (y1 - y0);
 }
 
 int light_cache_has(const LightCache *lc, int lamp)
@@ -771,28 +760,22 @@ int light_cache_has(const LightCache *lc, int lamp)
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3])
 {
   if (!light_cache_has(lc, lamp)) return 0;
-  const float k = expf(-grid_sample_grey(lc, lc->tau[lamp], co));
+  float tau, grey;
+  grid_sample(lc, lc->tau[lamp], 1, co, &tau);
+  const float k = expf(-tau);
   if (lc->surf[lamp] == NULL) {
     r_shadow[0] = r_shadow[1] = r_shadow[2] = k;
   }
   else if (lc->grey[lamp]) {
     /* the same operations on the same values as the RGB path: the same bits */
-    r_shadow[0] = r_shadow[1] = r_shadow[2] = k * grid_sample_grey(lc, lc->surf[lamp], co);
+    grid_sample(lc, lc->surf[lamp], 1, co, &grey);
+    r_shadow[0] = r_shadow[1] = r_shadow[2] = k * grey;
   }
   else {
-    grid_sample_rgb(lc, lc->surf[lamp], co, r_shadow);
+    grid_sample(lc, lc->surf[lamp], 3, co, r_shadow);
     for (int c = 0; c < 3; c++) r_shadow[c] *= k;
   }
   return 1;
-}
-
-void light_cache_dims(const LightCache *lc, int r_n[3], float r_min[3], float r_max[3])
-{
-  for (int a = 0; a < 3; a++) {
-    r_n[a] = lc->n[a];
-    r_min[a] = lc->bmin[a];
-    r_max[a] = lc->bmin[a] + lc->cell[a] * (float)(lc->n[a] - 1);
-  }
 }
 
 /* FNV-1a, 64 bits: offset basis and prime of the published definition. */

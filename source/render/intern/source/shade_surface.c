@@ -143,6 +143,7 @@ static void shade_only_shadow(ShadeInput *shi, const SurfaceChannels *ch, const 
   const RE_Render *re = shi->re;
   float lit_sum = 0.0f;
   int count = 0;
+  const ShadowReceiver rcv = shadow_receiver_of(shi);
   for (int li = 0; li < re->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
     if (!shadow_enabled(shi, lr)) continue;
@@ -150,7 +151,7 @@ static void shade_only_shadow(ShadeInput *shi, const SurfaceChannels *ch, const 
     float vis = lamp_visibility(lr, shi->co, lv, &dist);
     if (vis <= 0.0f || dot3(vn, lv) <= 0.0f) continue;
     float sh[3];
-    shadow_lamp(shi, lr, shi->co, shi->ng, sh);
+    shadow_lamp(shi, lr, &rcv, shi->co, shi->ng, sh);
     lit_sum += (sh[0] + sh[1] + sh[2]) / 3.0f;
     count++;
   }
@@ -187,6 +188,7 @@ void shade_surface(ShadeInput *shi, float r_col[4])
   float diff[3], spec[3] = {0.0f, 0.0f, 0.0f};
   for (int k = 0; k < 3; k++) diff[k] = ch.col[k] * ch.emit;
 
+  const ShadowReceiver rcv = shadow_receiver_of(shi);
   for (int li = 0; li < re->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
     const Lamp *la = lr->la;
@@ -224,7 +226,7 @@ void shade_surface(ShadeInput *shi, float r_col[4])
 
     /* the shadow only where this lamp contributes something */
     float sh[3] = {1.0f, 1.0f, 1.0f};
-    shadow_lamp(shi, lr, shi->co, shi->ng, sh);
+    shadow_lamp(shi, lr, &rcv, shi->co, shi->ng, sh);
 
     if (i > 0.0f) {
       for (int k = 0; k < 3; k++) {

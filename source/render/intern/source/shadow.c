@@ -198,18 +198,25 @@ static int shadow_hit_transmittance(ShadowWalk *w, ShadowClouds *sc, const RayHi
           r_trans[2] > SHADOW_TRANS_EPS);
 }
 
-int shadow_enabled(const ShadeInput *shi, const LampRen *lr)
+/* shadow_enabled for receiver material ma. */
+static int enabled_for(const RE_Render *re, const Material *ma, const LampRen *lr)
 {
-  const RE_Render *re = shi->re;
   return re->rs->use_shadows && re->rs->use_raytrace && re->tracer != NULL && lr->shadow &&
-         shi->ma != NULL && shi->ma->receive_shadow;
+         ma != NULL && ma->receive_shadow;
 }
 
-int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
-                             float tmax, float r_trans[3])
+int shadow_enabled(const ShadeInput *shi, const LampRen *lr)
 {
-  ShadowWalk w = {shi, shi->re, shi->ma, {orig[0], orig[1], orig[2]},
+  return enabled_for(shi->re, shi->ma, lr);
+}
+
+/* shadow_ray_transmittance for receiver rcv (its material and media). */
+static int ray_transmittance(ShadeInput *shi, const ShadowReceiver *rcv, const float orig[3],
+                             const float dir[3], float tmax, float r_trans[3])
+{
+  ShadowWalk w = {shi, shi->re, rcv->ma, {orig[0], orig[1], orig[2]},
                   {dir[0], dir[1], dir[2]}};
+  const struct CloudSlots *media = rcv->media;
   RayHit hits[RAY_MAX_HITS];
   int overflow = 0;
   shi->stats.shadow_rays++;
@@ -218,9 +225,9 @@ int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float d
   /* media the ray starts in (a cloud sample, a surface inside clouds) */
   ShadowClouds sc;
   sc.n = 0;
-  if (shi->media != NULL && shi->re->clouds != NULL && !shi->shadow_skip_clouds) {
-    for (int i = 0; i < shi->media->n && sc.n < CLOUD_MAX_SLOTS; i++) {
-      sc.c[sc.n++] = (ShadowCloud){shi->media->s[i].cloud, shi->media->s[i].mr, 0.0f};
+  if (media != NULL && shi->re->clouds != NULL && !shi->shadow_skip_clouds) {
+    for (int i = 0; i < media->n && sc.n < CLOUD_MAX_SLOTS; i++) {
+      sc.c[sc.n++] = (ShadowCloud){media->s[i].cloud, media->s[i].mr, 0.0f};
     }
   }
   for (int i = 0; i < n; i++) {
@@ -235,6 +242,13 @@ int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float d
           r_trans[2] > SHADOW_TRANS_EPS);
 }
 
+int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
+                             float tmax, float r_trans[3])
+{
+  const ShadowReceiver rcv = shadow_receiver_of(shi);
+  return ray_transmittance(shi, &rcv, orig, dir, tmax, r_trans);
+}
+
 static float max_abs3(const float v[3])
 {
   float m = fabsf(v[0]);
@@ -246,10 +260,9 @@ static float max_abs3(const float v[3])
 /* Coordinate magnitude the position co was computed from: co itself, the
  * vertices of its triangle (barycentric interpolation errors scale with
  * them) and the camera distance (if co came from orig + t dir). */
-static float shadow_bias(const ShadeInput *shi, const float co[3])
+static float shadow_bias(const ShadeInput *shi, const RayHit *hit, const float co[3])
 {
   float m = max_abs3(co);
-  const RayHit *hit = shi->hit;
   if (hit != NULL) {
     if (hit->t > m) m = hit->t;
     const RE_Scene *sc = shi->re->scene;
@@ -268,8 +281,9 @@ static float shadow_bias(const ShadeInput *shi, const float co[3])
 }
 
 /* One shadow ray toward the lamp sample s from co; adds its RGB light to r_sum. */
-static void shadow_sample(ShadeInput *shi, const LampRen *lr, const float co[3],
-                          const float ng[3], float bias, const float s[2], float r_sum[3])
+static void shadow_sample(ShadeInput *shi, const LampRen *lr, const ShadowReceiver *rcv,
+                          const float co[3], const float ng[3], float bias, const float s[2],
+                          float r_sum[3])
 {
   float dir[3], orig[3];
   float dist = lamp_shadow_target(lr, co, s, dir);
@@ -294,21 +308,21 @@ static void shadow_sample(ShadeInput *shi, const LampRen *lr, const float co[3],
     }
   }
   float t[3] = {1.0f, 1.0f, 1.0f};
-  shadow_ray_transmittance(shi, orig, dir, tmax, t);
+  ray_transmittance(shi, rcv, orig, dir, tmax, t);
   for (int k = 0; k < 3; k++) r_sum[k] += t[k];
 }
 
-void shadow_lamp(ShadeInput *shi, const LampRen *lr, const float co[3], const float ng[3],
-                 float r_shadow[3])
+void shadow_lamp(ShadeInput *shi, const LampRen *lr, const ShadowReceiver *rcv, const float co[3],
+                 const float ng[3], float r_shadow[3])
 {
   r_shadow[0] = r_shadow[1] = r_shadow[2] = 1.0f;
-  if (!shadow_enabled(shi, lr)) return;
-  float bias = ng ? shadow_bias(shi, co) : 0.0f;
+  if (!enabled_for(shi->re, rcv->ma, lr)) return;
+  float bias = ng ? shadow_bias(shi, rcv->hit, co) : 0.0f;
   float sum[3] = {0.0f, 0.0f, 0.0f};
   int total = lamp_shadow_samples(lr), cast = 0;
   if (total <= 1 || !lr->soft) {
     const float s[2] = {0.5f, 0.5f};
-    shadow_sample(shi, lr, co, ng, bias, s, sum);
+    shadow_sample(shi, lr, rcv, co, ng, bias, s, sum);
     cast = 1;
   }
   else {
@@ -329,7 +343,7 @@ void shadow_lamp(ShadeInput *shi, const LampRen *lr, const float co[3], const fl
           qmc_rotate(q, ofs, s);
           break;
       }
-      shadow_sample(shi, lr, co, ng, bias, s, sum);
+      shadow_sample(shi, lr, rcv, co, ng, bias, s, sum);
       cast++;
       /* Adaptive QMC: stop once more than a third of the rays are cast and
        * the lit fraction is within the threshold of 0 or 1 (BI) */
