@@ -179,8 +179,7 @@ int cloud_empty_grid_build(RE_Render *re, CloudObject *co)
   }
   int threads = task_pool_threads(re->rs->threads);
   if (threads > GRID_THREADS_MAX) threads = GRID_THREADS_MAX;
-  const char *centres_env = getenv("BI_CLOUDS_GRID_CENTRES");
-  const int centres = !(centres_env && strcmp(centres_env, "off") == 0);
+  const int centres = re->rs->use_grid_centres;
   GridRun run = {.co = co, .centres = centres};
   TaskPool pool = task_pool_init(n, threads, grid_layer, &run);
   pool.caller_works = 1; /* the caller settles layers too */

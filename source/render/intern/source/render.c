@@ -108,13 +108,6 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store, const R
   return 1;
 }
 
-RE_Render *RE_render_new(RE_Scene *scene) { return RE_render_new_cancellable(scene, NULL, NULL); }
-
-RE_Render *RE_render_new_with_store(RE_Scene *scene, RE_LightCacheStore *store)
-{
-  return RE_render_new_cancellable(scene, store, NULL);
-}
-
 /* The render's materials: the scene's with their compiled texture stacks,
  * then the default one for faces without.  Returns 0 on failure (the scene
  * error set). */
@@ -162,8 +155,7 @@ static void prepare_sampling(RE_Render *re)
   const int use_osa = re->rs->osa > 0;
   re->osa = use_osa ? re->rs->osa : 1;
   osa_jitter(re->osa, re->jit);
-  const char *packets = getenv("BI_CLOUDS_PACKETS");
-  re->use_packets = !(packets && strcmp(packets, "off") == 0);
+  re->use_packets = re->rs->use_ray_packets;
   if (use_osa) osa_filter_table(re->rs->filter, re->rs->filter_size, re->osa, re->jit, re->filt);
 }
 
@@ -210,10 +202,13 @@ static int prepare_stages(RE_Render *re, RE_Scene *scene, RE_LightCacheStore *st
   return 1;
 }
 
-RE_Render *RE_render_new_cancellable(RE_Scene *scene, RE_LightCacheStore *store,
-                                     const RE_Callbacks *cb)
+RE_Render *RE_render_new(RE_Scene *scene, const RE_RenderOptions *opt)
 {
   const double t0 = render_now_seconds();
+  static const RE_RenderOptions defaults = {0};
+  if (!opt) opt = &defaults;
+  RE_LightCacheStore *store = opt->store;
+  const RE_Callbacks *cb = opt->callbacks;
   if (!scene) return NULL;
   if (RE_scene_validate(scene) != RE_OK) return NULL;
   RE_Render *re = calloc(1, sizeof(*re));

@@ -270,30 +270,17 @@ static void band_task(void *user, int thread, int i)
   pthread_mutex_unlock(&q->lock);
 }
 
+/* a += b over the counters merged by SUM (RE_STATS_COUNTERS); the ONCE
+ * ones are set by RE_render_frame itself. */
 static void stats_add(RE_Stats *a, const RE_Stats *b)
 {
-  a->camera_samples += b->camera_samples;
-  a->facelist_hits += b->facelist_hits;
-  a->camera_packets += b->camera_packets;
-  a->packet_lanes_alone += b->packet_lanes_alone;
-  a->surface_shades += b->surface_shades;
-  a->cloud_segments += b->cloud_segments;
-  a->volume_samples += b->volume_samples;
-  a->lit_samples += b->lit_samples;
-  a->empty_samples_skipped += b->empty_samples_skipped;
-  a->texture_evals += b->texture_evals;
-  a->shadow_rays += b->shadow_rays;
-  a->shadow_march_samples += b->shadow_march_samples;
-  a->halo_shades += b->halo_shades;
-  a->light_cache_lookups += b->light_cache_lookups;
-  a->samples_proven_empty += b->samples_proven_empty;
-  a->empty_grid_lookups += b->empty_grid_lookups;
-  a->thick_cells += b->thick_cells;
-  a->refined_cells += b->refined_cells;
-  a->thick_subcells += b->thick_subcells;
-  a->nonfinite_replaced += b->nonfinite_replaced;
-  a->nonfinite_march += b->nonfinite_march;
-  a->end_probes += b->end_probes;
+#define STATS_ADD_SUM(name) a->name += b->name;
+#define STATS_ADD_ONCE(name)
+#define STATS_ADD(name, merge, doc) STATS_ADD_##merge(name)
+  RE_STATS_COUNTERS(STATS_ADD)
+#undef STATS_ADD
+#undef STATS_ADD_ONCE
+#undef STATS_ADD_SUM
 }
 
 /* Samples' share of the frame's fraction before the last tile: the
