@@ -3,7 +3,7 @@
  *   biclouds_bench_clouds [--quick] [--runs N] [--images PREFIX]
  * Measured side by side in one run, repetitions interleaved, medians printed:
  *  1. renderer cost per volume sample (time / volume_samples) of a cloud lit by
- *     one sun without shadows, against the bare texture stack (tex_stack_eval_n in the
+ *     one sun without shadows, against the bare texture stack (RE_texture_stack_eval_n in the
  *     renderer's batches of 16, at as many random points in the cloud): the overhead in %;
  *  2. volume samples per second (1 thread, all threads), lit and shadow-march
  *     samples per second with the sun's sharp shadows on (the cloud shadows itself);
@@ -14,7 +14,8 @@
  *     from the cloud code (b / c).
  * --quick: tiny images and one run (for tests/test_bench_clouds.py);
  * --images PREFIX: write the last run's images as PREFIX<scene>.png to look at;
- * --profile N: render only the cloud scene N times (to run under perf). */
+ * --profile N: render only the cloud scene N times (to run under perf).
+ * Only the public API (RE_*.h). */
 #include <math.h>
 #include <pthread.h>
 #include <sched.h>
@@ -28,7 +29,7 @@
 #include "RE_imageio.h"
 #include "RE_render.h"
 #include "RE_scene.h"
-#include "texture.h"
+#include "RE_texture.h"
 
 /* Repetitions of the full run: the median of 5 shrugs off two disturbed runs
  * on the shared machine. */
@@ -351,9 +352,9 @@ static Run render(RE_Render *re)
 
 /* Random points uniform in the cloud cube: Orco = object = world coordinates
  * (identity matrix, auto texture space of a cube of half size 1). */
-static TexInput *bare_points(void)
+static RE_TexPoint *bare_points(void)
 {
-  TexInput *in = calloc(BARE_POINTS, sizeof(TexInput));
+  RE_TexPoint *in = calloc(BARE_POINTS, sizeof(RE_TexPoint));
   unsigned s = 2463534242u;
   for (int i = 0; i < BARE_POINTS; i++) {
     for (int k = 0; k < 3; k++) {
@@ -374,23 +375,21 @@ typedef struct Bare {
  * like with like. */
 #define BARE_BATCH 16
 
-/* n evaluations of the stack through tex_stack_eval_n in batches of
+/* n evaluations of the stack through RE_texture_stack_eval_n in batches of
  * BARE_BATCH, the channels started from the material's own values as the
  * renderer starts them. */
-static Bare bare_stack(const TexStack *st, const Material *ma, const TexInput *pts, uint64_t n)
+static Bare bare_stack(const RE_TexStack *st, const RE_TexPoint *pts, uint64_t n)
 {
   Bare b;
   double sum = 0.0;
-  TexChannels ch[BARE_BATCH];
+  RE_TexChannels ch[BARE_BATCH], base;
+  RE_texture_stack_channels(st, &base);
   const double w0 = now_wall(), c0 = now_cpu();
   for (uint64_t i = 0; i < n; i += BARE_BATCH) {
     const int m = n - i < BARE_BATCH ? (int)(n - i) : BARE_BATCH;
     const uint64_t at = i & (BARE_POINTS - 1);
-    for (int j = 0; j < m; j++) {
-      ch[j] = (TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha, ma->emit,
-                            ma->ref, ma->spec, (float)ma->hard, ma->amb};
-    }
-    tex_stack_eval_n(st, &pts[at], ch, m);
+    for (int j = 0; j < m; j++) ch[j] = base;
+    RE_texture_stack_eval_n(st, &pts[at], ch, m);
     for (int j = 0; j < m; j++) sum += ch[j].alpha;
   }
   b.cpu = now_cpu() - c0;
@@ -406,29 +405,28 @@ static Bare bare_stack(const TexStack *st, const Material *ma, const TexInput *p
  * work here, and the CPU time per unit of work, all / 1, how much slower each
  * core runs while the others do. */
 typedef struct ControlJob {
-  const TexStack *st;
-  const Material *ma;
-  const TexInput *pts;
+  const RE_TexStack *st;
+  const RE_TexPoint *pts;
   uint64_t n;
 } ControlJob;
 
 static void *control_thread(void *arg)
 {
   const ControlJob *j = arg;
-  bare_stack(j->st, j->ma, j->pts, j->n);
+  bare_stack(j->st, j->pts, j->n);
   return NULL;
 }
 
 #define CONTROL_THREADS_MAX 64
 
-static void machine_control(const TexStack *st, const Material *ma, const TexInput *pts,
-                            uint64_t n, int threads, double *r_speedup, double *r_cpu)
+static void machine_control(const RE_TexStack *st, const RE_TexPoint *pts, uint64_t n,
+                            int threads, double *r_speedup, double *r_cpu)
 {
   if (threads > CONTROL_THREADS_MAX) threads = CONTROL_THREADS_MAX;
   const double w0 = now_wall(), c0 = now_cpu();
-  bare_stack(st, ma, pts, n);
+  bare_stack(st, pts, n);
   const double w1 = now_wall() - w0, c1 = now_cpu() - c0;
-  const ControlJob job = {st, ma, pts, n};
+  const ControlJob job = {st, pts, n};
   pthread_t tid[CONTROL_THREADS_MAX];
   int started = 0;
   const double w2 = now_wall(), c2 = now_cpu();
@@ -537,17 +535,15 @@ int main(int argc, char **argv)
       cpu += r.cpu;
       vs += r.st.volume_samples;
     }
-    const Material *ma = scene_data(sc, RE_DATA_MATERIAL, mat);
-    int failed;
-    TexStack *stack = tex_stack_compile(sc, ma, &failed);
-    TexInput *pts = bare_points();
-    const Bare b = stack ? bare_stack(stack, ma, pts, vs) : (Bare){0, 0, 0};
+    RE_TexStack *stack = RE_texture_stack_new(sc, mat, NULL);
+    RE_TexPoint *pts = bare_points();
+    const Bare b = stack ? bare_stack(stack, pts, vs) : (Bare){0, 0, 0};
     printf("per camera ray: %.1f ns, %.2f samples\n", 1e9 * cpu / (profile * 4800.0), vs / (profile * 4800.0));
     printf("profile: %d renders of the cloud scene, %.1f ns CPU per volume sample; bare stack "
            "%.1f ns CPU\n",
            profile, 1e9 * cpu / (double)vs, 1e9 * b.cpu / (double)vs);
     free(pts);
-    tex_stack_free(stack);
+    RE_texture_stack_free(stack);
     RE_render_free(re);
     RE_scene_free(sc);
     return 0;
@@ -568,12 +564,10 @@ int main(int argc, char **argv)
   RE_Render *s1 = prepare(sc_s1, "cloud shadows"), *sn = prepare(sc_sn, "cloud shadows");
   RE_Render *pa = prepare(sc_a, "surface a"), *pb = prepare(sc_b, "surface b");
   RE_Render *px = prepare(sc_x, "surface c");
-  int failed;
-  const Material *ma = scene_data(sc_c1, RE_DATA_MATERIAL, mat);
-  TexStack *stack = tex_stack_compile(sc_c1, ma, &failed);
-  TexInput *pts = bare_points();
+  RE_TexStack *stack = RE_texture_stack_new(sc_c1, mat, NULL);
+  RE_TexPoint *pts = bare_points();
   if (!stack || !pts) {
-    fprintf(stderr, "stack: %s\n", failed ? RE_scene_error(sc_c1) : "no slot compiled");
+    fprintf(stderr, "stack: %s\n", stack ? "out of memory" : RE_scene_error(sc_c1));
     return 1;
   }
 
@@ -602,8 +596,8 @@ int main(int argc, char **argv)
       const int k = r * OVERHEAD_PAIRS + i;
       /* the bare stack evaluates as many points as the render took samples:
        * the counts do not change from one render of a scene to the next */
-      if (k % 2) bare = bare_stack(stack, ma, pts, ro.st.volume_samples), ro = render(o1);
-      else ro = render(o1), bare = bare_stack(stack, ma, pts, ro.st.volume_samples);
+      if (k % 2) bare = bare_stack(stack, pts, ro.st.volume_samples), ro = render(o1);
+      else ro = render(o1), bare = bare_stack(stack, pts, ro.st.volume_samples);
       const double vs = (double)ro.st.volume_samples;
       bare_n = ro.st.volume_samples;
       ns_wall[k] = 1e9 * ro.wall / vs;
@@ -626,7 +620,7 @@ int main(int argc, char **argv)
       speedup[k] = rt1.wall / rtn.wall;
       cpu_more[k] = rtn.cpu / rt1.cpu; /* above 1: the threads work slower, not wait */
       if (stack) {
-        machine_control(stack, ma, pts, rt1.st.volume_samples, rtn.st.threads, &ctl_speedup[k],
+        machine_control(stack, pts, rt1.st.volume_samples, rtn.st.threads, &ctl_speedup[k],
                         &ctl_cpu[k]);
       }
       else {
@@ -740,7 +734,7 @@ int main(int argc, char **argv)
     }
   }
   free(pts);
-  tex_stack_free(stack);
+  RE_texture_stack_free(stack);
   RE_Render *more[3] = {o1, t1, tn};
   RE_Scene *more_sc[3] = {sc_o, sc_t1, sc_tn};
   for (int i = 0; i < 3; i++) {

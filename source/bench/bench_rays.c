@@ -5,7 +5,7 @@
  * second (every crossing collected, all faces transparent), on 1 thread and
  * on all threads, measured side by side in one run; then face lists of
  * coherent camera rays (a regular grid of sqrt(RAYS)^2) one by one against
- * packets of 16, in alternating pairs. */
+ * packets of 16, in alternating pairs.  Only the public API (RE_bench.h). */
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -14,8 +14,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "RE_bench.h"
 #include "RE_scene.h"
-#include "raytrace.h"
 
 static double now(void)
 {
@@ -60,18 +60,15 @@ static void add_sphere(RE_Scene *s, const char *name, long tris)
 }
 
 typedef struct Job {
-  const RayTracer *rt;
+  const RE_Tracer *rt;
   int first, count, listmode;
   long hits;
 } Job;
-
-static int all_transparent(const RayHit *h, void *u) { return 0; }
 
 /* Rays from a camera 6 units away through a jittered 2.2 x 2.2 window. */
 static void *run(void *arg)
 {
   Job *j = arg;
-  RayHit hits[RAY_MAX_HITS];
   unsigned seed = 12345u + (unsigned)j->first;
   const float o[3] = {0.0f, -6.0f, 0.3f};
   for (int i = 0; i < j->count; i++) {
@@ -82,15 +79,14 @@ static void *run(void *arg)
     float d[3] = {x, 6.0f, z - 0.3f};
     const float l = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     d[0] /= l, d[1] /= l, d[2] /= l;
-    j->hits += ray_facelist(j->rt, o, d, 0.0f, 1e30f, j->listmode ? all_transparent : NULL, NULL,
-                            hits, NULL);
+    j->hits += RE_tracer_facelist(j->rt, o, d, 0.0f, 1e30f, j->listmode);
   }
   return NULL;
 }
 
 /* Camera rays on a regular grid over the same window, as a render's pixels
  * (side x side of them, row by row in blocks of 4 x 4), every face
- * transparent: face lists one by one, or in packets of 16 (raytrace.h). */
+ * transparent: face lists one by one, or in packets of 16 (RE_bench.h). */
 enum { GRID_BLOCK = 4 };
 
 static void grid_ray(int side, int px, int py, float r_d[3])
@@ -102,7 +98,7 @@ static void grid_ray(int side, int px, int py, float r_d[3])
 }
 
 typedef struct GridJob {
-  const RayTracer *rt;
+  const RE_Tracer *rt;
   int side, row0, row1, packets;
   long hits, rays;
 } GridJob;
@@ -111,36 +107,34 @@ static void *run_grid(void *arg)
 {
   GridJob *j = arg;
   static const float o[3] = {0.0f, -6.0f, 0.3f};
-  RayHit hits[RAY_MAX_HITS];
-  RayPacket *p = malloc(sizeof(RayPacket));
-  if (!p) return NULL;
+  float orig[RE_TRACER_PACKET][3], dir[RE_TRACER_PACKET][3];
+  float tmin[RE_TRACER_PACKET], tmax[RE_TRACER_PACKET];
+  int counts[RE_TRACER_PACKET];
   for (int y0 = j->row0; y0 < j->row1; y0 += GRID_BLOCK) {
     for (int x0 = 0; x0 < j->side; x0 += GRID_BLOCK) {
-      p->n = 0;
+      int n = 0;
       for (int y = y0; y < y0 + GRID_BLOCK && y < j->row1; y++) {
         for (int x = x0; x < x0 + GRID_BLOCK && x < j->side; x++) {
-          const int i = p->n++;
-          memcpy(p->orig[i], o, sizeof(o));
-          grid_ray(j->side, x, y, p->dir[i]);
-          p->tmin[i] = 0.0f;
-          p->tmax[i] = 1e30f;
+          memcpy(orig[n], o, sizeof(o));
+          grid_ray(j->side, x, y, dir[n]);
+          tmin[n] = 0.0f;
+          tmax[n] = 1e30f;
+          n++;
         }
       }
-      if (j->packets) ray_packet_trace(j->rt, p, all_transparent, NULL);
-      for (int i = 0; i < p->n; i++) {
-        j->hits += j->packets ? ray_packet_facelist(j->rt, p, i, all_transparent, NULL, hits, NULL)
-                              : ray_facelist(j->rt, p->orig[i], p->dir[i], p->tmin[i], p->tmax[i],
-                                             all_transparent, NULL, hits, NULL);
+      if (j->packets) RE_tracer_facelist_packet(j->rt, n, orig, dir, tmin, tmax, 1, counts);
+      for (int i = 0; i < n; i++) {
+        j->hits += j->packets ? counts[i]
+                              : RE_tracer_facelist(j->rt, orig[i], dir[i], tmin[i], tmax[i], 1);
       }
-      j->rays += p->n;
+      j->rays += n;
     }
   }
-  free(p);
   return NULL;
 }
 
 /* Rays per second over the grid with `threads` threads (rows split in bands). */
-static double measure_grid(const RayTracer *rt, int threads, int side, int packets, double *r_hits)
+static double measure_grid(const RE_Tracer *rt, int threads, int side, int packets, double *r_hits)
 {
   pthread_t tid[64];
   GridJob jobs[64];
@@ -164,7 +158,7 @@ static double measure_grid(const RayTracer *rt, int threads, int side, int packe
   return rays / dt;
 }
 
-static double measure(const RayTracer *rt, int threads, int rays, int listmode, double *r_hits)
+static double measure(const RE_Tracer *rt, int threads, int rays, int listmode, double *r_hits)
 {
   pthread_t tid[64];
   Job jobs[64];
@@ -213,10 +207,14 @@ int main(int argc, char **argv)
     return 1;
   }
   double t0 = now();
-  RayTracer *rt = ray_build(s);
+  RE_Tracer *rt = RE_tracer_new(s);
   const double tbuild = now() - t0;
+  if (!rt) {
+    fprintf(stderr, "%s\n", RE_scene_error(s));
+    return 1;
+  }
   printf("scene: %ld triangles, BVH build %.2f s, %d rays per measurement, %d cpus\n",
-         ray_triangle_count(rt), tbuild, rays, cpus);
+         RE_tracer_triangle_count(rt), tbuild, rays, cpus);
   double h;
   measure(rt, 1, rays / 10, 0, &h); /* warm up */
   const int nthreads[2] = {1, cpus};
@@ -257,10 +255,10 @@ int main(int argc, char **argv)
     printf("threads %d: camera grid %dx%d, face-list one by one %.3f Mrays/s (%.2f crossings/ray) "
            "| in packets of %d %.3f Mrays/s (%.2f crossings/ray) | packets / one by one %.2f "
            "(median of %d pairs)\n",
-           nthreads[k], side, side, single * 1e-6, hs, RAY_PACKET, packed * 1e-6, hp,
+           nthreads[k], side, side, single * 1e-6, hs, RE_TRACER_PACKET, packed * 1e-6, hp,
            ratio[GRID_PAIRS / 2], GRID_PAIRS);
   }
-  ray_free(rt);
+  RE_tracer_free(rt);
   RE_scene_free(s);
   return 0;
 }

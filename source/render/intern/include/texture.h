@@ -15,6 +15,7 @@
 #include <limits.h>
 #include <math.h>
 
+#include "RE_texture.h"
 #include "scene.h"
 
 /* ---------------------------------------------------------------- noise */
@@ -134,17 +135,12 @@ int tex_colorband_eval(const Tex *tex, float in, float r_rgba[4]);
 
 typedef struct TexStack TexStack; /* compiled slots of one material */
 
-typedef struct TexInput {    /* coordinates of one evaluation point */
-  float glob[3];   /* world position */
-  float orco[3];   /* generated coordinates: (object-space pos - texspace loc) / texspace size */
-  float normal[3]; /* surfaces only */
-  float uv[2];     /* surfaces only */
-  float window[2]; /* surfaces only: screen position mapped -1..1 as BI */
-} TexInput;
-
-typedef struct TexChannels { /* material channels the stack blends into */
-  float col[3], alpha, emit, ref, spec, hard, amb;
-} TexChannels;
+/* The coordinates of one evaluation point (glob, orco, normal, uv, window) and
+ * the material channels the stack blends into (col, alpha, emit, ref, spec,
+ * hard, amb) are the public API's structs, so RE_texture_stack_eval_n hands
+ * the caller's arrays to tex_stack_eval_n as they are. */
+typedef RE_TexPoint TexInput;
+typedef RE_TexChannels TexChannels;
 
 enum {
   TEX_NEEDS_ORCO = 1 << 0,

@@ -479,3 +479,58 @@ RE_StatusCode RE_texture_stack_evaluate(RE_Scene *scene, int material_id,
   ch->hard = c.hard, ch->amb = c.amb;
   return RE_OK;
 }
+
+/* ------------------------------------------- public API: a compiled stack */
+
+struct RE_TexStack {
+  TexStack *st;        /* NULL: no slot in use */
+  RE_TexChannels base; /* the material's own channel values */
+};
+
+RE_TexStack *RE_texture_stack_new(RE_Scene *scene, int material_id, RE_StatusCode *r_status)
+{
+  RE_StatusCode unused;
+  RE_StatusCode *status = r_status ? r_status : &unused;
+  const Material *ma = scene_data(scene, RE_DATA_MATERIAL, material_id);
+  if (!ma) {
+    *status = scene_error(scene, RE_ERROR_ARGUMENT, "materials: no material with id %d",
+                          material_id);
+    return NULL;
+  }
+  *status = scene_resolve(scene);
+  if (*status != RE_OK) return NULL;
+  RE_TexStack *stack = calloc(1, sizeof(*stack));
+  if (!stack) {
+    *status = scene_error(scene, RE_ERROR_NOMEM, "out of memory compiling a texture stack");
+    return NULL;
+  }
+  int failed;
+  stack->st = tex_stack_compile(scene, ma, &failed);
+  if (failed) {
+    free(stack);
+    *status = RE_scene_error_status(scene); /* what tex_stack_compile reported */
+    return NULL;
+  }
+  /* as the renderer starts a cloud sample's channels (cloud_march.c) */
+  stack->base = (RE_TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha,
+                                 ma->emit, ma->ref, ma->spec, (float)ma->hard, ma->amb};
+  return stack;
+}
+
+void RE_texture_stack_free(RE_TexStack *stack)
+{
+  if (!stack) return;
+  tex_stack_free(stack->st);
+  free(stack);
+}
+
+void RE_texture_stack_channels(const RE_TexStack *stack, RE_TexChannels *r_ch)
+{
+  *r_ch = stack->base;
+}
+
+void RE_texture_stack_eval_n(const RE_TexStack *stack, const RE_TexPoint *pts,
+                             RE_TexChannels *ch, int n)
+{
+  if (stack) tex_stack_eval_n(stack->st, pts, ch, n);
+}
