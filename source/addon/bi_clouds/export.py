@@ -17,10 +17,9 @@ import numpy as np
 from . import capi
 from .capi import (CAMERA, IMAGE, LAMP, MATERIAL, MESH, MTEX, OBJECT, SETTINGS, TEXTURE,
                    WORLD)
-from .properties import CLOUD_TEXCO
+from .properties import CLOUD_TEXCO, MAP_VALUES  # noqa: F401 (MAP_VALUES: tests)
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT"}
-MAP_VALUES = {"OFF": 0, "ON": 1, "NEGATIVE": -1}
 # |det| of an object's 3x3 matrix below which it is treated as zero-scale:
 # such an object has no volume and no inverse (Object mapping needs one).
 ZERO_SCALE_DET = 1e-18

@@ -71,79 +71,6 @@ PHASES = {"ISOTROPIC": ("Isotropic", "Scatters equally in all directions"),
           "SCHLICK": ("Schlick", "Fast approximation of Henyey-Greenstein")}
 
 
-def _map_enum(name, default="OFF", negative=True):
-    items = [("OFF", "Off", "Not mapped"), ("ON", "On", "Mapped")]
-    if negative:
-        items.append(("NEGATIVE", "Neg", "Mapped inverted"))
-    return EnumProperty(name=name, items=items, default=default,
-                        description=f"Map the texture to {name}")
-
-
-TEXCO = [("ORCO", "Orco", "Original coordinates in the mesh's texture space (-1..1)"),
-         ("GLOBAL", "Glob", "World coordinates in Blender units"),
-         ("OBJECT", "Object", "Coordinates in the space of another object"),
-         ("UV", "UV", "UV map (surfaces only)"),
-         ("NORMAL", "Nor", "Normal (surfaces only)"),
-         ("WINDOW", "Win", "Screen coordinates (surfaces only)")]
-PROJ = [("NONE", "", ""), ("X", "X", ""), ("Y", "Y", ""), ("Z", "Z", "")]
-BLENDS = [(b, b.title(), "") for b in ("MIX", "ADD", "SUBTRACT", "MULTIPLY", "SCREEN",
-                                       "OVERLAY", "DIVIDE", "DIFFERENCE", "DARKEN",
-                                       "LIGHTEN", "HUE", "SATURATION", "VALUE", "COLOR")]
-# Texture coordinates the thesis supports on Cloud materials (appendix 3).
-CLOUD_TEXCO = {"ORCO", "GLOBAL", "OBJECT"}
-MAP_CHANNELS = ("color", "alpha", "emit", "ref", "spec", "hard", "amb", "normal")
-
-
-class BIClouds_TextureSlot(PropertyGroup):
-    texture: PointerProperty(name="Texture", type=bpy.types.Texture,
-                             description="Texture of the slot (bpy.data.textures)")
-    use: BoolProperty(name="Use", default=True, description="Slot enabled")
-    texture_coords: EnumProperty(name="Coordinates", items=TEXCO, default="ORCO")
-    object: PointerProperty(name="Object", type=bpy.types.Object,
-                            description="Object whose space gives the coordinates")
-    offset: FloatVectorProperty(name="Offset", size=3, default=(0, 0, 0), subtype='XYZ',
-                                description="ofs: added to the coordinates before size")
-    scale: FloatVectorProperty(name="Size", size=3, default=(1, 1, 1), subtype='XYZ',
-                               description="size: multiplies the coordinates")
-    mapping_x: EnumProperty(name="X", items=PROJ, default="X")
-    mapping_y: EnumProperty(name="Y", items=PROJ, default="Y")
-    mapping_z: EnumProperty(name="Z", items=PROJ, default="Z")
-    blend_type: EnumProperty(name="Blend", items=BLENDS, default="MIX")
-    map_color: _map_enum("Col", "ON", negative=False)
-    map_alpha: _map_enum("Alpha")
-    map_emit: _map_enum("Emit")
-    map_ref: _map_enum("Ref")
-    map_spec: _map_enum("Spec")
-    map_hard: _map_enum("Hard")
-    map_amb: _map_enum("Amb")
-    map_normal: _map_enum("Nor")
-    color: FloatVectorProperty(name="Color", size=3, subtype='COLOR', default=(1, 0, 1),
-                               min=0, description="Colour blended by intensity textures")
-    default_value: FloatProperty(name="DVar", default=1, min=0, max=1,
-                                 description="Value blended into scalar channels")
-    color_factor: FloatProperty(name="Col", default=1, soft_min=0, soft_max=1,
-                                **within(-BIG, BIG))
-    alpha_factor: FloatProperty(name="Alpha", default=1, soft_min=0, soft_max=1,
-                                **within(-BIG, BIG))
-    emit_factor: FloatProperty(name="Emit", default=1, soft_min=0, soft_max=1,
-                               **within(-BIG, BIG))
-    ref_factor: FloatProperty(name="Ref", default=1, soft_min=0, soft_max=1,
-                              **within(-BIG, BIG))
-    spec_factor: FloatProperty(name="Spec", default=1, soft_min=0, soft_max=1,
-                               **within(-BIG, BIG))
-    hard_factor: FloatProperty(name="Hard", default=1, soft_min=0, soft_max=1,
-                               **within(-BIG, BIG))
-    amb_factor: FloatProperty(name="Amb", default=1, soft_min=0, soft_max=1,
-                              **within(-BIG, BIG))
-    normal_factor: FloatProperty(name="Nor", default=0.5, soft_min=0, soft_max=1,
-                                 **within(-BIG, BIG))
-    invert: BoolProperty(name="Neg", default=False, description="Use 1 - texture")
-    use_rgb_to_intensity: BoolProperty(name="No RGB", default=False,
-                                       description="Use a colour texture as intensity")
-    use_stencil: BoolProperty(name="Stencil", default=False,
-                              description="Mask the slots below by this one's intensity")
-
-
 class _CField:
     """A property whose kind, default, range and enum items come from the C
     library's field table (capi.field_info), with the UI text C has none of:
@@ -173,17 +100,105 @@ class _CField:
             return BoolProperty(default=bool(info["default"]), **ui)
         if kind == "int":
             return IntProperty(default=int(info["default"]), min=int(lo), max=int(hi), **ui)
-        if kind == "float":
+        if kind in ("float", "vec3", "color"):
             if not self.exact:
                 ui.update(within(-BIG if lo is None else lo, BIG if hi is None else hi))
             else:
                 ui.update({k: v for k, v in (("min", lo), ("max", hi)) if v is not None})
-            return FloatProperty(default=info["default"], **ui)
+            if kind == "float":
+                return FloatProperty(default=info["default"], **ui)
+            return FloatVectorProperty(size=3, default=info["default"], **ui)
         raise TypeError(f"{self.field}: C kind {kind} has no property builder")
+
+
+# Map To: C's map_* fields are ints (1 on, 0 off, -1 negative: the scene file
+# and the setters take numbers); the add-on shows them as BI's buttons, an
+# enum of these identifiers, MAP_VALUES (export.py) turning them back into the ints.
+MAP_VALUES = {"OFF": 0, "ON": 1, "NEGATIVE": -1}
+MAP_ITEMS = (("OFF", "Off", "Not mapped"), ("ON", "On", "Mapped"),
+             ("NEGATIVE", "Neg", "Mapped inverted"))
+
+
+class _CMap:
+    """A slot's Map To enum, from the C int field `field`: its items are the
+    values of the field's range (MAP_ITEMS order), its default the C default.
+    `negative` False leaves out NEGATIVE although C takes -1: BI's Map To Col
+    button had two states, so the add-on keeps Col on / off."""
+
+    def __init__(self, field, name, negative=True):
+        self.field, self.name, self.negative = field, name, negative
+
+    def build(self, L):
+        info = capi.field_info(L, capi.MTEX, self.field)
+        if info["kind"] != "int":
+            raise TypeError(f"{self.field}: C kind {info['kind']} is not a Map To int")
+        items = [t for t in MAP_ITEMS if info["min"] <= MAP_VALUES[t[0]] <= info["max"]
+                 and (self.negative or t[0] != "NEGATIVE")]
+        default = next(t[0] for t in MAP_ITEMS if MAP_VALUES[t[0]] == int(info["default"]))
+        return EnumProperty(name=self.name, items=items, default=default,
+                            description=f"Map the texture to {self.name}")
 
 
 def _c(field, **kw):
     return _CField(capi.MATERIAL, field, **kw)
+
+
+def _m(field, **kw):
+    return _CField(capi.MTEX, field, **kw)
+
+
+TEXCO = [("ORCO", "Orco", "Original coordinates in the mesh's texture space (-1..1)"),
+         ("GLOBAL", "Glob", "World coordinates in Blender units"),
+         ("OBJECT", "Object", "Coordinates in the space of another object"),
+         ("UV", "UV", "UV map (surfaces only)"),
+         ("NORMAL", "Nor", "Normal (surfaces only)"),
+         ("WINDOW", "Win", "Screen coordinates (surfaces only)")]
+PROJ = {"NONE": ("", "")}  # the mapping_* items; X, Y, Z are labelled as named
+# Texture coordinates the thesis supports on Cloud materials (appendix 3).
+CLOUD_TEXCO = {"ORCO", "GLOBAL", "OBJECT"}
+MAP_CHANNELS = ("color", "alpha", "emit", "ref", "spec", "hard", "amb", "normal")
+
+
+class BIClouds_TextureSlot(PropertyGroup):
+    """Every property but the two datablock pointers (Blender's own Texture
+    and Object; C names them by string) is the C MTex table's field of its name."""
+    texture: PointerProperty(name="Texture", type=bpy.types.Texture,
+                             description="Texture of the slot (bpy.data.textures)")
+    use: _m("use", name="Use", description="Slot enabled")
+    texture_coords: _m("texture_coords", labels=TEXCO, name="Coordinates")
+    object: PointerProperty(name="Object", type=bpy.types.Object,
+                            description="Object whose space gives the coordinates")
+    offset: _m("offset", name="Offset", subtype='XYZ',
+               description="ofs: added to the coordinates before size")
+    scale: _m("scale", name="Size", subtype='XYZ', description="size: multiplies the coordinates")
+    mapping_x: _m("mapping_x", labels=PROJ, name="X")
+    mapping_y: _m("mapping_y", labels=PROJ, name="Y")
+    mapping_z: _m("mapping_z", labels=PROJ, name="Z")
+    blend_type: _m("blend_type", name="Blend")
+    map_color: _CMap("map_color", "Col", negative=False)
+    map_alpha: _CMap("map_alpha", "Alpha")
+    map_emit: _CMap("map_emit", "Emit")
+    map_ref: _CMap("map_ref", "Ref")
+    map_spec: _CMap("map_spec", "Spec")
+    map_hard: _CMap("map_hard", "Hard")
+    map_amb: _CMap("map_amb", "Amb")
+    map_normal: _CMap("map_normal", "Nor")
+    color: _m("color", name="Color", subtype='COLOR',
+              description="Colour blended by intensity textures")
+    default_value: _m("default_value", name="DVar", description="Value blended into scalar channels")
+    color_factor: _m("color_factor", exact=False, name="Col", soft_min=0, soft_max=1)
+    alpha_factor: _m("alpha_factor", exact=False, name="Alpha", soft_min=0, soft_max=1)
+    emit_factor: _m("emit_factor", exact=False, name="Emit", soft_min=0, soft_max=1)
+    ref_factor: _m("ref_factor", exact=False, name="Ref", soft_min=0, soft_max=1)
+    spec_factor: _m("spec_factor", exact=False, name="Spec", soft_min=0, soft_max=1)
+    hard_factor: _m("hard_factor", exact=False, name="Hard", soft_min=0, soft_max=1)
+    amb_factor: _m("amb_factor", exact=False, name="Amb", soft_min=0, soft_max=1)
+    normal_factor: _m("normal_factor", exact=False, name="Nor", soft_min=0, soft_max=1)
+    invert: _m("invert", name="Neg", description="Use 1 - texture")
+    use_rgb_to_intensity: _m("use_rgb_to_intensity", name="No RGB",
+                             description="Use a colour texture as intensity")
+    use_stencil: _m("use_stencil", name="Stencil",
+                    description="Mask the slots below by this one's intensity")
 
 
 class BIClouds_MaterialSettings(PropertyGroup):
@@ -263,98 +278,109 @@ ENERGY_MODES = [
     ("WATTS", "Blender Watts", "Blender's Power in W (Sun: Strength in W/m^2), converted to BI's "
      "lamp energy as Blender 2.80 converted BI lamps: W / 100, a Sun's strength as is"),
     ("BI", "BI Energy", "BI's own dimensionless lamp energy (BI Energy), as in BI scenes")]
+SAMPLE_METHODS = {"CONSTANT_QMC": ("Constant QMC", "Hammersley samples, all rays cast"),
+                  "ADAPTIVE_QMC": ("Adaptive QMC", "Halton samples, stops early where the "
+                                   "point is clearly lit or shadowed"),
+                  "CONSTANT_JITTERED": ("Constant Jittered", "Area lamps only")}
+
+
+def _l(field, **kw):
+    return _CField(capi.LAMP, field, **kw)
 
 
 class BIClouds_LightSettings(PropertyGroup):
+    """The C lamp table's fields Blender's Light lacks, by the field's name;
+    energy_mode and use_hemi are the add-on's own (export.py): Blender's
+    Watts and its missing Hemi type are Blender-side, C has BI's energy and a
+    HEMI lamp type."""
     energy_mode: EnumProperty(name="Energy", items=ENERGY_MODES, default="WATTS",
                               description="Where the lamp's BI energy comes from")
-    bi_energy: FloatProperty(name="BI Energy", default=1, soft_max=10, **within(0, 1e9),
-                             description="BI lamp energy (1: BI's default lamp, 100 W)")
-    use_sphere: BoolProperty(name="Sphere", default=False,
-                             description="Light ends at the falloff distance")
-    use_negative: BoolProperty(name="Negative", default=False,
-                               description="The lamp removes light")
-    no_diffuse: BoolProperty(name="No Diffuse", default=False)
-    no_specular: BoolProperty(name="No Specular", default=False)
+    # the C field "energy" in BI Energy mode (its name kept: Light.energy is Blender's Watts)
+    bi_energy: _l("energy", exact=False, name="BI Energy", soft_max=10,
+                  description="BI lamp energy (1: BI's default lamp, 100 W)")
+    use_sphere: _l("use_sphere", name="Sphere", description="Light ends at the falloff distance")
+    use_negative: _l("use_negative", name="Negative", description="The lamp removes light")
+    no_diffuse: _l("no_diffuse", name="No Diffuse")
+    no_specular: _l("no_specular", name="No Specular")
     use_hemi: BoolProperty(name="Hemi", default=False,
                            description="Sun lights only: render as a BI Hemi lamp")
-    shadow_ray_samples: IntProperty(
-        name="Samples", default=1, min=1, max=64,
+    shadow_ray_samples: _l(
+        "shadow_ray_samples", name="Samples",
         description="Shadow samples N (N x N rays per shading point): smoother soft "
         "shadows; time grows with N squared")
-    shadow_ray_samples_y: IntProperty(name="Samples Y", default=1, min=1, max=64,
-                                      description="Rectangular area lamps: samples along Y")
-    shadow_ray_sample_method: EnumProperty(
-        name="Method", default="ADAPTIVE_QMC",
-        items=[("CONSTANT_QMC", "Constant QMC", "Hammersley samples, all rays cast"),
-               ("ADAPTIVE_QMC", "Adaptive QMC", "Halton samples, stops early where the "
-                "point is clearly lit or shadowed"),
-               ("CONSTANT_JITTERED", "Constant Jittered", "Area lamps only")])
-    shadow_adaptive_threshold: FloatProperty(
-        name="Threshold", default=0.001, min=0, max=1, precision=4,
+    shadow_ray_samples_y: _l("shadow_ray_samples_y", name="Samples Y",
+                             description="Rectangular area lamps: samples along Y")
+    shadow_ray_sample_method: _l("shadow_ray_sample_method", labels=SAMPLE_METHODS,
+                                 name="Method")
+    shadow_adaptive_threshold: _l(
+        "shadow_adaptive_threshold", name="Threshold", precision=4,
         description="Adaptive QMC: stop when the lit fraction is this close to 0 or 1 "
         "(higher is faster and noisier)")
 
 
+def _w(field, **kw):
+    return _CField(capi.WORLD, field, **kw)
+
+
 class BIClouds_WorldSettings(PropertyGroup):
-    zenith: FloatVectorProperty(name="Zenith", size=3, subtype='COLOR', min=0,
-                                default=(0, 0, 0))
-    ambient: FloatVectorProperty(name="Ambient", size=3, subtype='COLOR', min=0,
-                                 default=(0, 0, 0),
-                                 description="Ambient light colour (times material Amb)")
-    sky_blend: BoolProperty(name="Blend", default=False,
-                            description="Blend horizon to zenith")
-    sky_real: BoolProperty(name="Real", default=False,
-                           description="Real horizon: blend by elevation")
-    sky_paper: BoolProperty(name="Paper", default=False,
-                            description="Paper sky: blend over the image")
+    """The C world table's fields Blender's World lacks, by the field's name."""
+    zenith: _w("zenith", name="Zenith", subtype='COLOR')
+    ambient: _w("ambient", name="Ambient", subtype='COLOR',
+                description="Ambient light colour (times material Amb)")
+    sky_blend: _w("sky_blend", name="Blend", description="Blend horizon to zenith")
+    sky_real: _w("sky_real", name="Real", description="Real horizon: blend by elevation")
+    sky_paper: _w("sky_paper", name="Paper", description="Paper sky: blend over the image")
 
 
+# OSA: BI's two controls, a toggle and the sample count, for the one C field
+# "osa" (0 off, else the count): the counts are the ones the library accepts
+# (scene_validate: 5, 8, 11, 16), the add-on's own default count BI's 8.
 OSA_ITEMS = [(str(n), str(n), f"{n} samples per pixel") for n in (5, 8, 11, 16)]
 FILTERS = [("BOX", "Box", ""), ("TENT", "Tent", ""), ("QUAD", "Quad", ""),
            ("CUBIC", "Cubic", ""), ("GAUSS", "Gauss", ""), ("CATROM", "CatRom", ""),
            ("MITCH", "Mitch", "")]
+ALPHA_MODES = {"SKY": ("Sky", "The sky under the image, alpha 1"),
+               "PREMUL": ("Premul", "Transparent sky, premultiplied colour"),
+               "KEY": ("Key", "Transparent sky, colour divided by alpha")}
+
+
+def _s(field, **kw):
+    return _CField(capi.SETTINGS, field, **kw)
 
 
 class BIClouds_SceneSettings(PropertyGroup):
+    """The C render settings' fields Blender's scene lacks, by the field's name
+    (but use_osa / osa_samples, above)."""
     use_osa: BoolProperty(name="OSA", default=False,
                           description="Oversampling (anti-aliasing): time grows with "
                           "the samples")
     osa_samples: EnumProperty(name="OSA Samples", items=OSA_ITEMS, default="8")
-    filter: EnumProperty(name="Filter", items=FILTERS, default="GAUSS",
-                         description="Reconstruction filter of the OSA samples")
-    filter_size: FloatProperty(name="Filter Size", default=1, min=0.5, max=1.5,
-                               description="Filter width in pixels")
-    tile_x: IntProperty(name="Tile X", default=64, min=8, max=65536,
-                        description="Tile width in pixels (the image does not depend on "
-                        "it)")
-    tile_y: IntProperty(name="Tile Y", default=64, min=8, max=65536)
-    alpha_mode: EnumProperty(
-        name="Alpha", default="SKY",
-        items=[("SKY", "Sky", "The sky under the image, alpha 1"),
-               ("PREMUL", "Premul", "Transparent sky, premultiplied colour"),
-               ("KEY", "Key", "Transparent sky, colour divided by alpha")])
-    use_shadows: BoolProperty(name="Shadows", default=True)
-    use_raytrace: BoolProperty(name="Ray", default=True,
-                               description="Ray tracing (ray shadows)")
-    use_clouds: BoolProperty(name="Clouds", default=True,
-                             description="Render Cloud materials")
-    use_halo: BoolProperty(name="Halo", default=True, description="Render Halo materials")
-    use_empty_skip: BoolProperty(
-        name="Skip Empty", default=True,
+    filter: _s("filter", labels=FILTERS, name="Filter",
+               description="Reconstruction filter of the OSA samples")
+    filter_size: _s("filter_size", name="Filter Size", description="Filter width in pixels")
+    tile_x: _s("tile_x", name="Tile X",
+               description="Tile width in pixels (the image does not depend on it)")
+    tile_y: _s("tile_y", name="Tile Y")
+    alpha_mode: _s("alpha_mode", labels=ALPHA_MODES, name="Alpha")
+    use_shadows: _s("use_shadows", name="Shadows")
+    use_raytrace: _s("use_raytrace", name="Ray", description="Ray tracing (ray shadows)")
+    use_clouds: _s("use_clouds", name="Clouds", description="Render Cloud materials")
+    use_halo: _s("use_halo", name="Halo", description="Render Halo materials")
+    use_empty_skip: _s(
+        "use_empty_skip", name="Skip Empty",
         description="Skip cloud samples where the textures provably give no density: "
         "the image does not change, only the time does")
-    use_light_cache: BoolProperty(
-        name="Light Cache", default=False,
+    use_light_cache: _s(
+        "use_light_cache", name="Light Cache",
         description="Cloud samples read lamp shadows from a world-space grid built once per "
         "frame instead of marching shadow rays: much faster, slightly blurred shadows. "
         "Reused over the frames of an animation when only the camera or world moves")
-    light_cache_resolution: IntProperty(
-        name="Resolution", default=64, min=3, max=256,
+    light_cache_resolution: _s(
+        "light_cache_resolution", name="Resolution",
         description="Light cache resolution: about this many nodes cubed over the clouds' "
         "box, whatever its shape; memory and build time grow with its cube")
-    light_cache_max_mb: FloatProperty(
-        name="Max Memory (MiB)", default=512, soft_max=8192, **within(1, 1e6),
+    light_cache_max_mb: _s(
+        "light_cache_max_mb", exact=False, name="Max Memory (MiB)", soft_max=8192,
         description="Memory bound of the light cache: its grids and the memory its build works in "
         "(the resolution is lowered to fit)")
 
@@ -377,7 +403,7 @@ def _resolve_c_fields():
     for c in CLASSES:
         ann = c.__dict__.get("__annotations__", {})
         for k, v in list(ann.items()):
-            if isinstance(v, _CField):
+            if isinstance(v, (_CField, _CMap)):
                 if L is None:
                     del ann[k]
                 else:
