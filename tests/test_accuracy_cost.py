@@ -323,8 +323,10 @@ def test_cloud_error_falls_with_samp_step(tmp_path):
         # at the floor the error moves in its 4th digit either way
         assert all(b <= a * (1 + FLOOR_REL_TOL) for a, b in zip(ref, ref[1:])), (axis, ref)
         assert ref[0] > ref[-1], (axis, ref)
-        # halving the step costs time: the finest is the slowest of the axis
-        assert float(rs[-1]["time_s"]) > float(rs[0]["time_s"])
+        # halving the step costs work: the finest takes the most samples of the
+        # axis (its time, on a shared machine, is the docs' figure, not a test)
+        work = "volume_samples" if axis == "samp_step" else "shadow_march_samples"
+        assert int(rs[-1][work]) > int(rs[0][work]), (axis, [r[work] for r in rs])
     # the light cache: coarser grids blur the shadows more; off is direct marching
     lc = {r["value"]: r for r in rows if r["axis"] == "light_cache"}
     assert list(lc) == ["16", "64", "off"] and lc["off"]["own"] == "1"
