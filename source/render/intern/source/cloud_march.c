@@ -190,10 +190,13 @@ typedef struct MarchCtx {
   /* ShadDensity / Density of each slot: the shadow extinction of its medium */
   float shad_ratio[CLOUD_MAX_SLOTS];
   unsigned char skip[CLOUD_CONST_LAMPS];
-  /* the lit march's last two cells: prev, and cur waiting for its successor;
-   * their media in two of three mixes (the third takes the next cell's) */
-  int nwin;
-  MarchCell prev, cur;
+  /* the lit march's window, a ring of three cells: the last two marched
+   * (prev, and cur waiting for its successor's light) and the slot the next
+   * one is written into; no cell is copied.  Their media in two of three
+   * mixes (the third takes the next grid cell's). */
+  int nwin;    /* cells in the window: 0, 1 (cur) or 2 (prev, cur) */
+  int cur;     /* ring index of cur; prev is the one before it */
+  MarchCell ring[3];
   SampleMix mixes[3];
   MediumRay ray[CLOUD_MAX_SLOTS]; /* the open slots' media along the ray */
 } MarchCtx;
@@ -569,11 +572,21 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
   cell_add(m, c, cloud_cell_weight(c->sigma, kappa, c->lo, c->hi, c->t));
 }
 
+/* Ring index after / before i (the window's three slots). */
+static inline int ring_next(int i) { return i == 2 ? 0 : i + 1; }
+static inline int ring_prev(int i) { return i == 0 ? 2 : i - 1; }
+
+/* The window's waiting cell and its predecessor (NULL: none). */
+static inline MarchCell *window_cur(MarchCtx *m) { return m->nwin > 0 ? &m->ring[m->cur] : NULL; }
+static inline MarchCell *window_prev(MarchCtx *m)
+{
+  return m->nwin > 1 ? &m->ring[ring_prev(m->cur)] : NULL;
+}
+
 /* Finish the waiting cell with no successor (the medium ends or changes). */
 static void march_window_end(MarchCtx *m)
 {
-  if (m->nwin == 2) cell_finish(m, &m->cur, &m->prev, NULL);
-  else if (m->nwin == 1) cell_finish(m, &m->cur, NULL, NULL);
+  if (m->nwin > 0) cell_finish(m, window_cur(m), window_prev(m), NULL);
   m->nwin = 0;
 }
 
@@ -585,30 +598,30 @@ static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable
                       double lo, double hi, double t)
 {
   CloudAccum *acc = m->acc;
-  MarchCell c;
-  c.t = t;
-  c.lo = lo;
-  c.hi = hi;
-  c.T = acc->T;
-  c.sigma = mx->sigma;
-  c.level = level;
-  c.refinable = refinable;
-  c.x = (float)x;
-  c.mix = mx;
+  /* the new cell in the ring slot after cur (prev's, which it replaces) */
+  const int slot = m->nwin > 0 ? ring_next(m->cur) : 0;
+  MarchCell *c = &m->ring[slot];
+  c->t = t;
+  c->lo = lo;
+  c->hi = hi;
+  c->T = acc->T;
+  c->sigma = mx->sigma;
+  c->level = level;
+  c->refinable = refinable;
+  c->x = (float)x;
+  c->mix = mx;
   double tr;
-  cell_opacity(c.sigma * (hi - lo), &c.a, &tr);
-  c.lit = c.a > 0.0 && c.T > 0.0;
-  c.s = 0.0f;
-  if (c.lit) {
-    cell_light(m, mx, t, c.Lc, c.Lv);
-    c.s = c.Lv[0] + c.Lv[1] + c.Lv[2];
-    acc->cloud[3] += (float)(c.T * c.a);
+  cell_opacity(c->sigma * (hi - lo), &c->a, &tr);
+  c->lit = c->a > 0.0 && c->T > 0.0;
+  c->s = 0.0f;
+  if (c->lit) {
+    cell_light(m, mx, t, c->Lc, c->Lv);
+    c->s = c->Lv[0] + c->Lv[1] + c->Lv[2];
+    acc->cloud[3] += (float)(c->T * c->a);
     acc->T *= tr;
   }
-  if (m->nwin == 2) cell_finish(m, &m->cur, &m->prev, &c);
-  else if (m->nwin == 1) cell_finish(m, &m->cur, NULL, &c);
-  if (m->nwin > 0) m->prev = m->cur;
-  m->cur = c;
+  if (m->nwin > 0) cell_finish(m, window_cur(m), window_prev(m), c);
+  m->cur = slot;
   m->nwin = m->nwin < 2 ? m->nwin + 1 : 2;
   return acc->T > 0.0 && acc->T >= m->t_stop;
 }
@@ -650,10 +663,9 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
   ShadeInput *shi = m->shi;
   for (int c = 0; c < n; c++) {
     /* the mix in a buffer the window's cells do not hold */
+    const MarchCell *cur = window_cur(m), *prev = window_prev(m);
     int slot = 0;
-    while ((m->nwin > 0 && m->cur.mix == &m->mixes[slot]) ||
-           (m->nwin > 1 && m->prev.mix == &m->mixes[slot]))
-      slot++;
+    while ((cur && cur->mix == &m->mixes[slot]) || (prev && prev->mix == &m->mixes[slot])) slot++;
     SampleMix *mx = &m->mixes[slot];
     const float sigma_sh = mix_at(m, med, c, mx);
     shi->stats.volume_samples++;
@@ -667,7 +679,7 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
     shi->stats.lit_samples++;
     /* a lone cell: neither neighbour has medium (the next batch's first cell
      * is taken to have some) */
-    const int prev_lit = c > 0 ? mix_sigma(med, m->sl->n, c - 1) > 0.0f : m->nwin > 0 && m->cur.lit;
+    const int prev_lit = c > 0 ? mix_sigma(med, m->sl->n, c - 1) > 0.0f : cur && cur->lit;
     const int next_lit = c + 1 < n ? mix_sigma(med, m->sl->n, c + 1) > 0.0f : m->more;
     const int thick = x > CLOUD_THICK_CELL || (x > CLOUD_LONE_CELL && !prev_lit && !next_lit);
     const int going = thick ? march_thick_cell(m, mx, sigma_sh, m->lo[c], len)
@@ -701,6 +713,7 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
   m->t_stop = t_stop;
   m->n = 0;
   m->nwin = 0;
+  m->cur = 0;
   const double o[3] = {shi->orig[0], shi->orig[1], shi->orig[2]};
   const double d[3] = {shi->view[0], shi->view[1], shi->view[2]};
   for (int i = 0; i < sl->n; i++) {
