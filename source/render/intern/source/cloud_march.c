@@ -167,6 +167,28 @@ typedef struct MarchCell {
   const SampleMix *mix; /* its media (the grid cell's) */
 } MarchCell;
 
+/* How the lamps light a segment, decided once in march_begin (light_plan_make)
+ * and followed by every cell: each lamp is constant (its light the same at
+ * every point of the ray: summed once into K), cached (its shadow from the
+ * light cache: a factor B times the cached transmittance) or marched
+ * (sample_lighting: falloff, spot, a shadow ray or a cache lookup). */
+typedef struct LightPlan {
+  /* a single medium: the constant and cached lamps are set apart
+   * (light_plan_constant); with several, every lamp is marched */
+  int single;
+  int marched;  /* some lamp is marched */
+  float K[3];   /* the constant lamps' light toward the viewer per unit albedo */
+  int ncached;  /* cached lamps, their index and factor B */
+  int cached_lamp[CLOUD_CACHED_LAMPS];
+  float cached_B[CLOUD_CACHED_LAMPS][3];
+  unsigned char skip[CLOUD_CONST_LAMPS]; /* constant or cached: not marched */
+  /* a single medium whose colour, Amb and Emit do not vary (no texture, or
+   * textures to Alpha only), no marched or cached lamp: the light L_u per
+   * unit weight T a, the same at every sample (0 where not finite) */
+  int uniform;
+  float Lu[3];
+} LightPlan;
+
 typedef struct MarchCtx {
   ShadeInput *shi;
   const CloudSlots *sl;
@@ -175,21 +197,9 @@ typedef struct MarchCtx {
   int n; /* cells of the batch: positions t, starts lo, lengths len (cloud_grid_next) */
   double t[MEDIUM_BATCH], lo[MEDIUM_BATCH], len[MEDIUM_BATCH];
   int more; /* the grid has cells after this batch */
-  /* a single medium: the constant lamps' light K per unit albedo (constant_lamps),
-   * whether any lamp varies along the ray */
-  int use_const, varying;
-  float K[3];
-  int ncached; /* lamps whose shadows the light cache holds, their index and factor */
-  int cached_lamp[CLOUD_CACHED_LAMPS];
-  float cached_B[CLOUD_CACHED_LAMPS][3];
-  /* a single medium whose colour, Amb and Emit do not vary (no texture, or
-   * textures to Alpha only), no varying lamp: the light per unit weight T a,
-   * the same at every sample (0 where not finite) */
-  int uniform;
-  float Lu[3];
+  LightPlan plan;
   /* ShadDensity / Density of each slot: the shadow extinction of its medium */
   float shad_ratio[CLOUD_MAX_SLOTS];
-  unsigned char skip[CLOUD_CONST_LAMPS];
   /* the lit march's window, a ring of three cells: the last two marched
    * (prev, and cur waiting for its successor's light) and the slot the next
    * one is written into; no cell is copied.  Their media in two of three
@@ -201,44 +211,80 @@ typedef struct MarchCtx {
   MediumRay ray[CLOUD_MAX_SLOTS]; /* the open slots' media along the ray */
 } MarchCtx;
 
-/* Lamps whose light is the same at every sample of a ray through one medium:
- * Sun and Hemi lamps (no falloff, one direction) that cast no shadow ray
- * toward its material.  Their light, times the phase toward this ray's
- * viewer, is summed once into m->K (per unit albedo); m->skip marks them.
- * Sun and Hemi lamps whose shadows the light cache holds (at most
- * CLOUD_CACHED_LAMPS) vary only by their cached transmittance T:
+/* The constant and cached lamps of a ray through the single medium of slot
+ * s.  Constant: Sun and Hemi lamps (no falloff, one direction) that cast no
+ * shadow ray toward its material; their light, times the phase toward this
+ * ray's viewer, is summed once into p->K (per unit albedo).  Cached: Sun and
+ * Hemi lamps whose shadows the light cache holds (at most CLOUD_CACHED_LAMPS),
+ * which vary only by their cached transmittance T:
  *   ph (T col + (1 - T) shadow_color) = ph shadow_color + T ph (col - shadow_color),
- * the first term goes into K, the second's factor into m->cached_B. */
-static void constant_lamps(MarchCtx *m, const CloudSlot *s)
+ * the first term goes into K, the second's factor into p->cached_B.  Both are
+ * marked in p->skip. */
+static void light_plan_constant(LightPlan *p, ShadeInput *shi, const CloudSlot *s)
 {
-  ShadeInput *shi = m->shi;
   const RE_Render *re = shi->re;
-  m->K[0] = m->K[1] = m->K[2] = 0.0f;
-  m->ncached = 0;
+  p->K[0] = p->K[1] = p->K[2] = 0.0f;
+  p->ncached = 0;
   shi->ma = s->mr->ma;
   for (int li = 0; li < re->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
     const int directional = lr->type == LA_SUN || lr->type == LA_HEMI;
     const int shadowed = shadow_enabled(shi, lr);
-    const int cached = directional && shadowed && m->ncached < CLOUD_CACHED_LAMPS &&
+    const int cached = directional && shadowed && p->ncached < CLOUD_CACHED_LAMPS &&
                        light_cache_has(re->light_cache, li);
-    m->skip[li] = (directional && !shadowed) || cached;
-    if (!m->skip[li]) continue;
+    p->skip[li] = (directional && !shadowed) || cached;
+    if (!p->skip[li]) continue;
     /* light travels along vec; the viewer is along -view */
     const float cos_t = -(lr->vec[0] * shi->view[0] + lr->vec[1] * shi->view[1] +
                           lr->vec[2] * shi->view[2]);
     const float ph = medium_phase(s->mr->ma, cos_t);
     if (!cached) {
-      for (int k = 0; k < 3; k++) m->K[k] += ph * lr->col[k];
+      for (int k = 0; k < 3; k++) p->K[k] += ph * lr->col[k];
       continue;
     }
     const float *sc = lr->la->shadow_color;
     for (int k = 0; k < 3; k++) {
-      m->K[k] += ph * sc[k];
-      m->cached_B[m->ncached][k] = ph * (lr->col[k] - sc[k]);
+      p->K[k] += ph * sc[k];
+      p->cached_B[p->ncached][k] = ph * (lr->col[k] - sc[k]);
     }
-    m->cached_lamp[m->ncached++] = li;
+    p->cached_lamp[p->ncached++] = li;
   }
+}
+
+/* The plan of the segment whose open slots are sl's, r their media along the
+ * ray: which lamps are constant, cached or marched, and the uniform light
+ * L_u = c (K + Amb ambient + Emission Emit) where nothing varies. */
+static void light_plan_make(LightPlan *p, ShadeInput *shi, const CloudSlots *sl,
+                            const MediumRay *r)
+{
+  const RE_Render *re = shi->re;
+  p->single = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
+  p->marched = re->totlamp > 0;
+  p->K[0] = p->K[1] = p->K[2] = 0.0f;
+  p->ncached = 0;
+  if (p->single) {
+    light_plan_constant(p, shi, &sl->s[0]);
+    p->marched = 0;
+    for (int li = 0; li < re->totlamp; li++) p->marched |= !p->skip[li];
+  }
+  p->uniform = p->single && !p->marched && p->ncached == 0 &&
+               (r->stack == NULL || !r->maps_other);
+  if (!p->uniform) return;
+  const MediumPoint *u = r->stack ? &r->fixed : &r->flat;
+  const float *amb = re->scene->world.ambient;
+  const float e = sl->s[0].mr->ma->emission * u->emit;
+  for (int k = 0; k < 3; k++) {
+    const float l = u->col[k] * (p->K[k] + u->amb * amb[k] + e);
+    p->Lu[k] = isfinite(l) ? l : 0.0f;
+    shi->stats.nonfinite_march += !isfinite(l);
+  }
+}
+
+/* Whether the plan's light is the same across every cell (a single medium,
+ * every lamp constant): march_constant's case. */
+static inline int light_plan_constant_only(const LightPlan *p)
+{
+  return p->single && !p->marched && p->ncached == 0;
 }
 
 /* The samples of a single medium whose light does not vary along the ray
@@ -275,14 +321,14 @@ static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
     T *= tr[c];
     going = T > 0.0 && T >= m->t_stop; /* T = 0: nothing behind can add light */
   }
-  const float k0 = m->K[0], k1 = m->K[1], k2 = m->K[2], a0 = amb[0], a1 = amb[1], a2 = amb[2];
+  const float k0 = m->plan.K[0], k1 = m->plan.K[1], k2 = m->plan.K[2], a0 = amb[0], a1 = amb[1], a2 = amb[2];
   float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
   for (int j = 0; j < c; j++) s3 += w[j];
-  if (m->uniform) {
+  if (m->plan.uniform) {
     /* the light per unit weight is the same at every sample */
-    s0 = m->Lu[0] * s3;
-    s1 = m->Lu[1] * s3;
-    s2 = m->Lu[2] * s3;
+    s0 = m->plan.Lu[0] * s3;
+    s1 = m->plan.Lu[1] * s3;
+    s2 = m->plan.Lu[2] * s3;
   }
   else {
     for (int j = 0; j < c; j++) {
@@ -368,29 +414,29 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_Lc[3]
   ShadeInput *shi = m->shi;
   const RE_Render *re = shi->re;
   const float *amb = re->scene->world.ambient;
-  const int single = m->use_const && mx->n == 1;
+  const int single = m->plan.single && mx->n == 1;
   for (int k = 0; k < 3; k++) r_Lc[k] = r_Lv[k] = 0.0f;
   for (int i = 0; i < mx->n; i++) {
     const MediumPoint *mp = &mx->m[i];
     const float e = m->sl->s[i].mr->ma->emission * mp->emit;
-    const float K[3] = {single ? m->K[0] : 0.0f, single ? m->K[1] : 0.0f,
-                        single ? m->K[2] : 0.0f};
+    const float K[3] = {single ? m->plan.K[0] : 0.0f, single ? m->plan.K[1] : 0.0f,
+                        single ? m->plan.K[2] : 0.0f};
     for (int k = 0; k < 3; k++) r_Lc[k] += mx->w[i] * mp->col[k] * (K[k] + mp->amb * amb[k] + e);
   }
   const float co[3] = {(float)(shi->orig[0] + t * (double)shi->view[0]),
                        (float)(shi->orig[1] + t * (double)shi->view[1]),
                        (float)(shi->orig[2] + t * (double)shi->view[2])};
-  if (single && m->ncached > 0) {
-    for (int i = 0; i < m->ncached; i++) {
+  if (single && m->plan.ncached > 0) {
+    for (int i = 0; i < m->plan.ncached; i++) {
       float T[3];
-      light_cache_lookup(re->light_cache, m->cached_lamp[i], co, T);
-      for (int k = 0; k < 3; k++) r_Lv[k] += mx->m[0].col[k] * m->cached_B[i][k] * T[k];
+      light_cache_lookup(re->light_cache, m->plan.cached_lamp[i], co, T);
+      for (int k = 0; k < 3; k++) r_Lv[k] += mx->m[0].col[k] * m->plan.cached_B[i][k] * T[k];
     }
-    shi->stats.light_cache_lookups += (uint64_t)m->ncached;
+    shi->stats.light_cache_lookups += (uint64_t)m->plan.ncached;
   }
-  if (m->varying) {
+  if (m->plan.marched) {
     float L[3];
-    sample_lighting(shi, m->sl, mx, co, single ? m->skip : NULL, L);
+    sample_lighting(shi, m->sl, mx, co, single ? m->plan.skip : NULL, L);
     for (int k = 0; k < 3; k++) r_Lv[k] += L[k];
   }
 }
@@ -697,7 +743,7 @@ static int march_flush(MarchCtx *m)
   m->n = 0;
   MediumPoint med[CLOUD_MAX_SLOTS][MEDIUM_BATCH];
   for (int i = 0; i < m->sl->n; i++) medium_along(m->shi, &m->ray[i], m->t, n, med[i]);
-  if (m->sl->n == 1 && m->use_const && !m->varying && m->ncached == 0)
+  if (light_plan_constant_only(&m->plan))
     return march_constant(m, med[0], n);
   return march_lit(m, (const MediumPoint(*)[MEDIUM_BATCH])med, n);
 }
@@ -721,28 +767,7 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
     medium_ray_init(re, sl->s[i].cloud, sl->s[i].mr, o, d, 0, &m->ray[i]);
     m->shad_ratio[i] = ma->density > 0.0f ? ma->shad_density / ma->density : 0.0f;
   }
-  m->use_const = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
-  m->varying = re->totlamp > 0;
-  m->K[0] = m->K[1] = m->K[2] = 0.0f;
-  m->ncached = 0;
-  if (m->use_const) {
-    constant_lamps(m, &sl->s[0]);
-    m->varying = 0;
-    for (int li = 0; li < re->totlamp; li++) m->varying |= !m->skip[li];
-  }
-  const MediumRay *r = &m->ray[0];
-  m->uniform = m->use_const && !m->varying && m->ncached == 0 &&
-               (r->stack == NULL || !r->maps_other);
-  if (m->uniform) {
-    const MediumPoint *u = r->stack ? &r->fixed : &r->flat;
-    const float *amb = re->scene->world.ambient;
-    const float e = sl->s[0].mr->ma->emission * u->emit;
-    for (int k = 0; k < 3; k++) {
-      const float l = u->col[k] * (m->K[k] + u->amb * amb[k] + e);
-      m->Lu[k] = isfinite(l) ? l : 0.0f;
-      shi->stats.nonfinite_march += !isfinite(l);
-    }
-  }
+  light_plan_make(&m->plan, shi, sl, &m->ray[0]);
 }
 
 int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,
