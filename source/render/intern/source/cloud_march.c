@@ -287,33 +287,27 @@ static inline int light_plan_constant_only(const LightPlan *p)
   return p->single && !p->marched && p->ncached == 0;
 }
 
-/* The samples of a single medium whose light does not vary along the ray
- * (no shadowed, cached or local lamp: uniform, or K and the medium's own
- * channels): the light is constant across every cell, so T a L is exact
- * for any optical depth.  First each sample's weight T a in order (the one
- * dependency from sample to sample), then the light summed without a branch:
- * loops the compiler keeps in registers. */
-static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
+/* The weights T a of a batch's cells, in order (the one dependency from cell
+ * to cell): a = 1 - exp(-sigma_t len) and T *= exp(-sigma_t len) (thesis eqs.
+ * 2-3, Beer-Lambert over the cell), until T reaches 0 or the depth cutoff.
+ * Returns how many cells were taken; *r_T the transmittance behind them,
+ * *r_empty the empty ones (a = 0: weight 0, no lighting, thesis 6.4),
+ * *r_going whether the march goes on. */
+static int batch_weights(const MarchCtx *m, const MediumPoint *med, int n, float w[MEDIUM_BATCH],
+                         double *r_T, uint64_t *r_empty, int *r_going)
 {
-  ShadeInput *shi = m->shi;
-  const RE_Render *re = shi->re;
-  const float *amb = re->scene->world.ambient;
-  const float emission = m->sl->s[0].mr->ma->emission;
-  CloudAccum *acc = m->acc;
-  /* a = 1 - exp(-sigma_t len) (thesis eqs. 2-3, Beer-Lambert over the cell); in
-   * double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium stays
-   * continuous) */
+  /* in double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium
+   * stays continuous) */
   double tr[MEDIUM_BATCH];
   for (int c = 0; c < n; c++) tr[c] = (double)med[c].sigma * m->len[c];
   math_exp_neg_n(tr, tr, n);
-  double T = acc->T;
-  float w[MEDIUM_BATCH];
+  double T = m->acc->T;
   uint64_t empty = 0;
   int going = 1, c = 0;
   for (; c < n && going; c++) {
     const float a = (float)(1.0 - tr[c]);
     if (!(a > 0.0f)) {
-      w[c] = 0.0f; /* no medium: no lighting (thesis 6.4) */
+      w[c] = 0.0f;
       empty++;
       continue;
     }
@@ -321,49 +315,89 @@ static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
     T *= tr[c];
     going = T > 0.0 && T >= m->t_stop; /* T = 0: nothing behind can add light */
   }
-  const float k0 = m->plan.K[0], k1 = m->plan.K[1], k2 = m->plan.K[2], a0 = amb[0], a1 = amb[1], a2 = amb[2];
+  *r_T = T;
+  *r_empty = empty;
+  *r_going = going;
+  return c;
+}
+
+/* The light L_s = c (K + Amb ambient + Emission Emit) of cell j of a batch
+ * through the single medium of the plan (its lamps all constant). */
+static inline void batch_cell_light(const MarchCtx *m, const MediumPoint *mp, float r_L[3])
+{
+  const float *amb = m->shi->re->scene->world.ambient;
+  const float e = m->sl->s[0].mr->ma->emission * mp->emit;
+  const float *K = m->plan.K;
+  r_L[0] = mp->col[0] * (K[0] + mp->amb * amb[0] + e);
+  r_L[1] = mp->col[1] * (K[1] + mp->amb * amb[1] + e);
+  r_L[2] = mp->col[2] * (K[2] + mp->amb * amb[2] + e);
+}
+
+/* sum_j w_j L_s,j over the c cells of a batch into r_s[0..2], and sum_j w_j
+ * into r_s[3]: uniform light once, else cell by cell, without a branch
+ * (loops the compiler keeps in registers); where some light is infinite
+ * (absurd settings), the cells whose light is finite (counted). */
+static void batch_light(const MarchCtx *m, const MediumPoint *med, const float *w, int c,
+                        float r_s[4])
+{
   float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
   for (int j = 0; j < c; j++) s3 += w[j];
   if (m->plan.uniform) {
-    /* the light per unit weight is the same at every sample */
     s0 = m->plan.Lu[0] * s3;
     s1 = m->plan.Lu[1] * s3;
     s2 = m->plan.Lu[2] * s3;
   }
   else {
     for (int j = 0; j < c; j++) {
-      const MediumPoint *mp = &med[j];
-      const float e = emission * mp->emit;
-      s0 += w[j] * (mp->col[0] * (k0 + mp->amb * a0 + e));
-      s1 += w[j] * (mp->col[1] * (k1 + mp->amb * a1 + e));
-      s2 += w[j] * (mp->col[2] * (k2 + mp->amb * a2 + e));
+      float L[3];
+      batch_cell_light(m, &med[j], L);
+      s0 += w[j] * L[0];
+      s1 += w[j] * L[1];
+      s2 += w[j] * L[2];
     }
   }
   if (!isfinite(s0) || !isfinite(s1) || !isfinite(s2)) {
-    /* an infinite light somewhere (absurd settings): the samples whose light
-     * is finite */
     s0 = s1 = s2 = 0.0f;
     for (int j = 0; j < c; j++) {
-      const MediumPoint *mp = &med[j];
-      const float e = emission * mp->emit;
-      const float l[3] = {mp->col[0] * (k0 + mp->amb * a0 + e),
-                          mp->col[1] * (k1 + mp->amb * a1 + e),
-                          mp->col[2] * (k2 + mp->amb * a2 + e)};
+      float L[3];
+      batch_cell_light(m, &med[j], L);
       if (!(w[j] > 0.0f)) continue;
-      s0 += isfinite(l[0]) ? w[j] * l[0] : 0.0f;
-      s1 += isfinite(l[1]) ? w[j] * l[1] : 0.0f;
-      s2 += isfinite(l[2]) ? w[j] * l[2] : 0.0f;
-      shi->stats.nonfinite_march += !isfinite(l[0]) + !isfinite(l[1]) + !isfinite(l[2]);
+      s0 += isfinite(L[0]) ? w[j] * L[0] : 0.0f;
+      s1 += isfinite(L[1]) ? w[j] * L[1] : 0.0f;
+      s2 += isfinite(L[2]) ? w[j] * L[2] : 0.0f;
+      m->shi->stats.nonfinite_march += !isfinite(L[0]) + !isfinite(L[1]) + !isfinite(L[2]);
     }
   }
+  r_s[0] = s0;
+  r_s[1] = s1;
+  r_s[2] = s2;
+  r_s[3] = s3;
+}
+
+/* The cells of a batch through a single medium whose light does not vary
+ * along the ray (the plan's lamps all constant: light_plan_constant_only):
+ * the light is constant across every cell, so T a L_s is exact for any
+ * optical depth.  The integrator's three stages batch-wise: the weights
+ * T a in order, the light summed, then the accumulation
+ *   C += sum T a L_s,  T *= prod exp(-sigma_t len). */
+static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
+{
+  ShadeInput *shi = m->shi;
+  CloudAccum *acc = m->acc;
+  float w[MEDIUM_BATCH], s[4];
+  double T;
+  uint64_t empty;
+  int going;
+  const int c = batch_weights(m, med, n, w, &T, &empty, &going);
+  batch_light(m, med, w, c, s);
   /* one by one: packed into a vector, the sums would chain the loop on shuffles */
-  acc->C[0] += s0;
-  acc->cloud[0] += s0;
-  acc->C[1] += s1;
-  acc->cloud[1] += s1;
-  acc->C[2] += s2;
-  acc->cloud[2] += s2;
-  acc->cloud[3] += s3;
+  acc->C[0] += s[0];
+  acc->cloud[0] += s[0];
+  acc->C[1] += s[1];
+  acc->cloud[1] += s[1];
+  acc->C[2] += s[2];
+  acc->cloud[2] += s[2];
+  acc->cloud[3] += s[3];
   acc->T = T;
   shi->stats.volume_samples += (uint64_t)c;
   shi->stats.empty_samples_skipped += empty;
