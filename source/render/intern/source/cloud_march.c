@@ -1,9 +1,20 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * The Cloud material's ray march and shadow march (see clouds.h; thesis
- * chapter 6.2-6.4, appendix 3; DESIGN pipeline steps 5 and 6): the media of
- * the open cloud slots sampled on a grid fixed along the ray, lit by the
- * lamps through their shadows, composited front to back; and the optical
- * depth of a cloud along a shadow ray.
+ * The Cloud material's camera march (see clouds.h; thesis chapter 6.2-6.4,
+ * appendix 3; DESIGN pipeline step 5): the media of the open cloud slots
+ * sampled on a grid fixed along the ray (medium.h), lit by the lamps through
+ * their shadows (shadow.h, light_cache.h), composited front to back.
+ *
+ * The integrator, one loop over the cells of a segment, in three stages:
+ *   weights:  sigma_t = sum_slots Density A(x), a = 1 - exp(-sigma_t len),
+ *             T *= exp(-sigma_t len)  (thesis eqs. 2-3, Beer-Lambert);
+ *   light:    L_s at the cell, from the segment's LightPlan (light_plan_make:
+ *             each lamp constant, cached or marched, decided once);
+ *   accumulation: C += T (L_s,const a + L_s,var W), W the cell's exact weight
+ *             (cloud_cell.h; thesis eq. 10 over the cell), once the
+ *             neighbours' light gives the light's log-slope.
+ * march_lit runs them cell by cell (with a window of three cells for the
+ * slopes); march_constant, where every lamp is constant (W = a), runs them
+ * batch-wise: the weights of a batch, then its light summed.
  *
  * Radiometric convention.  With isotropic phase, no ambient, a black world
  * and sun lamps, a sample of length len at transmittance T adds
@@ -11,7 +22,8 @@
  * the exact integral over the cell of T(s) sigma_t c E T_sun when the
  * lighting is constant across it; so RGB / 4 pi is the single-scattering
  * solution of the transfer equation (thesis eq. 10) with extinction sigma_t,
- * albedo c, sun irradiance E and the normalised phase function p / 4 pi.
+ * albedo c, sun irradiance E and the phase function p / 4 pi (medium.h's
+ * phases have mean 1; the isotropic one, thesis eq. 5, is 1 / 4 pi).
  * Alpha is 1 - T. */
 #include <float.h>
 #include <math.h>
@@ -34,7 +46,7 @@
  * their extinctions; colours, phases, Amb and Emit weigh by extinction). */
 typedef struct SampleMix {
   int n;
-  float sigma;
+  float sigma_t; /* sum of the media's extinctions */
   float w[CLOUD_MAX_SLOTS];
   MediumPoint m[CLOUD_MAX_SLOTS];
   int receiver; /* the slot whose material receives the shadows: the densest */
@@ -156,10 +168,11 @@ typedef struct MarchCell {
   double t, lo, hi; /* where the light was taken, the cell's extent */
   double T;         /* transmittance at lo */
   double a;         /* opacity 1 - exp(-sigma_t len) */
-  double sigma;     /* sigma_t */
-  float Lc[3];      /* light constant across the cell: Amb, Emit, constant lamps */
-  float Lv[3];      /* light that varies along the ray, at t */
-  float s;          /* Lv[0] + Lv[1] + Lv[2] */
+  double sigma_t;   /* extinction */
+  /* its light L_s per unit weight T a (in-scattered and emitted), in two parts: */
+  float Ls_const[3]; /* the same across the cell: Amb, Emit, the plan's K */
+  float Ls_var[3];   /* what varies along the ray (marched and cached lamps), at t */
+  float Ls_var_sum;  /* Ls_var[0] + Ls_var[1] + Ls_var[2]: its log-slope's measure */
   int lit;          /* a > 0 at T > 0: the light was taken */
   int level;        /* 0 a grid cell, 1 and more: sub-cells (thick or refined) */
   int refinable;    /* its grid cell's optical depth reaches CLOUD_REFINE_TAU */
@@ -412,22 +425,22 @@ static float mix_at(const MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], i
                     SampleMix *mx)
 {
   const CloudSlots *sl = m->sl;
-  float sigma_sh = 0.0f;
+  float sigma_shadow = 0.0f;
   mx->n = sl->n;
-  mx->sigma = 0.0f;
+  mx->sigma_t = 0.0f;
   mx->receiver = 0;
   mx->isotropic = 1;
   for (int i = 0; i < sl->n; i++) {
     mx->m[i] = med[i][c];
-    mx->sigma += mx->m[i].sigma;
-    sigma_sh += m->shad_ratio[i] * mx->m[i].sigma;
+    mx->sigma_t += mx->m[i].sigma;
+    sigma_shadow += m->shad_ratio[i] * mx->m[i].sigma;
     if (mx->m[i].sigma > mx->m[mx->receiver].sigma) mx->receiver = i;
     if (!medium_phase_isotropic(sl->s[i].mr->ma)) mx->isotropic = 0;
   }
-  if (mx->sigma > 0.0f) {
-    for (int i = 0; i < sl->n; i++) mx->w[i] = mx->m[i].sigma / mx->sigma;
+  if (mx->sigma_t > 0.0f) {
+    for (int i = 0; i < sl->n; i++) mx->w[i] = mx->m[i].sigma / mx->sigma_t;
   }
-  return sigma_sh;
+  return sigma_shadow;
 }
 
 /* The extinction sum_slots sigma at cell c (what mix_at sums). */
@@ -440,22 +453,22 @@ static inline float mix_sigma(const MediumPoint (*med)[MEDIUM_BATCH], int nslots
 
 /* The light of mix mx at the point t of the ray, split into the part that is
  * the same across the cell (the media's Amb * ambient + Emission * Emit
- * (thesis eq. 11, the fire case), the constant lamps K) into r_Lc and the
+ * (thesis eq. 11, the fire case), the constant lamps K) into r_const and the
  * lamps' light that varies along the ray (falloff, shadows, the light
- * cache's transmittance) into r_Lv; both per unit weight T a. */
-static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_Lc[3], float r_Lv[3])
+ * cache's transmittance) into r_var; both per unit weight T a. */
+static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const[3], float r_var[3])
 {
   ShadeInput *shi = m->shi;
   const RE_Render *re = shi->re;
   const float *amb = re->scene->world.ambient;
   const int single = m->plan.single && mx->n == 1;
-  for (int k = 0; k < 3; k++) r_Lc[k] = r_Lv[k] = 0.0f;
+  for (int k = 0; k < 3; k++) r_const[k] = r_var[k] = 0.0f;
   for (int i = 0; i < mx->n; i++) {
     const MediumPoint *mp = &mx->m[i];
     const float e = m->sl->s[i].mr->ma->emission * mp->emit;
     const float K[3] = {single ? m->plan.K[0] : 0.0f, single ? m->plan.K[1] : 0.0f,
                         single ? m->plan.K[2] : 0.0f};
-    for (int k = 0; k < 3; k++) r_Lc[k] += mx->w[i] * mp->col[k] * (K[k] + mp->amb * amb[k] + e);
+    for (int k = 0; k < 3; k++) r_const[k] += mx->w[i] * mp->col[k] * (K[k] + mp->amb * amb[k] + e);
   }
   const float co[3] = {(float)(shi->orig[0] + t * (double)shi->view[0]),
                        (float)(shi->orig[1] + t * (double)shi->view[1]),
@@ -464,14 +477,14 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_Lc[3]
     for (int i = 0; i < m->plan.ncached; i++) {
       float T[3];
       light_cache_lookup(re->light_cache, m->plan.cached_lamp[i], co, T);
-      for (int k = 0; k < 3; k++) r_Lv[k] += mx->m[0].col[k] * m->plan.cached_B[i][k] * T[k];
+      for (int k = 0; k < 3; k++) r_var[k] += mx->m[0].col[k] * m->plan.cached_B[i][k] * T[k];
     }
     shi->stats.light_cache_lookups += (uint64_t)m->plan.ncached;
   }
   if (m->plan.marched) {
     float L[3];
     sample_lighting(shi, m->sl, mx, co, single ? m->plan.skip : NULL, L);
-    for (int k = 0; k < 3; k++) r_Lv[k] += L[k];
+    for (int k = 0; k < 3; k++) r_var[k] += L[k];
   }
 }
 
@@ -503,12 +516,12 @@ static inline void cell_opacity(double x, double *r_a, double *r_tr)
   }
 }
 
-/* Add cell c's light with the weight W of its varying part: T (Lc a + Lv W). */
+/* Add cell c's light with the weight W of its varying part: T (Ls_const a + Ls_var W). */
 static inline void cell_add(MarchCtx *m, const MarchCell *c, double W)
 {
   CloudAccum *acc = m->acc;
   for (int i = 0; i < 3; i++) {
-    const float v = (float)(c->T * ((double)c->Lc[i] * c->a + (double)c->Lv[i] * W));
+    const float v = (float)(c->T * ((double)c->Ls_const[i] * c->a + (double)c->Ls_var[i] * W));
     if (!isfinite(v)) { /* an infinite light (absurd settings): counted, not added */
       m->shi->stats.nonfinite_march++;
       continue;
@@ -525,12 +538,12 @@ static int cell_slopes(const MarchCell *c, const MarchCell *prev, const MarchCel
                        double r_k[2])
 {
   int have = 0;
-  if (c->s > 0.0f && prev && prev->lit && prev->s > 0.0f && prev->t < c->t) {
-    r_k[0] = log((double)c->s / prev->s) / (c->t - prev->t);
+  if (c->Ls_var_sum > 0.0f && prev && prev->lit && prev->Ls_var_sum > 0.0f && prev->t < c->t) {
+    r_k[0] = log((double)c->Ls_var_sum / prev->Ls_var_sum) / (c->t - prev->t);
     have |= 1;
   }
-  if (c->s > 0.0f && next && next->lit && next->s > 0.0f && next->t > c->t) {
-    r_k[1] = log((double)next->s / c->s) / (next->t - c->t);
+  if (c->Ls_var_sum > 0.0f && next && next->lit && next->Ls_var_sum > 0.0f && next->t > c->t) {
+    r_k[1] = log((double)next->Ls_var_sum / c->Ls_var_sum) / (next->t - c->t);
     have |= 2;
   }
   return have;
@@ -548,7 +561,7 @@ static void cell_refine(MarchCtx *m, const MarchCell *c, int n)
   MarchCell sub[CLOUD_SUBCELLS_MAX + 1];
   const double h = (c->hi - c->lo) / n;
   double a, tr;
-  cell_opacity(c->sigma * h, &a, &tr);
+  cell_opacity(c->sigma_t * h, &a, &tr);
   double T = c->T;
   for (int i = 0; i < n; i++) {
     MarchCell *q = &sub[i];
@@ -558,12 +571,12 @@ static void cell_refine(MarchCtx *m, const MarchCell *c, int n)
     q->hi = i == n - 1 ? c->hi : q->lo + h;
     q->T = T;
     q->x = c->x / n;
-    q->a = i == n - 1 ? -expm1(-c->sigma * (q->hi - q->lo)) : a;
+    q->a = i == n - 1 ? -expm1(-c->sigma_t * (q->hi - q->lo)) : a;
     T *= tr;
     if (2 * i + 1 == n) continue; /* c's light, at c->t */
     q->t = 0.5 * (q->lo + q->hi);
-    cell_light(m, c->mix, q->t, q->Lc, q->Lv);
-    q->s = q->Lv[0] + q->Lv[1] + q->Lv[2];
+    cell_light(m, c->mix, q->t, q->Ls_const, q->Ls_var);
+    q->Ls_var_sum = q->Ls_var[0] + q->Ls_var[1] + q->Ls_var[2];
     m->shi->stats.thick_subcells++;
   }
   for (int i = 0; i < n; i++)
@@ -600,17 +613,17 @@ static int end_bends(MarchCtx *m, const MarchCell *c, int have, double k)
 {
   const double tp = have == 2 ? 0.5 * (c->lo + c->t) : 0.5 * (c->t + c->hi);
   if (!(fabs(tp - c->t) > 0.0)) return 0;
-  float Lc[3], Lv[3];
-  cell_light(m, c->mix, tp, Lc, Lv);
+  float Ls_const[3], Ls_var[3];
+  cell_light(m, c->mix, tp, Ls_const, Ls_var);
   m->shi->stats.end_probes++;
-  const float sp = Lv[0] + Lv[1] + Lv[2];
+  const float sp = Ls_var[0] + Ls_var[1] + Ls_var[2];
   if (!(sp > 0.0f)) return 1;
-  const double kp = log((double)sp / c->s) / (tp - c->t);
+  const double kp = log((double)sp / c->Ls_var_sum) / (tp - c->t);
   return fabs(kp - k) * (c->hi - c->lo) > CLOUD_END_BEND;
 }
 
 /* Add cell c's light, now that its neighbours' is known (NULL: none):
- *   T (Lc a + Lv W)   with W = cloud_cell_weight(sigma_t, kappa, ...)
+ *   T (Ls_const a + Ls_var W)   with W = cloud_cell_weight(sigma_t, kappa, ...)
  * (cloud_cell.h), kappa the log-slope of the varying light (central where
  * both neighbours are lit).  The cell is refined (cell_refine, up to
  * CLOUD_REFINE_LEVELS) where that model fails: the light changes by more
@@ -631,7 +644,7 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
   }
   double k[2] = {0.0, 0.0}, kappa = 0.0;
   const int have = cell_slopes(c, prev, next, k);
-  if (have == 3) kappa = log((double)next->s / prev->s) / (next->t - prev->t);
+  if (have == 3) kappa = log((double)next->Ls_var_sum / prev->Ls_var_sum) / (next->t - prev->t);
   else if (have) kappa = k[have - 1];
   const double len = c->hi - c->lo;
   const double change = fabs(kappa) * len;
@@ -649,7 +662,7 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
     return;
   }
   if (change > CLOUD_THICK_CELL) kappa = (kappa > 0.0 ? CLOUD_THICK_CELL : -CLOUD_THICK_CELL) / len;
-  cell_add(m, c, cloud_cell_weight(c->sigma, kappa, c->lo, c->hi, c->t));
+  cell_add(m, c, cloud_cell_weight(c->sigma_t, kappa, c->lo, c->hi, c->t));
 }
 
 /* Ring index after / before i (the window's three slots). */
@@ -670,7 +683,7 @@ static void march_window_end(MarchCtx *m)
   m->nwin = 0;
 }
 
-/* One cell [lo, hi] of mix mx (sigma_t = mx->sigma), its light taken at t
+/* One cell [lo, hi] of mix mx (sigma_t = mx->sigma_t), its light taken at t
  * (level: as MarchCell's): composited into T, its light added once its
  * successor's is known.  Returns 0 when T fell below the depth cutoff or
  * to 0. */
@@ -678,28 +691,30 @@ static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable
                       double lo, double hi, double t)
 {
   CloudAccum *acc = m->acc;
-  /* the new cell in the ring slot after cur (prev's, which it replaces) */
+  /* the new cell in the ring slot after cur (prev's, which it replaces);
+   * weights: a = 1 - exp(-sigma_t len), T at lo (thesis eqs. 2-3) */
   const int slot = m->nwin > 0 ? ring_next(m->cur) : 0;
   MarchCell *c = &m->ring[slot];
   c->t = t;
   c->lo = lo;
   c->hi = hi;
   c->T = acc->T;
-  c->sigma = mx->sigma;
+  c->sigma_t = mx->sigma_t;
   c->level = level;
   c->refinable = refinable;
   c->x = (float)x;
   c->mix = mx;
   double tr;
-  cell_opacity(c->sigma * (hi - lo), &c->a, &tr);
+  cell_opacity(c->sigma_t * (hi - lo), &c->a, &tr);
   c->lit = c->a > 0.0 && c->T > 0.0;
-  c->s = 0.0f;
-  if (c->lit) {
-    cell_light(m, mx, t, c->Lc, c->Lv);
-    c->s = c->Lv[0] + c->Lv[1] + c->Lv[2];
+  c->Ls_var_sum = 0.0f;
+  if (c->lit) { /* light from the plan; T and the opacity sum T a at once */
+    cell_light(m, mx, t, c->Ls_const, c->Ls_var);
+    c->Ls_var_sum = c->Ls_var[0] + c->Ls_var[1] + c->Ls_var[2];
     acc->cloud[3] += (float)(c->T * c->a);
     acc->T *= tr;
   }
+  /* accumulation: the waiting cell, now that its successor's light is known */
   if (m->nwin > 0) cell_finish(m, window_cur(m), window_prev(m), c);
   m->cur = slot;
   m->nwin = m->nwin < 2 ? m->nwin + 1 : 2;
@@ -712,13 +727,13 @@ static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable
  * CLOUD_SUBCELL_LUMP and one sub-cell for the rest, each lit at its middle:
  * the medium stays the cell's (sampled at the grid point), only its light is
  * resolved. */
-static int march_thick_cell(MarchCtx *m, const SampleMix *mx, float sigma_sh, double lo,
+static int march_thick_cell(MarchCtx *m, const SampleMix *mx, float sigma_shadow, double lo,
                             double len)
 {
   ShadeInput *shi = m->shi;
-  const double smax = mx->sigma > sigma_sh ? mx->sigma : sigma_sh;
+  const double smax = mx->sigma_t > sigma_shadow ? mx->sigma_t : sigma_shadow;
   double len_eff = len;
-  if ((double)mx->sigma * len > CLOUD_SUBCELL_LUMP) len_eff = CLOUD_SUBCELL_LUMP / mx->sigma;
+  if ((double)mx->sigma_t * len > CLOUD_SUBCELL_LUMP) len_eff = CLOUD_SUBCELL_LUMP / mx->sigma_t;
   const int n = subcells_for(smax * len_eff);
   const double h = len_eff / n;
   shi->stats.thick_cells++;
@@ -747,11 +762,11 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
     int slot = 0;
     while ((cur && cur->mix == &m->mixes[slot]) || (prev && prev->mix == &m->mixes[slot])) slot++;
     SampleMix *mx = &m->mixes[slot];
-    const float sigma_sh = mix_at(m, med, c, mx);
+    const float sigma_shadow = mix_at(m, med, c, mx);
     shi->stats.volume_samples++;
     const double len = m->len[c];
-    const double x = (double)(mx->sigma > sigma_sh ? mx->sigma : sigma_sh) * len;
-    if (!(mx->sigma * len > 0.0)) {
+    const double x = (double)(mx->sigma_t > sigma_shadow ? mx->sigma_t : sigma_shadow) * len;
+    if (!(mx->sigma_t * len > 0.0)) {
       shi->stats.empty_samples_skipped++; /* no medium: no lighting (thesis 6.4) */
       if (!march_cell(m, mx, 0, 0, 0.0, m->lo[c], m->lo[c] + len, m->t[c])) return 0;
       continue;
@@ -762,7 +777,7 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
     const int prev_lit = c > 0 ? mix_sigma(med, m->sl->n, c - 1) > 0.0f : cur && cur->lit;
     const int next_lit = c + 1 < n ? mix_sigma(med, m->sl->n, c + 1) > 0.0f : m->more;
     const int thick = x > CLOUD_THICK_CELL || (x > CLOUD_LONE_CELL && !prev_lit && !next_lit);
-    const int going = thick ? march_thick_cell(m, mx, sigma_sh, m->lo[c], len)
+    const int going = thick ? march_thick_cell(m, mx, sigma_shadow, m->lo[c], len)
                             : march_cell(m, mx, 0, x > CLOUD_REFINE_TAU, x, m->lo[c],
                                          m->lo[c] + len, m->t[c]);
     if (!going) return 0;
