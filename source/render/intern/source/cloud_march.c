@@ -838,7 +838,8 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
       MarchCtx m;
       CloudGrid g;
       march_begin(&m, shi, sl, acc, stop);
-      cloud_grid_begin(&g, mr->samp_step, cloud_grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
+      const double offset = cloud_grid_offset(shi, mr->ma, CLOUD_JITTER_SALT);
+      cloud_grid_begin(&g, mr->samp_step, offset, ta, tend);
       int going = 1;
       while (going && (m.n = cloud_grid_next(&g, m.t, m.lo, m.len, MEDIUM_BATCH)) > 0) {
         if (shade_cancelled(shi, m.n)) return 0; /* stopped: render.c */
