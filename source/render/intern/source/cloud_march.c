@@ -1,9 +1,20 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
- * The Cloud material's ray march and shadow march (see clouds.h; thesis
- * chapter 6.2-6.4, appendix 3; DESIGN pipeline steps 5 and 6): the media of
- * the open cloud slots sampled on a grid fixed along the ray, lit by the
- * lamps through their shadows, composited front to back; and the optical
- * depth of a cloud along a shadow ray.
+ * The Cloud material's camera march (see clouds.h; thesis chapter 6.2-6.4,
+ * appendix 3; DESIGN pipeline step 5): the media of the open cloud slots
+ * sampled on a grid fixed along the ray (medium.h), lit by the lamps through
+ * their shadows (shadow.h, light_cache.h), composited front to back.
+ *
+ * The integrator, one loop over the cells of a segment, in three stages:
+ *   weights:  sigma_t = sum_slots Density A(x), a = 1 - exp(-sigma_t len),
+ *             T *= exp(-sigma_t len)  (thesis eqs. 2-3, Beer-Lambert);
+ *   light:    L_s at the cell, from the segment's LightPlan (light_plan_make:
+ *             each lamp constant, cached or marched, decided once);
+ *   accumulation: C += T (L_s,const a + L_s,var W), W the cell's exact weight
+ *             (cloud_cell.h; thesis eq. 10 over the cell), once the
+ *             neighbours' light gives the light's log-slope.
+ * march_lit runs them cell by cell (with a window of three cells for the
+ * slopes); march_constant, where every lamp is constant (W = a), runs them
+ * batch-wise: the weights of a batch, then its light summed.
  *
  * Radiometric convention.  With isotropic phase, no ambient, a black world
  * and sun lamps, a sample of length len at transmittance T adds
@@ -11,7 +22,8 @@
  * the exact integral over the cell of T(s) sigma_t c E T_sun when the
  * lighting is constant across it; so RGB / 4 pi is the single-scattering
  * solution of the transfer equation (thesis eq. 10) with extinction sigma_t,
- * albedo c, sun irradiance E and the normalised phase function p / 4 pi.
+ * albedo c, sun irradiance E and the phase function p / 4 pi (medium.h's
+ * phases have mean 1; the isotropic one, thesis eq. 5, is 1 / 4 pi).
  * Alpha is 1 - T. */
 #include <float.h>
 #include <math.h>
@@ -34,7 +46,7 @@
  * their extinctions; colours, phases, Amb and Emit weigh by extinction). */
 typedef struct SampleMix {
   int n;
-  float sigma;
+  float sigma_t; /* sum of the media's extinctions */
   float w[CLOUD_MAX_SLOTS];
   MediumPoint m[CLOUD_MAX_SLOTS];
   int receiver; /* the slot whose material receives the shadows: the densest */
@@ -156,16 +168,39 @@ typedef struct MarchCell {
   double t, lo, hi; /* where the light was taken, the cell's extent */
   double T;         /* transmittance at lo */
   double a;         /* opacity 1 - exp(-sigma_t len) */
-  double sigma;     /* sigma_t */
-  float Lc[3];      /* light constant across the cell: Amb, Emit, constant lamps */
-  float Lv[3];      /* light that varies along the ray, at t */
-  float s;          /* Lv[0] + Lv[1] + Lv[2] */
+  double sigma_t;   /* extinction */
+  /* its light L_s per unit weight T a (in-scattered and emitted), in two parts: */
+  float Ls_const[3]; /* the same across the cell: Amb, Emit, the plan's K */
+  float Ls_var[3];   /* what varies along the ray (marched and cached lamps), at t */
+  float Ls_var_sum;  /* Ls_var[0] + Ls_var[1] + Ls_var[2]: its log-slope's measure */
   int lit;          /* a > 0 at T > 0: the light was taken */
   int level;        /* 0 a grid cell, 1 and more: sub-cells (thick or refined) */
   int refinable;    /* its grid cell's optical depth reaches CLOUD_REFINE_TAU */
   float x;          /* its optical depth max(sigma_t, sigma_shadow) len */
   const SampleMix *mix; /* its media (the grid cell's) */
 } MarchCell;
+
+/* How the lamps light a segment, decided once in march_begin (light_plan_make)
+ * and followed by every cell: each lamp is constant (its light the same at
+ * every point of the ray: summed once into K), cached (its shadow from the
+ * light cache: a factor B times the cached transmittance) or marched
+ * (sample_lighting: falloff, spot, a shadow ray or a cache lookup). */
+typedef struct LightPlan {
+  /* a single medium: the constant and cached lamps are set apart
+   * (light_plan_constant); with several, every lamp is marched */
+  int single;
+  int marched;  /* some lamp is marched */
+  float K[3];   /* the constant lamps' light toward the viewer per unit albedo */
+  int ncached;  /* cached lamps, their index and factor B */
+  int cached_lamp[CLOUD_CACHED_LAMPS];
+  float cached_B[CLOUD_CACHED_LAMPS][3];
+  unsigned char skip[CLOUD_CONST_LAMPS]; /* constant or cached: not marched */
+  /* a single medium whose colour, Amb and Emit do not vary (no texture, or
+   * textures to Alpha only), no marched or cached lamp: the light L_u per
+   * unit weight T a, the same at every sample (0 where not finite) */
+  int uniform;
+  float Lu[3];
+} LightPlan;
 
 typedef struct MarchCtx {
   ShadeInput *shi;
@@ -175,96 +210,117 @@ typedef struct MarchCtx {
   int n; /* cells of the batch: positions t, starts lo, lengths len (cloud_grid_next) */
   double t[MEDIUM_BATCH], lo[MEDIUM_BATCH], len[MEDIUM_BATCH];
   int more; /* the grid has cells after this batch */
-  /* a single medium: the constant lamps' light K per unit albedo (constant_lamps),
-   * whether any lamp varies along the ray */
-  int use_const, varying;
-  float K[3];
-  int ncached; /* lamps whose shadows the light cache holds, their index and factor */
-  int cached_lamp[CLOUD_CACHED_LAMPS];
-  float cached_B[CLOUD_CACHED_LAMPS][3];
-  /* a single medium whose colour, Amb and Emit do not vary (no texture, or
-   * textures to Alpha only), no varying lamp: the light per unit weight T a,
-   * the same at every sample (0 where not finite) */
-  int uniform;
-  float Lu[3];
+  LightPlan plan;
   /* ShadDensity / Density of each slot: the shadow extinction of its medium */
   float shad_ratio[CLOUD_MAX_SLOTS];
-  unsigned char skip[CLOUD_CONST_LAMPS];
-  /* the lit march's last two cells: prev, and cur waiting for its successor;
-   * their media in two of three mixes (the third takes the next cell's) */
-  int nwin;
-  MarchCell prev, cur;
+  /* the lit march's window, a ring of three cells: the last two marched
+   * (prev, and cur waiting for its successor's light) and the slot the next
+   * one is written into; no cell is copied.  Their media in two of three
+   * mixes (the third takes the next grid cell's). */
+  int nwin;    /* cells in the window: 0, 1 (cur) or 2 (prev, cur) */
+  int cur;     /* ring index of cur; prev is the one before it */
+  MarchCell ring[3];
   SampleMix mixes[3];
   MediumRay ray[CLOUD_MAX_SLOTS]; /* the open slots' media along the ray */
 } MarchCtx;
 
-/* Lamps whose light is the same at every sample of a ray through one medium:
- * Sun and Hemi lamps (no falloff, one direction) that cast no shadow ray
- * toward its material.  Their light, times the phase toward this ray's
- * viewer, is summed once into m->K (per unit albedo); m->skip marks them.
- * Sun and Hemi lamps whose shadows the light cache holds (at most
- * CLOUD_CACHED_LAMPS) vary only by their cached transmittance T:
+/* The constant and cached lamps of a ray through the single medium of slot
+ * s.  Constant: Sun and Hemi lamps (no falloff, one direction) that cast no
+ * shadow ray toward its material; their light, times the phase toward this
+ * ray's viewer, is summed once into p->K (per unit albedo).  Cached: Sun and
+ * Hemi lamps whose shadows the light cache holds (at most CLOUD_CACHED_LAMPS),
+ * which vary only by their cached transmittance T:
  *   ph (T col + (1 - T) shadow_color) = ph shadow_color + T ph (col - shadow_color),
- * the first term goes into K, the second's factor into m->cached_B. */
-static void constant_lamps(MarchCtx *m, const CloudSlot *s)
+ * the first term goes into K, the second's factor into p->cached_B.  Both are
+ * marked in p->skip. */
+static void light_plan_constant(LightPlan *p, ShadeInput *shi, const CloudSlot *s)
 {
-  ShadeInput *shi = m->shi;
   const RE_Render *re = shi->re;
-  m->K[0] = m->K[1] = m->K[2] = 0.0f;
-  m->ncached = 0;
+  p->K[0] = p->K[1] = p->K[2] = 0.0f;
+  p->ncached = 0;
   shi->ma = s->mr->ma;
   for (int li = 0; li < re->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
     const int directional = lr->type == LA_SUN || lr->type == LA_HEMI;
     const int shadowed = shadow_enabled(shi, lr);
-    const int cached = directional && shadowed && m->ncached < CLOUD_CACHED_LAMPS &&
+    const int cached = directional && shadowed && p->ncached < CLOUD_CACHED_LAMPS &&
                        light_cache_has(re->light_cache, li);
-    m->skip[li] = (directional && !shadowed) || cached;
-    if (!m->skip[li]) continue;
+    p->skip[li] = (directional && !shadowed) || cached;
+    if (!p->skip[li]) continue;
     /* light travels along vec; the viewer is along -view */
     const float cos_t = -(lr->vec[0] * shi->view[0] + lr->vec[1] * shi->view[1] +
                           lr->vec[2] * shi->view[2]);
     const float ph = medium_phase(s->mr->ma, cos_t);
     if (!cached) {
-      for (int k = 0; k < 3; k++) m->K[k] += ph * lr->col[k];
+      for (int k = 0; k < 3; k++) p->K[k] += ph * lr->col[k];
       continue;
     }
     const float *sc = lr->la->shadow_color;
     for (int k = 0; k < 3; k++) {
-      m->K[k] += ph * sc[k];
-      m->cached_B[m->ncached][k] = ph * (lr->col[k] - sc[k]);
+      p->K[k] += ph * sc[k];
+      p->cached_B[p->ncached][k] = ph * (lr->col[k] - sc[k]);
     }
-    m->cached_lamp[m->ncached++] = li;
+    p->cached_lamp[p->ncached++] = li;
   }
 }
 
-/* The samples of a single medium whose light does not vary along the ray
- * (no shadowed, cached or local lamp: uniform, or K and the medium's own
- * channels): the light is constant across every cell, so T a L is exact
- * for any optical depth.  First each sample's weight T a in order (the one
- * dependency from sample to sample), then the light summed without a branch:
- * loops the compiler keeps in registers. */
-static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
+/* The plan of the segment whose open slots are sl's, r their media along the
+ * ray: which lamps are constant, cached or marched, and the uniform light
+ * L_u = c (K + Amb ambient + Emission Emit) where nothing varies. */
+static void light_plan_make(LightPlan *p, ShadeInput *shi, const CloudSlots *sl,
+                            const MediumRay *r)
 {
-  ShadeInput *shi = m->shi;
   const RE_Render *re = shi->re;
+  p->single = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
+  p->marched = re->totlamp > 0;
+  p->K[0] = p->K[1] = p->K[2] = 0.0f;
+  p->ncached = 0;
+  if (p->single) {
+    light_plan_constant(p, shi, &sl->s[0]);
+    p->marched = 0;
+    for (int li = 0; li < re->totlamp; li++) p->marched |= !p->skip[li];
+  }
+  p->uniform = p->single && !p->marched && p->ncached == 0 &&
+               (r->stack == NULL || !r->maps_other);
+  if (!p->uniform) return;
+  const MediumPoint *u = r->stack ? &r->fixed : &r->flat;
   const float *amb = re->scene->world.ambient;
-  const float emission = m->sl->s[0].mr->ma->emission;
-  CloudAccum *acc = m->acc;
-  /* a = 1 - exp(-sigma_t len) (thesis eqs. 2-3, Beer-Lambert over the cell); in
-   * double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium stays
-   * continuous) */
+  const float e = sl->s[0].mr->ma->emission * u->emit;
+  for (int k = 0; k < 3; k++) {
+    const float l = u->col[k] * (p->K[k] + u->amb * amb[k] + e);
+    p->Lu[k] = isfinite(l) ? l : 0.0f;
+    shi->stats.nonfinite_march += !isfinite(l);
+  }
+}
+
+/* Whether the plan's light is the same across every cell (a single medium,
+ * every lamp constant): march_constant's case. */
+static inline int light_plan_constant_only(const LightPlan *p)
+{
+  return p->single && !p->marched && p->ncached == 0;
+}
+
+/* The weights T a of a batch's cells, in order (the one dependency from cell
+ * to cell): a = 1 - exp(-sigma_t len) and T *= exp(-sigma_t len) (thesis eqs.
+ * 2-3, Beer-Lambert over the cell), until T reaches 0 or the depth cutoff.
+ * Returns how many cells were taken; *r_T the transmittance behind them,
+ * *r_empty the empty ones (a = 0: weight 0, no lighting, thesis 6.4),
+ * *r_going whether the march goes on. */
+static int batch_weights(const MarchCtx *m, const MediumPoint *med, int n, float w[MEDIUM_BATCH],
+                         double *r_T, uint64_t *r_empty, int *r_going)
+{
+  /* in double, 1 - exp(-x) keeps 7 digits down to x ~ 1e-9 (a thin medium
+   * stays continuous) */
   double tr[MEDIUM_BATCH];
   for (int c = 0; c < n; c++) tr[c] = (double)med[c].sigma * m->len[c];
   math_exp_neg_n(tr, tr, n);
-  double T = acc->T;
-  float w[MEDIUM_BATCH];
+  double T = m->acc->T;
   uint64_t empty = 0;
   int going = 1, c = 0;
   for (; c < n && going; c++) {
     const float a = (float)(1.0 - tr[c]);
     if (!(a > 0.0f)) {
-      w[c] = 0.0f; /* no medium: no lighting (thesis 6.4) */
+      w[c] = 0.0f;
       empty++;
       continue;
     }
@@ -272,49 +328,89 @@ static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
     T *= tr[c];
     going = T > 0.0 && T >= m->t_stop; /* T = 0: nothing behind can add light */
   }
-  const float k0 = m->K[0], k1 = m->K[1], k2 = m->K[2], a0 = amb[0], a1 = amb[1], a2 = amb[2];
+  *r_T = T;
+  *r_empty = empty;
+  *r_going = going;
+  return c;
+}
+
+/* The light L_s = c (K + Amb ambient + Emission Emit) of cell j of a batch
+ * through the single medium of the plan (its lamps all constant). */
+static inline void batch_cell_light(const MarchCtx *m, const MediumPoint *mp, float r_L[3])
+{
+  const float *amb = m->shi->re->scene->world.ambient;
+  const float e = m->sl->s[0].mr->ma->emission * mp->emit;
+  const float *K = m->plan.K;
+  r_L[0] = mp->col[0] * (K[0] + mp->amb * amb[0] + e);
+  r_L[1] = mp->col[1] * (K[1] + mp->amb * amb[1] + e);
+  r_L[2] = mp->col[2] * (K[2] + mp->amb * amb[2] + e);
+}
+
+/* sum_j w_j L_s,j over the c cells of a batch into r_s[0..2], and sum_j w_j
+ * into r_s[3]: uniform light once, else cell by cell, without a branch
+ * (loops the compiler keeps in registers); where some light is infinite
+ * (absurd settings), the cells whose light is finite (counted). */
+static void batch_light(const MarchCtx *m, const MediumPoint *med, const float *w, int c,
+                        float r_s[4])
+{
   float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
   for (int j = 0; j < c; j++) s3 += w[j];
-  if (m->uniform) {
-    /* the light per unit weight is the same at every sample */
-    s0 = m->Lu[0] * s3;
-    s1 = m->Lu[1] * s3;
-    s2 = m->Lu[2] * s3;
+  if (m->plan.uniform) {
+    s0 = m->plan.Lu[0] * s3;
+    s1 = m->plan.Lu[1] * s3;
+    s2 = m->plan.Lu[2] * s3;
   }
   else {
     for (int j = 0; j < c; j++) {
-      const MediumPoint *mp = &med[j];
-      const float e = emission * mp->emit;
-      s0 += w[j] * (mp->col[0] * (k0 + mp->amb * a0 + e));
-      s1 += w[j] * (mp->col[1] * (k1 + mp->amb * a1 + e));
-      s2 += w[j] * (mp->col[2] * (k2 + mp->amb * a2 + e));
+      float L[3];
+      batch_cell_light(m, &med[j], L);
+      s0 += w[j] * L[0];
+      s1 += w[j] * L[1];
+      s2 += w[j] * L[2];
     }
   }
   if (!isfinite(s0) || !isfinite(s1) || !isfinite(s2)) {
-    /* an infinite light somewhere (absurd settings): the samples whose light
-     * is finite */
     s0 = s1 = s2 = 0.0f;
     for (int j = 0; j < c; j++) {
-      const MediumPoint *mp = &med[j];
-      const float e = emission * mp->emit;
-      const float l[3] = {mp->col[0] * (k0 + mp->amb * a0 + e),
-                          mp->col[1] * (k1 + mp->amb * a1 + e),
-                          mp->col[2] * (k2 + mp->amb * a2 + e)};
+      float L[3];
+      batch_cell_light(m, &med[j], L);
       if (!(w[j] > 0.0f)) continue;
-      s0 += isfinite(l[0]) ? w[j] * l[0] : 0.0f;
-      s1 += isfinite(l[1]) ? w[j] * l[1] : 0.0f;
-      s2 += isfinite(l[2]) ? w[j] * l[2] : 0.0f;
-      shi->stats.nonfinite_march += !isfinite(l[0]) + !isfinite(l[1]) + !isfinite(l[2]);
+      s0 += isfinite(L[0]) ? w[j] * L[0] : 0.0f;
+      s1 += isfinite(L[1]) ? w[j] * L[1] : 0.0f;
+      s2 += isfinite(L[2]) ? w[j] * L[2] : 0.0f;
+      m->shi->stats.nonfinite_march += !isfinite(L[0]) + !isfinite(L[1]) + !isfinite(L[2]);
     }
   }
+  r_s[0] = s0;
+  r_s[1] = s1;
+  r_s[2] = s2;
+  r_s[3] = s3;
+}
+
+/* The cells of a batch through a single medium whose light does not vary
+ * along the ray (the plan's lamps all constant: light_plan_constant_only):
+ * the light is constant across every cell, so T a L_s is exact for any
+ * optical depth.  The integrator's three stages batch-wise: the weights
+ * T a in order, the light summed, then the accumulation
+ *   C += sum T a L_s,  T *= prod exp(-sigma_t len). */
+static int march_constant(MarchCtx *m, const MediumPoint *med, int n)
+{
+  ShadeInput *shi = m->shi;
+  CloudAccum *acc = m->acc;
+  float w[MEDIUM_BATCH], s[4];
+  double T;
+  uint64_t empty;
+  int going;
+  const int c = batch_weights(m, med, n, w, &T, &empty, &going);
+  batch_light(m, med, w, c, s);
   /* one by one: packed into a vector, the sums would chain the loop on shuffles */
-  acc->C[0] += s0;
-  acc->cloud[0] += s0;
-  acc->C[1] += s1;
-  acc->cloud[1] += s1;
-  acc->C[2] += s2;
-  acc->cloud[2] += s2;
-  acc->cloud[3] += s3;
+  acc->C[0] += s[0];
+  acc->cloud[0] += s[0];
+  acc->C[1] += s[1];
+  acc->cloud[1] += s[1];
+  acc->C[2] += s[2];
+  acc->cloud[2] += s[2];
+  acc->cloud[3] += s[3];
   acc->T = T;
   shi->stats.volume_samples += (uint64_t)c;
   shi->stats.empty_samples_skipped += empty;
@@ -329,22 +425,22 @@ static float mix_at(const MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], i
                     SampleMix *mx)
 {
   const CloudSlots *sl = m->sl;
-  float sigma_sh = 0.0f;
+  float sigma_shadow = 0.0f;
   mx->n = sl->n;
-  mx->sigma = 0.0f;
+  mx->sigma_t = 0.0f;
   mx->receiver = 0;
   mx->isotropic = 1;
   for (int i = 0; i < sl->n; i++) {
     mx->m[i] = med[i][c];
-    mx->sigma += mx->m[i].sigma;
-    sigma_sh += m->shad_ratio[i] * mx->m[i].sigma;
+    mx->sigma_t += mx->m[i].sigma;
+    sigma_shadow += m->shad_ratio[i] * mx->m[i].sigma;
     if (mx->m[i].sigma > mx->m[mx->receiver].sigma) mx->receiver = i;
     if (!medium_phase_isotropic(sl->s[i].mr->ma)) mx->isotropic = 0;
   }
-  if (mx->sigma > 0.0f) {
-    for (int i = 0; i < sl->n; i++) mx->w[i] = mx->m[i].sigma / mx->sigma;
+  if (mx->sigma_t > 0.0f) {
+    for (int i = 0; i < sl->n; i++) mx->w[i] = mx->m[i].sigma / mx->sigma_t;
   }
-  return sigma_sh;
+  return sigma_shadow;
 }
 
 /* The extinction sum_slots sigma at cell c (what mix_at sums). */
@@ -357,38 +453,38 @@ static inline float mix_sigma(const MediumPoint (*med)[MEDIUM_BATCH], int nslots
 
 /* The light of mix mx at the point t of the ray, split into the part that is
  * the same across the cell (the media's Amb * ambient + Emission * Emit
- * (thesis eq. 11, the fire case), the constant lamps K) into r_Lc and the
+ * (thesis eq. 11, the fire case), the constant lamps K) into r_const and the
  * lamps' light that varies along the ray (falloff, shadows, the light
- * cache's transmittance) into r_Lv; both per unit weight T a. */
-static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_Lc[3], float r_Lv[3])
+ * cache's transmittance) into r_var; both per unit weight T a. */
+static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const[3], float r_var[3])
 {
   ShadeInput *shi = m->shi;
   const RE_Render *re = shi->re;
   const float *amb = re->scene->world.ambient;
-  const int single = m->use_const && mx->n == 1;
-  for (int k = 0; k < 3; k++) r_Lc[k] = r_Lv[k] = 0.0f;
+  const int single = m->plan.single && mx->n == 1;
+  for (int k = 0; k < 3; k++) r_const[k] = r_var[k] = 0.0f;
   for (int i = 0; i < mx->n; i++) {
     const MediumPoint *mp = &mx->m[i];
     const float e = m->sl->s[i].mr->ma->emission * mp->emit;
-    const float K[3] = {single ? m->K[0] : 0.0f, single ? m->K[1] : 0.0f,
-                        single ? m->K[2] : 0.0f};
-    for (int k = 0; k < 3; k++) r_Lc[k] += mx->w[i] * mp->col[k] * (K[k] + mp->amb * amb[k] + e);
+    const float K[3] = {single ? m->plan.K[0] : 0.0f, single ? m->plan.K[1] : 0.0f,
+                        single ? m->plan.K[2] : 0.0f};
+    for (int k = 0; k < 3; k++) r_const[k] += mx->w[i] * mp->col[k] * (K[k] + mp->amb * amb[k] + e);
   }
   const float co[3] = {(float)(shi->orig[0] + t * (double)shi->view[0]),
                        (float)(shi->orig[1] + t * (double)shi->view[1]),
                        (float)(shi->orig[2] + t * (double)shi->view[2])};
-  if (single && m->ncached > 0) {
-    for (int i = 0; i < m->ncached; i++) {
+  if (single && m->plan.ncached > 0) {
+    for (int i = 0; i < m->plan.ncached; i++) {
       float T[3];
-      light_cache_lookup(re->light_cache, m->cached_lamp[i], co, T);
-      for (int k = 0; k < 3; k++) r_Lv[k] += mx->m[0].col[k] * m->cached_B[i][k] * T[k];
+      light_cache_lookup(re->light_cache, m->plan.cached_lamp[i], co, T);
+      for (int k = 0; k < 3; k++) r_var[k] += mx->m[0].col[k] * m->plan.cached_B[i][k] * T[k];
     }
-    shi->stats.light_cache_lookups += (uint64_t)m->ncached;
+    shi->stats.light_cache_lookups += (uint64_t)m->plan.ncached;
   }
-  if (m->varying) {
+  if (m->plan.marched) {
     float L[3];
-    sample_lighting(shi, m->sl, mx, co, single ? m->skip : NULL, L);
-    for (int k = 0; k < 3; k++) r_Lv[k] += L[k];
+    sample_lighting(shi, m->sl, mx, co, single ? m->plan.skip : NULL, L);
+    for (int k = 0; k < 3; k++) r_var[k] += L[k];
   }
 }
 
@@ -420,12 +516,12 @@ static inline void cell_opacity(double x, double *r_a, double *r_tr)
   }
 }
 
-/* Add cell c's light with the weight W of its varying part: T (Lc a + Lv W). */
+/* Add cell c's light with the weight W of its varying part: T (Ls_const a + Ls_var W). */
 static inline void cell_add(MarchCtx *m, const MarchCell *c, double W)
 {
   CloudAccum *acc = m->acc;
   for (int i = 0; i < 3; i++) {
-    const float v = (float)(c->T * ((double)c->Lc[i] * c->a + (double)c->Lv[i] * W));
+    const float v = (float)(c->T * ((double)c->Ls_const[i] * c->a + (double)c->Ls_var[i] * W));
     if (!isfinite(v)) { /* an infinite light (absurd settings): counted, not added */
       m->shi->stats.nonfinite_march++;
       continue;
@@ -442,12 +538,12 @@ static int cell_slopes(const MarchCell *c, const MarchCell *prev, const MarchCel
                        double r_k[2])
 {
   int have = 0;
-  if (c->s > 0.0f && prev && prev->lit && prev->s > 0.0f && prev->t < c->t) {
-    r_k[0] = log((double)c->s / prev->s) / (c->t - prev->t);
+  if (c->Ls_var_sum > 0.0f && prev && prev->lit && prev->Ls_var_sum > 0.0f && prev->t < c->t) {
+    r_k[0] = log((double)c->Ls_var_sum / prev->Ls_var_sum) / (c->t - prev->t);
     have |= 1;
   }
-  if (c->s > 0.0f && next && next->lit && next->s > 0.0f && next->t > c->t) {
-    r_k[1] = log((double)next->s / c->s) / (next->t - c->t);
+  if (c->Ls_var_sum > 0.0f && next && next->lit && next->Ls_var_sum > 0.0f && next->t > c->t) {
+    r_k[1] = log((double)next->Ls_var_sum / c->Ls_var_sum) / (next->t - c->t);
     have |= 2;
   }
   return have;
@@ -465,7 +561,7 @@ static void cell_refine(MarchCtx *m, const MarchCell *c, int n)
   MarchCell sub[CLOUD_SUBCELLS_MAX + 1];
   const double h = (c->hi - c->lo) / n;
   double a, tr;
-  cell_opacity(c->sigma * h, &a, &tr);
+  cell_opacity(c->sigma_t * h, &a, &tr);
   double T = c->T;
   for (int i = 0; i < n; i++) {
     MarchCell *q = &sub[i];
@@ -475,12 +571,12 @@ static void cell_refine(MarchCtx *m, const MarchCell *c, int n)
     q->hi = i == n - 1 ? c->hi : q->lo + h;
     q->T = T;
     q->x = c->x / n;
-    q->a = i == n - 1 ? -expm1(-c->sigma * (q->hi - q->lo)) : a;
+    q->a = i == n - 1 ? -expm1(-c->sigma_t * (q->hi - q->lo)) : a;
     T *= tr;
     if (2 * i + 1 == n) continue; /* c's light, at c->t */
     q->t = 0.5 * (q->lo + q->hi);
-    cell_light(m, c->mix, q->t, q->Lc, q->Lv);
-    q->s = q->Lv[0] + q->Lv[1] + q->Lv[2];
+    cell_light(m, c->mix, q->t, q->Ls_const, q->Ls_var);
+    q->Ls_var_sum = q->Ls_var[0] + q->Ls_var[1] + q->Ls_var[2];
     m->shi->stats.thick_subcells++;
   }
   for (int i = 0; i < n; i++)
@@ -517,17 +613,17 @@ static int end_bends(MarchCtx *m, const MarchCell *c, int have, double k)
 {
   const double tp = have == 2 ? 0.5 * (c->lo + c->t) : 0.5 * (c->t + c->hi);
   if (!(fabs(tp - c->t) > 0.0)) return 0;
-  float Lc[3], Lv[3];
-  cell_light(m, c->mix, tp, Lc, Lv);
+  float Ls_const[3], Ls_var[3];
+  cell_light(m, c->mix, tp, Ls_const, Ls_var);
   m->shi->stats.end_probes++;
-  const float sp = Lv[0] + Lv[1] + Lv[2];
+  const float sp = Ls_var[0] + Ls_var[1] + Ls_var[2];
   if (!(sp > 0.0f)) return 1;
-  const double kp = log((double)sp / c->s) / (tp - c->t);
+  const double kp = log((double)sp / c->Ls_var_sum) / (tp - c->t);
   return fabs(kp - k) * (c->hi - c->lo) > CLOUD_END_BEND;
 }
 
 /* Add cell c's light, now that its neighbours' is known (NULL: none):
- *   T (Lc a + Lv W)   with W = cloud_cell_weight(sigma_t, kappa, ...)
+ *   T (Ls_const a + Ls_var W)   with W = cloud_cell_weight(sigma_t, kappa, ...)
  * (cloud_cell.h), kappa the log-slope of the varying light (central where
  * both neighbours are lit).  The cell is refined (cell_refine, up to
  * CLOUD_REFINE_LEVELS) where that model fails: the light changes by more
@@ -548,7 +644,7 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
   }
   double k[2] = {0.0, 0.0}, kappa = 0.0;
   const int have = cell_slopes(c, prev, next, k);
-  if (have == 3) kappa = log((double)next->s / prev->s) / (next->t - prev->t);
+  if (have == 3) kappa = log((double)next->Ls_var_sum / prev->Ls_var_sum) / (next->t - prev->t);
   else if (have) kappa = k[have - 1];
   const double len = c->hi - c->lo;
   const double change = fabs(kappa) * len;
@@ -566,18 +662,28 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
     return;
   }
   if (change > CLOUD_THICK_CELL) kappa = (kappa > 0.0 ? CLOUD_THICK_CELL : -CLOUD_THICK_CELL) / len;
-  cell_add(m, c, cloud_cell_weight(c->sigma, kappa, c->lo, c->hi, c->t));
+  cell_add(m, c, cloud_cell_weight(c->sigma_t, kappa, c->lo, c->hi, c->t));
+}
+
+/* Ring index after / before i (the window's three slots). */
+static inline int ring_next(int i) { return i == 2 ? 0 : i + 1; }
+static inline int ring_prev(int i) { return i == 0 ? 2 : i - 1; }
+
+/* The window's waiting cell and its predecessor (NULL: none). */
+static inline MarchCell *window_cur(MarchCtx *m) { return m->nwin > 0 ? &m->ring[m->cur] : NULL; }
+static inline MarchCell *window_prev(MarchCtx *m)
+{
+  return m->nwin > 1 ? &m->ring[ring_prev(m->cur)] : NULL;
 }
 
 /* Finish the waiting cell with no successor (the medium ends or changes). */
 static void march_window_end(MarchCtx *m)
 {
-  if (m->nwin == 2) cell_finish(m, &m->cur, &m->prev, NULL);
-  else if (m->nwin == 1) cell_finish(m, &m->cur, NULL, NULL);
+  if (m->nwin > 0) cell_finish(m, window_cur(m), window_prev(m), NULL);
   m->nwin = 0;
 }
 
-/* One cell [lo, hi] of mix mx (sigma_t = mx->sigma), its light taken at t
+/* One cell [lo, hi] of mix mx (sigma_t = mx->sigma_t), its light taken at t
  * (level: as MarchCell's): composited into T, its light added once its
  * successor's is known.  Returns 0 when T fell below the depth cutoff or
  * to 0. */
@@ -585,30 +691,32 @@ static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable
                       double lo, double hi, double t)
 {
   CloudAccum *acc = m->acc;
-  MarchCell c;
-  c.t = t;
-  c.lo = lo;
-  c.hi = hi;
-  c.T = acc->T;
-  c.sigma = mx->sigma;
-  c.level = level;
-  c.refinable = refinable;
-  c.x = (float)x;
-  c.mix = mx;
+  /* the new cell in the ring slot after cur (prev's, which it replaces);
+   * weights: a = 1 - exp(-sigma_t len), T at lo (thesis eqs. 2-3) */
+  const int slot = m->nwin > 0 ? ring_next(m->cur) : 0;
+  MarchCell *c = &m->ring[slot];
+  c->t = t;
+  c->lo = lo;
+  c->hi = hi;
+  c->T = acc->T;
+  c->sigma_t = mx->sigma_t;
+  c->level = level;
+  c->refinable = refinable;
+  c->x = (float)x;
+  c->mix = mx;
   double tr;
-  cell_opacity(c.sigma * (hi - lo), &c.a, &tr);
-  c.lit = c.a > 0.0 && c.T > 0.0;
-  c.s = 0.0f;
-  if (c.lit) {
-    cell_light(m, mx, t, c.Lc, c.Lv);
-    c.s = c.Lv[0] + c.Lv[1] + c.Lv[2];
-    acc->cloud[3] += (float)(c.T * c.a);
+  cell_opacity(c->sigma_t * (hi - lo), &c->a, &tr);
+  c->lit = c->a > 0.0 && c->T > 0.0;
+  c->Ls_var_sum = 0.0f;
+  if (c->lit) { /* light from the plan; T and the opacity sum T a at once */
+    cell_light(m, mx, t, c->Ls_const, c->Ls_var);
+    c->Ls_var_sum = c->Ls_var[0] + c->Ls_var[1] + c->Ls_var[2];
+    acc->cloud[3] += (float)(c->T * c->a);
     acc->T *= tr;
   }
-  if (m->nwin == 2) cell_finish(m, &m->cur, &m->prev, &c);
-  else if (m->nwin == 1) cell_finish(m, &m->cur, NULL, &c);
-  if (m->nwin > 0) m->prev = m->cur;
-  m->cur = c;
+  /* accumulation: the waiting cell, now that its successor's light is known */
+  if (m->nwin > 0) cell_finish(m, window_cur(m), window_prev(m), c);
+  m->cur = slot;
   m->nwin = m->nwin < 2 ? m->nwin + 1 : 2;
   return acc->T > 0.0 && acc->T >= m->t_stop;
 }
@@ -619,13 +727,13 @@ static int march_cell(MarchCtx *m, const SampleMix *mx, int level, int refinable
  * CLOUD_SUBCELL_LUMP and one sub-cell for the rest, each lit at its middle:
  * the medium stays the cell's (sampled at the grid point), only its light is
  * resolved. */
-static int march_thick_cell(MarchCtx *m, const SampleMix *mx, float sigma_sh, double lo,
+static int march_thick_cell(MarchCtx *m, const SampleMix *mx, float sigma_shadow, double lo,
                             double len)
 {
   ShadeInput *shi = m->shi;
-  const double smax = mx->sigma > sigma_sh ? mx->sigma : sigma_sh;
+  const double smax = mx->sigma_t > sigma_shadow ? mx->sigma_t : sigma_shadow;
   double len_eff = len;
-  if ((double)mx->sigma * len > CLOUD_SUBCELL_LUMP) len_eff = CLOUD_SUBCELL_LUMP / mx->sigma;
+  if ((double)mx->sigma_t * len > CLOUD_SUBCELL_LUMP) len_eff = CLOUD_SUBCELL_LUMP / mx->sigma_t;
   const int n = subcells_for(smax * len_eff);
   const double h = len_eff / n;
   shi->stats.thick_cells++;
@@ -650,16 +758,15 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
   ShadeInput *shi = m->shi;
   for (int c = 0; c < n; c++) {
     /* the mix in a buffer the window's cells do not hold */
+    const MarchCell *cur = window_cur(m), *prev = window_prev(m);
     int slot = 0;
-    while ((m->nwin > 0 && m->cur.mix == &m->mixes[slot]) ||
-           (m->nwin > 1 && m->prev.mix == &m->mixes[slot]))
-      slot++;
+    while ((cur && cur->mix == &m->mixes[slot]) || (prev && prev->mix == &m->mixes[slot])) slot++;
     SampleMix *mx = &m->mixes[slot];
-    const float sigma_sh = mix_at(m, med, c, mx);
+    const float sigma_shadow = mix_at(m, med, c, mx);
     shi->stats.volume_samples++;
     const double len = m->len[c];
-    const double x = (double)(mx->sigma > sigma_sh ? mx->sigma : sigma_sh) * len;
-    if (!(mx->sigma * len > 0.0)) {
+    const double x = (double)(mx->sigma_t > sigma_shadow ? mx->sigma_t : sigma_shadow) * len;
+    if (!(mx->sigma_t * len > 0.0)) {
       shi->stats.empty_samples_skipped++; /* no medium: no lighting (thesis 6.4) */
       if (!march_cell(m, mx, 0, 0, 0.0, m->lo[c], m->lo[c] + len, m->t[c])) return 0;
       continue;
@@ -667,10 +774,10 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
     shi->stats.lit_samples++;
     /* a lone cell: neither neighbour has medium (the next batch's first cell
      * is taken to have some) */
-    const int prev_lit = c > 0 ? mix_sigma(med, m->sl->n, c - 1) > 0.0f : m->nwin > 0 && m->cur.lit;
+    const int prev_lit = c > 0 ? mix_sigma(med, m->sl->n, c - 1) > 0.0f : cur && cur->lit;
     const int next_lit = c + 1 < n ? mix_sigma(med, m->sl->n, c + 1) > 0.0f : m->more;
     const int thick = x > CLOUD_THICK_CELL || (x > CLOUD_LONE_CELL && !prev_lit && !next_lit);
-    const int going = thick ? march_thick_cell(m, mx, sigma_sh, m->lo[c], len)
+    const int going = thick ? march_thick_cell(m, mx, sigma_shadow, m->lo[c], len)
                             : march_cell(m, mx, 0, x > CLOUD_REFINE_TAU, x, m->lo[c],
                                          m->lo[c] + len, m->t[c]);
     if (!going) return 0;
@@ -685,7 +792,7 @@ static int march_flush(MarchCtx *m)
   m->n = 0;
   MediumPoint med[CLOUD_MAX_SLOTS][MEDIUM_BATCH];
   for (int i = 0; i < m->sl->n; i++) medium_along(m->shi, &m->ray[i], m->t, n, med[i]);
-  if (m->sl->n == 1 && m->use_const && !m->varying && m->ncached == 0)
+  if (light_plan_constant_only(&m->plan))
     return march_constant(m, med[0], n);
   return march_lit(m, (const MediumPoint(*)[MEDIUM_BATCH])med, n);
 }
@@ -701,6 +808,7 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
   m->t_stop = t_stop;
   m->n = 0;
   m->nwin = 0;
+  m->cur = 0;
   const double o[3] = {shi->orig[0], shi->orig[1], shi->orig[2]};
   const double d[3] = {shi->view[0], shi->view[1], shi->view[2]};
   for (int i = 0; i < sl->n; i++) {
@@ -708,28 +816,7 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
     medium_ray_init(re, sl->s[i].cloud, sl->s[i].mr, o, d, 0, &m->ray[i]);
     m->shad_ratio[i] = ma->density > 0.0f ? ma->shad_density / ma->density : 0.0f;
   }
-  m->use_const = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
-  m->varying = re->totlamp > 0;
-  m->K[0] = m->K[1] = m->K[2] = 0.0f;
-  m->ncached = 0;
-  if (m->use_const) {
-    constant_lamps(m, &sl->s[0]);
-    m->varying = 0;
-    for (int li = 0; li < re->totlamp; li++) m->varying |= !m->skip[li];
-  }
-  const MediumRay *r = &m->ray[0];
-  m->uniform = m->use_const && !m->varying && m->ncached == 0 &&
-               (r->stack == NULL || !r->maps_other);
-  if (m->uniform) {
-    const MediumPoint *u = r->stack ? &r->fixed : &r->flat;
-    const float *amb = re->scene->world.ambient;
-    const float e = sl->s[0].mr->ma->emission * u->emit;
-    for (int k = 0; k < 3; k++) {
-      const float l = u->col[k] * (m->K[k] + u->amb * amb[k] + e);
-      m->Lu[k] = isfinite(l) ? l : 0.0f;
-      shi->stats.nonfinite_march += !isfinite(l);
-    }
-  }
+  light_plan_make(&m->plan, shi, sl, &m->ray[0]);
 }
 
 int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,
@@ -751,7 +838,8 @@ int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_s
       MarchCtx m;
       CloudGrid g;
       march_begin(&m, shi, sl, acc, stop);
-      cloud_grid_begin(&g, mr->samp_step, cloud_grid_offset(shi, mr->ma, CLOUD_JITTER_SALT), ta, tend);
+      const double offset = cloud_grid_offset(shi, mr->ma, CLOUD_JITTER_SALT);
+      cloud_grid_begin(&g, mr->samp_step, offset, ta, tend);
       int going = 1;
       while (going && (m.n = cloud_grid_next(&g, m.t, m.lo, m.len, MEDIUM_BATCH)) > 0) {
         if (shade_cancelled(shi, m.n)) return 0; /* stopped: render.c */
