@@ -8,7 +8,9 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "cloud_cell.h"
 #include "clouds.h"
+#include "medium.h"
 #include "qmc.h"
 #include "shadow.h"
 
@@ -42,6 +44,84 @@ static int shadow_opaque_fn(const RayHit *hit, void *user)
 {
   const ShadowWalk *w = user;
   return shadow_blocks(w, hit_material(w->re, hit));
+}
+
+/* ------------------------------------------------------ the clouds' media */
+
+/* Salt of the per-pixel shadow-march offsets (jitter on): decorrelates the
+ * shadow grid from the camera grid (cloud_march.c) and the lamps' QMC
+ * offsets. */
+#define CLOUD_SHADOW_JITTER_SALT 0x73686164u
+
+static float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+typedef struct ShadowCtx {
+  ShadeInput *shi;
+  MediumRay ray;
+  double tau; /* optical depth so far */
+  int n;      /* cells of the batch (cloud_grid_next) */
+  double t[MEDIUM_BATCH], lo[MEDIUM_BATCH], len[MEDIUM_BATCH];
+} ShadowCtx;
+
+/* Past this optical depth the shadow march stops: exp(-104) < 2^-150, so the
+ * float transmittance it returns is 0 either way (marching on changes no
+ * bit, however bright the lamp).  A smaller bound would hide light: exp(-16)
+ * of a bright lamp behind a dense cloud is still a visible value. */
+#define CLOUD_SHADOW_TAU_MAX 104.0
+
+/* The batch's media at once, then their optical depths in order. */
+static int shadow_flush(ShadowCtx *s)
+{
+  const int n = s->n;
+  s->n = 0;
+  MediumPoint m[MEDIUM_BATCH];
+  medium_along(s->shi, &s->ray, s->t, n, m);
+  for (int c = 0; c < n; c++) {
+    s->shi->stats.shadow_march_samples++;
+    s->tau += (double)m[c].sigma * s->len[c];
+    if (!(s->tau < CLOUD_SHADOW_TAU_MAX)) return 0;
+  }
+  return 1;
+}
+
+/* Transmittance of cloud `cloud` (material mr) along the shadow ray
+ * orig + t dir over [ta, tb] (clipped to the cloud's bounds):
+ * exp(-sum ShadDensity * A(x_k) * len_k) on the ShadStep grid (thesis eqs.
+ * 2-3, Beer-Lambert), multiplied into r_trans.  No work (1) when ShadDensity
+ * is 0; the closed form exp(-ShadDensity * A * (tb - ta)) without samples
+ * when the medium is homogeneous (no texture: A constant). */
+static void cloud_shadow_transmittance(ShadeInput *shi, int cloud, const MaterialRen *mr,
+                                       const float orig[3], const float dir[3], double ta,
+                                       double tb, float r_trans[3])
+{
+  const Material *ma = mr->ma;
+  if (!(ma->shad_density > 0.0f)) return;
+  const CloudObject *co = &shi->re->clouds->objects[cloud];
+  const double tlim = cloud_box_exit(co->bmin, co->bmax, orig, dir);
+  if (tb > tlim) tb = tlim;
+  if (!(tb > ta)) return;
+  double tau;
+  if (mr->stack == NULL) {
+    /* homogeneous: exp(-ShadDensity * A * L) exactly, no samples needed */
+    tau = (double)ma->shad_density * clamp01(ma->alpha) * (tb - ta);
+  }
+  else {
+    ShadowCtx s;
+    const double o[3] = {orig[0], orig[1], orig[2]}, d[3] = {dir[0], dir[1], dir[2]};
+    s.shi = shi;
+    medium_ray_init(shi->re, cloud, mr, o, d, 1, &s.ray);
+    s.tau = 0.0;
+    s.n = 0;
+    CloudGrid g;
+    cloud_grid_begin(&g, mr->shad_step, cloud_grid_offset(shi, ma, CLOUD_SHADOW_JITTER_SALT), ta,
+                     tb);
+    while ((s.n = cloud_grid_next(&g, s.t, s.lo, s.len, MEDIUM_BATCH)) > 0 &&
+           !shade_cancelled(shi, s.n) && shadow_flush(&s)) {
+    }
+    tau = s.tau;
+  }
+  const float f = (float)exp(-tau);
+  for (int k = 0; k < 3; k++) r_trans[k] *= f;
 }
 
 /* A cloud open on the shadow ray: where its medium began. */
@@ -118,18 +198,25 @@ static int shadow_hit_transmittance(ShadowWalk *w, ShadowClouds *sc, const RayHi
           r_trans[2] > SHADOW_TRANS_EPS);
 }
 
-int shadow_enabled(const ShadeInput *shi, const LampRen *lr)
+/* shadow_enabled for receiver material ma. */
+static int enabled_for(const RE_Render *re, const Material *ma, const LampRen *lr)
 {
-  const RE_Render *re = shi->re;
   return re->rs->use_shadows && re->rs->use_raytrace && re->tracer != NULL && lr->shadow &&
-         shi->ma != NULL && shi->ma->receive_shadow;
+         ma != NULL && ma->receive_shadow;
 }
 
-int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
-                             float tmax, float r_trans[3])
+int shadow_enabled(const ShadeInput *shi, const LampRen *lr)
 {
-  ShadowWalk w = {shi, shi->re, shi->ma, {orig[0], orig[1], orig[2]},
+  return enabled_for(shi->re, shi->ma, lr);
+}
+
+/* shadow_ray_transmittance for receiver rcv (its material and media). */
+static int ray_transmittance(ShadeInput *shi, const ShadowReceiver *rcv, const float orig[3],
+                             const float dir[3], float tmax, float r_trans[3])
+{
+  ShadowWalk w = {shi, shi->re, rcv->ma, {orig[0], orig[1], orig[2]},
                   {dir[0], dir[1], dir[2]}};
+  const struct CloudSlots *media = rcv->media;
   RayHit hits[RAY_MAX_HITS];
   int overflow = 0;
   shi->stats.shadow_rays++;
@@ -138,9 +225,9 @@ int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float d
   /* media the ray starts in (a cloud sample, a surface inside clouds) */
   ShadowClouds sc;
   sc.n = 0;
-  if (shi->media != NULL && shi->re->clouds != NULL && !shi->shadow_skip_clouds) {
-    for (int i = 0; i < shi->media->n && sc.n < CLOUD_MAX_SLOTS; i++) {
-      sc.c[sc.n++] = (ShadowCloud){shi->media->s[i].cloud, shi->media->s[i].mr, 0.0f};
+  if (media != NULL && shi->re->clouds != NULL && !shi->shadow_skip_clouds) {
+    for (int i = 0; i < media->n && sc.n < CLOUD_MAX_SLOTS; i++) {
+      sc.c[sc.n++] = (ShadowCloud){media->s[i].cloud, media->s[i].mr, 0.0f};
     }
   }
   for (int i = 0; i < n; i++) {
@@ -155,6 +242,13 @@ int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float d
           r_trans[2] > SHADOW_TRANS_EPS);
 }
 
+int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
+                             float tmax, float r_trans[3])
+{
+  const ShadowReceiver rcv = shadow_receiver_of(shi);
+  return ray_transmittance(shi, &rcv, orig, dir, tmax, r_trans);
+}
+
 static float max_abs3(const float v[3])
 {
   float m = fabsf(v[0]);
@@ -166,10 +260,9 @@ static float max_abs3(const float v[3])
 /* Coordinate magnitude the position co was computed from: co itself, the
  * vertices of its triangle (barycentric interpolation errors scale with
  * them) and the camera distance (if co came from orig + t dir). */
-static float shadow_bias(const ShadeInput *shi, const float co[3])
+static float shadow_bias(const ShadeInput *shi, const RayHit *hit, const float co[3])
 {
   float m = max_abs3(co);
-  const RayHit *hit = shi->hit;
   if (hit != NULL) {
     if (hit->t > m) m = hit->t;
     const RE_Scene *sc = shi->re->scene;
@@ -188,8 +281,9 @@ static float shadow_bias(const ShadeInput *shi, const float co[3])
 }
 
 /* One shadow ray toward the lamp sample s from co; adds its RGB light to r_sum. */
-static void shadow_sample(ShadeInput *shi, const LampRen *lr, const float co[3],
-                          const float ng[3], float bias, const float s[2], float r_sum[3])
+static void shadow_sample(ShadeInput *shi, const LampRen *lr, const ShadowReceiver *rcv,
+                          const float co[3], const float ng[3], float bias, const float s[2],
+                          float r_sum[3])
 {
   float dir[3], orig[3];
   float dist = lamp_shadow_target(lr, co, s, dir);
@@ -214,21 +308,21 @@ static void shadow_sample(ShadeInput *shi, const LampRen *lr, const float co[3],
     }
   }
   float t[3] = {1.0f, 1.0f, 1.0f};
-  shadow_ray_transmittance(shi, orig, dir, tmax, t);
+  ray_transmittance(shi, rcv, orig, dir, tmax, t);
   for (int k = 0; k < 3; k++) r_sum[k] += t[k];
 }
 
-void shadow_lamp(ShadeInput *shi, const LampRen *lr, const float co[3], const float ng[3],
-                 float r_shadow[3])
+void shadow_lamp(ShadeInput *shi, const LampRen *lr, const ShadowReceiver *rcv, const float co[3],
+                 const float ng[3], float r_shadow[3])
 {
   r_shadow[0] = r_shadow[1] = r_shadow[2] = 1.0f;
-  if (!shadow_enabled(shi, lr)) return;
-  float bias = ng ? shadow_bias(shi, co) : 0.0f;
+  if (!enabled_for(shi->re, rcv->ma, lr)) return;
+  float bias = ng ? shadow_bias(shi, rcv->hit, co) : 0.0f;
   float sum[3] = {0.0f, 0.0f, 0.0f};
   int total = lamp_shadow_samples(lr), cast = 0;
   if (total <= 1 || !lr->soft) {
     const float s[2] = {0.5f, 0.5f};
-    shadow_sample(shi, lr, co, ng, bias, s, sum);
+    shadow_sample(shi, lr, rcv, co, ng, bias, s, sum);
     cast = 1;
   }
   else {
@@ -249,7 +343,7 @@ void shadow_lamp(ShadeInput *shi, const LampRen *lr, const float co[3], const fl
           qmc_rotate(q, ofs, s);
           break;
       }
-      shadow_sample(shi, lr, co, ng, bias, s, sum);
+      shadow_sample(shi, lr, rcv, co, ng, bias, s, sum);
       cast++;
       /* Adaptive QMC: stop once more than a third of the rays are cast and
        * the lit fraction is within the threshold of 0 or 1 (BI) */
