@@ -11,7 +11,7 @@ INC = os.path.join(ROOT, "include")
 
 # The files issue 18 untangles: their call/include graph must be acyclic.
 LAYERED = ["cloud_march", "cloud_cell", "shadow", "light_cache", "light_cache_local",
-           "light_cache_sun", "medium", "texture_stack"]
+           "light_cache_sun", "light_cache_paths", "medium", "texture_stack"]
 
 _DEF = re.compile(r"^(?!static\b)[A-Za-z_][\w \t\*]*?\b([a-z_][a-z0-9_]*)\s*\([^;{]*\)\s*\{",
                   re.M | re.S)
@@ -83,21 +83,6 @@ def module_graph():
     return graph
 
 
-def merge_private(graph):
-    """graph with the files that share a private header X_intern.h (the
-    light cache's driver and its sweeps) merged into one module X: they are
-    one stage split across files, free to call each other."""
-    owner = {}
-    for mod, text in _sources().items():
-        for inc in re.findall(r'#include\s+"(\w+)_intern\.h"', text):
-            owner[mod] = inc
-    out = {}
-    for mod, deps in graph.items():
-        m = owner.get(mod, mod)
-        out.setdefault(m, set()).update(owner.get(d, d) for d in deps if owner.get(d, d) != m)
-    return out
-
-
 def include_graph():
     """header -> headers it includes (source/render/intern/include)."""
     graph = {}
@@ -153,18 +138,24 @@ def test_headers_include_acyclic():
     assert find_cycle(include_graph()) is None
 
 
-def test_private_modules_merge():
-    g = merge_private({"a": {"b"}, "light_cache_sun": {"light_cache"}, "light_cache": {"a"}})
-    assert g["light_cache"] == {"a"}
-
-
 def test_march_shadow_cache_call_one_way():
-    g = merge_private(module_graph())
+    g = module_graph()
     assert find_cycle(g, [m for m in LAYERED if m in g]) is None
 
 
 def test_library_calls_one_way():
-    assert find_cycle(merge_private(module_graph())) is None
+    assert find_cycle(module_graph()) is None
+
+
+def test_light_cache_sweeps_call_down():
+    """The light cache's driver calls its sweeps, and they call the leaf of
+    shared paths, never back (each file its own module, no merging)."""
+    g = module_graph()
+    assert {"light_cache_sun", "light_cache_local"} <= g["light_cache"], g["light_cache"]
+    for sweep in ("light_cache_sun", "light_cache_local"):
+        assert "light_cache_paths" in g[sweep], g[sweep]
+        assert "light_cache" not in g[sweep], g[sweep]
+    assert not g["light_cache_paths"] & {"light_cache", "light_cache_sun", "light_cache_local"}
 
 
 def test_medium_is_a_leaf_of_its_consumers():

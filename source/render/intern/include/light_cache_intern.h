@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The light cache's internals shared by its build stages: light_cache.c (the
- * extinction grid, the lookups), light_cache_sun.c (the sweep for suns) and
- * light_cache_local.c (the sweep for lamps at a point).  Not part of the
- * render's interface. */
+ * driver: the extinction grid, the lookups), light_cache_sun.c (the sweep for
+ * suns), light_cache_local.c (the sweep for lamps at a point) and
+ * light_cache_paths.c (the lookups along a segment both sweeps share).  The
+ * driver calls the sweeps and both call the paths, never back: the sweeps
+ * schedule their rows through job->run.  Not part of the render's interface. */
 #ifndef LIGHT_CACHE_INTERN_H
 #define LIGHT_CACHE_INTERN_H
 
@@ -66,6 +68,7 @@ static inline void lc_node_pos(const LightCache *lc, int i, int j, int k, float 
 }
 
 typedef struct Job Job;
+struct Worker;
 typedef void (*RowFn)(Job *job, ShadeInput *shi, int row);
 
 /* A sweep of a lamp at a point (light_cache_local.c): one face of the cube
@@ -102,9 +105,14 @@ typedef struct SunFace {
   int pi0, pi1, pj0, pj1; /* ... and on the previous one */
 } SunFace;
 
+/* Runs fn(job, shi, row) for rows 0..rows-1 on `threads` workers (the
+ * caller's thread when one); returns when all rows are done. */
+typedef void (*JobRunFn)(Job *job, struct Worker *workers, int threads, RowFn fn, int rows);
+
 struct Job {
   RE_Render *re;
   LightCache *lc;
+  JobRunFn run; /* the driver's row scheduler (lc_job_run), handed to the sweeps */
   RowFn fn;
   int rows;
   int next;
@@ -147,9 +155,10 @@ static inline int lc_job_stopped(const Job *job)
   return __atomic_load_n(&job->stop, __ATOMIC_RELAXED);
 }
 
-/* Run fn(job, shi, row) for rows 0..rows-1 on `threads` workers (the
- * caller's thread when one); returns when all rows are done. */
+/* The driver's JobRunFn (light_cache.c), set as job->run. */
 void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows);
+
+/* light_cache_paths.c: */
 /* Optical depth from p along unit dir over [0, tend] through the sigma grid;
  * its lookups are added to *r_steps. */
 float lc_sigma_march(const LightCache *lc, const float p[3], const float dir[3], float tend,
@@ -165,6 +174,7 @@ void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const f
 int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h,
                            const unsigned char *boxes, int nbox);
 
+/* The sweeps, called by the driver (they schedule rows by job->run): */
 /* Add job->weight times the transmittance from the sun (direction job->dir)
  * to every node of job->accum, its clouds' part to job->accum_k
  * (light_cache_sun.c): rays parallel to the

@@ -111,12 +111,11 @@ static void fill_chunk(const RE_Render *re, ExrChannel *chans, int nch, int half
   }
 }
 
-static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, const char *path, int half,
-                               char *errbuf, int errlen)
+/* The channels of re's passes into chans (at most EXR_MAX_CHANNELS), named
+ * R, G, B, A for Combined, Z for Depth, "Pass.C" for the others.  Returns
+ * their count. */
+static int exr_channels(const RE_Render *re, ExrChannel chans[EXR_MAX_CHANNELS])
 {
-  const int w = re->width, h = re->height;
-  const size_t esize = half ? 2 : 4;
-  ExrChannel chans[EXR_MAX_CHANNELS];
   int nch = 0;
   for (int p = 0; p < PASS_TOT; p++) {
     const Pass *pass = &re->passes[p];
@@ -130,28 +129,61 @@ static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, const char 
       ch->lines = NULL;
     }
   }
+  return nch;
+}
 
-  exr_context_t ctx = NULL;
+/* Start writing tmp: one ZIP-compressed scanline part of w x h with the
+ * channels chans[0..nch-1] (half or float), its header written; the part
+ * in *r_part, its scanlines per chunk in *r_lines. */
+static exr_result_t exr_begin(exr_context_t *ctx, const char *tmp, const ExrChannel *chans,
+                              int nch, int half, int w, int h, int *r_part, int32_t *r_lines)
+{
   exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-  exr_result_t rv = exr_start_write(&ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
-  int part = 0;
-  if (rv == EXR_ERR_SUCCESS) rv = exr_add_part(ctx, "", EXR_STORAGE_SCANLINE, &part);
-  if (rv == EXR_ERR_SUCCESS) rv = exr_initialize_required_attr_simple(ctx, part, w, h, EXR_COMPRESSION_ZIP);
+  exr_result_t rv = exr_start_write(ctx, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
+  if (rv == EXR_ERR_SUCCESS) rv = exr_add_part(*ctx, "", EXR_STORAGE_SCANLINE, r_part);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_initialize_required_attr_simple(*ctx, *r_part, w, h, EXR_COMPRESSION_ZIP);
   for (int c = 0; c < nch && rv == EXR_ERR_SUCCESS; c++)
-    rv = exr_add_channel(ctx, part, chans[c].name, half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
+    rv = exr_add_channel(*ctx, *r_part, chans[c].name, half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
                          EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
-  if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(ctx);
-  int32_t lines = 1;
-  if (rv == EXR_ERR_SUCCESS) rv = exr_get_scanlines_per_chunk(ctx, part, &lines);
-  int nomem = 0;
-  for (int c = 0; c < nch && rv == EXR_ERR_SUCCESS; c++) {
-    chans[c].lines = malloc((size_t)lines * w * esize);
-    if (!chans[c].lines) nomem = 1, rv = EXR_ERR_OUT_OF_MEMORY;
+  if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(*ctx);
+  if (rv == EXR_ERR_SUCCESS) rv = exr_get_scanlines_per_chunk(*ctx, *r_part, r_lines);
+  return rv;
+}
+
+/* Point the encoder's channels at our chunk buffers: the library orders
+ * channels by name, so each is matched to ours by its name. */
+static exr_result_t exr_bind_channels(exr_encode_pipeline_t *enc, const ExrChannel *chans,
+                                      int nch, int half, int w)
+{
+  const size_t esize = half ? 2 : 4;
+  for (int c = 0; c < enc->channel_count; c++) {
+    exr_coding_channel_info_t *ci = &enc->channels[c];
+    const ExrChannel *src = NULL;
+    for (int k = 0; k < nch; k++) {
+      if (strcmp(chans[k].name, ci->channel_name) == 0) src = &chans[k];
+    }
+    if (!src) return EXR_ERR_INVALID_ARGUMENT;
+    ci->encode_from_ptr = src->lines;
+    ci->user_pixel_stride = (int32_t)esize;
+    ci->user_line_stride = (int32_t)(w * esize);
+    ci->user_data_type = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
+    ci->user_bytes_per_element = (int16_t)esize;
   }
+  return EXR_ERR_SUCCESS;
+}
+
+/* Encode and write re's scanlines, `lines` per chunk, through the channels'
+ * buffers; ZIP chunks that do not shrink are stored raw (compress_or_store). */
+static exr_result_t exr_write_chunks(const RE_Render *re, exr_context_t ctx, int part,
+                                     ExrChannel *chans, int nch, int half, int32_t lines)
+{
+  const int w = re->width, h = re->height;
   exr_encode_pipeline_t enc;
   memset(&enc, 0, sizeof(enc));
   ExrCompress cz = {NULL};
   int enc_init = 0;
+  exr_result_t rv = EXR_ERR_SUCCESS;
   for (int y = 0; y < h && rv == EXR_ERR_SUCCESS; y += lines) {
     exr_chunk_info_t cinfo;
     rv = exr_write_scanline_chunk_info(ctx, part, y, &cinfo);
@@ -160,23 +192,7 @@ static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, const char 
                   : exr_encoding_initialize(ctx, part, &cinfo, &enc);
     if (rv != EXR_ERR_SUCCESS) break;
     fill_chunk(re, chans, nch, half, y, y + lines < h ? y + lines : h);
-    /* the library orders channels by name: match them to our buffers */
-    for (int c = 0; c < enc.channel_count; c++) {
-      exr_coding_channel_info_t *ci = &enc.channels[c];
-      const ExrChannel *src = NULL;
-      for (int k = 0; k < nch; k++) {
-        if (strcmp(chans[k].name, ci->channel_name) == 0) src = &chans[k];
-      }
-      if (!src) {
-        rv = EXR_ERR_INVALID_ARGUMENT;
-        break;
-      }
-      ci->encode_from_ptr = src->lines;
-      ci->user_pixel_stride = (int32_t)esize;
-      ci->user_line_stride = (int32_t)(w * esize);
-      ci->user_data_type = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
-      ci->user_bytes_per_element = (int16_t)esize;
-    }
+    rv = exr_bind_channels(&enc, chans, nch, half, w);
     if (rv != EXR_ERR_SUCCESS) break;
     if (!enc_init) {
       rv = exr_encoding_choose_default_routines(ctx, part, &enc);
@@ -190,6 +206,26 @@ static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, const char 
     if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(ctx, part, &enc);
   }
   if (enc_init) exr_encoding_destroy(ctx, &enc);
+  return rv;
+}
+
+static RE_StatusCode write_exr(const RE_Render *re, const char *tmp, const char *path, int half,
+                               char *errbuf, int errlen)
+{
+  const int w = re->width, h = re->height;
+  const size_t esize = half ? 2 : 4;
+  ExrChannel chans[EXR_MAX_CHANNELS];
+  const int nch = exr_channels(re, chans);
+  exr_context_t ctx = NULL;
+  int part = 0;
+  int32_t lines = 1;
+  exr_result_t rv = exr_begin(&ctx, tmp, chans, nch, half, w, h, &part, &lines);
+  int nomem = 0;
+  for (int c = 0; c < nch && rv == EXR_ERR_SUCCESS; c++) {
+    chans[c].lines = malloc((size_t)lines * w * esize);
+    if (!chans[c].lines) nomem = 1, rv = EXR_ERR_OUT_OF_MEMORY;
+  }
+  if (rv == EXR_ERR_SUCCESS) rv = exr_write_chunks(re, ctx, part, chans, nch, half, lines);
   const exr_result_t frv = ctx ? exr_finish(&ctx) : EXR_ERR_SUCCESS;
   for (int i = 0; i < nch; i++) free(chans[i].lines);
   if (nomem) return io_fail(errbuf, errlen, "out of memory writing '%s'", path);

@@ -1,6 +1,5 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The light cache (see light_cache.h). */
-#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -36,34 +35,6 @@
 /* Nodes stand this fraction of a cell outside the clouds' bounds, so samples
  * on the boundary interpolate between nodes on both sides. */
 #define LC_MARGIN_CELLS 0.5f
-/* Trilinear sample of the one-channel sigma field at p for the build's
- * optical-depth march (lc_sigma_march): the corner weights summed (zero
- * weights skipped), the cell found by division.  Not grid_sample's nested
- * interpolation: the cached tau, and so every cached picture, depend on
- * these bits. */
-static float sigma_sample(const LightCache *lc, const float *f, const float p[3])
-{
-  int i0[3];
-  float w[3];
-  for (int a = 0; a < 3; a++) {
-    float u = (p[a] - lc->bmin[a]) / lc->cell[a];
-    if (!(u > 0.0f)) u = 0.0f;
-    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
-    i0[a] = (int)u;
-    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
-    w[a] = u - (float)i0[a];
-  }
-  float r = 0.0f;
-  for (int corner = 0; corner < 8; corner++) {
-    const int di = corner & 1, dj = (corner >> 1) & 1, dk = corner >> 2;
-    const float wt = (di ? w[0] : 1.0f - w[0]) * (dj ? w[1] : 1.0f - w[1]) *
-                     (dk ? w[2] : 1.0f - w[2]);
-    if (wt == 0.0f) continue;
-    r += wt * f[lc_node_index(lc, i0[0] + di, i0[1] + dj, i0[2] + dk)];
-  }
-  return r;
-}
-
 /* ---------------------------------------------------------- parallel rows */
 
 /* The caller's thread asks cb whether to stop this often at most: a row
@@ -290,50 +261,6 @@ static void coverage_sigma_row(Job *job, ShadeInput *shi, int row)
   }
 }
 
-/* Optical depth from p along unit dir over [0, tend] through the sigma grid:
- * midpoint samples a cell apart (the grid holds no finer detail). */
-float lc_sigma_march(const LightCache *lc, const float p[3], const float dir[3], float tend,
-                     uint64_t *r_steps)
-{
-  float step = fminf(lc->cell[0], fminf(lc->cell[1], lc->cell[2]));
-  const int n = (int)ceilf(tend / step);
-  if (n <= 0) return 0.0f;
-  *r_steps += (uint64_t)n;
-  step = tend / (float)n;
-  float tau = 0.0f;
-  for (int s = 0; s < n; s++) {
-    const float t = ((float)s + 0.5f) * step;
-    const float q[3] = {p[0] + t * dir[0], p[1] + t * dir[1], p[2] + t * dir[2]};
-    tau += sigma_sample(lc, lc->sigma, q) * step;
-  }
-  return tau;
-}
-
-/* Where p + t dir leaves the grid box (0 when outside). */
-float lc_grid_exit(const LightCache *lc, const float p[3], const float dir[3])
-{
-  float t = FLT_MAX;
-  for (int a = 0; a < 3; a++) {
-    if (dir[a] == 0.0f) continue;
-    const float hi = lc->bmin[a] + lc->cell[a] * (float)(lc->n[a] - 1);
-    const float far = ((dir[a] > 0.0f ? hi : lc->bmin[a]) - p[a]) / dir[a];
-    if (far < t) t = far;
-  }
-  return t > 0.0f ? t : 0.0f;
-}
-
-/* Surfaces between p and p + tmax dir (clouds skipped: the grid has them). */
-void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
-                      float tmax, float r_t[3])
-{
-  r_t[0] = r_t[1] = r_t[2] = 1.0f;
-  if (!job->lc->any_casters || !(tmax > 0.0f)) return;
-  shi->ma = job->receiver;
-  shi->media = NULL;
-  shi->shadow_skip_clouds = 1;
-  shadow_ray_transmittance(shi, p, dir, tmax, r_t);
-  shi->shadow_skip_clouds = 0;
-}
 
 
 /* ------------------------------------------------------------------ build */
@@ -412,28 +339,6 @@ static void find_casters(const RE_Render *re, LightCache *lc, const float bmin[3
   }
 }
 
-/* Whether the segment from p to p + h l may cross a caster (its bounds
- * overlap a caster's). */
-int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h,
-                           const unsigned char *boxes, int nbox)
-{
-  if (lc->ncaster_box < 0) return 1;
-  float lo[3], hi[3];
-  for (int k = 0; k < 3; k++) {
-    const float q = p[k] + h * l[k];
-    lo[k] = p[k] < q ? p[k] : q;
-    hi[k] = p[k] < q ? q : p[k];
-  }
-  for (int q = 0; q < nbox; q++) {
-    const int b = boxes ? boxes[q] : q;
-    int overlap = 1;
-    for (int k = 0; k < 3; k++)
-      overlap &= lo[k] <= lc->caster_hi[b][k] && hi[k] >= lc->caster_lo[b][k];
-    if (overlap) return 1;
-  }
-  return 0;
-}
-
 void light_cache_free(LightCache *lc)
 {
   if (!lc) return;
@@ -448,11 +353,19 @@ void light_cache_free(LightCache *lc)
   free(lc);
 }
 
+/* a += a build worker's counters b: those the render sums over its threads
+ * (SUM in RE_STATS_COUNTERS, as render.c's stats_add), and the build's cell
+ * steps, one value for the render (ONCE) but summed over the build's
+ * workers. */
 static void stats_add_build(RE_Stats *a, const RE_Stats *b)
 {
-  a->shadow_rays += b->shadow_rays;
-  a->texture_evals += b->texture_evals;
-  a->facelist_hits += b->facelist_hits;
+#define BUILD_ADD_SUM(name) a->name += b->name;
+#define BUILD_ADD_ONCE(name)
+#define BUILD_ADD(name, merge, doc) BUILD_ADD_##merge(name)
+  RE_STATS_COUNTERS(BUILD_ADD)
+#undef BUILD_ADD
+#undef BUILD_ADD_ONCE
+#undef BUILD_ADD_SUM
   a->light_cache_steps += b->light_cache_steps;
 }
 
@@ -547,60 +460,77 @@ static void split_factors(LightCache *lc, int l)
   lc->grey[l] = keep_grey(&lc->surf[l], lc->nodes);
 }
 
-LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
-                              RE_Stats *r_stats, int *r_failed, int *r_cancelled)
+/* The shadow-casting lamps' count when the cache is worth building for re
+ * (on, clouds, raytraced shadows, a Cloud material receiving them: *r_receiver),
+ * else 0. */
+static int cached_lamps(const RE_Render *re, const Material **r_receiver)
 {
   const RenderSettings *rs = re->rs;
-  *r_failed = 0;
-  *r_cancelled = 0;
   if (!rs->use_light_cache || re->clouds == NULL || !rs->use_shadows || !rs->use_raytrace)
-    return NULL;
-  const Material *receiver = cloud_receiver(re);
-  if (receiver == NULL) return NULL;
+    return 0;
+  *r_receiver = cloud_receiver(re);
+  if (*r_receiver == NULL) return 0;
   int ncached = 0;
   for (int l = 0; l < re->totlamp; l++) ncached += re->lamps[l].shadow;
-  if (ncached == 0) return NULL;
+  return ncached;
+}
 
-  LightCache *lc = calloc(1, sizeof(*lc));
-  if (!lc) goto nomem;
+/* lc's nodes for resolution res over the box bmin..bmax of largest extent
+ * ext: about res^3 nodes whatever the box's shape (a 160 x 160 x 6 layer
+ * gets cells as fine as a cube of its volume would, not 64 nodes along 160
+ * units), axes thinner than ext / res counting as that; cubic cells, the
+ * grid centred on the box with LC_MARGIN_CELLS beyond it. */
+static void grid_place(LightCache *lc, const float bmin[3], const float bmax[3], float ext,
+                       float res)
+{
+  double vol = 1.0;
+  for (int a = 0; a < 3; a++) vol *= fmax((double)bmax[a] - bmin[a], (double)ext / (res - 1.0f));
+  const float cell = (float)(cbrt(vol) / (res - 1.0f));
+  size_t nodes = 1;
+  for (int a = 0; a < 3; a++) {
+    int n = (int)ceilf((bmax[a] - bmin[a]) / cell + 2.0f * LC_MARGIN_CELLS) + 1;
+    if (n < LC_MIN_NODES) n = LC_MIN_NODES;
+    lc->n[a] = n;
+    lc->cell[a] = cell;
+    lc->inv_cell[a] = 1.0f / cell;
+    lc->bmin[a] = 0.5f * (bmin[a] + bmax[a]) - 0.5f * cell * (float)(n - 1);
+    nodes *= (size_t)n;
+  }
+  lc->nodes = nodes;
+}
+
+/* The memory the build of lc's grid takes at most: the grids (sigma, and
+ * RGB S + tau per cached lamp until a grey one is shrunk), and the largest
+ * working memory of a stage (the extinction's coverage, a sun's rays or a
+ * lamp's). */
+static double grid_build_bytes(const RE_Render *re, const LightCache *lc, int ncached)
+{
+  double work = (double)lc->nodes * (sizeof(float) + 1.0); /* the extinction's coverage passes */
+  for (int l = 0; l < re->totlamp; l++) {
+    const LampRen *lr = &re->lamps[l];
+    if (!lr->shadow) continue;
+    work = fmax(work, (double)(lr->type == LA_SUN ? lc_sun_sweep_bytes(lc)
+                                                  : lc_local_sweep_bytes(lc, lr->co)));
+  }
+  return (double)lc->nodes * sizeof(float) * (1.0 + 4.0 * ncached) + work;
+}
+
+/* lc's grid over the clouds' box at rs->light_cache_resolution, lowered by
+ * LC_SHRINK (with a warning) until grid_build_bytes fits
+ * rs->light_cache_max_mb. */
+static void grid_layout(RE_Render *re, LightCache *lc, int ncached)
+{
+  const RenderSettings *rs = re->rs;
   float bmin[3], bmax[3];
   clouds_bounds(re, 0, re->clouds->totcloud, bmin, bmax);
   float ext = 0.0f;
   for (int a = 0; a < 3; a++) ext = fmaxf(ext, bmax[a] - bmin[a]);
   if (!(ext > 0.0f) || !isfinite(ext)) ext = 1.0f;
-  /* resolution: about rs->light_cache_resolution^3 nodes over the clouds'
-   * box whatever its shape (a 160 x 160 x 6 layer gets cells as fine as a
-   * cube of its volume would, not 64 nodes along 160 units), axes thinner
-   * than extent / resolution counting as that; lowered until sigma + one
-   * RGB grid per lamp fit the memory bound */
   const double limit = (double)rs->light_cache_max_mb * 1024.0 * 1024.0;
   float res = (float)rs->light_cache_resolution;
   for (;;) {
-    double vol = 1.0;
-    for (int a = 0; a < 3; a++) vol *= fmax((double)bmax[a] - bmin[a], (double)ext / (res - 1.0f));
-    const float cell = (float)(cbrt(vol) / (res - 1.0f));
-    size_t nodes = 1;
-    for (int a = 0; a < 3; a++) {
-      int n = (int)ceilf((bmax[a] - bmin[a]) / cell + 2.0f * LC_MARGIN_CELLS) + 1;
-      if (n < LC_MIN_NODES) n = LC_MIN_NODES;
-      lc->n[a] = n;
-      lc->cell[a] = cell;
-      lc->inv_cell[a] = 1.0f / cell;
-      lc->bmin[a] = 0.5f * (bmin[a] + bmax[a]) - 0.5f * cell * (float)(n - 1);
-      nodes *= (size_t)n;
-    }
-    lc->nodes = nodes;
-    /* the grids (RGB until a grey one is shrunk), and the largest working
-     * memory of a stage: the extinction's coverage, a sun's rays or a lamp's */
-    double work = (double)nodes * (sizeof(float) + 1.0); /* the extinction's coverage passes */
-    for (int l = 0; l < re->totlamp; l++) {
-      const LampRen *lr = &re->lamps[l];
-      if (!lr->shadow) continue;
-      work = fmax(work, (double)(lr->type == LA_SUN ? lc_sun_sweep_bytes(lc)
-                                                    : lc_local_sweep_bytes(lc, lr->co)));
-    }
-    const double bytes = (double)nodes * sizeof(float) * (1.0 + 4.0 * ncached) + work;
-    if (bytes <= limit || res <= (float)LC_MIN_NODES + 1.0f) break;
+    grid_place(lc, bmin, bmax, ext, res);
+    if (grid_build_bytes(re, lc, ncached) <= limit || res <= (float)LC_MIN_NODES + 1.0f) break;
     res = fmaxf((float)LC_MIN_NODES + 1.0f, floorf(res * LC_SHRINK));
   }
   if (res < (float)rs->light_cache_resolution) {
@@ -609,101 +539,162 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
                   "light_cache_max_mb %g",
                   rs->light_cache_resolution, (int)res, (double)rs->light_cache_max_mb);
   }
+}
+
+/* lc's per-lamp tables and sigma (the lamps' grids come later, per lamp),
+ * and the casters around the grid: those overlapping the zone
+ * LC_RAY_ZONE_CELLS around it, where the sweeps follow rays.  0 when out of
+ * memory. */
+static int grid_alloc(const RE_Render *re, LightCache *lc)
+{
+  const size_t nl = (size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1;
   lc->totlamp = re->totlamp;
   lc->sigma = malloc(sizeof(float) * lc->nodes);
-  lc->tau = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, sizeof(float *));
-  lc->surf = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, sizeof(float *));
-  lc->grey = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, 1);
-  if (!lc->sigma || !lc->tau || !lc->surf || !lc->grey) goto nomem;
+  lc->tau = calloc(nl, sizeof(float *));
+  lc->surf = calloc(nl, sizeof(float *));
+  lc->grey = calloc(nl, 1);
+  if (!lc->sigma || !lc->tau || !lc->surf || !lc->grey) return 0;
   float zone_lo[3], zone_hi[3];
   for (int a = 0; a < 3; a++) {
     zone_lo[a] = lc->bmin[a] - LC_RAY_ZONE_CELLS * lc->cell[a];
     zone_hi[a] = lc->bmin[a] + lc->cell[a] * ((float)(lc->n[a] - 1) + LC_RAY_ZONE_CELLS);
   }
   find_casters(re, lc, zone_lo, zone_hi, &lc->any_casters, &lc->casters_inside);
+  return 1;
+}
 
-  if (threads < 1) threads = 1;
-  if (threads > 64) threads = 64;
+/* Lamp lr's shadow directions into samples (at most LC_MAX_DIRECTIONS):
+ * the centre for a sharp lamp, Constant QMC (Hammersley) points for a soft
+ * one; returns their count. */
+static int lamp_directions(const LampRen *lr, float (*samples)[2])
+{
+  int total = lr->soft ? lamp_shadow_samples(lr) : 1;
+  if (total > LC_MAX_DIRECTIONS) total = LC_MAX_DIRECTIONS;
+  for (int s = 0; s < total; s++) {
+    if (total == 1) samples[s][0] = samples[s][1] = 0.5f;
+    else qmc_hammersley((uint32_t)s, (uint32_t)total, samples[s]);
+  }
+  return total;
+}
+
+/* Sweeps of job->lr into job->accum / accum_k, one per direction of
+ * samples[0..total-1], each weighted 1 / total: a sun's from direction
+ * toward it, a lamp's at a point from its sample point (a soft lamp's disc
+ * faces the grid's centre).  0 when out of memory. */
+static int lamp_sweeps(Job *job, Worker *workers, int threads, float (*samples)[2], int total)
+{
+  const LampRen *lr = job->lr;
+  const LightCache *lc = job->lc;
+  int failed = 0;
+  job->weight = 1.0f / (float)total;
+  if (lr->type == LA_SUN) {
+    for (int s = 0; s < total && !failed && !lc_job_stopped(job); s++) {
+      const float far[3] = {0.0f, 0.0f, 0.0f};
+      lamp_shadow_target(lr, far, samples[s], job->dir);
+      failed = !lc_sun_sweep(job, workers, threads);
+    }
+    return !failed;
+  }
+  float centre[3];
+  for (int k = 0; k < 3; k++) centre[k] = lc->bmin[k] + 0.5f * lc->cell[k] * (float)(lc->n[k] - 1);
+  for (int s = 0; s < total && !failed && !lc_job_stopped(job); s++) {
+    float dir[3];
+    const float dist = lamp_shadow_target(lr, centre, samples[s], dir);
+    for (int k = 0; k < 3; k++) job->face.P[k] = lr->soft ? centre[k] + dist * dir[k] : lr->co[k];
+    failed = !lc_local_sweep(job, workers, threads);
+  }
+  return !failed;
+}
+
+/* Lamp l's grid (lc->tau[l], lc->surf[l]): its sweeps summed, then split
+ * into the factors the lookup interpolates.  0 when out of memory. */
+static int lamp_grid(Job *job, Worker *workers, int threads, int l, float (*samples)[2])
+{
+  LightCache *lc = job->lc;
+  const LampRen *lr = &job->re->lamps[l];
+  lc->surf[l] = calloc(3 * lc->nodes, sizeof(float));
+  lc->tau[l] = calloc(lc->nodes, sizeof(float));
+  if (!lc->surf[l] || !lc->tau[l]) return 0;
+  job->lamp = l;
+  job->lr = lr;
+  job->accum = lc->surf[l];
+  job->accum_k = lc->tau[l];
+  const int total = lamp_directions(lr, samples);
+  if (!lamp_sweeps(job, workers, threads, samples, total)) return 0;
+  if (!lc_job_stopped(job)) split_factors(lc, l);
+  return 1;
+}
+
+/* lc->sigma, then the grid of every shadow-casting lamp, on `threads`
+ * workers shading as receiver; the workers' counters added to r_stats.
+ * 0 when out of memory; job->stop set when cb cancelled. */
+static int grid_fill(RE_Render *re, LightCache *lc, Job *job, int threads,
+                     const Material *receiver, RE_Stats *r_stats)
+{
   Worker *workers = calloc((size_t)threads, sizeof(Worker));
   float(*samples)[2] = malloc(sizeof(float[2]) * LC_MAX_DIRECTIONS);
   if (!workers || !samples) {
     free(workers);
     free(samples);
-    goto nomem;
+    return 0;
   }
   for (int t = 0; t < threads; t++) {
     workers[t].shi.re = re;
     workers[t].shi.ma = receiver;
   }
+  int failed = !build_sigma(job, workers, threads);
+  for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(job); l++) {
+    if (re->lamps[l].shadow) failed = !lamp_grid(job, workers, threads, l, samples);
+  }
+  for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
+  free(workers);
+  free(samples);
+  return !failed;
+}
+
+/* The memory of the grids kept (sigma, each cached lamp's tau and S). */
+static uint64_t grid_kept_bytes(const LightCache *lc)
+{
+  size_t channels = 1; /* sigma */
+  for (int l = 0; l < lc->totlamp; l++) {
+    channels += lc->tau[l] ? 1 : 0;
+    channels += lc->surf[l] ? (lc->grey[l] ? 1 : 3) : 0;
+  }
+  return (uint64_t)(lc->nodes * sizeof(float) * channels);
+}
+
+LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
+                              RE_Stats *r_stats, int *r_failed, int *r_cancelled)
+{
+  *r_failed = 0;
+  *r_cancelled = 0;
+  const Material *receiver = NULL;
+  const int ncached = cached_lamps(re, &receiver);
+  if (ncached == 0) return NULL;
+  LightCache *lc = calloc(1, sizeof(*lc));
+  if (!lc) goto nomem;
+  grid_layout(re, lc, ncached);
+  if (!grid_alloc(re, lc)) goto nomem;
+  if (threads < 1) threads = 1;
+  if (threads > 64) threads = 64;
   Job job;
   memset(&job, 0, sizeof(job));
   job.re = re;
   job.lc = lc;
+  job.run = lc_job_run;
   job.receiver = receiver;
   job.cb = cb;
   pthread_mutex_init(&job.lock, NULL);
-
-  int failed = !build_sigma(&job, workers, threads);
-  for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(&job); l++) {
-    const LampRen *lr = &re->lamps[l];
-    if (!lr->shadow) continue;
-    lc->surf[l] = calloc(3 * lc->nodes, sizeof(float));
-    lc->tau[l] = calloc(lc->nodes, sizeof(float));
-    if (!lc->surf[l] || !lc->tau[l]) {
-      failed = 1;
-      break;
-    }
-    job.lamp = l;
-    job.lr = lr;
-    job.accum = lc->surf[l];
-    job.accum_k = lc->tau[l];
-    int total = lr->soft ? lamp_shadow_samples(lr) : 1;
-    if (total > LC_MAX_DIRECTIONS) total = LC_MAX_DIRECTIONS;
-    for (int s = 0; s < total; s++) {
-      if (total == 1) samples[s][0] = samples[s][1] = 0.5f;
-      else qmc_hammersley((uint32_t)s, (uint32_t)total, samples[s]);
-    }
-    if (lr->type == LA_SUN) {
-      job.weight = 1.0f / (float)total;
-      for (int s = 0; s < total && !failed && !lc_job_stopped(&job); s++) {
-        const float far[3] = {0.0f, 0.0f, 0.0f};
-        lamp_shadow_target(lr, far, samples[s], job.dir);
-        failed = !lc_sun_sweep(&job, workers, threads);
-      }
-    }
-    else {
-      /* a soft lamp's sample points: its disc faces the grid's centre */
-      job.weight = 1.0f / (float)total;
-      float centre[3];
-      for (int k = 0; k < 3; k++)
-        centre[k] = lc->bmin[k] + 0.5f * lc->cell[k] * (float)(lc->n[k] - 1);
-      for (int s = 0; s < total && !failed && !lc_job_stopped(&job); s++) {
-        float dir[3];
-        const float dist = lamp_shadow_target(lr, centre, samples[s], dir);
-        for (int k = 0; k < 3; k++)
-          job.face.P[k] = lr->soft ? centre[k] + dist * dir[k] : lr->co[k];
-        failed = !lc_local_sweep(&job, workers, threads);
-      }
-    }
-    if (!lc_job_stopped(&job) && !failed) split_factors(lc, l);
-  }
+  const int filled = grid_fill(re, lc, &job, threads, receiver, r_stats);
   pthread_mutex_destroy(&job.lock);
-  for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
-  free(workers);
-  free(samples);
-  if (failed) goto nomem;
+  if (!filled) goto nomem;
   if (lc_job_stopped(&job)) {
     light_cache_free(lc);
     *r_cancelled = 1;
     return NULL;
   }
   lc->key = light_cache_key(re);
-  size_t channels = 1; /* sigma */
-  for (int l = 0; l < lc->totlamp; l++) {
-    channels += lc->tau[l] ? 1 : 0;
-    channels += lc->surf[l] ? (lc->grey[l] ? 1 : 3) : 0;
-  }
-  lc->bytes = (uint64_t)(lc->nodes * sizeof(float) * channels);
+  lc->bytes = grid_kept_bytes(lc);
   r_stats->light_cache_nodes += lc->nodes;
   r_stats->light_cache_bytes += lc->bytes;
   return lc;

@@ -444,8 +444,8 @@ int lc_local_sweep(Job *job, Worker *workers, int threads)
           continue;
         }
         started = 1;
-        lc_job_run(job, workers, threads, ray_row, job->face.j1 - job->face.j0 + 1);
-        lc_job_run(job, workers, threads, fill_row, lc->n[(a + 2) % 3]);
+        job->run(job, workers, threads, ray_row, job->face.j1 - job->face.j0 + 1);
+        job->run(job, workers, threads, fill_row, lc->n[(a + 2) % 3]);
         float *t = job->prev;
         job->prev = job->cur;
         job->cur = t;

@@ -278,8 +278,8 @@ int lc_sun_sweep(Job *job, Worker *workers, int threads)
     }
     if (!started) f->pi0 = f->pj0 = 1, f->pi1 = f->pj1 = 0; /* no previous rays */
     started = 1;
-    lc_job_run(job, workers, threads, sun_ray_row, f->j1 - f->j0 + 1);
-    lc_job_run(job, workers, threads, sun_fill_row, lc->n[c]);
+    job->run(job, workers, threads, sun_ray_row, f->j1 - f->j0 + 1);
+    job->run(job, workers, threads, sun_fill_row, lc->n[c]);
     f->pi0 = f->i0;
     f->pi1 = f->i1;
     f->pj0 = f->j0;

@@ -159,6 +159,73 @@ static void shade_only_shadow(ShadeInput *shi, const SurfaceChannels *ch, const 
   r_col[3] = count > 0 ? ch->alpha * (1.0f - lit_sum / (float)count) : 0.0f;
 }
 
+/* Lamp lr's diffuse intensity at the surface (before shadow; 0 with No
+ * Diffuse): BI's hemi term 0.5 n.l + 0.5, else the material's diffuse
+ * shader of the lamp's incidence inp, times visibility and Ref. */
+static float lamp_diffuse(const Material *ma, const SurfaceChannels *ch, const LampRen *lr,
+                          const float vn[3], const float lv[3], const float v[3], float nl,
+                          float inp, float visifac)
+{
+  if (lr->la->no_diffuse) return 0.0f;
+  float is = lr->type == LA_HEMI ? 0.5f * nl + 0.5f : diffuse_shader(ma, lr, vn, lv, v, nl, inp);
+  return is * visifac * ch->ref;
+}
+
+/* Lamp lr's specular factor at the surface (before shadow; 0 with No
+ * Specular or Spec 0): a hemi lamp's plain power of n.h (BI: no specular
+ * shader), else Spec times visibility times the material's specular shader
+ * (times the area lamp's energy inp). */
+static float lamp_specular(const Material *ma, const SurfaceChannels *ch, const LampRen *lr,
+                           const float vn[3], const float lv[3], const float v[3], float inp,
+                           float visifac)
+{
+  if (lr->la->no_specular || ch->spec == 0.0f) return 0.0f;
+  if (lr->type == LA_HEMI) {
+    float h[3] = {lv[0] + v[0], lv[1] + v[1], lv[2] + v[2]};
+    float hl = sqrtf(dot3(h, h));
+    float nh = hl > 0.0f ? dot3(vn, h) / hl : 0.0f;
+    return nh > 0.0f ? ch->spec * powf(nh, ch->hard) : 0.0f;
+  }
+  float sf = specular_shader(ma, vn, lv, v, ch->hard);
+  if (lr->type == LA_AREA) sf *= inp;
+  return ch->spec * visifac * sf;
+}
+
+/* Lamp lr's light on the surface added to diff and spec (and to the
+ * shading input's lit / full light for the Shadow pass): diffuse i and
+ * specular t, the shadow cast only where they contribute; the shadowed part
+ * of the diffuse light takes the lamp's shadow colour. */
+static void shade_lamp(ShadeInput *shi, const Material *ma, const SurfaceChannels *ch,
+                       const LampRen *lr, const ShadowReceiver *rcv, const float v[3],
+                       float diff[3], float spec[3])
+{
+  const Lamp *la = lr->la;
+  const float *vn = shi->ng;
+  float lv[3], dist;
+  float visifac = lamp_visibility(lr, shi->co, lv, &dist);
+  if (visifac <= 0.0f) return;
+  float nl = dot3(vn, lv);
+  float inp = lr->type == LA_AREA ? lamp_area_energy(lr, shi->co, vn) : nl;
+  const float i = lamp_diffuse(ma, ch, lr, vn, lv, v, nl, inp, visifac);
+  const float t = lamp_specular(ma, ch, lr, vn, lv, v, inp, visifac);
+  if (i <= 0.0f && t <= 0.0f) return;
+
+  float sh[3] = {1.0f, 1.0f, 1.0f};
+  shadow_lamp(shi, lr, rcv, shi->co, shi->ng, sh);
+  if (i > 0.0f) {
+    for (int k = 0; k < 3; k++) {
+      float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * la->shadow_color[k];
+      diff[k] += i * lc * ch->col[k];
+      shi->light_lit[k] += i * sh[k] * fabsf(lr->col[k]);
+      shi->light_full[k] += i * fabsf(lr->col[k]);
+    }
+  }
+  if (t > 0.0f) {
+    float shm = (sh[0] + sh[1] + sh[2]) / 3.0f;
+    for (int k = 0; k < 3; k++) spec[k] += shm * t * lr->col[k] * ch->spec_col[k];
+  }
+}
+
 void shade_surface(ShadeInput *shi, float r_col[4])
 {
   const RE_Render *re = shi->re;
@@ -187,60 +254,9 @@ void shade_surface(ShadeInput *shi, float r_col[4])
 
   float diff[3], spec[3] = {0.0f, 0.0f, 0.0f};
   for (int k = 0; k < 3; k++) diff[k] = ch.col[k] * ch.emit;
-
   const ShadowReceiver rcv = shadow_receiver_of(shi);
-  for (int li = 0; li < re->totlamp; li++) {
-    const LampRen *lr = &re->lamps[li];
-    const Lamp *la = lr->la;
-    float lv[3], dist;
-    float visifac = lamp_visibility(lr, shi->co, lv, &dist);
-    if (visifac <= 0.0f) continue;
-    float nl = dot3(vn, lv);
-    float inp = lr->type == LA_AREA ? lamp_area_energy(lr, shi->co, vn) : nl;
-
-    /* diffuse intensity */
-    float i = 0.0f;
-    if (!la->no_diffuse) {
-      float is = lr->type == LA_HEMI ? 0.5f * nl + 0.5f
-                                     : diffuse_shader(ma, lr, vn, lv, v, nl, inp);
-      i = is * visifac * ch.ref;
-    }
-
-    /* specular factor (before shadow) */
-    float t = 0.0f;
-    if (!la->no_specular && ch.spec != 0.0f) {
-      if (lr->type == LA_HEMI) {
-        /* BI: hemi lamps use a plain power of n.h, no specular shader */
-        float h[3] = {lv[0] + v[0], lv[1] + v[1], lv[2] + v[2]};
-        float hl = sqrtf(dot3(h, h));
-        float nh = hl > 0.0f ? dot3(vn, h) / hl : 0.0f;
-        t = nh > 0.0f ? ch.spec * powf(nh, ch.hard) : 0.0f;
-      }
-      else {
-        float sf = specular_shader(ma, vn, lv, v, ch.hard);
-        if (lr->type == LA_AREA) sf *= inp;
-        t = ch.spec * visifac * sf;
-      }
-    }
-    if (i <= 0.0f && t <= 0.0f) continue;
-
-    /* the shadow only where this lamp contributes something */
-    float sh[3] = {1.0f, 1.0f, 1.0f};
-    shadow_lamp(shi, lr, &rcv, shi->co, shi->ng, sh);
-
-    if (i > 0.0f) {
-      for (int k = 0; k < 3; k++) {
-        float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * la->shadow_color[k];
-        diff[k] += i * lc * ch.col[k];
-        shi->light_lit[k] += i * sh[k] * fabsf(lr->col[k]);
-        shi->light_full[k] += i * fabsf(lr->col[k]);
-      }
-    }
-    if (t > 0.0f) {
-      float shm = (sh[0] + sh[1] + sh[2]) / 3.0f;
-      for (int k = 0; k < 3; k++) spec[k] += shm * t * lr->col[k] * ch.spec_col[k];
-    }
-  }
+  for (int li = 0; li < re->totlamp; li++)
+    shade_lamp(shi, ma, &ch, &re->lamps[li], &rcv, v, diff, spec);
 
   /* ambient: Amb * world ambient, lighting the material colour */
   const float *amb = re->scene->world.ambient;

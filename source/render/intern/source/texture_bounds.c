@@ -662,6 +662,45 @@ static double divided_reach(const Tex *tex, double m, double scale)
   return isnan(r) ? INFINITY : r * (1.0 + IV_REL);
 }
 
+/* Hybrid multifractal's bound over the signed noise bound n: octaves of
+ * (n + ofs) pwr weighted by the running weight (gain times the previous
+ * signal, clamped to [MG_HYBRID_MIN_WEIGHT, 1]; texture_noise.c), pwr
+ * falling by pwHL per octave, noct whole octaves and the remainder rmd of a
+ * last one.  The loop
+ * stops once the weight is <= MG_HYBRID_MIN_WEIGHT: the result is the hull
+ * over every possible stopping octave. */
+static Ival musgrave_hybrid(Ival n, float ofs, float gain, float pwHL, int noct, float rmd)
+{
+  const double min_weight = 0.001f;
+  float pwr = pwHL;
+  Ival result = iv_add(n, ivf(ofs));
+  Ival weight = iv_mul(ivf(gain), result);
+  Ival stop_r = iv(INFINITY, -INFINITY), stop_p = stop_r;
+  int running = 1;
+  for (int i = 1; i < noct; i++) {
+    if (weight.lo <= min_weight) {
+      stop_r = iv_hull(stop_r, result);
+      stop_p = iv_hull(stop_p, iv_pt(pwr));
+    }
+    if (weight.hi <= min_weight) {
+      running = 0;
+      break;
+    }
+    weight = iv(dmin(dmax(weight.lo, min_weight), 1.0), dmin(weight.hi, 1.0));
+    const Ival signal = iv_mul(iv_add(n, ivf(ofs)), ivf(pwr));
+    pwr *= pwHL;
+    result = iv_add(result, iv_mul(weight, signal));
+    weight = iv_mul(weight, iv_mul(ivf(gain), signal));
+  }
+  if (running) {
+    stop_r = iv_hull(stop_r, result);
+    stop_p = iv_hull(stop_p, iv_pt(pwr));
+  }
+  Ival value = stop_r;
+  if (rmd != 0.0f) value = iv_add(value, iv_mul(ivf(rmd), iv_mul(iv_add(n, ivf(ofs)), stop_p)));
+  return value;
+}
+
 static Ival musgrave_tex(const Tex *tex, const Ival v[3])
 {
   const float H = tex->mg_H, lac = tex->mg_lacunarity, oct = tex->mg_octaves;
@@ -691,39 +730,7 @@ static Ival musgrave_tex(const Tex *tex, const Ival v[3])
       }
       break;
     }
-    case TEX_MG_HYBRID: {
-      /* the loop stops once the weight is <= MG_HYBRID_MIN_WEIGHT: the result
-       * is the hull over every possible stopping octave */
-      const double min_weight = 0.001f;
-      pwr = pwHL;
-      Ival result = iv_add(n, ivf(ofs));
-      Ival weight = iv_mul(ivf(gain), result);
-      Ival stop_r = iv(INFINITY, -INFINITY), stop_p = stop_r;
-      int running = 1;
-      for (int i = 1; i < noct; i++) {
-        if (weight.lo <= min_weight) {
-          stop_r = iv_hull(stop_r, result);
-          stop_p = iv_hull(stop_p, iv_pt(pwr));
-        }
-        if (weight.hi <= min_weight) {
-          running = 0;
-          break;
-        }
-        weight = iv(dmin(dmax(weight.lo, min_weight), 1.0), dmin(weight.hi, 1.0));
-        const Ival signal = iv_mul(iv_add(n, ivf(ofs)), ivf(pwr));
-        pwr *= pwHL;
-        result = iv_add(result, iv_mul(weight, signal));
-        weight = iv_mul(weight, iv_mul(ivf(gain), signal));
-      }
-      if (running) {
-        stop_r = iv_hull(stop_r, result);
-        stop_p = iv_hull(stop_p, iv_pt(pwr));
-      }
-      value = stop_r;
-      if (rmd != 0.0f)
-        value = iv_add(value, iv_mul(ivf(rmd), iv_mul(iv_add(n, ivf(ofs)), stop_p)));
-      break;
-    }
+    case TEX_MG_HYBRID: value = musgrave_hybrid(n, ofs, gain, pwHL, noct, rmd); break;
     case TEX_MG_RIDGED: {
       pwr = pwHL;
       Ival signal = iv_sqr(iv_sub(ivf(ofs), iv_abs(n)));

@@ -158,33 +158,64 @@ static void curve_weights(float t, int bspline, float w[4])
   }
 }
 
-int tex_colorband_eval(const Tex *tex, float in, float r_rgba[4])
+/* tex's ramp keys into keys, sorted by position (a stable insertion sort:
+ * Blender keeps them sorted); Blender's default ramp, transparent black at
+ * 0 to opaque white at 1, when it has none.  Returns their count. */
+static int ramp_keys(const Tex *tex, RampKey keys[TEX_MAX_RAMP])
 {
-  RampKey keys[TEX_MAX_RAMP];
   int tot = tex->ramp_count;
   if (tex->ramp_color_count / 4 < tot) tot = tex->ramp_color_count / 4;
   if (tot <= 0) {
-    /* Blender's default ramp: transparent black at 0 to opaque white at 1 */
     keys[0] = (RampKey){0.0f, {0.0f, 0.0f, 0.0f, 0.0f}};
     keys[1] = (RampKey){1.0f, {1.0f, 1.0f, 1.0f, 1.0f}};
-    tot = 2;
+    return 2;
   }
-  else {
-    /* keys sorted by position (stable insertion sort: Blender keeps them sorted) */
-    for (int i = 0; i < tot; i++) {
-      RampKey k = {tex->ramp_pos[i], {tex->ramp_col[4 * i], tex->ramp_col[4 * i + 1],
-                                      tex->ramp_col[4 * i + 2], tex->ramp_col[4 * i + 3]}};
-      int j = i;
-      while (j > 0 && keys[j - 1].pos > k.pos) {
-        keys[j] = keys[j - 1];
-        j--;
-      }
-      keys[j] = k;
+  for (int i = 0; i < tot; i++) {
+    RampKey k = {tex->ramp_pos[i], {tex->ramp_col[4 * i], tex->ramp_col[4 * i + 1],
+                                    tex->ramp_col[4 * i + 2], tex->ramp_col[4 * i + 3]}};
+    int j = i;
+    while (j > 0 && keys[j - 1].pos > k.pos) {
+      keys[j] = keys[j - 1];
+      j--;
     }
+    keys[j] = k;
   }
-  /* HSV and HSL blend linearly whatever the interpolation (Blender's colour band) */
+  return tot;
+}
+
+/* The colour at fac between the right key k1 (fac 0) and the left key k2
+ * (fac 1), after Ease's smoothstep 3 f^2 - 2 f^3: linear in RGB, or in HSV /
+ * HSL with the hue interpolated by tex's hue mode (Blender's colour band). */
+static void ramp_blend(const Tex *tex, int ip, const RampKey *k1, const RampKey *k2, float fac,
+                       float r_rgba[4])
+{
   const int mode = tex->ramp_color_mode;
-  const int ip = mode == RAMP_RGB ? tex->ramp_interp : RAMP_LINEAR;
+  if (ip == RAMP_EASE) {
+    const float f2 = fac * fac;
+    fac = 3.0f * f2 - 2.0f * f2 * fac;
+  }
+  const float mfac = 1.0f - fac;
+  if (mode == RAMP_HSV || mode == RAMP_HSL) {
+    float c1[3], c2[3], c[3];
+    if (mode == RAMP_HSV) rgb_to_hsv(k1->col, c1), rgb_to_hsv(k2->col, c2);
+    else rgb_to_hsl(k1->col, c1), rgb_to_hsl(k2->col, c2);
+    c[0] = hue_interp(tex->ramp_hue_interp, mfac, fac, c1[0], c2[0]);
+    c[1] = mfac * c1[1] + fac * c2[1];
+    c[2] = mfac * c1[2] + fac * c2[2];
+    r_rgba[3] = mfac * k1->col[3] + fac * k2->col[3];
+    if (mode == RAMP_HSV) hsv_to_rgb(c, r_rgba);
+    else hsl_to_rgb(c, r_rgba);
+    return;
+  }
+  for (int i = 0; i < 4; i++) r_rgba[i] = mfac * k1->col[i] + fac * k2->col[i];
+}
+
+int tex_colorband_eval(const Tex *tex, float in, float r_rgba[4])
+{
+  RampKey keys[TEX_MAX_RAMP];
+  const int tot = ramp_keys(tex, keys);
+  /* HSV and HSL blend linearly whatever the interpolation (Blender's colour band) */
+  const int ip = tex->ramp_color_mode == RAMP_RGB ? tex->ramp_interp : RAMP_LINEAR;
   const int spline = (ip == RAMP_BSPLINE || ip == RAMP_CARDINAL);
   if (tot == 1 || (in <= keys[0].pos && !spline)) {
     for (int i = 0; i < 4; i++) r_rgba[i] = keys[0].col[i];
@@ -228,23 +259,6 @@ int tex_colorband_eval(const Tex *tex, float in, float r_rgba[4])
                           w[0] * k0->col[i]);
     return 1;
   }
-  if (ip == RAMP_EASE) {
-    const float f2 = fac * fac;
-    fac = 3.0f * f2 - 2.0f * f2 * fac;
-  }
-  const float mfac = 1.0f - fac;
-  if (mode == RAMP_HSV || mode == RAMP_HSL) {
-    float c1[3], c2[3], c[3];
-    if (mode == RAMP_HSV) rgb_to_hsv(k1->col, c1), rgb_to_hsv(k2->col, c2);
-    else rgb_to_hsl(k1->col, c1), rgb_to_hsl(k2->col, c2);
-    c[0] = hue_interp(tex->ramp_hue_interp, mfac, fac, c1[0], c2[0]);
-    c[1] = mfac * c1[1] + fac * c2[1];
-    c[2] = mfac * c1[2] + fac * c2[2];
-    r_rgba[3] = mfac * k1->col[3] + fac * k2->col[3];
-    if (mode == RAMP_HSV) hsv_to_rgb(c, r_rgba);
-    else hsl_to_rgb(c, r_rgba);
-    return 1;
-  }
-  for (int i = 0; i < 4; i++) r_rgba[i] = mfac * k1->col[i] + fac * k2->col[i];
+  ramp_blend(tex, ip, k1, k2, fac, r_rgba);
   return 1;
 }

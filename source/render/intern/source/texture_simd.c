@@ -710,6 +710,76 @@ static void slot_direct_eval(const TexSlot *s, float tv[3][CHUNK], const float *
 }
 #endif
 
+/* The live points live[0..m-1] whose Alpha is not 0, kept in order in
+ * live (as tex_stack_eval, a point whose Alpha is 0 stops at the stack's
+ * tail); returns their count. */
+static inline int live_nonzero(const TexChannels *ch, int *live, int m)
+{
+  int k = 0;
+  for (int j = 0; j < m; j++) { /* branch-free: the test is data-dependent */
+    const int i = live[j];
+    live[k] = i;
+    k += ch[i].alpha != 0.0f;
+  }
+  return k;
+}
+
+/* Slot s's texture coordinates of the live points live[0..m-1] into
+ * tv[axis][j]: tex_slot_coords without the switch, axis by axis, for a
+ * coordinate read in place (co_byte) or Object's imat * Glob row by row as
+ * mat4_mul_point; tex_slot_coords itself for the others. */
+static inline void chunk_coords(const TexSlot *s, const TexInput *in, const int *live, int m,
+                                float tv[3][CHUNK])
+{
+  if (s->co_byte < 0 && s->texco != TEXCO_OBJECT) {
+    for (int j = 0; j < m; j++) {
+      float v[3];
+      tex_slot_coords(s, &in[live[j]], v);
+      for (int k = 0; k < 3; k++) tv[k][j] = v[k];
+    }
+    return;
+  }
+  const char *base = (const char *)in + (s->co_byte >= 0 ? s->co_byte : 0);
+  for (int k = 0; k < 3; k++) {
+    const float size = s->size[k], ofs = s->ofs[k];
+    float *out = tv[k];
+    if (!s->proj[k]) {
+      const float v = size * (0.0f + ofs);
+      for (int j = 0; j < m; j++) out[j] = v;
+      continue;
+    }
+    const int p = s->proj[k] - 1;
+    if (s->co_byte >= 0) {
+      for (int j = 0; j < m; j++) {
+        const float *co = (const float *)(base + (size_t)live[j] * sizeof(TexInput));
+        out[j] = size * (co[p] + ofs);
+      }
+      continue;
+    }
+    const float *row = s->imat[p];
+    for (int j = 0; j < m; j++) {
+      const float *g = in[live[j]].glob;
+      const float co = row[0] * g[0] + row[1] * g[1] + row[2] * g[2] + row[3];
+      out[j] = size * (co + ofs);
+    }
+  }
+}
+
+/* Slot s's texture at the live points' coordinates tv into r, rgb: point by
+ * point below SIMD_MIN_POINTS, else as a batch. */
+static inline void chunk_textures(const TexSlot *s, float tv[3][CHUNK], int m, TexResult *r,
+                                  int *rgb)
+{
+  if (m < SIMD_MIN_POINTS) {
+    for (int j = 0; j < m; j++) {
+      const float co[3] = {tv[0][j], tv[1][j], tv[2][j]};
+      rgb[j] = tex_eval(&s->tex, co, s->seed, &r[j]);
+    }
+    return;
+  }
+  tex_eval_batch(&s->tex, tv[0], tv[1], tv[2], s->seed, r, rgb, m);
+}
+
 static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch, int n)
 {
   float stencil[CHUNK];
@@ -721,66 +791,15 @@ static void stack_chunk(const TexStack *st, const TexInput *in, TexChannels *ch,
   const int tail = tex_stack_tail_start(st);
   for (int si = 0; si < st->len && m > 0; si++) {
     const TexSlot *s = &st->slots[si];
-    if (si >= tail) {
-      /* as tex_stack_eval: a point whose Alpha is 0 stops here */
-      int k = 0;
-      for (int j = 0; j < m; j++) { /* branch-free: the test is data-dependent */
-        const int i = live[j];
-        live[k] = i;
-        k += ch[i].alpha != 0.0f;
-      }
-      m = k;
-    }
-    if (s->co_byte >= 0 || s->texco == TEXCO_OBJECT) {
-      /* tex_slot_coords without the switch, axis by axis: co read in place,
-       * or imat * Glob row by row as mat4_mul_point */
-      const char *base = (const char *)in + (s->co_byte >= 0 ? s->co_byte : 0);
-      for (int k = 0; k < 3; k++) {
-        const float size = s->size[k], ofs = s->ofs[k];
-        float *out = tv[k];
-        if (!s->proj[k]) {
-          const float v = size * (0.0f + ofs);
-          for (int j = 0; j < m; j++) out[j] = v;
-          continue;
-        }
-        const int p = s->proj[k] - 1;
-        if (s->co_byte >= 0) {
-          for (int j = 0; j < m; j++) {
-            const float *co = (const float *)(base + (size_t)live[j] * sizeof(TexInput));
-            out[j] = size * (co[p] + ofs);
-          }
-          continue;
-        }
-        const float *row = s->imat[p];
-        for (int j = 0; j < m; j++) {
-          const float *g = in[live[j]].glob;
-          const float co = row[0] * g[0] + row[1] * g[1] + row[2] * g[2] + row[3];
-          out[j] = size * (co + ofs);
-        }
-      }
-    }
-    else {
-      for (int j = 0; j < m; j++) {
-        float v[3];
-        tex_slot_coords(s, &in[live[j]], v);
-        for (int k = 0; k < 3; k++) tv[k][j] = v[k];
-      }
-    }
+    if (si >= tail) m = live_nonzero(ch, live, m);
+    chunk_coords(s, in, live, m, tv);
 #ifdef TEX_SIMD_X86
     if (m >= SIMD_MIN_POINTS && slot_direct(s)) {
       slot_direct_eval(s, tv, stencil, live, ch, m);
       continue;
     }
 #endif
-    if (m < SIMD_MIN_POINTS) {
-      for (int j = 0; j < m; j++) {
-        const float co[3] = {tv[0][j], tv[1][j], tv[2][j]};
-        rgb[j] = tex_eval(&s->tex, co, s->seed, &r[j]);
-      }
-    }
-    else {
-      tex_eval_batch(&s->tex, tv[0], tv[1], tv[2], s->seed, r, rgb, m);
-    }
+    chunk_textures(s, tv, m, r, rgb);
     if (s->alpha_only && all_intensity(rgb, m)) {
       if (s->blend == MTEX_BLEND_MUL) blend_alpha(s, MTEX_BLEND_MUL, r, stencil, live, ch, m);
       else blend_alpha(s, s->blend, r, stencil, live, ch, m);
