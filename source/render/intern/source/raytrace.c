@@ -518,6 +518,54 @@ static void ray_error(void *user, enum RTCError code, const char *str)
   (void)str;
 }
 
+/* Object o's traced mesh into ro and rt's Embree scene: its vertices in
+ * world space (in double, then relative to rt's origin), its facing (flip
+ * for a mirroring matrix, inward from its signed volume).  Nothing for an
+ * object without a visible mesh with faces.  0 when out of memory (an
+ * error on the scene). */
+static int ray_add_object(RayTracer *rt, RE_Scene *scene, int o)
+{
+  const Object *ob = &SCENE_OBJECTS(scene)[o];
+  RayObject *ro = &rt->objects[o];
+  ro->object = o;
+  ro->ob = ob;
+  ro->mesh = ob->mesh_id;
+  if (ob->mesh_id < 0 || !ob->visible) return 1;
+  const Mesh *me = &SCENE_MESHES(scene)[ob->mesh_id];
+  if (me->tottri == 0) return 1;
+  ro->co = malloc(sizeof(float) * (3 * (size_t)me->totvert + 1));
+  if (!ro->co) {
+    scene_error(scene, RE_ERROR_NOMEM, "object '%s': out of memory for ray tracing", ob->name);
+    return 0;
+  }
+  for (int v = 0; v < me->totvert; v++) {
+    const float *p = &me->co[3 * v];
+    for (int i = 0; i < 3; i++) {
+      const double w = (double)ob->matrix[i][0] * p[0] + (double)ob->matrix[i][1] * p[1] +
+                       (double)ob->matrix[i][2] * p[2] + (double)ob->matrix[i][3];
+      ro->co[3 * v + i] = (float)(w - rt->origin[i]);
+    }
+  }
+  ro->co[3 * me->totvert] = 0.0f;
+  ro->tris = me->tris;
+  ro->mat_index = me->mat_index;
+  ro->tottri = me->tottri;
+  ro->flip = mat3_det(ob->matrix) < 0.0f;
+  ro->inward = signed_volume(ro) < 0.0;
+
+  RTCGeometry geom = rtcNewGeometry(rt->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, ro->co, 0,
+                             3 * sizeof(float), (size_t)me->totvert);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, me->tris, 0,
+                             3 * sizeof(int), (size_t)me->tottri);
+  rtcSetGeometryIntersectFilterFunction(geom, ray_filter);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometryByID(rt->scene, geom, (unsigned)o);
+  rtcReleaseGeometry(geom);
+  rt->tottri += me->tottri;
+  return 1;
+}
+
 RayTracer *ray_build(RE_Scene *scene)
 {
   RayTracer *rt = calloc(1, sizeof(*rt));
@@ -538,50 +586,11 @@ RayTracer *ray_build(RE_Scene *scene)
   rt->scene = rtcNewScene(rt->device);
   rtcSetSceneFlags(rt->scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(rt->scene, RTC_BUILD_QUALITY_MEDIUM);
-
-  const Object *obs = SCENE_OBJECTS(scene);
-  const Mesh *meshes = SCENE_MESHES(scene);
   for (int o = 0; o < rt->totobject; o++) {
-    const Object *ob = &obs[o];
-    RayObject *ro = &rt->objects[o];
-    ro->object = o;
-    ro->ob = ob;
-    ro->mesh = ob->mesh_id;
-    if (ob->mesh_id < 0 || !ob->visible) continue;
-    const Mesh *me = &meshes[ob->mesh_id];
-    if (me->tottri == 0) continue;
-    ro->co = malloc(sizeof(float) * (3 * (size_t)me->totvert + 1));
-    if (!ro->co) {
-      scene_error(scene, RE_ERROR_NOMEM, "object '%s': out of memory for ray tracing", ob->name);
+    if (!ray_add_object(rt, scene, o)) {
       ray_free(rt);
       return NULL;
     }
-    for (int v = 0; v < me->totvert; v++) {
-      /* world position in double, then relative to the origin */
-      const float *p = &me->co[3 * v];
-      for (int i = 0; i < 3; i++) {
-        const double w = (double)ob->matrix[i][0] * p[0] + (double)ob->matrix[i][1] * p[1] +
-                         (double)ob->matrix[i][2] * p[2] + (double)ob->matrix[i][3];
-        ro->co[3 * v + i] = (float)(w - rt->origin[i]);
-      }
-    }
-    ro->co[3 * me->totvert] = 0.0f;
-    ro->tris = me->tris;
-    ro->mat_index = me->mat_index;
-    ro->tottri = me->tottri;
-    ro->flip = mat3_det(ob->matrix) < 0.0f;
-    ro->inward = signed_volume(ro) < 0.0;
-
-    RTCGeometry geom = rtcNewGeometry(rt->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, ro->co, 0,
-                               3 * sizeof(float), (size_t)me->totvert);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, me->tris, 0,
-                               3 * sizeof(int), (size_t)me->tottri);
-    rtcSetGeometryIntersectFilterFunction(geom, ray_filter);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(rt->scene, geom, (unsigned)o);
-    rtcReleaseGeometry(geom);
-    rt->tottri += me->tottri;
   }
   rtcCommitScene(rt->scene);
   if (rtcGetDeviceError(rt->device) != RTC_ERROR_NONE) {

@@ -152,60 +152,76 @@ static void image_slot(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
   }
 }
 
+/* Slot s's Object coordinates: the inverse of the object mt names, or
+ * Global when it names none.  0 (an error on the scene) when its matrix is
+ * singular. */
+static int slot_object(RE_Scene *scene, const Material *ma, int i, const MTex *mt, TexSlot *s)
+{
+  const Object *ob = mt->object_id >= 0 ? scene_data(scene, RE_DATA_OBJECT, mt->object_id) : NULL;
+  if (!ob) {
+    s->texco = TEXCO_GLOBAL; /* no object named: treated as Global */
+    return 1;
+  }
+  if (mat4_invert(s->imat, ob->matrix)) return 1;
+  scene_error(scene, RE_ERROR_SCENE,
+              "material '%s' texture slot %d: field 'object' names '%s', whose matrix "
+              "is singular (zero scale?), so Object coordinates are undefined",
+              ma->name, i, ob->name);
+  return 0;
+}
+
+/* Slot `i` of ma compiled into s: 1 when it is kept, 0 when it adds nothing
+ * (unused, no texture, a type that evaluates to nothing (NONE) or is out of
+ * range, mapping nothing and no stencil), -1 on an error (set on the
+ * scene). */
+static int slot_compile(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
+{
+  const MTex *mt = &ma->mtex[i];
+  if (!mt->use || mt->texture_id < 0) return 0;
+  const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
+  if (!tex || !tex_type_def(tex->type) || !tex_type_def(tex->type)->eval) return 0;
+  memset(s, 0, sizeof(*s));
+  s->colfac = slot_fac(mt->map_col, mt->colfac);
+  s->alphafac = slot_fac(mt->map_alpha, mt->alphafac);
+  s->emitfac = slot_fac(mt->map_emit, mt->emitfac);
+  s->reffac = slot_fac(mt->map_ref, mt->reffac);
+  s->specfac = slot_fac(mt->map_spec, mt->specfac);
+  s->hardfac = slot_fac(mt->map_hard, mt->hardfac);
+  s->ambfac = slot_fac(mt->map_amb, mt->ambfac);
+  s->stencil = mt->stencil;
+  if (!slot_maps_anything(s) && !s->stencil) return 0;
+  s->tex = *tex;
+  sort_ramp(&s->tex);
+  s->talpha = tex->use_ramp;
+  s->texco = mt->texco;
+  if (s->texco == TEXCO_OBJECT && !slot_object(scene, ma, i, mt, s)) return -1;
+  for (int k = 0; k < 3; k++) {
+    s->ofs[k] = mt->ofs[k];
+    s->size[k] = mt->size[k];
+    s->proj[k] = mt->proj[k];
+    s->color[k] = mt->color[k];
+  }
+  if (tex->type == TEX_IMAGE) image_slot(scene, ma, i, s);
+  s->blend = mt->blend_type;
+  s->neg = mt->neg;
+  s->no_rgb = mt->no_rgb;
+  s->def_var = mt->def_var;
+  s->seed = (unsigned)i;
+  return 1;
+}
+
 TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
 {
   *r_failed = 0;
   TexSlot tmp[RE_MAX_MTEX];
   int n = 0;
   for (int i = 0; i < RE_MAX_MTEX; i++) {
-    const MTex *mt = &ma->mtex[i];
-    if (!mt->use || mt->texture_id < 0) continue;
-    const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
-    /* a type that evaluates to nothing (NONE) or is out of range: no slot */
-    if (!tex || !tex_type_def(tex->type) || !tex_type_def(tex->type)->eval) continue;
-    TexSlot *s = &tmp[n];
-    memset(s, 0, sizeof(*s));
-    s->colfac = slot_fac(mt->map_col, mt->colfac);
-    s->alphafac = slot_fac(mt->map_alpha, mt->alphafac);
-    s->emitfac = slot_fac(mt->map_emit, mt->emitfac);
-    s->reffac = slot_fac(mt->map_ref, mt->reffac);
-    s->specfac = slot_fac(mt->map_spec, mt->specfac);
-    s->hardfac = slot_fac(mt->map_hard, mt->hardfac);
-    s->ambfac = slot_fac(mt->map_amb, mt->ambfac);
-    s->stencil = mt->stencil;
-    if (!slot_maps_anything(s) && !s->stencil) continue;
-    s->tex = *tex;
-    sort_ramp(&s->tex);
-    s->talpha = tex->use_ramp;
-    s->texco = mt->texco;
-    if (s->texco == TEXCO_OBJECT) {
-      const Object *ob = mt->object_id >= 0 ? scene_data(scene, RE_DATA_OBJECT, mt->object_id)
-                                            : NULL;
-      if (!ob) {
-        s->texco = TEXCO_GLOBAL; /* no object named: treated as Global */
-      }
-      else if (!mat4_invert(s->imat, ob->matrix)) {
-        scene_error(scene, RE_ERROR_SCENE,
-                    "material '%s' texture slot %d: field 'object' names '%s', whose matrix "
-                    "is singular (zero scale?), so Object coordinates are undefined",
-                    ma->name, i, ob->name);
-        *r_failed = 1;
-        return NULL;
-      }
+    const int kept = slot_compile(scene, ma, i, &tmp[n]);
+    if (kept < 0) {
+      *r_failed = 1;
+      return NULL;
     }
-    for (int k = 0; k < 3; k++) {
-      s->ofs[k] = mt->ofs[k];
-      s->size[k] = mt->size[k];
-      s->proj[k] = mt->proj[k];
-      s->color[k] = mt->color[k];
-    }
-    if (tex->type == TEX_IMAGE) image_slot(scene, ma, i, s);
-    s->blend = mt->blend_type;
-    s->neg = mt->neg;
-    s->no_rgb = mt->no_rgb;
-    s->def_var = mt->def_var;
-    s->seed = (unsigned)i;
-    n++;
+    n += kept;
   }
   /* a stencil slot that maps nothing matters only if a slot follows it */
   int keep = 0;
@@ -261,13 +277,50 @@ static void hsv2rgb(float h, float s, float v, float rgb[3])
   rgb[2] = ((nb - 1.0f) * s + 1.0f) * v;
 }
 
+/* The HSV blends (Hue, Saturation, Value, Color) of texture colour t into
+ * o at factor f (fact * facg).  BI_FACTS "MTex stack". */
+static void blend_hsv(int mode, float o[3], const float t[3], float f)
+{
+  const float fm = 1.0f - f;
+  float h[3], oh[3], tmp[3];
+  switch (mode) {
+    case MTEX_BLEND_HUE: /* texture hue, own saturation and value */
+      rgb2hsv(t, h);
+      if (h[1] != 0.0f) {
+        rgb2hsv(o, oh);
+        hsv2rgb(h[0], oh[1], oh[2], tmp);
+        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
+      }
+      break;
+    case MTEX_BLEND_SAT: /* saturation mixed towards the texture's */
+      rgb2hsv(o, oh);
+      if (oh[1] != 0.0f) {
+        rgb2hsv(t, h);
+        hsv2rgb(oh[0], fm * oh[1] + f * h[1], oh[2], o);
+      }
+      break;
+    case MTEX_BLEND_VAL: /* value mixed towards the texture's */
+      rgb2hsv(o, oh);
+      rgb2hsv(t, h);
+      hsv2rgb(oh[0], oh[1], fm * oh[2] + f * h[2], o);
+      break;
+    case MTEX_BLEND_COLOR: /* texture hue and saturation, own value */
+      rgb2hsv(t, h);
+      if (h[1] != 0.0f) {
+        rgb2hsv(o, oh);
+        hsv2rgb(h[0], h[1], oh[2], tmp);
+        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
+      }
+      break;
+  }
+}
+
 /* Colour blend of texture colour t into o: fact = texture factor (tin or ta),
  * facg = the slot's factor (times stencil).  BI_FACTS "MTex stack". */
 static void blend_rgb(int mode, float o[3], const float t[3], float fact, float facg)
 {
   const float f = fact * facg;
   const float fm = 1.0f - f, gm = 1.0f - facg;
-  float h[3], oh[3], tmp[3];
   switch (mode) {
     case MTEX_BLEND_MUL:
       for (int i = 0; i < 3; i++) o[i] = (gm + f * t[i]) * o[i];
@@ -305,34 +358,10 @@ static void blend_rgb(int mode, float o[3], const float t[3], float fact, float 
         if (c > o[i]) o[i] = c;
       }
       break;
-    case MTEX_BLEND_HUE: /* texture hue, own saturation and value */
-      rgb2hsv(t, h);
-      if (h[1] != 0.0f) {
-        rgb2hsv(o, oh);
-        hsv2rgb(h[0], oh[1], oh[2], tmp);
-        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
-      }
-      break;
-    case MTEX_BLEND_SAT: /* saturation mixed towards the texture's */
-      rgb2hsv(o, oh);
-      if (oh[1] != 0.0f) {
-        rgb2hsv(t, h);
-        hsv2rgb(oh[0], fm * oh[1] + f * h[1], oh[2], o);
-      }
-      break;
-    case MTEX_BLEND_VAL: /* value mixed towards the texture's */
-      rgb2hsv(o, oh);
-      rgb2hsv(t, h);
-      hsv2rgb(oh[0], oh[1], fm * oh[2] + f * h[2], o);
-      break;
-    case MTEX_BLEND_COLOR: /* texture hue and saturation, own value */
-      rgb2hsv(t, h);
-      if (h[1] != 0.0f) {
-        rgb2hsv(o, oh);
-        hsv2rgb(h[0], h[1], oh[2], tmp);
-        for (int i = 0; i < 3; i++) o[i] = fm * o[i] + f * tmp[i];
-      }
-      break;
+    case MTEX_BLEND_HUE:
+    case MTEX_BLEND_SAT:
+    case MTEX_BLEND_VAL:
+    case MTEX_BLEND_COLOR: blend_hsv(mode, o, t, f); break;
     case MTEX_BLEND_MIX:
     default:
       for (int i = 0; i < 3; i++) o[i] = f * t[i] + fm * o[i];
