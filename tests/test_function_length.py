@@ -9,15 +9,8 @@ SRC = os.path.join(os.path.dirname(__file__), "..", "source", "render", "intern"
 # A function this long no longer reads as one step: split it into named helpers.
 MAX_LINES = 80
 
-# Temporary: functions other helpers of issue 18 are splitting right now
-# (render.c / clouds.c: helper "prep"; cloud_march.c: helper "integrator").
-# The lead removes them here once those branches are merged.
-ALLOWED = {
-    ("render.c", "RE_render_frame"),
-    ("render.c", "RE_render_new"),
-    ("clouds.c", "cloud_prepare"),
-    ("cloud_march.c", "march_constant"),
-}
+# Functions allowed past MAX_LINES (file, name), each with its reason: none.
+ALLOWED = set()
 
 
 def _strip(text):

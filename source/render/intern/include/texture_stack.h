@@ -39,6 +39,10 @@ struct TexStack {
 /* Set st's flags and alpha_tail from its len slots (tex_stack_compile does;
  * a stack built by hand calls it after filling the slots). */
 void tex_stack_finish(TexStack *st);
+
+/* Sort a texture's colour ramp keys by position, as Blender keeps them (the
+ * stack's copy of a texture, and RE_texture_evaluate's). */
+void tex_sort_ramp(Tex *t);
 /* The first slot of the Alpha tail: evaluation may stop before it. */
 static inline int tex_stack_tail_start(const TexStack *st) { return st->len - st->alpha_tail; }
 

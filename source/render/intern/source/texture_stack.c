@@ -105,7 +105,7 @@ static int slot_maps_anything(const TexSlot *s)
          s->reffac != 0.0f || s->specfac != 0.0f || s->hardfac != 0.0f || s->ambfac != 0.0f;
 }
 
-static void sort_ramp(Tex *t)
+void tex_sort_ramp(Tex *t)
 {
   int n = t->ramp_count;
   if (t->ramp_color_count / 4 < n) n = t->ramp_color_count / 4;
@@ -191,7 +191,7 @@ static int slot_compile(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
   s->stencil = mt->stencil;
   if (!slot_maps_anything(s) && !s->stencil) return 0;
   s->tex = *tex;
-  sort_ramp(&s->tex);
+  tex_sort_ramp(&s->tex);
   s->talpha = tex->use_ramp;
   s->texco = mt->texco;
   if (s->texco == TEXCO_OBJECT && !slot_object(scene, ma, i, mt, s)) return -1;
@@ -459,107 +459,4 @@ void tex_stack_eval(const TexStack *st, const TexInput *in, TexChannels *ch)
     const int rgb = tex_eval(&s->tex, tv, s->seed, &r);
     tex_slot_blend(s, r, rgb, &stencil, ch);
   }
-}
-
-/* ------------------------------------------------------------- public API */
-
-RE_StatusCode RE_texture_evaluate(RE_Scene *scene, int texture_id, const float co[3],
-                                  float r_rgba[4])
-{
-  const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, texture_id);
-  if (!tex)
-    return scene_error(scene, RE_ERROR_ARGUMENT, "textures: no texture with id %d", texture_id);
-  Tex t = *tex;
-  sort_ramp(&t);
-  if (t.type == TEX_IMAGE) t.ima = tex_image_find(scene, &t);
-  TexResult r;
-  const int rgb = tex_eval(&t, co, 0u, &r);
-  r_rgba[0] = rgb ? r.tr : 0.0f;
-  r_rgba[1] = rgb ? r.tg : 0.0f;
-  r_rgba[2] = rgb ? r.tb : 0.0f;
-  r_rgba[3] = r.tin;
-  return RE_OK;
-}
-
-RE_StatusCode RE_texture_stack_evaluate(RE_Scene *scene, int material_id,
-                                        const RE_TexPoint *pt, RE_TexChannels *ch)
-{
-  const Material *ma = scene_data(scene, RE_DATA_MATERIAL, material_id);
-  if (!ma)
-    return scene_error(scene, RE_ERROR_ARGUMENT, "materials: no material with id %d",
-                       material_id);
-  RE_StatusCode stc = scene_resolve(scene);
-  if (stc != RE_OK) return stc;
-  int failed;
-  TexStack *st = tex_stack_compile(scene, ma, &failed);
-  if (failed) return RE_ERROR_SCENE;
-  TexInput in;
-  memcpy(in.glob, pt->glob, sizeof(in.glob));
-  memcpy(in.orco, pt->orco, sizeof(in.orco));
-  memcpy(in.normal, pt->normal, sizeof(in.normal));
-  memcpy(in.uv, pt->uv, sizeof(in.uv));
-  memcpy(in.window, pt->window, sizeof(in.window));
-  TexChannels c = {{ch->col[0], ch->col[1], ch->col[2]}, ch->alpha, ch->emit, ch->ref,
-                   ch->spec, ch->hard, ch->amb};
-  tex_stack_eval(st, &in, &c);
-  tex_stack_free(st);
-  memcpy(ch->col, c.col, sizeof(c.col));
-  ch->alpha = c.alpha, ch->emit = c.emit, ch->ref = c.ref, ch->spec = c.spec;
-  ch->hard = c.hard, ch->amb = c.amb;
-  return RE_OK;
-}
-
-/* ------------------------------------------- public API: a compiled stack */
-
-struct RE_TexStack {
-  TexStack *st;        /* NULL: no slot in use */
-  RE_TexChannels base; /* the material's own channel values */
-};
-
-RE_TexStack *RE_texture_stack_new(RE_Scene *scene, int material_id, RE_StatusCode *r_status)
-{
-  RE_StatusCode unused;
-  RE_StatusCode *status = r_status ? r_status : &unused;
-  const Material *ma = scene_data(scene, RE_DATA_MATERIAL, material_id);
-  if (!ma) {
-    *status = scene_error(scene, RE_ERROR_ARGUMENT, "materials: no material with id %d",
-                          material_id);
-    return NULL;
-  }
-  *status = scene_resolve(scene);
-  if (*status != RE_OK) return NULL;
-  RE_TexStack *stack = calloc(1, sizeof(*stack));
-  if (!stack) {
-    *status = scene_error(scene, RE_ERROR_NOMEM, "out of memory compiling a texture stack");
-    return NULL;
-  }
-  int failed;
-  stack->st = tex_stack_compile(scene, ma, &failed);
-  if (failed) {
-    free(stack);
-    *status = RE_scene_error_status(scene); /* what tex_stack_compile reported */
-    return NULL;
-  }
-  /* as the renderer starts a cloud sample's channels (cloud_march.c) */
-  stack->base = (RE_TexChannels){{ma->color[0], ma->color[1], ma->color[2]}, ma->alpha,
-                                 ma->emit, ma->ref, ma->spec, (float)ma->hard, ma->amb};
-  return stack;
-}
-
-void RE_texture_stack_free(RE_TexStack *stack)
-{
-  if (!stack) return;
-  tex_stack_free(stack->st);
-  free(stack);
-}
-
-void RE_texture_stack_channels(const RE_TexStack *stack, RE_TexChannels *r_ch)
-{
-  *r_ch = stack->base;
-}
-
-void RE_texture_stack_eval_n(const RE_TexStack *stack, const RE_TexPoint *pts,
-                             RE_TexChannels *ch, int n)
-{
-  if (stack) tex_stack_eval_n(stack->st, pts, ch, n);
 }
