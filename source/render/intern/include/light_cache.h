@@ -4,10 +4,9 @@
  * bounds of the clouds holding the lamp's shadow transmittance (RGB) at each
  * node, through clouds and surfaces, kept as its two factors: the clouds'
  * optical depth tau and the surfaces' transmittance S (T = S exp(-tau)).
- * Cloud samples look it up by trilinear interpolation of tau and S (apart:
- * T is convex in tau, and interpolating T was biased bright, +0.9 % in the
- * shadow of a cube of density 6 at resolution 64) instead of casting and
- * marching shadow rays.
+ * Cloud samples look it up by trilinear interpolation of tau and S apart
+ * (T is convex in tau, so interpolating T itself would be biased bright;
+ * docs/design.md) instead of casting and marching shadow rays.
  *
  * The grid is fixed in world space (its nodes depend on the clouds' bounds
  * and the resolution only), so the cached lighting does not change when only
@@ -29,11 +28,9 @@
  *     sweep along rays from the point, over the six faces of a cube around
  *     it, each ray carrying its own transmittance across the grid's planes
  *     and the nodes of a plane mixing the four rays around them
- *     (light_cache_local.c): cost linear in the grid as well.  A march from
- *     every node (the previous choice, N^3 x N lookups) is a little sharper
- *     (RMSE 0.0165 / 0.0089 / 0.0045 against 0.0168 / 0.0094 / 0.0053 on
- *     demo_dust at 64 / 128 / 256) but took 46 s at 256 against 6 s;
- *     at equal time the sweep is the more accurate (docs/benchmarks.md).
+ * *     (light_cache_local.c): cost linear in the grid as well (a march from
+ *     every node costs N^3 x N lookups: docs/design.md; its error and time
+ *     beside the sweep's in docs/benchmarks.md, "Light cache").
  *  Soft lamps average their Constant QMC (Hammersley) sample directions (the
  *  disc of a soft Lamp or Spot facing the grid's centre). */
 #ifndef LIGHT_CACHE_H

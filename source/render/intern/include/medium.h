@@ -26,10 +26,9 @@
 /* Points a march queues before asking for their media together
  * (tex_stack_eval_n: SIMD across the points, two AVX2 vectors); then it
  * composites them one by one.  A march that stops inside a batch (depth
- * cutoff, shadow optical depth) has evaluated the rest for nothing: 0.7 %
- * more evaluations on demo_clouds, none on demo_smoke; starting with batches
- * of 4 or 8 and doubling measured no faster (docs/benchmarks.md "Vectorised
- * stack"). */
+ * cutoff, shadow optical depth) has evaluated the rest for nothing, a small
+ * share (docs/benchmarks.md, "Vectorised stack"; smaller first batches were
+ * no faster: docs/design.md). */
 #define MEDIUM_BATCH 16
 
 /* The medium of one cloud at a point. */

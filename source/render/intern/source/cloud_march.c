@@ -147,10 +147,9 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
 #define CLOUD_REFINE_TAU 0.25
 /* Only cells that hold at least this much of the pixel's opacity (T a) are
  * refined: what the others may be off by is bounded by their small share
- * (most of a ray's cells, deep behind the front, in a dense medium).  At
- * 0.05 demo_smoke's refinement cost 10 % more light evaluations for
- * differences below its images' noise; at 0.1, 4 %, and the closed-form
- * tests keep their 1 % (at 0.2 the side-lit sphere misses it). */
+ * (most of a ray's cells, deep behind the front, in a dense medium).  0.1
+ * keeps the closed-form tests within 1 % at a third of 0.05's refinement
+ * on demo_smoke (docs/benchmarks.md, "Cell integration"). */
 #define CLOUD_REFINE_WEIGHT 0.1
 /* Cells thinner than this (and not refinable) take the midpoint rule W = a:
  * the light's slope would change W by x kappa len / 12 + (kappa len)^2 / 24,

@@ -76,8 +76,8 @@ typedef struct GridRun {
  * there, as the march evaluates it (medium_eval: the material's channels
  * blended by tex_stack_eval_n, clamped; NaN is no proof).  The bound holds
  * for every point of the cell, so it cannot be 0 where one point is not;
- * such a cell needs no bound (~50 ns a centre, in one batch per row, against
- * ~1 us a bound: 3206 of demo_smoke's 4096 cells, all of demo_dust's). */
+ * such a cell needs no bound (a centre, in one batch per row, costs a small
+ * part of a bound: docs/benchmarks.md). */
 static void row_dense(const CloudObject *co, int y, int z, unsigned char *dense)
 {
   const int n = CLOUD_EMPTY_CELLS;

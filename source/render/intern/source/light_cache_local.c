@@ -19,14 +19,11 @@
  * near P differ in length from P by a good part of a cell).  The rays are
  * never resampled, so no blur accumulates along them; the nodes' blur is
  * that of the rays' spacing, half a cell where they leave the grid and finer
- * toward P.  (Following only some of the rays near P, where they crowd, and
- * starting the others from their neighbours' mix further out, halved the
- * steps from a lamp inside the grid but magnified the blur of whatever
- * casts a shadow near P by z_far / z: demo_dust's shafts at 128 nodes went
- * from RMSE 0.0094 to 0.0129.)  Cost: rays x planes, 4 a node where the rays
- * leave the grid and more toward P: 9-11 a node measured for a lamp outside
- * the grid, 13 inside (light_cache_steps), against nodes x side for a march
- * from every node. */
+ * toward P (thinning the rays where they crowd near P magnified the blur
+ * of a caster near P: docs/design.md).  Cost: rays x planes, 4 a node where
+ * the rays leave the grid and more toward P (light_cache_steps counts them;
+ * figures in docs/benchmarks.md), against nodes x side for a march from
+ * every node. */
 #include <math.h>
 #include <stdlib.h>
 
@@ -34,11 +31,9 @@
 #include "shadow.h"
 
 /* Spacing of a face's rays on its last plane, in cells.  Half a cell keeps
- * the error within 5 % of a march from every node (RMSE 0.0740 against 0.0710
- * for the tests' point lamp at 48 nodes).  0.7 halves the steps for the same
- * error there, but demo_dust's shafts, whose edges the rays sample, came out
- * unevenly (RMSE at 64 / 128 / 256 nodes 0.016 / 0.0118 / 0.0045 against
- * 0.0168 / 0.0094 / 0.0053). */
+ * the error near a march from every node's; wider spacing saves steps but
+ * samples the edges of shafts unevenly (figures in docs/benchmarks.md,
+ * "Figures from code comments"). */
 #define LC_RAY_SPACING 0.5f
 /* Rays per face at most: bounds the two slices the sweep holds (20 bytes a
  * ray each) at 80 MiB; a face needing more spaces its rays wider. */

@@ -14,19 +14,12 @@
  * rays around it (their optical depths and surfaces mixed apart, as the
  * sweep for lamps at a point, light_cache_local.c).
  *
- * The rays are never resampled, so no error accumulates along them.  The
- * previous sweep carried the transmittance from node to node, each node's
- * taken from the previous slice interpolated at x + h l: an interpolation
- * per slice, a numerical diffusion across the light that rounds off the
- * kink of T where light enters a cloud through a face the sweep runs along
- * (T concave there: rounding lowers it), the deficit then carried inward
- * along the light.  A unit cube of density 2 lit at (0.3, 0.2, 1) came out
- * 1.5-3.3 % too dark at resolution 64 (0.5-1 % at 256) wherever its light
- * entered through a side face; this sweep leaves the lookup's blur
- * (tests/test_light_cache_bias.py).
+ * The rays are never resampled, so no error accumulates along them and no
+ * numerical diffusion rounds off the kink of T where light enters a cloud
+ * through a face the sweep runs along (the resampling sweep this replaced:
+ * docs/design.md; tests/test_light_cache_bias.py holds the bias).
  *
- * Cost: about 1 / LC_SUN_RAY_SPACING^2 steps a node (1.1-1.3 measured), as
- * the previous sweep's 1.  The records are kept in rings (ray i at i mod
+ * Cost: about 1 / LC_SUN_RAY_SPACING^2 steps a node.  The records are kept in rings (ray i at i mod
  * ring), only for the rays in the zone around the grid on the current slice: a ray
  * moves at most one cell sideways per slice (|l_b|, |l_c| <= |l_a|), so it
  * cannot jump the zone, and one entering the zone starts with a full shadow
@@ -38,13 +31,9 @@
 #include "shadow.h"
 
 /* Spacing of the rays across the slices, in cells: a node mixes the rays
- * less than this from it.  Relative RMSE against direct marching on
- * tests/test_light_cache.py's noisy_cloud at 24 / 48 / 96 nodes: 1 cell
- * 0.042 / 0.0127 / 0.0035 for 1.3 / 1.1 / 1.1 steps a node; 0.7 cell 0.038 /
- * 0.0114 / 0.0033 for 2.6 / 2.3 / 2.2 steps (the sweep that resampled T:
- * 0.039 / 0.0132 / 0.0049, 1 step a node).  A frame of that cloud at 128,
- * against the previous sweep: 1.43 times as long at 0.7 cell, 1.10 at 1
- * (docs/benchmarks.md). */
+ * less than this from it.  Closer rays are a little more accurate for twice
+ * the steps; one cell was the better trade (error and cost measured in
+ * docs/benchmarks.md, "Figures from code comments"). */
 #define LC_SUN_RAY_SPACING 1.0f
 /* Rays kept at most (20 bytes each): 80 MiB; a larger slice spaces its rays
  * wider when they are closer than a cell (LC_SUN_RAY_SPACING < 1). */

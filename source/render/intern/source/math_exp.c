@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * exp(-x) for a batch (math_exp.h): the march calls one exp per volume sample,
- * and libm's costs ~13 ns with its call, a tenth of the renderer's own work
- * (docs/benchmarks.md "Clouds").
+ * and a call of libm's per sample is a noticeable share of the renderer's own
+ * work (measured in docs/benchmarks.md, "Figures from code comments").
  *
  * exp(-x) = 2^-k exp(-r) with k = round(x / ln 2) and r = x - k ln 2 (ln 2 in
  * two parts, Cody and Waite's reduction, so r is exact to ~1e-19), |r| <= ln2/2;

@@ -19,7 +19,7 @@
  * Dispatch at run time: the kernels run when __builtin_cpu_supports("avx2")
  * (which checks the OS saves the YMM state too); otherwise, or forced by the
  * test hook tex_simd_set_mode(TEX_SIMD_SCALAR), the portable fallback: tex_stack_eval point by point (the batch layout gains
- * nothing without the kernels: measured 3-8 % slower).
+ * nothing without the kernels).
  *
  * The blend and the scalar tails of the types are copies of texture_stack.c's
  * and texture_procedural.c's static functions (tests/c/test_texture_simd.c
@@ -57,8 +57,8 @@ static int simd_forced;    /* TEX_SIMD_AUTO or TEX_SIMD_SCALAR (tex_simd_set_mod
  * to 4 floats, with row 256 = row 0, so rows j and j + 1 (mod 256: the corners at
  * z and z + 1) lie side by side.  The gradient at j is noise_grad[HASH(j)]
  * (Blender Original), noise_grad[j] (Original Perlin), improved_grad[HASH(j) & 15]
- * (Improved Perlin).  Scalar look-ups and loads: AVX2 gathers cost ~13 cycles
- * each on this machine (measured), more than the loads they replace. */
+ * (Improved Perlin).  Scalar look-ups and loads: AVX2 gathers cost more than
+ * the loads they replace (docs/design.md). */
 enum { ROWS_BLENDER = 0, ROWS_PERLIN, ROWS_IMPROVED };
 static int hash_pair[256];
 static _Alignas(32) float grad_rows[3][257][4];
@@ -634,9 +634,8 @@ static void tex_eval_batch(const Tex *tex, const float *x, const float *y, const
 }
 
 /* Below this many points the vector kernels cost more than they save (most
- * lanes idle; tests/c/test_texture_simd.c --bench, measured with the kernels
- * run at 3 points: 0.6-1.05x the scalar rate; at 4 points 0.8-1.5x, above 1 but
- * for Blend alone): the points go through tex_stack_eval one by one. */
+ * lanes idle; tests/c/test_texture_simd.c --bench measures it, figures in
+ * docs/benchmarks.md): the points go through tex_stack_eval one by one. */
 #define SIMD_MIN_POINTS 4
 
 static int all_intensity(const int *rgb, int m)
