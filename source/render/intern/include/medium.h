@@ -100,6 +100,10 @@ void medium_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen
  * (at a positive density).  Pure; a few microseconds per call with textures. */
 float medium_majorant(const CloudObject *co, const MaterialRen *mr, int shadow,
                       const double lo[3], const double hi[3]);
+/* The bound of Alpha A behind medium_majorant (its upper end, before the
+ * density): 0 proves the box empty at any density (the empty-space grid). */
+float medium_alpha_bound(const CloudObject *co, const MaterialRen *mr, const double lo[3],
+                         const double hi[3]);
 
 /* ---- phase functions */
 

@@ -9,58 +9,28 @@
 
 #include "clouds_empty_grid.h"
 #include "clouds_object.h"
+#include "medium.h"
 #include "task_pool.h"
 
 /* Threads that settle a grid's layers: bounding all 16^3 cells would be 4 ms
  * (~1 us each), half that on two cores; more would idle on 16 layers. */
 #define GRID_THREADS_MAX 16
 
-/* Round a double down / up to a float that is not past it. */
-static float float_down(double v)
-{
-  const float f = (float)v;
-  return (double)f > v ? nextafterf(f, -INFINITY) : f;
-}
-static float float_up(double v)
-{
-  const float f = (float)v;
-  return (double)f < v ? nextafterf(f, INFINITY) : f;
-}
-
 /* Whether cell (x, y, z) of cloud co's grid is provably empty.  The cell's
  * Orco box is the hull of its eight corners mapped in double (the affine map
  * takes boxes to parallelepipeds whose hull those corners span), rounded
- * outward to float, as medium_eval rounds the coordinates it evaluates. */
+ * outward to float, as medium_eval rounds the coordinates it evaluates
+ * (medium_alpha_bound: the medium's own bound, so the march and the grid
+ * agree on what is empty). */
 static int cell_bound_empty(const CloudObject *co, int x, int y, int z)
 {
   const int ijk[3] = {x, y, z};
   double lo[3], hi[3];
-  float glo[3], ghi[3], olo[3], ohi[3];
   for (int k = 0; k < 3; k++) {
     lo[k] = co->empty_org[k] + co->empty_size[k] * ijk[k];
     hi[k] = co->empty_org[k] + co->empty_size[k] * (ijk[k] + 1);
-    glo[k] = float_down(lo[k]);
-    ghi[k] = float_up(hi[k]);
   }
-  double omin[3] = {INFINITY, INFINITY, INFINITY}, omax[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (int corner = 0; corner < 8; corner++) {
-    const double p[3] = {(corner & 1) ? hi[0] : lo[0], (corner & 2) ? hi[1] : lo[1],
-                         (corner & 4) ? hi[2] : lo[2]};
-    for (int i = 0; i < 3; i++) {
-      const double o = co->orco[i][0] * p[0] + co->orco[i][1] * p[1] + co->orco[i][2] * p[2] +
-                       co->orco[i][3];
-      if (o < omin[i]) omin[i] = o;
-      if (o > omax[i]) omax[i] = o;
-    }
-  }
-  for (int i = 0; i < 3; i++) {
-    olo[i] = float_down(omin[i]);
-    ohi[i] = float_up(omax[i]);
-  }
-  const MaterialRen *mr = co->empty_mr;
-  float alo, ahi;
-  tex_stack_alpha_bounds(mr->stack, olo, ohi, glo, ghi, mr->ma->alpha, &alo, &ahi);
-  return ahi == 0.0f;
+  return medium_alpha_bound(co, co->empty_mr, lo, hi) == 0.0f;
 }
 
 /* The grid's layers as the task pool runs them, with each thread's counts. */

@@ -197,11 +197,9 @@ static float float_up(double v)
   return (double)f < v ? nextafterf(f, INFINITY) : f;
 }
 
-float medium_majorant(const CloudObject *co, const MaterialRen *mr, int shadow,
-                      const double lo[3], const double hi[3])
+float medium_alpha_bound(const CloudObject *co, const MaterialRen *mr, const double lo[3],
+                         const double hi[3])
 {
-  const Material *ma = mr->ma;
-  const float dens = shadow ? ma->shad_density : ma->density;
   float glo[3], ghi[3], olo[3], ohi[3];
   double omin[3] = {INFINITY, INFINITY, INFINITY}, omax[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (int k = 0; k < 3; k++) {
@@ -225,8 +223,16 @@ float medium_majorant(const CloudObject *co, const MaterialRen *mr, int shadow,
     ohi[i] = float_up(omax[i]);
   }
   float alo, ahi;
-  tex_stack_alpha_bounds(mr->stack, olo, ohi, glo, ghi, ma->alpha, &alo, &ahi);
-  return dens * ahi;
+  tex_stack_alpha_bounds(mr->stack, olo, ohi, glo, ghi, mr->ma->alpha, &alo, &ahi);
+  return ahi;
+}
+
+float medium_majorant(const CloudObject *co, const MaterialRen *mr, int shadow,
+                      const double lo[3], const double hi[3])
+{
+  const Material *ma = mr->ma;
+  const float dens = shadow ? ma->shad_density : ma->density;
+  return dens * medium_alpha_bound(co, mr, lo, hi);
 }
 
 /* ------------------------------------------------------- phase functions */
