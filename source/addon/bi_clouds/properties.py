@@ -69,6 +69,13 @@ PHASES = {"ISOTROPIC": ("Isotropic", "Scatters equally in all directions"),
           "RAYLEIGH": ("Rayleigh", "Small particles (clear sky)"),
           "HENYEY_GREENSTEIN": ("Henyey-Greenstein", "Forward/back scattering by Asymmetry"),
           "SCHLICK": ("Schlick", "Fast approximation of Henyey-Greenstein")}
+SCATTERINGS = {
+    "SINGLE": ("Single", "Light scattered once, as in the thesis: thick clouds look grey. "
+               "The fastest"),
+    "OCTAVES": ("Multiple (Octaves)", "Multiple scattering approximated by octaves of single "
+                "scattering through an ever thinner shadow (Wrenninge et al., Oz 2013): the soft "
+                "glow of thick clouds. Each octave costs one cheap term per lamp and sample; "
+                "shadows are traced once")}
 
 
 class _CField:
@@ -272,6 +279,23 @@ class BIClouds_MaterialSettings(PropertyGroup):
     depth_cutoff: _c("depth_cutoff", name="Depth Cutoff",
                      description="Stop marching once the transmittance falls "
                      "below this: saves time in dense clouds (0: never)")
+    # multiple scattering (cloud_ms.h)
+    scattering: _c("scattering", labels=SCATTERINGS, name="Scattering",
+                   description="How often light scatters in the cloud")
+    ms_octaves: _c("ms_octaves", name="Octaves",
+                   description="Terms of the octave sum, the first being single scattering; "
+                   "each adds b^i of the light for one exponential and one phase value per "
+                   "lamp and sample (shadows are not traced again)")
+    ms_attenuation: _c("ms_attenuation", name="Attenuation",
+                       description="a: octave i sees the shadow's extinction times a^i; lower "
+                       "lets the light reach the cloud's core (keep Contribution <= Attenuation)")
+    ms_contribution: _c("ms_contribution", name="Contribution",
+                        description="b: octave i adds b^i of the single-scattering light; "
+                        "higher is brighter (keep Contribution <= Attenuation, so that no "
+                        "octave scatters more than lights it)")
+    ms_eccentricity: _c("ms_eccentricity", name="Eccentricity",
+                        description="c: octave i scatters with phase asymmetry c^i g; lower "
+                        "makes the multiply scattered light more isotropic")
 
 
 ENERGY_MODES = [

@@ -184,6 +184,12 @@ class MATERIAL_PT_bi_clouds(_BIPanel, Panel):
         col.prop(bc, "emission")
         col.prop(bc, "depth_cutoff")
         col.prop(bc, "jitter")
+        box = col.box()
+        box.prop(bc, "scattering")
+        sub = box.column()
+        sub.active = bc.scattering == "OCTAVES"
+        for p in ("ms_octaves", "ms_attenuation", "ms_contribution", "ms_eccentricity"):
+            sub.prop(bc, p)
         draw_shadow_toggles(layout, bc, ("cast_shadow", "receive_shadow", "transparent_shadow"))
 
 

@@ -64,6 +64,13 @@ void light_cache_free(LightCache *lc);
  * (clamped to the grid).  Returns 0 (r_shadow untouched) when the lamp has
  * no grid. */
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3]);
+/* light_cache_lookup's two factors apart: the clouds' optical depth tau
+ * into *r_tau and the surfaces' transmittance S into r_surf (1 where the
+ * lamp's grid keeps none), so that light_cache_lookup's value is
+ * S exp(-tau) bit for bit; the octaves of multiple scattering (cloud_ms.h)
+ * scale tau.  Returns 0 (outputs untouched) when the lamp has no grid. */
+int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], float *r_tau,
+                             float r_surf[3]);
 /* Whether lamp `lamp` has a grid (light_cache_lookup serves it); 0 for NULL. */
 int light_cache_has(const LightCache *lc, int lamp);
 

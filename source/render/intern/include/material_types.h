@@ -12,6 +12,12 @@ enum { MA_SPEC_COOKTORR = 0, MA_SPEC_PHONG, MA_SPEC_BLINN, MA_SPEC_TOON,
        MA_SPEC_WARDISO };
 enum { MA_PHASE_ISOTROPIC = 0, MA_PHASE_RAYLEIGH, MA_PHASE_HG, MA_PHASE_SCHLICK,
        MA_PHASE_COUNT /* rows of medium.c's phase table */ };
+/* Cloud scattering: single (the thesis), or the octave approximation of
+ * multiple scattering (cloud_ms.h) */
+enum { MA_SCATTER_SINGLE = 0, MA_SCATTER_OCTAVES };
+/* Octave terms a Cloud material may ask for (ms_octaves' upper bound): with
+ * the contribution b <= 1/2 the 16th adds b^15 < 3e-5 of the first. */
+#define MA_MS_OCTAVES_MAX 16
 
 /* texture coordinates of a slot */
 enum { TEXCO_ORCO = 0, TEXCO_GLOBAL, TEXCO_OBJECT, TEXCO_UV, TEXCO_NORMAL, TEXCO_WINDOW };
@@ -69,6 +75,11 @@ typedef struct Material {
   float emission;     /* emission factor of the Emit channel */
   int jitter;         /* 0: offset 0.5 (thesis); 1: per-pixel offset */
   float depth_cutoff; /* stop marching when transmittance falls below it */
+  /* multiple scattering (cloud_ms.h): MA_SCATTER_*, the octaves' count and
+   * their factors a (shadow extinction), b (contribution), c (asymmetry) */
+  int scattering;
+  int ms_octaves;
+  float ms_attenuation, ms_contribution, ms_eccentricity;
   /* texture slots */
   MTex mtex[RE_MAX_MTEX];
 } Material;

@@ -114,6 +114,10 @@ float medium_alpha_bound(const CloudObject *co, const MaterialRen *mr, const dou
  *   Rayleigh 3/4 (1 + cos^2), Henyey-Greenstein (1 - g^2) / (1 + g^2 - 2 g cos)^1.5,
  *   Schlick (1 - k^2) / (1 - k cos)^2 with k = 1.55 g - 0.55 g^3. */
 float medium_phase(const Material *ma, float cos_theta);
+/* medium_phase with the asymmetry g in place of ma's (the octaves of
+ * multiple scattering, cloud_ms.h): medium_phase(ma, c) is
+ * medium_phase_g(ma, ma->asymmetry, c), bit for bit. */
+float medium_phase_g(const Material *ma, float g, float cos_theta);
 
 /* Whether ma's phase function is 1 in every direction (the march then
  * skips the per-lamp angle). */

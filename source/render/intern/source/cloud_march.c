@@ -32,6 +32,7 @@
 #include <string.h>
 
 #include "cloud_cell.h"
+#include "cloud_ms.h"
 #include "clouds.h"
 #include "light_cache.h"
 #include "math_exp.h"
@@ -53,10 +54,52 @@ typedef struct SampleMix {
   int isotropic;
 } SampleMix;
 
+/* The octaves' light of lamp lr (index li, energy e, direction toward it lv)
+ * at co, added to r_L (cloud_ms.h):
+ *   e sum_i (T_i col + (1 - T_i) shadow_color) sum_m w_m c_m b^i p_m(c^i g_m),
+ * the octaves o those of the receiving medium, T_i its shadow through a
+ * medium thinned by a^i: from the light cache's factors where it holds the
+ * lamp (exact), else sh^(a^i) of the shadow rays' sh. */
+static void sample_lighting_octaves(ShadeInput *shi, const CloudSlots *sl, const SampleMix *mx,
+                                    const MsOctaves *o, const ShadowReceiver *rcv, int li,
+                                    float e, const float lv[3], const float co[3], float r_L[3])
+{
+  const RE_Render *re = shi->re;
+  const LampRen *lr = &re->lamps[li];
+  /* light travels along -lv; the viewer is along -view */
+  const float cos_t = lv[0] * shi->view[0] + lv[1] * shi->view[1] + lv[2] * shi->view[2];
+  float w[CLOUD_MAX_SLOTS][MA_MS_OCTAVES_MAX];
+  for (int m = 0; m < mx->n; m++) ms_phase_weights(o, sl->s[m].mr->ma, cos_t, w[m]);
+  float sh[3] = {1.0f, 1.0f, 1.0f}, tau = 0.0f, surf[3];
+  int cached = 0;
+  if (shadow_enabled(shi, lr)) {
+    cached = light_cache_lookup_parts(re->light_cache, li, co, &tau, surf);
+    if (cached) shi->stats.light_cache_lookups++;
+    else shadow_lamp(shi, lr, rcv, co, NULL, sh);
+  }
+  shi->stats.ms_octave_terms += (uint64_t)(o->n - 1);
+  for (int i = 0; i < o->n; i++) {
+    float T[3], pc[3] = {0.0f, 0.0f, 0.0f};
+    if (cached) ms_octave_shadow_parts(o, i, tau, surf, T);
+    else ms_octave_shadow(o, i, sh, T);
+    for (int m = 0; m < mx->n; m++) {
+      const float p = mx->w[m] * w[m][i];
+      for (int k = 0; k < 3; k++) pc[k] += p * mx->m[m].col[k];
+    }
+    for (int k = 0; k < 3; k++) {
+      const float lc = T[k] * lr->col[k] + (1.0f - T[k]) * lr->la->shadow_color[k];
+      r_L[k] += e * lc * pc[k];
+    }
+  }
+}
+
 /* Light arriving at the sample point co and scattered toward the viewer,
- * per unit albedo mix: sum_lamps E * falloff * spot * T_shadow * sum_i w_i c_i p_i. */
+ * per unit albedo mix: sum_lamps E * falloff * spot * T_shadow * sum_i w_i c_i p_i;
+ * the octaves' sum (sample_lighting_octaves) where ms (per slot) has them for
+ * the receiving medium. */
 static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleMix *mx,
-                            const float co[3], const unsigned char *skip, float r_L[3])
+                            const float co[3], const unsigned char *skip, const MsOctaves *ms,
+                            float r_L[3])
 {
   const RE_Render *re = shi->re;
   float cmix[3] = {0.0f, 0.0f, 0.0f};
@@ -75,6 +118,10 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
     if (e <= 0.0f) continue;
     if (lr->type == LA_AREA) e *= lamp_area_energy(lr, co, lv);
     if (e <= 0.0f) continue;
+    if (ms && ms_enabled(rcv.ma)) {
+      sample_lighting_octaves(shi, sl, mx, &ms[mx->receiver], &rcv, li, e, lv, co, r_L);
+      continue;
+    }
     float pc[3];
     if (mx->isotropic) {
       for (int k = 0; k < 3; k++) pc[k] = cmix[k];
@@ -194,6 +241,11 @@ typedef struct LightPlan {
   int cached_lamp[CLOUD_CACHED_LAMPS];
   float cached_B[CLOUD_CACHED_LAMPS][3];
   unsigned char skip[CLOUD_CONST_LAMPS]; /* constant or cached: not marched */
+  /* the single medium's octaves of multiple scattering (cloud_ms.h; NULL:
+   * single scattering): the cached lamps' factor per octave, ms_B[l][i] =
+   * b^i p(c^i g) (col - shadow_color), each times its T_i */
+  const MsOctaves *ms;
+  float ms_B[CLOUD_CACHED_LAMPS][MA_MS_OCTAVES_MAX][3];
   /* a single medium whose colour, Amb and Emit do not vary (no texture, or
    * textures to Alpha only), no marched or cached lamp: the light L_u per
    * unit weight T a, the same at every sample (0 where not finite) */
@@ -221,7 +273,35 @@ typedef struct MarchCtx {
   MarchCell ring[3];
   SampleMix mixes[3];
   MediumRay ray[CLOUD_MAX_SLOTS]; /* the open slots' media along the ray */
+  /* the slots' octaves of multiple scattering (one term each for SINGLE),
+   * and whether any slot has more (else ms_use is NULL) */
+  MsOctaves ms[CLOUD_MAX_SLOTS];
+  const MsOctaves *ms_use;
 } MarchCtx;
+
+/* light_plan_constant's lamp lr for the octaves p->ms of material ma:
+ * constant, K += sum_i w_i col; cached, K += sum_i w_i shadow_color and
+ * ms_B[l][i] = w_i (col - shadow_color), w_i = b^i p(c^i g, cos_t). */
+static void light_plan_octaves(LightPlan *p, int li, const LampRen *lr, const Material *ma,
+                               float cos_t, int cached)
+{
+  const MsOctaves *o = p->ms;
+  float w[MA_MS_OCTAVES_MAX];
+  ms_phase_weights(o, ma, cos_t, w);
+  if (!cached) {
+    for (int i = 0; i < o->n; i++)
+      for (int k = 0; k < 3; k++) p->K[k] += w[i] * lr->col[k];
+    return;
+  }
+  const float *sc = lr->la->shadow_color;
+  for (int i = 0; i < o->n; i++) {
+    for (int k = 0; k < 3; k++) {
+      p->K[k] += w[i] * sc[k];
+      p->ms_B[p->ncached][i][k] = w[i] * (lr->col[k] - sc[k]);
+    }
+  }
+  p->cached_lamp[p->ncached++] = li;
+}
 
 /* The constant and cached lamps of a ray through the single medium of slot
  * s.  Constant: Sun and Hemi lamps (no falloff, one direction) that cast no
@@ -249,6 +329,10 @@ static void light_plan_constant(LightPlan *p, ShadeInput *shi, const CloudSlot *
     /* light travels along vec; the viewer is along -view */
     const float cos_t = -(lr->vec[0] * shi->view[0] + lr->vec[1] * shi->view[1] +
                           lr->vec[2] * shi->view[2]);
+    if (p->ms) {
+      light_plan_octaves(p, li, lr, s->mr->ma, cos_t, cached);
+      continue;
+    }
     const float ph = medium_phase(s->mr->ma, cos_t);
     if (!cached) {
       for (int k = 0; k < 3; k++) p->K[k] += ph * lr->col[k];
@@ -267,13 +351,14 @@ static void light_plan_constant(LightPlan *p, ShadeInput *shi, const CloudSlot *
  * ray: which lamps are constant, cached or marched, and the uniform light
  * L_u = c (K + Amb ambient + Emission Emit) where nothing varies. */
 static void light_plan_make(LightPlan *p, ShadeInput *shi, const CloudSlots *sl,
-                            const MediumRay *r)
+                            const MediumRay *r, const MsOctaves *ms)
 {
   const RE_Render *re = shi->re;
   p->single = sl->n == 1 && re->totlamp <= CLOUD_CONST_LAMPS;
   p->marched = re->totlamp > 0;
   p->K[0] = p->K[1] = p->K[2] = 0.0f;
   p->ncached = 0;
+  p->ms = ms && ms_enabled(sl->s[0].mr->ma) ? &ms[0] : NULL;
   if (p->single) {
     light_plan_constant(p, shi, &sl->s[0]);
     p->marched = 0;
@@ -450,6 +535,27 @@ static inline float mix_sigma(const MediumPoint (*med)[MEDIUM_BATCH], int nslots
   return s;
 }
 
+/* The plan's cached lamps at co through the single medium of mix mx with
+ * the octaves plan.ms, added to r_var: col sum_l sum_i ms_B[l][i] T_i, T_i
+ * = S exp(-a^i tau) from the light cache's factors (cloud_ms.h). */
+static void cell_light_cached_octaves(MarchCtx *m, const SampleMix *mx, const float co[3],
+                                      float r_var[3])
+{
+  ShadeInput *shi = m->shi;
+  const MsOctaves *o = m->plan.ms;
+  for (int l = 0; l < m->plan.ncached; l++) {
+    float tau = 0.0f, surf[3] = {1.0f, 1.0f, 1.0f};
+    light_cache_lookup_parts(shi->re->light_cache, m->plan.cached_lamp[l], co, &tau, surf);
+    for (int i = 0; i < o->n; i++) {
+      float T[3];
+      ms_octave_shadow_parts(o, i, tau, surf, T);
+      for (int k = 0; k < 3; k++) r_var[k] += mx->m[0].col[k] * m->plan.ms_B[l][i][k] * T[k];
+    }
+  }
+  shi->stats.light_cache_lookups += (uint64_t)m->plan.ncached;
+  shi->stats.ms_octave_terms += (uint64_t)m->plan.ncached * (uint64_t)(o->n - 1);
+}
+
 /* The light of mix mx at the point t of the ray, split into the part that is
  * the same across the cell (the media's Amb * ambient + Emission * Emit
  * (thesis eq. 11, the fire case), the constant lamps K) into r_const and the
@@ -472,7 +578,10 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
   const float co[3] = {(float)(shi->orig[0] + t * (double)shi->view[0]),
                        (float)(shi->orig[1] + t * (double)shi->view[1]),
                        (float)(shi->orig[2] + t * (double)shi->view[2])};
-  if (single && m->plan.ncached > 0) {
+  if (single && m->plan.ncached > 0 && m->plan.ms) {
+    cell_light_cached_octaves(m, mx, co, r_var);
+  }
+  else if (single && m->plan.ncached > 0) {
     for (int i = 0; i < m->plan.ncached; i++) {
       float T[3];
       light_cache_lookup(re->light_cache, m->plan.cached_lamp[i], co, T);
@@ -482,7 +591,7 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
   }
   if (m->plan.marched) {
     float L[3];
-    sample_lighting(shi, m->sl, mx, co, single ? m->plan.skip : NULL, L);
+    sample_lighting(shi, m->sl, mx, co, single ? m->plan.skip : NULL, m->ms_use, L);
     for (int k = 0; k < 3; k++) r_var[k] += L[k];
   }
 }
@@ -815,7 +924,12 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
     medium_ray_init(re, sl->s[i].cloud, sl->s[i].mr, o, d, 0, &m->ray[i]);
     m->shad_ratio[i] = ma->density > 0.0f ? ma->shad_density / ma->density : 0.0f;
   }
-  light_plan_make(&m->plan, shi, sl, &m->ray[0]);
+  m->ms_use = NULL;
+  for (int i = 0; i < sl->n; i++) {
+    ms_octaves_init(sl->s[i].mr->ma, &m->ms[i]);
+    if (ms_enabled(sl->s[i].mr->ma)) m->ms_use = m->ms;
+  }
+  light_plan_make(&m->plan, shi, sl, &m->ray[0], m->ms_use);
 }
 
 int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,

@@ -772,6 +772,24 @@ int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float 
   return 1;
 }
 
+int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], float *r_tau,
+                             float r_surf[3])
+{
+  if (!light_cache_has(lc, lamp)) return 0;
+  grid_sample(lc, lc->tau[lamp], 1, co, r_tau);
+  if (lc->surf[lamp] == NULL) {
+    r_surf[0] = r_surf[1] = r_surf[2] = 1.0f;
+  }
+  else if (lc->grey[lamp]) {
+    grid_sample(lc, lc->surf[lamp], 1, co, r_surf);
+    r_surf[1] = r_surf[2] = r_surf[0];
+  }
+  else {
+    grid_sample(lc, lc->surf[lamp], 3, co, r_surf);
+  }
+  return 1;
+}
+
 /* FNV-1a, 64 bits: offset basis and prime of the published definition. */
 #define FNV_OFFSET 14695981039346656037ull
 #define FNV_PRIME 1099511628211ull

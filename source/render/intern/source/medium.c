@@ -292,4 +292,10 @@ float medium_phase(const Material *ma, float cos_theta)
   return phase_def(ma)->eval(ma->asymmetry, c);
 }
 
+float medium_phase_g(const Material *ma, float g, float cos_theta)
+{
+  const float c = cos_theta < -1.0f ? -1.0f : (cos_theta > 1.0f ? 1.0f : cos_theta);
+  return phase_def(ma)->eval(g, c);
+}
+
 int medium_phase_isotropic(const Material *ma) { return phase_def(ma)->isotropic; }

@@ -14,6 +14,7 @@ static const char *const spec_items[] = {"COOKTORR", "PHONG", "BLINN", "TOON", "
                                          NULL};
 static const char *const phase_items[] = {"ISOTROPIC", "RAYLEIGH", "HENYEY_GREENSTEIN",
                                           "SCHLICK", NULL};
+static const char *const scattering_items[] = {"SINGLE", "OCTAVES", NULL};
 
 static const PropDef material_defs[] = {
     {"type", PROP_ENUM, F(Material, type), {MA_TYPE_NORMAL}, 0, 0, type_items, 0, "NORMAL surface, HALO points, CLOUD medium"},
@@ -56,6 +57,11 @@ static const PropDef material_defs[] = {
     {"emission", PROP_FLOAT, F(Material, emission), {1}, 0, I, 0, 0, "factor of the cloud's Emit channel (fire)"},
     {"jitter", PROP_BOOL, F(Material, jitter), {0}, 0, 1, 0, 0, "per-pixel march offset (noise instead of stripes)"},
     {"depth_cutoff", PROP_FLOAT, F(Material, depth_cutoff), {0}, 0, 1, 0, 0, "stop marching when transmittance falls below this"},
+    {"scattering", PROP_ENUM, F(Material, scattering), {MA_SCATTER_SINGLE}, 0, 0, scattering_items, 0, "SINGLE: light scattered once (the thesis; thick clouds look grey); OCTAVES: multiple scattering approximated by octaves of single scattering through a thinner shadow (Wrenninge et al. 2013): the soft glow of thick clouds, for about the time of one more cheap term per lamp and sample"},
+    {"ms_octaves", PROP_INT, F(Material, ms_octaves), {8}, 1, MA_MS_OCTAVES_MAX, 0, 0, "OCTAVES: terms of the octave sum, the first being single scattering; each adds b^i of the light, for one exponential and one phase value per lamp and sample (shadows are not traced again)"},
+    {"ms_attenuation", PROP_FLOAT, F(Material, ms_attenuation), {0.5}, 0, 1, 0, 0, "OCTAVES: a, octave i sees the shadow's extinction times a^i: lower lets the higher octaves light the cloud's core (keep b <= a)"},
+    {"ms_contribution", PROP_FLOAT, F(Material, ms_contribution), {0.5}, 0, 1, 0, 0, "OCTAVES: b, octave i adds b^i of the single-scattering light: higher is brighter (keep b <= a: no octave scatters more than it is lit by)"},
+    {"ms_eccentricity", PROP_FLOAT, F(Material, ms_eccentricity), {0.5}, 0, 1, 0, 0, "OCTAVES: c, octave i scatters with asymmetry c^i g: lower makes the multiply scattered light more isotropic"},
 };
 
 static const char *const texco_items[] = {"ORCO", "GLOBAL", "OBJECT", "UV", "NORMAL",

@@ -1,0 +1,180 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Multiple scattering by octaves (issue 20, part 2; cloud_ms.h): the
+material setting scattering = OCTAVES sums N single-scattering terms, octave
+i with the shadow's optical depth times a^i, weight b^i and phase asymmetry
+c^i g (Wrenninge et al. 2013).
+
+Checked: SINGLE (the default) and a one-octave sum are single scattering
+bit for bit, on every lamp path (constant, cached, marched, local lamps,
+overlapping clouds); albedo 0 gives single scattering's image exactly; more
+octaves never lose light; and on a slab lit from the front the render is the
+octave sum's closed form
+    sum_i b^i p(c^i g) c E sigma / (sigma + a^i sigma_s) (1 - exp(-(sigma + a^i sigma_s) L))
+(test_thick_media's front case with sigma_s scaled by a^i), within 1 %.
+The octave method does not conserve energy (docs/clouds.md, "Multiple
+scattering"), so no slab's reflected plus transmitted light is asserted to
+be its incident light; what it promises is tested instead."""
+import math
+
+import numpy as np
+import pytest
+
+import relib
+import test_clouds as tc
+import test_light_cache as tlc
+import test_thick_media as ttm
+
+OCT = {"scattering": "OCTAVES"}
+HG = {"phase": "HENYEY_GREENSTEIN", "asymmetry": 0.8}
+
+
+def with_material(s, **mat):
+    s = relib.variant(s)
+    for m in s["materials"]:
+        if m.get("type") == "CLOUD":
+            m.update(mat)
+    return s
+
+
+def cloud(w=32, h=24, **settings):
+    return tlc.noisy_cloud(w=w, h=h, **settings)
+
+
+def two_lamps(s):
+    s = relib.variant(s)
+    s["lamps"].append(dict(tlc.BULB))
+    return s
+
+
+def overlapping(s):
+    """A second, smaller cloud object inside the first (two open slots)."""
+    s = relib.variant(s)
+    o = dict(s["objects"][0])
+    o["name"] = "Inner"
+    o["matrix"] = relib.translate(0.3, 0, 0.2, 0.6)
+    s["objects"].append(o)
+    return s
+
+
+CASES = {
+    "marched": lambda: cloud(),
+    "marched_hg": lambda: with_material(cloud(), **HG),
+    "cached": lambda: tlc.cached(with_material(cloud(), **HG), 24),
+    "unshadowed_sun": lambda: with_material(cloud(), receive_shadow=False, **HG),
+    "local_lamps": lambda: two_lamps(with_material(cloud(), **HG)),
+    "local_lamps_cached": lambda: tlc.cached(two_lamps(cloud()), 24),
+    "overlap": lambda: overlapping(with_material(cloud(), **HG)),
+}
+
+
+def same_bits(a, b):
+    for name in a.passes:
+        assert np.array_equal(a.passes[name].view(np.uint32), b.passes[name].view(np.uint32)), name
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_single_and_one_octave_are_single_scattering_bit_for_bit(case):
+    s = CASES[case]()
+    base = relib.render(s)
+    assert base.stats["ms_octave_terms"] == 0
+    same_bits(relib.render(with_material(s, scattering="SINGLE")), base)
+    one = relib.render(with_material(s, ms_octaves=1, **OCT))
+    same_bits(one, base)
+    assert one.stats["ms_octave_terms"] == 0
+    # and the octaves do change this image (the test can fail)
+    many = relib.render(with_material(s, ms_octaves=4, **OCT))
+    assert many.rgba[..., :3].sum() > base.rgba[..., :3].sum() * 1.01
+
+
+def test_albedo_zero_is_single_scattering_exactly():
+    """A black medium (its emission and ambient light are albedo times too,
+    march formula L_s = c (...)) scatters nothing in any octave: every pass
+    is single scattering's bit for bit; and a channel of albedo 0 in a
+    coloured medium stays single scattering's while the others gain."""
+    s = with_material(cloud(), color=[0, 0, 0], emit=0.5, emission=2.0, **HG)
+    base = relib.render(s)
+    assert base.rgba[..., 3].sum() > 0  # the medium is there
+    for octaves in (2, 8, 16):
+        same_bits(relib.render(with_material(s, ms_octaves=octaves, **OCT)), base)
+    s = with_material(cloud(), color=[0.9, 0, 0.6], **HG)
+    base = relib.render(s)
+    r = relib.render(with_material(s, ms_octaves=8, **OCT))
+    assert np.array_equal(r.rgba[..., 1].view(np.uint32), base.rgba[..., 1].view(np.uint32))
+    assert r.rgba[..., 0].sum() > 1.05 * base.rgba[..., 0].sum()
+
+
+@pytest.mark.parametrize("case", ["marched", "marched_hg", "cached", "local_lamps"])
+def test_more_octaves_never_lose_light(case):
+    s = CASES[case]()
+    sums, terms = [], []
+    for n in (1, 2, 3, 4, 6, 8, 12, 16):
+        r = relib.render(with_material(s, ms_octaves=n, **OCT))
+        tc.all_finite(r)
+        sums.append(float(r.rgba[..., :3].astype(np.float64).sum()))
+        terms.append(r.stats["ms_octave_terms"])
+        # no pixel darker than with one octave less (each term adds light)
+        if n > 1:
+            assert (r.rgba[..., :3] >= prev[..., :3] * (1 - 1e-6) - 1e-7).all(), n
+        prev = r.rgba
+    assert all(b >= a for a, b in zip(sums, sums[1:])), sums
+    assert sums[-1] > 1.05 * sums[0], sums
+    # the counter: lamp lights x (octaves - 1), proportional to n - 1
+    assert terms[0] == 0 and terms[1] > 0
+    assert terms[-1] == 15 * terms[1], terms
+
+
+def test_alpha_is_the_camera_transmittance_whatever_the_octaves():
+    s = cloud()
+    base = relib.render(s)
+    r = relib.render(with_material(s, ms_octaves=8, **OCT))
+    same = base.rgba[..., 3].view(np.uint32) == r.rgba[..., 3].view(np.uint32)
+    assert same.all()
+
+
+def octave_slab_exact(sigma, L, n, a, b, c, phase_of_g):
+    """The front-lit slab's pixel (test_thick_media.slab_exact 'front') summed
+    over octaves: shadow extinction a^i sigma, weight b^i, phase p(c^i g)."""
+    v = 0.0
+    for i in range(n):
+        ss = sigma * a ** i
+        v += b ** i * phase_of_g(c ** i) * sigma / (sigma + ss) * -math.expm1(-(sigma + ss) * L)
+    return v
+
+
+def hg_back(g):
+    """Henyey-Greenstein (mean 1) at cos = -1: the front-lit slab's backscatter."""
+    return (1 - g * g) / (1 + g) ** 3
+
+
+@pytest.mark.parametrize("phase", ["iso", "hg"])
+@pytest.mark.parametrize("abc", [(0.5, 0.5, 0.5), (0.25, 0.2, 0.7), (0.8, 0.8, 0.3)])
+def test_front_lit_slab_is_the_octave_sums_closed_form(phase, abc):
+    a, b, c = abc
+    n = 8
+    L = ttm.SLAB_D
+    for tau in (0.5, 4.0, 30.0):
+        sigma = tau / L
+        step = L / 40
+        mat = dict(OCT, ms_octaves=n, ms_attenuation=a, ms_contribution=b, ms_eccentricity=c)
+        if phase == "hg":
+            mat.update(HG)
+        s = ttm.medium_scene(relib.cube_mesh(), ttm.slab_matrix(), sigma, step, "front", **mat)
+        r = relib.render(s)
+        got = r.rgba[..., 0].astype(np.float64)
+        g = 0.8 if phase == "hg" else 0.0
+        ph = (lambda k: hg_back(g * k)) if phase == "hg" else (lambda k: 1.0)
+        want = octave_slab_exact(sigma, L, n, a, b, c, ph)
+        single = octave_slab_exact(sigma, L, 1, a, b, c, ph)
+        assert want > 1.1 * single  # the octaves matter here
+        ttm.check(got, np.full_like(got, want), f"octave slab tau {tau} abc {abc} {phase}")
+
+
+def test_cached_octaves_follow_the_marched_ones():
+    """The light cache's factors (tau and S apart) give each octave its own
+    exp(-a^i tau): the cached image is as close to the marched one with
+    octaves as without (the cache's own interpolation error)."""
+    s = with_material(cloud(w=48, h=36), **HG)
+    ms = with_material(s, ms_octaves=8, **OCT)
+    e_single = tlc.rel_rmse(relib.render(tlc.cached(s, 48)), relib.render(s))
+    e_ms = tlc.rel_rmse(relib.render(tlc.cached(ms, 48)), relib.render(ms))
+    assert e_ms < max(1.5 * e_single, 0.02), (e_single, e_ms)
