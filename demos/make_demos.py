@@ -10,6 +10,7 @@ the bi_clouds add-on's properties, so they are reproducible and reviewable:
                             through four Empties (Object coordinates), structure
                             from a fifth texture
   demo_dust.blend           objects casting shadows into dust: light shafts
+  demo_clouds_ms.blend      demo_clouds with multiple scattering (Scattering: Octaves)
 
 All at 640x480, OSA off (as the thesis's pictures), view transform Standard,
 engine BI_CLOUDS; render output under <repo>/out/demos/.  Run from the
@@ -20,8 +21,8 @@ does, or in a scratch folder as the tests do):
   blender -b --factory-startup --addons bi_clouds --python demos/make_demos.py
   blender -b --factory-startup --addons bi_clouds --python demos/make_demos.py -- OUTDIR [NAME ...]
 
-(default OUTDIR: the folder of this script; NAME: clouds, smoke, smoke_control,
-dust; default all.)  Then e.g. `blender -b demos/demo_clouds.blend -f 1`.
+(default OUTDIR: the folder of this script; NAME: clouds, clouds_ms, smoke,
+smoke_control, dust; default all.)  Then e.g. `blender -b demos/demo_clouds.blend -f 1`.
 """
 import math
 import os
@@ -193,6 +194,21 @@ def demo_clouds():
     return s
 
 
+def demo_clouds_ms():
+    """demo_clouds with multiple scattering (issue 20): the same sky, its
+    Cloud material's Scattering set to Octaves (cloud_ms.h) at the defaults
+    (8 octaves, a = b = c = 0.5): the thick clouds' soft glow.  The sun at
+    half its energy: the octaves' weights sum to about 2 (sum of b^i), so the
+    sky keeps the thesis's exposure instead of clipping to white."""
+    s = demo_clouds()
+    bpy.data.materials["Clouds"].bi_clouds.scattering = "OCTAVES"
+    sun = bpy.data.lights["Sun"]
+    sun.bi_clouds.bi_energy = 0.6
+    sun.energy = 0.6
+    output("demo_clouds_ms")
+    return s
+
+
 def demo_smoke():
     """Appendix 2, "Ukázky kouře": a smoke column casting a soft shadow
     (8 QMC samples) on the ground."""
@@ -279,7 +295,7 @@ def demo_dust():
     return s
 
 
-DEMOS = {"clouds": demo_clouds, "smoke": demo_smoke, "smoke_control": demo_smoke_control,
+DEMOS = {"clouds": demo_clouds, "clouds_ms": demo_clouds_ms, "smoke": demo_smoke, "smoke_control": demo_smoke_control,
          "dust": demo_dust}
 
 

@@ -332,6 +332,10 @@ int main(int argc, char **argv)
            (unsigned long long)s.light_cache_steps, (unsigned long long)s.light_cache_lookups,
            (unsigned long long)s.light_cache_reused);
   }
+  if (s.ms_octave_terms > 0) {
+    printf("Multiple scattering: octave terms %llu (beyond the first, per lamp light)\n",
+           (unsigned long long)s.ms_octave_terms);
+  }
   RE_render_free(re);
   RE_scene_free(scene);
   return 0;

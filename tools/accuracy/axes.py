@@ -100,6 +100,15 @@ def cloud_settings(scene):
     return settings_block(scene) if cloud_materials(scene) else []
 
 
+def octave_materials(scene):
+    """The Cloud materials with multiple scattering by octaves (cloud_ms.h):
+    a scene of single scattering has none, so its reference is unchanged."""
+    return [m for m in cloud_materials(scene) if m.get("scattering") == "OCTAVES"]
+
+
+MS_OCTAVES_MAX = 16  # MA_MS_OCTAVES_MAX (material_types.h): the octave sum's converged value
+
+
 LIGHT_CACHE_OFF = "off"  # shadow rays marched at every cloud sample: the exact one
 
 
@@ -261,6 +270,9 @@ AXES = (
          "marched per sample)", cloud_settings, ("use_light_cache", "light_cache_resolution"),
          (16, 32, 64, 128, 256, LIGHT_CACHE_OFF), (16, 64, LIGHT_CACHE_OFF), LIGHT_CACHE_OFF,
          _cache_order, get=_cache_get, put=_cache_put, convert=_cache_parse),
+    Axis("ms_octaves", "octave-scattering Cloud materials' octaves (1: single scattering)",
+         octave_materials, ("ms_octaves",), (1, 2, 4, 8, 12, MS_OCTAVES_MAX), (1, 4, MS_OCTAVES_MAX),
+         MS_OCTAVES_MAX, FINER_LARGER, default=False),
     Axis("adaptive_threshold", "Adaptive QMC lamps' early-stop threshold", adaptive_lamps,
          ("shadow_adaptive_threshold",), (0.05, 0.01, 0.001, 0.0), (0.05, 0.0), 0.0,
          FINER_SMALLER, default=False),

@@ -1,0 +1,152 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Run inside `blender -b --factory-startup --addons bi_clouds --python scene_ms.py -- ARGS.json`
+(tools/bench_cycles_ms).  The multiple-scattering benchmark's scene (issue 20,
+part 2), ONE scene for both renderers from the factory startup file:
+- a UV sphere of radius 1 (segments x rings from ARGS) holding a homogeneous
+  medium of extinction D (optical radius D): BI Clouds a Cloud material
+  without textures (alpha 1, Density = ShadDensity = D, albedo c, phase
+  isotropic or Henyey-Greenstein g); Cycles the Principled Volume with
+  Density D, Color c, Absorption Color black, Anisotropy g (sigma_s = c D,
+  sigma_t = D, tools/cycles/scene.py), homogeneous;
+- a sun of angle 0 (BI's delta sun), a black world; Cycles: volume bounces
+  ARGS["bounces"] (128: converged), every other bounce 0, a Gaussian pixel
+  filter 0.01 px wide (samples at the pixel centre), no adaptive sampling, no
+  denoising, fixed seeds; film transparent (alpha = 1 - transmittance).
+Exports the scene with the add-on's operator (scene.json, rendered outside
+Blender by tools/bench_cycles_ms) and renders Cycles for each requested
+(samples, seed), timed as scene.py times its renders, each image saved as
+float32 .npy (RGBA, rows bottom first).  Prints "CYCLES samples N seed S
+time T cpu C" per render and "CYCLES_DONE"."""
+
+import json
+import os
+import sys
+import time
+
+import bpy
+import numpy as np
+from mathutils import Vector
+
+with open(sys.argv[sys.argv.index("--") + 1]) as f:
+    args = json.load(f)
+out = args["out"]
+os.makedirs(out, exist_ok=True)
+s = bpy.context.scene
+
+
+def look_along(direction):
+    return direction.to_track_quat("-Z", "Y").to_euler()
+
+
+for name in ("Cube", "Light"):
+    bpy.data.objects.remove(bpy.data.objects[name])
+bpy.ops.mesh.primitive_uv_sphere_add(segments=args["segments"], ring_count=args["rings"],
+                                     radius=1.0, location=(0.0, 0.0, 0.0))
+sphere = bpy.context.active_object
+cam = bpy.data.objects["Camera"]
+cam.location = args["camera_location"]
+cam.rotation_euler = look_along(Vector((0.0, 0.0, 0.0)) - cam.location)
+cam.data.lens = args["lens"]
+
+sun_data = bpy.data.lights.new("Sun", "SUN")
+sun_data.energy = args["sun_energy"]
+sun_data.angle = 0.0
+sun = bpy.data.objects.new("Sun", sun_data)
+s.collection.objects.link(sun)
+sun.rotation_euler = look_along(Vector(args["sun_direction"]))
+
+world = bpy.data.worlds.new("Black")
+world.color = (0.0, 0.0, 0.0)
+world.bi_clouds.ambient = (0.0, 0.0, 0.0)
+world.bi_clouds.zenith = (0.0, 0.0, 0.0)
+world.use_nodes = True
+bg = world.node_tree.nodes["Background"]
+bg.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+bg.inputs["Strength"].default_value = 0.0
+s.world = world
+
+D, albedo, g = args["density"], args["albedo"], args["g"]
+mat = bpy.data.materials.new("Cloud")
+mat.diffuse_color = (albedo, albedo, albedo, 1.0)
+bc = mat.bi_clouds
+bc.type = "CLOUD"
+bc.density = D
+bc.shad_density = D
+bc.samp_step = args["samp_step"]
+bc.shad_step = args["samp_step"]
+bc.alpha = 1.0
+bc.amb = 0.0
+bc.phase = "HENYEY_GREENSTEIN" if g != 0.0 else "ISOTROPIC"
+bc.asymmetry = g
+bc.jitter = False
+mat.use_nodes = True
+nt = mat.node_tree
+nt.nodes.clear()
+node_out = nt.nodes.new("ShaderNodeOutputMaterial")
+vol = nt.nodes.new("ShaderNodeVolumePrincipled")
+vol.inputs["Color"].default_value = (albedo, albedo, albedo, 1.0)
+vol.inputs["Density"].default_value = D
+vol.inputs["Absorption Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+vol.inputs["Anisotropy"].default_value = g
+vol.inputs["Emission Strength"].default_value = 0.0
+vol.inputs["Blackbody Intensity"].default_value = 0.0
+nt.links.new(vol.outputs["Volume"], node_out.inputs["Volume"])
+mat.cycles.homogeneous_volume = True
+sphere.data.materials.clear()
+sphere.data.materials.append(mat)
+
+r = s.render
+r.resolution_x, r.resolution_y = args["width"], args["height"]
+r.resolution_percentage = 100
+r.threads_mode = "FIXED"
+r.threads = args["threads"]
+r.film_transparent = True
+s.view_settings.view_transform = "Standard"
+s.view_settings.look = "None"
+r.image_settings.file_format = "OPEN_EXR"
+r.image_settings.color_depth = "32"
+r.image_settings.color_mode = "RGBA"
+s.bi_clouds.use_osa = False
+s.bi_clouds.alpha_mode = "PREMUL"
+
+bpy.ops.export_scene.bi_clouds(filepath=os.path.join(out, "scene.json"))
+
+r.engine = "CYCLES"
+cy = s.cycles
+cy.device = "CPU"
+cy.use_adaptive_sampling = False
+cy.use_denoising = False
+cy.use_animated_seed = False
+cy.max_bounces = args["bounces"]
+cy.diffuse_bounces = cy.glossy_bounces = cy.transmission_bounces = 0
+cy.volume_bounces = args["bounces"]
+cy.transparent_max_bounces = 8
+cy.pixel_filter_type = "GAUSSIAN"
+cy.filter_width = 0.01
+cy.caustics_reflective = cy.caustics_refractive = False
+cy.sample_clamp_direct = cy.sample_clamp_indirect = 0.0
+r.use_persistent_data = False
+
+
+def render(samples, seed):
+    cy.samples = samples
+    cy.seed = seed
+    t0, c0 = time.perf_counter(), time.process_time()
+    bpy.ops.render.render()
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
+    path = os.path.join(out, f"cycles_{samples}_{seed}.exr")
+    bpy.data.images["Render Result"].save_render(path)
+    img = bpy.data.images.load(path, check_existing=False)
+    px = np.empty(img.size[0] * img.size[1] * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    bpy.data.images.remove(img)
+    np.save(path[:-4] + ".npy", px.reshape(r.resolution_y, r.resolution_x, 4))
+    os.unlink(path)
+    return dt, dc
+
+
+render(1, 0)  # warm-up: loads the kernels
+for samples, seed in args["cycles_renders"]:
+    dt, dc = render(samples, seed)
+    print(f"CYCLES samples {samples} seed {seed} time {dt:.6f} cpu {dc:.6f}", flush=True)
+print("CYCLES_DONE", flush=True)
