@@ -34,10 +34,11 @@
 /* Sun rays run to this distance (the sun is infinitely far). */
 #define SHADOW_SUN_TMAX 1e30f
 
-/* Whether points shaded with shi's material cast any shadow ray toward lr:
- * render settings use_shadows and use_raytrace on, a ray tracer present, the
- * lamp casts shadows, the material receives them (receive_shadow). */
-int shadow_enabled(const ShadeInput *shi, const LampRen *lr);
+/* Whether points of receiver material ma (NULL: none) cast any shadow ray
+ * toward lr: render settings use_shadows and use_raytrace on, a ray tracer
+ * present, the lamp casts shadows, the material receives them
+ * (receive_shadow).  Pure. */
+int shadow_enabled(const RE_Render *re, const Material *ma, const LampRen *lr);
 
 /* What receives a lamp's light at a point: its material (receive_shadow,
  * TraShadow), the surface hit there (it sizes the self-hit bias; NULL inside
@@ -68,10 +69,11 @@ static inline ShadowReceiver shadow_receiver_of(const ShadeInput *shi)
 void shadow_lamp(ShadeInput *shi, const LampRen *lr, const ShadowReceiver *rcv, const float co[3],
                  const float ng[3], float r_shadow[3]);
 
-/* Transmittance of a single shadow ray from `orig` along unit `dir` up to
- * tmax, multiplied into r_trans (RGB); returns 0 as soon as it is 0.  One ray
- * is counted.  Exposed for tests and for callers that aim rays themselves. */
-int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
-                             float tmax, float r_trans[3]);
+/* Transmittance of a single shadow ray of receiver rcv from `orig` along
+ * unit `dir` up to tmax, multiplied into r_trans (RGB); returns 0 as soon as
+ * it is 0.  One ray is counted.  Exposed for tests and for callers that aim
+ * rays themselves (the light cache's surface paths). */
+int shadow_ray_transmittance(ShadeInput *shi, const ShadowReceiver *rcv, const float orig[3],
+                             const float dir[3], float tmax, float r_trans[3]);
 
 #endif

@@ -66,7 +66,6 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
   r_L[0] = r_L[1] = r_L[2] = 0.0f;
   /* the densest medium receives the shadows; its rays start inside every open one */
   const ShadowReceiver rcv = {sl->s[mx->receiver].mr->ma, NULL, sl};
-  shi->ma = rcv.ma; /* shadow_enabled's receiver */
   for (int li = 0; li < re->totlamp; li++) {
     if (skip && skip[li]) continue;
     const LampRen *lr = &re->lamps[li];
@@ -89,7 +88,7 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
       }
     }
     float sh[3] = {1.0f, 1.0f, 1.0f};
-    if (shadow_enabled(shi, lr)) {
+    if (shadow_enabled(re, rcv.ma, lr)) {
       if (light_cache_lookup(re->light_cache, li, co, sh)) shi->stats.light_cache_lookups++;
       else shadow_lamp(shi, lr, &rcv, co, NULL, sh);
     }
@@ -237,11 +236,10 @@ static void light_plan_constant(LightPlan *p, ShadeInput *shi, const CloudSlot *
   const RE_Render *re = shi->re;
   p->K[0] = p->K[1] = p->K[2] = 0.0f;
   p->ncached = 0;
-  shi->ma = s->mr->ma;
   for (int li = 0; li < re->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
     const int directional = lr->type == LA_SUN || lr->type == LA_HEMI;
-    const int shadowed = shadow_enabled(shi, lr);
+    const int shadowed = shadow_enabled(re, s->mr->ma, lr);
     const int cached = directional && shadowed && p->ncached < CLOUD_CACHED_LAMPS &&
                        light_cache_has(re->light_cache, li);
     p->skip[li] = (directional && !shadowed) || cached;

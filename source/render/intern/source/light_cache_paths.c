@@ -76,10 +76,9 @@ void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const f
 {
   r_t[0] = r_t[1] = r_t[2] = 1.0f;
   if (!job->lc->any_casters || !(tmax > 0.0f)) return;
-  shi->ma = job->receiver;
-  shi->media = NULL;
+  const ShadowReceiver rcv = {job->receiver, NULL, NULL};
   shi->shadow_skip_clouds = 1;
-  shadow_ray_transmittance(shi, p, dir, tmax, r_t);
+  shadow_ray_transmittance(shi, &rcv, p, dir, tmax, r_t);
   shi->shadow_skip_clouds = 0;
 }
 

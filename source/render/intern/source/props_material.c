@@ -14,6 +14,9 @@ static const char *const spec_items[] = {"COOKTORR", "PHONG", "BLINN", "TOON", "
                                          NULL};
 static const char *const phase_items[] = {"ISOTROPIC", "RAYLEIGH", "HENYEY_GREENSTEIN",
                                           "SCHLICK", NULL};
+/* the "phase" items are medium.c's phase-table rows (MA_PHASE_*), plus the terminator */
+_Static_assert(sizeof(phase_items) / sizeof(phase_items[0]) == MA_PHASE_COUNT + 1,
+               "props_material.c: one \"phase\" item per MA_PHASE_* row");
 
 static const PropDef material_defs[] = {
     {"type", PROP_ENUM, F(Material, type), {MA_TYPE_NORMAL}, 0, 0, type_items, 0, "NORMAL surface, HALO points, CLOUD medium"},

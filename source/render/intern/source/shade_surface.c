@@ -146,7 +146,7 @@ static void shade_only_shadow(ShadeInput *shi, const SurfaceChannels *ch, const 
   const ShadowReceiver rcv = shadow_receiver_of(shi);
   for (int li = 0; li < re->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
-    if (!shadow_enabled(shi, lr)) continue;
+    if (!shadow_enabled(re, shi->ma, lr)) continue;
     float lv[3], dist;
     float vis = lamp_visibility(lr, shi->co, lv, &dist);
     if (vis <= 0.0f || dot3(vn, lv) <= 0.0f) continue;

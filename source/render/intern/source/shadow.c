@@ -198,16 +198,10 @@ static int shadow_hit_transmittance(ShadowWalk *w, ShadowClouds *sc, const RayHi
           r_trans[2] > SHADOW_TRANS_EPS);
 }
 
-/* shadow_enabled for receiver material ma. */
-static int enabled_for(const RE_Render *re, const Material *ma, const LampRen *lr)
+int shadow_enabled(const RE_Render *re, const Material *ma, const LampRen *lr)
 {
   return re->rs->use_shadows && re->rs->use_raytrace && re->tracer != NULL && lr->shadow &&
          ma != NULL && ma->receive_shadow;
-}
-
-int shadow_enabled(const ShadeInput *shi, const LampRen *lr)
-{
-  return enabled_for(shi->re, shi->ma, lr);
 }
 
 /* shadow_ray_transmittance for receiver rcv (its material and media). */
@@ -242,11 +236,10 @@ static int ray_transmittance(ShadeInput *shi, const ShadowReceiver *rcv, const f
           r_trans[2] > SHADOW_TRANS_EPS);
 }
 
-int shadow_ray_transmittance(ShadeInput *shi, const float orig[3], const float dir[3],
-                             float tmax, float r_trans[3])
+int shadow_ray_transmittance(ShadeInput *shi, const ShadowReceiver *rcv, const float orig[3],
+                             const float dir[3], float tmax, float r_trans[3])
 {
-  const ShadowReceiver rcv = shadow_receiver_of(shi);
-  return ray_transmittance(shi, &rcv, orig, dir, tmax, r_trans);
+  return ray_transmittance(shi, rcv, orig, dir, tmax, r_trans);
 }
 
 static float max_abs3(const float v[3])
@@ -316,7 +309,7 @@ void shadow_lamp(ShadeInput *shi, const LampRen *lr, const ShadowReceiver *rcv, 
                  const float ng[3], float r_shadow[3])
 {
   r_shadow[0] = r_shadow[1] = r_shadow[2] = 1.0f;
-  if (!enabled_for(shi->re, rcv->ma, lr)) return;
+  if (!shadow_enabled(shi->re, rcv->ma, lr)) return;
   float bias = ng ? shadow_bias(shi, rcv->hit, co) : 0.0f;
   float sum[3] = {0.0f, 0.0f, 0.0f};
   int total = lamp_shadow_samples(lr), cast = 0;
