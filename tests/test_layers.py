@@ -11,7 +11,7 @@ INC = os.path.join(ROOT, "include")
 
 # The files issue 18 untangles: their call/include graph must be acyclic.
 LAYERED = ["cloud_march", "cloud_cell", "cloud_ms", "shadow", "light_cache", "light_cache_local",
-           "light_cache_sun", "light_cache_paths", "medium", "texture_stack"]
+           "light_cache_sun", "light_cache_paths", "light_cache_ms", "medium", "texture_stack"]
 
 _DEF = re.compile(r"^(?!static\b)[A-Za-z_][\w \t\*]*?\b([a-z_][a-z0-9_]*)\s*\([^;{]*\)\s*\{",
                   re.M | re.S)

@@ -332,6 +332,11 @@ int main(int argc, char **argv)
            (unsigned long long)s.light_cache_steps, (unsigned long long)s.light_cache_lookups,
            (unsigned long long)s.light_cache_reused);
   }
+  if (s.ms_nodes > 0) {
+    printf("Multiple scattering: radiance nodes %llu, walks %llu, vertices %llu, lookups %llu\n",
+           (unsigned long long)s.ms_nodes, (unsigned long long)s.ms_walks,
+           (unsigned long long)s.ms_vertices, (unsigned long long)s.ms_lookups);
+  }
   if (s.ms_octave_terms > 0) {
     printf("Multiple scattering: octave terms %llu (beyond the first, per lamp light)\n",
            (unsigned long long)s.ms_octave_terms);

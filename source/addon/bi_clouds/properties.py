@@ -75,7 +75,12 @@ SCATTERINGS = {
     "OCTAVES": ("Multiple (Octaves)", "Multiple scattering approximated by octaves of single "
                 "scattering through an ever thinner shadow (Wrenninge et al., Oz 2013): the soft "
                 "glow of thick clouds. Each octave costs one cheap term per lamp and sample; "
-                "shadows are traced once")}
+                "shadows are traced once"),
+    "PATHS": ("Multiple (Paths)", "Physically based multiple scattering: random walks from the "
+              "nodes of a radiance grid built with the light cache (needs Light Cache), light "
+              "spreading around and through the cloud, energy conserving. Costs build time "
+              "(MS Resolution^3 x Walks in the render settings), then one grid lookup per "
+              "sample")}
 
 
 class _CField:
@@ -403,6 +408,19 @@ class BIClouds_SceneSettings(PropertyGroup):
         "light_cache_resolution", name="Resolution",
         description="Light cache resolution: about this many nodes cubed over the clouds' "
         "box, whatever its shape; memory and build time grow with its cube")
+    ms_resolution: _s(
+        "ms_resolution", name="MS Resolution",
+        description="Multiple scattering (Paths): resolution of the radiance grid, about this "
+        "many nodes cubed over the clouds' box; build time grows with its cube. Finer keeps the "
+        "glow's falloff at the cloud's edge (cells of about a mean free path)")
+    ms_walks: _s(
+        "ms_walks", name="Walks",
+        description="Multiple scattering (Paths): random walks per radiance node; noise falls as "
+        "1 / sqrt(walks), build time grows with them")
+    ms_order: _s(
+        "ms_order", name="SH Order",
+        description="Multiple scattering (Paths): spherical-harmonics order of each node's "
+        "radiance (1: 4 coefficients; 2: 9, for strongly forward-scattering media)")
     light_cache_max_mb: _s(
         "light_cache_max_mb", exact=False, name="Max Memory (MiB)", soft_max=8192,
         description="Memory bound of the light cache: its grids and the memory its build works in "

@@ -74,6 +74,8 @@ class RENDER_PT_bi_clouds(_BIPanel, Panel):
         sub.active = bs.use_light_cache and bs.use_clouds
         sub.prop(bs, "light_cache_resolution")
         sub.prop(bs, "light_cache_max_mb")
+        for name in ("ms_resolution", "ms_walks", "ms_order"):
+            sub.prop(bs, name)
 
 
 # -- Material -------------------------------------------------------------

@@ -71,6 +71,23 @@ int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float 
  * scale tau.  Returns 0 (outputs untouched) when the lamp has no grid. */
 int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], float *r_tau,
                              float r_surf[3]);
+/* Multiple scattering PATHS (light_cache_ms.c): the light a Cloud sample at
+ * co scatters toward the viewer (view: the camera ray's direction) from the
+ * multiply scattered radiance L_ms of the cache's radiance grid, per unit
+ * albedo of material ma and in BI's units (phase of mean 1):
+ *   r_L = 4 pi sum_lm k_l(ma) c_lm(co) Y_lm(view), clamped to >= 0,
+ * c_lm trilinear between the nodes, k_l ma's phase's zonal coefficients
+ * (Henyey-Greenstein: g^l).  Returns 0 (r_L untouched) when the cache has
+ * no radiance grid. */
+int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co[3],
+                        const float view[3], float r_L[3]);
+/* Whether lc holds a radiance grid (some material scatters by PATHS). */
+int light_cache_has_ms(const LightCache *lc);
+/* The radiance grid's SH coefficients of L_ms at co, trilinear (nc x RGB,
+ * r_coef[3 c + k], the real SH basis Y_00, Y_1-1, Y_10, Y_11, Y_2-2 ...);
+ * returns nc, 0 without a grid.  For tests (RE_render_ms_radiance). */
+int light_cache_ms_coefs(const LightCache *lc, const float co[3], float *r_coef);
+
 /* Whether lamp `lamp` has a grid (light_cache_lookup serves it); 0 for NULL. */
 int light_cache_has(const LightCache *lc, int lamp);
 

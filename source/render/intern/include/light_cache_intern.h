@@ -26,6 +26,27 @@
  * collected over the zone, so segments in it are tested against them. */
 #define LC_RAY_ZONE_CELLS 2.0f
 
+/* Spherical-harmonics coefficients per channel a radiance node holds at
+ * most (order 2: (2 + 1)^2). */
+#define LC_MS_COEFS_MAX 9
+
+/* The multiply scattered radiance grid of scattering PATHS
+ * (light_cache_ms.c): its own nodes over the light cache's box (coarser:
+ * the radiance is smooth), each holding the spherical-harmonics projection
+ * of L_ms(x, w), the radiance arriving at x from direction w that has
+ * scattered at least once in the clouds. */
+typedef struct MsGrid {
+  int n[3];
+  float bmin[3], cell[3], inv_cell[3];
+  size_t nodes;
+  int order, nc;      /* SH order 1 or 2, coefficients per channel (order + 1)^2 */
+  float *coef;        /* per node, nc x RGB: coef[(node nc + c) 3 + k] */
+  const Material *ma; /* the medium the walks scatter in (the first PATHS material) */
+  float albedo[3];    /* its colour, clamped to [0, 1] */
+  float majorant;     /* max of the light cache's sigma: the walks' delta tracking */
+  int walks;          /* per node */
+} MsGrid;
+
 struct LightCache {
   uint64_t key; /* light_cache_key of the render it was built for */
   uint64_t bytes;
@@ -46,6 +67,7 @@ struct LightCache {
    * them all crosses no caster, so it needs no ray */
   int ncaster_box;
   float caster_lo[LC_MAX_CASTER_BOXES][3], caster_hi[LC_MAX_CASTER_BOXES][3];
+  MsGrid *ms; /* scattering PATHS' radiance grid, NULL when no material asks for it */
 };
 
 static inline size_t lc_node_index(const LightCache *lc, int i, int j, int k)
@@ -65,6 +87,43 @@ static inline void lc_node_pos(const LightCache *lc, int i, int j, int k, float 
 {
   const int ijk[3] = {i, j, k};
   for (int a = 0; a < 3; a++) r_p[a] = lc->bmin[a] + lc->cell[a] * (float)ijk[a];
+}
+
+/* The cell of p (clamped into the grid) and p's weights in it, for the
+ * lookups below. */
+static inline void lc_grid_cell(const LightCache *lc, const float p[3], int i0[3], float w[3])
+{
+  for (int a = 0; a < 3; a++) {
+    float u = (p[a] - lc->bmin[a]) * lc->inv_cell[a];
+    if (!(u > 0.0f)) u = 0.0f;
+    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
+    i0[a] = (int)u;
+    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
+    w[a] = u - (float)i0[a];
+  }
+}
+
+/* Trilinear sample of a per-node field of ch floats per node at p (clamped
+ * to the grid) into r[0..ch-1]: the eight corners as nested linear
+ * interpolations along x, y, then z (the march looks it up at every lit
+ * sample; ch is a constant at each call, so each inlined copy loops over
+ * its own channels). */
+static inline void lc_grid_sample(const LightCache *lc, const float *f, int ch, const float p[3],
+                               float *r)
+{
+  int i0[3];
+  float w[3];
+  lc_grid_cell(lc, p, i0, w);
+  const size_t sx = (size_t)ch, sy = (size_t)ch * lc->n[0], sz = sy * (size_t)lc->n[1];
+  const float *v = &f[(size_t)ch * lc_node_index(lc, i0[0], i0[1], i0[2])];
+  for (int c = 0; c < ch; c++) {
+    const float x00 = v[c] + w[0] * (v[sx + c] - v[c]);
+    const float x10 = v[sy + c] + w[0] * (v[sy + sx + c] - v[sy + c]);
+    const float x01 = v[sz + c] + w[0] * (v[sz + sx + c] - v[sz + c]);
+    const float x11 = v[sz + sy + c] + w[0] * (v[sz + sy + sx + c] - v[sz + sy + c]);
+    const float y0 = x00 + w[1] * (x10 - x00), y1 = x01 + w[1] * (x11 - x01);
+    r[c] = y0 + w[2] * (y1 - y0);
+  }
 }
 
 typedef struct Job Job;
@@ -194,5 +253,17 @@ size_t lc_sun_sweep_bytes(const LightCache *lc);
 int lc_local_sweep(Job *job, Worker *workers, int threads);
 /* The working memory lc_local_sweep takes for a lamp at P (its slices). */
 size_t lc_local_sweep_bytes(const LightCache *lc, const float P[3]);
+
+/* light_cache_ms.c: */
+/* The Cloud material whose medium multiple scattering PATHS walks in (the
+ * first receiving Cloud material with scattering PATHS), NULL for none. */
+const Material *lc_ms_material(const RE_Render *re);
+/* Build job->lc->ms for material ma: its grid at rs->ms_resolution (lowered,
+ * with a warning, until its coefficients fit avail_bytes), then
+ * rs->ms_walks random walks from every node near the medium, by job->run
+ * (cancelled with the job: lc->ms is then incomplete, the cache dropped).
+ * The walks' counters go to the workers' stats.  Returns 0 when out of
+ * memory. */
+int lc_ms_build(Job *job, Worker *workers, int threads, const Material *ma, double avail_bytes);
 
 #endif

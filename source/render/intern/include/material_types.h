@@ -12,9 +12,10 @@ enum { MA_SPEC_COOKTORR = 0, MA_SPEC_PHONG, MA_SPEC_BLINN, MA_SPEC_TOON,
        MA_SPEC_WARDISO };
 enum { MA_PHASE_ISOTROPIC = 0, MA_PHASE_RAYLEIGH, MA_PHASE_HG, MA_PHASE_SCHLICK,
        MA_PHASE_COUNT /* rows of medium.c's phase table */ };
-/* Cloud scattering: single (the thesis), or the octave approximation of
- * multiple scattering (cloud_ms.h) */
-enum { MA_SCATTER_SINGLE = 0, MA_SCATTER_OCTAVES };
+/* Cloud scattering: single (the thesis), the octave approximation of
+ * multiple scattering (cloud_ms.h), or multiple scattering by random walks
+ * from the nodes of a grid (light_cache.h, light_cache_ms.c) */
+enum { MA_SCATTER_SINGLE = 0, MA_SCATTER_OCTAVES, MA_SCATTER_PATHS };
 /* Octave terms a Cloud material may ask for (ms_octaves' upper bound): with
  * the contribution b <= 1/2 the 16th adds b^15 < 3e-5 of the first. */
 #define MA_MS_OCTAVES_MAX 16

@@ -33,6 +33,9 @@ typedef struct RenderSettings {
   int use_light_cache;        /* cloud samples read lamp shadows from a grid (light_cache.h) */
   int light_cache_resolution; /* grid nodes along the clouds' longest axis */
   float light_cache_max_mb;   /* memory bound of the grids and the build's working memory */
+  /* multiple scattering PATHS (light_cache_ms.c): the radiance grid's
+   * resolution, random walks per node, spherical-harmonics order (1 or 2) */
+  int ms_resolution, ms_walks, ms_order;
   int frame;
 } RenderSettings;
 

@@ -250,6 +250,10 @@ typedef struct LightPlan {
    * unit weight T a, the same at every sample (0 where not finite) */
   int uniform;
   float Lu[3];
+  /* some open slot's material scatters multiply by PATHS and the light
+   * cache holds the radiance grid (light_cache_ms_eval): the light varies
+   * at every sample (neither uniform nor constant-only) */
+  int paths;
 } LightPlan;
 
 typedef struct MarchCtx {
@@ -362,7 +366,7 @@ static void light_plan_make(LightPlan *p, ShadeInput *shi, const CloudSlots *sl,
     p->marched = 0;
     for (int li = 0; li < re->totlamp; li++) p->marched |= !p->skip[li];
   }
-  p->uniform = p->single && !p->marched && p->ncached == 0 &&
+  p->uniform = p->single && !p->marched && p->ncached == 0 && !p->paths &&
                (r->stack == NULL || !r->maps_other);
   if (!p->uniform) return;
   const MediumPoint *u = r->stack ? &r->fixed : &r->flat;
@@ -379,7 +383,7 @@ static void light_plan_make(LightPlan *p, ShadeInput *shi, const CloudSlots *sl,
  * every lamp constant): march_constant's case. */
 static inline int light_plan_constant_only(const LightPlan *p)
 {
-  return p->single && !p->marched && p->ncached == 0;
+  return p->single && !p->marched && p->ncached == 0 && !p->paths;
 }
 
 /* The weights T a of a batch's cells, in order (the one dependency from cell
@@ -554,6 +558,23 @@ static void cell_light_cached_octaves(MarchCtx *m, const SampleMix *mx, const fl
   shi->stats.ms_octave_terms += (uint64_t)m->plan.ncached * (uint64_t)(o->n - 1);
 }
 
+/* Multiple scattering PATHS at co, added to r_var: the in-scattering of the
+ * radiance grid's L_ms, sum over the mix's PATHS media of
+ * w_m c_m 4 pi sum_lm k_l(m) c_lm(co) Y_lm(view) (light_cache_ms_eval). */
+static void cell_light_paths(MarchCtx *m, const SampleMix *mx, const float co[3], float r_var[3])
+{
+  ShadeInput *shi = m->shi;
+  for (int i = 0; i < mx->n; i++) {
+    const Material *ma = m->sl->s[i].mr->ma;
+    float L[3];
+    if (ma->scattering != MA_SCATTER_PATHS ||
+        !light_cache_ms_eval(shi->re->light_cache, ma, co, shi->view, L))
+      continue;
+    for (int k = 0; k < 3; k++) r_var[k] += mx->w[i] * mx->m[i].col[k] * L[k];
+    shi->stats.ms_lookups++;
+  }
+}
+
 /* The light of mix mx at the point t of the ray, split into the part that is
  * the same across the cell (the media's Amb * ambient + Emission * Emit
  * (thesis eq. 11, the fire case), the constant lamps K) into r_const and the
@@ -592,6 +613,7 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
     sample_lighting(shi, m->sl, mx, co, single ? m->plan.skip : NULL, m->ms_use, L);
     for (int k = 0; k < 3; k++) r_var[k] += L[k];
   }
+  if (m->plan.paths) cell_light_paths(m, mx, co, r_var);
 }
 
 /* Below this optical depth a cell's opacity comes from six terms of its
@@ -926,6 +948,11 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
   for (int i = 0; i < sl->n; i++) {
     ms_octaves_init(sl->s[i].mr->ma, &m->ms[i]);
     if (ms_enabled(sl->s[i].mr->ma)) m->ms_use = m->ms;
+  }
+  m->plan.paths = 0;
+  for (int i = 0; i < sl->n && re->light_cache; i++) {
+    m->plan.paths |= sl->s[i].mr->ma->scattering == MA_SCATTER_PATHS &&
+                     light_cache_has_ms(re->light_cache);
   }
   light_plan_make(&m->plan, shi, sl, &m->ray[0], m->ms_use);
 }

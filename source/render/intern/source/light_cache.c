@@ -353,6 +353,8 @@ void light_cache_free(LightCache *lc)
   free(lc->surf);
   free(lc->grey);
   free(lc->sigma);
+  if (lc->ms) free(lc->ms->coef);
+  free(lc->ms);
   free(lc);
 }
 
@@ -628,8 +630,23 @@ static int lamp_grid(Job *job, Worker *workers, int threads, int l, float (*samp
   return 1;
 }
 
+/* The memory of the grids kept (sigma, each cached lamp's tau and S). */
+static uint64_t grid_kept_bytes(const LightCache *lc)
+{
+  size_t channels = 1; /* sigma */
+  for (int l = 0; l < lc->totlamp; l++) {
+    channels += lc->tau[l] ? 1 : 0;
+    channels += lc->surf[l] ? (lc->grey[l] ? 1 : 3) : 0;
+  }
+  uint64_t ms = 0;
+  if (lc->ms) ms = (uint64_t)lc->ms->nodes * (uint64_t)lc->ms->nc * 3u * sizeof(float);
+  return (uint64_t)(lc->nodes * sizeof(float) * channels) + ms;
+}
+
 /* lc->sigma, then the grid of every shadow-casting lamp, on `threads`
- * workers shading as receiver; the workers' counters added to r_stats.
+ * workers shading as receiver, then the radiance grid of multiple
+ * scattering PATHS when a material asks for it (light_cache_ms.c, in what
+ * light_cache_max_mb leaves); the workers' counters added to r_stats.
  * 0 when out of memory; job->stop set when cb cancelled. */
 static int grid_fill(RE_Render *re, LightCache *lc, Job *job, int threads,
                      const Material *receiver, RE_Stats *r_stats)
@@ -649,21 +666,15 @@ static int grid_fill(RE_Render *re, LightCache *lc, Job *job, int threads,
   for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(job); l++) {
     if (re->lamps[l].shadow) failed = !lamp_grid(job, workers, threads, l, samples);
   }
+  const Material *ms = lc_ms_material(re);
+  if (ms && !failed && !lc_job_stopped(job)) {
+    const double limit = (double)re->rs->light_cache_max_mb * 1024.0 * 1024.0;
+    failed = !lc_ms_build(job, workers, threads, ms, limit - (double)grid_kept_bytes(lc));
+  }
   for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
   free(workers);
   free(samples);
   return !failed;
-}
-
-/* The memory of the grids kept (sigma, each cached lamp's tau and S). */
-static uint64_t grid_kept_bytes(const LightCache *lc)
-{
-  size_t channels = 1; /* sigma */
-  for (int l = 0; l < lc->totlamp; l++) {
-    channels += lc->tau[l] ? 1 : 0;
-    channels += lc->surf[l] ? (lc->grey[l] ? 1 : 3) : 0;
-  }
-  return (uint64_t)(lc->nodes * sizeof(float) * channels);
 }
 
 LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
@@ -709,43 +720,6 @@ nomem:
   return NULL;
 }
 
-/* The cell of p (clamped into the grid) and p's weights in it, for the
- * lookups below. */
-static inline void grid_cell(const LightCache *lc, const float p[3], int i0[3], float w[3])
-{
-  for (int a = 0; a < 3; a++) {
-    float u = (p[a] - lc->bmin[a]) * lc->inv_cell[a];
-    if (!(u > 0.0f)) u = 0.0f;
-    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
-    i0[a] = (int)u;
-    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
-    w[a] = u - (float)i0[a];
-  }
-}
-
-/* Trilinear sample of a per-node field of ch floats per node at p (clamped
- * to the grid) into r[0..ch-1]: the eight corners as nested linear
- * interpolations along x, y, then z (the march looks it up at every lit
- * sample; ch is a constant at each call, so each inlined copy loops over
- * its own channels). */
-static inline void grid_sample(const LightCache *lc, const float *f, int ch, const float p[3],
-                               float *r)
-{
-  int i0[3];
-  float w[3];
-  grid_cell(lc, p, i0, w);
-  const size_t sx = (size_t)ch, sy = (size_t)ch * lc->n[0], sz = sy * (size_t)lc->n[1];
-  const float *v = &f[(size_t)ch * lc_node_index(lc, i0[0], i0[1], i0[2])];
-  for (int c = 0; c < ch; c++) {
-    const float x00 = v[c] + w[0] * (v[sx + c] - v[c]);
-    const float x10 = v[sy + c] + w[0] * (v[sy + sx + c] - v[sy + c]);
-    const float x01 = v[sz + c] + w[0] * (v[sz + sx + c] - v[sz + c]);
-    const float x11 = v[sz + sy + c] + w[0] * (v[sz + sy + sx + c] - v[sz + sy + c]);
-    const float y0 = x00 + w[1] * (x10 - x00), y1 = x01 + w[1] * (x11 - x01);
-    r[c] = y0 + w[2] * (y1 - y0);
-  }
-}
-
 int light_cache_has(const LightCache *lc, int lamp)
 {
   return lc != NULL && lamp >= 0 && lamp < lc->totlamp && lc->tau[lamp] != NULL;
@@ -755,18 +729,18 @@ int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float 
 {
   if (!light_cache_has(lc, lamp)) return 0;
   float tau, grey;
-  grid_sample(lc, lc->tau[lamp], 1, co, &tau);
+  lc_grid_sample(lc, lc->tau[lamp], 1, co, &tau);
   const float k = expf(-tau);
   if (lc->surf[lamp] == NULL) {
     r_shadow[0] = r_shadow[1] = r_shadow[2] = k;
   }
   else if (lc->grey[lamp]) {
     /* the same operations on the same values as the RGB path: the same bits */
-    grid_sample(lc, lc->surf[lamp], 1, co, &grey);
+    lc_grid_sample(lc, lc->surf[lamp], 1, co, &grey);
     r_shadow[0] = r_shadow[1] = r_shadow[2] = k * grey;
   }
   else {
-    grid_sample(lc, lc->surf[lamp], 3, co, r_shadow);
+    lc_grid_sample(lc, lc->surf[lamp], 3, co, r_shadow);
     for (int c = 0; c < 3; c++) r_shadow[c] *= k;
   }
   return 1;
@@ -776,16 +750,16 @@ int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], 
                              float r_surf[3])
 {
   if (!light_cache_has(lc, lamp)) return 0;
-  grid_sample(lc, lc->tau[lamp], 1, co, r_tau);
+  lc_grid_sample(lc, lc->tau[lamp], 1, co, r_tau);
   if (lc->surf[lamp] == NULL) {
     r_surf[0] = r_surf[1] = r_surf[2] = 1.0f;
   }
   else if (lc->grey[lamp]) {
-    grid_sample(lc, lc->surf[lamp], 1, co, r_surf);
+    lc_grid_sample(lc, lc->surf[lamp], 1, co, r_surf);
     r_surf[1] = r_surf[2] = r_surf[0];
   }
   else {
-    grid_sample(lc, lc->surf[lamp], 3, co, r_surf);
+    lc_grid_sample(lc, lc->surf[lamp], 3, co, r_surf);
   }
   return 1;
 }
@@ -806,8 +780,9 @@ uint64_t light_cache_key(const RE_Render *re)
   const RE_Scene *sc = re->scene;
   const RenderSettings *rs = re->rs;
   uint64_t h = FNV_OFFSET;
-  const int set[6] = {rs->use_light_cache, rs->light_cache_resolution, rs->use_shadows,
-                      rs->use_raytrace, rs->use_clouds, 0};
+  const int set[9] = {rs->use_light_cache, rs->light_cache_resolution, rs->use_shadows,
+                      rs->use_raytrace, rs->use_clouds, 0, rs->ms_resolution, rs->ms_walks,
+                      rs->ms_order};
   h = fnv(h, set, sizeof(set));
   h = fnv(h, &rs->light_cache_max_mb, sizeof(float));
   /* whole datablocks (zero-initialised, so padding hashes the same) */

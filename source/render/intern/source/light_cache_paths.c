@@ -12,7 +12,7 @@
 
 /* Trilinear sample of the one-channel sigma field at p for the build's
  * optical-depth march (lc_sigma_march): the corner weights summed (zero
- * weights skipped), the cell found by division.  Not grid_sample's nested
+ * weights skipped), the cell found by division.  Not lc_grid_sample's nested
  * interpolation: the cached tau, and so every cached picture, depend on
  * these bits. */
 static float sigma_sample(const LightCache *lc, const float *f, const float p[3])

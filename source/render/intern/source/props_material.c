@@ -17,7 +17,7 @@ static const char *const phase_items[] = {"ISOTROPIC", "RAYLEIGH", "HENYEY_GREEN
 /* the "phase" items are medium.c's phase-table rows (MA_PHASE_*), plus the terminator */
 _Static_assert(sizeof(phase_items) / sizeof(phase_items[0]) == MA_PHASE_COUNT + 1,
                "props_material.c: one \"phase\" item per MA_PHASE_* row");
-static const char *const scattering_items[] = {"SINGLE", "OCTAVES", NULL};
+static const char *const scattering_items[] = {"SINGLE", "OCTAVES", "PATHS", NULL};
 
 static const PropDef material_defs[] = {
     {"type", PROP_ENUM, F(Material, type), {MA_TYPE_NORMAL}, 0, 0, type_items, 0, "NORMAL surface, HALO points, CLOUD medium"},
@@ -60,7 +60,7 @@ static const PropDef material_defs[] = {
     {"emission", PROP_FLOAT, F(Material, emission), {1}, 0, I, 0, 0, "factor of the cloud's Emit channel (fire)"},
     {"jitter", PROP_BOOL, F(Material, jitter), {0}, 0, 1, 0, 0, "per-pixel march offset (noise instead of stripes)"},
     {"depth_cutoff", PROP_FLOAT, F(Material, depth_cutoff), {0}, 0, 1, 0, 0, "stop marching when transmittance falls below this"},
-    {"scattering", PROP_ENUM, F(Material, scattering), {MA_SCATTER_SINGLE}, 0, 0, scattering_items, 0, "SINGLE: light scattered once (the thesis; thick clouds look grey); OCTAVES: multiple scattering approximated by octaves of single scattering through a thinner shadow (Wrenninge et al. 2013): the soft glow of thick clouds, for about the time of one more cheap term per lamp and sample"},
+    {"scattering", PROP_ENUM, F(Material, scattering), {MA_SCATTER_SINGLE}, 0, 0, scattering_items, 0, "SINGLE: light scattered once (the thesis; thick clouds look grey); OCTAVES: multiple scattering approximated by octaves of single scattering through a thinner shadow (Wrenninge et al. 2013): the soft glow of thick clouds, for about the time of one more cheap term per lamp and sample; PATHS: multiple scattering by random walks from the nodes of a radiance grid built with the light cache (physically based, energy conserving; needs use_light_cache; build time grows with ms_resolution^3 x ms_walks)"},
     {"ms_octaves", PROP_INT, F(Material, ms_octaves), {8}, 1, MA_MS_OCTAVES_MAX, 0, 0, "OCTAVES: terms of the octave sum, the first being single scattering; each adds b^i of the light, for one exponential and one phase value per lamp and sample (shadows are not traced again)"},
     {"ms_attenuation", PROP_FLOAT, F(Material, ms_attenuation), {0.5}, 0, 1, 0, 0, "OCTAVES: a, octave i sees the shadow's extinction times a^i: lower lets the higher octaves light the cloud's core (keep b <= a)"},
     {"ms_contribution", PROP_FLOAT, F(Material, ms_contribution), {0.5}, 0, 1, 0, 0, "OCTAVES: b, octave i adds b^i of the single-scattering light: higher is brighter (keep b <= a: no octave scatters more than it is lit by)"},

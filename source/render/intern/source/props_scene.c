@@ -43,6 +43,9 @@ static const PropDef settings_defs[] = {
     {"use_light_cache", PROP_BOOL, F(RenderSettings, use_light_cache), {0}, 0, 1, 0, 0, "Cloud samples read lamp shadows from a world-space grid built once per frame instead of marching shadow rays: much faster, slightly blurred shadows"},
     {"light_cache_resolution", PROP_INT, F(RenderSettings, light_cache_resolution), {64}, 3, 256, 0, 0, "light cache resolution: about this many nodes cubed over the clouds' box (nodes per axis of a cube of its volume); memory and build time grow with its cube"},
     {"light_cache_max_mb", PROP_FLOAT, F(RenderSettings, light_cache_max_mb), {512}, 1, 1e6, 0, 0, "memory bound of the light cache in MiB, its grids and the build's working memory (the resolution is lowered to fit)"},
+    {"ms_resolution", PROP_INT, F(RenderSettings, ms_resolution), {32}, 3, 256, 0, 0, "multiple scattering PATHS: resolution of the radiance grid, about this many nodes cubed over the clouds' box; the walks' time grows with its cube (cells of about a mean free path at the clouds' edge keep the glow's falloff there)"},
+    {"ms_walks", PROP_INT, F(RenderSettings, ms_walks), {64}, 1, 65536, 0, 0, "multiple scattering PATHS: random walks per radiance node; the noise of the multiply scattered light falls as 1 / sqrt(walks), the build's time grows with them"},
+    {"ms_order", PROP_INT, F(RenderSettings, ms_order), {1}, 1, 2, 0, 0, "multiple scattering PATHS: order of the spherical harmonics holding each node's radiance (1: 4 coefficients, enough for isotropic media; 2: 9, for forward scattering)"},
     {"use_halo", PROP_BOOL, F(RenderSettings, use_halo), {1}, 0, 1, 0, 0, "render Halo materials"},
     {"frame", PROP_INT, F(RenderSettings, frame), {1}, -1048574, 1048574, 0, 0, "frame number"},
 };

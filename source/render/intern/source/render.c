@@ -88,7 +88,16 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store, const R
 {
   int nomem = 0;
   *r_cancelled = 0;
-  if (!re->rs->use_light_cache) return 1;
+  if (!re->rs->use_light_cache) {
+    for (int m = 0; m < re->totmat; m++) {
+      const Material *ma = re->mats[m].ma;
+      if (ma->type != MA_TYPE_CLOUD || ma->scattering != MA_SCATTER_PATHS) continue;
+      scene_warning(re->scene, "material '%s': scattering PATHS needs the light cache "
+                    "(use_light_cache): rendered with single scattering", ma->name);
+      break;
+    }
+    return 1;
+  }
   const uint64_t key = light_cache_key(re);
   if (store && store->lc && light_cache_key_of(store->lc) == key) {
     re->light_cache = store->lc;
@@ -284,6 +293,11 @@ void RE_render_world_to_camera_view(const RE_Render *re, const float co[3], floa
   r_co[0] = (x - cam->viewplane[0]) / (cam->viewplane[1] - cam->viewplane[0]);
   r_co[1] = (y - cam->viewplane[2]) / (cam->viewplane[3] - cam->viewplane[2]);
   r_co[2] = z;
+}
+
+int RE_render_ms_radiance(const RE_Render *re, const float co[3], float *r_coef)
+{
+  return re ? light_cache_ms_coefs(re->light_cache, co, r_coef) : 0;
 }
 
 int RE_render_light_cache_lookup(const RE_Render *re, int lamp, const float co[3],

@@ -1,0 +1,454 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * Multiple scattering PATHS: the multiply scattered radiance on a grid over
+ * the clouds, estimated by random walks from its nodes (docs/clouds.md,
+ * "Multiple scattering by random walks").
+ *
+ * The radiative transfer equation (Chandrasekhar 1960; pbrt-v4 ch. 14)
+ * splits the light scattered at x toward the viewer into the direct lamps'
+ * (the march's single scattering, thesis eq. 10) and the in-scattering of
+ * L_ms, the radiance arriving at x from direction w that has scattered at
+ * least once before:
+ *   L_ms(x, w) = int_0^inf T(x, y) sigma_s(y) [sum_l E_l p(w_l, w) T_l(y)
+ *                + int p(w', w) L_ms(y, w') dw'] dt,   y = x + t w,
+ * T(x, y) the transmittance between x and y, T_l(y) lamp l's shadow.  A
+ * random walk from x along w estimates it without bias: delta tracking
+ * (Woodcock 1965) through the light cache's extinction sigma with the
+ * majorant max sigma picks the vertices y_k with density sigma T, where the
+ * weight beta_k = albedo^k (the throughput) times the next-event estimate
+ * sum_l E_l p(w_l . w_k) T_l(y_k) (T_l the light cache's S exp(-tau), exact
+ * for what the cache holds) adds one scattering order each; the walk goes on
+ * in a direction sampled from the phase function (Henyey-Greenstein
+ * exactly, other phases uniformly with the weight p), and Russian roulette
+ * ends walks of small throughput without bias.
+ *
+ * Each node projects L_ms(x, .) onto real spherical harmonics of order 1 or
+ * 2 from rs->ms_walks walks in stratified directions (Hammersley points
+ * rotated per node): c_lm = int L_ms Y_lm dw ~ 4 pi / N sum_i L_i Y_lm(w_i).
+ * A camera sample convolves it with its phase (Funk-Hecke: int p(w . v)
+ * Y_lm(w) dw = k_l Y_lm(v), k_l = g^l for Henyey-Greenstein):
+ *   L_s,ms(x, v) = albedo 4 pi sum_lm k_l c_lm(x) Y_lm(v)   (BI's units),
+ * c_lm trilinear between nodes.  Every random number comes from a hash of
+ * the node and the walk: pictures do not depend on threads or timing. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lamp.h"
+#include "light_cache_intern.h"
+#include "medium.h"
+#include "qmc.h"
+#include "scene.h"
+#include "shadow.h"
+
+#define MS_PI 3.14159265358979f
+#define MS_FOUR_PI 12.5663706143592f
+/* The smallest radiance grid: two nodes per axis bound a trilinear cell. */
+#define MS_MIN_NODES 2
+/* Resolution is lowered by this factor until the coefficients fit. */
+#define MS_SHRINK 0.8f
+/* Scattering vertices a walk takes at most: a non-absorbing medium of
+ * optical size 30 needs about 900 for a walk to diffuse out; beyond this
+ * the rest of the walk's light is dropped (a bias below 1e-3 there). */
+#define MS_MAX_VERTICES 4096
+/* Russian roulette starts below this throughput (its largest channel): a
+ * walk survives with probability beta / MS_RR_BETA and carries MS_RR_BETA,
+ * so that no walk's weight grows past it (unbiased; a smaller value ends
+ * walks sooner for more noise). */
+#define MS_RR_BETA 0.25f
+/* Salts of the hashes seeding the nodes' rotations and the walks. */
+#define MS_SALT_ROTATE 0x6d73726fu
+#define MS_SALT_WALK 0x6d73776bu
+/* Henyey-Greenstein |g| below this is sampled as isotropic: the inverse
+ * CDF divides by g (float keeps it exact above). */
+#define MS_HG_ISOTROPIC 1e-3f
+
+/* ------------------------------------------------------------ the basis */
+
+/* Real spherical harmonics Y_00 .. Y_22 at unit d (the first nc of them):
+ * sqrt(1/4pi), sqrt(3/4pi) (y, z, x), sqrt(15/4pi) (xy, yz, xz),
+ * sqrt(5/16pi) (3z^2 - 1), sqrt(15/16pi) (x^2 - y^2). */
+static void ms_sh_basis(const float d[3], int nc, float *r_y)
+{
+  r_y[0] = 0.282095f;
+  if (nc < 4) return;
+  r_y[1] = 0.488603f * d[1];
+  r_y[2] = 0.488603f * d[2];
+  r_y[3] = 0.488603f * d[0];
+  if (nc < 9) return;
+  r_y[4] = 1.092548f * d[0] * d[1];
+  r_y[5] = 1.092548f * d[1] * d[2];
+  r_y[6] = 0.315392f * (3.0f * d[2] * d[2] - 1.0f);
+  r_y[7] = 1.092548f * d[0] * d[2];
+  r_y[8] = 0.546274f * (d[0] * d[0] - d[1] * d[1]);
+}
+
+/* The zonal coefficients k_0..k_2 of material ma's phase (of mean 1, so
+ * k_0 = 1): int p(w . v) / 4pi Y_lm(w) dw = k_l Y_lm(v).  Henyey-Greenstein
+ * g^l; Schlick approximates it (the same); Rayleigh 3/4 (1 + cos^2): 0 and
+ * 1/10; isotropic 0. */
+static void ms_zonal(const Material *ma, float r_k[3])
+{
+  const float g = ma->asymmetry;
+  r_k[0] = 1.0f;
+  r_k[1] = r_k[2] = 0.0f;
+  if (ma->phase == MA_PHASE_HG || ma->phase == MA_PHASE_SCHLICK) {
+    r_k[1] = g;
+    r_k[2] = g * g;
+  }
+  else if (ma->phase == MA_PHASE_RAYLEIGH) {
+    r_k[2] = 0.1f;
+  }
+}
+
+/* ------------------------------------------------------------ the walks */
+
+/* One thread's walking state: what the walks read, a random stream, and
+ * the counters. */
+typedef struct MsWalker {
+  const RE_Render *re;
+  const LightCache *lc;
+  const MsGrid *g;
+  uint32_t rng;
+  uint64_t vertices;
+} MsWalker;
+
+/* A uniform number in [0, 1) from the walker's stream (PCG's output
+ * permutation of a linear congruential state, O'Neill 2014). */
+static inline float ms_rand(MsWalker *w)
+{
+  w->rng = w->rng * 747796405u + 2891336453u;
+  uint32_t x = ((w->rng >> ((w->rng >> 28u) + 4u)) ^ w->rng) * 277803737u;
+  x = (x >> 22u) ^ x;
+  return (float)(x >> 8) * (1.0f / 16777216.0f);
+}
+
+/* Unit vector of the sphere at (u, v) in [0, 1)^2, area-preserving. */
+static void ms_sphere(float u, float v, float r_d[3])
+{
+  const float z = 1.0f - 2.0f * u, r = sqrtf(fmaxf(0.0f, 1.0f - z * z));
+  const float phi = 2.0f * MS_PI * v;
+  r_d[0] = r * cosf(phi);
+  r_d[1] = r * sinf(phi);
+  r_d[2] = z;
+}
+
+/* Delta tracking from p along unit d through the light cache's sigma with
+ * majorant g->majorant: p moved to the next real collision (returns 1), or
+ * 0 when the walk leaves the grid's box first. */
+static int ms_track(MsWalker *w, float p[3], const float d[3])
+{
+  const LightCache *lc = w->lc;
+  const float maj = w->g->majorant, inv = 1.0f / maj;
+  const float tmax = lc_grid_exit(lc, p, d);
+  float t = 0.0f;
+  for (;;) {
+    t -= logf(1.0f - ms_rand(w)) * inv;
+    if (!(t < tmax)) return 0;
+    const float q[3] = {p[0] + t * d[0], p[1] + t * d[1], p[2] + t * d[2]};
+    float s;
+    lc_grid_sample(lc, lc->sigma, 1, q, &s);
+    if (ms_rand(w) * maj < s) {
+      for (int a = 0; a < 3; a++) p[a] = q[a];
+      return 1;
+    }
+  }
+}
+
+/* Next-event estimate at vertex y reached along d, weighted by wt (the
+ * throughput times the albedo), added to r_L: sum over the lamps of
+ *   wt E_l (T_l col + (1 - T_l) shadow_color) p(w_l . d) / 4 pi,
+ * T_l from the light cache's factors where it holds lamp l and the medium
+ * receives its shadow (else 1), as the march lights its samples. */
+static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const float wt[3],
+                   float r_L[3])
+{
+  const RE_Render *re = w->re;
+  const LightCache *lc = w->lc;
+  const Material *ma = w->g->ma;
+  for (int li = 0; li < re->totlamp; li++) {
+    const LampRen *lr = &re->lamps[li];
+    float lv[3], dist;
+    float e = lamp_visibility(lr, y, lv, &dist);
+    if (e <= 0.0f) continue;
+    if (lr->type == LA_AREA) e *= lamp_area_energy(lr, y, lv);
+    if (e <= 0.0f) continue;
+    float T[3] = {1.0f, 1.0f, 1.0f};
+    if (li < lc->totlamp && lc->tau[li] && shadow_enabled(re, ma, lr)) {
+      float tau, s = 1.0f;
+      lc_grid_sample(lc, lc->tau[li], 1, y, &tau);
+      const float k = expf(-tau);
+      if (lc->surf[li] && lc->grey[li]) lc_grid_sample(lc, lc->surf[li], 1, y, &s);
+      if (lc->surf[li] && !lc->grey[li]) lc_grid_sample(lc, lc->surf[li], 3, y, T);
+      for (int c = 0; c < 3; c++) T[c] = (lc->surf[li] && !lc->grey[li] ? T[c] : s) * k;
+    }
+    /* the light travels along -lv, then toward the walk's start along -d */
+    const float ph = medium_phase(ma, lv[0] * d[0] + lv[1] * d[1] + lv[2] * d[2]) / MS_FOUR_PI;
+    for (int c = 0; c < 3; c++) {
+      const float col = T[c] * lr->col[c] + (1.0f - T[c]) * lr->la->shadow_color[c];
+      r_L[c] += wt[c] * e * col * ph;
+    }
+  }
+}
+
+/* The walk's next direction from d by the medium's phase: Henyey-Greenstein
+ * sampled exactly (cos = (1 + g^2 - ((1 - g^2) / (1 - g + 2 g u))^2) / 2g,
+ * weight 1), any other phase uniformly (weight p, BI's phase having mean 1);
+ * the weight multiplies beta. */
+static void ms_scatter(MsWalker *w, float d[3], float beta[3])
+{
+  const Material *ma = w->g->ma;
+  const float u = ms_rand(w), v = ms_rand(w);
+  if (ma->phase != MA_PHASE_HG) {
+    float n[3];
+    ms_sphere(u, v, n);
+    const float p = medium_phase(ma, n[0] * d[0] + n[1] * d[1] + n[2] * d[2]);
+    for (int a = 0; a < 3; a++) {
+      beta[a] *= p;
+      d[a] = n[a];
+    }
+    return;
+  }
+  const float g = ma->asymmetry;
+  float c = 1.0f - 2.0f * u;
+  if (fabsf(g) >= MS_HG_ISOTROPIC) {
+    const float s = (1.0f - g * g) / (1.0f - g + 2.0f * g * u);
+    c = fminf(1.0f, fmaxf(-1.0f, (1.0f + g * g - s * s) / (2.0f * g)));
+  }
+  /* an orthonormal frame around d (Duff et al. 2017) */
+  const float sg = copysignf(1.0f, d[2]), a = -1.0f / (sg + d[2]), b = d[0] * d[1] * a;
+  const float t1[3] = {1.0f + sg * d[0] * d[0] * a, sg * b, -sg * d[0]};
+  const float t2[3] = {b, sg + d[1] * d[1] * a, -d[1]};
+  const float st = sqrtf(fmaxf(0.0f, 1.0f - c * c)), phi = 2.0f * MS_PI * v;
+  const float x = st * cosf(phi), y = st * sinf(phi);
+  for (int k = 0; k < 3; k++) d[k] = x * t1[k] + y * t2[k] + c * d[k];
+}
+
+/* One walk from x along d0: its estimate of L_ms(x, d0) into r_L. */
+static void ms_walk(MsWalker *w, const float x[3], const float d0[3], float r_L[3])
+{
+  float p[3] = {x[0], x[1], x[2]}, d[3] = {d0[0], d0[1], d0[2]}, beta[3] = {1.0f, 1.0f, 1.0f};
+  const float *alb = w->g->albedo;
+  r_L[0] = r_L[1] = r_L[2] = 0.0f;
+  for (int v = 0; v < MS_MAX_VERTICES; v++) {
+    if (!ms_track(w, p, d)) return;
+    w->vertices++;
+    for (int c = 0; c < 3; c++) beta[c] *= alb[c];
+    ms_nee(w, p, d, beta, r_L);
+    const float q = fmaxf(beta[0], fmaxf(beta[1], beta[2]));
+    if (!(q > 0.0f)) return;
+    if (q < MS_RR_BETA) {
+      if (ms_rand(w) * MS_RR_BETA >= q) return;
+      for (int c = 0; c < 3; c++) beta[c] *= MS_RR_BETA / q;
+    }
+    ms_scatter(w, d, beta);
+  }
+}
+
+/* ------------------------------------------------------------ the nodes */
+
+static void ms_node_pos(const MsGrid *g, int i, int j, int k, float r_p[3])
+{
+  const int ijk[3] = {i, j, k};
+  for (int a = 0; a < 3; a++) r_p[a] = g->bmin[a] + g->cell[a] * (float)ijk[a];
+}
+
+/* Whether the light cache's sigma is positive at a node of its own within
+ * one radiance cell of x: else no sample near x has a medium to light, and
+ * the node's walks are skipped (its coefficients 0). */
+static int ms_node_needed(const LightCache *lc, const MsGrid *g, const float x[3])
+{
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; a++) {
+    const float u0 = floorf((x[a] - g->cell[a] - lc->bmin[a]) * lc->inv_cell[a]);
+    const float u1 = ceilf((x[a] + g->cell[a] - lc->bmin[a]) * lc->inv_cell[a]);
+    lo[a] = (int)fmaxf(0.0f, u0);
+    hi[a] = (int)fminf((float)(lc->n[a] - 1), u1);
+  }
+  for (int k = lo[2]; k <= hi[2]; k++)
+    for (int j = lo[1]; j <= hi[1]; j++)
+      for (int i = lo[0]; i <= hi[0]; i++)
+        if (lc->sigma[lc_node_index(lc, i, j, k)] > 0.0f) return 1;
+  return 0;
+}
+
+/* Node (i, j, k)'s coefficients r_c (nc x RGB): g->walks walks in
+ * Hammersley directions rotated by the node's hash, each seeded by the
+ * node and its number. */
+static void ms_node(MsWalker *w, int i, int j, int k, float *r_c)
+{
+  const MsGrid *g = w->g;
+  float x[3];
+  ms_node_pos(g, i, j, k, x);
+  const uint32_t node = (uint32_t)(((size_t)k * g->n[1] + j) * g->n[0] + i);
+  const uint32_t h = qmc_hash(node ^ MS_SALT_ROTATE);
+  const float ofs[2] = {(float)(h & 0xffffu) / 65536.0f, (float)(h >> 16) / 65536.0f};
+  memset(r_c, 0, sizeof(float) * 3 * (size_t)g->nc);
+  for (int s = 0; s < g->walks; s++) {
+    float q[2], d[3], L[3], Y[LC_MS_COEFS_MAX];
+    qmc_hammersley((uint32_t)s, (uint32_t)g->walks, q);
+    qmc_rotate(q, ofs, q);
+    ms_sphere(q[0], q[1], d);
+    w->rng = qmc_hash(qmc_hash(node + MS_SALT_WALK) ^ (uint32_t)s);
+    ms_walk(w, x, d, L);
+    ms_sh_basis(d, g->nc, Y);
+    for (int c = 0; c < g->nc; c++)
+      for (int ch = 0; ch < 3; ch++) r_c[3 * c + ch] += L[ch] * Y[c];
+  }
+  const float f = MS_FOUR_PI / (float)g->walks;
+  for (int c = 0; c < 3 * g->nc; c++) r_c[c] *= f;
+}
+
+/* Row `row` (along X) of the radiance grid's nodes; stops between nodes
+ * once the build is cancelled. */
+static void ms_row(Job *job, ShadeInput *shi, int row)
+{
+  const LightCache *lc = job->lc;
+  MsGrid *g = lc->ms;
+  const int j = row % g->n[1], k = row / g->n[1];
+  MsWalker w = {job->re, lc, g, 0u, 0u};
+  for (int i = 0; i < g->n[0] && !lc_job_stopped(job); i++) {
+    float x[3];
+    ms_node_pos(g, i, j, k, x);
+    const size_t node = ((size_t)k * g->n[1] + j) * g->n[0] + i;
+    if (!ms_node_needed(lc, g, x)) continue;
+    ms_node(&w, i, j, k, &g->coef[node * 3 * (size_t)g->nc]);
+    shi->stats.ms_nodes++;
+    shi->stats.ms_walks += (uint64_t)g->walks;
+  }
+  shi->stats.ms_vertices += w.vertices;
+}
+
+/* ------------------------------------------------------------ the build */
+
+const Material *lc_ms_material(const RE_Render *re)
+{
+  for (int m = 0; m < re->totmat; m++) {
+    const Material *ma = re->mats[m].ma;
+    if (ma->type == MA_TYPE_CLOUD && ma->scattering == MA_SCATTER_PATHS) return ma;
+  }
+  return NULL;
+}
+
+/* g's nodes over lc's box at resolution res: about res^3 of them whatever
+ * the box's shape (cells near cubes of its volume, thin axes counting as
+ * ext / res), spanning the box exactly (each axis its own spacing). */
+static void ms_grid_place(const LightCache *lc, MsGrid *g, float res)
+{
+  float ext[3], emax = 0.0f;
+  for (int a = 0; a < 3; a++) {
+    ext[a] = lc->cell[a] * (float)(lc->n[a] - 1);
+    emax = fmaxf(emax, ext[a]);
+  }
+  double vol = 1.0;
+  for (int a = 0; a < 3; a++) vol *= fmax((double)ext[a], (double)emax / (res - 1.0f));
+  const float cell = (float)(cbrt(vol) / (res - 1.0f));
+  g->nodes = 1;
+  for (int a = 0; a < 3; a++) {
+    int n = (int)ceilf(ext[a] / cell) + 1;
+    if (n < MS_MIN_NODES) n = MS_MIN_NODES;
+    g->n[a] = n;
+    g->bmin[a] = lc->bmin[a];
+    g->cell[a] = ext[a] / (float)(n - 1);
+    g->inv_cell[a] = g->cell[a] > 0.0f ? 1.0f / g->cell[a] : 0.0f;
+    g->nodes *= (size_t)n;
+  }
+}
+
+/* The grid's layout and its settings from re->rs and material ma, the
+ * resolution lowered until the coefficients fit avail bytes. */
+static void ms_grid_layout(const RE_Render *re, const LightCache *lc, MsGrid *g,
+                           const Material *ma, double avail)
+{
+  const RenderSettings *rs = re->rs;
+  g->order = rs->ms_order >= 2 ? 2 : 1;
+  g->nc = (g->order + 1) * (g->order + 1);
+  g->walks = rs->ms_walks > 1 ? rs->ms_walks : 1;
+  g->ma = ma;
+  for (int c = 0; c < 3; c++) g->albedo[c] = fminf(1.0f, fmaxf(0.0f, ma->color[c]));
+  g->majorant = 0.0f;
+  for (size_t i = 0; i < lc->nodes; i++) g->majorant = fmaxf(g->majorant, lc->sigma[i]);
+  const int res0 = rs->ms_resolution > MS_MIN_NODES ? rs->ms_resolution : MS_MIN_NODES + 1;
+  float res = (float)res0;
+  for (;;) {
+    ms_grid_place(lc, g, res);
+    const double bytes = (double)g->nodes * (double)g->nc * 3.0 * sizeof(float);
+    if (bytes <= avail || res <= (float)MS_MIN_NODES + 1.0f) break;
+    res = fmaxf((float)MS_MIN_NODES + 1.0f, floorf(res * MS_SHRINK));
+  }
+  if (res < (float)res0) {
+    scene_warning(re->scene,
+                  "multiple scattering: radiance grid resolution lowered from %d to %d to stay "
+                  "within light_cache_max_mb %g", res0, (int)res, (double)rs->light_cache_max_mb);
+  }
+}
+
+int lc_ms_build(Job *job, Worker *workers, int threads, const Material *ma, double avail_bytes)
+{
+  LightCache *lc = job->lc;
+  MsGrid *g = calloc(1, sizeof(MsGrid));
+  if (!g) return 0;
+  lc->ms = g;
+  ms_grid_layout(job->re, lc, g, ma, avail_bytes);
+  g->coef = calloc(g->nodes * 3 * (size_t)g->nc, sizeof(float));
+  if (!g->coef) return 0;
+  if (!(g->majorant > 0.0f) || !isfinite(g->majorant)) return 1; /* no medium: L_ms = 0 */
+  job->run(job, workers, threads, ms_row, g->n[1] * g->n[2]);
+  return 1;
+}
+
+/* ------------------------------------------------------------ lookups */
+
+/* The coefficients at co, trilinear between g's nodes (clamped to the
+ * grid), into r (nc x RGB). */
+static void ms_grid_sample(const MsGrid *g, const float co[3], float *r)
+{
+  int i0[3];
+  float w[3];
+  for (int a = 0; a < 3; a++) {
+    float u = (co[a] - g->bmin[a]) * g->inv_cell[a];
+    if (!(u > 0.0f)) u = 0.0f;
+    if (u > (float)(g->n[a] - 1)) u = (float)(g->n[a] - 1);
+    i0[a] = (int)u;
+    if (i0[a] >= g->n[a] - 1) i0[a] = g->n[a] - 2;
+    w[a] = u - (float)i0[a];
+  }
+  const int ch = 3 * g->nc;
+  const size_t sx = (size_t)ch, sy = sx * g->n[0], sz = sy * g->n[1];
+  const float *v = &g->coef[sx * (((size_t)i0[2] * g->n[1] + i0[1]) * g->n[0] + i0[0])];
+  for (int c = 0; c < ch; c++) {
+    const float x00 = v[c] + w[0] * (v[sx + c] - v[c]);
+    const float x10 = v[sy + c] + w[0] * (v[sy + sx + c] - v[sy + c]);
+    const float x01 = v[sz + c] + w[0] * (v[sz + sx + c] - v[sz + c]);
+    const float x11 = v[sz + sy + c] + w[0] * (v[sz + sy + sx + c] - v[sz + sy + c]);
+    const float y0 = x00 + w[1] * (x10 - x00), y1 = x01 + w[1] * (x11 - x01);
+    r[c] = y0 + w[2] * (y1 - y0);
+  }
+}
+
+int light_cache_has_ms(const LightCache *lc) { return lc != NULL && lc->ms != NULL; }
+
+int light_cache_ms_coefs(const LightCache *lc, const float co[3], float *r_coef)
+{
+  if (!lc || !lc->ms) return 0;
+  ms_grid_sample(lc->ms, co, r_coef);
+  return lc->ms->nc;
+}
+
+int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co[3],
+                        const float view[3], float r_L[3])
+{
+  if (!lc || !lc->ms) return 0;
+  const MsGrid *g = lc->ms;
+  float c[3 * LC_MS_COEFS_MAX], Y[LC_MS_COEFS_MAX], k[3];
+  ms_grid_sample(g, co, c);
+  ms_sh_basis(view, g->nc, Y);
+  ms_zonal(ma, k);
+  static const int band[LC_MS_COEFS_MAX] = {0, 1, 1, 1, 2, 2, 2, 2, 2};
+  float L[3] = {0.0f, 0.0f, 0.0f};
+  for (int i = 0; i < g->nc; i++) {
+    const float f = k[band[i]] * Y[i];
+    for (int ch = 0; ch < 3; ch++) L[ch] += f * c[3 * i + ch];
+  }
+  for (int ch = 0; ch < 3; ch++) r_L[ch] = L[ch] > 0.0f ? MS_FOUR_PI * L[ch] : 0.0f;
+  return 1;
+}
