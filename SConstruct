@@ -21,7 +21,8 @@ env = Environment(variables=vars, ENV=os.environ)
 Help(vars.GenerateHelpText(env))
 
 env.Replace(CC=os.environ.get('CC', 'gcc'))
-env.Append(CCFLAGS=['-std=c11', '-Wall', '-Wextra', '-Wno-unused-parameter', '-Wno-missing-field-initializers',
+env.Append(CFLAGS=['-std=c11'])
+env.Append(CCFLAGS=['-Wall', '-Wextra', '-Wno-unused-parameter', '-Wno-missing-field-initializers',
                     '-fPIC', '-pthread', '-D_GNU_SOURCE'],
            CPPPATH=['#source/render/extern/include', '#source/render/intern/include'],
            LINKFLAGS=['-pthread'])
@@ -32,8 +33,11 @@ with open(os.path.join('scons_overrides', variant + '.py')) as f:
 
 build = os.path.join('build', variant)
 env['BUILD'] = build
-env.Append(LIBS=['embree3', 'OpenEXRCore', 'png', 'jansson', 'm'],
+env.Append(LIBS=['embree3', 'OpenEXRCore', 'png', 'jansson', 'openvdb', 'tbb', 'Imath-3_1', 'stdc++', 'm'],
            CPPPATH=['/usr/include/OpenEXR'])
+# the C++ of voxel_vdb.cc (OpenVDB 10 needs C++17); Debian ships no openvdb.pc
+env.Replace(CXX=os.environ.get('CXX', 'clang++' if env['CC'] == 'clang' else 'g++'))
+env.Append(CXXFLAGS=['-std=c++17'])
 
 Export('env')
 SConscript('source/SConscript', variant_dir=build + '/source', duplicate=0)

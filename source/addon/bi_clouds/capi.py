@@ -22,8 +22,8 @@ LIB_ENV = "BI_CLOUDS_LIB"
 LIB_NAME = "libbiclouds.so"
 
 # RE_DataType (RE_types.h)
-SETTINGS, CAMERA, WORLD, TEXTURE, MATERIAL, MTEX, MESH, OBJECT, LAMP, IMAGE = range(10)
-DATA_TYPES = 10
+SETTINGS, CAMERA, WORLD, TEXTURE, MATERIAL, MTEX, MESH, OBJECT, LAMP, IMAGE, VOXEL = range(11)
+DATA_TYPES = 11
 MAX_MTEX = 18
 MAX_NAME = 64
 MAX_OBJECT_MATERIALS = 32
@@ -360,7 +360,7 @@ class Scene:
 
     def get(self, dtype, i, field, count=None):
         kind = self.fields(dtype).get(field, (None,))[0]
-        if kind in ("enum", "ref"):
+        if kind in ("enum", "ref", "string"):
             return _s(self.L.RE_scene_get_string(self.ptr, dtype, i, field.encode()))
         if kind in ("vec3", "color", "matrix", "floats"):
             n = count or {"vec3": 3, "color": 3, "matrix": 16}.get(kind, 256)

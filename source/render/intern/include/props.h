@@ -20,6 +20,7 @@ typedef enum PropKind {
   PROP_MATRIX, /* float[4][4] row-major */
   PROP_REF,    /* char[RE_MAX_NAME]: name of a datablock of `ref_type` */
   PROP_FLOATS, /* float[array_len], with the number in use in the int at count_offset */
+  PROP_STRING, /* char[array_len]: a text such as a file path */
 } PropKind;
 
 typedef struct PropDef {
@@ -31,7 +32,7 @@ typedef struct PropDef {
   const char *const *items; /* PROP_ENUM: NULL-terminated item names */
   RE_DataType ref_type;     /* PROP_REF */
   const char *doc;    /* one line, with the unit */
-  int array_len;       /* PROP_FLOATS: capacity in floats */
+  int array_len;       /* PROP_FLOATS: capacity in floats; PROP_STRING: in bytes, with the NUL */
   size_t count_offset; /* PROP_FLOATS: offset of the int holding the count in use */
 } PropDef;
 
@@ -53,7 +54,7 @@ void prop_init_defaults(const PropTable *table, void *data);
 /* Tables defined per module (props_*.c). */
 extern const PropTable prop_table_settings, prop_table_camera, prop_table_world,
     prop_table_texture, prop_table_material, prop_table_mtex, prop_table_mesh,
-    prop_table_object, prop_table_lamp, prop_table_image;
+    prop_table_object, prop_table_lamp, prop_table_image, prop_table_voxel;
 
 #define PROP_INF 1e30
 #define PROP_COUNT(a) ((int)(sizeof(a) / sizeof((a)[0])))

@@ -9,6 +9,7 @@
 #include "lamp_types.h"
 #include "material_types.h"
 #include "texture_types.h"
+#include "voxel_types.h"
 
 enum { ALPHA_SKY = 0, ALPHA_PREMUL, ALPHA_KEY };
 enum { FILTER_BOX = 0, FILTER_TENT, FILTER_QUAD, FILTER_CUBIC, FILTER_GAUSS,
@@ -33,6 +34,7 @@ typedef struct RenderSettings {
   int use_light_cache;        /* cloud samples read lamp shadows from a grid (light_cache.h) */
   int light_cache_resolution; /* grid nodes along the clouds' longest axis */
   float light_cache_max_mb;   /* memory bound of the grids and the build's working memory */
+  float voxel_max_mb;         /* memory bound of each voxel grid's sparse store */
   int frame;
 } RenderSettings;
 
@@ -69,11 +71,13 @@ typedef struct Object {
   char mesh[RE_MAX_NAME]; /* "" for an Empty (used by Object texture mapping) */
   float matrix[4][4];     /* object to world */
   int visible;            /* seen by camera and shadow rays */
+  char volume[RE_MAX_NAME]; /* a VOXEL datablock: the object is a box of that grid's medium */
   /* material slots, set by RE_scene_set_object_materials */
   int totmat;
   char materials[RE_MAX_OBJECT_MATERIALS][RE_MAX_NAME];
   /* derived */
-  int mesh_id;
+  int mesh_id;   /* its mesh; a volume object's box mesh (past the scene's meshes: scene.h) */
+  int volume_id; /* the VOXEL datablock of "volume", or -1 */
   int material_ids[RE_MAX_OBJECT_MATERIALS]; /* -1 = default material */
   float imat[4][4];
 } Object;

@@ -18,7 +18,11 @@ struct RE_Scene {
   RenderSettings settings;
   Camera camera;
   World world;
-  DataList lists[RE_DATA_TYPES]; /* TEXTURE, MATERIAL, MESH, OBJECT, LAMP, IMAGE */
+  DataList lists[RE_DATA_TYPES]; /* TEXTURE, MATERIAL, MESH, OBJECT, LAMP, IMAGE, VOXEL */
+  /* the box meshes of volume objects (scene_resolve, voxel_scene.c): kept in the
+   * mesh list's spare room past its count, so SCENE_MESHES(s)[ob->mesh_id]
+   * reaches them while the API, the scene file and RE_scene_count do not */
+  int volume_meshes;
   char error[1024];
   RE_StatusCode error_status; /* of the failure in error (RE_OK: none) */
   char **warnings;
@@ -33,6 +37,7 @@ void *scene_data(const RE_Scene *scene, RE_DataType type, int id);
 #define SCENE_OBJECTS(s) ((Object *)(s)->lists[RE_DATA_OBJECT].items)
 #define SCENE_LAMPS(s) ((Lamp *)(s)->lists[RE_DATA_LAMP].items)
 #define SCENE_IMAGES(s) ((Image *)(s)->lists[RE_DATA_IMAGE].items)
+#define SCENE_VOXELS(s) ((VoxelData *)(s)->lists[RE_DATA_VOXEL].items)
 
 /* Set the scene's error message (printf style); returns `code`. */
 RE_StatusCode scene_error(RE_Scene *scene, RE_StatusCode code, const char *fmt, ...)
@@ -40,6 +45,10 @@ RE_StatusCode scene_error(RE_Scene *scene, RE_StatusCode code, const char *fmt, 
 /* Add a warning (printf style); identical warnings are kept once. */
 void scene_warning(RE_Scene *scene, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
+
+/* Free the box meshes of volume objects (RE_scene_add of a mesh, RE_scene_free,
+ * and each resolve, which makes them again: voxel_scene.c). */
+void scene_drop_volume_meshes(RE_Scene *scene);
 
 /* Resolve references and compute derived fields (object inverse matrices,
  * texture spaces).  Called by RE_scene_validate. */

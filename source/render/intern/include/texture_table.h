@@ -77,6 +77,8 @@ int tex_eval_voronoi(const Tex *tex, const float co[3], unsigned seed, TexResult
 int tex_eval_distnoise(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 /* texture_image.c (tex_image_eval without the seed) */
 int tex_eval_image(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
+/* texture_voxel.c */
+int tex_eval_voxel(const Tex *tex, const float co[3], unsigned seed, TexResult *r);
 
 /* texture_simd.c: the AVX2 kernels (defined where the build targets x86) */
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
@@ -110,5 +112,6 @@ void tex_bound_musgrave(const Tex *tex, const Ival v[3], TexBound *r);
 void tex_bound_voronoi(const Tex *tex, const Ival v[3], TexBound *r);
 void tex_bound_distnoise(const Tex *tex, const Ival v[3], TexBound *r);
 void tex_bound_image(const Tex *tex, const Ival v[3], TexBound *r);
+void tex_bound_voxel(const Tex *tex, const Ival v[3], TexBound *r);
 
 #endif

@@ -10,7 +10,7 @@
 /* texture types (props "type") */
 enum { TEX_NONE = 0, TEX_CLOUDS, TEX_BLEND, TEX_WOOD, TEX_MARBLE, TEX_MAGIC, TEX_STUCCI,
        TEX_NOISE, TEX_MUSGRAVE, TEX_VORONOI, TEX_DISTNOISE,
-       TEX_IMAGE /* texture_image.c */, TEX_TYPES };
+       TEX_IMAGE /* texture_image.c */, TEX_VOXEL /* texture_voxel.c */, TEX_TYPES };
 /* noise bases ("noise_basis", "noise_basis" of musgrave/distorted, "noise_distortion") */
 enum { NOISE_BLENDER = 0, NOISE_PERLIN, NOISE_IMPROVED, NOISE_VORONOI_F1, NOISE_VORONOI_F2,
        NOISE_VORONOI_F3, NOISE_VORONOI_F4, NOISE_VORONOI_F2F1, NOISE_VORONOI_CRACKLE,
@@ -35,6 +35,11 @@ enum { RAMP_HUE_NEAR = 0, RAMP_HUE_FAR, RAMP_HUE_CW, RAMP_HUE_CCW };
 enum { TEX_EXT_EXTEND = 0, TEX_EXT_CLIP, TEX_EXT_CLIP_CUBE, TEX_EXT_REPEAT, TEX_EXT_CHECKER };
 /* Image texture filters ("filter_type"): only BOX is evaluated (texture_image.c) */
 enum { TEX_FILTER_BOX = 0, TEX_FILTER_EWA, TEX_FILTER_FELINE, TEX_FILTER_AREA };
+/* Voxel Data interpolation ("interpolation") and extension ("voxel_extension"), BI's order
+ * and spelling (NEREASTNEIGHBOR is BI 2.79's RNA identifier) */
+enum { VOX_INTERP_NEAREST = 0, VOX_INTERP_LINEAR, VOX_INTERP_QUADRATIC, VOX_INTERP_CATMULL,
+       VOX_INTERP_BSPLINE, VOX_INTERP_COUNT };
+enum { VOX_EXT_EXTEND = 0, VOX_EXT_CLIP, VOX_EXT_REPEAT };
 /* colour space of an image's pixels ("colorspace") */
 enum { IMA_CS_LINEAR = 0, IMA_CS_SRGB };
 
@@ -86,11 +91,17 @@ typedef struct Tex {
   int use_interpolation, use_alpha, use_calc_alpha, invert_alpha;
   int filter_type, use_filter_size_min;
   float filter_size;
+  /* Voxel Data */
+  char voxels[RE_MAX_NAME]; /* "voxels": name of a VOXEL datablock, "" none */
+  int vox_interp;           /* VOX_INTERP_* */
+  int vox_extension;        /* VOX_EXT_* */
+  float vox_intensity;      /* "voxel_intensity": the grid's values are multiplied by it */
   /* derived: only in the copies that evaluate (slots, RE_texture_evaluate),
    * never in the scene's own Tex (the light cache hashes those bytes) */
   const Image *ima;         /* the image named, or NULL (the texture gives 0) */
   int ima_slot;             /* 1: a slot's copy; co is its raw projected coordinate */
   float ima_size[3], ima_ofs[3]; /* the slot's size and offset (applied after the 2D map) */
+  const struct VoxelGrid *vox;   /* the grid of "voxels", or NULL (the texture gives 0) */
 } Tex;
 
 #endif

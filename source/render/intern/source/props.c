@@ -18,6 +18,7 @@ const PropTable *prop_table(RE_DataType type)
     case RE_DATA_OBJECT: return &prop_table_object;
     case RE_DATA_LAMP: return &prop_table_lamp;
     case RE_DATA_IMAGE: return &prop_table_image;
+    case RE_DATA_VOXEL: return &prop_table_voxel;
     default: return NULL;
   }
 }
@@ -51,6 +52,7 @@ void prop_init_defaults(const PropTable *table, void *data)
         for (int k = 0; k < 16; k++) ((float *)p)[k] = (k % 5 == 0) ? 1.0f : 0.0f;
         break;
       case PROP_REF: ((char *)p)[0] = '\0'; break;
+      case PROP_STRING: ((char *)p)[0] = '\0'; break;
       case PROP_FLOATS: *(int *)((char *)data + d->count_offset) = 0; break;
     }
   }
@@ -94,7 +96,7 @@ RE_StatusCode RE_scene_field_range(RE_DataType type, int index, double r_def[3],
   if (!d) return RE_ERROR_ARGUMENT;
   double lo = d->min, hi = d->max;
   if (d->kind == PROP_ENUM) lo = 0.0, hi = RE_scene_field_item_count(type, index) - 1;
-  else if (d->kind == PROP_REF || d->kind == PROP_MATRIX) lo = hi = 0.0;
+  else if (d->kind == PROP_REF || d->kind == PROP_MATRIX || d->kind == PROP_STRING) lo = hi = 0.0;
   if (r_def) {
     const int vec = d->kind == PROP_VEC3 || d->kind == PROP_COLOR;
     const int scalar = vec || d->kind == PROP_FLOAT || d->kind == PROP_INT ||

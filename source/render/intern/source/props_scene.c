@@ -43,6 +43,7 @@ static const PropDef settings_defs[] = {
     {"use_light_cache", PROP_BOOL, F(RenderSettings, use_light_cache), {0}, 0, 1, 0, 0, "Cloud samples read lamp shadows from a world-space grid built once per frame instead of marching shadow rays: much faster, slightly blurred shadows"},
     {"light_cache_resolution", PROP_INT, F(RenderSettings, light_cache_resolution), {64}, 3, 256, 0, 0, "light cache resolution: about this many nodes cubed over the clouds' box (nodes per axis of a cube of its volume); memory and build time grow with its cube"},
     {"light_cache_max_mb", PROP_FLOAT, F(RenderSettings, light_cache_max_mb), {512}, 1, 1e6, 0, 0, "memory bound of the light cache in MiB, its grids and the build's working memory (the resolution is lowered to fit)"},
+    {"voxel_max_mb", PROP_FLOAT, F(RenderSettings, voxel_max_mb), {4096}, 1, 1e6, 0, 0, "memory bound of each voxel grid's sparse store in MiB (bricks of 8^3 voxels; constant bricks cost one value): a grid needing more is refused with an error naming it"},
     {"use_halo", PROP_BOOL, F(RenderSettings, use_halo), {1}, 0, 1, 0, 0, "render Halo materials"},
     {"frame", PROP_INT, F(RenderSettings, frame), {1}, -1048574, 1048574, 0, 0, "frame number"},
 };
@@ -86,6 +87,7 @@ static const PropDef object_defs[] = {
     {"mesh", PROP_REF, F(Object, mesh), {0}, 0, 0, 0, RE_DATA_MESH, "mesh data; empty for an Empty"},
     {"matrix", PROP_MATRIX, F(Object, matrix), {0}, -I, I, 0, 0, "object to world, row-major"},
     {"visible", PROP_BOOL, F(Object, visible), {1}, 0, 1, 0, 0, "seen by camera and shadow rays"},
+    {"volume", PROP_REF, F(Object, volume), {0}, 0, 0, 0, RE_DATA_VOXEL, "a voxel grid: the object is the box of the grid (RE_scene_voxel_box; its mesh, if any, is not used) and its first material, a Cloud, takes the grid (trilinear) as its Alpha before the texture slots; Orco -1..1 = the box"},
 };
 
 #define TABLE(var, type, key, st, defs) \

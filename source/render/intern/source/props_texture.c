@@ -11,7 +11,7 @@
 
 static const char *const type_items[] = {"NONE", "CLOUDS", "BLEND", "WOOD", "MARBLE", "MAGIC",
                                          "STUCCI", "NOISE", "MUSGRAVE", "VORONOI",
-                                         "DISTORTED_NOISE", "IMAGE", NULL};
+                                         "DISTORTED_NOISE", "IMAGE", "VOXEL_DATA", NULL};
 /* the "type" items are the texture-type table's rows (texture_table.c), plus the terminator */
 _Static_assert(sizeof(type_items) / sizeof(type_items[0]) == TEX_TYPES + 1,
                "props_texture.c: one \"type\" item per TEX_* type");
@@ -40,6 +40,9 @@ static const char *const ext_items[] = {"EXTEND", "CLIP", "CLIP_CUBE", "REPEAT",
 static const char *const filter_items[] = {"BOX", "EWA", "FELINE", "AREA", NULL};
 static const char *const interp_items[] = {"LINEAR", "EASE", "B_SPLINE", "CARDINAL",
                                            "CONSTANT", NULL};
+static const char *const vox_interp_items[] = {"NEREASTNEIGHBOR", "TRILINEAR", "QUADRATIC",
+                                               "TRICUBIC_CATMULL", "TRICUBIC_BSPLINE", NULL};
+static const char *const vox_ext_items[] = {"EXTEND", "CLIP", "REPEAT", NULL};
 static const char *const ramp_mode_items[] = {"RGB", "HSV", "HSL", NULL};
 static const char *const hue_items[] = {"NEAR", "FAR", "CW", "CCW", NULL};
 
@@ -106,6 +109,10 @@ static const PropDef texture_defs[] = {
     {"filter_type", PROP_ENUM, F(filter_type), {TEX_FILTER_BOX}, 0, 0, filter_items, 0, "Image: only BOX is evaluated; EWA, FELINE and AREA are sampled as BOX with a warning"},
     {"filter_size", PROP_FLOAT, F(filter_size), {1}, 0.1, 50, 0, 0, "Image: width of the interpolation box in pixels"},
     {"use_filter_size_min", PROP_BOOL, F(use_filter_size_min), {0}, 0, 1, 0, 0, "Image: the box at least filter_size pixels of the image's shorter side"},
+    {"voxels", PROP_REF, F(voxels), {0}, 0, 0, 0, RE_DATA_VOXEL, "Voxel Data: the grid sampled, texture coordinates -1..1 = the grid (none: the texture gives 0, with a warning)"},
+    {"interpolation", PROP_ENUM, F(vox_interp), {VOX_INTERP_LINEAR}, 0, 0, vox_interp_items, 0, "Voxel Data: nearest voxel (BI's spelling), trilinear, quadratic B-spline, tricubic Catmull-Rom (overshoots), tricubic B-spline"},
+    {"voxel_extension", PROP_ENUM, F(vox_extension), {VOX_EXT_EXTEND}, 0, 0, vox_ext_items, 0, "Voxel Data: outside the grid EXTEND repeats the edge voxels, CLIP gives 0, REPEAT tiles the grid (interpolation wraps too)"},
+    {"voxel_intensity", PROP_FLOAT, F(vox_intensity), {1}, 0, 1e6, 0, 0, "Voxel Data: the grid's values are multiplied by it (BI's voxel_data.intensity)"},
 };
 
 const PropTable prop_table_texture = {RE_DATA_TEXTURE, "textures", sizeof(Tex), texture_defs,

@@ -8,10 +8,11 @@
 
 #include "props.h"
 #include "scene.h"
+#include "voxel_grid.h"
 
 static const char *const type_names[RE_DATA_TYPES] = {
     "settings", "camera", "world", "textures", "materials", "mtex", "meshes", "objects", "lamps",
-    "images"};
+    "images", "voxels"};
 
 const char *RE_data_type_name(RE_DataType type)
 {
@@ -21,7 +22,8 @@ const char *RE_data_type_name(RE_DataType type)
 static int is_list_type(RE_DataType t)
 {
   return t == RE_DATA_TEXTURE || t == RE_DATA_MATERIAL || t == RE_DATA_MESH ||
-         t == RE_DATA_OBJECT || t == RE_DATA_LAMP || t == RE_DATA_IMAGE;
+         t == RE_DATA_OBJECT || t == RE_DATA_LAMP || t == RE_DATA_IMAGE ||
+         t == RE_DATA_VOXEL;
 }
 
 RE_Scene *RE_scene_new(void)
@@ -44,6 +46,14 @@ static void mesh_free_data(Mesh *me)
   me->totvert = me->tottri = 0;
 }
 
+void scene_drop_volume_meshes(RE_Scene *scene)
+{
+  Mesh *meshes = SCENE_MESHES(scene);
+  const int n = scene->lists[RE_DATA_MESH].count;
+  for (int i = n; i < n + scene->volume_meshes; i++) mesh_free_data(&meshes[i]);
+  scene->volume_meshes = 0;
+}
+
 void RE_scene_free(RE_Scene *scene)
 {
   if (!scene) return;
@@ -51,6 +61,12 @@ void RE_scene_free(RE_Scene *scene)
   for (int i = 0; i < scene->lists[RE_DATA_MESH].count; i++) mesh_free_data(&meshes[i]);
   Image *images = SCENE_IMAGES(scene);
   for (int i = 0; i < scene->lists[RE_DATA_IMAGE].count; i++) free(images[i].pixels);
+  scene_drop_volume_meshes(scene);
+  VoxelData *voxels = SCENE_VOXELS(scene);
+  for (int i = 0; i < scene->lists[RE_DATA_VOXEL].count; i++) {
+    voxel_grid_free(voxels[i].given);
+    voxel_grid_free(voxels[i].loaded);
+  }
   for (int t = 0; t < RE_DATA_TYPES; t++) free(scene->lists[t].items);
   for (int i = 0; i < scene->totwarning; i++) free(scene->warnings[i]);
   free(scene->warnings);
@@ -134,7 +150,7 @@ static void describe(const RE_Scene *scene, RE_DataType type, int id, char *buf,
 {
   static const char *const single[] = {"render settings", "camera", "world", "texture",
                                        "material", "texture slot", "mesh", "object", "lamp",
-                                       "image"};
+                                       "image", "voxels"};
   if (type == RE_DATA_MTEX) {
     snprintf(buf, len, "material '%s' texture slot %d",
              SCENE_MATERIALS(scene)[id / RE_MAX_MTEX].name, id % RE_MAX_MTEX);
@@ -174,6 +190,7 @@ int RE_scene_add(RE_Scene *scene, RE_DataType type, const char *name)
   }
   const PropTable *table = prop_table(type);
   DataList *list = &scene->lists[type];
+  if (type == RE_DATA_MESH) scene_drop_volume_meshes(scene); /* they live past the count */
   if (list->count == list->capacity) {
     int cap = list->capacity ? list->capacity * 2 : 8;
     void *items = realloc(list->items, (size_t)cap * table->size);
@@ -300,6 +317,13 @@ RE_StatusCode RE_scene_set_string(RE_Scene *scene, RE_DataType type, int id, con
     return scene_error(scene, RE_ERROR_ARGUMENT, "%s: field '%s' = '%s' is not one of %s", who,
                        d->name, value, list);
   }
+  if (d->kind == PROP_STRING) {
+    if (strlen(value) >= (size_t)d->array_len)
+      return scene_error(scene, RE_ERROR_ARGUMENT, "%s: field '%s': longer than %d bytes",
+                         who, d->name, d->array_len - 1);
+    strcpy(p, value);
+    return RE_OK;
+  }
   if (d->kind == PROP_REF) {
     if (strlen(value) >= RE_MAX_NAME)
       return scene_error(scene, RE_ERROR_ARGUMENT, "%s: field '%s': name longer than %d bytes",
@@ -363,7 +387,7 @@ const char *RE_scene_get_string(const RE_Scene *scene, RE_DataType type, int id,
   if (!d) return NULL;
   const char *p = (const char *)data + d->offset;
   if (d->kind == PROP_ENUM) return d->items[*(const int *)p];
-  if (d->kind == PROP_REF) return p;
+  if (d->kind == PROP_REF || d->kind == PROP_STRING) return p;
   return NULL;
 }
 
@@ -551,7 +575,7 @@ const char *RE_scene_field_name(RE_DataType type, int index)
 const char *RE_scene_field_kind(RE_DataType type, int index)
 {
   static const char *const kinds[] = {"float", "int", "bool", "enum", "vec3", "color", "matrix", "ref",
-                                       "floats"};
+                                       "floats", "string"};
   const PropDef *d = field_at(type, index);
   return d ? kinds[d->kind] : NULL;
 }

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "scene.h"
+#include "voxel_scene.h"
 
 /* Largest image accepted, in pixels: the buffers (Combined, Depth and the
  * extra passes, ~12 floats a pixel) must stay allocatable on a 24 GiB machine. */
@@ -109,7 +110,7 @@ RE_StatusCode scene_resolve(RE_Scene *scene)
       memset(ob->imat, 0, sizeof(ob->imat));
     }
   }
-  return RE_OK;
+  return voxel_scene_resolve(scene);
 }
 
 RE_StatusCode RE_scene_validate(RE_Scene *scene)

@@ -15,6 +15,7 @@
 #include "RE_scenefile.h"
 #include "props.h"
 #include "scene.h"
+#include "voxel_grid.h"
 
 /* Digits written for a float: 9 significant digits round-trip any float. */
 #define FLOAT_DIGITS 9
@@ -49,6 +50,7 @@ static const char *kind_word(PropKind k)
     case PROP_MATRIX: return "a list of 4 rows of 4 numbers";
     case PROP_REF: return "a string (a datablock name)";
     case PROP_FLOATS: return "a list of numbers";
+    case PROP_STRING: return "a string";
   }
   return "?";
 }
@@ -76,6 +78,20 @@ static int read_numbers(const json_t *v, float *out, int cap, int nested)
   return n;
 }
 
+/* A string field; a VOXEL's relative filepath is taken relative to the scene file's folder. */
+static RE_StatusCode read_string_field(Reader *r, RE_DataType type, int id, const PropDef *d,
+                                       const char *value)
+{
+  if (type == RE_DATA_VOXEL && !strcmp(d->name, "filepath") && value[0] && value[0] != '/' &&
+      r->path && strchr(r->path, '/')) {
+    char full[2 * RE_MAX_PATH];
+    const int dir = (int)(strrchr(r->path, '/') - r->path);
+    snprintf(full, sizeof(full), "%.*s/%s", dir, r->path, value);
+    return RE_scene_set_string(r->scene, type, id, d->name, full);
+  }
+  return RE_scene_set_string(r->scene, type, id, d->name, value);
+}
+
 /* Set one field of datablock (type, id) from JSON value v at `path`. */
 static RE_StatusCode read_field(Reader *r, RE_DataType type, int id, const PropDef *d,
                                 const json_t *v, const char *path)
@@ -98,6 +114,10 @@ static RE_StatusCode read_field(Reader *r, RE_DataType type, int id, const PropD
     case PROP_ENUM:
     case PROP_REF:
       if (json_is_string(v)) st = RE_scene_set_string(s, type, id, d->name, json_string_value(v));
+      else goto wrong_type;
+      break;
+    case PROP_STRING:
+      if (json_is_string(v)) st = read_string_field(r, type, id, d, json_string_value(v));
       else goto wrong_type;
       break;
     case PROP_VEC3:
@@ -127,6 +147,9 @@ static int is_special_key(RE_DataType type, const char *key)
       (!strcmp(key, "vertices") || !strcmp(key, "triangles") || !strcmp(key, "material_index")))
     return 1;
   if (type == RE_DATA_OBJECT && strcmp(key, "materials") == 0) return 1;
+  if (type == RE_DATA_VOXEL && (!strcmp(key, "values") || !strcmp(key, "size") ||
+                                 !strcmp(key, "channels")))
+    return 1;
   if (type == RE_DATA_IMAGE &&
       (!strcmp(key, "width") || !strcmp(key, "height") || !strcmp(key, "channels") ||
        !strcmp(key, "premultiplied") || !strcmp(key, "pixels") || !strcmp(key, "filepath")))
@@ -321,6 +344,40 @@ static RE_StatusCode read_image_pixels(Reader *r, int id, const json_t *obj, con
   return st;
 }
 
+/* A voxel grid's inline values (file_format NONE): "size" [nx, ny, nz],
+ * "channels" (1, 3, 4; default 1) and "values", nx*ny*nz*channels numbers,
+ * x fastest (RE_scene_set_voxels). */
+static RE_StatusCode read_voxel_values(Reader *r, int id, const json_t *obj, const char *path)
+{
+  const json_t *jv = json_object_get(obj, "values"), *js = json_object_get(obj, "size");
+  if (!jv) return RE_OK;
+  const json_t *jc = json_object_get(obj, "channels");
+  const int ch = jc ? (int)json_integer_value(jc) : 1;
+  long long n[3] = {0, 0, 0};
+  for (int k = 0; js && json_is_array(js) && json_array_size(js) == 3 && k < 3; k++)
+    n[k] = json_integer_value(json_array_get(js, (size_t)k));
+  if (n[0] < 1 || n[1] < 1 || n[2] < 1 || n[0] > 4096 || n[1] > 4096 || n[2] > 4096 ||
+      (jc && !json_is_integer(jc)))
+    return fail(r, RE_ERROR_ARGUMENT, "%s: 'values' needs 'size' (3 integers 1..4096) and an "
+                "integer 'channels'", path);
+  const size_t want = (size_t)(n[0] * n[1] * n[2]) * (size_t)(ch > 0 ? ch : 1);
+  if (!json_is_array(jv) || json_array_size(jv) != want)
+    return fail(r, RE_ERROR_ARGUMENT, "%s.values: must be a list of %zu numbers", path, want);
+  float *vals = malloc(sizeof(float) * want);
+  if (!vals) return fail(r, RE_ERROR_NOMEM, "%s.values: out of memory", path);
+  for (size_t i = 0; i < want; i++) {
+    const json_t *e = json_array_get(jv, i);
+    if (!json_is_number(e)) {
+      free(vals);
+      return fail(r, RE_ERROR_ARGUMENT, "%s.values[%zu]: must be a number", path, i);
+    }
+    vals[i] = (float)json_number_value(e);
+  }
+  const RE_StatusCode st = RE_scene_set_voxels(r->scene, id, (int)n[0], (int)n[1], (int)n[2], ch, vals);
+  free(vals);
+  return st == RE_OK ? RE_OK : fail(r, st, "%s: %s", path, RE_scene_error(r->scene));
+}
+
 static RE_StatusCode read_object_materials(Reader *r, int id, const json_t *v, const char *path)
 {
   if (!v) return RE_OK;
@@ -361,6 +418,7 @@ static RE_StatusCode read_list(Reader *r, RE_DataType type, const json_t *root)
     if (st != RE_OK) return st;
     if (type == RE_DATA_MESH) st = read_mesh_geometry(r, id, obj, path);
     if (type == RE_DATA_IMAGE) st = read_image_pixels(r, id, obj, path);
+    if (type == RE_DATA_VOXEL && st == RE_OK) st = read_voxel_values(r, id, obj, path);
     if (type == RE_DATA_OBJECT) st = read_object_materials(r, id, json_object_get(obj, "materials"), path);
     if (type == RE_DATA_MATERIAL) {
       const json_t *mtex = json_object_get(obj, "mtex");
@@ -408,9 +466,9 @@ static RE_StatusCode read_root(Reader *r, const json_t *root)
       if (st != RE_OK) return st;
     }
   }
-  static const RE_DataType lists[] = {RE_DATA_IMAGE, RE_DATA_TEXTURE, RE_DATA_MATERIAL,
-                                      RE_DATA_MESH, RE_DATA_OBJECT, RE_DATA_LAMP};
-  for (int i = 0; i < 6; i++) {
+  static const RE_DataType lists[] = {RE_DATA_IMAGE, RE_DATA_VOXEL, RE_DATA_TEXTURE,
+                                      RE_DATA_MATERIAL, RE_DATA_MESH, RE_DATA_OBJECT, RE_DATA_LAMP};
+  for (int i = 0; i < 7; i++) {
     RE_StatusCode st = read_list(r, lists[i], root);
     if (st != RE_OK) return st;
   }
@@ -478,7 +536,8 @@ static json_t *write_fields(const RE_Scene *scene, RE_DataType type, int id)
       case PROP_INT: v = json_integer(*(const int *)p); break;
       case PROP_BOOL: v = json_boolean(*(const int *)p); break;
       case PROP_ENUM: v = json_string(d->items[*(const int *)p]); break;
-      case PROP_REF: v = json_string(p); break;
+      case PROP_REF:
+      case PROP_STRING: v = json_string(p); break;
       case PROP_VEC3:
       case PROP_COLOR:
         v = json_array();
@@ -502,6 +561,29 @@ static json_t *write_fields(const RE_Scene *scene, RE_DataType type, int id)
     json_object_set_new(obj, d->name, v);
   }
   return obj;
+}
+
+/* A grid given through RE_scene_set_voxels, written inline (dense). */
+static void write_voxel_values(const VoxelData *vd, json_t *obj)
+{
+  const VoxelGrid *g = vd->given;
+  if (!g) return;
+  json_t *js = json_array(), *jv = json_array();
+  for (int k = 0; k < 3; k++) json_array_append_new(js, json_integer(g->res[k]));
+  for (int z = 0; z < g->res[2]; z++)
+    for (int y = 0; y < g->res[1]; y++)
+      for (int x = 0; x < g->res[0]; x++) {
+        /* voxel centres: sampled nearest, the stored value itself */
+        const float co[3] = {-1.0f + (2.0f * x + 1.0f) / g->res[0],
+                             -1.0f + (2.0f * y + 1.0f) / g->res[1],
+                             -1.0f + (2.0f * z + 1.0f) / g->res[2]};
+        float v[4];
+        voxel_grid_sample(g, co, VOX_INTERP_NEAREST, VOX_EXT_EXTEND, v);
+        for (int c = 0; c < g->channels; c++) json_array_append_new(jv, num(v[c]));
+      }
+  json_object_set_new(obj, "size", js);
+  json_object_set_new(obj, "channels", json_integer(g->channels));
+  json_object_set_new(obj, "values", jv);
 }
 
 static json_t *write_list(const RE_Scene *scene, RE_DataType type)
@@ -546,6 +628,7 @@ static json_t *write_list(const RE_Scene *scene, RE_DataType type)
         json_object_set_new(obj, "pixels", jp);
       }
     }
+    if (type == RE_DATA_VOXEL) write_voxel_values(scene_data(scene, RE_DATA_VOXEL, id), obj);
     if (type == RE_DATA_OBJECT) {
       const Object *ob = scene_data(scene, RE_DATA_OBJECT, id);
       json_t *jm = json_array();
@@ -570,6 +653,8 @@ RE_StatusCode RE_scenefile_write(const RE_Scene *scene, const char *path, char *
                                       RE_DATA_MESH, RE_DATA_OBJECT, RE_DATA_LAMP};
   for (int i = 0; i < 6; i++)
     json_object_set_new(root, prop_table(lists[i])->name, write_list(scene, lists[i]));
+  if (RE_scene_count(scene, RE_DATA_VOXEL) > 0) /* only then: files without voxels stay as they were */
+    json_object_set_new(root, "voxels", write_list(scene, RE_DATA_VOXEL));
 
   char tmp[4096];
   snprintf(tmp, sizeof(tmp), "%s.tmp%ld", path, (long)getpid());

@@ -10,6 +10,7 @@
 #include "texture.h"
 #include "texture_stack.h"
 #include "texture_table.h"
+#include "voxel_scene.h"
 
 RE_StatusCode RE_texture_evaluate(RE_Scene *scene, int texture_id, const float co[3],
                                   float r_rgba[4])
@@ -20,6 +21,14 @@ RE_StatusCode RE_texture_evaluate(RE_Scene *scene, int texture_id, const float c
   Tex t = *tex;
   tex_sort_ramp(&t);
   if (t.type == TEX_IMAGE) t.ima = tex_image_find(scene, &t);
+  if (t.type == TEX_VOXEL && t.voxels[0]) {
+    const int v = RE_scene_find(scene, RE_DATA_VOXEL, t.voxels);
+    if (v < 0)
+      return scene_error(scene, RE_ERROR_SCENE, "texture '%s': field 'voxels' names '%s', "
+                         "which is not a voxels datablock of the scene", t.name, t.voxels);
+    t.vox = voxel_scene_grid(scene, v);
+    if (!t.vox) return scene->error_status != RE_OK ? scene->error_status : RE_ERROR_SCENE;
+  }
   TexResult r;
   const int rgb = tex_eval(&t, co, 0u, &r);
   r_rgba[0] = rgb ? r.tr : 0.0f;

@@ -30,6 +30,7 @@
 #include "texture.h"
 #include "texture_stack.h"
 #include "texture_table.h"
+#include "voxel_grid.h"
 
 /* ------------------------------------------------------------- intervals */
 
@@ -851,6 +852,25 @@ void tex_bound_image(const Tex *tex, const Ival v[3], TexBound *r)
   (void)tex, (void)v; /* pixels de-premultiplied, BRICONT, colour space: any value */
   r->tin = r->ta = r->col[0] = r->col[1] = r->col[2] = iv_full();
   r->rgb = 1;
+}
+
+/* Voxel Data: the bricks' bound of the grid over the box (voxel_grid_bound),
+ * times the intensity, then BRICONT as tex_eval_voxel; a colour's mean lies
+ * within the bound of the channels. */
+void tex_bound_voxel(const Tex *tex, const Ival v[3], TexBound *r)
+{
+  const VoxelGrid *g = tex->vox;
+  if (!g) return; /* tex_eval_voxel: intensity 0 */
+  const double lo[3] = {v[0].lo, v[1].lo, v[2].lo}, hi[3] = {v[0].hi, v[1].hi, v[2].hi};
+  Ival a;
+  voxel_grid_bound(g, lo, hi, tex->vox_interp, tex->vox_extension, &a.lo, &a.hi);
+  a = iv_mul(ivf(tex->vox_intensity), a);
+  r->tin = bricont(tex, a);
+  if (g->channels == 1) return;
+  r->rgb = 1;
+  r->col[0] = r->col[1] = r->col[2] = a;
+  bricont_rgb(tex, r->col);
+  if (g->channels == 4) r->ta = iv(a.lo, a.hi);
 }
 
 /* Bounds of tex_eval over texture coordinates in the box v: the type's row of

@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "voxel_scene.h"
 #include "RE_texture.h"
 #include "texture.h"
 #include "texture_stack.h"
@@ -152,6 +153,19 @@ static void image_slot(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
   }
 }
 
+/* Slot `i` of `ma` samples a voxel grid: its texture copy gets the grid
+ * (loaded by scene_resolve), or none (the slot gives 0, with a warning). */
+static void voxel_slot(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
+{
+  Tex *t = &s->tex;
+  const int id = t->voxels[0] ? RE_scene_find(scene, RE_DATA_VOXEL, t->voxels) : -1;
+  t->vox = id >= 0 ? voxel_scene_grid(scene, id) : NULL;
+  if (!t->vox)
+    scene_warning(scene, "material '%s' texture slot %d: texture '%s' (VOXEL_DATA): field "
+                  "'voxels' %s: the slot gives 0", ma->name, i, t->name,
+                  t->voxels[0] ? "names a grid that does not load" : "is empty");
+}
+
 /* Slot s's Object coordinates: the inverse of the object mt names, or
  * Global when it names none.  0 (an error on the scene) when its matrix is
  * singular. */
@@ -202,6 +216,7 @@ static int slot_compile(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
     s->color[k] = mt->color[k];
   }
   if (tex->type == TEX_IMAGE) image_slot(scene, ma, i, s);
+  if (tex->type == TEX_VOXEL) voxel_slot(scene, ma, i, s);
   s->blend = mt->blend_type;
   s->neg = mt->neg;
   s->no_rgb = mt->no_rgb;

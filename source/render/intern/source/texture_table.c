@@ -24,6 +24,7 @@ static const TexTypeDef tex_types[] = {
     [TEX_DISTNOISE] = {"DISTORTED_NOISE", tex_eval_distnoise, NULL, NULL, tex_bound_distnoise,
                        0},
     [TEX_IMAGE] = {"IMAGE", tex_eval_image, NULL, NULL, tex_bound_image, TEX_TYPE_IMAGE_COLOR},
+    [TEX_VOXEL] = {"VOXEL_DATA", tex_eval_voxel, NULL, NULL, tex_bound_voxel, 0},
 };
 /* One row per type: a type added to the enum without its row fails to build. */
 _Static_assert(sizeof(tex_types) / sizeof(tex_types[0]) == TEX_TYPES,
