@@ -235,6 +235,12 @@ RE_StatusCode voxel_scene_resolve(RE_Scene *scene)
     if (ob->volume_id >= 0) {
       const RE_StatusCode st = volume_object(scene, ob);
       if (st != RE_OK) return st;
+      /* the box mesh is made, but its medium (MEDIUM_VOXEL: the grid as the
+       * material's starting Alpha) is not: refused rather than rendered wrong */
+      return scene_error(scene, RE_ERROR_SCENE,
+                         "object '%s': field 'volume': the voxel medium (MEDIUM_VOXEL) is not "
+                         "implemented yet; render the grid as a box mesh whose Cloud material "
+                         "has a VOXEL_DATA texture slot (Orco, Map To Alpha, MIX 1)", ob->name);
     }
   }
   return RE_OK;
