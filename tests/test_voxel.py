@@ -6,6 +6,7 @@ forms), its bounds over random boxes and its memory; here the files
 errors, the public API and the scene file."""
 import ctypes
 import json
+import math
 import os
 import re
 import struct
@@ -251,16 +252,195 @@ def test_scene_file_inline_values_and_relative_path(tmp_path):
     L.RE_scene_free(p)
 
 
-def test_volume_object_is_refused_until_the_medium_exists(L):
-    """MEDIUM_VOXEL is not built yet: a volume object fails validation with a
-    message saying so (never a render that ignores the grid)."""
-    sc = L.RE_scene_new()
-    v = L.RE_scene_add(sc, VOXEL, b"V")
-    assert L.RE_scene_set_voxels(sc, v, 1, 1, 1, 1, _fv([1.0])) == 0
-    o = L.RE_scene_add(sc, 7, b"Smoke")
-    assert L.RE_scene_set_string(sc, 7, o, b"volume", b"V") == 0
-    L.RE_scene_validate.argtypes = [ctypes.c_void_p]
-    assert L.RE_scene_validate(sc) == 2
-    assert "object 'Smoke'" in L.RE_scene_error(sc).decode()
-    assert "not implemented" in L.RE_scene_error(sc).decode()
-    L.RE_scene_free(sc)
+# ------------------------------------------------------------ volume objects
+
+SIGMA = 0.7
+
+
+def _volume_scene(values, size, w=16, h=12, box_min=(-1, -1, -1), box_max=(1, 1, 1), sun=None,
+                  **settings):
+    """A volume object of the inline grid `values` (x fastest) in the box, its
+    Cloud material "C" (Density SIGMA, alpha 1: the grid replaces it), seen
+    down -Z by an orthographic camera from z = 6, black world."""
+    s = relib.base_scene(w, h, alpha_mode="PREMUL", **settings)
+    s["camera"] = {"matrix": relib.translate(0, 0, 6), "type": "ORTHO", "ortho_scale": 4,
+                   "clip_end": 1000}
+    s["world"] = {"horizon": [0, 0, 0], "ambient": [0, 0, 0]}
+    s["materials"] = [{"name": "C", "type": "CLOUD", "density": SIGMA, "shad_density": SIGMA,
+                       "samp_step": 0.1, "shad_step": 0.1, "color": [1, 0.5, 0.25], "amb": 0}]
+    s["voxels"] = [{"name": "G", "size": list(size), "values": [float(x) for x in values],
+                    "box_min": list(box_min), "box_max": list(box_max)}]
+    s["objects"] = [{"name": "Vol", "volume": "G", "materials": ["C"],
+                     "matrix": relib.translate(0, 0, 0)}]
+    if sun is not None:
+        s["lamps"] = [{"name": "Sun", "type": "SUN", "energy": sun, "use_shadow": True,
+                       "matrix": relib.look_at((3, -2, 10), (0, 0, 0))}]
+    return s
+
+
+def _centre(r):
+    return r.rgba[r.height // 2, r.width // 2]
+
+
+@pytest.mark.parametrize("v", [0.25, 0.6, 1.0])
+def test_volume_constant_grid_is_a_homogeneous_box(v):
+    """A constant grid v in a volume object is a homogeneous Cloud box of
+    Density * v: alpha = 1 - exp(-Density v L) straight through (L = the
+    box's depth, 1.5), and the same as the mesh box with that density."""
+    s = _volume_scene([v] * 5 * 4 * 3, (5, 4, 3), box_min=(-1, -1, -0.25), box_max=(1, 1, 1.25))
+    r = relib.render(s)
+    assert _centre(r)[3] == pytest.approx(1 - math.exp(-SIGMA * v * 1.5), abs=2e-6)
+    assert r.stats["volume_samples"] > 0 and r.stats["texture_evals"] > 0
+    assert r.stats["voxel_grids"] == 1 and r.stats["voxel_bytes"] > 0
+    # the homogeneous box of Density * v: a mesh, no texture
+    h = relib.variant(s, voxels=[], meshes=[relib.cube_mesh()])
+    h["materials"][0]["density"] = SIGMA * v
+    h["objects"][0] = {"name": "Box", "mesh": "Cube", "materials": ["C"],
+                       "matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0.75, 0.5], [0, 0, 0, 1]]}
+    rh = relib.render(h)
+    assert rh.stats["voxel_grids"] == 0
+    assert np.allclose(r.rgba[..., 3], rh.rgba[..., 3], atol=2e-6, rtol=0)
+    assert np.count_nonzero(r.rgba[..., 3]) == np.count_nonzero(rh.rgba[..., 3]) > 0
+
+
+def _box_mesh(name, lo, hi):
+    """The mesh a volume object's box is (voxel_scene.c box_mesh): corners of
+    [-1, 1]^3 through the box, bit x, y, z of the corner's index, the same faces."""
+    co = []
+    for c in range(8):
+        co += [hi[k] if c >> k & 1 else lo[k] for k in range(3)]
+    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    tris = [i for q in quads for i in (q[0], q[1], q[2], q[0], q[2], q[3])]
+    return {"name": name, "vertices": co, "triangles": tris}
+
+
+def _blob(n=24):
+    """A Gaussian blob off centre, exactly 0 beyond a radius: most bricks empty."""
+    x = (np.arange(n) + 0.5) / n * 2 - 1
+    z, y, xx = np.meshgrid(x, x, x, indexing="ij")
+    r2 = (xx - 0.2) ** 2 + (y + 0.1) ** 2 + z ** 2
+    g = np.where(r2 < 0.35, np.exp(-4 * r2), 0.0).astype(np.float32)
+    return g.ravel(), (n, n, n)
+
+
+def _clouds_slot(s, blend="MULTIPLY"):
+    s["textures"] = [{"name": "Noise", "type": "CLOUDS", "noise_scale": 0.4}]
+    s["materials"][0]["mtex"] = [{"texture": "Noise", "map_alpha": 1, "map_color": 0,
+                                  "blend_type": blend}]
+    return s
+
+
+def test_volume_is_the_box_mesh_with_a_voxel_data_slot():
+    """The volume object renders as its box mesh whose Cloud material (Alpha
+    0) has the grid as slot 0 (VOXEL_DATA, TRILINEAR, CLIP, Orco, MIX 1 onto
+    Alpha) before its own slots: bit for bit, with a Clouds slot and a sun."""
+    vals, size = _blob()
+    s = _clouds_slot(_volume_scene(vals, size, w=24, h=18, sun=3, box_min=(-1, -0.5, -1)))
+    r = relib.render(s)
+    m = relib.variant(s, meshes=[_box_mesh("Box", (-1, -0.5, -1), (1, 1, 1))])
+    m["textures"].append({"name": "Grid", "type": "VOXEL_DATA", "voxels": "G",
+                          "interpolation": "TRILINEAR", "voxel_extension": "CLIP"})
+    m["materials"][0]["alpha"] = 0.0
+    m["materials"][0]["mtex"].insert(0, {"texture": "Grid", "map_alpha": 1, "map_color": 0,
+                                         "blend_type": "MIX"})
+    m["objects"][0] = {"name": "Vol", "mesh": "Box", "materials": ["C"],
+                       "matrix": relib.translate(0, 0, 0)}
+    rm = relib.render(m)
+    assert r.stats["volume_samples"] > 0 and r.stats["shadow_rays"] > 0
+    for name in r.passes:
+        assert np.array_equal(r.passes[name], rm.passes[name]), name
+
+
+@pytest.mark.parametrize("cache", [False, True])
+def test_volume_empty_space_skipping_changes_no_pixel(cache):
+    """A blob in a mostly empty grid: the empty-space grid (the bricks' bound
+    through the stack) proves samples empty, and skipping them changes no
+    bit of any pass, marched or with the light cache."""
+    vals, size = _blob()
+    s = _volume_scene(vals, size, w=24, h=18, sun=3, use_light_cache=cache,
+                      light_cache_resolution=16)
+    on = relib.render(s)
+    off = relib.render(relib.variant(s, settings={"use_empty_skip": False}))
+    assert on.stats["samples_proven_empty"] > 0 and on.stats["empty_cells_proven"] > 0
+    assert off.stats["samples_proven_empty"] == 0
+    assert on.stats["texture_evals"] < off.stats["texture_evals"]
+    assert (on.stats["light_cache_nodes"] > 0) == cache
+    for name in on.passes:
+        assert np.array_equal(on.passes[name], off.passes[name]), name
+    assert on.rgba[..., 3].max() > 0.05
+
+
+def test_volume_procedural_slot_multiplies_the_grid():
+    """A Clouds slot MULTIPLY onto Alpha gives detail: the picture differs
+    from the grid alone, and only thins it (A = v tin <= v)."""
+    vals, size = _blob()
+    s = _volume_scene(vals, size, w=24, h=18)
+    alone = relib.render(s).rgba[..., 3]
+    detail = relib.render(_clouds_slot(relib.variant(s))).rgba[..., 3]
+    assert not np.array_equal(alone, detail)
+    assert np.all(detail <= alone + 1e-6)
+    assert (alone - detail).max() > 0.01
+
+
+def test_volume_object_needs_a_cloud_material():
+    vals, size = _blob(8)
+    s = _volume_scene(vals, size)
+    s["materials"][0]["type"] = "NORMAL"
+    with pytest.raises(RuntimeError, match="object 'Vol': field 'volume' needs a Cloud material"):
+        relib.render(s)
+    s["objects"][0]["materials"] = []
+    with pytest.raises(RuntimeError, match="the default material"):
+        relib.render(s)
+
+
+def test_volume_cli_shows_the_voxel_counters(tmp_path):
+    vals, size = _blob(16)
+    path = relib.write_json(_volume_scene(vals, size), str(tmp_path / "v.json"))
+    p = relib.run_biclouds(["-b", path, "-o", str(tmp_path / "v.exr"), "-t", "2"], check=0)
+    m = re.search(r"Voxels: grids (\d+) \| ([\d.]+) MiB", p.stdout)
+    assert m and m.group(1) == "1", p.stdout
+
+
+def test_light_cache_store_sees_a_changed_grid():
+    """Two renders sharing an RE_LightCacheStore: the same grid reuses the
+    cache; a grid changed in place (RE_scene_set_voxels, same size) is a new
+    key, so the render builds its cache and matches a render without store."""
+    c = relib.capi()
+    L = c.lib(("scene", "render", "file", "store"))
+    vals, size = _blob()
+    path = relib.write_json(_volume_scene(vals, size, w=24, h=18, sun=3, use_light_cache=True,
+                                          light_cache_resolution=16))
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    assert L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0, err.value
+    os.unlink(path)
+    store = L.RE_light_cache_store_new()
+
+    def frame(st):
+        opt = c.RenderOptions(store=st)
+        r = L.RE_render_new(sp, ctypes.byref(opt) if st else None)
+        assert r, L.RE_scene_error(sp)
+        assert L.RE_render_frame(r, None) == 0
+        stats = c.Stats()
+        L.RE_render_stats(r, ctypes.byref(stats))
+        img = np.ctypeslib.as_array(L.RE_render_pass(r, b"Combined", None), shape=(18, 24, 4)).copy()
+        L.RE_render_free(r)
+        return stats.as_dict()["light_cache_reused"], img
+
+    vl = _lib()
+    try:
+        assert frame(store)[0] == 0
+        reused, first = frame(store)
+        assert reused == 1
+        moved = np.roll(np.asarray(vals).reshape(size[::-1]), 3, axis=2).astype(np.float32)
+        buf = np.ascontiguousarray(moved)
+        assert vl.RE_scene_set_voxels(sp, 0, *size, 1,
+                                      buf.ctypes.data_as(ctypes.POINTER(ctypes.c_float))) == 0
+        reused, second = frame(store)
+        assert reused == 0
+        assert not np.array_equal(first, second)
+        assert np.array_equal(second, frame(None)[1])
+        assert frame(store)[0] == 1
+    finally:
+        L.RE_light_cache_store_free(store)
+        L.RE_scene_free(sp)

@@ -326,6 +326,10 @@ int main(int argc, char **argv)
            (unsigned long long)s.thick_cells, (unsigned long long)s.refined_cells,
            (unsigned long long)s.thick_subcells, (unsigned long long)s.end_probes);
   }
+  if (s.voxel_grids > 0) {
+    printf("Voxels: grids %llu | %.1f MiB\n", (unsigned long long)s.voxel_grids,
+           (double)s.voxel_bytes / 1048576.0);
+  }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
     printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",
            (unsigned long long)s.light_cache_nodes, (double)s.light_cache_bytes / 1048576.0,

@@ -68,8 +68,9 @@ int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float 
 int light_cache_has(const LightCache *lc, int lamp);
 
 /* What the cache of render re depends on, hashed (FNV-1a 64 over the
- * textures, materials, meshes with their vertices, objects, lamps and the
- * settings that shape the cache; not the camera, the world or the frame
+ * textures, materials, meshes with their vertices, objects, lamps, images'
+ * pixels, voxel grids' contents (voxel_scene_digest) and the settings that
+ * shape the cache; not the camera, the world or the frame
  * number, nor Empties that no texture slot maps through): equal keys mean
  * a cache can be reused for another frame. */
 uint64_t light_cache_key(const RE_Render *re);

@@ -13,10 +13,17 @@
  * The model is pbrt-v4's density provider with its majorant.  The kinds of
  * medium are a tagged union (MediumKind in MediumRay), not a vtable: a
  * batch of points is one call either way, and the tag keeps the line's
- * precomputed affine coordinates in the same struct for every kind.  A
- * second implementation (a voxel grid) adds a MediumKind, its branch in
- * medium_ray_init, medium_along and medium_majorant, and nothing in the
- * marches. */
+ * precomputed affine coordinates in the same struct for every kind.
+ *
+ * A voxel grid (a volume object: Object.volume) is no kind of its own: it
+ * enters as the first Alpha slot of the texture stack of its material's
+ * variant (render_volume.c: Voxel Data on the grid, trilinear, Clip, Orco,
+ * MIX 1 onto Alpha 0, then the material's slots), so it is a
+ * MEDIUM_TEXTURE_STACK whose Alpha bound over a box is the grid bricks'
+ * exact bound (tex_bound_voxel), and the marches, the empty-space grid and
+ * the light cache take it unchanged.  A kind that needs more than the stack
+ * adds a MediumKind, its branch in medium_ray_init, medium_along and
+ * medium_majorant, and nothing in the marches. */
 #ifndef MEDIUM_H
 #define MEDIUM_H
 

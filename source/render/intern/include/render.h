@@ -38,9 +38,13 @@ struct RE_Render {
   int width, height;
   CameraRen cam;
   RayTracer *tracer;
-  MaterialRen *mats;   /* one per scene material, then the default material at [totmat] */
+  MaterialRen *mats;   /* one per scene material, the default material at [totmat], then
+                        * the volume objects' variants at [totmat + 1 ..] (render_volume.c) */
   int totmat;
   Material default_material;
+  int totvolume;       /* volume objects given a variant */
+  struct VolumeMaterial *volumes; /* their synthesised Material, MTex and Tex (totvolume) */
+  int *object_mat;     /* per scene object: its variant's index in mats, or -1 (NULL: none) */
   LampRen *lamps;      /* lamps that give light (dark ones are dropped) */
   int totlamp;
   struct HaloSet *halos; /* NULL when the scene has no halos */
@@ -61,6 +65,20 @@ struct RE_Render {
   RE_Stats stats;
   char error[1024];
 };
+
+/* The index in re->mats of the material shading a face of object `object`
+ * whose material id (RayHit.material, Object.material_ids) is `material`: a
+ * volume object's variant (its grid as the first Alpha slot), else the
+ * scene's material, the default one for -1. */
+static inline int render_material_index(const RE_Render *re, int object, int material)
+{
+  if (re->object_mat && object >= 0 && re->object_mat[object] >= 0) return re->object_mat[object];
+  return (material >= 0 && material < re->totmat) ? material : re->totmat;
+}
+static inline const MaterialRen *render_material(const RE_Render *re, int object, int material)
+{
+  return &re->mats[render_material_index(re, object, material)];
+}
 
 /* Seconds on a monotonic clock (render.c): the stats' times. */
 double render_now_seconds(void);

@@ -168,6 +168,13 @@ enum {
  * and the scene error set (scene_error) on failure (out of memory, a singular
  * mapping object). */
 TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed);
+/* As tex_stack_compile, with the slot `first` on texture first_tex (a Tex
+ * not in the scene, e.g. a volume object's grid: render_volume.c) before
+ * ma's slots.  The material's slots keep their numbers in messages and take
+ * the seeds of a material whose slot 0 were `first` and whose slot i + 1 is
+ * its slot i, so both render alike bit for bit. */
+TexStack *tex_stack_compile_first(RE_Scene *scene, const Material *ma, const MTex *first,
+                                  const Tex *first_tex, int *r_failed);
 /* Free a compiled stack (NULL allowed). */
 void tex_stack_free(TexStack *st);
 /* Number of slots kept by tex_stack_compile (0 for NULL). */

@@ -53,6 +53,16 @@ int voxel_grid_put_brick(VoxelGrid *g, int bx, int by, int bz, const float *vals
 VoxelGrid *voxel_grid_from_dense(const int res[3], int channels, const float *values,
                                  size_t max_bytes, int *r_status, size_t *r_at);
 
+/* FNV-1a (64 bits) of `bytes` bytes at data continued from h, over 32-bit
+ * words; start from VOXEL_DIGEST_OFFSET. */
+#define VOXEL_DIGEST_OFFSET 14695981039346656037ull
+uint64_t voxel_digest(uint64_t h, const void *data, size_t bytes);
+
+/* A 64-bit hash of what the grid samples to: its size, channels, box and
+ * every brick's voxels (a constant brick by its value), not its memory
+ * layout; the light cache store's key (light_cache_key). */
+uint64_t voxel_grid_digest(const VoxelGrid *g);
+
 /* The grid at texture coordinate co (-1..1 = the grid, voxel i centred at
  * -1 + 2 (i + 0.5) / res) with interpolation interp (VOX_INTERP_*) and
  * extension ext (VOX_EXT_*) into r[0 .. channels-1]. */

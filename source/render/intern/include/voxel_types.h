@@ -31,8 +31,6 @@ typedef struct VoxelData {
   /* derived: the grid loaded from the file (loaded_src says from what), or NULL */
   struct VoxelGrid *loaded;
   VoxelSource loaded_src;
-  /* the box mesh of objects whose "volume" names it (voxel_mesh.c), 8 vertices, 12 triangles */
-  float box_co[8 * 3];
 } VoxelData;
 
 #endif

@@ -31,8 +31,8 @@ static float capped_step(RE_Scene *sc, const Material *ma, const char *field, fl
 }
 
 /* Collect the render's cloud objects into cs (object_cloud, objects) and,
- * per material, the largest extent of a cloud it bounds into diag[]
- * (totmat + 1 entries, zeroed).  Returns 0 when out of memory. */
+ * per material of re->mats, the largest extent of a cloud it bounds into
+ * diag[] (totmat + 1 + totvolume entries, zeroed).  Returns 0 when out of memory. */
 static int collect_clouds(RE_Render *re, CloudSet *cs, float *diag)
 {
   RE_Scene *sc = re->scene;
@@ -51,7 +51,7 @@ static int collect_clouds(RE_Render *re, CloudSet *cs, float *diag)
     for (int f = 0; f < me->tottri; f++) {
       const int slot = me->mat_index[f] < RE_MAX_OBJECT_MATERIALS ? me->mat_index[f] : 0;
       const int id = ob->material_ids[slot];
-      const int m = (id >= 0 && id < re->totmat) ? id : re->totmat;
+      const int m = render_material_index(re, o, id);
       if (sqrtf(d2) > diag[m]) diag[m] = sqrtf(d2);
     }
     cs->object_cloud[o] = cs->totcloud;
@@ -64,7 +64,7 @@ static int collect_clouds(RE_Render *re, CloudSet *cs, float *diag)
  * largest cloud it bounds (diag, from collect_clouds). */
 static void cap_steps(RE_Render *re, const float *diag)
 {
-  for (int m = 0; m <= re->totmat; m++) {
+  for (int m = 0; m <= re->totmat + re->totvolume; m++) {
     const Material *ma = re->mats[m].ma;
     if (ma->type != MA_TYPE_CLOUD || diag[m] <= 0.0f) continue;
     re->mats[m].samp_step = capped_step(re->scene, ma, "samp_step", ma->samp_step, diag[m]);
@@ -97,7 +97,7 @@ CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
 {
   RE_Scene *sc = re->scene;
   *r_failed = 0;
-  for (int m = 0; m <= re->totmat; m++) {
+  for (int m = 0; m <= re->totmat + re->totvolume; m++) {
     re->mats[m].samp_step = re->mats[m].ma->samp_step;
     re->mats[m].shad_step = re->mats[m].ma->shad_step;
   }
@@ -109,7 +109,7 @@ CloudSet *cloud_prepare(RE_Render *re, int *r_failed)
   if (!cs || !cs->object_cloud || !cs->objects) goto nomem;
 
   /* the largest extent of a cloud each material bounds, for the step cap */
-  float *diag = calloc((size_t)re->totmat + 1, sizeof(float));
+  float *diag = calloc((size_t)(re->totmat + 1 + re->totvolume), sizeof(float));
   if (!diag) goto nomem;
   if (!collect_clouds(re, cs, diag)) {
     free(diag);

@@ -80,7 +80,7 @@ const MaterialRen *cloud_object_material(const RE_Render *re, int object)
   for (int f = 0; f < me->tottri; f++) {
     const int slot = me->mat_index[f] < RE_MAX_OBJECT_MATERIALS ? me->mat_index[f] : 0;
     const int id = ob->material_ids[slot];
-    const MaterialRen *mr = &re->mats[(id >= 0 && id < re->totmat) ? id : re->totmat];
+    const MaterialRen *mr = render_material(re, object, id);
     if (mr->ma->type == MA_TYPE_CLOUD) return mr;
   }
   return &re->mats[re->totmat];

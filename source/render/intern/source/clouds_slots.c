@@ -9,9 +9,8 @@
 static const Material *hit_material(const RE_Render *re, const RayHit *h,
                                     const MaterialRen **r_mr)
 {
-  const int id = (h->material >= 0 && h->material < re->totmat) ? h->material : re->totmat;
-  *r_mr = &re->mats[id];
-  return re->mats[id].ma;
+  *r_mr = render_material(re, h->object, h->material);
+  return (*r_mr)->ma;
 }
 
 int cloud_is_boundary(const RE_Render *re, const RayHit *h)

@@ -13,6 +13,7 @@
 #include "qmc.h"
 #include "shadow.h"
 #include "task_pool.h"
+#include "voxel_scene.h"
 
 /* Clouds the cache's containment rows track; further ones (an unusual
  * scene) are left out of the cached extinction. */
@@ -830,6 +831,10 @@ uint64_t light_cache_key(const RE_Render *re)
     h = fnv(h, im->name, sizeof(im->name));
     h = fnv(h, &im->colorspace, sizeof(int) * 4); /* colorspace, use_alpha, width, height */
     if (im->pixels) h = fnv(h, im->pixels, sizeof(float) * 4 * (size_t)im->width * (size_t)im->height);
+  }
+  if (sc->lists[RE_DATA_VOXEL].count > 0) { /* the grids Voxel Data and volume objects sample */
+    const uint64_t v = voxel_scene_digest(sc);
+    h = fnv(h, &v, sizeof(v));
   }
   return h;
 }

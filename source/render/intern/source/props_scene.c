@@ -87,7 +87,7 @@ static const PropDef object_defs[] = {
     {"mesh", PROP_REF, F(Object, mesh), {0}, 0, 0, 0, RE_DATA_MESH, "mesh data; empty for an Empty"},
     {"matrix", PROP_MATRIX, F(Object, matrix), {0}, -I, I, 0, 0, "object to world, row-major"},
     {"visible", PROP_BOOL, F(Object, visible), {1}, 0, 1, 0, 0, "seen by camera and shadow rays"},
-    {"volume", PROP_REF, F(Object, volume), {0}, 0, 0, 0, RE_DATA_VOXEL, "a voxel grid: the object is the box of the grid (RE_scene_voxel_box; its mesh, if any, is not used) and its first material, a Cloud, takes the grid (trilinear) as its Alpha before the texture slots; Orco -1..1 = the box"},
+    {"volume", PROP_REF, F(Object, volume), {0}, 0, 0, 0, RE_DATA_VOXEL, "a voxel grid: the object is the box of the grid (RE_scene_voxel_box; its mesh, if any, is not used) and its first material must be a Cloud, whose Alpha is the grid instead of its own (an implicit first slot: Voxel Data, trilinear, Clip, Orco, Map To Alpha, MIX 1) before its texture slots; Orco -1..1 = the box"},
 };
 
 #define TABLE(var, type, key, st, defs) \

@@ -14,6 +14,8 @@
 #include "light_cache.h"
 #include "osa.h"
 #include "props.h"
+#include "render_volume.h"
+#include "voxel_scene.h"
 #include "task_pool.h"
 
 #define RE_VERSION_STRING "0.1.0"
@@ -109,8 +111,8 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store, const R
 }
 
 /* The render's materials: the scene's with their compiled texture stacks,
- * then the default one for faces without.  Returns 0 on failure (the scene
- * error set). */
+ * then the default one for faces without, then the volume objects' variants
+ * (render_volume.c).  Returns 0 on failure (the scene error set). */
 static int prepare_materials(RE_Render *re, RE_Scene *scene)
 {
   re->totmat = scene->lists[RE_DATA_MATERIAL].count;
@@ -129,7 +131,7 @@ static int prepare_materials(RE_Render *re, RE_Scene *scene)
     if (failed) return 0;
   }
   re->mats[re->totmat].ma = &re->default_material;
-  return 1;
+  return render_volumes_prepare(re, scene);
 }
 
 /* The lamps that give light.  Returns 0 when out of memory (the scene error
@@ -226,6 +228,7 @@ RE_Render *RE_render_new(RE_Scene *scene, const RE_RenderOptions *opt)
   }
   re->stats.time_prepare = render_now_seconds() - t0;
   re->stats.samples_estimated = re->clouds ? (uint64_t)fmin(re->clouds->samples_estimated, 1e19) : 0;
+  voxel_scene_usage(scene, &re->stats.voxel_grids, &re->stats.voxel_bytes);
   return re;
 }
 
@@ -239,6 +242,7 @@ void RE_render_free(RE_Render *re)
   if (re->mats) {
     for (int m = 0; m < re->totmat; m++) tex_stack_free(re->mats[m].stack);
   }
+  render_volumes_free(re);
   free(re->mats);
   free(re->lamps);
   if (re->pass_mem) munmap(re->pass_mem, re->pass_bytes);

@@ -388,13 +388,16 @@ static int queue_build(TileQueue *q, RE_Render *re)
 }
 
 /* A frame's stats start from what preparing the render cost: its time, its
- * estimate and what building the light cache cost (RE_render_new). */
+ * estimate, the voxel grids it samples and what building the light cache
+ * cost (RE_render_new). */
 static void frame_stats_begin(RE_Render *re)
 {
   const RE_Stats keep = re->stats;
   memset(&re->stats, 0, sizeof(re->stats));
   re->stats.time_prepare = keep.time_prepare;
   re->stats.samples_estimated = keep.samples_estimated;
+  re->stats.voxel_grids = keep.voxel_grids;
+  re->stats.voxel_bytes = keep.voxel_bytes;
   stats_add(&re->stats, &re->light_cache_stats);
   re->stats.light_cache_nodes = re->light_cache_stats.light_cache_nodes;
   re->stats.light_cache_bytes = re->light_cache_stats.light_cache_bytes;

@@ -154,11 +154,10 @@ static void shadow_cloud_cross(ShadowWalk *w, ShadowClouds *sc, const RayHit *hi
   const int open = i < sc->n;
   /* open meshes toggle by parity; closed ones follow their orientation */
   const int entering = co->closed ? (hit->entering != co->flipped) : !open;
-  const int id = (hit->material < 0 || hit->material >= w->re->totmat) ? w->re->totmat
-                                                                       : hit->material;
+  const MaterialRen *mr = render_material(w->re, hit->object, hit->material);
   if (entering) {
     if (!open && sc->n < CLOUD_MAX_SLOTS) {
-      sc->c[sc->n++] = (ShadowCloud){cloud, &w->re->mats[id], hit->t};
+      sc->c[sc->n++] = (ShadowCloud){cloud, mr, hit->t};
     }
     return;
   }
@@ -168,7 +167,7 @@ static void shadow_cloud_cross(ShadowWalk *w, ShadowClouds *sc, const RayHit *hi
     sc->c[i] = sc->c[--sc->n];
   }
   else {
-    cloud_shadow_transmittance(w->shi, cloud, &w->re->mats[id], w->orig, w->dir, 0.0, hit->t,
+    cloud_shadow_transmittance(w->shi, cloud, mr, w->orig, w->dir, 0.0, hit->t,
                                r_trans);
   }
 }

@@ -184,16 +184,14 @@ static int slot_object(RE_Scene *scene, const Material *ma, int i, const MTex *m
   return 0;
 }
 
-/* Slot `i` of ma compiled into s: 1 when it is kept, 0 when it adds nothing
- * (unused, no texture, a type that evaluates to nothing (NONE) or is out of
- * range, mapping nothing and no stencil), -1 on an error (set on the
- * scene). */
-static int slot_compile(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
+/* Slot mt (number `i` of ma in messages, seed `seed`) on texture tex
+ * compiled into s: 1 when it is kept, 0 when it adds nothing (unused, no
+ * texture, a type that evaluates to nothing (NONE) or is out of range,
+ * mapping nothing and no stencil), -1 on an error (set on the scene). */
+static int slot_compile(RE_Scene *scene, const Material *ma, int i, const MTex *mt,
+                        const Tex *tex, unsigned seed, TexSlot *s)
 {
-  const MTex *mt = &ma->mtex[i];
-  if (!mt->use || mt->texture_id < 0) return 0;
-  const Tex *tex = scene_data(scene, RE_DATA_TEXTURE, mt->texture_id);
-  if (!tex || !tex_type_def(tex->type) || !tex_type_def(tex->type)->eval) return 0;
+  if (!mt->use || !tex || !tex_type_def(tex->type) || !tex_type_def(tex->type)->eval) return 0;
   memset(s, 0, sizeof(*s));
   s->colfac = slot_fac(mt->map_col, mt->colfac);
   s->alphafac = slot_fac(mt->map_alpha, mt->alphafac);
@@ -221,17 +219,25 @@ static int slot_compile(RE_Scene *scene, const Material *ma, int i, TexSlot *s)
   s->neg = mt->neg;
   s->no_rgb = mt->no_rgb;
   s->def_var = mt->def_var;
-  s->seed = (unsigned)i;
+  s->seed = seed;
   return 1;
 }
 
-TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
+/* The stack of ma's slots behind the optional first slot `first` on
+ * first_tex (tex_stack_compile, tex_stack_compile_first). */
+static TexStack *stack_compile(RE_Scene *scene, const Material *ma, const MTex *first,
+                               const Tex *first_tex, int *r_failed)
 {
   *r_failed = 0;
-  TexSlot tmp[RE_MAX_MTEX];
+  TexSlot tmp[RE_MAX_MTEX + 1];
   int n = 0;
-  for (int i = 0; i < RE_MAX_MTEX; i++) {
-    const int kept = slot_compile(scene, ma, i, &tmp[n]);
+  const int shift = first != NULL; /* the material's slot i has seed i + shift */
+  for (int i = -shift; i < RE_MAX_MTEX; i++) {
+    const MTex *mt = i < 0 ? first : &ma->mtex[i];
+    const Tex *tex = i < 0 ? first_tex
+                     : mt->texture_id >= 0 ? scene_data(scene, RE_DATA_TEXTURE, mt->texture_id)
+                                           : NULL;
+    const int kept = slot_compile(scene, ma, i, mt, tex, (unsigned)(i + shift), &tmp[n]);
     if (kept < 0) {
       *r_failed = 1;
       return NULL;
@@ -259,6 +265,17 @@ TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
   memcpy(st->slots, tmp, sizeof(TexSlot) * (size_t)n);
   tex_stack_finish(st);
   return st;
+}
+
+TexStack *tex_stack_compile(RE_Scene *scene, const Material *ma, int *r_failed)
+{
+  return stack_compile(scene, ma, NULL, NULL, r_failed);
+}
+
+TexStack *tex_stack_compile_first(RE_Scene *scene, const Material *ma, const MTex *first,
+                                  const Tex *first_tex, int *r_failed)
+{
+  return stack_compile(scene, ma, first, first_tex, r_failed);
 }
 
 void tex_stack_free(TexStack *st) { free(st); }

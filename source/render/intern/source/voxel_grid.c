@@ -126,6 +126,38 @@ int voxel_grid_put_brick(VoxelGrid *g, int bx, int by, int bz, const float *vals
   return VOXEL_OK;
 }
 
+/* FNV-1a over 32-bit words (the published 64-bit offset basis and prime;
+ * words, not bytes: a grid of 100 MB hashes in tens of milliseconds). */
+#define DIGEST_PRIME 1099511628211ull
+uint64_t voxel_digest(uint64_t h, const void *data, size_t bytes)
+{
+  const unsigned char *p = data;
+  size_t i = 0;
+  for (; i + 4 <= bytes; i += 4) {
+    uint32_t w;
+    memcpy(&w, p + i, 4);
+    h = (h ^ w) * DIGEST_PRIME;
+  }
+  for (; i < bytes; i++) h = (h ^ p[i]) * DIGEST_PRIME;
+  return h;
+}
+
+uint64_t voxel_grid_digest(const VoxelGrid *g)
+{
+  uint64_t h = VOXEL_DIGEST_OFFSET;
+  h = voxel_digest(h, g->res, sizeof(g->res));
+  h = voxel_digest(h, &g->channels, sizeof(int));
+  h = voxel_digest(h, g->box, sizeof(g->box));
+  const size_t block = (size_t)BRICK_VOXELS * (size_t)g->channels;
+  for (size_t b = 0; b < g->totbrick; b++) {
+    const int32_t d = g->dense[b];
+    h = voxel_digest(h, &d, sizeof(d) * (d < 0)); /* constant: a marker, then its value */
+    h = d < 0 ? voxel_digest(h, &g->value[b * g->channels], sizeof(float) * g->channels)
+              : voxel_digest(h, &g->data[(size_t)d * block], sizeof(float) * block);
+  }
+  return h;
+}
+
 VoxelGrid *voxel_grid_from_dense(const int res[3], int channels, const float *values,
                                  size_t max_bytes, int *r_status, size_t *r_at)
 {

@@ -2,6 +2,7 @@
  * Voxel datablocks in the scene (see voxel_scene.h and RE_scene.h): the
  * grids given or loaded, their boxes, and the box meshes of volume objects. */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -149,6 +150,49 @@ RE_StatusCode RE_scene_voxel_info(RE_Scene *scene, int voxels, int r_res[3], int
   return RE_OK;
 }
 
+uint64_t voxel_scene_digest(const RE_Scene *scene)
+{
+  uint64_t h = VOXEL_DIGEST_OFFSET;
+  for (int i = 0; i < scene->lists[RE_DATA_VOXEL].count; i++) {
+    const VoxelData *vd = &SCENE_VOXELS(scene)[i];
+    /* the grid in use (voxel_scene_grid): given, or loaded from these fields */
+    const VoxelGrid *g = vd->src.file_format == VOX_FMT_NONE ? vd->given
+                         : memcmp(&vd->loaded_src, &vd->src, sizeof(VoxelSource)) == 0 ? vd->loaded
+                                                                                       : NULL;
+    const uint64_t d = g ? voxel_grid_digest(g) : 0;
+    /* a grid not loaded hashes its name and fields alone (nothing samples it) */
+    h = voxel_digest(h, vd, offsetof(VoxelData, given));
+    h = voxel_digest(h, &d, sizeof(d));
+  }
+  return h;
+}
+
+/* Whether voxel datablock i is named by a Voxel Data texture or a volume object. */
+static int voxel_used(const RE_Scene *scene, int i)
+{
+  const char *name = SCENE_VOXELS(scene)[i].name;
+  for (int t = 0; t < scene->lists[RE_DATA_TEXTURE].count; t++) {
+    const Tex *tex = &SCENE_TEXTURES(scene)[t];
+    if (tex->type == TEX_VOXEL && strcmp(tex->voxels, name) == 0) return 1;
+  }
+  for (int o = 0; o < scene->lists[RE_DATA_OBJECT].count; o++) {
+    if (SCENE_OBJECTS(scene)[o].volume_id == i) return 1;
+  }
+  return 0;
+}
+
+void voxel_scene_usage(const RE_Scene *scene, uint64_t *r_grids, uint64_t *r_bytes)
+{
+  *r_grids = *r_bytes = 0;
+  for (int i = 0; i < scene->lists[RE_DATA_VOXEL].count; i++) {
+    const VoxelData *vd = &SCENE_VOXELS(scene)[i];
+    const VoxelGrid *g = vd->src.file_format == VOX_FMT_NONE ? vd->given : vd->loaded;
+    if (!g || !voxel_used(scene, i)) continue;
+    (*r_grids)++;
+    *r_bytes += g->bytes;
+  }
+}
+
 /* ------------------------------------------------- box meshes, resolving */
 
 /* The box [-1, 1]^3 through g's box matrix as a closed mesh (outward
@@ -177,9 +221,23 @@ static int box_mesh(Mesh *me, const char *name, const VoxelGrid *g)
   return 1;
 }
 
-/* Object o's volume: its grid loaded and its box mesh added past the scene's meshes. */
+/* Object o's volume: its first material a Cloud (the render gives it the
+ * grid as its first Alpha slot: render_volume.c), its grid loaded and its
+ * box mesh added past the scene's meshes. */
 static RE_StatusCode volume_object(RE_Scene *scene, Object *ob)
 {
+  const int m = ob->material_ids[0];
+  if (m < 0 || SCENE_MATERIALS(scene)[m].type != MA_TYPE_CLOUD)
+    return scene_error(scene, RE_ERROR_SCENE,
+                       "object '%s': field 'volume' needs a Cloud material in its first "
+                       "material slot (%s%s%s is not one): the grid is that Cloud's Alpha",
+                       ob->name, m < 0 ? "the default material" : "material '",
+                       m < 0 ? "" : SCENE_MATERIALS(scene)[m].name, m < 0 ? "" : "'");
+  float imat[4][4]; /* scene_resolve accepts a singular matrix on objects without a mesh */
+  if (!mat4_invert(imat, ob->matrix))
+    return scene_error(scene, RE_ERROR_SCENE,
+                       "object '%s': field 'matrix' is singular (zero scale on an axis?)",
+                       ob->name);
   const VoxelGrid *g = voxel_scene_grid(scene, ob->volume_id);
   if (!g) {
     char why[sizeof(scene->error)];
@@ -235,12 +293,6 @@ RE_StatusCode voxel_scene_resolve(RE_Scene *scene)
     if (ob->volume_id >= 0) {
       const RE_StatusCode st = volume_object(scene, ob);
       if (st != RE_OK) return st;
-      /* the box mesh is made, but its medium (MEDIUM_VOXEL: the grid as the
-       * material's starting Alpha) is not: refused rather than rendered wrong */
-      return scene_error(scene, RE_ERROR_SCENE,
-                         "object '%s': field 'volume': the voxel medium (MEDIUM_VOXEL) is not "
-                         "implemented yet; render the grid as a box mesh whose Cloud material "
-                         "has a VOXEL_DATA texture slot (Orco, Map To Alpha, MIX 1)", ob->name);
     }
   }
   return RE_OK;
