@@ -38,6 +38,9 @@ env.Append(LIBS=['embree3', 'OpenEXRCore', 'png', 'jansson', 'openvdb', 'tbb', '
 # the C++ of voxel_vdb.cc (OpenVDB 10 needs C++17); Debian ships no openvdb.pc
 env.Replace(CXX=os.environ.get('CXX', 'clang++' if env['CC'] == 'clang' else 'g++'))
 env.Append(CXXFLAGS=['-std=c++17'])
+# the library holds C++, so programs and the shared library link with the C++ driver:
+# clang's UBSan then links its C++ runtime too (the vptr checks of voxel_vdb.cc)
+env.Replace(LINK='$CXX', SHLINK='$CXX')
 
 Export('env')
 SConscript('source/SConscript', variant_dir=build + '/source', duplicate=0)

@@ -151,3 +151,19 @@ def test_render_texture_type_every_basis(ttype, tmp_path):
 def test_render_texture_type_far_and_deep(ttype, depth, scale, tmp_path):
     """Large coordinates and high noise depth: noise lattice cells past 2^31."""
     _render(texture_scene(ttype, depth, scale), tmp_path, f"{ttype}_d{depth}_s{scale:g}")
+
+
+@pytest.mark.parametrize("cache", [False, True], ids=["marched", "cached"])
+def test_render_volume_objects(cache, tmp_path):
+    """Volume objects (issue 19): a blob grid with a Clouds slot MULTIPLY, another grid
+    whose box reaches past the first (two media overlapping, one per material variant),
+    a sun, empty-space skipping, marched and with the light cache."""
+    from test_voxel import _blob, _clouds_slot, _volume_scene
+    vals, size = _blob(20)
+    s = _clouds_slot(_volume_scene(vals, size, w=16, h=12, sun=2, use_light_cache=cache,
+                                   light_cache_resolution=8, osa=5))
+    s["voxels"].append({"name": "H", "size": [3, 2, 5], "values": [0.1 * i for i in range(30)],
+                        "box_min": [0, -0.5, -0.5], "box_max": [1.8, 0.5, 1.5]})
+    s["objects"].append({"name": "Vol2", "volume": "H", "materials": ["C"],
+                         "matrix": relib.translate(0.3, 0, 0)})
+    _render(s, tmp_path, "volume_" + ("cached" if cache else "marched"))

@@ -50,9 +50,14 @@ def L():
     return _lib()
 
 
-def test_grid_c_program():
-    p = subprocess.run([os.path.join(relib.BIN, "test_voxel")], capture_output=True, text=True,
-                       timeout=600)
+VARIANTS = [v for v in ("release", "asan")
+            if os.path.exists(os.path.join(relib.ROOT, "build", v, "bin", "test_voxel"))]
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_grid_c_program(variant):
+    exe = os.path.join(relib.ROOT, "build", variant, "bin", "test_voxel")
+    p = subprocess.run([exe], capture_output=True, text=True, timeout=900)
     m = re.search(r"(\d+) passed, (\d+) failed", p.stdout)
     assert m and p.returncode == 0 and m.group(2) == "0", p.stdout + p.stderr
     assert int(m.group(1)) > 2000
@@ -330,12 +335,16 @@ def _clouds_slot(s, blend="MULTIPLY"):
     return s
 
 
-def test_volume_is_the_box_mesh_with_a_voxel_data_slot():
+@pytest.mark.parametrize("inside", [False, True], ids=["outside", "camera_inside"])
+def test_volume_is_the_box_mesh_with_a_voxel_data_slot(inside):
     """The volume object renders as its box mesh whose Cloud material (Alpha
     0) has the grid as slot 0 (VOXEL_DATA, TRILINEAR, CLIP, Orco, MIX 1 onto
-    Alpha) before its own slots: bit for bit, with a Clouds slot and a sun."""
+    Alpha) before its own slots: bit for bit, with a Clouds slot and a sun,
+    seen from outside and from a camera inside the box."""
     vals, size = _blob()
     s = _clouds_slot(_volume_scene(vals, size, w=24, h=18, sun=3, box_min=(-1, -0.5, -1)))
+    if inside:
+        s["camera"] = {"matrix": relib.look_at((0.1, 0.6, 0.7), (0, 0, -1)), "lens": 20}
     r = relib.render(s)
     m = relib.variant(s, meshes=[_box_mesh("Box", (-1, -0.5, -1), (1, 1, 1))])
     m["textures"].append({"name": "Grid", "type": "VOXEL_DATA", "voxels": "G",
@@ -444,3 +453,25 @@ def test_light_cache_store_sees_a_changed_grid():
     finally:
         L.RE_light_cache_store_free(store)
         L.RE_scene_free(sp)
+
+
+ASAN_BICLOUDS = os.path.join(relib.ROOT, "build", "asan", "bin", "biclouds")
+
+
+@pytest.mark.skipif(not os.path.exists(ASAN_BICLOUDS), reason="no asan build")
+def test_volume_render_is_clean_under_asan(tmp_path):
+    """Two volume objects (one with a Clouds slot), a sun, the light cache:
+    AddressSanitizer + UBSan (gcc) find nothing, leaks included."""
+    vals, size = _blob(16)
+    s = _clouds_slot(_volume_scene(vals, size, w=12, h=9, sun=2, use_light_cache=True,
+                                   light_cache_resolution=8))
+    s["voxels"].append({"name": "H", "size": [3, 2, 5], "values": [0.1 * i for i in range(30)],
+                        "box_min": [0, -0.5, -0.5], "box_max": [1.8, 0.5, 1.5]})
+    s["objects"].append({"name": "Vol2", "volume": "H", "materials": ["C"],
+                         "matrix": relib.translate(0.3, 0, 0)})
+    path = relib.write_json(s, str(tmp_path / "v.json"))
+    p = subprocess.run([ASAN_BICLOUDS, "-b", path, "-o", str(tmp_path / "v.exr"), "-t", "2"],
+                       capture_output=True, text=True, timeout=900,
+                       env=dict(os.environ, ASAN_OPTIONS="detect_leaks=1"))
+    assert p.returncode == 0 and "Voxels: grids 2" in p.stdout, p.stdout + p.stderr[-4000:]
+    assert "runtime error" not in p.stderr and "Sanitizer" not in p.stderr, p.stderr[-4000:]
