@@ -46,6 +46,7 @@ static const PropDef settings_defs[] = {
     {"ms_resolution", PROP_INT, F(RenderSettings, ms_resolution), {32}, 3, 256, 0, 0, "multiple scattering PATHS: resolution of the radiance grid, about this many nodes cubed over the clouds' box; the walks' time grows with its cube (cells of about a mean free path at the clouds' edge keep the glow's falloff there)"},
     {"ms_walks", PROP_INT, F(RenderSettings, ms_walks), {64}, 1, 65536, 0, 0, "multiple scattering PATHS: random walks per radiance node; the noise of the multiply scattered light falls as 1 / sqrt(walks), the build's time grows with them"},
     {"ms_order", PROP_INT, F(RenderSettings, ms_order), {1}, 1, 2, 0, 0, "multiple scattering PATHS: order of the spherical harmonics holding each node's radiance (1: 4 coefficients, enough for isotropic media; 2: 9, for forward scattering)"},
+    {"voxel_max_mb", PROP_FLOAT, F(RenderSettings, voxel_max_mb), {4096}, 1, 1e6, 0, 0, "memory bound of each voxel grid's sparse store in MiB (bricks of 8^3 voxels; constant bricks cost one value): a grid needing more is refused with an error naming it"},
     {"use_halo", PROP_BOOL, F(RenderSettings, use_halo), {1}, 0, 1, 0, 0, "render Halo materials"},
     {"frame", PROP_INT, F(RenderSettings, frame), {1}, -1048574, 1048574, 0, 0, "frame number"},
 };
@@ -89,6 +90,7 @@ static const PropDef object_defs[] = {
     {"mesh", PROP_REF, F(Object, mesh), {0}, 0, 0, 0, RE_DATA_MESH, "mesh data; empty for an Empty"},
     {"matrix", PROP_MATRIX, F(Object, matrix), {0}, -I, I, 0, 0, "object to world, row-major"},
     {"visible", PROP_BOOL, F(Object, visible), {1}, 0, 1, 0, 0, "seen by camera and shadow rays"},
+    {"volume", PROP_REF, F(Object, volume), {0}, 0, 0, 0, RE_DATA_VOXEL, "a voxel grid: the object is the box of the grid (RE_scene_voxel_box; its mesh, if any, is not used) and its first material must be a Cloud, whose Alpha is the grid instead of its own (an implicit first slot: Voxel Data, trilinear, Clip, Orco, Map To Alpha, MIX 1) before its texture slots; Orco -1..1 = the box"},
 };
 
 #define TABLE(var, type, key, st, defs) \
