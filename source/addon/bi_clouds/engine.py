@@ -18,7 +18,7 @@ import traceback
 import bpy
 import numpy as np
 
-from . import capi, export
+from . import capi, export, preview
 
 ENGINE_ID = "BI_CLOUDS"
 # Passes every render has (RE_render.h), then the library's extra passes.
@@ -90,10 +90,26 @@ def format_stats(st, info):
 class BIClouds_RenderEngine(bpy.types.RenderEngine):
     bl_idname = ENGINE_ID
     bl_label = "Blender Internal Clouds"
-    bl_use_preview = False
+    # the Material / Light tab's preview renders with BI Clouds (render() is
+    # given Blender's preview scene: is_preview)
+    bl_use_preview = True
     bl_use_postprocess = True
+    # Material Preview shading stays EEVEE's; Rendered shading is view_draw
     bl_use_eevee_viewport = True
     bl_use_shading_nodes_custom = False
+
+    # -- the viewport's Rendered mode (preview.py) ------------------------------
+    def view_update(self, context, depsgraph):
+        preview.view_update(self, context, depsgraph)
+
+    def view_draw(self, context, depsgraph):
+        preview.view_draw(self, context, depsgraph)
+
+    def __del__(self):
+        try:
+            preview.free(self)
+        except Exception:
+            pass
 
     def update_render_passes(self, scene=None, renderlayer=None):
         for name, n, chans, ptype in BASE_PASSES + extra_passes():
@@ -106,7 +122,8 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
 
     def _warn(self, msg):
         print(f"BI_CLOUDS warning: {msg}", flush=True)
-        self.report({"WARNING"}, msg)
+        if not self.is_preview:  # the preview scene's own objects would warn each time
+            self.report({"WARNING"}, msg)
 
     def render(self, depsgraph):
         scene = depsgraph.scene
@@ -123,13 +140,15 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         try:
             L = capi.lib()
             sc, info = export.export_scene(depsgraph, warn=self._warn, L=L)
+            if self.is_preview:
+                preview.adapt_preview_scene(sc)
             sc.set(capi.SETTINGS, 0, "thread_nice", 0 if bpy.app.background else GUI_THREAD_NICE)
             if self.test_break():
                 self._finish_blank()
                 print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s")
                 return
             self.update_stats("", "BI Clouds: preparing")
-            r = _render_new(L, sc, scene, self._cancel_callbacks())
+            r = _render_new(L, sc, scene, self._cancel_callbacks(), not self.is_preview)
             if not r and sc.error() == capi.CANCELLED_MESSAGE:
                 self._finish_blank()
                 print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s", flush=True)
@@ -331,15 +350,16 @@ class ResultUpdates:
             eng._callback_error = eng._callback_error or e
 
 
-def _render_new(L, sc, scene, cbs):
+def _render_new(L, sc, scene, cbs, use_store=True):
     """RE_render_new, with the session's light cache store when the scene
-    uses the light cache, its build cancelled by Esc (cbs), when the library
-    has stores."""
+    uses the light cache and use_store (not for material previews: they may
+    run beside a render, and one render at a time may use a store), its
+    build cancelled by Esc (cbs), when the library has stores."""
     global _store
     if L.missing.get("store"):
         return L.RE_render_new(sc.ptr, None)
     opt = capi.RenderOptions(None, ctypes.pointer(cbs))
-    if scene.bi_clouds.use_light_cache:
+    if scene.bi_clouds.use_light_cache and use_store:
         if _store is None:
             _store = L.RE_light_cache_store_new()
         opt.store = _store
@@ -357,9 +377,9 @@ def get_panels():
     """Blender's panels shown for BI_CLOUDS: those written for the old
     BLENDER_RENDER engine, minus the ones the add-on replaces."""
     exclude = {"DATA_PT_light", "DATA_PT_spot", "DATA_PT_area", "DATA_PT_falloff_curve",
-               "NODE_DATA_PT_light", "DATA_PT_preview", "MATERIAL_PT_preview",
-               "DATA_PT_distance"}
-    extra = {"EEVEE_MATERIAL_PT_context_material"}
+               "NODE_DATA_PT_light", "DATA_PT_distance"}
+    # the preview balls (bl_use_preview): BI Clouds renders them
+    extra = {"EEVEE_MATERIAL_PT_context_material", "MATERIAL_PT_preview", "DATA_PT_preview"}
     panels = []
     for name in dir(bpy.types):
         cls = getattr(bpy.types, name)

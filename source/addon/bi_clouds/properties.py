@@ -71,6 +71,13 @@ PHASES = {"ISOTROPIC": ("Isotropic", "Scatters equally in all directions"),
           "SCHLICK": ("Schlick", "Fast approximation of Henyey-Greenstein")}
 
 
+def _tag_owner(self, _context):
+    """A property's update: tag its datablock, so that the depsgraph reports
+    the change (to the viewport's view_update and the preview ball; an ID
+    property alone tags only a transform and geometry the material has not)."""
+    self.id_data.update_tag()
+
+
 class _CField:
     """A property whose kind, default, range and enum items come from the C
     library's field table (capi.field_info), with the UI text C has none of:
@@ -84,7 +91,7 @@ class _CField:
 
     def build(self, L):
         info = capi.field_info(L, self.dtype, self.field)
-        kind, ui = info["kind"], dict(self.ui)
+        kind, ui = info["kind"], dict(self.ui, update=_tag_owner)
         labels = self.labels or {}
         if isinstance(labels, list):  # (identifier, label, description, icon, number) items
             labels = {t[0]: t[1:4] for t in labels}
@@ -135,7 +142,7 @@ class _CMap:
         items = [t for t in MAP_ITEMS if info["min"] <= MAP_VALUES[t[0]] <= info["max"]
                  and (self.negative or t[0] != "NEGATIVE")]
         default = next(t[0] for t in MAP_ITEMS if MAP_VALUES[t[0]] == int(info["default"]))
-        return EnumProperty(name=self.name, items=items, default=default,
+        return EnumProperty(name=self.name, items=items, default=default, update=_tag_owner,
                             description=f"Map the texture to {self.name}")
 
 
@@ -162,11 +169,11 @@ MAP_CHANNELS = ("color", "alpha", "emit", "ref", "spec", "hard", "amb", "normal"
 class BIClouds_TextureSlot(PropertyGroup):
     """Every property but the two datablock pointers (Blender's own Texture
     and Object; C names them by string) is the C MTex table's field of its name."""
-    texture: PointerProperty(name="Texture", type=bpy.types.Texture,
+    texture: PointerProperty(name="Texture", type=bpy.types.Texture, update=_tag_owner,
                              description="Texture of the slot (bpy.data.textures)")
     use: _m("use", name="Use", description="Slot enabled")
     texture_coords: _m("texture_coords", labels=TEXCO, name="Coordinates")
-    object: PointerProperty(name="Object", type=bpy.types.Object,
+    object: PointerProperty(name="Object", type=bpy.types.Object, update=_tag_owner,
                             description="Object whose space gives the coordinates")
     offset: _m("offset", name="Offset", subtype='XYZ',
                description="ofs: added to the coordinates before size")
@@ -294,6 +301,7 @@ class BIClouds_LightSettings(PropertyGroup):
     Watts and its missing Hemi type are Blender-side, C has BI's energy and a
     HEMI lamp type."""
     energy_mode: EnumProperty(name="Energy", items=ENERGY_MODES, default="WATTS",
+                              update=_tag_owner,
                               description="Where the lamp's BI energy comes from")
     # the C field "energy" in BI Energy mode (its name kept: Light.energy is Blender's Watts)
     bi_energy: _l("energy", exact=False, name="BI Energy", soft_max=10,
@@ -302,7 +310,7 @@ class BIClouds_LightSettings(PropertyGroup):
     use_negative: _l("use_negative", name="Negative", description="The lamp removes light")
     no_diffuse: _l("no_diffuse", name="No Diffuse")
     no_specular: _l("no_specular", name="No Specular")
-    use_hemi: BoolProperty(name="Hemi", default=False,
+    use_hemi: BoolProperty(name="Hemi", default=False, update=_tag_owner,
                            description="Sun lights only: render as a BI Hemi lamp")
     shadow_ray_samples: _l(
         "shadow_ray_samples", name="Samples",
@@ -351,10 +359,11 @@ def _s(field, **kw):
 class BIClouds_SceneSettings(PropertyGroup):
     """The C render settings' fields Blender's scene lacks, by the field's name
     (but use_osa / osa_samples, above)."""
-    use_osa: BoolProperty(name="OSA", default=False,
+    use_osa: BoolProperty(name="OSA", default=False, update=_tag_owner,
                           description="Oversampling (anti-aliasing): time grows with "
                           "the samples")
-    osa_samples: EnumProperty(name="OSA Samples", items=OSA_ITEMS, default="8")
+    osa_samples: EnumProperty(name="OSA Samples", items=OSA_ITEMS, default="8",
+                              update=_tag_owner)
     filter: _s("filter", labels=FILTERS, name="Filter",
                description="Reconstruction filter of the OSA samples")
     filter_size: _s("filter_size", name="Filter Size", description="Filter width in pixels")
