@@ -126,3 +126,16 @@ def test_material_preview_icons(tmp_path):
         assert f"{R.ENGINE_LINE}{w}x{h} " in out, (mtype, out[-2000:])
         assert centre > corner + 0.05, (mtype, icons)
     assert icons["CLOUD"][2] < icons["NORMAL"][2], icons
+
+
+def test_view_camera_matches_projection(tmp_path):
+    """The viewport's projection mapped to the library's camera fields
+    (preview.view_camera): points land where the projection puts them, to a
+    thirtieth of a pixel of a 300 px wide view (float32 world points up to
+    100 units away)."""
+    if shutil.which(R.BLENDER) is None:
+        pytest.skip("needs blender")
+    _, out = R.script("addon_view_camera.py", tmp_path)
+    cases = {l.split()[1]: float(l.split()[2]) for l in R.lines(out, "VIEW_CAMERA ")}
+    assert set(cases) == {"persp", "persp_offcentre", "ortho"}, out[-2000:]
+    assert all(err < 0.03 / 300 for err in cases.values()), cases
