@@ -22,7 +22,8 @@ DEMOS = os.path.join(R.REPO, "demos")
 # during Cycles' (both redraw the view with software GL, which is most of
 # the main thread's time): noise of the shared machine.
 TICK_NOISE = 1.5
-DOC_WIDTH = 480  # the docs' screenshots are scaled to this width
+DOC_WIDTH = 480
+PREVIEW_LINE = "BI_CLOUDS: preview rendered "  # engine.py's line of a preview render  # the docs' screenshots are scaled to this width
 
 needs_x = pytest.mark.skipif(shutil.which("xvfb-run") is None or shutil.which(R.BLENDER) is None,
                              reason="needs xvfb-run and blender")
@@ -119,11 +120,11 @@ def test_material_preview_icons(tmp_path):
     for line in R.lines(out, "PREVIEW_ICON "):
         name, mtype, w, h, mean, std, centre, corner = line.split()[1:]
         icons[mtype] = (int(w), int(h), float(std), float(centre), float(corner))
-    rendered = [l for l in out.splitlines() if l.startswith(R.ENGINE_LINE)]
+    rendered = R.lines(out, PREVIEW_LINE)
     assert len(rendered) >= 2, out[-3000:]
     for mtype in ("CLOUD", "NORMAL"):
         w, h, std, centre, corner = icons[mtype]
-        assert f"{R.ENGINE_LINE}{w}x{h} " in out, (mtype, out[-2000:])
+        assert f"{PREVIEW_LINE}{w}x{h} " in out, (mtype, out[-2000:])
         assert centre > corner + 0.05, (mtype, icons)
     assert icons["CLOUD"][2] < icons["NORMAL"][2], icons
 

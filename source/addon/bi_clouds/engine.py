@@ -3,6 +3,7 @@
 
 Every render prints exactly one of
     BI_CLOUDS: rendered <w>x<h> in <t> s
+                (a material preview or icon: "BI_CLOUDS: preview rendered ...")
     BI_CLOUDS error: <message>
     BI_CLOUDS: cancelled after <t> s
 and, when the library rendered, a line "BI_CLOUDS stats: ...".  Because
@@ -172,7 +173,8 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                 raise export.ExportError(f"render failed: {L.RE_render_error(r).decode()}")
             else:
                 w, h = L.RE_render_width(r), L.RE_render_height(r)
-                print(f"BI_CLOUDS: rendered {w}x{h} in {dt:.3f} s", flush=True)
+                what = "preview rendered" if self.is_preview else "rendered"
+                print(f"BI_CLOUDS: {what} {w}x{h} in {dt:.3f} s", flush=True)
             print(f"BI_CLOUDS stats: {format_stats(st, info)}", flush=True)
             if st.nonfinite_replaced:
                 self._warn(f"{st.nonfinite_replaced} pass values came out NaN or infinite and "

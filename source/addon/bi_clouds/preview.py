@@ -232,7 +232,8 @@ class ViewportSession:
         except ReferenceError:  # the engine was freed (viewport closed, mode changed)
             self.engine = None
             self.stop()
-        if self.stopping or (not self.busy and (img is None or img.seq == self.drawn_seq)):
+        idle = not self.busy or not self.thread.is_alive()  # a dead worker (no library)
+        if self.stopping or (idle and (img is None or img.seq == self.drawn_seq)):
             self.polling = False
             return None
         return REDRAW_POLL_SECONDS
