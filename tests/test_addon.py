@@ -322,3 +322,13 @@ def test_export_benchmark_exports_every_triangle(tmp_path):
     print(line)
     assert int(re.search(r"triangles (\d+)", line).group(1)) == 2000000, line
     assert float(re.search(r"rate (\d+)", line).group(1)) > 0, line
+
+
+def test_viewport_export_rereads_only_what_changed(tmp_path):
+    """The viewport's incremental export (export_cache.DataCache, issue 21):
+    after a material setting or a move nothing is read from Blender again,
+    after a mesh edit, a new modifier or new pixels only that datablock, and
+    every cached export writes the same scene file as a fresh one."""
+    rc, out = R.script("addon_export_cache.py", tmp_path, tmp_path)
+    assert "ADDON_TEST OK" in out, out[-3000:]
+    assert len(re.findall(r"^EXPORT_CACHE ", out, re.M)) == 6

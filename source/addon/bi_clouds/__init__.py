@@ -20,10 +20,10 @@ bl_info = {
 
 if "bpy" in locals():
     import importlib
-    for _m in (capi, properties, export, preview, engine, ui, operators):  # noqa: F821
+    for _m in (capi, properties, export, export_cache, preview, engine, ui, operators):  # noqa: F821
         importlib.reload(_m)
 else:
-    from . import capi, properties, export, preview, engine, ui, operators
+    from . import capi, properties, export, export_cache, preview, engine, ui, operators
 
 
 _MODULES = (properties, engine, ui, operators)

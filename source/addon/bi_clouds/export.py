@@ -117,8 +117,11 @@ TEXTURE_NO_EFFECT = frozenset((
 class Exporter:
     """Builds one RE_Scene from a depsgraph.  `warn(msg)` receives warnings."""
 
-    def __init__(self, depsgraph, warn=None, L=None):
+    def __init__(self, depsgraph, warn=None, L=None, data_cache=None):
         self.depsgraph = depsgraph
+        # geometry and pixels kept between exports by a viewport session
+        # (export_cache.DataCache; None: read everything)
+        self.data_cache = data_cache
         self.scene = depsgraph.scene
         self.warn = warn or (lambda msg: print(f"BI_CLOUDS warning: {msg}"))
         self.sc = capi.Scene(L)
@@ -343,11 +346,9 @@ class Exporter:
             self.copy_fields(MTEX, i * capi.MAX_MTEX + s, swhat, [slot], rules)
         return name
 
-    def _mesh(self, key, ob, what):
-        """The C mesh id of an evaluated geometry object (exported once per key)."""
-        if key in self.mesh_ids:
-            return self.mesh_ids[key]
-        t0 = time.perf_counter()
+    def _read_mesh(self, ob):
+        """(vertices, triangles, material indices) of evaluated object `ob`
+        as flat arrays, or None when it has no mesh."""
         # An evaluated MESH object's data already is the evaluated mesh (modifiers
         # applied): read it in place; other types convert through to_mesh.
         owned = ob.type != "MESH"
@@ -367,9 +368,31 @@ class Exporter:
         finally:
             if owned:
                 ob.to_mesh_clear()
+        return co, tris, mi
+
+    def _mesh_arrays(self, key, ob):
+        """_read_mesh's arrays, from the data cache when it holds them."""
+        cache = self.data_cache
+        arrays = cache.mesh(key) if cache is not None else None
+        if arrays is None:
+            arrays = self._read_mesh(ob)
+            if cache is not None and arrays is not None:
+                cache.keep_mesh(key, ob, arrays)
+        return arrays
+
+    def _mesh(self, key, ob, what):
+        """The C mesh id of an evaluated geometry object (exported once per key)."""
+        if key in self.mesh_ids:
+            return self.mesh_ids[key]
+        t0 = time.perf_counter()
+        arrays = self._mesh_arrays(key, ob)
+        if arrays is None:
+            return None
+        co, tris, mi = arrays
+        nv, nt = len(co) // 3, len(mi)
         nslots = len(ob.material_slots)
         if nt and nslots:
-            np.clip(mi, 0, nslots - 1, out=mi)
+            mi = np.clip(mi, 0, nslots - 1)  # a copy: the cached indices stay as read
         mesh_id = self.sc.add(MESH, cname(key))
         try:
             self.sc.set_mesh(mesh_id, co.reshape(-1, 3), tris.reshape(-1, 3), mi)

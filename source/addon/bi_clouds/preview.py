@@ -30,7 +30,7 @@ import mathutils
 import numpy as np
 from gpu_extras.presets import draw_texture_2d
 
-from . import capi, export
+from . import capi, export, export_cache
 
 # Resolution divisors of the progressive passes: 1/8 of the region's
 # resolution renders in about 1/64 of the full time, so the first image of a
@@ -194,6 +194,9 @@ class ViewportSession:
         self.next_redraw = 0.0  # main thread: no refinement redraw before this
         self.engine = None
         self.warned = set()
+        # main thread: geometry and pixels kept between exports (re-read only
+        # what the depsgraph says changed)
+        self.data_cache = export_cache.DataCache()
         self.thread = threading.Thread(target=self._run, name="BI Clouds viewport",
                                        daemon=True)
         self.thread.start()
@@ -412,7 +415,8 @@ def view_update(engine, context, depsgraph):
     if s.exported and only_camera_updates(depsgraph):
         return
     s.exported = True
-    ex = ViewportExporter(depsgraph, lambda m: _warn_once(s, m))
+    s.data_cache.forget_updated(depsgraph)
+    ex = ViewportExporter(depsgraph, lambda m: _warn_once(s, m), data_cache=s.data_cache)
     try:
         sc = ex.run()
     except Exception as e:  # export errors are shown in the view, never raised
@@ -422,6 +426,7 @@ def view_update(engine, context, depsgraph):
         engine.tag_redraw()
         return
     s.export_error = None
+    s.data_cache.retain(ex.mesh_ids)
     s.post(scene=sc)
 
 
