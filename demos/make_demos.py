@@ -10,6 +10,10 @@ the bi_clouds add-on's properties, so they are reproducible and reviewable:
                             through four Empties (Object coordinates), structure
                             from a fifth texture
   demo_dust.blend           objects casting shadows into dust: light shafts
+  demo_smoke_sim.blend      a Mantaflow smoke plume with fire (baked by this script
+                            into demo_smoke_sim_cache/, only the rendered frame
+                            kept): the domain's density grid is the medium, its
+                            flame grid drives Emit through a colour ramp
 
 All at 640x480, OSA off (as the thesis's pictures), view transform Standard,
 engine BI_CLOUDS; render output under <repo>/out/demos/.  Run from the
@@ -21,10 +25,12 @@ does, or in a scratch folder as the tests do):
   blender -b --factory-startup --addons bi_clouds --python demos/make_demos.py -- OUTDIR [NAME ...]
 
 (default OUTDIR: the folder of this script; NAME: clouds, smoke, smoke_control,
-dust; default all.)  Then e.g. `blender -b demos/demo_clouds.blend -f 1`.
+dust, smoke_sim; default all.)  Then e.g. `blender -b demos/demo_clouds.blend -f 1`,
+`blender -b demos/demo_smoke_sim.blend -f 24` (SMOKE_SIM_FRAME).
 """
 import math
 import os
+import shutil
 import sys
 
 import bpy
@@ -279,8 +285,110 @@ def demo_dust():
     return s
 
 
+# The smoke simulation: a 48-cell (longest axis) Mantaflow gas domain baked from
+# frame 1; the plume reaches the domain's top near frame 30, so frame 24 shows
+# it rising with its fire at the bottom.  Only that frame's cache files are
+# kept (about 0.3 MB; the whole bake is 6 MB).
+SMOKE_SIM_RESOLUTION = 48
+SMOKE_SIM_FRAME = 24
+SMOKE_SIM_CACHE = "demo_smoke_sim_cache"
+
+
+def voxel_texture(name, domain, grid, **settings):
+    """A Voxel Data texture (the add-on's setting on a texture of Blender type
+    None: Blender 3.4 has no Voxel Data type) reading `grid` of a fluid domain."""
+    t = texture(name, "NONE", **settings)
+    v = t.bi_clouds
+    v.use_voxel_data = True
+    v.file_format = "NONE"  # the data of a smoke domain object
+    v.domain_object, v.domain_grid = domain, grid
+    v.interpolation = "TRILINEAR"
+    return t
+
+
+def fire_ramp(t):
+    """Flame 0: no emission, the smoke's grey; rising through orange to a
+    pale yellow core (the ramp's alpha is the Emit intensity)."""
+    t.use_color_ramp = True
+    el = t.color_ramp.elements
+    el[0].position, el[0].color = 0.0, (0.25, 0.24, 0.23, 0.0)
+    el[1].position, el[1].color = 0.6, (1.0, 0.45, 0.08, 1.0)
+    e = el.new(0.95)
+    e.color = (1.0, 0.85, 0.45, 1.0)
+
+
+def smoke_domain(location, scale, resolution):
+    """A Mantaflow gas domain (cube) with smoke and fire, noise off."""
+    dom = mesh_object("cube", "SmokeDomain", location=location, scale=scale)
+    md = dom.modifiers.new("Fluid", "FLUID")
+    md.fluid_type = "DOMAIN"
+    ds = md.domain_settings
+    ds.domain_type = "GAS"
+    ds.resolution_max = resolution
+    ds.use_noise = False
+    ds.cache_type = "ALL"
+    ds.cache_data_format = "OPENVDB"
+    ds.cache_frame_start, ds.cache_frame_end = 1, SMOKE_SIM_FRAME
+    ds.cache_directory = "//" + SMOKE_SIM_CACHE
+    return dom
+
+
+def demo_smoke_sim():
+    """Issue 19: a baked Mantaflow smoke plume with fire.  The domain's
+    density grid is the medium (the object's volume); a Voxel Data slot on the
+    flame grid maps to Col and Emit through a colour ramp (fire), a Clouds slot
+    multiplies the density for detail finer than the grid's cells."""
+    s = new_file()
+    s.frame_start, s.frame_end = 1, SMOKE_SIM_FRAME
+    s.frame_current = SMOKE_SIM_FRAME
+    sky(horizon=(0.55, 0.6, 0.68), zenith=(0.18, 0.24, 0.4), ambient=(0.2, 0.2, 0.24))
+    camera((4.2, -6.0, 2.6), (0.0, 0.0, 1.45), lens=35.0)
+    lamp("SUN", (-5.0, -4.0, 8.0), (0.0, 0.0, 0.0), energy=1.0)
+    mesh_object("plane", "Ground", size=30.0, material=surface("Ground", (0.45, 0.43, 0.4)))
+    dom = smoke_domain((0.0, 0.0, 1.5), (1.0, 1.0, 1.5), SMOKE_SIM_RESOLUTION)
+    flow = mesh_object("uv_sphere", "Burner", location=(0.0, 0.0, 0.35), radius=0.3,
+                       segments=16, ring_count=8)
+    flow.hide_render = True
+    fm = flow.modifiers.new("Fluid", "FLUID")
+    fm.fluid_type = "FLOW"
+    fm.flow_settings.flow_type = "BOTH"
+    fm.flow_settings.flow_behavior = "INFLOW"
+    m = cloud("SmokeSim", (0.25, 0.24, 0.23), density=12.0, samp_step=0.03,
+              shad_density=12.0, shad_step=0.06)
+    m.bi_clouds.emission = 6.0
+    fire = voxel_texture("Flame", dom, "FLAME")
+    fire_ramp(fire)
+    sl = slot(m, fire, coords="ORCO", blend="MIX")
+    sl.map_alpha, sl.map_color, sl.map_emit = "OFF", "ON", "ON"
+    slot(m, texture("SmokeDetail", "CLOUDS", noise_scale=0.15, noise_depth=2, contrast=1.2,
+                    intensity=1.1), coords="GLOBAL", blend="MULTIPLY")
+    dom.data.materials.append(m)
+    output("demo_smoke_sim")
+    return s
+
+
+def bake_smoke_sim(path):
+    """Bake the saved demo's domain (its cache path is relative to the .blend)
+    and keep only the rendered frame's cache files."""
+    s = bpy.context.scene
+    dom = bpy.data.objects["SmokeDomain"]
+    cache = os.path.join(os.path.dirname(path), SMOKE_SIM_CACHE)
+    shutil.rmtree(cache, ignore_errors=True)
+    with bpy.context.temp_override(object=dom, active_object=dom):
+        if bpy.ops.fluid.bake_all() != {"FINISHED"}:
+            raise SystemExit("make_demos: the smoke simulation did not bake")
+    keep = f"_{SMOKE_SIM_FRAME:04d}."
+    for root, _dirs, files in os.walk(cache):
+        for f in files:
+            if keep not in f:
+                os.unlink(os.path.join(root, f))
+    s.frame_set(SMOKE_SIM_FRAME)
+
+
 DEMOS = {"clouds": demo_clouds, "smoke": demo_smoke, "smoke_control": demo_smoke_control,
-         "dust": demo_dust}
+         "dust": demo_dust, "smoke_sim": demo_smoke_sim}
+# Demos baked after their first save (their caches are relative to the file).
+BAKES = {"smoke_sim": bake_smoke_sim}
 
 
 def main():
@@ -296,6 +404,9 @@ def main():
         DEMOS[name]()
         path = os.path.join(outdir, f"demo_{name}.blend")
         bpy.ops.wm.save_as_mainfile(filepath=path, compress=True)
+        if name in BAKES:
+            BAKES[name](path)
+            bpy.ops.wm.save_as_mainfile(filepath=path, compress=True)
         print(f"MAKE_DEMOS: wrote {path}", flush=True)
 
 

@@ -57,17 +57,25 @@ def c():
 def _groups(c):
     return {"BIClouds_MaterialSettings": c.MATERIAL, "BIClouds_TextureSlot": c.MTEX,
             "BIClouds_LightSettings": c.LAMP, "BIClouds_WorldSettings": c.WORLD,
-            "BIClouds_SceneSettings": c.SETTINGS}
+            "BIClouds_SceneSettings": c.SETTINGS, "BIClouds_TextureSettings": c.TEXTURE}
 
 
 # Properties that are not a C field of their own name, and why (checked in
 # test_add_on_only_properties): {group: {property: C field it stands for, or None}}
 ADDON_ONLY = {
-    "BIClouds_MaterialSettings": {"texture_slots": None, "active_texture_index": None},
+    "BIClouds_MaterialSettings": {"texture_slots": None, "active_texture_index": None,
+                                  "volume_grid": "grid"},  # a Volume object's voxels' grid
     "BIClouds_TextureSlot": {"texture": "texture", "object": "object"},  # pointers for C refs
     "BIClouds_LightSettings": {"energy_mode": None, "bi_energy": "energy", "use_hemi": "type"},
     "BIClouds_SceneSettings": {"use_osa": "osa", "osa_samples": "osa"},
+    # Voxel Data (issue 19): the texture's type, and its voxel datablock's fields
+    "BIClouds_TextureSettings": {"use_voxel_data": "type", "domain_object": None,
+                                 "domain_grid": None, "filepath": "filepath", "grid": "grid",
+                                 "file_format": "file_format", "resolution": "resolution",
+                                 "frame": "frame"},
 }
+# ADDON_ONLY properties that are a field of the C voxel table under their own name.
+VOXEL_FIELDS = ("file_format", "resolution", "frame")
 MAP_VALUES = {"OFF": 0, "ON": 1, "NEGATIVE": -1}
 BUILTIN = {"name"}  # every PropertyGroup's own
 
@@ -131,6 +139,18 @@ def test_add_on_only_properties(rna, c):
     g = rna["BIClouds_TextureSlot"]
     for name in ("texture", "object"):  # C names the datablock; Blender points at it
         assert g[name]["type"] == "POINTER" and c.field_info(L, c.MTEX, name)["kind"] == "ref"
+    vd = rna["BIClouds_TextureSettings"]
+    assert "VOXEL_DATA" in c.field_info(L, c.TEXTURE, "type")["items"]
+    assert c.field_info(L, c.TEXTURE, "voxels")["kind"] == "ref"
+    assert vd["use_voxel_data"]["default"] is False
+    for name in VOXEL_FIELDS:
+        _compare(vd[name], c.field_info(L, c.VOXEL, name), f"BIClouds_TextureSettings.{name}")
+    for group, name in (("BIClouds_TextureSettings", "filepath"),
+                        ("BIClouds_TextureSettings", "grid"),
+                        ("BIClouds_MaterialSettings", "volume_grid")):
+        assert rna[group][name]["type"] == "STRING", name
+        assert c.field_info(L, c.VOXEL, ADDON_ONLY[group][name])["kind"] == "string", name
+    assert rna["BIClouds_MaterialSettings"]["volume_grid"]["default"] == "density"
     light = rna["BIClouds_LightSettings"]
     # BI Energy is the C field energy under another name (Light.energy is Blender's Watts)
     _compare(light["bi_energy"], c.field_info(L, c.LAMP, "energy"), "bi_energy")

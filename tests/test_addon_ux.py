@@ -63,8 +63,10 @@ def test_unsupported_volumes_warn(tmp_path):
     assert not R.lines(plain.split("CASE plain")[1], "BI_CLOUDS warning: "), plain[-2000:]
     warns = R.lines(unsupported, "BI_CLOUDS warning: ")
     assert R.ENGINE_LINE in unsupported
-    for words in (('object "Fog Volume"', "Volume objects are not rendered"),
-                  ('object "Smoke Domain"', 'fluid domain (modifier "Fluid")'),
+    # issue 19: both are rendered now when their voxels can be read; here they cannot
+    for words in (('object "Fog Volume"', 'Volume "FogData" has no file', "not rendered"),
+                  ('object "Smoke Domain"', 'fluid domain (modifier "Fluid") is not baked '
+                   "at frame 1", "not rendered"),
                   ('scene "Scene"', "Motion Blur")):
         assert [w for w in warns if all(x in w for x in words)], (words, warns)
     assert len(warns) == 3, warns

@@ -26,7 +26,10 @@ import pytest
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "blender"))
 import addon_runner as R  # noqa: E402
 
-DEMOS = ["clouds", "smoke", "smoke_control", "dust"]
+DEMOS = ["clouds", "smoke", "smoke_control", "dust", "smoke_sim"]
+# The frame each demo is rendered at: the smoke simulation's baked frame
+# (make_demos.py SMOKE_SIM_FRAME, the one frame its cache keeps).
+FRAME = {"smoke_sim": 24}
 HARD = ["camera_inside", "overlapping", "opaque_inside", "ztransp", "open_mesh",
         "extreme_density", "tiny_step", "huge_step", "ten_slots", "anim_1", "anim_2", "anim_3"]
 DEMO_DIR = os.path.join(R.REPO, "demos")
@@ -108,7 +111,7 @@ def test_demo_files_are_what_make_demos_builds(tmp_path):
     rc, out = R.script("demo_summary.py", tmp_path, *files)
     got = [json.loads(l.split(" ", 2)[2]) for l in R.lines(out, "SUMMARY ")]
     assert len(got) == 2 * len(DEMOS), out[-3000:]
-    for name, stored, built in zip(DEMOS, got[:4], got[4:]):
+    for name, stored, built in zip(DEMOS, got[:len(DEMOS)], got[len(DEMOS):]):
         differ = sorted(k for k in stored if stored[k] != built.get(k))
         assert not differ, f"demos/demo_{name}.blend is stale in {differ}: rerun make_demos.py"
         assert stored["render"]["engine"] == "BI_CLOUDS"
@@ -129,6 +132,19 @@ def test_demo_files_are_what_make_demos_builds(tmp_path):
                for sl in spheres)
     assert len({sl["object"] for sl in spheres}) == 4
     assert len(by["clouds"]["materials"]["Clouds"]["slots"]) == 3
+    sim = by["smoke_sim"]
+    [dom] = [o for o in sim["objects"].values() if o["modifiers"]
+             and o["modifiers"][0].get("fluid_type") == "DOMAIN"]
+    ds = dom["modifiers"][0]["domain_settings"]
+    assert (ds["domain_type"], ds["resolution_max"]) == ("GAS", 48)
+    assert ds["cache_directory"] == "//demo_smoke_sim_cache"
+    assert sim["frames"][2] == FRAME["smoke_sim"]
+    flame = sim["textures"]["Flame"]["bi_clouds"]
+    assert flame["use_voxel_data"] and flame["domain_grid"] == "FLAME"
+    assert sim["textures"]["Flame"]["use_color_ramp"]
+    cache = os.path.join(DEMO_DIR, "demo_smoke_sim_cache")
+    kept = sorted(f for _r, _d, fs in os.walk(cache) for f in fs)
+    assert kept == ["config_0024.uni", "fluid_data_0024.vdb"], kept
 
 
 @pytest.mark.parametrize("name", DEMOS)
@@ -137,7 +153,8 @@ def test_demo_render_matches_reference(tmp_path, name):
     rc, out = R.run(["-b", "--factory-startup", "--addons", "bi_clouds", blend,
                      "--python-expr", "import bpy; "
                      f"bpy.context.scene.render.resolution_percentage = {PERCENT}",
-                     "-o", str(tmp_path / f"{name}_"), "-F", "PNG", "-f", "1"], tmp_path)
+                     "-o", str(tmp_path / f"{name}_"), "-F", "PNG", "-f",
+                     str(FRAME.get(name, 1))], tmp_path)
     w, h = 640 * PERCENT // 100, 480 * PERCENT // 100
     line = R.lines(out, R.ENGINE_LINE)
     assert line and line[0].startswith(f"BI_CLOUDS: rendered {w}x{h} in "), out[-3000:]
@@ -149,7 +166,7 @@ def test_demo_render_matches_reference(tmp_path, name):
     if name == "smoke":  # the soft 8-sample QMC shadow
         assert st["shadow_rays"] >= ADAPTIVE_MIN_RAYS_8X8 * st["lit_samples"], st
     assert "BI_CLOUDS warning" not in out, out[-3000:]
-    compare(f"demo_{name}", str(tmp_path / f"{name}_0001.png"))
+    compare(f"demo_{name}", str(tmp_path / f"{name}_{FRAME.get(name, 1):04d}.png"))
 
 
 # -- the hard cases ----------------------------------------------------------------

@@ -11,7 +11,7 @@ from addon_lib import args, done  # noqa: E402
 from bi_clouds import properties  # noqa: E402
 
 GROUPS = ("BIClouds_MaterialSettings", "BIClouds_TextureSlot", "BIClouds_LightSettings",
-          "BIClouds_WorldSettings", "BIClouds_SceneSettings")
+          "BIClouds_WorldSettings", "BIClouds_SceneSettings", "BIClouds_TextureSettings")
 
 
 def prop_dump(p):
@@ -28,6 +28,8 @@ def prop_dump(p):
         d["default"] = p.default
         d["items"] = [[i.identifier, i.name, i.description, i.icon, i.value]
                       for i in p.enum_items]
+    elif p.type == "STRING":
+        d["default"] = p.default
     elif p.type in ("POINTER", "COLLECTION"):
         d["fixed_type"] = p.fixed_type.identifier
     return d

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""Volume data BI Clouds does not render yet (issue 17 item 3): a Volume
-object, a fluid (smoke) domain and Motion Blur each give a warning naming the
-object or the setting.  Prints "CASE plain" and renders the scene without
+"""Volume data BI Clouds cannot render (issue 17 item 3, issue 19): a Volume
+object without a file, a fluid (smoke) domain not baked and Motion Blur each
+give a warning naming the object or the setting.  Prints "CASE plain" and renders the scene without
 them, then "CASE unsupported" and renders it with all three; `-- OUTDIR`."""
 import os
 import sys

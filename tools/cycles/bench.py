@@ -14,6 +14,8 @@
    converged step; crossings on the log-log curves; the ratio of the times.
    Times are wall-clock and, less disturbed by other jobs on the machine,
    CPU (all threads of the rendering process).
+With --vdb FILE the medium is a Volume object of that OpenVDB file (grid
+"density") instead of the procedural cube (scene.py, issue 19).
 """
 
 import argparse
@@ -85,8 +87,11 @@ def parse(argv):
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--repeats", type=int, help="BI Clouds timings per step (best is kept)")
     p.add_argument("--out", help="keep the images and scene here (default: a temporary folder)")
+    p.add_argument("--vdb", help="an OpenVDB file: render its grid \"density\" as a Volume "
+                   "object instead of the procedural cube")
     a = p.parse_args(argv)
     cfg = dict(QUICK if a.quick else FULL)
+    cfg["vdb"] = os.path.abspath(a.vdb) if a.vdb else None
     for k in ("width", "height", "max_samples", "repeats"):
         if getattr(a, k) is not None:
             cfg[k] = getattr(a, k)
@@ -106,7 +111,7 @@ def blender_env(tmp):
 
 def run_blender(cfg, out):
     samples = [2 ** k for k in range(int(math.log2(cfg["max_samples"])) + 1)]
-    args = dict(SCENE, out=out, width=cfg["width"], height=cfg["height"],
+    args = dict(SCENE, out=out, width=cfg["width"], height=cfg["height"], vdb=cfg["vdb"],
                 threads=cfg["threads"], samp_step=cfg["bi_ref_step"],
                 shad_step=cfg["bi_ref_step"],
                 cycles_renders=[[rate, n, seed] for rate in cfg["cycles_rates"]
@@ -281,7 +286,9 @@ def report(cfg, out):
           f"volume step rate {', '.join(f'{r:g}' for r in rates)}, 1..{cfg['max_samples']} "
           f"samples x seeds 1, 2; BI Clouds SampStep = ShadStep {cfg['bi_coarse_step']}.."
           f"{cfg['bi_fine_step']}, converged {cfg['bi_ref_step']}; target {TARGET:.1%} RMSE "
-          f"relative to the mean RGB of the image; {load()}", flush=True)
+          f"relative to the mean RGB of the image; medium "
+          f"{'Volume object ' + cfg['vdb'] if cfg['vdb'] else 'procedural cube'}; {load()}",
+          flush=True)
     bi = BIClouds()
     samples, times = run_blender(cfg, out)
     print(f"Cycles done, {load()}", flush=True)

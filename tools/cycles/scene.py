@@ -25,6 +25,13 @@ Builds ONE scene for both renderers from the factory startup file:
 Cycles marches a procedural volume with steps of 0.1 x the object's bounds
 size (the cube: 0.2) x the scene's volume step rate, set per render.
 
+With "vdb" in ARGS (tools/bench_cycles --vdb FILE, issue 19) the cube gives
+way to a Volume object loading that OpenVDB file (grid "density", full float
+precision in Cycles): BI Clouds' Cloud material has no texture slots, the
+grid is its Alpha (sigma_t = D A); Cycles' Principled Volume reads the same
+grid through its Density Attribute times Density D (linear interpolation);
+Cycles marches it with steps of one voxel x the volume step rate.
+
 Then exports the scene with the add-on's File > Export operator (for the BI
 Clouds side, rendered outside Blender by tools/bench_cycles) and renders
 Cycles for each requested (volume step rate, samples, seed), timing each
@@ -140,6 +147,27 @@ mat.cycles.homogeneous_volume = False
 mat.cycles.volume_step_rate = 1.0
 cube.data.materials.clear()
 cube.data.materials.append(mat)
+
+
+def use_volume_object(path):
+    """Replace the cube by a Volume object of the OpenVDB file `path`: the
+    grid "density" is the Alpha (BI: no slots) and Cycles' Density Attribute."""
+    bc.texture_slots.clear()
+    nt.links.remove(times_d.outputs[0].links[0])
+    vol.inputs["Density"].default_value = D
+    vol.inputs["Density Attribute"].default_value = "density"
+    data = bpy.data.volumes.new("Grid")
+    data.filepath = path
+    data.render.precision = "FULL"
+    data.render.space = "OBJECT"
+    data.materials.append(mat)
+    ob = bpy.data.objects.new("Grid", data)
+    s.collection.objects.link(ob)
+    bpy.data.objects.remove(cube)
+
+
+if args.get("vdb"):
+    use_volume_object(args["vdb"])
 
 # -- render settings shared by both ------------------------------------------------
 r = s.render

@@ -20,10 +20,10 @@ bl_info = {
 
 if "bpy" in locals():
     import importlib
-    for _m in (capi, properties, export, engine, ui, operators):  # noqa: F821
+    for _m in (capi, properties, export_volume, export, engine, ui, operators):  # noqa: F821
         importlib.reload(_m)
 else:
-    from . import capi, properties, export, engine, ui, operators
+    from . import capi, properties, export_volume, export, engine, ui, operators  # noqa: F401
 
 
 _MODULES = (properties, engine, ui, operators)

@@ -22,8 +22,8 @@ LIB_ENV = "BI_CLOUDS_LIB"
 LIB_NAME = "libbiclouds.so"
 
 # RE_DataType (RE_types.h)
-SETTINGS, CAMERA, WORLD, TEXTURE, MATERIAL, MTEX, MESH, OBJECT, LAMP, IMAGE = range(10)
-DATA_TYPES = 10
+SETTINGS, CAMERA, WORLD, TEXTURE, MATERIAL, MTEX, MESH, OBJECT, LAMP, IMAGE, VOXEL = range(11)
+DATA_TYPES = 11
 MAX_MTEX = 18
 MAX_NAME = 64
 MAX_OBJECT_MATERIALS = 32
@@ -154,6 +154,12 @@ STORE_SYMBOLS = {
 TEXTURE_SYMBOLS = {
     "RE_texture_evaluate": (c_int, [_P, c_int, _FP, _FP]),
 }
+# Voxel grids (RE_scene.h, issue 19): smoke domains' grids, Volume objects' files.
+VOXEL_SYMBOLS = {
+    "RE_scene_set_voxels": (c_int, [_P, c_int, c_int, c_int, c_int, c_int, c_void_p]),
+    "RE_scene_voxel_box": (c_int, [_P, c_int, _FP]),
+    "RE_scene_voxel_info": (c_int, [_P, c_int, _IP, _IP, POINTER(c_double)]),
+}
 # Field defaults, ranges and enum items (properties.py builds its properties from them).
 FIELD_SYMBOLS = {
     "RE_scene_field_index": (c_int, [c_int, c_char_p]),
@@ -166,7 +172,7 @@ FIELD_SYMBOLS = {
 CANCELLED_MESSAGE = "render cancelled"
 GROUPS = {"scene": SCENE_SYMBOLS, "render": RENDER_SYMBOLS, "file": FILE_SYMBOLS,
           "store": STORE_SYMBOLS, "texture": TEXTURE_SYMBOLS,
-          "fields": FIELD_SYMBOLS}
+          "fields": FIELD_SYMBOLS, "voxel": VOXEL_SYMBOLS}
 
 _BUILD_HINT = "build it with `scons -Q -j2` in the repository ({repo})"
 
@@ -345,7 +351,7 @@ class Scene:
     def set(self, dtype, i, field, value):
         """Set a field of any kind, choosing the setter from the table."""
         kind = self.fields(dtype).get(field, (None,))[0]
-        if kind in ("enum", "ref") or isinstance(value, str):
+        if kind in ("enum", "ref", "string") or isinstance(value, str):
             st = self.L.RE_scene_set_string(self.ptr, dtype, i, field.encode(),
                                             str(value).encode())
         elif kind in ("vec3", "color", "matrix", "floats") or hasattr(value, "__len__"):
@@ -360,7 +366,7 @@ class Scene:
 
     def get(self, dtype, i, field, count=None):
         kind = self.fields(dtype).get(field, (None,))[0]
-        if kind in ("enum", "ref"):
+        if kind in ("enum", "ref", "string"):
             return _s(self.L.RE_scene_get_string(self.ptr, dtype, i, field.encode()))
         if kind in ("vec3", "color", "matrix", "floats"):
             n = count or {"vec3": 3, "color": 3, "matrix": 16}.get(kind, 256)
@@ -398,6 +404,33 @@ class Scene:
         st = self.L.RE_scene_set_image(self.ptr, image_id, int(w), int(h), int(ch),
                                        pixels.ctypes.data, 1 if premultiplied else 0)
         self._check(st, "setting the image's pixels")
+
+    def set_voxels(self, voxel_id, values):
+        """RE_scene_set_voxels: values a float32 numpy array (nz, ny, nx) or
+        (nz, ny, nx, channels), C-contiguous (x fastest, as Blender's
+        FluidDomainSettings grids); the library copies it."""
+        L = lib(("scene", "voxel"))
+        v = values if values.ndim == 4 else values[..., None]
+        nz, ny, nx, ch = v.shape
+        st = L.RE_scene_set_voxels(self.ptr, voxel_id, int(nx), int(ny), int(nz), int(ch),
+                                   v.ctypes.data)
+        self._check(st, "setting the voxel grid")
+
+    def voxel_box(self, voxel_id):
+        """RE_scene_voxel_box: the row-major 4x4 (16 floats) mapping the
+        texture box [-1, 1]^3 onto the grid's object-space extent (loads the grid)."""
+        L = lib(("scene", "voxel"))
+        m = (c_float * 16)()
+        self._check(L.RE_scene_voxel_box(self.ptr, voxel_id, m), "loading the voxel grid")
+        return list(m)
+
+    def voxel_info(self, voxel_id):
+        """RE_scene_voxel_info: ((nx, ny, nz), channels, bytes of the sparse store)."""
+        L = lib(("scene", "voxel"))
+        res, ch, nbytes = (c_int * 3)(), c_int(), c_double()
+        self._check(L.RE_scene_voxel_info(self.ptr, voxel_id, res, ctypes.byref(ch),
+                                          ctypes.byref(nbytes)), "reading the voxel grid")
+        return tuple(res), ch.value, nbytes.value
 
     def evaluate_texture(self, tex_id, co):
         """RE_texture_evaluate: (r, g, b, intensity) at texture coordinates co."""

@@ -17,6 +17,7 @@ import numpy as np
 from . import capi
 from .capi import (CAMERA, IMAGE, LAMP, MATERIAL, MESH, MTEX, OBJECT, SETTINGS, TEXTURE,
                    WORLD)
+from .export_volume import VoxelExport, fluid_domain
 from .properties import CLOUD_TEXCO, MAP_VALUES  # noqa: F401 (MAP_VALUES: tests)
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "META", "FONT"}
@@ -105,19 +106,21 @@ def _convert(kind, value):
 # bpy.types.Texture settings with no C field that leave the value a texture gives unchanged:
 # ID bookkeeping, the preview, the colour ramp (exported as the color_ramp_* fields),
 # animation (its current values are what is exported), texture nodes (use_nodes warns),
-# and nabla (the step of the bump normal: the library maps no normals).
+# nabla (the step of the bump normal: the library maps no normals), and the add-on's
+# own settings (bi_clouds: its Voxel Data switch, off for the textures checked here).
 TEXTURE_NO_EFFECT = frozenset((
     "rna_type", "name", "original", "use_fake_user", "use_extra_user", "tag", "library",
     "library_weak_reference", "asset_data", "override_library", "preview", "is_evaluated",
     "is_embedded_data", "is_library_indirect", "is_missing", "is_runtime_data", "name_full",
     "session_uid", "users", "id_type", "use_preview_alpha", "color_ramp", "animation_data",
-    "use_nodes", "node_tree", "nabla", "users_material", "users_object_modifier"))
+    "use_nodes", "node_tree", "nabla", "users_material", "users_object_modifier",
+    "bi_clouds"))
 
 
 class Exporter:
     """Builds one RE_Scene from a depsgraph.  `warn(msg)` receives warnings."""
 
-    def __init__(self, depsgraph, warn=None, L=None):
+    def __init__(self, depsgraph, warn=None, L=None, bvox_dir=None, bvox_prefix=""):
         self.depsgraph = depsgraph
         self.scene = depsgraph.scene
         self.warn = warn or (lambda msg: print(f"BI_CLOUDS warning: {msg}"))
@@ -129,6 +132,7 @@ class Exporter:
         self.object_names = set()
         self.referenced_objects = {}  # C name -> bpy object (Object mapping)
         self.warned_objects = set()   # original names already warned about
+        self.voxels = VoxelExport(self, bvox_dir, bvox_prefix)
         self.info = {"objects": 0, "instances": 0, "meshes": 0, "triangles": 0,
                      "vertices": 0, "lamps": 0, "materials": 0, "textures": 0, "images": 0,
                      "mesh_time": 0.0, "time": 0.0}
@@ -276,6 +280,14 @@ class Exporter:
                 rules[field] = None
         if "use_color_ramp" in self.sc.fields(TEXTURE):
             rules["use_color_ramp"] = ramp is not None
+        if tex.bi_clouds.use_voxel_data:
+            rules["type"] = "VOXEL_DATA"
+            try:
+                rules["voxels"] = self.voxels.texture_voxels(tex, what)
+            except ValueError as e:
+                raise ExportError(str(e)) from None
+            self.copy_fields(TEXTURE, i, what, [tex.bi_clouds, tex], rules)
+            return
         if tex.type == "IMAGE":
             # Image's use_flip_axis is a bool where Blend's is an enum: the C
             # field is the enum, VERTICAL swapping X and Y for both
@@ -397,31 +409,65 @@ class Exporter:
         self.object_names.add(name)
         return name
 
-    def warn_unsupported(self, ob, what):
-        """Volume data Blender users already have and BI Clouds does not render
-        yet: a warning each, instead of nothing or a uniform box."""
-        orig = ob.original
-        if orig.name in self.warned_objects:
-            return
+    def warn_once(self, ob, msg):
+        """A warning about object `ob` (evaluated), once per original object."""
+        if ob.original.name not in self.warned_objects:
+            self.warned_objects.add(ob.original.name)
+            self.warn(msg)
+
+    def _add_object(self, ob, matrix, name, what):
+        """The C object of a rendered object (matrix, materials), or None
+        (a warning) when its scale is zero."""
+        if abs(matrix.to_3x3().determinant()) < ZERO_SCALE_DET:
+            self.warn(f"{what} has zero scale: not rendered")
+            return None
+        oid = self.sc.add(OBJECT, name)
+        self.object_names.add(name)
+        self.set(OBJECT, oid, "matrix", matrix_rows(matrix), what)
+        self.info["objects"] += 1
+        names = []
+        for slot in ob.material_slots:
+            names.append(self.export_material(slot.material) if slot.material else "")
+        if names:
+            try:
+                self.sc.set_object_materials(oid, names[:capi.MAX_OBJECT_MATERIALS])
+            except capi.SceneError as e:
+                raise ExportError(f"{what}: {e}") from None
+        return oid
+
+    def export_volume_object(self, ob, matrix, name, what):
+        """A Volume object or a baked smoke domain: a C object whose `volume`
+        is its (density) grid, no mesh; what cannot be read is a warning."""
         if ob.type == "VOLUME":
-            self.warned_objects.add(orig.name)
-            self.warn(f"{what}: Volume objects are not rendered by BI Clouds (skipped); "
-                      "give a closed mesh a Cloud material")
+            voxels = self.voxels.volume_object(ob, what)
+        else:
+            why = self.voxels.domain_not_baked(ob, what)
+            voxels = None
+            if why:
+                self.warn_once(ob, why)
+            else:
+                try:
+                    voxels = self.voxels.domain_grid(ob, "DENSITY", what)
+                except ValueError as e:
+                    self.warn_once(ob, f"{e}: not rendered")
+        if voxels is None:
+            self.object_names.discard(name)
             return
-        for md in orig.modifiers:
-            if md.type == "FLUID" and md.fluid_type == "DOMAIN":
-                self.warned_objects.add(orig.name)
-                self.warn(f'{what}: fluid domain (modifier "{md.name}"): its smoke / fire '
-                          "simulation is not rendered by BI Clouds, only the domain mesh "
-                          "with its material")
-                return
+        mats = [sl.material for sl in ob.material_slots if sl.material]
+        if not mats or mats[0].bi_clouds.type != "CLOUD":
+            self.warn_once(ob, f"{what}: its first material is no Cloud material: the grid "
+                           "renders as a Cloud of the default settings")
+        oid = self._add_object(ob, matrix, name, what)
+        if oid is not None:
+            self.set(OBJECT, oid, "volume", voxels, what)
 
     def export_object(self, ob, matrix, name, mesh_key, show):
         what = f'object "{name}"'
-        if show:
-            self.warn_unsupported(ob, what)
         if ob.type == "LIGHT":
             self.export_lamp(ob, matrix, name)
+            return
+        if show and (ob.type == "VOLUME" or fluid_domain(ob) is not None):
+            self.export_volume_object(ob, matrix, name, what)
             return
         if not (show and ob.type in GEOMETRY_TYPES):
             # Empties, cameras, hidden instancers: the library needs them only
@@ -430,26 +476,14 @@ class Exporter:
             # light cache store keys on
             self.object_names.discard(name)
             return
-        if abs(matrix.to_3x3().determinant()) < ZERO_SCALE_DET:
-            self.warn(f"{what} has zero scale: not rendered")
+        oid = self._add_object(ob, matrix, name, what)
+        if oid is None:
             return
-        oid = self.sc.add(OBJECT, name)
-        self.object_names.add(name)
-        self.set(OBJECT, oid, "matrix", matrix_rows(matrix), what)
-        self.info["objects"] += 1
-        names = []
-        for slot in ob.material_slots:
-            names.append(self.export_material(slot.material) if slot.material else "")
         mesh_id = self._mesh(mesh_key, ob, what)
         if mesh_id is None:
             return
         self.set(OBJECT, oid, "mesh", self.sc.L.RE_scene_name(self.sc.ptr, MESH,
                                                                mesh_id).decode(), what)
-        if names:
-            try:
-                self.sc.set_object_materials(oid, names[:capi.MAX_OBJECT_MATERIALS])
-            except capi.SceneError as e:
-                raise ExportError(f"{what}: {e}") from None
 
     def export_lamp(self, ob, matrix, name):
         light = ob.data
@@ -513,14 +547,17 @@ class Exporter:
         self.info["materials"] = len(self.materials)
         self.info["textures"] = len(self.textures)
         self.info["images"] = len(self.images)
+        self.info.update(self.voxels.info)
         self.info["time"] = time.perf_counter() - t0
         return self.sc
 
 
-def export_scene(depsgraph, warn=None, L=None):
+def export_scene(depsgraph, warn=None, L=None, bvox_dir=None, bvox_prefix=""):
     """(RE_Scene wrapper, info dict) for an evaluated depsgraph.  Raises
-    ExportError (message naming the datablock and setting) or LibraryError."""
-    ex = Exporter(depsgraph, warn, L)
+    ExportError (message naming the datablock and setting) or LibraryError.
+    bvox_dir: a scene file's folder, where smoke domains' scalar grids are
+    written as <bvox_prefix><grid>.bvox (else they are copied in memory)."""
+    ex = Exporter(depsgraph, warn, L, bvox_dir, bvox_prefix)
     try:
         sc = ex.run()
     except BaseException:

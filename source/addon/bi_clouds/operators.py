@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Operators: texture slot list editing, and File > Export > BI Clouds scene."""
 
+import os
+
 import bpy
 from bpy.props import EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
@@ -152,8 +154,12 @@ class BICLOUDS_OT_export_scene(bpy.types.Operator, ExportHelper):
         sc = None
         try:
             depsgraph = context.evaluated_depsgraph_get()
+            # smoke domains' grids as <scene>_<grid>.bvox beside the scene file
+            stem = os.path.splitext(os.path.basename(self.filepath))[0]
             sc, info = export.export_scene(
-                depsgraph, warn=lambda m: self.report({"WARNING"}, m))
+                depsgraph, warn=lambda m: self.report({"WARNING"}, m),
+                bvox_dir=os.path.dirname(os.path.abspath(self.filepath)),
+                bvox_prefix=stem + "_")
             sc.write(self.filepath)
         except Exception as e:
             print(f"BI_CLOUDS error: {e}")

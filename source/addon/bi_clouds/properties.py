@@ -12,7 +12,7 @@ import struct
 
 import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
-                       FloatVectorProperty, IntProperty, PointerProperty)
+                       FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 from bpy.types import PropertyGroup
 
 from . import capi
@@ -272,6 +272,70 @@ class BIClouds_MaterialSettings(PropertyGroup):
     depth_cutoff: _c("depth_cutoff", name="Depth Cutoff",
                      description="Stop marching once the transmittance falls "
                      "below this: saves time in dense clouds (0: never)")
+    # the C voxel datablock's "grid" of a Volume object using this material
+    volume_grid: StringProperty(
+        name="Volume Grid", default="density",
+        description="Volume objects with this Cloud material: the name of the OpenVDB grid "
+        "whose values start the density (Alpha) before the texture slots")
+
+
+# Voxel Data (issue 19): the source grids of a smoke domain (Blender's
+# FluidDomainSettings.<name>_grid), the file formats (C's file_format items,
+# NONE being "a domain object's grid": the add-on copies it in).
+DOMAIN_GRIDS = [("DENSITY", "Density", "Smoke density"),
+                ("FLAME", "Flame", "Fire: the flame's reaction coordinate, 0..1"),
+                ("HEAT", "Heat", "Heat (temperature above the ambient)"),
+                ("TEMPERATURE", "Temperature", "Temperature"),
+                ("COLOR", "Color", "Smoke colour (RGB)")]
+VOXEL_FORMATS = {"NONE": ("Smoke", "The baked grid of a fluid domain object, current frame"),
+                 "BLENDER_VOXEL": ("Blender Voxel", ".bvox file (BI's binary format)"),
+                 "RAW_8BIT": ("8 bit RAW", "Raw bytes, x fastest, of the given resolution"),
+                 "OPENVDB": ("OpenVDB", "A float or vector grid of a .vdb file, by name")}
+VOXEL_INTERPOLATIONS = {"NEREASTNEIGHBOR": ("Nearest Neighbor", "No interpolation"),
+                        "TRILINEAR": ("Linear", "Trilinear"),
+                        "QUADRATIC": ("Quadratic", "Quadratic B-spline"),
+                        "TRICUBIC_CATMULL": ("Cubic Catmull-Rom", "Sharper, may overshoot"),
+                        "TRICUBIC_BSPLINE": ("Cubic B-Spline", "Smoothest")}
+
+
+def _t(field, **kw):
+    return _CField(capi.TEXTURE, field, **kw)
+
+
+def _v(field, **kw):
+    return _CField(capi.VOXEL, field, **kw)
+
+
+class BIClouds_TextureSettings(PropertyGroup):
+    """BI's Voxel Data texture, which Blender 3.4 lacks: on, the texture is
+    exported as C's VOXEL_DATA type (its Blender type ignored) reading a voxel
+    datablock made from these settings.  interpolation and voxel_extension are
+    (and voxel_intensity) the C texture table's fields; file_format, resolution and frame the C voxel
+    table's; the domain pointer and grid, the file path and the grid name are
+    the add-on's (C takes the grid's values and strings)."""
+    use_voxel_data: BoolProperty(
+        name="Voxel Data", default=False,
+        description="Make this a Voxel Data texture: values from a smoke simulation's "
+        "grid or a voxel file, over the texture coordinates -1..1 (Orco of the domain)")
+    file_format: _v("file_format", labels=VOXEL_FORMATS, name="Source",
+                    description="Where the voxels come from")
+    domain_object: PointerProperty(
+        name="Domain", type=bpy.types.Object,
+        description="Fluid domain object (baked) whose grid of the current frame is read")
+    domain_grid: EnumProperty(name="Grid", items=DOMAIN_GRIDS, default="DENSITY",
+                              description="Which grid of the fluid domain")
+    filepath: StringProperty(name="File", subtype="FILE_PATH",
+                             description="The voxel file (.bvox, raw, .vdb)")
+    grid: StringProperty(name="Grid Name", default="density",
+                         description="OpenVDB: the name of the grid read")
+    resolution: _v("resolution", name="Resolution",
+                   description="8 bit RAW: voxels along X, Y, Z")
+    frame: _v("frame", name="Frame", description="Blender Voxel: the frame of the file, 0-based")
+    interpolation: _t("interpolation", labels=VOXEL_INTERPOLATIONS, name="Interpolation")
+    voxel_extension: _t("voxel_extension", name="Extension",
+                        description="Outside the grid: extend its edge, clip to 0, repeat")
+    voxel_intensity: _t("voxel_intensity", exact=False, name="Intensity",
+                        description="The grid's values are multiplied by it")
 
 
 ENERGY_MODES = [
@@ -383,9 +447,13 @@ class BIClouds_SceneSettings(PropertyGroup):
         "light_cache_max_mb", exact=False, name="Max Memory (MiB)", soft_max=8192,
         description="Memory bound of the light cache: its grids and the memory its build works in "
         "(the resolution is lowered to fit)")
+    voxel_max_mb: _s(
+        "voxel_max_mb", exact=False, name="Voxel Memory (MiB)", soft_max=16384,
+        description="Memory bound of each voxel grid (smoke, Volume objects, Voxel Data): "
+        "a grid needing more is refused with an error naming it")
 
 
-CLASSES = (BIClouds_TextureSlot, BIClouds_MaterialSettings,
+CLASSES = (BIClouds_TextureSlot, BIClouds_MaterialSettings, BIClouds_TextureSettings,
            BIClouds_LightSettings, BIClouds_WorldSettings, BIClouds_SceneSettings)
 
 
@@ -406,8 +474,13 @@ def _resolve_c_fields():
             if isinstance(v, (_CField, _CMap)):
                 if L is None:
                     del ann[k]
-                else:
+                    continue
+                try:
                     ann[k] = v.build(L)
+                except KeyError:  # a library older than the add-on (e.g. without voxels)
+                    print(f"BI Clouds: {c.__name__}.{k}: the library has no field "
+                          f"'{v.field}': property left out")
+                    del ann[k]
 
 
 def register():
@@ -416,12 +489,14 @@ def register():
         bpy.utils.register_class(c)
     bpy.types.Material.bi_clouds = PointerProperty(type=BIClouds_MaterialSettings)
     bpy.types.Light.bi_clouds = PointerProperty(type=BIClouds_LightSettings)
+    bpy.types.Texture.bi_clouds = PointerProperty(type=BIClouds_TextureSettings)
     bpy.types.World.bi_clouds = PointerProperty(type=BIClouds_WorldSettings)
     bpy.types.Scene.bi_clouds = PointerProperty(type=BIClouds_SceneSettings)
 
 
 def unregister():
-    for t, a in ((bpy.types.Material, "bi_clouds"), (bpy.types.Light, "bi_clouds"), (bpy.types.World, "bi_clouds"),
+    for t, a in ((bpy.types.Material, "bi_clouds"), (bpy.types.Light, "bi_clouds"),
+                 (bpy.types.Texture, "bi_clouds"), (bpy.types.World, "bi_clouds"),
                  (bpy.types.Scene, "bi_clouds")):
         delattr(t, a)
     for c in reversed(CLASSES):

@@ -74,6 +74,7 @@ class RENDER_PT_bi_clouds(_BIPanel, Panel):
         sub.active = bs.use_light_cache and bs.use_clouds
         sub.prop(bs, "light_cache_resolution")
         sub.prop(bs, "light_cache_max_mb")
+        col.prop(bs, "voxel_max_mb")
 
 
 # -- Material -------------------------------------------------------------
@@ -182,6 +183,7 @@ class MATERIAL_PT_bi_clouds(_BIPanel, Panel):
         sub.active = bc.phase in ("HENYEY_GREENSTEIN", "SCHLICK")
         sub.prop(bc, "asymmetry")
         col.prop(bc, "emission")
+        col.prop(bc, "volume_grid")
         col.prop(bc, "depth_cutoff")
         col.prop(bc, "jitter")
         draw_shadow_toggles(layout, bc, ("cast_shadow", "receive_shadow", "transparent_shadow"))
@@ -279,6 +281,29 @@ class MATERIAL_PT_bi_clouds_textures(_BIPanel, Panel):
 _BASE_TEXTURE_PROPS = None
 
 
+def draw_voxel_data(layout, vd):
+    """BI's Voxel Data settings (the add-on's texture setting, issue 19)."""
+    layout.prop(vd, "file_format", text="")
+    if vd.file_format == "NONE":
+        layout.prop(vd, "domain_object")
+        layout.prop(vd, "domain_grid")
+        dom = vd.domain_object
+        if dom is not None and not any(m.type == "FLUID" and m.fluid_type == "DOMAIN"
+                                       for m in dom.modifiers):
+            layout.label(text="Not a fluid domain", icon="ERROR")
+    else:
+        layout.prop(vd, "filepath")
+        if vd.file_format == "OPENVDB":
+            layout.prop(vd, "grid")
+        elif vd.file_format == "RAW_8BIT":
+            layout.prop(vd, "resolution")
+        elif vd.file_format == "BLENDER_VOXEL":
+            layout.prop(vd, "frame")
+    layout.prop(vd, "interpolation")
+    layout.prop(vd, "voxel_extension")
+    layout.prop(vd, "voxel_intensity")
+
+
 def draw_texture(layout, tex):
     """The texture's own settings: type, its type-specific properties
     (whatever the Blender type defines), BRICONT and the colour ramp."""
@@ -286,8 +311,14 @@ def draw_texture(layout, tex):
     if _BASE_TEXTURE_PROPS is None:
         _BASE_TEXTURE_PROPS = {p.identifier for p in bpy.types.Texture.bl_rna.properties}
     layout.label(text="Texture")
-    layout.prop(tex, "type", text="")
-    if tex.type == "IMAGE":  # the image is a pointer, which the loop below leaves out
+    vd = getattr(tex, "bi_clouds", None)
+    if vd is not None:
+        layout.prop(vd, "use_voxel_data")
+    if vd is not None and vd.use_voxel_data:
+        draw_voxel_data(layout, vd)
+    else:
+        layout.prop(tex, "type", text="")
+    if tex.type == "IMAGE" and not (vd and vd.use_voxel_data):  # the image is a pointer, which the loop below leaves out
         layout.template_ID(tex, "image", new="image.new", open="image.open")
     for p in tex.bl_rna.properties:
         if p.identifier in _BASE_TEXTURE_PROPS or p.is_readonly or p.type in (
