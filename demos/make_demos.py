@@ -382,6 +382,9 @@ def bake_smoke_sim(path):
         for f in files:
             if keep not in f:
                 os.unlink(os.path.join(root, f))
+    # the burner is needed by the bake only: hidden from the viewport depsgraph
+    # too, which File > Export > BI Clouds scene reads
+    bpy.data.objects["Burner"].hide_viewport = True
     s.frame_set(SMOKE_SIM_FRAME)
 
 

@@ -24,6 +24,7 @@ domain.name = "Smoke Domain"
 md = domain.modifiers.new("Fluid", "FLUID")
 md.fluid_type = "DOMAIN"
 md.domain_settings.cache_directory = os.path.join(out, "cache_fluid")
+md.domain_settings.cache_type = "ALL"  # baked only on request: not baked (Replay simulates)
 s.render.use_motion_blur = True
 check(vol.type == "VOLUME", vol.type)
 print("CASE unsupported", flush=True)

@@ -48,7 +48,7 @@ with bpy.context.temp_override(object=dom, active_object=dom):
     check(bpy.ops.fluid.bake_all() == {"FINISHED"}, "bake failed")
 check(os.path.exists(os.path.join(out, "cache", "data", f"fluid_data_{FRAMES:04d}.vdb")),
       os.listdir(out))
-flow.hide_render = True
+flow.hide_render = flow.hide_viewport = True  # the export operator reads the viewport depsgraph
 
 s.render.engine = "BI_CLOUDS"
 s.render.resolution_x, s.render.resolution_y, s.render.resolution_percentage = W, H, 100
