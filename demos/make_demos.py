@@ -10,6 +10,7 @@ the bi_clouds add-on's properties, so they are reproducible and reviewable:
                             through four Empties (Object coordinates), structure
                             from a fifth texture
   demo_dust.blend           objects casting shadows into dust: light shafts
+  demo_clouds_ms.blend      demo_clouds with multiple scattering (Scattering: Octaves)
   demo_smoke_sim.blend      a Mantaflow smoke plume with fire (baked by this script
                             into demo_smoke_sim_cache/, only the rendered frame
                             kept): the domain's density grid is the medium, its
@@ -24,8 +25,8 @@ does, or in a scratch folder as the tests do):
   blender -b --factory-startup --addons bi_clouds --python demos/make_demos.py
   blender -b --factory-startup --addons bi_clouds --python demos/make_demos.py -- OUTDIR [NAME ...]
 
-(default OUTDIR: the folder of this script; NAME: clouds, smoke, smoke_control,
-dust, smoke_sim; default all.)  Then e.g. `blender -b demos/demo_clouds.blend -f 1`,
+(default OUTDIR: the folder of this script; NAME: clouds, clouds_ms, smoke,
+smoke_control, dust, smoke_sim; default all.)  Then e.g. `blender -b demos/demo_clouds.blend -f 1`,
 `blender -b demos/demo_smoke_sim.blend -f 24` (SMOKE_SIM_FRAME).
 """
 import math
@@ -196,6 +197,21 @@ def demo_clouds():
     mesh_object("cube", "CloudLayer", location=(0.0, 60.0, 9.0), scale=(80.0, 80.0, 3.0),
                 material=m)
     output("demo_clouds")
+    return s
+
+
+def demo_clouds_ms():
+    """demo_clouds with multiple scattering (issue 20): the same sky, its
+    Cloud material's Scattering set to Octaves (cloud_ms.h) at the defaults
+    (8 octaves, a = b = c = 0.5): the thick clouds' soft glow.  The sun at
+    half its energy: the octaves' weights sum to about 2 (sum of b^i), so the
+    sky keeps the thesis's exposure instead of clipping to white."""
+    s = demo_clouds()
+    bpy.data.materials["Clouds"].bi_clouds.scattering = "OCTAVES"
+    sun = bpy.data.lights["Sun"]
+    sun.bi_clouds.bi_energy = 0.6
+    sun.energy = 0.6
+    output("demo_clouds_ms")
     return s
 
 
@@ -388,8 +404,8 @@ def bake_smoke_sim(path):
     s.frame_set(SMOKE_SIM_FRAME)
 
 
-DEMOS = {"clouds": demo_clouds, "smoke": demo_smoke, "smoke_control": demo_smoke_control,
-         "dust": demo_dust, "smoke_sim": demo_smoke_sim}
+DEMOS = {"clouds": demo_clouds, "clouds_ms": demo_clouds_ms, "smoke": demo_smoke,
+         "smoke_control": demo_smoke_control, "dust": demo_dust, "smoke_sim": demo_smoke_sim}
 # Demos baked after their first save (their caches are relative to the file).
 BAKES = {"smoke_sim": bake_smoke_sim}
 

@@ -326,11 +326,24 @@ int main(int argc, char **argv)
            (unsigned long long)s.thick_cells, (unsigned long long)s.refined_cells,
            (unsigned long long)s.thick_subcells, (unsigned long long)s.end_probes);
   }
+  if (s.voxel_grids > 0) {
+    printf("Voxels: grids %llu | %.1f MiB\n", (unsigned long long)s.voxel_grids,
+           (double)s.voxel_bytes / 1048576.0);
+  }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
     printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",
            (unsigned long long)s.light_cache_nodes, (double)s.light_cache_bytes / 1048576.0,
            (unsigned long long)s.light_cache_steps, (unsigned long long)s.light_cache_lookups,
            (unsigned long long)s.light_cache_reused);
+  }
+  if (s.ms_nodes > 0) {
+    printf("Multiple scattering: radiance nodes %llu, walks %llu, vertices %llu, lookups %llu\n",
+           (unsigned long long)s.ms_nodes, (unsigned long long)s.ms_walks,
+           (unsigned long long)s.ms_vertices, (unsigned long long)s.ms_lookups);
+  }
+  if (s.ms_octave_terms > 0) {
+    printf("Multiple scattering: octave terms %llu (beyond the first, per lamp light)\n",
+           (unsigned long long)s.ms_octave_terms);
   }
   RE_render_free(re);
   RE_scene_free(scene);

@@ -69,6 +69,18 @@ PHASES = {"ISOTROPIC": ("Isotropic", "Scatters equally in all directions"),
           "RAYLEIGH": ("Rayleigh", "Small particles (clear sky)"),
           "HENYEY_GREENSTEIN": ("Henyey-Greenstein", "Forward/back scattering by Asymmetry"),
           "SCHLICK": ("Schlick", "Fast approximation of Henyey-Greenstein")}
+SCATTERINGS = {
+    "SINGLE": ("Single", "Light scattered once, as in the thesis: thick clouds look grey. "
+               "The fastest"),
+    "OCTAVES": ("Multiple (Octaves)", "Multiple scattering approximated by octaves of single "
+                "scattering through an ever thinner shadow (Wrenninge et al., Oz 2013): the soft "
+                "glow of thick clouds. Each octave costs one cheap term per lamp and sample; "
+                "shadows are traced once"),
+    "PATHS": ("Multiple (Paths)", "Physically based multiple scattering: random walks from the "
+              "nodes of a radiance grid built with the light cache (needs Light Cache), light "
+              "spreading around and through the cloud, energy conserving. Costs build time "
+              "(MS Resolution^3 x Walks in the render settings), then one grid lookup per "
+              "sample")}
 
 
 class _CField:
@@ -278,6 +290,24 @@ class BIClouds_MaterialSettings(PropertyGroup):
         description="Volume objects with this Cloud material: the name of the OpenVDB grid "
         "whose values start the density (Alpha) before the texture slots")
 
+    # multiple scattering (cloud_ms.h)
+    scattering: _c("scattering", labels=SCATTERINGS, name="Scattering",
+                   description="How often light scatters in the cloud")
+    ms_octaves: _c("ms_octaves", name="Octaves",
+                   description="Terms of the octave sum, the first being single scattering; "
+                   "each adds b^i of the light for one exponential and one phase value per "
+                   "lamp and sample (shadows are not traced again)")
+    ms_attenuation: _c("ms_attenuation", name="Attenuation",
+                       description="a: octave i sees the shadow's extinction times a^i; lower "
+                       "lets the light reach the cloud's core (keep Contribution <= Attenuation)")
+    ms_contribution: _c("ms_contribution", name="Contribution",
+                        description="b: octave i adds b^i of the single-scattering light; "
+                        "higher is brighter (keep Contribution <= Attenuation, so that no "
+                        "octave scatters more than lights it)")
+    ms_eccentricity: _c("ms_eccentricity", name="Eccentricity",
+                        description="c: octave i scatters with phase asymmetry c^i g; lower "
+                        "makes the multiply scattered light more isotropic")
+
 
 # Voxel Data (issue 19): the source grids of a smoke domain (Blender's
 # FluidDomainSettings.<name>_grid), the file formats (C's file_format items,
@@ -443,6 +473,19 @@ class BIClouds_SceneSettings(PropertyGroup):
         "light_cache_resolution", name="Resolution",
         description="Light cache resolution: about this many nodes cubed over the clouds' "
         "box, whatever its shape; memory and build time grow with its cube")
+    ms_resolution: _s(
+        "ms_resolution", name="MS Resolution",
+        description="Multiple scattering (Paths): resolution of the radiance grid, about this "
+        "many nodes cubed over the clouds' box; build time grows with its cube. Finer keeps the "
+        "glow's falloff at the cloud's edge (cells of about a mean free path)")
+    ms_walks: _s(
+        "ms_walks", name="Walks",
+        description="Multiple scattering (Paths): random walks per radiance node; noise falls as "
+        "1 / sqrt(walks), build time grows with them")
+    ms_order: _s(
+        "ms_order", name="SH Order",
+        description="Multiple scattering (Paths): spherical-harmonics order of each node's "
+        "radiance (1: 4 coefficients; 2: 9, for strongly forward-scattering media)")
     light_cache_max_mb: _s(
         "light_cache_max_mb", exact=False, name="Max Memory (MiB)", soft_max=8192,
         description="Memory bound of the light cache: its grids and the memory its build works in "

@@ -74,6 +74,8 @@ class RENDER_PT_bi_clouds(_BIPanel, Panel):
         sub.active = bs.use_light_cache and bs.use_clouds
         sub.prop(bs, "light_cache_resolution")
         sub.prop(bs, "light_cache_max_mb")
+        for name in ("ms_resolution", "ms_walks", "ms_order"):
+            sub.prop(bs, name)
         col.prop(bs, "voxel_max_mb")
 
 
@@ -186,6 +188,12 @@ class MATERIAL_PT_bi_clouds(_BIPanel, Panel):
         col.prop(bc, "volume_grid")
         col.prop(bc, "depth_cutoff")
         col.prop(bc, "jitter")
+        box = col.box()
+        box.prop(bc, "scattering")
+        sub = box.column()
+        sub.active = bc.scattering == "OCTAVES"
+        for p in ("ms_octaves", "ms_attenuation", "ms_contribution", "ms_eccentricity"):
+            sub.prop(bc, p)
         draw_shadow_toggles(layout, bc, ("cast_shadow", "receive_shadow", "transparent_shadow"))
 
 

@@ -13,10 +13,17 @@
  * The model is pbrt-v4's density provider with its majorant.  The kinds of
  * medium are a tagged union (MediumKind in MediumRay), not a vtable: a
  * batch of points is one call either way, and the tag keeps the line's
- * precomputed affine coordinates in the same struct for every kind.  A
- * second implementation (a voxel grid) adds a MediumKind, its branch in
- * medium_ray_init, medium_along and medium_majorant, and nothing in the
- * marches. */
+ * precomputed affine coordinates in the same struct for every kind.
+ *
+ * A voxel grid (a volume object: Object.volume) is no kind of its own: it
+ * enters as the first Alpha slot of the texture stack of its material's
+ * variant (render_volume.c: Voxel Data on the grid, trilinear, Clip, Orco,
+ * MIX 1 onto Alpha 0, then the material's slots), so it is a
+ * MEDIUM_TEXTURE_STACK whose Alpha bound over a box is the grid bricks'
+ * exact bound (tex_bound_voxel), and the marches, the empty-space grid and
+ * the light cache take it unchanged.  A kind that needs more than the stack
+ * adds a MediumKind, its branch in medium_ray_init, medium_along and
+ * medium_majorant, and nothing in the marches. */
 #ifndef MEDIUM_H
 #define MEDIUM_H
 
@@ -114,6 +121,10 @@ float medium_alpha_bound(const CloudObject *co, const MaterialRen *mr, const dou
  *   Rayleigh 3/4 (1 + cos^2), Henyey-Greenstein (1 - g^2) / (1 + g^2 - 2 g cos)^1.5,
  *   Schlick (1 - k^2) / (1 - k cos)^2 with k = 1.55 g - 0.55 g^3. */
 float medium_phase(const Material *ma, float cos_theta);
+/* medium_phase with the asymmetry g in place of ma's (the octaves of
+ * multiple scattering, cloud_ms.h): medium_phase(ma, c) is
+ * medium_phase_g(ma, ma->asymmetry, c), bit for bit. */
+float medium_phase_g(const Material *ma, float g, float cos_theta);
 
 /* Whether ma's phase function is 1 in every direction (the march then
  * skips the per-lamp angle). */

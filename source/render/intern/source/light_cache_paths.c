@@ -12,7 +12,7 @@
 
 /* Trilinear sample of the one-channel sigma field at p for the build's
  * optical-depth march (lc_sigma_march): the corner weights summed (zero
- * weights skipped), the cell found by division.  Not grid_sample's nested
+ * weights skipped), the cell found by division.  Not lc_grid_sample's nested
  * interpolation: the cached tau, and so every cached picture, depend on
  * these bits. */
 static float sigma_sample(const LightCache *lc, const float *f, const float p[3])
@@ -76,10 +76,9 @@ void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const f
 {
   r_t[0] = r_t[1] = r_t[2] = 1.0f;
   if (!job->lc->any_casters || !(tmax > 0.0f)) return;
-  shi->ma = job->receiver;
-  shi->media = NULL;
+  const ShadowReceiver rcv = {job->receiver, NULL, NULL};
   shi->shadow_skip_clouds = 1;
-  shadow_ray_transmittance(shi, p, dir, tmax, r_t);
+  shadow_ray_transmittance(shi, &rcv, p, dir, tmax, r_t);
   shi->shadow_skip_clouds = 0;
 }
 

@@ -14,6 +14,8 @@
 #include "light_cache.h"
 #include "osa.h"
 #include "props.h"
+#include "render_volume.h"
+#include "voxel_scene.h"
 #include "task_pool.h"
 
 #define RE_VERSION_STRING "0.1.0"
@@ -88,7 +90,16 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store, const R
 {
   int nomem = 0;
   *r_cancelled = 0;
-  if (!re->rs->use_light_cache) return 1;
+  if (!re->rs->use_light_cache) {
+    for (int m = 0; m < re->totmat; m++) {
+      const Material *ma = re->mats[m].ma;
+      if (ma->type != MA_TYPE_CLOUD || ma->scattering != MA_SCATTER_PATHS) continue;
+      scene_warning(re->scene, "material '%s': scattering PATHS needs the light cache "
+                    "(use_light_cache): rendered with single scattering", ma->name);
+      break;
+    }
+    return 1;
+  }
   const uint64_t key = light_cache_key(re);
   if (store && store->lc && light_cache_key_of(store->lc) == key) {
     re->light_cache = store->lc;
@@ -109,8 +120,8 @@ static int prepare_light_cache(RE_Render *re, RE_LightCacheStore *store, const R
 }
 
 /* The render's materials: the scene's with their compiled texture stacks,
- * then the default one for faces without.  Returns 0 on failure (the scene
- * error set). */
+ * then the default one for faces without, then the volume objects' variants
+ * (render_volume.c).  Returns 0 on failure (the scene error set). */
 static int prepare_materials(RE_Render *re, RE_Scene *scene)
 {
   re->totmat = scene->lists[RE_DATA_MATERIAL].count;
@@ -129,7 +140,7 @@ static int prepare_materials(RE_Render *re, RE_Scene *scene)
     if (failed) return 0;
   }
   re->mats[re->totmat].ma = &re->default_material;
-  return 1;
+  return render_volumes_prepare(re, scene);
 }
 
 /* The lamps that give light.  Returns 0 when out of memory (the scene error
@@ -226,6 +237,7 @@ RE_Render *RE_render_new(RE_Scene *scene, const RE_RenderOptions *opt)
   }
   re->stats.time_prepare = render_now_seconds() - t0;
   re->stats.samples_estimated = re->clouds ? (uint64_t)fmin(re->clouds->samples_estimated, 1e19) : 0;
+  voxel_scene_usage(scene, &re->stats.voxel_grids, &re->stats.voxel_bytes);
   return re;
 }
 
@@ -239,6 +251,7 @@ void RE_render_free(RE_Render *re)
   if (re->mats) {
     for (int m = 0; m < re->totmat; m++) tex_stack_free(re->mats[m].stack);
   }
+  render_volumes_free(re);
   free(re->mats);
   free(re->lamps);
   if (re->pass_mem) munmap(re->pass_mem, re->pass_bytes);
@@ -284,6 +297,11 @@ void RE_render_world_to_camera_view(const RE_Render *re, const float co[3], floa
   r_co[0] = (x - cam->viewplane[0]) / (cam->viewplane[1] - cam->viewplane[0]);
   r_co[1] = (y - cam->viewplane[2]) / (cam->viewplane[3] - cam->viewplane[2]);
   r_co[2] = z;
+}
+
+int RE_render_ms_radiance(const RE_Render *re, const float co[3], float *r_coef)
+{
+  return re ? light_cache_ms_coefs(re->light_cache, co, r_coef) : 0;
 }
 
 int RE_render_light_cache_lookup(const RE_Render *re, int lamp, const float co[3],
