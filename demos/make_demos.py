@@ -27,7 +27,7 @@ does, or in a scratch folder as the tests do):
 
 (default OUTDIR: the folder of this script; NAME: clouds, clouds_ms, smoke,
 smoke_control, dust, smoke_sim; default all.)  Then e.g. `blender -b demos/demo_clouds.blend -f 1`,
-`blender -b demos/demo_smoke_sim.blend -f 24` (SMOKE_SIM_FRAME).
+`blender -b demos/demo_smoke_sim.blend -f 36` (SMOKE_SIM_FRAME).
 """
 import math
 import os
@@ -302,12 +302,17 @@ def demo_dust():
 
 
 # The smoke simulation: a 48-cell (longest axis) Mantaflow gas domain baked from
-# frame 1; the plume reaches the domain's top near frame 30, so frame 24 shows
-# it rising with its fire at the bottom.  Only that frame's cache files are
-# kept (about 0.3 MB; the whole bake is 6 MB).
+# frame 1; at frame 36 the plume has reached the domain's top and spread under
+# it, its fire burning at the bottom.  Only that frame's cache files are kept
+# (about 0.6 MB).
 SMOKE_SIM_RESOLUTION = 48
-SMOKE_SIM_FRAME = 24
+SMOKE_SIM_FRAME = 36
 SMOKE_SIM_CACHE = "demo_smoke_sim_cache"
+# Mantaflow (defaults 0, 0.75, 1): vorticity curls the plume, a faster burning
+# rate keeps the flame low, more smoke from the burnt fuel darkens the plume.
+SMOKE_SIM_VORTICITY = 0.35
+SMOKE_SIM_BURNING_RATE = 1.6
+SMOKE_SIM_FLAME_SMOKE = 1.5
 
 
 def voxel_texture(name, domain, grid, **settings):
@@ -327,10 +332,12 @@ def fire_ramp(t):
     pale yellow core (the ramp's alpha is the Emit intensity)."""
     t.use_color_ramp = True
     el = t.color_ramp.elements
-    el[0].position, el[0].color = 0.0, (0.25, 0.24, 0.23, 0.0)
-    el[1].position, el[1].color = 0.6, (1.0, 0.45, 0.08, 1.0)
-    e = el.new(0.95)
-    e.color = (1.0, 0.85, 0.45, 1.0)
+    el[0].position, el[0].color = 0.1, (0.25, 0.24, 0.23, 0.0)
+    el[1].position, el[1].color = 0.55, (0.9, 0.3, 0.04, 0.6)
+    e = el.new(0.8)
+    e.color = (1.0, 0.62, 0.18, 1.0)
+    e = el.new(0.97)
+    e.color = (1.0, 0.8, 0.42, 1.0)
 
 
 def smoke_domain(location, scale, resolution):
@@ -342,6 +349,10 @@ def smoke_domain(location, scale, resolution):
     ds.domain_type = "GAS"
     ds.resolution_max = resolution
     ds.use_noise = False
+    # curling smoke, a flame burning out in the plume's lower half
+    ds.vorticity = SMOKE_SIM_VORTICITY
+    ds.burning_rate = SMOKE_SIM_BURNING_RATE
+    ds.flame_smoke = SMOKE_SIM_FLAME_SMOKE
     ds.cache_type = "ALL"
     ds.cache_data_format = "OPENVDB"
     ds.cache_frame_start, ds.cache_frame_end = 1, SMOKE_SIM_FRAME
@@ -358,12 +369,12 @@ def demo_smoke_sim():
     s.frame_start, s.frame_end = 1, SMOKE_SIM_FRAME
     s.frame_current = SMOKE_SIM_FRAME
     sky(horizon=(0.55, 0.6, 0.68), zenith=(0.18, 0.24, 0.4), ambient=(0.2, 0.2, 0.24))
-    camera((4.2, -6.0, 2.6), (0.0, 0.0, 1.45), lens=35.0)
+    camera((4.2, -6.0, 2.2), (0.0, 0.0, 1.5), lens=45.0)
     lamp("SUN", (-5.0, -4.0, 8.0), (0.0, 0.0, 0.0), energy=1.0)
     mesh_object("plane", "Ground", size=30.0, material=surface("Ground", (0.45, 0.43, 0.4)))
     dom = smoke_domain((0.0, 0.0, 1.5), (1.0, 1.0, 1.5), SMOKE_SIM_RESOLUTION)
-    flow = mesh_object("uv_sphere", "Burner", location=(0.0, 0.0, 0.35), radius=0.3,
-                       segments=16, ring_count=8)
+    flow = mesh_object("uv_sphere", "Burner", location=(0.0, 0.0, 0.3), scale=(1.0, 1.0, 0.5),
+                       radius=0.42, segments=16, ring_count=8)
     flow.hide_render = True
     fm = flow.modifiers.new("Fluid", "FLUID")
     fm.fluid_type = "FLOW"
@@ -371,7 +382,7 @@ def demo_smoke_sim():
     fm.flow_settings.flow_behavior = "INFLOW"
     m = cloud("SmokeSim", (0.25, 0.24, 0.23), density=12.0, samp_step=0.03,
               shad_density=12.0, shad_step=0.06)
-    m.bi_clouds.emission = 6.0
+    m.bi_clouds.emission = 2.5
     fire = voxel_texture("Flame", dom, "FLAME")
     fire_ramp(fire)
     sl = slot(m, fire, coords="ORCO", blend="MIX")

@@ -29,7 +29,7 @@ import addon_runner as R  # noqa: E402
 DEMOS = ["clouds", "smoke", "smoke_control", "dust", "smoke_sim"]
 # The frame each demo is rendered at: the smoke simulation's baked frame
 # (make_demos.py SMOKE_SIM_FRAME, the one frame its cache keeps).
-FRAME = {"smoke_sim": 24}
+FRAME = {"smoke_sim": 36}
 HARD = ["camera_inside", "overlapping", "opaque_inside", "ztransp", "open_mesh",
         "extreme_density", "tiny_step", "huge_step", "ten_slots", "anim_1", "anim_2", "anim_3"]
 DEMO_DIR = os.path.join(R.REPO, "demos")
@@ -144,7 +144,7 @@ def test_demo_files_are_what_make_demos_builds(tmp_path):
     assert sim["textures"]["Flame"]["use_color_ramp"]
     cache = os.path.join(DEMO_DIR, "demo_smoke_sim_cache")
     kept = sorted(f for _r, _d, fs in os.walk(cache) for f in fs)
-    assert kept == ["config_0024.uni", "fluid_data_0024.vdb"], kept
+    assert kept == ["config_0036.uni", "fluid_data_0036.vdb"], kept
 
 
 @pytest.mark.parametrize("name", DEMOS)

@@ -4,7 +4,7 @@
 `blender -b smoke.blend -f N` as a Cloud medium; its scene-file export
 (.bvox grids beside the JSON) rendered by `biclouds` the same; a Volume
 object (a .vdb written by the library's tool) against Cycles single
-scattering (tools/cycles/volume.py)."""
+scattering (tools/bench_cycles --quick --vdb)."""
 import json
 import os
 import shutil
@@ -103,29 +103,74 @@ def test_scene_file_export_writes_bvox_and_renders_the_same(smoke):
 
 
 # -- a Volume object against Cycles ----------------------------------------------
-# The library's tool writing an OpenVDB file (branch voxel); its usage assumed:
-# biclouds_vdb_write OUT.vdb --sphere N (a FloatGrid "density" of N^3 voxels over
-# [-1, 1]^3, value max(0, 1 - |x|)).  Skipped until it is built.
+# The library's tool writing an OpenVDB file: biclouds_vdb_write OUT NAME float
+# NX NY NZ --values F32 --origin I J K --voxel-size S.  The sphere: voxel
+# centres at index coordinates (OpenVDB's), h = 2 / SPHERE_N apart, value
+# max(0, 1 - r) as the procedural benchmark's Blend Sphere.
 VDB_TOOL = os.path.join(relib.BIN, "biclouds_vdb_write")
 TOOL = os.path.join(relib.ROOT, "tools", "bench_cycles")
+SPHERE_N = 32
 # Issue 19: alpha within 0.002, RGB / (4 pi) within 0.5 % relative RMSE (Cycles'
-# noise removed, tools/cycles/metrics.py) of the converged BI Clouds render.
+# noise removed, tools/cycles/metrics.py) of the converged BI Clouds render;
+# the means within 1 % (measured --quick: 0.13 %, alpha 0.08 %; Cycles' voxel
+# centres half a voxel off BI's, uncorrected: 19.9 % RMSE, alpha 4.2 %).
 ALPHA_TOL = 0.002
 RGB_TOL = 0.005
+MEAN_TOL = 0.01
+
+
+def write_sphere_vdb(path, n=SPHERE_N):
+    """A FloatGrid "density" of the sphere max(0, 1 - |x|) sampled at the
+    voxel centres x = h (i - n / 2), h = 2 / n (zeros stay inactive)."""
+    h = 2.0 / n
+    c = (np.arange(n) - n // 2) * h
+    z, y, x = np.meshgrid(c, c, c, indexing="ij")
+    values = np.maximum(0.0, 1.0 - np.sqrt(x * x + y * y + z * z)).astype("<f4")
+    raw = str(path) + ".f32"
+    values.tofile(raw)  # x fastest: the last axis of (z, y, x)
+    subprocess.run([VDB_TOOL, str(path), "density", "float", str(n), str(n), str(n),
+                    "--values", raw, "--origin", *[str(-n // 2)] * 3, "--voxel-size",
+                    repr(h)], check=True, timeout=60)
 
 
 @pytest.mark.skipif(not os.path.exists(VDB_TOOL), reason="biclouds_vdb_write not built")
 def test_volume_object_agrees_with_cycles(tmp_path):
     import re
     vdb = tmp_path / "sphere.vdb"
-    subprocess.run([VDB_TOOL, str(vdb), "--sphere", "32"], check=True, timeout=60)
+    write_sphere_vdb(vdb)
     p = subprocess.run([sys.executable, TOOL, "--quick", "--vdb", str(vdb)],
                        capture_output=True, text=True, timeout=1800)
     print(p.stdout)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     num = r"([0-9.]+)"
+    m = re.search(rf"AGREE rate 0.25: .* mean ratio Cycles/BI R {num} G {num} B {num} "
+                  rf"alpha {num}", p.stdout)
+    assert m, p.stdout[-3000:]
+    assert all(abs(float(v) - 1) < MEAN_TOL for v in m.groups()), m.group(0)
     m = re.search(rf"AGREE rate 0.25: RMSE relative to the BI mean: systematic {num} .* "
                   rf"alpha RMSE systematic {num}", p.stdout)
     assert m, p.stdout[-3000:]
     systematic, alpha = map(float, m.groups())
     assert systematic < RGB_TOL and alpha < ALPHA_TOL, m.group(0)
+
+
+@pytest.mark.skipif(not os.path.exists(VDB_TOOL), reason="biclouds_vdb_write not built")
+def test_volume_object_renders_in_blender(tmp_path):
+    """A Volume object of a .vdb file renders as a Cloud medium inside its
+    grid's box (alpha 0 outside: the box is the active voxels'); with a
+    surface material it is left out with a warning naming it."""
+    vdb = tmp_path / "sphere.vdb"
+    write_sphere_vdb(vdb)
+    rc, out = R.script("voxel_volume_scene.py", tmp_path, vdb, tmp_path)
+    assert "VOLUME_SCENE done" in out, out[-3000:]
+    x0, y0, x1, y1 = (float(v) for v in R.lines(out, "VOLUME_BOX ")[0].split()[1:])
+    a = png(tmp_path / "volume.png")[..., 3]
+    h, w = a.shape
+    yy, xx = np.mgrid[0:h, 0:w] + 0.5
+    inside = (xx > x0) & (xx < x1) & (yy > y0) & (yy < y1)
+    assert a[~inside].max() == 0.0 and a[inside].max() > 0.5, (a.max(), (x0, y0, x1, y1))
+    cy, cx = np.unravel_index(np.argmax(a), a.shape)
+    assert inside[cy, cx]
+    warned = [l for l in out.splitlines() if "BI_CLOUDS warning" in l]
+    assert any('object "Sphere"' in l and "no Cloud material" in l for l in warned), warned
+    assert png(tmp_path / "surface.png")[..., 3].max() == 0.0

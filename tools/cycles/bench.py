@@ -68,6 +68,14 @@ QUICK = {"width": 64, "height": 48, "max_samples": 64, "cycles_rates": [0.25],
 
 
 
+# OpenVDB (and BI Clouds, voxel_vdb.cc) put voxel (i, j, k)'s value at index
+# coordinates (i, j, k); Blender 3.4's Cycles samples the grid (trilinear, the
+# material's Interpolation Linear) as if it sat at (i, j, k) + 0.5, so Cycles'
+# field is BI's moved by half a voxel along each index axis.  Measured on the
+# 32^3 sphere (--quick): unshifted, 19.9 % systematic RMSE and 4.2 % alpha RMSE;
+# Cycles' object moved by -0.5 voxel, 0.0 % (under its noise), means within
+# 0.13 %.  The benchmark compares the same field, so it moves Cycles' object.
+CYCLES_VOXEL_SHIFT = -0.5
 RESULT_DIGITS = 4  # significant digits of a printed time: the ratios beside it stay checkable
 
 
@@ -89,9 +97,14 @@ def parse(argv):
     p.add_argument("--out", help="keep the images and scene here (default: a temporary folder)")
     p.add_argument("--vdb", help="an OpenVDB file: render its grid \"density\" as a Volume "
                    "object instead of the procedural cube")
+    p.add_argument("--cycles-shift", type=float, default=CYCLES_VOXEL_SHIFT,
+                   help="--vdb: move Cycles' Volume object by this many voxels along each "
+                   f"index axis (default {CYCLES_VOXEL_SHIFT:g}: Cycles' voxel centres; 0 "
+                   "shows the half-voxel mismatch)")
     a = p.parse_args(argv)
     cfg = dict(QUICK if a.quick else FULL)
     cfg["vdb"] = os.path.abspath(a.vdb) if a.vdb else None
+    cfg["cycles_shift"] = a.cycles_shift
     for k in ("width", "height", "max_samples", "repeats"):
         if getattr(a, k) is not None:
             cfg[k] = getattr(a, k)
@@ -112,6 +125,7 @@ def blender_env(tmp):
 def run_blender(cfg, out):
     samples = [2 ** k for k in range(int(math.log2(cfg["max_samples"])) + 1)]
     args = dict(SCENE, out=out, width=cfg["width"], height=cfg["height"], vdb=cfg["vdb"],
+                cycles_shift=cfg.get("cycles_shift", 0.0),
                 threads=cfg["threads"], samp_step=cfg["bi_ref_step"],
                 shad_step=cfg["bi_ref_step"],
                 cycles_renders=[[rate, n, seed] for rate in cfg["cycles_rates"]
@@ -265,6 +279,13 @@ def cycles_time_to_target(rate, rows):
     return wall, cpu
 
 
+def medium(cfg):
+    if not cfg["vdb"]:
+        return "procedural cube"
+    return (f"Volume object {cfg['vdb']} (Cycles' object moved by {cfg['cycles_shift']:g} "
+            "voxel along each index axis)")
+
+
 def load():
     return "load average %.1f" % os.getloadavg()[0]
 
@@ -287,7 +308,7 @@ def report(cfg, out):
           f"samples x seeds 1, 2; BI Clouds SampStep = ShadStep {cfg['bi_coarse_step']}.."
           f"{cfg['bi_fine_step']}, converged {cfg['bi_ref_step']}; target {TARGET:.1%} RMSE "
           f"relative to the mean RGB of the image; medium "
-          f"{'Volume object ' + cfg['vdb'] if cfg['vdb'] else 'procedural cube'}; {load()}",
+          f"{medium(cfg)}; {load()}",
           flush=True)
     bi = BIClouds()
     samples, times = run_blender(cfg, out)

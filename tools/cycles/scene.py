@@ -186,6 +186,20 @@ s.bi_clouds.alpha_mode = "PREMUL"
 
 bpy.ops.export_scene.bi_clouds(filepath=os.path.join(out, "scene.json"))
 
+
+def shift_for_cycles(ob, voxels):
+    """Move the Volume object by `voxels` of its grid's index space (Cycles
+    only: the scene file for BI Clouds is written before)."""
+    data = ob.data
+    data.grids.load()
+    index_to_object = data.grids[0].matrix_object.to_3x3()
+    ob.location = ob.matrix_world.to_3x3() @ (index_to_object @ Vector((voxels,) * 3))
+    print(f"CYCLES_SHIFT {tuple(round(v, 6) for v in ob.location)}", flush=True)
+
+
+if args.get("vdb") and args.get("cycles_shift"):
+    shift_for_cycles(bpy.data.objects["Grid"], args["cycles_shift"])
+
 # -- Cycles ------------------------------------------------------------------------
 r.engine = "CYCLES"
 cy = s.cycles

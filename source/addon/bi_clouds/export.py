@@ -450,13 +450,15 @@ class Exporter:
                     voxels = self.voxels.domain_grid(ob, "DENSITY", what)
                 except ValueError as e:
                     self.warn_once(ob, f"{e}: not rendered")
+        first = ob.material_slots[0].material if ob.material_slots else None
+        if voxels is not None and (first is None or first.bi_clouds.type != "CLOUD"):
+            # the library's medium is a variant of the first material (RE_scene_validate)
+            self.warn_once(ob, f"{what}: its first material slot holds no Cloud material: "
+                           "not rendered (the grid is the density of a Cloud medium)")
+            voxels = None
         if voxels is None:
             self.object_names.discard(name)
             return
-        mats = [sl.material for sl in ob.material_slots if sl.material]
-        if not mats or mats[0].bi_clouds.type != "CLOUD":
-            self.warn_once(ob, f"{what}: its first material is no Cloud material: the grid "
-                           "renders as a Cloud of the default settings")
         oid = self._add_object(ob, matrix, name, what)
         if oid is not None:
             self.set(OBJECT, oid, "volume", voxels, what)
