@@ -41,6 +41,10 @@ env.Append(CXXFLAGS=['-std=c++17'])
 # the library holds C++, so programs and the shared library link with the C++ driver:
 # clang's UBSan then links its C++ runtime too (the vptr checks of voxel_vdb.cc)
 env.Replace(LINK='$CXX', SHLINK='$CXX')
+# programs keep the OpenVDB template code of libbiclouds.a to themselves: exported,
+# it interposed libopenvdb's own and openvdb::initialize() crashed in the CLI
+# (RegisterGrid, any OpenVDB scene; the shared library hides it by exports.map)
+env.Append(LINKFLAGS=['-Wl,--exclude-libs,ALL'])
 
 Export('env')
 SConscript('source/SConscript', variant_dir=build + '/source', duplicate=0)

@@ -7,6 +7,7 @@ object (a .vdb written by the library's tool) against Cycles single
 scattering (tools/bench_cycles --quick --vdb)."""
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -174,3 +175,12 @@ def test_volume_object_renders_in_blender(tmp_path):
     warned = [l for l in out.splitlines() if "BI_CLOUDS warning" in l]
     assert any('object "Sphere"' in l and "no Cloud material" in l for l in warned), warned
     assert png(tmp_path / "surface.png")[..., 3].max() == 0.0
+    # the CLI renders the exported scene the same (it crashed in
+    # openvdb::initialize before SConstruct's --exclude-libs)
+    p = subprocess.run([relib.BICLOUDS, "-b", str(tmp_path / "volume.json"), "-o",
+                        str(tmp_path / "cli_"), "-F", "PNG"], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert re.search(r"^Voxels: grids 1 \| [0-9.]+ MiB", p.stdout, re.M), p.stdout
+    d = np.abs(png(tmp_path / "cli_0001.png") - png(tmp_path / "volume.png")).max()
+    assert d <= EXPORT_TOL, f"biclouds differs from Blender's render by {d:.4f}"

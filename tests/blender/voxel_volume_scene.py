@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """`-- VDB OUTDIR`: a Volume object loading VDB (grid "density") with a Cloud
-material rendered by BI Clouds at 48x36 (transparent sky) to OUTDIR/volume.png,
-then the same object with a surface material (warned, not rendered) to
+material rendered by BI Clouds at 48x36 (transparent sky) to OUTDIR/volume.png
+and exported to OUTDIR/volume.json, then the same object with a surface material (warned, not rendered) to
 OUTDIR/surface.png.  Prints "VOLUME_BOX x0 y0 x1 y1": the pixel rectangle the
 grid's bound box projects to, y from the top."""
 import os
@@ -35,6 +35,7 @@ for c in ob.bound_box:
     ys.append((1.0 - v.y) * H)
 print(f"VOLUME_BOX {min(xs):.3f} {min(ys):.3f} {max(xs):.3f} {max(ys):.3f}", flush=True)
 
+bpy.ops.export_scene.bi_clouds(filepath=os.path.join(out, "volume.json"))
 surface = bpy.data.materials.new("Surface")
 surface.bi_clouds.type = "NORMAL"
 data.materials[0] = surface
