@@ -21,11 +21,12 @@ time T cpu C" per render and "CYCLES_DONE"."""
 import json
 import os
 import sys
-import time
 
 import bpy
-import numpy as np
 from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_common import cycles_settings, film_settings, render_npy  # noqa: E402
 
 with open(sys.argv[sys.argv.index("--") + 1]) as f:
     args = json.load(f)
@@ -95,54 +96,18 @@ mat.cycles.homogeneous_volume = True
 sphere.data.materials.clear()
 sphere.data.materials.append(mat)
 
-r = s.render
-r.resolution_x, r.resolution_y = args["width"], args["height"]
-r.resolution_percentage = 100
-r.threads_mode = "FIXED"
-r.threads = args["threads"]
-r.film_transparent = True
-s.view_settings.view_transform = "Standard"
-s.view_settings.look = "None"
-r.image_settings.file_format = "OPEN_EXR"
-r.image_settings.color_depth = "32"
-r.image_settings.color_mode = "RGBA"
-s.bi_clouds.use_osa = False
-s.bi_clouds.alpha_mode = "PREMUL"
+film_settings(s, args["width"], args["height"], args["threads"])
 
 bpy.ops.export_scene.bi_clouds(filepath=os.path.join(out, "scene.json"))
 
-r.engine = "CYCLES"
-cy = s.cycles
-cy.device = "CPU"
-cy.use_adaptive_sampling = False
-cy.use_denoising = False
-cy.use_animated_seed = False
-cy.max_bounces = args["bounces"]
-cy.diffuse_bounces = cy.glossy_bounces = cy.transmission_bounces = 0
-cy.volume_bounces = args["bounces"]
-cy.transparent_max_bounces = 8
-cy.pixel_filter_type = "GAUSSIAN"
-cy.filter_width = 0.01
-cy.caustics_reflective = cy.caustics_refractive = False
+cy = cycles_settings(s, args["bounces"], "GAUSSIAN")
 cy.sample_clamp_direct = cy.sample_clamp_indirect = 0.0
-r.use_persistent_data = False
 
 
 def render(samples, seed):
     cy.samples = samples
     cy.seed = seed
-    t0, c0 = time.perf_counter(), time.process_time()
-    bpy.ops.render.render()
-    dt, dc = time.perf_counter() - t0, time.process_time() - c0
-    path = os.path.join(out, f"cycles_{samples}_{seed}.exr")
-    bpy.data.images["Render Result"].save_render(path)
-    img = bpy.data.images.load(path, check_existing=False)
-    px = np.empty(img.size[0] * img.size[1] * 4, dtype=np.float32)
-    img.pixels.foreach_get(px)
-    bpy.data.images.remove(img)
-    np.save(path[:-4] + ".npy", px.reshape(r.resolution_y, r.resolution_x, 4))
-    os.unlink(path)
-    return dt, dc
+    return render_npy(s, out, f"cycles_{samples}_{seed}")
 
 
 render(1, 0)  # warm-up: loads the kernels
