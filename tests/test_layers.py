@@ -11,7 +11,7 @@ INC = os.path.join(ROOT, "include")
 
 # The files issue 18 untangles: their call/include graph must be acyclic.
 LAYERED = ["cloud_march", "cloud_cell", "cloud_ms", "shadow", "light_cache", "light_cache_local",
-           "light_cache_sun", "light_cache_paths", "light_cache_ms", "medium", "texture_stack"]
+           "light_cache_sunmap", "light_cache_paths", "light_cache_ms", "medium", "texture_stack"]
 
 _DEF = re.compile(r"^(?!static\b)[A-Za-z_][\w \t\*]*?\b([a-z_][a-z0-9_]*)\s*\([^;{]*\)\s*\{",
                   re.M | re.S)
@@ -151,15 +151,15 @@ def test_light_cache_sweeps_call_down():
     """The light cache's driver calls its sweeps, and they call the leaf of
     shared paths, never back (each file its own module, no merging)."""
     g = module_graph()
-    assert {"light_cache_sun", "light_cache_local"} <= g["light_cache"], g["light_cache"]
-    for sweep in ("light_cache_sun", "light_cache_local"):
+    assert {"light_cache_sunmap", "light_cache_local"} <= g["light_cache"], g["light_cache"]
+    for sweep in ("light_cache_sunmap", "light_cache_local"):
         assert "light_cache_paths" in g[sweep], g[sweep]
         assert "light_cache" not in g[sweep], g[sweep]
-    assert not g["light_cache_paths"] & {"light_cache", "light_cache_sun", "light_cache_local"}
+    assert not g["light_cache_paths"] & {"light_cache", "light_cache_sunmap", "light_cache_local"}
 
 
 def test_medium_is_a_leaf_of_its_consumers():
     g = module_graph()
-    consumers = {"cloud_march", "shadow", "light_cache", "light_cache_local", "light_cache_sun",
+    consumers = {"cloud_march", "shadow", "light_cache", "light_cache_local", "light_cache_sunmap",
                  "clouds", "sample", "render"}
     assert not (g["medium"] & consumers), g["medium"]

@@ -41,6 +41,14 @@ def rel_rmse(a, ref):
     return float(np.sqrt(np.mean((a.rgba - ref.rgba) ** 2)) / ref.rgba[..., :3].mean())
 
 
+def map_bytes(st, sch, ndir=1):
+    """The cache's bytes when a sun's maps hold its shadows: the (smallest)
+    grid's sigma, the texel table (a start per texel, and one more a map)
+    and per depth node its depth, tau and sch channels of S."""
+    return (4 * st["light_cache_nodes"] + 4 * (st["light_cache_texels"] + ndir)
+            + 4 * (2 + sch) * st["light_cache_texel_nodes"])
+
+
 def test_off_by_default():
     st = relib.render(noisy_cloud(w=16, h=12)).stats
     assert st["light_cache_nodes"] == st["light_cache_lookups"] == 0
@@ -56,8 +64,9 @@ def test_sun_cache_converges_to_direct_marching():
         st = r.stats
         assert st["light_cache_lookups"] == st["lit_samples"] > 0
         assert st["shadow_march_samples"] == 0 and st["shadow_rays"] == 0  # no surfaces to test
-        # clouds shadow grey: one float per node for the lamp, one for sigma
-        assert st["light_cache_bytes"] == 8 * st["light_cache_nodes"]
+        # clouds alone: no S in the sun's maps, the grid only its sigma
+        assert st["light_cache_bytes"] == map_bytes(st, 0), st
+        assert st["light_cache_nodes"] == 64  # the smallest grid: no lamp in it, no walks
         tc.all_finite(r)
         errs.append(rel_rmse(r, ref))
     assert errs[0] > errs[1] > errs[2], errs
@@ -137,11 +146,11 @@ def test_coloured_shadow_keeps_rgb_and_matches_direct_marching():
     s["objects"].append({"name": "Glass", "mesh": "Glass", "materials": ["Glass"],
                          "matrix": relib.translate(1.5, 1.0, 4.0)})
     ref, r = relib.render(s), relib.render(cached(s))
-    # per node: sigma, the lamp's optical depth and its surfaces' RGB factor
-    assert r.stats["light_cache_bytes"] == 20 * r.stats["light_cache_nodes"]
+    # per depth node: its depth, the optical depth and the surfaces' RGB factor
+    assert r.stats["light_cache_bytes"] == map_bytes(r.stats, 3)
     assert rel_rmse(r, ref) < 0.10
     grey = relib.render(cached(relib.variant(s, objects=s["objects"][:1])))
-    assert grey.stats["light_cache_bytes"] == 8 * grey.stats["light_cache_nodes"]
+    assert grey.stats["light_cache_bytes"] == map_bytes(grey.stats, 0)
 
     def green_over_red(x):
         return float(x.passes["Cloud"][..., 1].sum() / x.passes["Cloud"][..., 0].sum())
@@ -161,15 +170,18 @@ def with_blockers(s, spots, size=0.3):
 
 
 def test_sweep_traces_only_segments_near_casters():
-    """A floor under the cloud overlaps the grid's bottom cells only: the sun's
-    sweep traces a surface ray for the grid segments near it, not for every
-    node (the build's rays are counted in shadow_rays), and the image is the
-    one of direct marching to the shafts' tolerance."""
+    """A floor under the cloud overlaps the bottom of the clouds' box only: the
+    sun's maps trace a surface ray from each texel's first node and for the
+    depth segments near the floor, not for every depth node (the build's
+    rays are counted in shadow_rays, its nodes before simplification in
+    light_cache_steps), and the image is the one of direct marching to the
+    shafts' tolerance."""
     s = with_blockers(noisy_cloud(w=32, h=24), [(0.0, 0.0, -2.0)], size=4.0)
     r = relib.render(cached(s, 48))
     st = r.stats
     # the floor's own shading casts at most one ray per pixel (sharp sun)
-    assert st["shadow_rays"] < 0.25 * st["light_cache_nodes"], st
+    assert st["shadow_rays"] < 0.25 * st["light_cache_steps"], st
+    assert st["shadow_rays"] < 2 * st["light_cache_texels"] + 32 * 24, st
     assert rel_rmse(r, relib.render(s)) < 0.10
 
 
@@ -195,12 +207,14 @@ def test_many_casters_trace_every_segment(lamp):
     ({"name": "Spot", "type": "SPOT", "energy": 8.0, "distance": 8.0, "use_shadow": True,
       "spot_size": 1.2, "matrix": relib.look_at((1, -1, 5), (0, 0, 0))}, 0.65),
     # 3 x 3 samples on the area, the cache's Hammersley points against the
-    # march's: the error levels off at that sampling difference (0.047 at 96)
+    # march's: the error levels off at that sampling difference (0.047 at 96);
+    # the soft sun's likewise (its maps: 0.090, 0.019, 0.016, 0.016 at 12, 24,
+    # 48, 96; a sharp sun's 0.016, 0.0027, 0.0010, 0.0008)
     ({"name": "SoftArea", "type": "AREA", "energy": 4.0, "distance": 8.0, "use_shadow": True,
       "size": 1.0, "shadow_ray_samples": 3, "matrix": relib.look_at((2, -2, 4), (0, 0, 0))}, 0.8),
     ({"name": "SoftSun", "type": "SUN", "energy": 2.0, "use_shadow": True, "shadow_soft_size": 0.3,
       "shadow_ray_samples": 3, "shadow_ray_sample_method": "CONSTANT_QMC",
-      "matrix": relib.look_at((5, 3, 8), (0, 0, 0))}, 0.65),
+      "matrix": relib.look_at((5, 3, 8), (0, 0, 0))}, 0.85),
 ], ids=lambda v: v["name"] if isinstance(v, dict) else str(v))
 def test_other_lamps_match_direct_marching(lamp, falls):
     """Error against direct marching falls about linearly with the resolution
@@ -289,7 +303,21 @@ def test_memory_bound_lowers_the_resolution_with_a_warning():
     assert 0 < r.stats["light_cache_bytes"] <= 1024 * 1024
 
 
-@pytest.mark.parametrize("lamp", [None, INSIDE], ids=["sun", "point"])
+def test_memory_bound_widens_the_sun_texels_with_a_warning():
+    """A sun's maps take what light_cache_max_mb leaves: a tighter bound
+    widens their texels, with a warning, and the cache fits it."""
+    s = noisy_cloud(w=8, h=6)
+    full = relib.render(cached(s, 128))
+    assert not full.warnings, full.warnings
+    assert full.stats["light_cache_bytes"] > 16 * 2 ** 20
+    tight = relib.render(cached(s, 128, light_cache_max_mb=8))
+    assert any("sun texels" in w and "light_cache_max_mb" in w for w in tight.warnings), \
+        tight.warnings
+    assert tight.stats["light_cache_bytes"] <= 8 * 2 ** 20
+    assert tight.stats["light_cache_texels"] < full.stats["light_cache_texels"]
+
+
+@pytest.mark.parametrize("lamp", [INSIDE], ids=["point"])
 def test_memory_bound_counts_the_sweeps_working_memory(lamp):
     """light_cache_max_mb bounds the grids as built (sigma, and an RGB grid
     and its clouds' part per lamp: 20 bytes a node) plus the sweep's working

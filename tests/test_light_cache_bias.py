@@ -304,3 +304,17 @@ def _table():
 
 if __name__ == "__main__":
     _table()
+
+
+@pytest.mark.parametrize("light", [SUN, SHALLOW], ids=["sun", "shallow_sun"])
+def test_sun_maps_are_exact_on_homogeneous_boxes(light):
+    """A sun's maps hold each texel ray's optical depth with nodes on the
+    boxes' faces (a homogeneous medium is linear in depth between them), so
+    away from the lateral edges the cached transmittance is the closed form
+    exp(-sum sigma_i L_i) to float rounding, at every resolution (the grid
+    it replaced: up to 0.74 % off away from the edges at 64)."""
+    for boxes in (CUBE, TWO_CUBES):
+        for res in (64, 128):
+            rel, away = measure(boxes, light, res, n=3000)
+            assert len(away) > 0.3 * len(rel)
+            assert np.abs(away).max() < 2e-4, (res, np.abs(away).max())

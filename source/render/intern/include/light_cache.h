@@ -18,17 +18,18 @@
  *     clouds covering each node, cov its cell's inside fraction across the
  *     cloud's face (from lines of nodes along X, Y and Z): interpolated, it
  *     keeps the optical depth across a face lying anywhere between nodes;
- *  2. sun lamps: rays parallel to the light cross the slices along its
- *     largest axis, from the side facing the sun, each carrying its own
- *     optical depth (trapezoid rule, sigma bilinear on the slices) and
- *     surfaces' transmittance; the nodes of a slice mix the four rays around
- *     them (light_cache_sun.c): cost linear in the grid (the shadow-view
- *     slices the thesis cites as [5]);
+ *  2. sun lamps: a light-aligned map instead of the grid (deep shadow maps,
+ *     the thesis's reference [5]; light_cache_sunmap.c): texels across the
+ *     light over the clouds' projected bounds, each holding its light ray's
+ *     optical depth through the real medium (the texture stack at ShadStep
+ *     cells, as a marched shadow ray) and surfaces' transmittance as
+ *     piecewise-linear functions of depth; a lookup mixes four texels,
+ *     each linear in depth;
  *     lamps at a point (Lamp, Spot, each sample of an Area lamp): the same
  *     sweep along rays from the point, over the six faces of a cube around
  *     it, each ray carrying its own transmittance across the grid's planes
  *     and the nodes of a plane mixing the four rays around them
- * *     (light_cache_local.c): cost linear in the grid as well (a march from
+ *     (light_cache_local.c): cost linear in the grid as well (a march from
  *     every node costs N^3 x N lookups: docs/design.md; its error and time
  *     beside the sweep's in docs/benchmarks.md, "Light cache").
  *  Soft lamps average their Constant QMC (Hammersley) sample directions (the
@@ -47,7 +48,8 @@ typedef struct LightCache LightCache;
  * light_cache_max_mb over the grids as built and the largest sweep's working
  * memory: the resolution is lowered, with a warning, until they fit; the
  * Lamp and Spot rays are sized for the lamp's centre, so a soft lamp's
- * samples may take a little more).  NULL when the
+ * samples may take a little more; a sun's maps take what the grid leaves,
+ * their texels widened, with a warning, until their estimate fits).  NULL when the
  * cache is off or nothing needs it (no cloud, no lamp with shadows that a
  * Cloud material receives); NULL with *r_failed = 1 and re->error set when
  * out of memory.  Counters of the build (shadow rays, texture evaluations,

@@ -1,10 +1,10 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The light cache's internals shared by its build stages: light_cache.c (the
- * driver: the extinction grid, the lookups), light_cache_sun.c (the sweep for
- * suns), light_cache_local.c (the sweep for lamps at a point) and
- * light_cache_paths.c (the lookups along a segment both sweeps share).  The
- * driver calls the sweeps and both call the paths, never back: the sweeps
- * schedule their rows through job->run.  Not part of the render's interface. */
+ * driver: the extinction grid, the lookups), light_cache_sunmap.c (the
+ * suns' light-aligned maps), light_cache_local.c (the sweep for lamps at a
+ * point) and light_cache_paths.c (the lookups along a segment both share).
+ * The driver calls the maps and the sweep and both call the paths, never
+ * back: they schedule their rows through job->run.  Not part of the render's interface. */
 #ifndef LIGHT_CACHE_INTERN_H
 #define LIGHT_CACHE_INTERN_H
 
@@ -47,6 +47,32 @@ typedef struct MsGrid {
   int walks;          /* per node */
 } MsGrid;
 
+/* A sun's light-aligned shadow store (light_cache_sunmap.c; deep shadow
+ * maps, Lokovic & Veach 2000, the thesis's reference [5]): texels on a
+ * plane across the light, each holding its light ray's clouds' optical
+ * depth tau and surfaces' transmittance S as piecewise-linear functions of
+ * the depth s along the light, nodes (s_k, tau_k, S_k) kept where a line
+ * between its neighbours would miss them by more than a tolerance. */
+typedef struct SunMap {
+  float l[3];          /* unit, toward the sun (this map's direction) */
+  float e[2][3];       /* unit, across the light: the texels' axes */
+  float C[3];          /* the frame's origin: depth s = -(x - C) . l, u_a = (x - C) . e_a */
+  float u0[2];         /* texel (0, 0)'s offsets along e[0], e[1] */
+  float dx, inv_dx;    /* texel spacing (both axes) */
+  int n[2];            /* texels per axis */
+  int sch;             /* S channels per node: 0 (S = 1 everywhere), 1 (grey) or 3 */
+  uint32_t *start;     /* n[0] n[1] + 1: texel (i, j)'s nodes are start[t] .. start[t + 1] - 1, t = j n[0] + i */
+  float *s, *tau, *S;  /* per node: depth, optical depth, S (sch floats) */
+  size_t nodes;
+} SunMap;
+
+/* A cached sun's maps, one per shadow direction (a soft sun's Hammersley
+ * directions), their transmittances averaged by the lookup. */
+typedef struct SunLamp {
+  int ndir;
+  SunMap *maps;
+} SunLamp;
+
 struct LightCache {
   uint64_t key; /* light_cache_key of the render it was built for */
   uint64_t bytes;
@@ -68,6 +94,7 @@ struct LightCache {
   int ncaster_box;
   float caster_lo[LC_MAX_CASTER_BOXES][3], caster_hi[LC_MAX_CASTER_BOXES][3];
   MsGrid *ms; /* scattering PATHS' radiance grid, NULL when no material asks for it */
+  SunLamp **sun; /* per lamp, its light-aligned maps; NULL when the lamp is in the grid */
 };
 
 static inline size_t lc_node_index(const LightCache *lc, int i, int j, int k)
@@ -150,20 +177,6 @@ typedef struct LocalFace {
   float lo[3], hi[3]; /* the grid's box grown by LC_RAY_ZONE_CELLS: rays outside it are unused */
 } LocalFace;
 
-/* The sun's sweep (light_cache_sun.c): rays parallel to the light crossing
- * the slices along `axis` away from the sun; ray (i, j) meets the slice of
- * rank k (0: the one facing the sun) at offsets i dX + k D from the grid's
- * first node along the two other axes (b, c). */
-typedef struct SunFace {
-  int axis;
-  int slice, rank;      /* the slice being crossed, and its rank */
-  float h;              /* the rays' path from one slice to the next */
-  float dX[2], D[2];    /* ray spacing and shift per slice along b, c (world) */
-  int ring[2];          /* records kept per axis: ray (i, j) at (i mod ring[0], j mod ring[1]) */
-  int i0, i1, j0, j1;     /* the rays followed on this slice (in the zone) */
-  int pi0, pi1, pj0, pj1; /* ... and on the previous one */
-} SunFace;
-
 /* Runs fn(job, shi, row) for rows 0..rows-1 on `threads` workers (the
  * caller's thread when one); returns when all rows are done. */
 typedef void (*JobRunFn)(Job *job, struct Worker *workers, int threads, RowFn fn, int rows);
@@ -180,8 +193,6 @@ struct Job {
   int lamp;
   const LampRen *lr;
   const Material *receiver;
-  float dir[3];      /* sun: direction toward the sun */
-  SunFace sun;       /* sun sweep */
   /* sweeps: the rays' records (local: the previous and current plane; sun:
    * cur, updated in place) */
   float *prev, *cur;
@@ -194,6 +205,7 @@ struct Job {
   unsigned char *in;        /* per node: inside the cloud */
   float weight;      /* 1 / directions */
   LocalFace face; /* local sweep */
+  struct SunMapBuild *sunmap; /* a sun's map being built (light_cache_sunmap.c) */
   /* cancelling (light_cache_build's cb): polled by the caller's worker, which
    * sets stop; every worker takes no row once stop is set, and the sweeps
    * return at the next slice */
@@ -227,23 +239,23 @@ float lc_grid_exit(const LightCache *lc, const float p[3], const float dir[3]);
 /* Transmittance of the surfaces between p and p + tmax dir (clouds skipped). */
 void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const float dir[3],
                       float tmax, float r_t[3]);
+/* Inside intervals of one cloud along a line kept at most (a hit opens or
+ * closes one). */
+#define LC_MAX_INTERVALS (RAY_MAX_HITS / 2 + 1)
+/* The inside intervals [iv[2q], iv[2q+1]) of cloud c along the line
+ * o + t d (d unit) whose start is outside it, from the line's hits
+ * (orientation for closed meshes, parity for open ones), the crossings
+ * computed from the meshes in world space (camera-independent); returns
+ * their count (at most LC_MAX_INTERVALS; the last may end at INFINITY). */
+int lc_line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, const float o[3],
+                      const float d[3], float *iv);
 /* Whether the segment p .. p + h l may cross a caster (bounds overlap):
  * of the casters' boxes listed in boxes[0..nbox-1], or of all when boxes is
  * NULL; always when the cache keeps no boxes (too many casters). */
 int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l[3], float h,
                            const unsigned char *boxes, int nbox);
 
-/* The sweeps, called by the driver (they schedule rows by job->run): */
-/* Add job->weight times the transmittance from the sun (direction job->dir)
- * to every node of job->accum, its clouds' part to job->accum_k
- * (light_cache_sun.c): rays parallel to the
- * light crossing the slices, each accumulating the extinction of the slices
- * it crosses; nodes interpolate the four rays around them on their slice.
- * Returns 0 when out of memory (job->accum partly summed). */
-int lc_sun_sweep(Job *job, Worker *workers, int threads);
-/* The working memory lc_sun_sweep takes at most (its rays' records). */
-size_t lc_sun_sweep_bytes(const LightCache *lc);
-
+/* The sweep, called by the driver (it schedules rows by job->run): */
 /* Add job->weight times the transmittance from the point job->face.P to
  * every node of job->accum, its clouds' part to job->accum_k
  * (light_cache_local.c): a sweep per face of the
@@ -253,6 +265,23 @@ size_t lc_sun_sweep_bytes(const LightCache *lc);
 int lc_local_sweep(Job *job, Worker *workers, int threads);
 /* The working memory lc_local_sweep takes for a lamp at P (its slices). */
 size_t lc_local_sweep_bytes(const LightCache *lc, const float P[3]);
+
+/* light_cache_sunmap.c: */
+/* Build job->lc->sun[job->lamp] for the sun job->lr, one map per direction
+ * of dirs[0..ndir-1] (unit, toward the sun), texels over the clouds' bounds
+ * bmin..bmax projected across each, in at most avail_bytes (the spacing
+ * grown, with a warning, until the estimate fits); rows by job->run.
+ * Returns 0 when out of memory; the maps are incomplete when cancelled. */
+int lc_sunmap_build(Job *job, Worker *workers, int threads, const float (*dirs)[3], int ndir,
+                    const float bmin[3], const float bmax[3], double avail_bytes);
+/* The clouds' optical depth and surfaces' transmittance (RGB) at co from
+ * sun lamp sl's maps: each map's tau bilinear across its texels (each
+ * texel's tau linear in depth between its nodes), S likewise; with several
+ * maps, tau = -ln mean exp(-tau_m) and S = mean S_m exp(-tau_m) / exp(-tau). */
+void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3]);
+/* The bytes of sl's maps (texel table and nodes). */
+uint64_t lc_sunmap_bytes(const SunLamp *sl);
+void lc_sunmap_free(SunLamp *sl);
 
 /* light_cache_ms.c: */
 /* The Cloud material whose medium multiple scattering PATHS walks in (the

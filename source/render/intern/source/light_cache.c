@@ -102,9 +102,6 @@ static int pass_all(const RayHit *h, void *user) { return 0; }
 
 /* Nodes evaluated in one medium_shadow_extinction_line call at most. */
 #define LC_ROW_CHUNK 256
-/* Inside intervals of one cloud along a line kept at most (a hit opens or
- * closes one). */
-#define LC_MAX_INTERVALS (RAY_MAX_HITS / 2 + 1)
 
 /* The clouds' extinction at the nodes is that of the medium averaged over
  * the node's cell along the axis where it is partly inside, not its value
@@ -122,64 +119,6 @@ static int pass_all(const RayHit *h, void *user) { return 0; }
  *       in or out along the other two);
  *   sigma += cov ShadDensity A(x), A evaluated at the node even outside.
  * The passes work on the nodes of the cloud's bounds (job->cov, job->in). */
-
-/* Where the line o + t e_q crosses the plane of hit h's triangle, from the
- * mesh in world space in double: the same for any camera (the tracer's
- * frame is the camera's, its t differs in the last bits).  The tracer's t
- * when the line runs along the plane. */
-static float world_crossing(const RE_Render *re, const RayHit *h, const float o[3], int q)
-{
-  const Object *ob = &SCENE_OBJECTS(re->scene)[h->object];
-  const Mesh *me = &SCENE_MESHES(re->scene)[ob->mesh_id];
-  double v[3][3];
-  for (int k = 0; k < 3; k++) {
-    const float *p = &me->co[3 * me->tris[3 * h->face + k]];
-    for (int i = 0; i < 3; i++)
-      v[k][i] = (double)ob->matrix[i][0] * p[0] + (double)ob->matrix[i][1] * p[1] +
-                (double)ob->matrix[i][2] * p[2] + (double)ob->matrix[i][3];
-  }
-  double e1[3], e2[3], n[3];
-  for (int i = 0; i < 3; i++) {
-    e1[i] = v[1][i] - v[0][i];
-    e2[i] = v[2][i] - v[0][i];
-  }
-  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-  if (n[q] == 0.0) return h->t;
-  double dot = 0.0;
-  for (int i = 0; i < 3; i++) dot += n[i] * (v[0][i] - (double)o[i]);
-  return (float)(dot / n[q]);
-}
-
-/* The inside intervals [iv[2q], iv[2q+1]) of cloud c along a line whose
- * start is outside it, from the line's hits (orientation for closed meshes,
- * parity for open ones). */
-static int line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, const float o[3],
-                          int q, float *iv)
-{
-  const CloudSet *cs = re->clouds;
-  const CloudObject *co = &cs->objects[c];
-  int inside = 0, n = 0;
-  float t0 = 0.0f;
-  for (int h = 0; h < nh; h++) {
-    if (!cloud_is_boundary(re, &hits[h]) || cs->object_cloud[hits[h].object] != c) continue;
-    const int now = co->closed ? hits[h].entering != co->flipped : !inside;
-    if (now && !inside) t0 = world_crossing(re, &hits[h], o, q);
-    if (!now && inside && n < LC_MAX_INTERVALS) {
-      iv[2 * n] = t0;
-      iv[2 * n + 1] = world_crossing(re, &hits[h], o, q);
-      n++;
-    }
-    inside = now;
-  }
-  if (inside && n < LC_MAX_INTERVALS) {
-    iv[2 * n] = t0;
-    iv[2 * n + 1] = INFINITY;
-    n++;
-  }
-  return n;
-}
 
 /* Line `row` of the cloud's nodes along axis job->line_axis: each node's
  * inside fraction along the line, into job->cov (the X pass, which also sets
@@ -206,7 +145,7 @@ static void coverage_line(Job *job, ShadeInput *shi, int row)
   RayHit hits[RAY_MAX_HITS];
   const int nh = ray_facelist(re->tracer, start, dir, 0.0f, tmax, pass_all, NULL, hits, NULL);
   float iv[2 * LC_MAX_INTERVALS];
-  const int niv = line_intervals(re, job->cloud, hits, nh, start, q, iv);
+  const int niv = lc_line_intervals(re, job->cloud, hits, nh, start, dir, iv);
   size_t st[3];
   lc_strides(lc, st);
   const size_t node0 = lc_node_index(lc, ijk[0], ijk[1], ijk[2]);
@@ -349,7 +288,9 @@ void light_cache_free(LightCache *lc)
   for (int l = 0; l < lc->totlamp; l++) {
     if (lc->tau) free(lc->tau[l]);
     if (lc->surf) free(lc->surf[l]);
+    if (lc->sun) lc_sunmap_free(lc->sun[l]);
   }
+  free(lc->sun);
   free(lc->tau);
   free(lc->surf);
   free(lc->grey);
@@ -506,24 +447,40 @@ static void grid_place(LightCache *lc, const float bmin[3], const float bmax[3],
 }
 
 /* The memory the build of lc's grid takes at most: the grids (sigma, and
- * RGB S + tau per cached lamp until a grey one is shrunk), and the largest
- * working memory of a stage (the extinction's coverage, a sun's rays or a
- * lamp's). */
+ * RGB S + tau per lamp in the grid, ncached of them, until a grey one is
+ * shrunk), and the largest working memory of a stage (the extinction's
+ * coverage, a lamp's rays). */
 static double grid_build_bytes(const RE_Render *re, const LightCache *lc, int ncached)
 {
   double work = (double)lc->nodes * (sizeof(float) + 1.0); /* the extinction's coverage passes */
   for (int l = 0; l < re->totlamp; l++) {
     const LampRen *lr = &re->lamps[l];
-    if (!lr->shadow) continue;
-    work = fmax(work, (double)(lr->type == LA_SUN ? lc_sun_sweep_bytes(lc)
-                                                  : lc_local_sweep_bytes(lc, lr->co)));
+    if (!lr->shadow || lr->type == LA_SUN) continue; /* suns: their maps (lamp_sun_maps) */
+    work = fmax(work, (double)lc_local_sweep_bytes(lc, lr->co));
   }
   return (double)lc->nodes * sizeof(float) * (1.0 + 4.0 * ncached) + work;
 }
 
+/* The lamps re caches in the grid: those with shadows but suns (their
+ * maps, light_cache_sunmap.c). */
+static int grid_lamps(const RE_Render *re)
+{
+  int n = 0;
+  for (int l = 0; l < re->totlamp; l++) n += re->lamps[l].shadow && re->lamps[l].type != LA_SUN;
+  return n;
+}
+
+/* The suns re caches in maps. */
+static int cached_sun_lamps(const RE_Render *re)
+{
+  int n = 0;
+  for (int l = 0; l < re->totlamp; l++) n += re->lamps[l].shadow && re->lamps[l].type == LA_SUN;
+  return n;
+}
+
 /* lc's grid over the clouds' box at rs->light_cache_resolution, lowered by
  * LC_SHRINK (with a warning) until grid_build_bytes fits
- * rs->light_cache_max_mb. */
+ * rs->light_cache_max_mb (ncached: the lamps in the grid). */
 static void grid_layout(RE_Render *re, LightCache *lc, int ncached)
 {
   const RenderSettings *rs = re->rs;
@@ -534,12 +491,15 @@ static void grid_layout(RE_Render *re, LightCache *lc, int ncached)
   if (!(ext > 0.0f) || !isfinite(ext)) ext = 1.0f;
   const double limit = (double)rs->light_cache_max_mb * 1024.0 * 1024.0;
   float res = (float)rs->light_cache_resolution;
+  /* no lamp in the grid and no walks: only the suns' maps serve, the grid is
+   * the smallest (its extinction is not built) */
+  if (ncached == 0 && lc_ms_material(re) == NULL) res = (float)LC_MIN_NODES + 1.0f;
   for (;;) {
     grid_place(lc, bmin, bmax, ext, res);
     if (grid_build_bytes(re, lc, ncached) <= limit || res <= (float)LC_MIN_NODES + 1.0f) break;
     res = fmaxf((float)LC_MIN_NODES + 1.0f, floorf(res * LC_SHRINK));
   }
-  if (res < (float)rs->light_cache_resolution) {
+  if (res < (float)rs->light_cache_resolution && (ncached > 0 || lc_ms_material(re))) {
     scene_warning(re->scene,
                   "light cache: resolution lowered from %d to %d to stay within "
                   "light_cache_max_mb %g",
@@ -559,7 +519,8 @@ static int grid_alloc(const RE_Render *re, LightCache *lc)
   lc->tau = calloc(nl, sizeof(float *));
   lc->surf = calloc(nl, sizeof(float *));
   lc->grey = calloc(nl, 1);
-  if (!lc->sigma || !lc->tau || !lc->surf || !lc->grey) return 0;
+  lc->sun = calloc(nl, sizeof(SunLamp *));
+  if (!lc->sigma || !lc->tau || !lc->surf || !lc->grey || !lc->sun) return 0;
   float zone_lo[3], zone_hi[3];
   for (int a = 0; a < 3; a++) {
     zone_lo[a] = lc->bmin[a] - LC_RAY_ZONE_CELLS * lc->cell[a];
@@ -583,24 +544,16 @@ static int lamp_directions(const LampRen *lr, float (*samples)[2])
   return total;
 }
 
-/* Sweeps of job->lr into job->accum / accum_k, one per direction of
- * samples[0..total-1], each weighted 1 / total: a sun's from direction
- * toward it, a lamp's at a point from its sample point (a soft lamp's disc
- * faces the grid's centre).  0 when out of memory. */
+/* Sweeps of the lamp at a point job->lr into job->accum / accum_k, one per
+ * direction of samples[0..total-1], each weighted 1 / total, from its
+ * sample point (a soft lamp's disc faces the grid's centre).  0 when out of
+ * memory. */
 static int lamp_sweeps(Job *job, Worker *workers, int threads, float (*samples)[2], int total)
 {
   const LampRen *lr = job->lr;
   const LightCache *lc = job->lc;
   int failed = 0;
   job->weight = 1.0f / (float)total;
-  if (lr->type == LA_SUN) {
-    for (int s = 0; s < total && !failed && !lc_job_stopped(job); s++) {
-      const float far[3] = {0.0f, 0.0f, 0.0f};
-      lamp_shadow_target(lr, far, samples[s], job->dir);
-      failed = !lc_sun_sweep(job, workers, threads);
-    }
-    return !failed;
-  }
   float centre[3];
   for (int k = 0; k < 3; k++) centre[k] = lc->bmin[k] + 0.5f * lc->cell[k] * (float)(lc->n[k] - 1);
   for (int s = 0; s < total && !failed && !lc_job_stopped(job); s++) {
@@ -610,6 +563,28 @@ static int lamp_sweeps(Job *job, Worker *workers, int threads, float (*samples)[
     failed = !lc_local_sweep(job, workers, threads);
   }
   return !failed;
+}
+
+/* Sun l's light-aligned maps (lc->sun[l], light_cache_sunmap.c), one per
+ * shadow direction, over the clouds' bounds in avail_bytes.  0 when out of
+ * memory. */
+static int lamp_sun_maps(Job *job, Worker *workers, int threads, int l, float (*samples)[2],
+                         double avail_bytes)
+{
+  const RE_Render *re = job->re;
+  const LampRen *lr = &re->lamps[l];
+  job->lamp = l;
+  job->lr = lr;
+  const int total = lamp_directions(lr, samples);
+  float dirs[LC_MAX_DIRECTIONS][3];
+  for (int s = 0; s < total; s++) {
+    const float far[3] = {0.0f, 0.0f, 0.0f};
+    lamp_shadow_target(lr, far, samples[s], dirs[s]);
+  }
+  float bmin[3], bmax[3];
+  clouds_bounds(re, 0, re->clouds->totcloud, bmin, bmax);
+  return lc_sunmap_build(job, workers, threads, (const float(*)[3])dirs, total, bmin, bmax,
+                         avail_bytes);
 }
 
 /* Lamp l's grid (lc->tau[l], lc->surf[l]): its sweeps summed, then split
@@ -635,13 +610,15 @@ static int lamp_grid(Job *job, Worker *workers, int threads, int l, float (*samp
 static uint64_t grid_kept_bytes(const LightCache *lc)
 {
   size_t channels = 1; /* sigma */
+  uint64_t sun = 0;
   for (int l = 0; l < lc->totlamp; l++) {
     channels += lc->tau[l] ? 1 : 0;
     channels += lc->surf[l] ? (lc->grey[l] ? 1 : 3) : 0;
+    if (lc->sun[l]) sun += lc_sunmap_bytes(lc->sun[l]);
   }
   uint64_t ms = 0;
   if (lc->ms) ms = (uint64_t)lc->ms->nodes * (uint64_t)lc->ms->nc * 3u * sizeof(float);
-  return (uint64_t)(lc->nodes * sizeof(float) * channels) + ms;
+  return (uint64_t)(lc->nodes * sizeof(float) * channels) + ms + sun;
 }
 
 /* lc->sigma, then the grid of every shadow-casting lamp, on `threads`
@@ -663,13 +640,21 @@ static int grid_fill(RE_Render *re, LightCache *lc, Job *job, int threads,
     workers[t].shi.re = re;
     workers[t].shi.ma = receiver;
   }
-  int failed = !build_sigma(job, workers, threads);
-  for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(job); l++) {
-    if (re->lamps[l].shadow) failed = !lamp_grid(job, workers, threads, l, samples);
-  }
   const Material *ms = lc_ms_material(re);
+  const int ngrid = grid_lamps(re);
+  /* the extinction grid serves the lamps in the grid and the walks only */
+  memset(lc->sigma, 0, sizeof(float) * lc->nodes);
+  int failed = (ngrid > 0 || ms) && !build_sigma(job, workers, threads);
+  const double limit = (double)re->rs->light_cache_max_mb * 1024.0 * 1024.0;
+  const double sun_bytes = (limit - grid_build_bytes(re, lc, ngrid)) /
+                           (double)(cached_sun_lamps(re) > 0 ? cached_sun_lamps(re) : 1);
+  for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(job); l++) {
+    if (!re->lamps[l].shadow) continue;
+    failed = re->lamps[l].type == LA_SUN
+                 ? !lamp_sun_maps(job, workers, threads, l, samples, sun_bytes)
+                 : !lamp_grid(job, workers, threads, l, samples);
+  }
   if (ms && !failed && !lc_job_stopped(job)) {
-    const double limit = (double)re->rs->light_cache_max_mb * 1024.0 * 1024.0;
     failed = !lc_ms_build(job, workers, threads, ms, limit - (double)grid_kept_bytes(lc));
   }
   for (int t = 0; t < threads; t++) stats_add_build(r_stats, &workers[t].shi.stats);
@@ -688,7 +673,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   if (ncached == 0) return NULL;
   LightCache *lc = calloc(1, sizeof(*lc));
   if (!lc) goto nomem;
-  grid_layout(re, lc, ncached);
+  grid_layout(re, lc, grid_lamps(re));
   if (!grid_alloc(re, lc)) goto nomem;
   if (threads < 1) threads = 1;
   if (threads > 64) threads = 64;
@@ -711,6 +696,13 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   lc->key = light_cache_key(re);
   lc->bytes = grid_kept_bytes(lc);
   r_stats->light_cache_nodes += lc->nodes;
+  for (int l = 0; l < lc->totlamp; l++) {
+    for (int s = 0; lc->sun[l] && s < lc->sun[l]->ndir; s++) {
+      const SunMap *m = &lc->sun[l]->maps[s];
+      r_stats->light_cache_texels += (uint64_t)m->n[0] * (uint64_t)m->n[1];
+      r_stats->light_cache_texel_nodes += m->nodes;
+    }
+  }
   r_stats->light_cache_bytes += lc->bytes;
   return lc;
 
@@ -723,13 +715,20 @@ nomem:
 
 int light_cache_has(const LightCache *lc, int lamp)
 {
-  return lc != NULL && lamp >= 0 && lamp < lc->totlamp && lc->tau[lamp] != NULL;
+  return lc != NULL && lamp >= 0 && lamp < lc->totlamp &&
+         (lc->tau[lamp] != NULL || lc->sun[lamp] != NULL);
 }
 
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3])
 {
   if (!light_cache_has(lc, lamp)) return 0;
   float tau, grey;
+  if (lc->sun[lamp]) {
+    lc_sunmap_lookup(lc->sun[lamp], co, &tau, r_shadow);
+    const float k = expf(-tau);
+    for (int c = 0; c < 3; c++) r_shadow[c] *= k;
+    return 1;
+  }
   lc_grid_sample(lc, lc->tau[lamp], 1, co, &tau);
   const float k = expf(-tau);
   if (lc->surf[lamp] == NULL) {
@@ -751,6 +750,10 @@ int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], 
                              float r_surf[3])
 {
   if (!light_cache_has(lc, lamp)) return 0;
+  if (lc->sun[lamp]) {
+    lc_sunmap_lookup(lc->sun[lamp], co, r_tau, r_surf);
+    return 1;
+  }
   lc_grid_sample(lc, lc->tau[lamp], 1, co, r_tau);
   if (lc->surf[lamp] == NULL) {
     r_surf[0] = r_surf[1] = r_surf[2] = 1.0f;

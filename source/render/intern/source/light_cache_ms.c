@@ -173,7 +173,13 @@ static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const 
     if (lr->type == LA_AREA) e *= lamp_area_energy(lr, y, lv);
     if (e <= 0.0f) continue;
     float T[3] = {1.0f, 1.0f, 1.0f};
-    if (li < lc->totlamp && lc->tau[li] && shadow_enabled(re, ma, lr)) {
+    if (li < lc->totlamp && lc->sun[li] && shadow_enabled(re, ma, lr)) {
+      float tau;
+      lc_sunmap_lookup(lc->sun[li], y, &tau, T);
+      const float k = expf(-tau);
+      for (int c = 0; c < 3; c++) T[c] *= k;
+    }
+    else if (li < lc->totlamp && lc->tau[li] && shadow_enabled(re, ma, lr)) {
       float tau, s = 1.0f;
       lc_grid_sample(lc, lc->tau[li], 1, y, &tau);
       const float k = expf(-tau);

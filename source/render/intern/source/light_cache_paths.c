@@ -1,12 +1,14 @@
 /* SPDX-License-Identifier: GPL-2.0-or-later
  * The light cache's shadow paths (light_cache_intern.h): the lookups along a
- * segment that the sweeps (light_cache_sun.c, light_cache_local.c) share,
+ * segment that the suns' maps and the local sweep (light_cache_sunmap.c,
+ * light_cache_local.c) share,
  * through the extinction grid, the grid's box, the surfaces and the
  * casters' bounds.  A leaf of the light cache: the driver (light_cache.c)
- * calls the sweeps, and both call these, never back. */
+ * calls them, and both call these, never back. */
 #include <float.h>
 #include <math.h>
 
+#include "clouds.h"
 #include "light_cache_intern.h"
 #include "shadow.h"
 
@@ -102,4 +104,62 @@ int lc_segment_near_caster(const LightCache *lc, const float p[3], const float l
     if (overlap) return 1;
   }
   return 0;
+}
+
+/* Where the line o + t d crosses the plane of hit h's triangle, from the
+ * mesh in world space in double: the same for any camera (the tracer's
+ * frame is the camera's, its t differs in the last bits).  The tracer's t
+ * when the line runs along the plane.  (For d an axis e_q, n . d is n_q
+ * exactly: the coverage lines' crossings as before this was shared.) */
+static float world_crossing(const RE_Render *re, const RayHit *h, const float o[3],
+                            const float d[3])
+{
+  const Object *ob = &SCENE_OBJECTS(re->scene)[h->object];
+  const Mesh *me = &SCENE_MESHES(re->scene)[ob->mesh_id];
+  double v[3][3];
+  for (int k = 0; k < 3; k++) {
+    const float *p = &me->co[3 * me->tris[3 * h->face + k]];
+    for (int i = 0; i < 3; i++)
+      v[k][i] = (double)ob->matrix[i][0] * p[0] + (double)ob->matrix[i][1] * p[1] +
+                (double)ob->matrix[i][2] * p[2] + (double)ob->matrix[i][3];
+  }
+  double e1[3], e2[3], n[3];
+  for (int i = 0; i < 3; i++) {
+    e1[i] = v[1][i] - v[0][i];
+    e2[i] = v[2][i] - v[0][i];
+  }
+  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  const double nd = n[0] * (double)d[0] + n[1] * (double)d[1] + n[2] * (double)d[2];
+  if (nd == 0.0) return h->t;
+  double dot = 0.0;
+  for (int i = 0; i < 3; i++) dot += n[i] * (v[0][i] - (double)o[i]);
+  return (float)(dot / nd);
+}
+
+int lc_line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, const float o[3],
+                      const float d[3], float *iv)
+{
+  const CloudSet *cs = re->clouds;
+  const CloudObject *co = &cs->objects[c];
+  int inside = 0, n = 0;
+  float t0 = 0.0f;
+  for (int h = 0; h < nh; h++) {
+    if (!cloud_is_boundary(re, &hits[h]) || cs->object_cloud[hits[h].object] != c) continue;
+    const int now = co->closed ? hits[h].entering != co->flipped : !inside;
+    if (now && !inside) t0 = world_crossing(re, &hits[h], o, d);
+    if (!now && inside && n < LC_MAX_INTERVALS) {
+      iv[2 * n] = t0;
+      iv[2 * n + 1] = world_crossing(re, &hits[h], o, d);
+      n++;
+    }
+    inside = now;
+  }
+  if (inside && n < LC_MAX_INTERVALS) {
+    iv[2 * n] = t0;
+    iv[2 * n + 1] = INFINITY;
+    n++;
+  }
+  return n;
 }

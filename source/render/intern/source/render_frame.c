@@ -401,6 +401,8 @@ static void frame_stats_begin(RE_Render *re)
   stats_add(&re->stats, &re->light_cache_stats);
   re->stats.light_cache_nodes = re->light_cache_stats.light_cache_nodes;
   re->stats.light_cache_bytes = re->light_cache_stats.light_cache_bytes;
+  re->stats.light_cache_texels = re->light_cache_stats.light_cache_texels;
+  re->stats.light_cache_texel_nodes = re->light_cache_stats.light_cache_texel_nodes;
   re->stats.light_cache_reused = re->light_cache_stats.light_cache_reused;
   re->stats.light_cache_steps = re->light_cache_stats.light_cache_steps;
 }

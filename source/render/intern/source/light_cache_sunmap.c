@@ -1,0 +1,739 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later
+ * The light cache's light-aligned store for sun lamps (light_cache_intern.h,
+ * SunMap): deep shadow maps (Lokovic & Veach, "Deep Shadow Maps", SIGGRAPH
+ * 2000), the shadow-view store the thesis cites as its reference [5].
+ *
+ * A plane of texels across the light covers the clouds' bounds projected
+ * along it (texels per axis from the projected extent: a slab seen from
+ * above gets its texels across its area, one seen edge-on few).  Each
+ * texel's ray runs parallel to the light through the real medium, as a
+ * marched shadow ray sees it: the clouds' inside intervals from their
+ * meshes, cut into ShadStep cells from where the ray enters, each cell's
+ * shadow extinction ShadDensity A at its midpoint through the texture stack
+ * (medium_shadow_extinction_line), so
+ *   tau(s) = sum_k sigma_k |[a_k, b_k] ^ [s_in, s]|   (thesis eqs. 2-3, the
+ * optical depth of Beer-Lambert's T = exp(-tau)), piecewise linear in the
+ * depth s with a node at every cell end (exact for a homogeneous medium:
+ * its nodes are the faces).  The surfaces' transmittance S(s) is taken at
+ * the same nodes (a full surface ray toward the sun at the first, then the
+ * segment between nodes where it comes near a caster, as the grid's sweep
+ * does).  Nodes a line between their neighbours reproduces within
+ * LC_SUNMAP_TAU_TOL (tau) and LC_SUNMAP_S_TOL (S) are dropped.
+ *
+ * A lookup at x: its depth s and texel coordinates from the frame, each of
+ * the four texels around it evaluated at s (a binary search among its
+ * nodes, linear between them), tau and S mixed bilinearly apart (as the
+ * grid: T is convex in tau).
+ *
+ * A soft sun keeps a map per Hammersley direction (the grid's sweeps'
+ * directions): its build costs the directions' count in rays, and a lookup
+ * evaluates every map (docs/clouds.md, "Light cache"). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "clouds.h"
+#include "light_cache_intern.h"
+#include "medium.h"
+#include "shadow.h"
+
+/* Tolerances of the node simplification: an optical depth a line misses by
+ * 1e-3 changes exp(-tau) by under 0.1 % (a display value by about 0.25 of
+ * an 8-bit step); S the same in transmittance. */
+#define LC_SUNMAP_TAU_TOL 1e-3f
+#define LC_SUNMAP_S_TOL 1e-3f
+/* A simplified span holds at most this many nodes (the test is quadratic in
+ * the span; a longer one keeps a node). */
+#define LC_SUNMAP_SPAN_MAX 64
+/* Texels beyond the projected bounds on each side, so that a sample on the
+ * bound mixes a texel outside (no clouds) as the grid's margin nodes. */
+#define LC_SUNMAP_MARGIN_TEXELS 1
+/* The finest texel spacing at light_cache_resolution LC_SUNMAP_REF_RES, in
+ * the clouds' smallest ShadStep (it scales as 1 / resolution), and the
+ * finest depth cells, LC_SUNMAP_DEPTH_DIV to a ShadStep: a cell's midpoint
+ * estimates the march's jittered samples' mean better than one sample a
+ * ShadStep (demo_smoke: RMSE 0.0066 at one cell a ShadStep, 0.0049 at
+ * four; docs/benchmarks.md, "Light cache"). */
+#define LC_SUNMAP_TEXEL_STEPS 0.5f
+#define LC_SUNMAP_REF_RES 64.0f
+#define LC_SUNMAP_DEPTH_DIV 4
+/* A sun's maps take about this many depth cells (medium evaluations) per
+ * node of a light_cache_resolution^3 grid at most: the depth cells are
+ * coarsened (to one a ShadStep), then the texels widened, until they fit
+ * (demo_clouds at 64: one cell a ShadStep, texels a ShadStep apart). */
+#define LC_SUNMAP_CELLS_PER_NODE 32.0
+/* Texels per cell of a resolution^2 grid over the projected area, at the
+ * finest: the lateral blur at a cloud's side face is about a texel (the
+ * two cubes of tests/test_light_cache_bias.py: +0.20 % mean bias at 1,
+ * see docs/clouds.md "Bias and blur" for 2). */
+#define LC_SUNMAP_AREA_DIV 2.0f
+/* The spacing grows by this factor until the cells and the memory fit. */
+#define LC_SUNMAP_GROW 1.25f
+/* Clouds one texel ray tracks at most (further ones on the same ray are
+ * left out: an unusual scene). */
+#define LC_SUNMAP_RAY_CLOUDS 32
+/* Cells evaluated in one medium_shadow_extinction_line call at most. */
+#define LC_SUNMAP_CHUNK 256
+/* The optical depth kept at most (light_cache.c's LC_TAU_MAX). */
+#define LC_SUNMAP_TAU_MAX 100.0f
+
+/* ------------------------------------------------------------- growable */
+
+/* One change of the extinction rate along a texel ray. */
+typedef struct Event {
+  double t, drate;
+} Event;
+
+/* A texel's nodes before simplification, and its events. */
+typedef struct TexelWork {
+  Event *ev;
+  size_t nev, cap_ev;
+  double *t, *tau;
+  double *S; /* 3 per node */
+  size_t nn, cap_n;
+} TexelWork;
+
+/* A row's nodes kept (its texels' lists in order; S 3 per node). */
+typedef struct SunRow {
+  float *s, *tau, *S;
+  size_t n, cap;
+  uint32_t *count; /* per texel of the row */
+  int failed;
+} SunRow;
+
+/* The build's state for one map (job->sunmap). */
+typedef struct SunMapBuild {
+  SunMap *m;
+  SunRow *rows;
+  float bmin[3], bmax[3]; /* the clouds' bounds */
+  float s_lo, tmax;       /* the texel rays start at depth s_lo, run tmax */
+  int div;                /* depth cells per ShadStep */
+} SunMapBuild;
+
+static int grow(void **p, size_t *cap, size_t need, size_t size)
+{
+  if (need <= *cap) return 1;
+  size_t c = *cap ? *cap : 64;
+  while (c < need) c *= 2;
+  void *q = realloc(*p, c * size);
+  if (!q) return 0;
+  *p = q;
+  *cap = c;
+  return 1;
+}
+
+static int push_event(TexelWork *w, double t, double drate)
+{
+  if (!grow((void **)&w->ev, &w->cap_ev, w->nev + 1, sizeof(Event))) return 0;
+  w->ev[w->nev++] = (Event){t, drate};
+  return 1;
+}
+
+static int cmp_event(const void *a, const void *b)
+{
+  const Event *x = a, *y = b;
+  if (x->t != y->t) return x->t < y->t ? -1 : 1;
+  return x->drate < y->drate ? -1 : (x->drate > y->drate ? 1 : 0);
+}
+
+/* ---------------------------------------------------------------- frame */
+
+/* m's light frame for direction l over the box bmin..bmax: the axes across
+ * the light, the origin at the box's centre; r_lo / r_hi the box's
+ * projected bounds (u_0, u_1, depth s). */
+static void sunmap_frame(SunMap *m, const float l[3], const float bmin[3], const float bmax[3],
+                         float r_lo[3], float r_hi[3])
+{
+  int a = 0;
+  for (int k = 1; k < 3; k++) {
+    if (fabsf(l[k]) < fabsf(l[a])) a = k;
+  }
+  float ax[3] = {0.0f, 0.0f, 0.0f}, e0[3];
+  ax[a] = 1.0f;
+  e0[0] = l[1] * ax[2] - l[2] * ax[1];
+  e0[1] = l[2] * ax[0] - l[0] * ax[2];
+  e0[2] = l[0] * ax[1] - l[1] * ax[0];
+  const float len = sqrtf(e0[0] * e0[0] + e0[1] * e0[1] + e0[2] * e0[2]);
+  for (int k = 0; k < 3; k++) {
+    m->l[k] = l[k];
+    m->e[0][k] = e0[k] / len;
+    m->C[k] = 0.5f * (bmin[k] + bmax[k]);
+  }
+  m->e[1][0] = l[1] * m->e[0][2] - l[2] * m->e[0][1];
+  m->e[1][1] = l[2] * m->e[0][0] - l[0] * m->e[0][2];
+  m->e[1][2] = l[0] * m->e[0][1] - l[1] * m->e[0][0];
+  for (int q = 0; q < 3; q++) {
+    r_lo[q] = INFINITY;
+    r_hi[q] = -INFINITY;
+  }
+  for (int corner = 0; corner < 8; corner++) {
+    float r[3];
+    for (int k = 0; k < 3; k++) r[k] = ((corner >> k) & 1 ? bmax[k] : bmin[k]) - m->C[k];
+    const float p[3] = {r[0] * m->e[0][0] + r[1] * m->e[0][1] + r[2] * m->e[0][2],
+                        r[0] * m->e[1][0] + r[1] * m->e[1][1] + r[2] * m->e[1][2],
+                        -(r[0] * l[0] + r[1] * l[1] + r[2] * l[2])};
+    for (int q = 0; q < 3; q++) {
+      r_lo[q] = fminf(r_lo[q], p[q]);
+      r_hi[q] = fmaxf(r_hi[q], p[q]);
+    }
+  }
+}
+
+/* The texels of spacing dx over the projected bounds lo..hi. */
+static void sunmap_texels(SunMap *m, const float lo[3], const float hi[3], float dx)
+{
+  m->dx = dx;
+  m->inv_dx = 1.0f / dx;
+  for (int q = 0; q < 2; q++) {
+    m->n[q] = (int)ceilf((hi[q] - lo[q]) / dx) + 1 + 2 * LC_SUNMAP_MARGIN_TEXELS;
+    m->u0[q] = 0.5f * (lo[q] + hi[q]) - 0.5f * dx * (float)(m->n[q] - 1);
+  }
+}
+
+/* The depth cells of a map of spacing dx over a box of volume vol, cells
+ * h long: every texel ray's cells through the box (vol / (dx^2 h)). */
+static double sunmap_cells(double vol, float dx, double h)
+{
+  return vol / ((double)dx * dx * h);
+}
+
+/* The memory a map of spacing dx over the box takes at most, before its
+ * nodes are simplified: its cells and two nodes a texel more, in bytes. */
+static double sunmap_estimate(const SunMap *m, double cells, int casters)
+{
+  const double texels = (double)m->n[0] * (double)m->n[1];
+  const double nodes = cells + 2.0 * texels;
+  return texels * sizeof(uint32_t) + nodes * sizeof(float) * (2.0 + (casters ? 3.0 : 0.0));
+}
+
+/* -------------------------------------------------------------- the ray */
+
+static int pass_all(const RayHit *h, void *user) { return 0; }
+
+/* The distinct clouds whose boundaries the hits cross, into cl (at most
+ * LC_SUNMAP_RAY_CLOUDS); returns their count. */
+static int ray_clouds(const RE_Render *re, const RayHit *hits, int nh, int *cl)
+{
+  int n = 0;
+  for (int h = 0; h < nh; h++) {
+    if (!cloud_is_boundary(re, &hits[h])) continue;
+    const int c = re->clouds->object_cloud[hits[h].object];
+    int seen = 0;
+    for (int k = 0; k < n && !seen; k++) seen = cl[k] == c;
+    if (!seen && n < LC_SUNMAP_RAY_CLOUDS) cl[n++] = c;
+  }
+  return n;
+}
+
+/* The extinction along o + t d over [ta, tb] of cloud c as events: ShadStep
+ * cells from ta, each at its midpoint's extinction (a homogeneous medium:
+ * one cell).  0 when out of memory. */
+static int interval_events(ShadeInput *shi, TexelWork *w, int c, const float o[3],
+                           const float d[3], double ta, double tb, int div)
+{
+  const MaterialRen *mr = cloud_material(shi->re, c);
+  if (!(mr->ma->shad_density > 0.0f) || !(tb > ta)) return 1;
+  const double h = mr->stack ? (double)mr->shad_step / div : tb - ta;
+  const double od[3] = {o[0], o[1], o[2]}, dd[3] = {d[0], d[1], d[2]};
+  const long cells = (long)ceil((tb - ta) / h);
+  double t[LC_SUNMAP_CHUNK];
+  float sig[LC_SUNMAP_CHUNK];
+  for (long k0 = 0; k0 < cells; k0 += LC_SUNMAP_CHUNK) {
+    const int n = cells - k0 < LC_SUNMAP_CHUNK ? (int)(cells - k0) : LC_SUNMAP_CHUNK;
+    for (int k = 0; k < n; k++) {
+      const double a = ta + (double)(k0 + k) * h, b = fmin(tb, a + h);
+      t[k] = 0.5 * (a + b);
+    }
+    medium_shadow_extinction_line(shi, c, mr, od, dd, t, n, sig);
+    for (int k = 0; k < n; k++) {
+      const double a = ta + (double)(k0 + k) * h, b = fmin(tb, a + h);
+      if (!push_event(w, a, sig[k]) || !push_event(w, b, -(double)sig[k])) return 0;
+    }
+  }
+  return 1;
+}
+
+/* The events of the texel ray o + t d, t in [0, tmax]: every cloud's
+ * intervals, and rate-0 events where the ray enters and leaves the clouds'
+ * box when surfaces cast shadows (the texel then has S even off the
+ * clouds).  0 when out of memory. */
+static int ray_events(ShadeInput *shi, const Job *job, const SunMapBuild *b, TexelWork *w,
+                      const float o[3], const float d[3])
+{
+  const RE_Render *re = job->re;
+  RayHit hits[RAY_MAX_HITS];
+  const int nh = ray_facelist(re->tracer, o, d, 0.0f, b->tmax, pass_all, NULL, hits, NULL);
+  int cl[LC_SUNMAP_RAY_CLOUDS];
+  const int ncl = ray_clouds(re, hits, nh, cl);
+  float iv[2 * LC_MAX_INTERVALS];
+  for (int k = 0; k < ncl; k++) {
+    const int niv = lc_line_intervals(re, cl[k], hits, nh, o, d, iv);
+    for (int q = 0; q < niv; q++) {
+      const double ta = fmax(0.0, iv[2 * q]), tb = fmin((double)b->tmax, iv[2 * q + 1]);
+      if (!interval_events(shi, w, cl[k], o, d, ta, tb, b->div)) return 0;
+    }
+  }
+  if (w->nev == 0 || !job->lc->any_casters) return 1;
+  double t0 = 0.0, t1 = b->tmax; /* the box's slab crossings */
+  for (int a = 0; a < 3; a++) {
+    if (d[a] == 0.0f) continue;
+    const double ta = (b->bmin[a] - o[a]) / (double)d[a], tb = (b->bmax[a] - o[a]) / (double)d[a];
+    t0 = fmax(t0, fmin(ta, tb));
+    t1 = fmin(t1, fmax(ta, tb));
+  }
+  if (t1 > t0) return push_event(w, t0, 0.0) && push_event(w, t1, 0.0);
+  return 1;
+}
+
+/* The events summed into nodes (t, tau): a node at every distinct t, tau
+ * accumulated in double between them.  0 when out of memory. */
+static int events_to_nodes(TexelWork *w)
+{
+  int sorted = 1; /* one cloud's cells come in order */
+  for (size_t e = 1; e < w->nev && sorted; e++) sorted = w->ev[e - 1].t <= w->ev[e].t;
+  if (!sorted) qsort(w->ev, w->nev, sizeof(Event), cmp_event);
+  w->nn = 0;
+  double rate = 0.0, tau = 0.0;
+  for (size_t e = 0; e < w->nev;) {
+    const double t = w->ev[e].t;
+    if (w->nn > 0) tau += rate * (t - w->t[w->nn - 1]);
+    for (; e < w->nev && w->ev[e].t == t; e++) rate += w->ev[e].drate;
+    const size_t cap0 = w->cap_n;
+    if (!grow((void **)&w->t, &w->cap_n, w->nn + 1, sizeof(double))) return 0;
+    if (w->cap_n != cap0) {
+      double *tv = realloc(w->tau, w->cap_n * sizeof(double));
+      if (tv) w->tau = tv;
+      double *Sv = realloc(w->S, w->cap_n * 3 * sizeof(double));
+      if (Sv) w->S = Sv;
+      if (!tv || !Sv) return 0;
+    }
+    w->t[w->nn] = t;
+    w->tau[w->nn] = fmin(tau, (double)LC_SUNMAP_TAU_MAX);
+    w->nn++;
+  }
+  return 1;
+}
+
+/* The surfaces' transmittance at the nodes of the ray o + t d: a full
+ * surface ray toward the sun from the first, then the segment from each
+ * node back to the one before where it comes near a caster. */
+static void nodes_surfaces(ShadeInput *shi, const Job *job, const SunMap *m, TexelWork *w,
+                           const float o[3], const float d[3])
+{
+  const LightCache *lc = job->lc;
+  for (size_t k = 0; k < w->nn; k++) {
+    double *S = &w->S[3 * k];
+    S[0] = S[1] = S[2] = 1.0;
+    if (!lc->any_casters) continue;
+    const float tk = (float)w->t[k];
+    const float p[3] = {o[0] + tk * d[0], o[1] + tk * d[1], o[2] + tk * d[2]};
+    if (k == 0) {
+      float s0[3];
+      lc_surface_trans(shi, job, p, m->l, SHADOW_SUN_TMAX, s0);
+      for (int c = 0; c < 3; c++) S[c] = s0[c];
+      continue;
+    }
+    const float h = (float)(w->t[k] - w->t[k - 1]);
+    for (int c = 0; c < 3; c++) S[c] = S[c - 3];
+    if (lc->casters_inside && lc_segment_near_caster(lc, p, m->l, h, NULL, lc->ncaster_box)) {
+      float st[3];
+      lc_surface_trans(shi, job, p, m->l, h, st);
+      for (int c = 0; c < 3; c++) S[c] *= st[c];
+    }
+  }
+}
+
+/* The slopes from anchor node a that keep node i within tol of the line in
+ * channel v (stride st), narrowed into [*lo, *hi]. */
+static void slope_window(const double *t, const double *v, size_t st, size_t a, size_t i,
+                         double tol, double *lo, double *hi)
+{
+  const double dt = t[i] - t[a];
+  if (!(dt > 0.0)) return;
+  const double dv = v[i * st] - v[a * st];
+  *lo = fmax(*lo, (dv - tol) / dt);
+  *hi = fmin(*hi, (dv + tol) / dt);
+}
+
+/* Whether the slope from node a to node e lies in [lo, hi]. */
+static int slope_in(const double *t, const double *v, size_t st, size_t a, size_t e, double lo,
+                    double hi)
+{
+  const double dt = t[e] - t[a];
+  if (!(dt > 0.0)) return 1;
+  const double k = (v[e * st] - v[a * st]) / dt;
+  return k >= lo && k <= hi;
+}
+/* Node k of w appended to row r. */
+static int row_push(SunRow *r, const TexelWork *w, size_t k, float s_lo)
+{
+  const size_t cap0 = r->cap;
+  if (!grow((void **)&r->s, &r->cap, r->n + 1, sizeof(float))) return 0;
+  if (r->cap != cap0) {
+    float *tau = realloc(r->tau, r->cap * sizeof(float));
+    if (tau) r->tau = tau;
+    float *S = realloc(r->S, r->cap * 3 * sizeof(float));
+    if (S) r->S = S;
+    if (!tau || !S) return 0;
+  }
+  r->s[r->n] = s_lo + (float)w->t[k];
+  r->tau[r->n] = (float)w->tau[k];
+  for (int c = 0; c < 3; c++) r->S[3 * r->n + c] = (float)w->S[3 * k + c];
+  r->n++;
+  return 1;
+}
+
+/* The end of the longest span from anchor a whose inner nodes lie within
+ * the tolerances of the line from a to its end (tau, and S's channels when
+ * surfaces shadow): each inner node narrows the window of slopes the line
+ * may take, so the test is linear in the span. */
+static size_t span_end(const TexelWork *w, const double *S, int sch, size_t a)
+{
+  double lo[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
+  double hi[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+  size_t e = a + 1;
+  for (; e + 1 < w->nn && e + 1 - a <= LC_SUNMAP_SPAN_MAX; e++) {
+    /* node e becomes inner: its window, then whether e + 1 may end the span */
+    slope_window(w->t, w->tau, 1, a, e, LC_SUNMAP_TAU_TOL, &lo[0], &hi[0]);
+    int fits = slope_in(w->t, w->tau, 1, a, e + 1, lo[0], hi[0]);
+    for (int c = 0; c < sch; c++) {
+      slope_window(w->t, S + c, 3, a, e, LC_SUNMAP_S_TOL, &lo[1 + c], &hi[1 + c]);
+      fits &= slope_in(w->t, S + c, 3, a, e + 1, lo[1 + c], hi[1 + c]);
+    }
+    if (!fits) break;
+  }
+  return e;
+}
+
+/* w's nodes simplified into row r (the first and last kept, and each node
+ * a longer line would miss); returns the count kept, -1 when out of
+ * memory.  S (3 per node, double) is w's S, sch 0 when it is 1 at all. */
+static long simplify_into(SunRow *r, const TexelWork *w, const double *S, int sch, float s_lo)
+{
+  if (w->nn == 0) return 0;
+  long kept = 0;
+  size_t a = 0;
+  if (!row_push(r, w, 0, s_lo)) return -1;
+  kept++;
+  while (a + 1 < w->nn) {
+    const size_t e = span_end(w, S, sch, a);
+    if (!row_push(r, w, e, s_lo)) return -1;
+    kept++;
+    a = e;
+  }
+  return kept;
+}
+
+/* Row j of the current map's texels: each texel's ray built, simplified and
+ * appended to the row's nodes. */
+static void sunmap_row(Job *job, ShadeInput *shi, int j)
+{
+  const SunMapBuild *b = job->sunmap;
+  const SunMap *m = b->m;
+  SunRow *r = &b->rows[j];
+  TexelWork w;
+  memset(&w, 0, sizeof(w));
+  const float d[3] = {-m->l[0], -m->l[1], -m->l[2]};
+  const float v = m->u0[1] + m->dx * (float)j;
+  for (int i = 0; i < m->n[0] && !r->failed; i++) {
+    const float u = m->u0[0] + m->dx * (float)i;
+    float o[3];
+    for (int k = 0; k < 3; k++) o[k] = m->C[k] + u * m->e[0][k] + v * m->e[1][k] - b->s_lo * m->l[k];
+    w.nev = 0;
+    w.nn = 0;
+    if (!ray_events(shi, job, b, &w, o, d) || !events_to_nodes(&w)) {
+      r->failed = 1;
+      break;
+    }
+    nodes_surfaces(shi, job, m, &w, o, d);
+    shi->stats.light_cache_steps += w.nn;
+    const long kept = simplify_into(r, &w, w.S, job->lc->any_casters ? 3 : 0, b->s_lo);
+    if (kept < 0) r->failed = 1;
+    else r->count[i] = (uint32_t)kept;
+  }
+  free(w.ev);
+  free(w.t);
+  free(w.tau);
+  free(w.S);
+}
+
+/* ---------------------------------------------------------------- build */
+
+/* The S channels m's nodes need: 0 when S = 1 at all, 1 when grey. */
+static int rows_channels(const SunRow *rows, int nrows)
+{
+  int ch = 0;
+  for (int j = 0; j < nrows; j++) {
+    const float *S = rows[j].S;
+    for (size_t k = 0; k < rows[j].n; k++) {
+      if (S[3 * k] != S[3 * k + 1] || S[3 * k] != S[3 * k + 2]) return 3;
+      if (S[3 * k] != 1.0f) ch = 1;
+    }
+  }
+  return ch;
+}
+
+/* The rows' nodes gathered into m's arrays, in row order.  0 when out of
+ * memory (or more nodes than the texel table indexes). */
+static int rows_gather(SunMap *m, const SunRow *rows)
+{
+  const size_t texels = (size_t)m->n[0] * (size_t)m->n[1];
+  size_t total = 0;
+  for (int j = 0; j < m->n[1]; j++) total += rows[j].n;
+  if (total >= UINT32_MAX) return 0;
+  m->sch = rows_channels(rows, m->n[1]);
+  m->nodes = total;
+  m->start = malloc((texels + 1) * sizeof(uint32_t));
+  m->s = malloc((total + 1) * sizeof(float));
+  m->tau = malloc((total + 1) * sizeof(float));
+  m->S = m->sch ? malloc((total + 1) * (size_t)m->sch * sizeof(float)) : NULL;
+  if (!m->start || !m->s || !m->tau || (m->sch && !m->S)) return 0;
+  size_t at = 0, t = 0;
+  for (int j = 0; j < m->n[1]; j++) {
+    const SunRow *r = &rows[j];
+    memcpy(&m->s[at], r->s, r->n * sizeof(float));
+    memcpy(&m->tau[at], r->tau, r->n * sizeof(float));
+    for (size_t k = 0; k < r->n && m->sch; k++) {
+      for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
+    }
+    size_t node = at;
+    for (int i = 0; i < m->n[0]; i++, t++) {
+      m->start[t] = (uint32_t)node;
+      node += r->count[i];
+    }
+    at += r->n;
+  }
+  m->start[texels] = (uint32_t)at;
+  return 1;
+}
+
+static void rows_free(SunRow *rows, int n)
+{
+  for (int j = 0; j < n && rows; j++) {
+    free(rows[j].s);
+    free(rows[j].tau);
+    free(rows[j].S);
+    free(rows[j].count);
+  }
+  free(rows);
+}
+
+/* Map m's texel rays by job->run, gathered.  0 when out of memory. */
+static int sunmap_fill(Job *job, Worker *workers, int threads, SunMapBuild *b)
+{
+  SunMap *m = b->m;
+  b->rows = calloc((size_t)m->n[1], sizeof(SunRow));
+  int ok = b->rows != NULL;
+  for (int j = 0; ok && j < m->n[1]; j++) {
+    b->rows[j].count = calloc((size_t)m->n[0], sizeof(uint32_t));
+    ok = b->rows[j].count != NULL;
+  }
+  if (ok) {
+    job->sunmap = b;
+    job->run(job, workers, threads, sunmap_row, m->n[1]);
+    job->sunmap = NULL;
+    for (int j = 0; j < m->n[1]; j++) ok &= !b->rows[j].failed;
+    if (ok && !lc_job_stopped(job)) ok = rows_gather(m, b->rows);
+  }
+  rows_free(b->rows, m->n[1]);
+  b->rows = NULL;
+  return ok;
+}
+
+/* Whether a cloud's medium is textured (else each interval is one cell). */
+static int clouds_textured(const RE_Render *re)
+{
+  for (int c = 0; c < re->clouds->totcloud; c++) {
+    if (cloud_material(re, c)->stack) return 1;
+  }
+  return 0;
+}
+
+/* The clouds' smallest ShadStep (the texel spacing's unit). */
+static float clouds_shad_step(const RE_Render *re)
+{
+  float h = INFINITY;
+  for (int c = 0; c < re->clouds->totcloud; c++) h = fminf(h, cloud_material(re, c)->shad_step);
+  return isfinite(h) && h > 0.0f ? h : 1.0f;
+}
+
+/* The texels and depth cells of map b->m over the projected bounds lo..hi:
+ * from the finest (spacing dx0, LC_SUNMAP_DEPTH_DIV cells a ShadStep h)
+ * coarsened until the ndir maps' cells fit budget cells and their memory
+ * avail_bytes.  Returns the spacing. */
+static float sunmap_layout(SunMapBuild *b, const float lo[3], const float hi[3], float dx0,
+                           float h, double vol, int ndir, double budget, double avail_bytes,
+                           int casters, int textured, int *r_mem_limited)
+{
+  float dx = dx0;
+  *r_mem_limited = 0;
+  b->div = LC_SUNMAP_DEPTH_DIV;
+  for (;;) {
+    sunmap_texels(b->m, lo, hi, dx);
+    const double texels = (double)b->m->n[0] * (double)b->m->n[1];
+    /* homogeneous clouds: a cell per interval */
+    const double cells = textured ? sunmap_cells(vol, dx, (double)h / b->div) : 4.0 * texels;
+    const int fits_mem = sunmap_estimate(b->m, cells, casters) * ndir <= avail_bytes;
+    if (cells * ndir <= budget && fits_mem) break;
+    if (fits_mem && b->div > 1) b->div /= 2;
+    else dx *= LC_SUNMAP_GROW;
+    *r_mem_limited |= !fits_mem;
+  }
+  b->s_lo = lo[2] - dx;
+  b->tmax = hi[2] - lo[2] + 2.0f * dx;
+  return dx;
+}
+
+int lc_sunmap_build(Job *job, Worker *workers, int threads, const float (*dirs)[3], int ndir,
+                    const float bmin[3], const float bmax[3], double avail_bytes)
+{
+  RE_Render *re = job->re;
+  SunLamp *sl = calloc(1, sizeof(SunLamp));
+  if (!sl) return 0;
+  job->lc->sun[job->lamp] = sl;
+  sl->maps = calloc((size_t)ndir, sizeof(SunMap));
+  if (!sl->maps) return 0;
+  sl->ndir = ndir;
+  const float h = clouds_shad_step(re);
+  const float res = (float)(re->rs->light_cache_resolution > 2 ? re->rs->light_cache_resolution : 2);
+  const float dx0 = h * LC_SUNMAP_TEXEL_STEPS * LC_SUNMAP_REF_RES / res;
+  const double budget = LC_SUNMAP_CELLS_PER_NODE * (double)res * res * res;
+  double vol = 1.0;
+  for (int a = 0; a < 3; a++) vol *= fmax((double)bmax[a] - bmin[a], (double)h);
+  for (int s = 0; s < ndir && !lc_job_stopped(job); s++) {
+    SunMapBuild b;
+    memset(&b, 0, sizeof(b));
+    b.m = &sl->maps[s];
+    memcpy(b.bmin, bmin, sizeof(b.bmin));
+    memcpy(b.bmax, bmax, sizeof(b.bmax));
+    float lo[3], hi[3];
+    sunmap_frame(b.m, dirs[s], bmin, bmax, lo, hi);
+    int mem_limited;
+    /* no coarser than LC_SUNMAP_AREA_DIV texels to a cell of a grid of
+     * resolution^2 cells over the projected area */
+    const float dxa = sqrtf(fmaxf((hi[0] - lo[0]) * (hi[1] - lo[1]), 1e-12f)) /
+                      ((res - 1.0f) * LC_SUNMAP_AREA_DIV);
+    const float dx = sunmap_layout(&b, lo, hi, fminf(dx0, dxa), h, vol, ndir, budget, avail_bytes,
+                                   job->lc->any_casters, clouds_textured(re), &mem_limited);
+    if (s == 0 && mem_limited) {
+      scene_warning(re->scene,
+                    "light cache: sun texels widened to %g to stay within light_cache_max_mb %g",
+                    (double)dx, (double)re->rs->light_cache_max_mb);
+    }
+    if (!sunmap_fill(job, workers, threads, &b)) return 0;
+  }
+  return 1;
+}
+
+uint64_t lc_sunmap_bytes(const SunLamp *sl)
+{
+  uint64_t bytes = 0;
+  for (int s = 0; s < sl->ndir; s++) {
+    const SunMap *m = &sl->maps[s];
+    bytes += ((uint64_t)m->n[0] * (uint64_t)m->n[1] + 1u) * sizeof(uint32_t);
+    bytes += (uint64_t)m->nodes * sizeof(float) * (2u + (uint64_t)m->sch);
+  }
+  return bytes;
+}
+
+void lc_sunmap_free(SunLamp *sl)
+{
+  if (!sl) return;
+  for (int s = 0; s < sl->ndir && sl->maps; s++) {
+    free(sl->maps[s].start);
+    free(sl->maps[s].s);
+    free(sl->maps[s].tau);
+    free(sl->maps[s].S);
+  }
+  free(sl->maps);
+  free(sl);
+}
+
+/* --------------------------------------------------------------- lookup */
+
+/* Texel t of m at depth s: tau, and S (m->sch channels) into S. */
+static inline float texel_eval(const SunMap *m, size_t t, float s, float *S)
+{
+  const uint32_t b = m->start[t], e = m->start[t + 1];
+  if (b == e) {
+    for (int c = 0; c < m->sch; c++) S[c] = 1.0f;
+    return 0.0f;
+  }
+  uint32_t k;
+  float f;
+  if (!(s > m->s[b])) {
+    k = b;
+    f = 0.0f;
+  }
+  else if (!(s < m->s[e - 1])) {
+    k = e - 1;
+    f = 0.0f;
+  }
+  else {
+    uint32_t lo = b, hi = e - 1; /* s[lo] < s < s[hi] */
+    while (hi - lo > 1) {
+      const uint32_t mid = (lo + hi) / 2;
+      if (m->s[mid] <= s) lo = mid;
+      else hi = mid;
+    }
+    k = lo;
+    f = (s - m->s[lo]) / (m->s[hi] - m->s[lo]);
+  }
+  const uint32_t k1 = f > 0.0f ? k + 1 : k;
+  for (int c = 0; c < m->sch; c++) {
+    const float *v = &m->S[(size_t)k * m->sch + c], *w = &m->S[(size_t)k1 * m->sch + c];
+    S[c] = *v + f * (*w - *v);
+  }
+  return m->tau[k] + f * (m->tau[k1] - m->tau[k]);
+}
+
+/* Map m at x: tau, and S (RGB) bilinear across the four texels around x. */
+static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_S[3])
+{
+  const float r[3] = {x[0] - m->C[0], x[1] - m->C[1], x[2] - m->C[2]};
+  const float s = -(r[0] * m->l[0] + r[1] * m->l[1] + r[2] * m->l[2]);
+  int i0[2];
+  float w[2];
+  for (int q = 0; q < 2; q++) {
+    float u = (r[0] * m->e[q][0] + r[1] * m->e[q][1] + r[2] * m->e[q][2] - m->u0[q]) * m->inv_dx;
+    if (!(u > 0.0f)) u = 0.0f;
+    if (u > (float)(m->n[q] - 1)) u = (float)(m->n[q] - 1);
+    i0[q] = (int)u;
+    if (i0[q] >= m->n[q] - 1) i0[q] = m->n[q] - 2;
+    w[q] = u - (float)i0[q];
+  }
+  const size_t t0 = (size_t)i0[1] * (size_t)m->n[0] + (size_t)i0[0];
+  const size_t t[4] = {t0, t0 + 1, t0 + (size_t)m->n[0], t0 + (size_t)m->n[0] + 1};
+  float tau[4], S[4][3];
+  for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, t[k], s, S[k]);
+  const float a = tau[0] + w[0] * (tau[1] - tau[0]), b = tau[2] + w[0] * (tau[3] - tau[2]);
+  *r_tau = a + w[1] * (b - a);
+  for (int c = 0; c < m->sch; c++) {
+    const float p = S[0][c] + w[0] * (S[1][c] - S[0][c]), q = S[2][c] + w[0] * (S[3][c] - S[2][c]);
+    r_S[c] = p + w[1] * (q - p);
+  }
+  if (m->sch == 0) r_S[0] = 1.0f;
+  if (m->sch < 3) r_S[1] = r_S[2] = r_S[0];
+}
+
+void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3])
+{
+  if (sl->ndir == 1) {
+    map_lookup(&sl->maps[0], co, r_tau, r_S);
+    return;
+  }
+  /* the directions' transmittances averaged, then split as the grid's
+   * sums are (light_cache.c, split_factors) */
+  double K = 0.0, T[3] = {0.0, 0.0, 0.0};
+  for (int s = 0; s < sl->ndir; s++) {
+    float tau, S[3];
+    map_lookup(&sl->maps[s], co, &tau, S);
+    const double k = exp(-(double)tau);
+    K += k;
+    for (int c = 0; c < 3; c++) T[c] += k * S[c];
+  }
+  K /= sl->ndir;
+  *r_tau = K > 0.0 ? fminf((float)-log(K), LC_SUNMAP_TAU_MAX) : LC_SUNMAP_TAU_MAX;
+  for (int c = 0; c < 3; c++) r_S[c] = K > 0.0 ? fminf(1.0f, (float)(T[c] / sl->ndir / K)) : 0.0f;
+}
