@@ -25,6 +25,13 @@ Builds ONE scene for both renderers from the factory startup file:
 Cycles marches a procedural volume with steps of 0.1 x the object's bounds
 size (the cube: 0.2) x the scene's volume step rate, set per render.
 
+With "vdb" in ARGS (tools/bench_cycles --vdb FILE, issue 19) the cube gives
+way to a Volume object loading that OpenVDB file (grid "density", full float
+precision in Cycles): BI Clouds' Cloud material has no texture slots, the
+grid is its Alpha (sigma_t = D A); Cycles' Principled Volume reads the same
+grid through its Density Attribute times Density D (linear interpolation);
+Cycles marches it with steps of one voxel x the volume step rate.
+
 Then exports the scene with the add-on's File > Export operator (for the BI
 Clouds side, rendered outside Blender by tools/bench_cycles) and renders
 Cycles for each requested (volume step rate, samples, seed), timing each
@@ -141,6 +148,27 @@ mat.cycles.volume_step_rate = 1.0
 cube.data.materials.clear()
 cube.data.materials.append(mat)
 
+
+def use_volume_object(path):
+    """Replace the cube by a Volume object of the OpenVDB file `path`: the
+    grid "density" is the Alpha (BI: no slots) and Cycles' Density Attribute."""
+    bc.texture_slots.clear()
+    nt.links.remove(times_d.outputs[0].links[0])
+    vol.inputs["Density"].default_value = D
+    vol.inputs["Density Attribute"].default_value = "density"
+    data = bpy.data.volumes.new("Grid")
+    data.filepath = path
+    data.render.precision = "FULL"
+    data.render.space = "OBJECT"
+    data.materials.append(mat)
+    ob = bpy.data.objects.new("Grid", data)
+    s.collection.objects.link(ob)
+    bpy.data.objects.remove(cube)
+
+
+if args.get("vdb"):
+    use_volume_object(args["vdb"])
+
 # -- render settings shared by both ------------------------------------------------
 r = s.render
 r.resolution_x, r.resolution_y = args["width"], args["height"]
@@ -157,6 +185,20 @@ s.bi_clouds.use_osa = False
 s.bi_clouds.alpha_mode = "PREMUL"
 
 bpy.ops.export_scene.bi_clouds(filepath=os.path.join(out, "scene.json"))
+
+
+def shift_for_cycles(ob, voxels):
+    """Move the Volume object by `voxels` of its grid's index space (Cycles
+    only: the scene file for BI Clouds is written before)."""
+    data = ob.data
+    data.grids.load()
+    index_to_object = data.grids[0].matrix_object.to_3x3()
+    ob.location = ob.matrix_world.to_3x3() @ (index_to_object @ Vector((voxels,) * 3))
+    print(f"CYCLES_SHIFT {tuple(round(v, 6) for v in ob.location)}", flush=True)
+
+
+if args.get("vdb") and args.get("cycles_shift"):
+    shift_for_cycles(bpy.data.objects["Grid"], args["cycles_shift"])
 
 # -- Cycles ------------------------------------------------------------------------
 r.engine = "CYCLES"
