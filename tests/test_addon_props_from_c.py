@@ -72,10 +72,13 @@ ADDON_ONLY = {
     "BIClouds_TextureSettings": {"use_voxel_data": "type", "domain_object": None,
                                  "domain_grid": None, "filepath": "filepath", "grid": "grid",
                                  "file_format": "file_format", "resolution": "resolution",
-                                 "frame": "frame"},
+                                 # the voxels' frame (the scene's, or the still frame), and
+                                 # an image sequence's slices (read into the voxels)
+                                 "use_still_frame": "frame", "still_frame": "frame",
+                                 "image": None, "slice_start": None, "slices": None},
 }
 # ADDON_ONLY properties that are a field of the C voxel table under their own name.
-VOXEL_FIELDS = ("file_format", "resolution", "frame")
+VOXEL_FIELDS = ("file_format", "resolution")
 MAP_VALUES = {"OFF": 0, "ON": 1, "NEGATIVE": -1}
 BUILTIN = {"name"}  # every PropertyGroup's own
 

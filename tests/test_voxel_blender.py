@@ -184,3 +184,13 @@ def test_volume_object_renders_in_blender(tmp_path):
     assert re.search(r"^Voxels: grids 1 \| [0-9.]+ MiB", p.stdout, re.M), p.stdout
     d = np.abs(png(tmp_path / "cli_0001.png") - png(tmp_path / "volume.png")).max()
     assert d <= EXPORT_TOL, f"biclouds differs from Blender's render by {d:.4f}"
+
+
+def test_voxel_data_frames_and_image_sequence(tmp_path):
+    """BI's Voxel Data settings beyond the file: a .bvox follows the scene's
+    frame (Still Frame Only holds one), an Image Sequence's slices stack
+    along Z in frame order, and a missing slice is a warning naming the
+    texture, the field and the file (tests/blender/voxel_texture_sources.py)."""
+    rc, out = R.script("voxel_texture_sources.py", tmp_path, tmp_path)
+    assert "ADDON_TEST OK" in out, out[-3000:]
+    assert len(re.findall(r"^VOXEL_SOURCES slice \d", out, re.M)) == 3

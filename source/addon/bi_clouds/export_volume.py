@@ -17,6 +17,7 @@ frame) is a warning naming the object; export.py then leaves it out.
 """
 
 import os
+import re
 import struct
 
 import bpy
@@ -51,6 +52,36 @@ def domain_cache_file(ob, md, frame):
     cache = bpy.path.abspath(ds.cache_directory, library=ob.original.library)
     ext = CACHE_EXTENSIONS.get(ds.cache_data_format, ".vdb")
     return os.path.join(cache, "data", f"fluid_data_{frame:04d}{ext}")
+
+
+def sequence_path(path, frame):
+    """The file of frame `frame` of the image sequence `path` is one of:
+    the last run of digits in its name (before the extension) replaced by the
+    frame number, zero-padded to the run's width, as Blender numbers image
+    sequences.  A name without digits is the same file for every frame."""
+    head, tail = os.path.split(path)
+    stem, ext = os.path.splitext(tail)
+    m = re.match(r"^(.*?)(\d+)(\D*)$", stem)
+    if not m:
+        return path
+    return os.path.join(head, f"{m.group(1)}{frame:0{len(m.group(2))}d}{m.group(3)}{ext}")
+
+
+def read_slice(path, what):
+    """One slice of an image sequence: (height, width) float32, rows bottom
+    to top, each value the mean of the pixel's R, G and B as stored (no
+    colour management: voxel data are data)."""
+    if not os.path.exists(path):
+        raise ValueError(f"{what}: field 'image': slice {path} not found")
+    img = bpy.data.images.load(path, check_existing=False)
+    try:
+        w, h, ch = img.size[0], img.size[1], img.channels
+        px = np.empty(w * h * ch, dtype=np.float32)
+        img.pixels.foreach_get(px)
+    finally:
+        bpy.data.images.remove(img)
+    px = px.reshape(h, w, ch)
+    return px[..., :3].mean(axis=2) if ch >= 3 else px[..., 0]
 
 
 def write_bvox(path, grid):
@@ -183,6 +214,8 @@ class VoxelExport:
         """The C voxel name of a Voxel Data texture's source.  Raises ValueError
         naming the texture's setting when it has none."""
         v = tex.bi_clouds
+        if v.file_format == "IMAGE_SEQUENCE":
+            return self.sequence_voxels(tex, what)
         if v.file_format == "NONE":
             dom = v.domain_object
             if dom is None or fluid_domain(dom) is None:
@@ -198,7 +231,34 @@ class VoxelExport:
         path = bpy.path.abspath(v.filepath, library=tex.library)
         if not os.path.exists(path):
             raise ValueError(f"{what}: field 'filepath': {path} not found")
+        # BI: the scene's frame, or the still frame; frame 1 is the file's first
+        frame = max(0, (v.still_frame if v.use_still_frame else self.ex.scene.frame_current) - 1)
         return self.file_voxels(("file", path, v.file_format, v.grid, tuple(v.resolution),
-                                 v.frame), f"{tex.name}.voxels", what, v.file_format, path,
+                                 frame), f"{tex.name}.voxels", what, v.file_format, path,
                                 grid=v.grid if v.file_format == "OPENVDB" else "",
-                                resolution=v.resolution, frame=v.frame)
+                                resolution=v.resolution, frame=frame)
+
+    def sequence_voxels(self, tex, what):
+        """BI's Image Sequence: `slices` images of the sequence from frame
+        `slice_start` stacked along z (slice k at voxel z k), read through
+        Blender (any format it reads) and given to the library."""
+        v = tex.bi_clouds
+        if v.image is None:
+            raise ValueError(f"{what}: field 'image' is empty")
+        base = bpy.path.abspath(v.image.filepath, library=v.image.library)
+        key = ("sequence", base, v.slice_start, v.slices)
+        if key in self.names:
+            return self.names[key]
+        slices = [read_slice(sequence_path(base, v.slice_start + k), what)
+                  for k in range(v.slices)]
+        if any(sl.shape != slices[0].shape for sl in slices):
+            raise ValueError(f"{what}: field 'image': the slices differ in size "
+                             f"({sorted({sl.shape[::-1] for sl in slices})})")
+        vid, name = self._add(key, f"{tex.name}.slices")
+        self.ex.set(VOXEL, vid, "file_format", "IMAGE_SEQUENCE", what)
+        try:
+            self.sc.set_voxels(vid, np.ascontiguousarray(np.stack(slices), dtype=np.float32))
+        except capi.SceneError as e:
+            raise ValueError(f"{what}, field 'image': {e}") from None
+        self.info["voxel_values"] += sum(sl.size for sl in slices)
+        return name

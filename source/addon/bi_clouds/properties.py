@@ -327,7 +327,9 @@ DOMAIN_GRIDS = [("DENSITY", "Density", "Smoke density"),
 VOXEL_FORMATS = {"NONE": ("Smoke", "The baked grid of a fluid domain object, current frame"),
                  "BLENDER_VOXEL": ("Blender Voxel", ".bvox file (BI's binary format)"),
                  "RAW_8BIT": ("8 bit RAW", "Raw bytes, x fastest, of the given resolution"),
-                 "OPENVDB": ("OpenVDB", "A float or vector grid of a .vdb file, by name")}
+                 "OPENVDB": ("OpenVDB", "A float or vector grid of a .vdb file, by name"),
+                 "IMAGE_SEQUENCE": ("Image Sequence", "Voxels from a sequence of image "
+                                    "slices stacked along Z (each pixel's mean of R, G, B)")}
 VOXEL_INTERPOLATIONS = {"NEREASTNEIGHBOR": ("Nearest Neighbor", "No interpolation"),
                         "TRILINEAR": ("Linear", "Trilinear"),
                         "QUADRATIC": ("Quadratic", "Quadratic B-spline"),
@@ -347,27 +349,43 @@ class BIClouds_TextureSettings(PropertyGroup):
     """BI's Voxel Data texture, which Blender 3.4 lacks: on, the texture is
     exported as C's VOXEL_DATA type (its Blender type ignored) reading a voxel
     datablock made from these settings.  interpolation and voxel_extension are
-    (and voxel_intensity) the C texture table's fields; file_format, resolution and frame the C voxel
-    table's; the domain pointer and grid, the file path and the grid name are
-    the add-on's (C takes the grid's values and strings)."""
+    (and voxel_intensity) the C texture table's fields; file_format and
+    resolution the C voxel table's; the domain pointer and grid, the file path,
+    the grid name, the still frame and the image sequence's slices are the
+    add-on's (C takes the grid's values, strings and frame: the scene's current
+    frame, or the still frame)."""
     use_voxel_data: BoolProperty(
-        name="Voxel Data", default=False,
+        name="Voxel Data", default=False, update=_tag_owner,
         description="Make this a Voxel Data texture: values from a smoke simulation's "
         "grid or a voxel file, over the texture coordinates -1..1 (Orco of the domain)")
     file_format: _v("file_format", labels=VOXEL_FORMATS, name="Source",
                     description="Where the voxels come from")
     domain_object: PointerProperty(
-        name="Domain", type=bpy.types.Object,
+        name="Domain", type=bpy.types.Object, update=_tag_owner,
         description="Fluid domain object (baked) whose grid of the current frame is read")
     domain_grid: EnumProperty(name="Grid", items=DOMAIN_GRIDS, default="DENSITY",
-                              description="Which grid of the fluid domain")
-    filepath: StringProperty(name="File", subtype="FILE_PATH",
+                              update=_tag_owner, description="Which grid of the fluid domain")
+    filepath: StringProperty(name="File", subtype="FILE_PATH", update=_tag_owner,
                              description="The voxel file (.bvox, raw, .vdb)")
-    grid: StringProperty(name="Grid Name", default="density",
+    grid: StringProperty(name="Grid Name", default="density", update=_tag_owner,
                          description="OpenVDB: the name of the grid read")
     resolution: _v("resolution", name="Resolution",
                    description="8 bit RAW: voxels along X, Y, Z")
-    frame: _v("frame", name="Frame", description="Blender Voxel: the frame of the file, 0-based")
+    use_still_frame: BoolProperty(
+        name="Still Frame Only", default=False, update=_tag_owner,
+        description="Blender Voxel: always read the Still Frame of the file, not the scene's "
+        "current frame (BI's Still Frame Only)")
+    still_frame: IntProperty(name="Still Frame", default=1, min=1, max=1048575,
+                             update=_tag_owner, description="Blender Voxel: the frame read "
+                             "when Still Frame Only is on (1 = the file's first)")
+    image: PointerProperty(name="Image", type=bpy.types.Image, update=_tag_owner,
+                           description="Image Sequence: any image of the sequence (the "
+                           "number in its file name is the frame)")
+    slice_start: IntProperty(name="Start Frame", default=1, min=0, max=1048575,
+                             update=_tag_owner,
+                             description="Image Sequence: the frame number of the bottom slice")
+    slices: IntProperty(name="Slices", default=1, min=1, max=4096, update=_tag_owner,
+                        description="Image Sequence: how many images are stacked along Z")
     interpolation: _t("interpolation", labels=VOXEL_INTERPOLATIONS, name="Interpolation")
     voxel_extension: _t("voxel_extension", name="Extension",
                         description="Outside the grid: extend its edge, clip to 0, repeat")

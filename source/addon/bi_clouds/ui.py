@@ -299,6 +299,10 @@ def draw_voxel_data(layout, vd):
         if dom is not None and not any(m.type == "FLUID" and m.fluid_type == "DOMAIN"
                                        for m in dom.modifiers):
             layout.label(text="Not a fluid domain", icon="ERROR")
+    elif vd.file_format == "IMAGE_SEQUENCE":
+        layout.template_ID(vd, "image", open="image.open")
+        layout.prop(vd, "slice_start")
+        layout.prop(vd, "slices")
     else:
         layout.prop(vd, "filepath")
         if vd.file_format == "OPENVDB":
@@ -306,7 +310,9 @@ def draw_voxel_data(layout, vd):
         elif vd.file_format == "RAW_8BIT":
             layout.prop(vd, "resolution")
         elif vd.file_format == "BLENDER_VOXEL":
-            layout.prop(vd, "frame")
+            layout.prop(vd, "use_still_frame")
+            if vd.use_still_frame:
+                layout.prop(vd, "still_frame")
     layout.prop(vd, "interpolation")
     layout.prop(vd, "voxel_extension")
     layout.prop(vd, "voxel_intensity")

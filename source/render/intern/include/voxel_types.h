@@ -8,8 +8,23 @@
 
 #include "RE_types.h"
 
-/* "file_format" */
-enum { VOX_FMT_NONE = 0, VOX_FMT_BVOX, VOX_FMT_RAW8, VOX_FMT_OPENVDB, VOX_FMT_COUNT };
+/* "file_format" (IMAGE_SEQUENCE: slices the caller read, stacked along z) */
+enum {
+  VOX_FMT_NONE = 0,
+  VOX_FMT_BVOX,
+  VOX_FMT_RAW8,
+  VOX_FMT_OPENVDB,
+  VOX_FMT_IMAGE_SEQ,
+  VOX_FMT_COUNT
+};
+
+/* Whether a file_format's voxels are the ones RE_scene_set_voxels gave (NONE,
+ * IMAGE_SEQUENCE: the add-on reads an image sequence's slices through
+ * Blender, which reads every image format), not a file the library reads. */
+static inline int vox_fmt_given(int file_format)
+{
+  return file_format == VOX_FMT_NONE || file_format == VOX_FMT_IMAGE_SEQ;
+}
 
 struct VoxelGrid;
 

@@ -344,7 +344,7 @@ static RE_StatusCode read_image_pixels(Reader *r, int id, const json_t *obj, con
   return st;
 }
 
-/* A voxel grid's inline values (file_format NONE): "size" [nx, ny, nz],
+/* A voxel grid's inline values (file_format NONE, IMAGE_SEQUENCE): "size" [nx, ny, nz],
  * "channels" (1, 3, 4; default 1) and "values", nx*ny*nz*channels numbers,
  * x fastest (RE_scene_set_voxels). */
 static RE_StatusCode read_voxel_values(Reader *r, int id, const json_t *obj, const char *path)

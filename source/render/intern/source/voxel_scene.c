@@ -112,10 +112,11 @@ const VoxelGrid *voxel_scene_grid(RE_Scene *scene, int id)
     scene_error(scene, RE_ERROR_ARGUMENT, "voxels: no datablock with id %d", id);
     return NULL;
   }
-  if (vd->src.file_format == VOX_FMT_NONE) {
+  if (vox_fmt_given(vd->src.file_format)) {
     if (!vd->given) {
       scene_error(scene, RE_ERROR_SCENE,
-                  "voxels '%s': file_format NONE and no grid given (RE_scene_set_voxels)", vd->name);
+                  "voxels '%s': file_format %s and no grid given (RE_scene_set_voxels)", vd->name,
+                  vd->src.file_format == VOX_FMT_NONE ? "NONE" : "IMAGE_SEQUENCE");
       return NULL;
     }
     return box_from_fields(scene, vd, vd->given) == RE_OK ? vd->given : NULL;
@@ -156,7 +157,7 @@ uint64_t voxel_scene_digest(const RE_Scene *scene)
   for (int i = 0; i < scene->lists[RE_DATA_VOXEL].count; i++) {
     const VoxelData *vd = &SCENE_VOXELS(scene)[i];
     /* the grid in use (voxel_scene_grid): given, or loaded from these fields */
-    const VoxelGrid *g = vd->src.file_format == VOX_FMT_NONE ? vd->given
+    const VoxelGrid *g = vox_fmt_given(vd->src.file_format) ? vd->given
                          : memcmp(&vd->loaded_src, &vd->src, sizeof(VoxelSource)) == 0 ? vd->loaded
                                                                                        : NULL;
     const uint64_t d = g ? voxel_grid_digest(g) : 0;
@@ -186,7 +187,7 @@ void voxel_scene_usage(const RE_Scene *scene, uint64_t *r_grids, uint64_t *r_byt
   *r_grids = *r_bytes = 0;
   for (int i = 0; i < scene->lists[RE_DATA_VOXEL].count; i++) {
     const VoxelData *vd = &SCENE_VOXELS(scene)[i];
-    const VoxelGrid *g = vd->src.file_format == VOX_FMT_NONE ? vd->given : vd->loaded;
+    const VoxelGrid *g = vox_fmt_given(vd->src.file_format) ? vd->given : vd->loaded;
     if (!g || !voxel_used(scene, i)) continue;
     (*r_grids)++;
     *r_bytes += g->bytes;
