@@ -515,3 +515,53 @@ def test_a_cancel_stops_the_build_within_a_fraction_of_a_second():
     finally:
         L.RE_light_cache_store_free(store)
         L.RE_scene_free(sp)
+
+
+SPOT = {"name": "Spot", "type": "SPOT", "energy": 8.0, "distance": 8.0, "use_shadow": True,
+        "spot_size": 1.2, "matrix": relib.look_at((1, -1, 5), (0, 0, 0))}
+
+
+def spot_scene(w=40, h=30, lamp=SPOT):
+    """noisy_cloud lit by a Spot, a quad between it and the cloud casting a
+    shaft into it."""
+    s = noisy_cloud(w=w, h=h)
+    s["lamps"] = [lamp]
+    return with_blockers(s, [(0.5, -0.5, 2.6)], size=0.3)
+
+
+def test_spot_maps_match_marching_and_are_thread_invariant():
+    """A sharp Spot's shadows go to perspective maps (light_cache_texels
+    counts their texels; the grid is the smallest): the picture is the marched
+    one within the grid's tolerance, and 1 or 2 threads, any tiles, give the
+    same bits."""
+    s = cached(spot_scene(), 48)
+    a = relib.render(relib.variant(s, settings={"threads": 1, "tile_x": 8, "tile_y": 8}))
+    b = relib.render(relib.variant(s, settings={"threads": 2, "tile_x": 64, "tile_y": 64}))
+    assert a.stats["light_cache_texels"] > 1000 and a.stats["light_cache_texel_nodes"] > 0
+    assert a.stats["light_cache_nodes"] <= 64, a.stats["light_cache_nodes"]  # the smallest
+    for name in a.passes:
+        assert np.array_equal(a.passes[name], b.passes[name]), name
+    ref = relib.render(spot_scene())
+    assert rel_rmse(a, ref) < 0.05, rel_rmse(a, ref)
+
+
+def test_spot_inside_the_clouds_bounds_keeps_the_grid():
+    """A Spot inside the clouds' bounds with a cone too wide for one map
+    (more than LC_LOCALMAP_MAX_TAN around its axis) stays in the grid's sweep."""
+    lamp = dict(SPOT, spot_size=2.6, matrix=relib.look_at((0.2, 0.1, 0.3), (0, 0, -1)))
+    r = relib.render(cached(spot_scene(w=8, h=6, lamp=lamp), 24))
+    assert r.stats["light_cache_texels"] == 0 and r.stats["light_cache_nodes"] > 1000, r.stats
+
+
+def test_memory_bound_widens_the_spot_texels_with_a_warning():
+    """A Spot's maps take what light_cache_max_mb leaves: a tighter bound
+    widens their texels, with a warning, and the cache fits it."""
+    s = spot_scene(w=8, h=6)
+    full = relib.render(cached(s, 64))
+    assert not full.warnings, full.warnings
+    assert full.stats["light_cache_bytes"] > 4 * 2 ** 20, full.stats["light_cache_bytes"]
+    tight = relib.render(cached(s, 64, light_cache_max_mb=2))
+    assert any("lamp texels" in w and "light_cache_max_mb" in w for w in tight.warnings), \
+        tight.warnings
+    assert tight.stats["light_cache_bytes"] <= 2 * 2 ** 20
+    assert tight.stats["light_cache_texels"] < full.stats["light_cache_texels"]

@@ -58,6 +58,9 @@ def probe(pts):
 
 
 def lamp_dict(light):
+    if light[0] == "spot":  # a sharp Spot at light[1] aimed at the origin, its cone over the boxes
+        return {"name": "Spot", "type": "SPOT", "energy": 1.0, "use_shadow": True,
+                "spot_size": 2.0, "matrix": relib.look_at(light[1], (0, 0, 0))}
     if isinstance(light[0], str):
         return {"name": "Bulb", "type": "LOCAL", "energy": 1.0, "use_shadow": True,
                 "matrix": relib.translate(*light[1])}
@@ -318,3 +321,22 @@ def test_sun_maps_are_exact_on_homogeneous_boxes(light):
             rel, away = measure(boxes, light, res, n=3000)
             assert len(away) > 0.3 * len(rel)
             assert np.abs(away).max() < 2e-4, (res, np.abs(away).max())
+
+
+@pytest.mark.parametrize("light", [("spot", (1.5, -1.0, 1.5)), ("spot", (3.0, 2.0, 0.6))],
+                         ids=["spot_above", "spot_shallow"])
+def test_spot_maps_are_exact_on_homogeneous_boxes(light):
+    """A Spot's perspective maps hold each texel ray's optical depth from the
+    lamp with nodes on the boxes' faces (exact along the ray), mixed
+    bilinearly across texels, where a face's distance from the lamp is not
+    linear: away from the edges the cached transmittance is the closed form
+    exp(-sum sigma_i L_i) (L_i along the path to the lamp) but for an error
+    second order in the texel spacing (measured: mean |error| 2e-5 at 64,
+    5e-6 at 128; worst 4e-4 and 1.3e-3, points on a grazing face's edge blur;
+    the grid's sweep for a point lamp there: mean 7e-4, worst 0.7 %)."""
+    for boxes in (CUBE, TWO_CUBES):
+        for res in (64, 128):
+            rel, away = measure(boxes, light, res, n=3000)
+            assert len(away) > 0.3 * len(rel)
+            assert np.abs(away).mean() < 1e-4, (res, np.abs(away).mean())
+            assert np.abs(away).max() < 3e-3, (res, np.abs(away).max())

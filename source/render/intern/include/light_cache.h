@@ -25,7 +25,10 @@
  *     cells, as a marched shadow ray) and surfaces' transmittance as
  *     piecewise-linear functions of depth; a lookup mixes four texels,
  *     each linear in depth;
- *     lamps at a point (Lamp, Spot, each sample of an Area lamp): the same
+ *     Spot lamps: perspective maps from the lamp, the same code (texels
+ *     across its cone, each ray from the lamp; lc_localmap_build), unless
+ *     their view of the clouds is too wide for one;
+ *     other lamps at a point (Lamp, each sample of an Area lamp): the same
  *     sweep along rays from the point, over the six faces of a cube around
  *     it, each ray carrying its own transmittance across the grid's planes
  *     and the nodes of a plane mixing the four rays around them

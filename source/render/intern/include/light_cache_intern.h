@@ -57,6 +57,11 @@ typedef struct SunMap {
   float l[3];          /* unit, toward the sun (this map's direction) */
   float e[2][3];       /* unit, across the light: the texels' axes */
   float C[3];          /* the frame's origin: depth s = -(x - C) . l, u_a = (x - C) . e_a */
+  /* > 0: a perspective map of a lamp at the point C (a Spot; lc_localmap_build):
+   * the texels on the plane zc from C along -l, texel (u_0, u_1)'s ray from C
+   * toward C - zc l + u_a e_a, the depth s = |x - C| and
+   * u_a = (x - C) . e_a zc / z, z = -(x - C) . l; 0: parallel (a sun) */
+  float zc;
   float u0[2];         /* texel (0, 0)'s offsets along e[0], e[1] */
   float dx, inv_dx;    /* texel spacing (both axes) */
   int n[2];            /* texels per axis */
@@ -67,7 +72,8 @@ typedef struct SunMap {
 } SunMap;
 
 /* A cached sun's maps, one per shadow direction (a soft sun's Hammersley
- * directions), their transmittances averaged by the lookup. */
+ * directions), or a cached Spot's, one per shadow point, their
+ * transmittances averaged by the lookup. */
 typedef struct SunLamp {
   int ndir;
   SunMap *maps;
@@ -95,6 +101,7 @@ struct LightCache {
   float caster_lo[LC_MAX_CASTER_BOXES][3], caster_hi[LC_MAX_CASTER_BOXES][3];
   MsGrid *ms; /* scattering PATHS' radiance grid, NULL when no material asks for it */
   SunLamp **sun; /* per lamp, its light-aligned maps; NULL when the lamp is in the grid */
+  unsigned char *mapped; /* per lamp: 1 when its shadows go to maps (suns, Spots that fit) */
 };
 
 static inline size_t lc_node_index(const LightCache *lc, int i, int j, int k)
@@ -274,6 +281,19 @@ size_t lc_local_sweep_bytes(const LightCache *lc, const float P[3]);
  * Returns 0 when out of memory; the maps are incomplete when cancelled. */
 int lc_sunmap_build(Job *job, Worker *workers, int threads, const float (*dirs)[3], int ndir,
                     const float bmin[3], const float bmax[3], double avail_bytes);
+/* Whether perspective maps from the points pts[0..npts-1] cover the clouds'
+ * bounds bmin..bmax (or, with cone_tan > 0, the part of them inside the
+ * cone |u| <= cone_tan around the unit axis, toward the clouds; axis NULL:
+ * each point's own axis toward the bounds' centre) within
+ * LC_LOCALMAP_MAX_TAN of their axis: else the lamp stays in the grid. */
+int lc_localmap_fits(const float (*pts)[3], int npts, const float *axis, float cone_tan,
+                     const float bmin[3], const float bmax[3]);
+/* lc_sunmap_build for the lamp at a point job->lr (a Spot): one perspective
+ * map per point of pts[0..npts-1] (the lamp's shadow points), its axis and
+ * cone as lc_localmap_fits's (which must hold), into job->lc->sun[job->lamp]. */
+int lc_localmap_build(Job *job, Worker *workers, int threads, const float (*pts)[3], int npts,
+                      const float *axis, float cone_tan, const float bmin[3],
+                      const float bmax[3], double avail_bytes);
 /* The clouds' optical depth and surfaces' transmittance (RGB) at co from
  * sun lamp sl's maps: each map's tau bilinear across its texels (each
  * texel's tau linear in depth between its nodes), S likewise; with several

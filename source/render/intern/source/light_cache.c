@@ -291,6 +291,7 @@ void light_cache_free(LightCache *lc)
     if (lc->sun) lc_sunmap_free(lc->sun[l]);
   }
   free(lc->sun);
+  free(lc->mapped);
   free(lc->tau);
   free(lc->surf);
   free(lc->grey);
@@ -455,26 +456,26 @@ static double grid_build_bytes(const RE_Render *re, const LightCache *lc, int nc
   double work = (double)lc->nodes * (sizeof(float) + 1.0); /* the extinction's coverage passes */
   for (int l = 0; l < re->totlamp; l++) {
     const LampRen *lr = &re->lamps[l];
-    if (!lr->shadow || lr->type == LA_SUN) continue; /* suns: their maps (lamp_sun_maps) */
+    if (!lr->shadow || lc->mapped[l]) continue; /* suns, Spots: their maps (lamp_maps) */
     work = fmax(work, (double)lc_local_sweep_bytes(lc, lr->co));
   }
   return (double)lc->nodes * sizeof(float) * (1.0 + 4.0 * ncached) + work;
 }
 
-/* The lamps re caches in the grid: those with shadows but suns (their
- * maps, light_cache_sunmap.c). */
-static int grid_lamps(const RE_Render *re)
+/* The lamps re caches in the grid: those with shadows but the mapped ones
+ * (lc->mapped: their maps, light_cache_sunmap.c). */
+static int grid_lamps(const RE_Render *re, const LightCache *lc)
 {
   int n = 0;
-  for (int l = 0; l < re->totlamp; l++) n += re->lamps[l].shadow && re->lamps[l].type != LA_SUN;
+  for (int l = 0; l < re->totlamp; l++) n += re->lamps[l].shadow && !lc->mapped[l];
   return n;
 }
 
-/* The suns re caches in maps. */
-static int cached_sun_lamps(const RE_Render *re)
+/* The lamps re caches in maps. */
+static int map_lamps(const RE_Render *re, const LightCache *lc)
 {
   int n = 0;
-  for (int l = 0; l < re->totlamp; l++) n += re->lamps[l].shadow && re->lamps[l].type == LA_SUN;
+  for (int l = 0; l < re->totlamp; l++) n += re->lamps[l].shadow && lc->mapped[l];
   return n;
 }
 
@@ -565,6 +566,71 @@ static int lamp_sweeps(Job *job, Worker *workers, int threads, float (*samples)[
   return !failed;
 }
 
+/* Spot lr's shadow points into pts (at most LC_MAX_DIRECTIONS: its centre,
+ * or a soft one's Hammersley points on the disc facing the clouds' centre
+ * c, as lamp_sweeps's), and the maps' axis and cone: a sharp Spot's own
+ * (*r_axis = lr->vec, the tangent of its half angle, a square one's corner
+ * sqrt 2 wider), none for a soft one (each point looks at c).  Returns the
+ * points' count. */
+static int spot_points(const LampRen *lr, const float c[3], float (*pts)[3],
+                       const float **r_axis, float *r_cone_tan)
+{
+  float samples[LC_MAX_DIRECTIONS][2];
+  const int total = lamp_directions(lr, samples);
+  for (int s = 0; s < total; s++) {
+    float dir[3];
+    const float dist = lamp_shadow_target(lr, c, samples[s], dir);
+    for (int k = 0; k < 3; k++) pts[s][k] = lr->soft ? c[k] + dist * dir[k] : lr->co[k];
+  }
+  *r_axis = lr->soft ? NULL : lr->vec;
+  *r_cone_tan = 0.0f;
+  if (!lr->soft && lr->spotsi > 0.0f) {
+    const float t = sqrtf(fmaxf(0.0f, 1.0f - lr->spotsi * lr->spotsi)) / lr->spotsi;
+    *r_cone_tan = lr->la->spot_square ? t * (float)M_SQRT2 : t;
+  }
+  return total;
+}
+
+/* lc->mapped: the lamps whose shadows go to light-aligned maps: suns, and
+ * Spots whose maps cover the clouds' bounds (lc_localmap_fits; others, and
+ * Lamp and Area lamps, the grid's sweep).  0 when out of memory. */
+static int mark_mapped(const RE_Render *re, LightCache *lc)
+{
+  lc->mapped = calloc((size_t)re->totlamp > 0 ? (size_t)re->totlamp : 1, 1);
+  if (!lc->mapped) return 0;
+  float bmin[3], bmax[3], c[3], pts[LC_MAX_DIRECTIONS][3];
+  clouds_bounds(re, 0, re->clouds->totcloud, bmin, bmax);
+  for (int k = 0; k < 3; k++) c[k] = 0.5f * (bmin[k] + bmax[k]);
+  for (int l = 0; l < re->totlamp; l++) {
+    const LampRen *lr = &re->lamps[l];
+    if (!lr->shadow || (lr->type != LA_SUN && lr->type != LA_SPOT)) continue;
+    const float *axis;
+    float cone_tan;
+    const int n = lr->type == LA_SPOT ? spot_points(lr, c, pts, &axis, &cone_tan) : 0;
+    lc->mapped[l] = lr->type == LA_SUN ||
+                    lc_localmap_fits((const float(*)[3])pts, n, axis, cone_tan, bmin, bmax);
+  }
+  return 1;
+}
+
+/* Spot l's perspective maps (lc->sun[l], light_cache_sunmap.c), one per
+ * shadow point (spot_points), over the clouds' bounds in avail_bytes.  0
+ * when out of memory. */
+static int lamp_spot_maps(Job *job, Worker *workers, int threads, int l, double avail_bytes)
+{
+  const RE_Render *re = job->re;
+  job->lamp = l;
+  job->lr = &re->lamps[l];
+  float bmin[3], bmax[3], c[3], pts[LC_MAX_DIRECTIONS][3];
+  clouds_bounds(re, 0, re->clouds->totcloud, bmin, bmax);
+  for (int k = 0; k < 3; k++) c[k] = 0.5f * (bmin[k] + bmax[k]);
+  const float *axis;
+  float cone_tan;
+  const int n = spot_points(job->lr, c, pts, &axis, &cone_tan);
+  return lc_localmap_build(job, workers, threads, (const float(*)[3])pts, n, axis, cone_tan, bmin,
+                           bmax, avail_bytes);
+}
+
 /* Sun l's light-aligned maps (lc->sun[l], light_cache_sunmap.c), one per
  * shadow direction, over the clouds' bounds in avail_bytes.  0 when out of
  * memory. */
@@ -641,18 +707,19 @@ static int grid_fill(RE_Render *re, LightCache *lc, Job *job, int threads,
     workers[t].shi.ma = receiver;
   }
   const Material *ms = lc_ms_material(re);
-  const int ngrid = grid_lamps(re);
+  const int ngrid = grid_lamps(re, lc);
   /* the extinction grid serves the lamps in the grid and the walks only */
   memset(lc->sigma, 0, sizeof(float) * lc->nodes);
   int failed = (ngrid > 0 || ms) && !build_sigma(job, workers, threads);
   const double limit = (double)re->rs->light_cache_max_mb * 1024.0 * 1024.0;
-  const double sun_bytes = (limit - grid_build_bytes(re, lc, ngrid)) /
-                           (double)(cached_sun_lamps(re) > 0 ? cached_sun_lamps(re) : 1);
+  const double map_bytes = (limit - grid_build_bytes(re, lc, ngrid)) /
+                           (double)(map_lamps(re, lc) > 0 ? map_lamps(re, lc) : 1);
   for (int l = 0; l < re->totlamp && !failed && !lc_job_stopped(job); l++) {
     if (!re->lamps[l].shadow) continue;
-    failed = re->lamps[l].type == LA_SUN
-                 ? !lamp_sun_maps(job, workers, threads, l, samples, sun_bytes)
-                 : !lamp_grid(job, workers, threads, l, samples);
+    if (!lc->mapped[l]) failed = !lamp_grid(job, workers, threads, l, samples);
+    else if (re->lamps[l].type == LA_SUN)
+      failed = !lamp_sun_maps(job, workers, threads, l, samples, map_bytes);
+    else failed = !lamp_spot_maps(job, workers, threads, l, map_bytes);
   }
   if (ms && !failed && !lc_job_stopped(job)) {
     failed = !lc_ms_build(job, workers, threads, ms, limit - (double)grid_kept_bytes(lc));
@@ -673,7 +740,8 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   if (ncached == 0) return NULL;
   LightCache *lc = calloc(1, sizeof(*lc));
   if (!lc) goto nomem;
-  grid_layout(re, lc, grid_lamps(re));
+  if (!mark_mapped(re, lc)) goto nomem;
+  grid_layout(re, lc, grid_lamps(re, lc));
   if (!grid_alloc(re, lc)) goto nomem;
   if (threads < 1) threads = 1;
   if (threads > 64) threads = 64;

@@ -27,7 +27,13 @@
  *
  * A soft sun keeps a map per Hammersley direction (the grid's sweeps'
  * directions): its build costs the directions' count in rays, and a lookup
- * evaluates every map (docs/clouds.md, "Light cache"). */
+ * evaluates every map (docs/clouds.md, "Light cache").
+ *
+ * A Spot's maps are perspective (SunMap.zc > 0; lc_localmap_build): the
+ * texels on a plane across its axis, each ray from the lamp's point through
+ * its texel, the depth the distance from the point; everything else (the
+ * ray's events and nodes, the surfaces, the simplification, the storage,
+ * the lookup's four texels) is the sun's. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -68,6 +74,11 @@
  * two cubes of tests/test_light_cache_bias.py: +0.20 % mean bias at 1,
  * see docs/clouds.md "Bias and blur" for 2). */
 #define LC_SUNMAP_AREA_DIV 2.0f
+/* ... and for a lamp's perspective maps, on the plane through the clouds'
+ * centre: finer, as a Spot's shafts from surfaces are the sharp edges its
+ * maps blur (demo_dust at half size: RMSE 0.0085 at 2, 0.0051 at 4;
+ * docs/benchmarks.md, "Light cache"). */
+#define LC_LOCALMAP_AREA_DIV 4.0f
 /* The spacing grows by this factor until the cells and the memory fit. */
 #define LC_SUNMAP_GROW 1.25f
 /* Clouds one texel ray tracks at most (further ones on the same ray are
@@ -77,6 +88,10 @@
 #define LC_SUNMAP_CHUNK 256
 /* The optical depth kept at most (light_cache.c's LC_TAU_MAX). */
 #define LC_SUNMAP_TAU_MAX 100.0f
+/* A perspective map covers directions within this tangent of its axis at
+ * most (63 degrees): a texel there spans 1 + tan^2 = 5 times its width at
+ * the axis along the radial direction; wider views stay in the grid. */
+#define LC_LOCALMAP_MAX_TAN 2.0f
 
 /* ------------------------------------------------------------- growable */
 
@@ -109,6 +124,8 @@ typedef struct SunMapBuild {
   float bmin[3], bmax[3]; /* the clouds' bounds */
   float s_lo, tmax;       /* the texel rays start at depth s_lo, run tmax */
   int div;                /* depth cells per ShadStep */
+  double vol;             /* the bounds' volume (a sun's cells: vol / (dx^2 h)) */
+  double path;            /* a lamp's texel ray's length in the bounds at most */
 } SunMapBuild;
 
 static int grow(void **p, size_t *cap, size_t need, size_t size)
@@ -139,11 +156,8 @@ static int cmp_event(const void *a, const void *b)
 
 /* ---------------------------------------------------------------- frame */
 
-/* m's light frame for direction l over the box bmin..bmax: the axes across
- * the light, the origin at the box's centre; r_lo / r_hi the box's
- * projected bounds (u_0, u_1, depth s). */
-static void sunmap_frame(SunMap *m, const float l[3], const float bmin[3], const float bmax[3],
-                         float r_lo[3], float r_hi[3])
+/* m->l = l and the texels' axes m->e across it. */
+static void frame_axes(SunMap *m, const float l[3])
 {
   int a = 0;
   for (int k = 1; k < 3; k++) {
@@ -158,11 +172,21 @@ static void sunmap_frame(SunMap *m, const float l[3], const float bmin[3], const
   for (int k = 0; k < 3; k++) {
     m->l[k] = l[k];
     m->e[0][k] = e0[k] / len;
-    m->C[k] = 0.5f * (bmin[k] + bmax[k]);
   }
   m->e[1][0] = l[1] * m->e[0][2] - l[2] * m->e[0][1];
   m->e[1][1] = l[2] * m->e[0][0] - l[0] * m->e[0][2];
   m->e[1][2] = l[0] * m->e[0][1] - l[1] * m->e[0][0];
+}
+
+/* m's light frame for direction l over the box bmin..bmax: the axes across
+ * the light, the origin at the box's centre; r_lo / r_hi the box's
+ * projected bounds (u_0, u_1, depth s). */
+static void sunmap_frame(SunMap *m, const float l[3], const float bmin[3], const float bmax[3],
+                         float r_lo[3], float r_hi[3])
+{
+  frame_axes(m, l);
+  m->zc = 0.0f;
+  for (int k = 0; k < 3; k++) m->C[k] = 0.5f * (bmin[k] + bmax[k]);
   for (int q = 0; q < 3; q++) {
     r_lo[q] = INFINITY;
     r_hi[q] = -INFINITY;
@@ -178,6 +202,78 @@ static void sunmap_frame(SunMap *m, const float l[3], const float bmin[3], const
       r_hi[q] = fmaxf(r_hi[q], p[q]);
     }
   }
+}
+
+/* Whether offset r from a lamp lies within LC_LOCALMAP_MAX_TAN of axis w
+ * (z = r . w > 0, |r|^2 <= (1 + tan^2) z^2); its z into *r_z. */
+static int within_view(const float r[3], const float w[3], float *r_z)
+{
+  *r_z = r[0] * w[0] + r[1] * w[1] + r[2] * w[2];
+  const float d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  return *r_z > 0.0f && d2 <= (1.0f + LC_LOCALMAP_MAX_TAN * LC_LOCALMAP_MAX_TAN) * *r_z * *r_z;
+}
+
+/* m's perspective frame from the lamp point P over the box bmin..bmax
+ * (SunMap.zc): the axis w (unit, away from P) given, else toward the box's
+ * centre, the texel plane at the centre's distance; r_lo / r_hi the box's
+ * corners' projected bounds (u_0, u_1, and distance 0 .. the farthest),
+ * clipped to the cone |u| <= cone_tan zc when cone_tan > 0 (a Spot lights
+ * nothing outside it; the cone alone bounds them when the box reaches behind
+ * P).  Returns 0 when the texels would cover more than LC_LOCALMAP_MAX_TAN
+ * around w. */
+static int persp_frame(SunMap *m, const float P[3], const float *axis, float cone_tan,
+                       const float bmin[3], const float bmax[3], float r_lo[3], float r_hi[3])
+{
+  float w[3], dc = 0.0f, ext = 0.0f;
+  for (int k = 0; k < 3; k++) {
+    w[k] = 0.5f * (bmin[k] + bmax[k]) - P[k];
+    dc += w[k] * w[k];
+    ext = fmaxf(ext, bmax[k] - bmin[k]);
+  }
+  dc = sqrtf(dc);
+  if (!(dc > 0.0f) && !axis) return 0;
+  for (int k = 0; k < 3; k++) w[k] = axis ? axis[k] : w[k] / dc;
+  const float l[3] = {-w[0], -w[1], -w[2]};
+  frame_axes(m, l);
+  memcpy(m->C, P, sizeof(m->C));
+  m->zc = dc > 0.0f ? dc : (ext > 0.0f ? ext : 1.0f);
+  int front = 1;
+  r_lo[0] = r_lo[1] = INFINITY;
+  r_hi[0] = r_hi[1] = -INFINITY;
+  r_lo[2] = r_hi[2] = 0.0f;
+  for (int corner = 0; corner < 8; corner++) {
+    float r[3], z;
+    for (int k = 0; k < 3; k++) r[k] = ((corner >> k) & 1 ? bmax[k] : bmin[k]) - P[k];
+    r_hi[2] = fmaxf(r_hi[2], sqrtf(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]));
+    if (!within_view(r, w, &z)) {
+      front = 0;
+      continue;
+    }
+    for (int q = 0; q < 2; q++) {
+      const float u = (r[0] * m->e[q][0] + r[1] * m->e[q][1] + r[2] * m->e[q][2]) * (m->zc / z);
+      r_lo[q] = fminf(r_lo[q], u);
+      r_hi[q] = fmaxf(r_hi[q], u);
+    }
+  }
+  if (!(cone_tan > 0.0f && cone_tan <= LC_LOCALMAP_MAX_TAN)) return front;
+  const float b = cone_tan * m->zc;
+  for (int q = 0; q < 2; q++) {
+    r_lo[q] = front ? fmaxf(r_lo[q], -b) : -b;
+    r_hi[q] = front ? fminf(r_hi[q], b) : b;
+    if (r_lo[q] > r_hi[q]) r_lo[q] = r_hi[q] = fminf(fmaxf(r_lo[q], -b), b); /* unlit */
+  }
+  return 1;
+}
+
+int lc_localmap_fits(const float (*pts)[3], int npts, const float *axis, float cone_tan,
+                     const float bmin[3], const float bmax[3])
+{
+  for (int s = 0; s < npts; s++) {
+    SunMap m;
+    float lo[3], hi[3];
+    if (!persp_frame(&m, pts[s], axis, cone_tan, bmin, bmax, lo, hi)) return 0;
+  }
+  return npts > 0;
 }
 
 /* The texels of spacing dx over the projected bounds lo..hi. */
@@ -316,12 +412,14 @@ static int events_to_nodes(TexelWork *w)
 }
 
 /* The surfaces' transmittance at the nodes of the ray o + t d: a full
- * surface ray toward the sun from the first, then the segment from each
- * node back to the one before where it comes near a caster. */
+ * surface ray toward the light from the first (to the sun, or to a lamp's
+ * point o), then the segment from each node back to the one before where it
+ * comes near a caster. */
 static void nodes_surfaces(ShadeInput *shi, const Job *job, const SunMap *m, TexelWork *w,
                            const float o[3], const float d[3])
 {
   const LightCache *lc = job->lc;
+  const float ld[3] = {-d[0], -d[1], -d[2]}; /* toward the light */
   for (size_t k = 0; k < w->nn; k++) {
     double *S = &w->S[3 * k];
     S[0] = S[1] = S[2] = 1.0;
@@ -330,15 +428,16 @@ static void nodes_surfaces(ShadeInput *shi, const Job *job, const SunMap *m, Tex
     const float p[3] = {o[0] + tk * d[0], o[1] + tk * d[1], o[2] + tk * d[2]};
     if (k == 0) {
       float s0[3];
-      lc_surface_trans(shi, job, p, m->l, SHADOW_SUN_TMAX, s0);
+      const float tmax = m->zc > 0.0f ? tk * (1.0f - SHADOW_BIAS_REL) : SHADOW_SUN_TMAX;
+      lc_surface_trans(shi, job, p, ld, tmax, s0);
       for (int c = 0; c < 3; c++) S[c] = s0[c];
       continue;
     }
     const float h = (float)(w->t[k] - w->t[k - 1]);
     for (int c = 0; c < 3; c++) S[c] = S[c - 3];
-    if (lc->casters_inside && lc_segment_near_caster(lc, p, m->l, h, NULL, lc->ncaster_box)) {
+    if (lc->casters_inside && lc_segment_near_caster(lc, p, ld, h, NULL, lc->ncaster_box)) {
       float st[3];
-      lc_surface_trans(shi, job, p, m->l, h, st);
+      lc_surface_trans(shi, job, p, ld, h, st);
       for (int c = 0; c < 3; c++) S[c] *= st[c];
     }
   }
@@ -425,6 +524,29 @@ static long simplify_into(SunRow *r, const TexelWork *w, const double *S, int sc
   return kept;
 }
 
+/* Texel (u, v)'s ray o + t d of map b->m (d unit): a sun's along -l from
+ * depth s_lo, a lamp's from its point through the texel's point on the
+ * plane zc away. */
+static void texel_ray(const SunMapBuild *b, float u, float v, float o[3], float d[3])
+{
+  const SunMap *m = b->m;
+  if (m->zc > 0.0f) {
+    float len = 0.0f;
+    for (int k = 0; k < 3; k++) {
+      o[k] = m->C[k];
+      d[k] = -m->zc * m->l[k] + u * m->e[0][k] + v * m->e[1][k];
+      len += d[k] * d[k];
+    }
+    len = sqrtf(len);
+    for (int k = 0; k < 3; k++) d[k] /= len;
+    return;
+  }
+  for (int k = 0; k < 3; k++) {
+    o[k] = m->C[k] + u * m->e[0][k] + v * m->e[1][k] - b->s_lo * m->l[k];
+    d[k] = -m->l[k];
+  }
+}
+
 /* Row j of the current map's texels: each texel's ray built, simplified and
  * appended to the row's nodes. */
 static void sunmap_row(Job *job, ShadeInput *shi, int j)
@@ -434,12 +556,11 @@ static void sunmap_row(Job *job, ShadeInput *shi, int j)
   SunRow *r = &b->rows[j];
   TexelWork w;
   memset(&w, 0, sizeof(w));
-  const float d[3] = {-m->l[0], -m->l[1], -m->l[2]};
   const float v = m->u0[1] + m->dx * (float)j;
   for (int i = 0; i < m->n[0] && !r->failed; i++) {
     const float u = m->u0[0] + m->dx * (float)i;
-    float o[3];
-    for (int k = 0; k < 3; k++) o[k] = m->C[k] + u * m->e[0][k] + v * m->e[1][k] - b->s_lo * m->l[k];
+    float o[3], d[3];
+    texel_ray(b, u, v, o, d);
     w.nev = 0;
     w.nn = 0;
     if (!ray_events(shi, job, b, &w, o, d) || !events_to_nodes(&w)) {
@@ -563,8 +684,8 @@ static float clouds_shad_step(const RE_Render *re)
  * coarsened until the ndir maps' cells fit budget cells and their memory
  * avail_bytes.  Returns the spacing. */
 static float sunmap_layout(SunMapBuild *b, const float lo[3], const float hi[3], float dx0,
-                           float h, double vol, int ndir, double budget, double avail_bytes,
-                           int casters, int textured, int *r_mem_limited)
+                           float h, int ndir, double budget, double avail_bytes, int casters,
+                           int textured, int *r_mem_limited)
 {
   float dx = dx0;
   *r_mem_limited = 0;
@@ -572,23 +693,49 @@ static float sunmap_layout(SunMapBuild *b, const float lo[3], const float hi[3],
   for (;;) {
     sunmap_texels(b->m, lo, hi, dx);
     const double texels = (double)b->m->n[0] * (double)b->m->n[1];
-    /* homogeneous clouds: a cell per interval */
-    const double cells = textured ? sunmap_cells(vol, dx, (double)h / b->div) : 4.0 * texels;
+    /* homogeneous clouds: a cell per interval; a lamp's rays as a sun's
+     * (their spacing dx at the bounds' centre, closer before it, wider
+     * after), at most each its whole path through the bounds */
+    const double hc = (double)h / b->div;
+    double cells = textured ? sunmap_cells(b->vol, dx, hc) : 4.0 * texels;
+    if (textured && b->m->zc > 0.0f) cells = fmin(cells, texels * b->path / hc);
     const int fits_mem = sunmap_estimate(b->m, cells, casters) * ndir <= avail_bytes;
     if (cells * ndir <= budget && fits_mem) break;
     if (fits_mem && b->div > 1) b->div /= 2;
     else dx *= LC_SUNMAP_GROW;
     *r_mem_limited |= !fits_mem;
   }
-  b->s_lo = lo[2] - dx;
+  b->s_lo = b->m->zc > 0.0f ? 0.0f : lo[2] - dx; /* a lamp's rays: from its point */
   b->tmax = hi[2] - lo[2] + 2.0f * dx;
   return dx;
 }
 
-int lc_sunmap_build(Job *job, Worker *workers, int threads, const float (*dirs)[3], int ndir,
-                    const float bmin[3], const float bmax[3], double avail_bytes)
+/* The maps of one lamp: a sun's directions v[0..n-1] (parallel), or a
+ * lamp's points (perspective, with its axis and cone as persp_frame's). */
+typedef struct MapSet {
+  const float (*v)[3];
+  int n, persp;
+  const float *axis;
+  float cone_tan;
+} MapSet;
+
+/* Map s of set's frame over b's bounds (sunmap_frame or persp_frame). */
+static int map_frame(SunMapBuild *b, const MapSet *set, int s, float lo[3], float hi[3])
+{
+  if (!set->persp) {
+    sunmap_frame(b->m, set->v[s], b->bmin, b->bmax, lo, hi);
+    return 1;
+  }
+  return persp_frame(b->m, set->v[s], set->axis, set->cone_tan, b->bmin, b->bmax, lo, hi);
+}
+
+/* job->lc->sun[job->lamp]: set's maps over the clouds' bounds, each laid
+ * out (sunmap_layout) and filled.  0 when out of memory. */
+static int maps_build(Job *job, Worker *workers, int threads, const MapSet *set,
+                      const float bmin[3], const float bmax[3], double avail_bytes)
 {
   RE_Render *re = job->re;
+  const int ndir = set->n;
   SunLamp *sl = calloc(1, sizeof(SunLamp));
   if (!sl) return 0;
   job->lc->sun[job->lamp] = sl;
@@ -599,8 +746,11 @@ int lc_sunmap_build(Job *job, Worker *workers, int threads, const float (*dirs)[
   const float res = (float)(re->rs->light_cache_resolution > 2 ? re->rs->light_cache_resolution : 2);
   const float dx0 = h * LC_SUNMAP_TEXEL_STEPS * LC_SUNMAP_REF_RES / res;
   const double budget = LC_SUNMAP_CELLS_PER_NODE * (double)res * res * res;
-  double vol = 1.0;
-  for (int a = 0; a < 3; a++) vol *= fmax((double)bmax[a] - bmin[a], (double)h);
+  double vol = 1.0, diag = 0.0;
+  for (int a = 0; a < 3; a++) {
+    vol *= fmax((double)bmax[a] - bmin[a], (double)h);
+    diag += ((double)bmax[a] - bmin[a]) * ((double)bmax[a] - bmin[a]);
+  }
   for (int s = 0; s < ndir && !lc_job_stopped(job); s++) {
     SunMapBuild b;
     memset(&b, 0, sizeof(b));
@@ -608,22 +758,39 @@ int lc_sunmap_build(Job *job, Worker *workers, int threads, const float (*dirs)[
     memcpy(b.bmin, bmin, sizeof(b.bmin));
     memcpy(b.bmax, bmax, sizeof(b.bmax));
     float lo[3], hi[3];
-    sunmap_frame(b.m, dirs[s], bmin, bmax, lo, hi);
+    if (!map_frame(&b, set, s, lo, hi)) return 0; /* lc_localmap_fits said it would */
+    b.vol = vol;
+    b.path = fmin(sqrt(diag), (double)hi[2]) + (double)h;
     int mem_limited;
     /* no coarser than LC_SUNMAP_AREA_DIV texels to a cell of a grid of
      * resolution^2 cells over the projected area */
     const float dxa = sqrtf(fmaxf((hi[0] - lo[0]) * (hi[1] - lo[1]), 1e-12f)) /
-                      ((res - 1.0f) * LC_SUNMAP_AREA_DIV);
-    const float dx = sunmap_layout(&b, lo, hi, fminf(dx0, dxa), h, vol, ndir, budget, avail_bytes,
+                      ((res - 1.0f) * (set->persp ? LC_LOCALMAP_AREA_DIV : LC_SUNMAP_AREA_DIV));
+    const float dx = sunmap_layout(&b, lo, hi, fminf(dx0, dxa), h, ndir, budget, avail_bytes,
                                    job->lc->any_casters, clouds_textured(re), &mem_limited);
     if (s == 0 && mem_limited) {
       scene_warning(re->scene,
-                    "light cache: sun texels widened to %g to stay within light_cache_max_mb %g",
-                    (double)dx, (double)re->rs->light_cache_max_mb);
+                    "light cache: %s texels widened to %g to stay within light_cache_max_mb %g",
+                    set->persp ? "lamp" : "sun", (double)dx, (double)re->rs->light_cache_max_mb);
     }
     if (!sunmap_fill(job, workers, threads, &b)) return 0;
   }
   return 1;
+}
+
+int lc_sunmap_build(Job *job, Worker *workers, int threads, const float (*dirs)[3], int ndir,
+                    const float bmin[3], const float bmax[3], double avail_bytes)
+{
+  const MapSet set = {dirs, ndir, 0, NULL, 0.0f};
+  return maps_build(job, workers, threads, &set, bmin, bmax, avail_bytes);
+}
+
+int lc_localmap_build(Job *job, Worker *workers, int threads, const float (*pts)[3], int npts,
+                      const float *axis, float cone_tan, const float bmin[3],
+                      const float bmax[3], double avail_bytes)
+{
+  const MapSet set = {pts, npts, 1, axis, cone_tan};
+  return maps_build(job, workers, threads, &set, bmin, bmax, avail_bytes);
 }
 
 uint64_t lc_sunmap_bytes(const SunLamp *sl)
@@ -692,11 +859,16 @@ static inline float texel_eval(const SunMap *m, size_t t, float s, float *S)
 static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_S[3])
 {
   const float r[3] = {x[0] - m->C[0], x[1] - m->C[1], x[2] - m->C[2]};
-  const float s = -(r[0] * m->l[0] + r[1] * m->l[1] + r[2] * m->l[2]);
+  float s = -(r[0] * m->l[0] + r[1] * m->l[1] + r[2] * m->l[2]), sc = 1.0f;
+  if (m->zc > 0.0f) { /* a lamp's: the distance, offsets projected onto the plane */
+    sc = s > 0.0f ? m->zc / s : 1e30f; /* behind the lamp: an edge texel */
+    s = sqrtf(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+  }
   int i0[2];
   float w[2];
   for (int q = 0; q < 2; q++) {
-    float u = (r[0] * m->e[q][0] + r[1] * m->e[q][1] + r[2] * m->e[q][2] - m->u0[q]) * m->inv_dx;
+    float u = ((r[0] * m->e[q][0] + r[1] * m->e[q][1] + r[2] * m->e[q][2]) * sc - m->u0[q]) *
+              m->inv_dx;
     if (!(u > 0.0f)) u = 0.0f;
     if (u > (float)(m->n[q] - 1)) u = (float)(m->n[q] - 1);
     i0[q] = (int)u;
