@@ -239,7 +239,7 @@ def slab_scene(sun, albedo):
     return s
 
 
-def net_down_flux(r, z, mu0):
+def net_down_flux(r, z, mu0, de_scale=1.0):
     """The net downward flux at height z, averaged over the slab's middle
     (|x|, |y| <= 1.2: some 25 nodes, whose walks are independent): the sun's
     E mu0 T (light cache) plus the multiply scattered light's
@@ -249,7 +249,7 @@ def net_down_flux(r, z, mu0):
     pts = [(x, y, z) for x in u for y in u]
     c, nc = ms_coefs(r, pts)
     assert nc == 4
-    direct = ttm.E_SUN * mu0 * lc_shadow(r, 0, pts).mean(axis=0)
+    direct = ttm.E_SUN * mu0 * (lc_shadow(r, 0, pts) ** de_scale).mean(axis=0)
     return direct + math.sqrt(FOUR_PI / 3.0) * c[:, 2].mean(axis=0), direct
 
 
@@ -283,6 +283,38 @@ def test_paths_white_slab_reflects_plus_transmits_its_incident_light(sun):
                 assert abs(R - 0.518) < 0.03 * 0.518, R
         else:
             assert R + T < 0.9, (sun, R, T)
+
+
+def test_paths_delta_eddington_white_slab_reflects_plus_transmits():
+    """Henyey-Greenstein g 0.8, albedo 1: the walks run in the
+    delta-Eddington medium (sigma' = (1 - g^2) sigma, g' = g / (1 + g)) and
+    the forward fraction's light is the sun's beam through it, E mu0 T^(1 -
+    g^2) (T = exp(-tau), the slab has no surfaces).  Its net flux below
+    equals the net flux above (R + T = 1) within 4.5 %: measured 0.964, the
+    isotropic slab's 1.8 % bias plus light escaping through the sides (the
+    scaled medium's mean free path is 1.4, the slab's half width 3; a slab of
+    half width 6 at grid 28 measured 0.982); counted with the
+    cache's T instead of the scaled medium's, a third of the energy is
+    missing (the split's direct term matters: the test can fail); albedo 0.5
+    absorbs."""
+    mu0, scale = SUN_DIRS["front"][2], 1.0 - 0.8 ** 2
+    top, bottom = 0.5 + 0.2, -0.5 - 0.2
+    E = ttm.E_SUN * mu0
+    for albedo in (1.0, 0.5):
+        s = paths(with_material(slab_scene("front", albedo), **HG), walks=512, res=14, lc_res=48)
+        s = relib.variant(s, settings=dict(s["settings"], resolution_x=2, resolution_y=2))
+        sc = 1.0 - 0.64 * albedo
+        r = relib.render(s, probe=lambda h: [net_down_flux(h, z, mu0, k)[0][0]
+                                             for z in (top, bottom) for k in (sc, 1.0)])
+        f_top, f_top_cache, f_bot, f_bot_cache = r.probe
+        R, T = 1.0 - f_top / E, f_bot / E
+        assert abs(f_top - f_top_cache) < 1e-3 * E  # above: unshadowed either way
+        assert 0.01 < R < 0.5
+        if albedo == 1.0:
+            assert abs(R + T - 1.0) < 0.045, (R, T)
+            assert R + f_bot_cache / E < 0.8
+        else:
+            assert R + T < 0.85, (R, T)
 
 
 def test_paths_albedo_zero_is_single_scattering_exactly():

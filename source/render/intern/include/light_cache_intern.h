@@ -42,9 +42,15 @@ typedef struct MsGrid {
   int order, nc;      /* SH order 1 or 2, coefficients per channel (order + 1)^2 */
   float *coef;        /* per node, nc x RGB: coef[(node nc + c) 3 + k] */
   const Material *ma; /* the medium the walks scatter in (the first PATHS material) */
-  float albedo[3];    /* its colour, clamped to [0, 1] */
+  float albedo[3];    /* the walks' albedo: its colour clamped to [0, 1] (delta-Eddington scaled) */
   float majorant;     /* max of the light cache's sigma: the walks' delta tracking */
   int walks;          /* per node */
+  /* the delta-Eddington similarity of the walks (Joseph, Wiscombe &
+   * Weinman 1976), Henyey-Greenstein g > 0 only: the forward fraction f,
+   * the extinction's scale 1 - f a, the walks' asymmetry (g - f) / (1 - f);
+   * f = 0, scale 1 and g itself otherwise */
+  float de_f, de_scale, g_walk;
+  const RE_Render *re; /* the render (the camera's delta term reads its lamps) */
 } MsGrid;
 
 /* A sun's light-aligned shadow store (light_cache_sunmap.c; deep shadow

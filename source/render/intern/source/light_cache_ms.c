@@ -61,6 +61,10 @@
 /* Henyey-Greenstein |g| below this is sampled as isotropic: the inverse
  * CDF divides by g (float keeps it exact above). */
 #define MS_HG_ISOTROPIC 1e-3f
+/* The delta-Eddington split's asymmetry at most: at g -> 1 the scaled
+ * medium's extinction 1 - g^2 a vanishes (an empty walk, all the light in
+ * the camera's delta term); 0.99 keeps a hundredth of it. */
+#define MS_DE_G_MAX 0.99f
 
 /* ------------------------------------------------------------ the basis */
 
@@ -138,7 +142,7 @@ static void ms_sphere(float u, float v, float r_d[3])
 static int ms_track(MsWalker *w, float p[3], const float d[3])
 {
   const LightCache *lc = w->lc;
-  const float maj = w->g->majorant, inv = 1.0f / maj;
+  const float scale = w->g->de_scale, maj = w->g->majorant * scale, inv = 1.0f / maj;
   const float tmax = lc_grid_exit(lc, p, d);
   float t = 0.0f;
   for (;;) {
@@ -147,48 +151,67 @@ static int ms_track(MsWalker *w, float p[3], const float d[3])
     const float q[3] = {p[0] + t * d[0], p[1] + t * d[1], p[2] + t * d[2]};
     float s;
     lc_grid_sample(lc, lc->sigma, 1, q, &s);
-    if (ms_rand(w) * maj < s) {
+    if (ms_rand(w) * maj < s * scale) {
       for (int a = 0; a < 3; a++) p[a] = q[a];
       return 1;
     }
   }
 }
 
+/* Lamp li's light at y: its energy e toward y (0: none), lv toward it and
+ * its transmittance r_T from the light cache's factors where it holds lamp
+ * li and the medium receives its shadow (else 1), as the march lights its
+ * samples, the clouds' optical depth scaled by tau_scale (the walks'
+ * delta-Eddington medium; 1: the cache's own T). */
+static float ms_lamp_light(const RE_Render *re, const LightCache *lc, const Material *ma, int li,
+                           const float y[3], float tau_scale, float r_lv[3], float r_T[3])
+{
+  const LampRen *lr = &re->lamps[li];
+  float dist;
+  r_T[0] = r_T[1] = r_T[2] = 1.0f;
+  float e = lamp_visibility(lr, y, r_lv, &dist);
+  if (e <= 0.0f) return 0.0f;
+  if (lr->type == LA_AREA) e *= lamp_area_energy(lr, y, r_lv);
+  if (e <= 0.0f) return 0.0f;
+  if (li < lc->totlamp && lc->sun[li] && shadow_enabled(re, ma, lr)) {
+    float tau;
+    lc_sunmap_lookup(lc->sun[li], y, &tau, r_T);
+    const float k = expf(-tau * tau_scale);
+    for (int c = 0; c < 3; c++) r_T[c] *= k;
+  }
+  else if (li < lc->totlamp && lc->tau[li] && shadow_enabled(re, ma, lr)) {
+    float tau, s = 1.0f;
+    lc_grid_sample(lc, lc->tau[li], 1, y, &tau);
+    const float k = expf(-tau * tau_scale);
+    if (lc->surf[li] && lc->grey[li]) lc_grid_sample(lc, lc->surf[li], 1, y, &s);
+    if (lc->surf[li] && !lc->grey[li]) lc_grid_sample(lc, lc->surf[li], 3, y, r_T);
+    for (int c = 0; c < 3; c++) r_T[c] = (lc->surf[li] && !lc->grey[li] ? r_T[c] : s) * k;
+  }
+  return e;
+}
+
+/* The walks' phase (BI's, of mean 1) at cos: the material's, or with the
+ * delta-Eddington asymmetry g' in the scaled medium. */
+static float ms_walk_phase(const MsGrid *g, float cos_t)
+{
+  return g->de_f > 0.0f ? medium_phase_g(g->ma, g->g_walk, cos_t) : medium_phase(g->ma, cos_t);
+}
+
 /* Next-event estimate at vertex y reached along d, weighted by wt (the
  * throughput times the albedo), added to r_L: sum over the lamps of
  *   wt E_l (T_l col + (1 - T_l) shadow_color) p(w_l . d) / 4 pi,
- * T_l from the light cache's factors where it holds lamp l and the medium
- * receives its shadow (else 1), as the march lights its samples. */
+ * T_l as ms_lamp_light gives it in the walks' medium. */
 static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const float wt[3],
                    float r_L[3])
 {
   const RE_Render *re = w->re;
-  const LightCache *lc = w->lc;
-  const Material *ma = w->g->ma;
   for (int li = 0; li < re->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
-    float lv[3], dist;
-    float e = lamp_visibility(lr, y, lv, &dist);
+    float lv[3], T[3];
+    const float e = ms_lamp_light(re, w->lc, w->g->ma, li, y, w->g->de_scale, lv, T);
     if (e <= 0.0f) continue;
-    if (lr->type == LA_AREA) e *= lamp_area_energy(lr, y, lv);
-    if (e <= 0.0f) continue;
-    float T[3] = {1.0f, 1.0f, 1.0f};
-    if (li < lc->totlamp && lc->sun[li] && shadow_enabled(re, ma, lr)) {
-      float tau;
-      lc_sunmap_lookup(lc->sun[li], y, &tau, T);
-      const float k = expf(-tau);
-      for (int c = 0; c < 3; c++) T[c] *= k;
-    }
-    else if (li < lc->totlamp && lc->tau[li] && shadow_enabled(re, ma, lr)) {
-      float tau, s = 1.0f;
-      lc_grid_sample(lc, lc->tau[li], 1, y, &tau);
-      const float k = expf(-tau);
-      if (lc->surf[li] && lc->grey[li]) lc_grid_sample(lc, lc->surf[li], 1, y, &s);
-      if (lc->surf[li] && !lc->grey[li]) lc_grid_sample(lc, lc->surf[li], 3, y, T);
-      for (int c = 0; c < 3; c++) T[c] = (lc->surf[li] && !lc->grey[li] ? T[c] : s) * k;
-    }
     /* the light travels along -lv, then toward the walk's start along -d */
-    const float ph = medium_phase(ma, lv[0] * d[0] + lv[1] * d[1] + lv[2] * d[2]) / MS_FOUR_PI;
+    const float ph = ms_walk_phase(w->g, lv[0] * d[0] + lv[1] * d[1] + lv[2] * d[2]) / MS_FOUR_PI;
     for (int c = 0; c < 3; c++) {
       const float col = T[c] * lr->col[c] + (1.0f - T[c]) * lr->la->shadow_color[c];
       r_L[c] += wt[c] * e * col * ph;
@@ -214,7 +237,7 @@ static void ms_scatter(MsWalker *w, float d[3], float beta[3])
     }
     return;
   }
-  const float g = ma->asymmetry;
+  const float g = w->g->g_walk;
   float c = 1.0f - 2.0f * u;
   if (fabsf(g) >= MS_HG_ISOTROPIC) {
     const float s = (1.0f - g * g) / (1.0f - g + 2.0f * g * u);
@@ -360,6 +383,33 @@ static void ms_grid_place(const LightCache *lc, MsGrid *g, float res)
   }
 }
 
+/* g's walking medium from material ma: its albedo, and for
+ * Henyey-Greenstein g > 0 the delta-Eddington similarity (Joseph, Wiscombe
+ * & Weinman 1976): the phase's forward fraction f = g^2 counted as not
+ * scattered, so the walks see sigma' = (1 - f a) sigma, albedo
+ * a' = a (1 - f) / (1 - f a) and asymmetry g' = (g - f) / (1 - f), a
+ * radiance smooth enough for low-order harmonics; a is the channels' mean
+ * (one extinction for the tracking).  The light the forward fraction
+ * carries, T_l' - T_l of each lamp, is the camera's delta term
+ * (light_cache_ms_eval). */
+static void ms_grid_medium(MsGrid *g, const Material *ma)
+{
+  float mean = 0.0f;
+  for (int c = 0; c < 3; c++) {
+    g->albedo[c] = fminf(1.0f, fmaxf(0.0f, ma->color[c]));
+    mean += g->albedo[c] / 3.0f;
+  }
+  g->de_f = 0.0f;
+  g->de_scale = 1.0f;
+  g->g_walk = ma->asymmetry;
+  if (ma->phase != MA_PHASE_HG || !(ma->asymmetry > 0.0f)) return;
+  const float gg = fminf(ma->asymmetry, MS_DE_G_MAX), f = gg * gg;
+  g->de_f = f;
+  g->de_scale = 1.0f - f * mean;
+  g->g_walk = (gg - f) / (1.0f - f);
+  for (int c = 0; c < 3; c++) g->albedo[c] *= (1.0f - f) / g->de_scale;
+}
+
 /* The grid's layout and its settings from re->rs and material ma, the
  * resolution lowered until the coefficients fit avail bytes. */
 static void ms_grid_layout(const RE_Render *re, const LightCache *lc, MsGrid *g,
@@ -370,7 +420,8 @@ static void ms_grid_layout(const RE_Render *re, const LightCache *lc, MsGrid *g,
   g->nc = (g->order + 1) * (g->order + 1);
   g->walks = rs->ms_walks > 1 ? rs->ms_walks : 1;
   g->ma = ma;
-  for (int c = 0; c < 3; c++) g->albedo[c] = fminf(1.0f, fmaxf(0.0f, ma->color[c]));
+  g->re = re;
+  ms_grid_medium(g, ma);
   g->majorant = 0.0f;
   for (size_t i = 0; i < lc->nodes; i++) g->majorant = fmaxf(g->majorant, lc->sigma[i]);
   const int res0 = rs->ms_resolution > MS_MIN_NODES ? rs->ms_resolution : MS_MIN_NODES + 1;
@@ -440,6 +491,28 @@ int light_cache_ms_coefs(const LightCache *lc, const float co[3], float *r_coef)
   return lc->ms->nc;
 }
 
+/* The light the delta-Eddington forward fraction carries past the walks'
+ * medium, in-scattered at co toward -view, added to r_L: for each lamp
+ * E_l (T_l' - T_l) (col - shadow_color) p(w_l . v), T_l' the
+ * transmittance of the scaled medium (a delta toward the lamp in the
+ * radiance the walks leave out), T_l the cache's, p the material's whole
+ * phase (BI's units, mean 1). */
+static void ms_delta_term(const MsGrid *g, const LightCache *lc, const Material *ma,
+                          const float co[3], const float view[3], float r_L[3])
+{
+  const RE_Render *re = g->re;
+  for (int li = 0; li < re->totlamp && li < lc->totlamp; li++) {
+    const LampRen *lr = &re->lamps[li];
+    float lv[3], T[3], Ts[3];
+    const float e = ms_lamp_light(re, lc, g->ma, li, co, 1.0f, lv, T);
+    if (e <= 0.0f) continue;
+    ms_lamp_light(re, lc, g->ma, li, co, g->de_scale, lv, Ts);
+    const float ph = medium_phase(ma, lv[0] * view[0] + lv[1] * view[1] + lv[2] * view[2]);
+    for (int c = 0; c < 3; c++)
+      r_L[c] += e * ph * (Ts[c] - T[c]) * (lr->col[c] - lr->la->shadow_color[c]);
+  }
+}
+
 int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co[3],
                         const float view[3], float r_L[3])
 {
@@ -456,5 +529,6 @@ int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co
     for (int ch = 0; ch < 3; ch++) L[ch] += f * c[3 * i + ch];
   }
   for (int ch = 0; ch < 3; ch++) r_L[ch] = L[ch] > 0.0f ? MS_FOUR_PI * L[ch] : 0.0f;
+  if (g->de_f > 0.0f) ms_delta_term(g, lc, ma, co, view, r_L);
   return 1;
 }
