@@ -43,8 +43,10 @@ env.Append(CXXFLAGS=['-std=c++17'])
 env.Replace(LINK='$CXX', SHLINK='$CXX')
 # programs keep the OpenVDB template code of libbiclouds.a to themselves: exported,
 # it interposed libopenvdb's own and openvdb::initialize() crashed in the CLI
-# (RegisterGrid, any OpenVDB scene; the shared library hides it by exports.map)
-env.Append(LINKFLAGS=['-Wl,--exclude-libs,ALL'])
+# (RegisterGrid, any OpenVDB scene; the shared library hides it by exports.map).
+# Only libbiclouds.a: hiding every archive's symbols (ALL) hid the sanitizer
+# runtimes' operator new/delete too, and libFuzzer's targets aborted (bad-free)
+env.Append(LINKFLAGS=['-Wl,--exclude-libs,libbiclouds.a'])
 
 Export('env')
 SConscript('source/SConscript', variant_dir=build + '/source', duplicate=0)

@@ -613,8 +613,10 @@ static int rows_gather(SunMap *m, const SunRow *rows)
   size_t at = 0, t = 0;
   for (int j = 0; j < m->n[1]; j++) {
     const SunRow *r = &rows[j];
-    memcpy(&m->s[at], r->s, r->n * sizeof(float));
-    memcpy(&m->tau[at], r->tau, r->n * sizeof(float));
+    if (r->n > 0) { /* a row without nodes may have no arrays at all */
+      memcpy(&m->s[at], r->s, r->n * sizeof(float));
+      memcpy(&m->tau[at], r->tau, r->n * sizeof(float));
+    }
     for (size_t k = 0; k < r->n && m->sch; k++) {
       for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
     }
