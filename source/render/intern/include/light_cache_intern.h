@@ -129,18 +129,26 @@ static inline void lc_node_pos(const LightCache *lc, int i, int j, int k, float 
   for (int a = 0; a < 3; a++) r_p[a] = lc->bmin[a] + lc->cell[a] * (float)ijk[a];
 }
 
-/* The cell of p (clamped into the grid) and p's weights in it, for the
- * lookups below. */
-static inline void lc_grid_cell(const LightCache *lc, const float p[3], int i0[3], float w[3])
+/* The cell of p (clamped into a grid of n[] nodes from bmin, inv_cell nodes
+ * per unit) and p's weights in it: the trilinear lookups' cell, of the light
+ * cache's grid and of the radiance grid (light_cache_ms.c). */
+static inline void lc_cell_of(const float bmin[3], const float inv_cell[3], const int n[3],
+                              const float p[3], int i0[3], float w[3])
 {
   for (int a = 0; a < 3; a++) {
-    float u = (p[a] - lc->bmin[a]) * lc->inv_cell[a];
+    float u = (p[a] - bmin[a]) * inv_cell[a];
     if (!(u > 0.0f)) u = 0.0f;
-    if (u > (float)(lc->n[a] - 1)) u = (float)(lc->n[a] - 1);
+    if (u > (float)(n[a] - 1)) u = (float)(n[a] - 1);
     i0[a] = (int)u;
-    if (i0[a] >= lc->n[a] - 1) i0[a] = lc->n[a] - 2;
+    if (i0[a] >= n[a] - 1) i0[a] = n[a] - 2;
     w[a] = u - (float)i0[a];
   }
+}
+
+/* The cell of p in lc's grid (lc_cell_of), for the lookups below. */
+static inline void lc_grid_cell(const LightCache *lc, const float p[3], int i0[3], float w[3])
+{
+  lc_cell_of(lc->bmin, lc->inv_cell, lc->n, p, i0, w);
 }
 
 /* Trilinear sample of a per-node field of ch floats per node at p (clamped

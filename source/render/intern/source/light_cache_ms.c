@@ -461,14 +461,7 @@ static void ms_grid_sample(const MsGrid *g, const float co[3], float *r)
 {
   int i0[3];
   float w[3];
-  for (int a = 0; a < 3; a++) {
-    float u = (co[a] - g->bmin[a]) * g->inv_cell[a];
-    if (!(u > 0.0f)) u = 0.0f;
-    if (u > (float)(g->n[a] - 1)) u = (float)(g->n[a] - 1);
-    i0[a] = (int)u;
-    if (i0[a] >= g->n[a] - 1) i0[a] = g->n[a] - 2;
-    w[a] = u - (float)i0[a];
-  }
+  lc_cell_of(g->bmin, g->inv_cell, g->n, co, i0, w);
   const int ch = 3 * g->nc;
   const size_t sx = (size_t)ch, sy = sx * g->n[0], sz = sy * g->n[1];
   const float *v = &g->coef[sx * (((size_t)i0[2] * g->n[1] + i0[1]) * g->n[0] + i0[0])];
