@@ -194,3 +194,20 @@ def test_voxel_data_frames_and_image_sequence(tmp_path):
     rc, out = R.script("voxel_texture_sources.py", tmp_path, tmp_path)
     assert "ADDON_TEST OK" in out, out[-3000:]
     assert len(re.findall(r"^VOXEL_SOURCES slice \d", out, re.M)) == 3
+
+
+def test_mesh_to_volume_renders_through_saved_grids(tmp_path):
+    """Mesh to Volume (grids in memory) renders: its evaluated grids go to
+    the library as OpenVDB; the cube's projection gets the medium, the rest
+    stays empty; the exported scene file (grids beside it) renders the same
+    in the CLI."""
+    rc, out = R.script("voxel_mesh_to_volume.py", tmp_path, tmp_path)
+    assert "ADDON_TEST OK" in out, out[-3000:]
+    a = png(tmp_path / "m2v.png")[..., 3]
+    assert a.max() > 0.5 and a.min() == 0.0, (a.max(), a.min())
+    p = subprocess.run([relib.BICLOUDS, "-b", str(tmp_path / "m2v.json"), "-o",
+                        str(tmp_path / "cli_"), "-F", "PNG"], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    d = np.abs(png(tmp_path / "cli_0001.png") - png(tmp_path / "m2v.png")).max()
+    assert d <= EXPORT_TOL, f"biclouds differs from Blender's render by {d:.4f}"

@@ -19,6 +19,7 @@ frame) is a warning naming the object; export.py then leaves it out.
 import os
 import re
 import struct
+import tempfile
 
 import bpy
 import numpy as np
@@ -173,16 +174,66 @@ class VoxelExport:
         """(absolute path of the Volume object's OpenVDB file of the current
         frame, None) or (None, the reason it has none)."""
         vol = ob.original.data
-        if not vol.filepath:
-            return None, (f"{what}: Volume \"{vol.name}\" has no file (made in memory, e.g. "
-                          "by Mesh to Volume: its voxels are not readable from Python): not "
-                          "rendered; save it as a .vdb (a fluid cache or Blender's export) "
-                          "and load that")
         path = getattr(ob.data.grids, "frame_filepath", "") or vol.filepath
         path = bpy.path.abspath(path, library=vol.library)
         if not os.path.exists(path):
             return None, f"{what}: Volume \"{vol.name}\": file {path} not found: not rendered"
         return path, None
+
+    def saved_grids(self, ob, what):
+        """The evaluated grids of Volume object `ob` (its modifiers applied,
+        e.g. Mesh to Volume, or made in memory) written to an OpenVDB file
+        through Blender (VolumeGrids.save): (path, whether it is a temporary
+        file the library must load at once, None) or (None, False, the reason)."""
+        from .export import cname
+        if self.bvox_dir is not None:  # a scene file export: beside the JSON, kept
+            fname = f"{self.bvox_prefix}{cname(ob.name)}.vdb".replace(os.sep, "_")
+            path, temporary = os.path.join(self.bvox_dir, fname), False
+        else:
+            fd, path = tempfile.mkstemp(prefix="bi_clouds_", suffix=".vdb")
+            os.close(fd)
+            temporary = True
+        vol = ob.original.data
+        if len(ob.data.grids) == 0:
+            why = (f"{what}: Volume \"{vol.name}\" has " +
+                   ("no file and " if not vol.filepath else "") + "no grids: not rendered")
+        elif not ob.data.grids.save(path):
+            why = (f"{what}: Volume \"{vol.name}\": Blender could not save its evaluated "
+                   f"grids to {path}: not rendered")
+        else:
+            return path, temporary, None
+        if temporary:
+            os.unlink(path)
+        return None, False, why
+
+    def volume_object(self, ob, what):
+        """The C voxel name of a Volume object's grid, or None after a warning.
+        Its file when the object shows the file's grids; else (modifiers such
+        as Mesh to Volume, grids made in memory) the evaluated grids saved."""
+        mat = ob.material_slots[0].material if ob.material_slots else None
+        grid = (mat.bi_clouds.volume_grid if mat is not None else "") or "density"
+        saved = bool(ob.original.modifiers) or not ob.original.data.filepath
+        if saved:
+            path, temporary, why = self.saved_grids(ob, what)
+        else:
+            (path, why), temporary = self.volume_file(ob, what), False
+        if path is None:
+            self.ex.warn(why)
+            return None
+        # a scene file names the grids it saved beside itself relative to itself
+        fpath = os.path.basename(path) if saved and not temporary else path
+        name = self.file_voxels(("volume", ob.original.name, path, grid),
+                                f"{ob.original.data.name}.{grid}", what, "OPENVDB", fpath,
+                                grid=grid)
+        if temporary:
+            try:  # the library keeps the loaded grid: the file can go
+                self.sc.voxel_box(self.sc.find(VOXEL, name))
+            except capi.SceneError as e:
+                self.ex.warn(f"{what}: {e}: not rendered")
+                name = None
+            finally:
+                os.unlink(path)
+        return name
 
     def file_voxels(self, key, base, what, file_format, path, grid="", resolution=None,
                     frame=0):
@@ -198,17 +249,6 @@ class VoxelExport:
             self.ex.set(VOXEL, vid, "resolution", [float(v) for v in resolution], what)
         self.ex.set(VOXEL, vid, "frame", frame, what)
         return name
-
-    def volume_object(self, ob, what):
-        """The C voxel name of a Volume object's grid, or None after a warning."""
-        path, why = self.volume_file(ob, what)
-        if path is None:
-            self.ex.warn(why)
-            return None
-        mat = ob.material_slots[0].material if ob.material_slots else None
-        grid = mat.bi_clouds.volume_grid if mat is not None else "density"
-        return self.file_voxels(("volume", path, grid), f"{ob.original.data.name}.{grid}",
-                                what, "OPENVDB", path, grid=grid or "density")
 
     def texture_voxels(self, tex, what):
         """The C voxel name of a Voxel Data texture's source.  Raises ValueError
