@@ -129,3 +129,101 @@ def test_noise_and_systematic_estimators_recover_known_values():
     # the raw RMSE of the pair's mean holds both: sqrt(systematic^2 + noise^2)
     assert metrics.rel_rmse((a + b) / 2, other) == pytest.approx(math.hypot(exact, noise),
                                                                 rel=0.02)
+
+
+# ------------------------------------------- the textured cloud (bench_cycles_ms --textured)
+
+MS_TOOL = os.path.join(relib.ROOT, "tools", "bench_cycles_ms")
+VDB_TOOL = os.path.join(relib.ROOT, "build", "release", "bin", "biclouds_vdb_write")
+
+
+def test_textured_density_factor_is_the_optical_size_of_a_ball():
+    """A uniform ball of radius R: the lines through the central disk of
+    radius C have the mean chord (4 / (3 C^2)) (R^3 - (R^2 - C^2)^(3/2)), so
+    D = OPTICAL_SIZE / that chord."""
+    from cycles import textured
+    n, R = 96, 0.8
+    h = 2.0 / n
+    c = (np.arange(n) - n // 2) * h
+    z, y, x = np.meshgrid(c, c, c, indexing="ij")
+    ball = (x * x + y * y + z * z < R * R).astype(np.float32)
+    C = textured.CORE
+    chord = 4.0 / (3.0 * C * C) * (R ** 3 - (R * R - C * C) ** 1.5)
+    assert textured.density_factor(ball, h) == pytest.approx(textured.OPTICAL_SIZE / chord,
+                                                               rel=0.02)
+    # the lines run along +y (the camera's axis): a slab across y, 0.5 thick, gives 10 / 0.5
+    slab = np.broadcast_to((np.abs(y) < 0.25).astype(np.float32), ball.shape)
+    thick = float(np.count_nonzero(np.abs(c) < 0.25)) * h
+    assert textured.density_factor(slab, h) == pytest.approx(textured.OPTICAL_SIZE / thick)
+    # twice the density halves the factor: it is an optical size, not a bound on d
+    assert textured.density_factor(2 * ball, h) == pytest.approx(
+        textured.density_factor(ball, h) / 2, rel=1e-6)
+
+
+@pytest.fixture(scope="module")
+def capi():
+    if not os.path.exists(relib.LIB):
+        pytest.skip("library not built (tools/build)")
+    from cycles.bi import BIClouds
+    return BIClouds().capi
+
+
+def test_textured_density_is_a_lumpy_ball_inside_the_grid(capi):
+    """The grid's density: 0..1, nothing at or beyond R_MAX (inside the
+    grid), a dense core, holes and a noisy outline (the Clouds texture, not a
+    radial profile: the density on one shell varies)."""
+    from cycles import textured
+    n = 32
+    d, h = textured.density(capi, n)
+    assert d.shape == (n, n, n) and h == pytest.approx(2.0 / n)
+    c = (np.arange(n) - n // 2) * h
+    z, y, x = np.meshgrid(c, c, c, indexing="ij")
+    r = np.sqrt(x * x + y * y + z * z)
+    assert d.min() == 0.0 and d.max() == pytest.approx(1.0)
+    assert not d[r >= textured.R_MAX].any()
+    core = r < 0.3
+    assert d[core].mean() > 0.3 and (d[core] == 0).mean() < 0.5
+    shell = (r > 0.55) & (r < 0.65)
+    assert d[shell].std() > 0.1 and (d[shell] == 0).any() and (d[shell] > 0.2).any()
+
+
+NUM_F = r"([0-9.]+)"
+
+
+def _ms_rows(out):
+    rows = {}
+    for m in re.finditer(rf"^BI g 0.0 (.+): rel RMSE vs Cycles {NUM_F}, mean BI/Cycles {NUM_F}, "
+                         rf"time {NUM_F} s, Cycles to 1 % noise / BI (\d+)x", out, re.M):
+        rows[m.group(1)] = tuple(float(v) for v in m.groups()[1:])
+    return rows
+
+
+def test_textured_option_runs_and_reuses_its_reference(tmp_path):
+    """bench_cycles_ms --textured on a tiny image with a tiny real Cycles
+    reference (4 samples), then BI's side alone with --reuse: the same
+    variants, the same (deterministic) BI figures, the picture written; multiple
+    scattering adds light (PATHS' mean above SINGLE's)."""
+    if shutil.which(os.environ.get("BLENDER", "blender")) is None:
+        pytest.skip("blender not installed")
+    if not (os.path.exists(relib.LIB) and os.path.exists(VDB_TOOL)):
+        pytest.skip("library or biclouds_vdb_write not built (tools/build)")
+    out, pic = tmp_path / "ref", tmp_path / "side.png"
+    common = ["--textured", "--grid", "16", "--size", "12x9", "--samples", "4",
+              "--abc", "0.7,0.65,0.5,16", "--paths", "16,8,1,16"]
+    runs = []
+    for extra in (["--out", str(out)], ["--reuse", str(out), "--picture", str(pic)]):
+        p = subprocess.run([sys.executable, MS_TOOL, *common, *extra], capture_output=True,
+                           text=True, timeout=600)
+        assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+        runs.append(p.stdout)
+    assert re.search(r"^CYCLES textured cloud \(grid 16\^3, \d+ active voxels, D [0-9.]+, "
+                     r"Cycles step rate 0.5\) g 0.0: 4 samples", runs[1], re.M), runs[1]
+    first, again = _ms_rows(runs[0]), _ms_rows(runs[1])
+    assert list(first) == ["SINGLE", "OCTAVES n 16 a 0.7 b 0.65 c 0.5",
+                           "PATHS res 16 walks 8 order 1 lc 16"], runs[0]
+    assert list(again) == list(first)
+    for name in first:
+        assert again[name][:2] == first[name][:2], name  # RMSE and mean: same images
+    assert first["PATHS res 16 walks 8 order 1 lc 16"][1] > first["SINGLE"][1]
+    assert (out / "textured.vdb").exists() and (out / "scene.json").exists()
+    assert pic.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,13 +1,15 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """What the benchmark scenes run inside Blender share (tools/cycles/scene.py,
 scene_ms.py): the film and output settings of both renderers, Cycles'
-settings of a pixel-centre comparison, and one timed Cycles render saved as
-float32 .npy (RGBA, rows bottom first)."""
+settings of a pixel-centre comparison, one timed Cycles render saved as
+float32 .npy (RGBA, rows bottom first), and a Volume object of an OpenVDB
+file with Cycles' half-voxel correction."""
 import os
 import time
 
 import bpy
 import numpy as np
+from mathutils import Vector
 
 
 def film_settings(s, width, height, threads):
@@ -66,3 +68,27 @@ def render_npy(s, out, stem):
     np.save(path[:-4] + ".npy", px.reshape(r.resolution_y, r.resolution_x, 4))
     os.unlink(path)
     return dt, dc
+
+
+def volume_object(s, path, mat):
+    """A Volume object at the origin loading the OpenVDB file `path` (full
+    float precision in Cycles, object space) with material `mat`."""
+    data = bpy.data.volumes.new("Grid")
+    data.filepath = path
+    data.render.precision = "FULL"
+    data.render.space = "OBJECT"
+    data.materials.append(mat)
+    ob = bpy.data.objects.new("Grid", data)
+    s.collection.objects.link(ob)
+    return ob
+
+
+def shift_for_cycles(ob, voxels):
+    """Move the Volume object by `voxels` of its grid's index space (Cycles
+    only: export the scene file for BI Clouds before; tools/cycles/bench.py,
+    CYCLES_VOXEL_SHIFT, says why)."""
+    data = ob.data
+    data.grids.load()
+    index_to_object = data.grids[0].matrix_object.to_3x3()
+    ob.location = ob.matrix_world.to_3x3() @ (index_to_object @ Vector((voxels,) * 3))
+    print(f"CYCLES_SHIFT {tuple(round(v, 6) for v in ob.location)}", flush=True)

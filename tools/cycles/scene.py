@@ -49,7 +49,8 @@ import bpy
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from blender_common import cycles_settings, film_settings, render_npy  # noqa: E402
+from blender_common import (cycles_settings, film_settings, render_npy,  # noqa: E402
+                            shift_for_cycles, volume_object)
 
 with open(sys.argv[sys.argv.index("--") + 1]) as f:
     args = json.load(f)
@@ -157,13 +158,7 @@ def use_volume_object(path):
     nt.links.remove(times_d.outputs[0].links[0])
     vol.inputs["Density"].default_value = D
     vol.inputs["Density Attribute"].default_value = "density"
-    data = bpy.data.volumes.new("Grid")
-    data.filepath = path
-    data.render.precision = "FULL"
-    data.render.space = "OBJECT"
-    data.materials.append(mat)
-    ob = bpy.data.objects.new("Grid", data)
-    s.collection.objects.link(ob)
+    volume_object(s, path, mat)
     bpy.data.objects.remove(cube)
 
 
@@ -174,16 +169,6 @@ if args.get("vdb"):
 film_settings(s, args["width"], args["height"], args["threads"])
 
 bpy.ops.export_scene.bi_clouds(filepath=os.path.join(out, "scene.json"))
-
-
-def shift_for_cycles(ob, voxels):
-    """Move the Volume object by `voxels` of its grid's index space (Cycles
-    only: the scene file for BI Clouds is written before)."""
-    data = ob.data
-    data.grids.load()
-    index_to_object = data.grids[0].matrix_object.to_3x3()
-    ob.location = ob.matrix_world.to_3x3() @ (index_to_object @ Vector((voxels,) * 3))
-    print(f"CYCLES_SHIFT {tuple(round(v, 6) for v in ob.location)}", flush=True)
 
 
 if args.get("vdb") and args.get("cycles_shift"):

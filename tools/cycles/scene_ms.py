@@ -12,6 +12,14 @@ part 2), ONE scene for both renderers from the factory startup file:
   ARGS["bounces"] (128: converged), every other bounce 0, a Gaussian pixel
   filter 0.01 px wide (samples at the pixel centre), no adaptive sampling, no
   denoising, fixed seeds; film transparent (alpha = 1 - transmittance).
+With "vdb" in ARGS (tools/bench_cycles_ms --textured) the sphere gives way to
+a Volume object of that OpenVDB file (grid "density", tools/cycles/textured.py;
+the Volume object of tools/cycles/scene.py --vdb): BI Clouds' Cloud material
+takes the grid as its density (sigma_t = D grid), Cycles' Principled Volume
+reads it through its Density Attribute times Density D (Interpolation Linear,
+not homogeneous, marched with steps of one voxel x ARGS["cycles_step_rate"]);
+after the export Cycles' object is moved by ARGS["cycles_shift"] voxels (its
+voxel centres, tools/cycles/bench.py CYCLES_VOXEL_SHIFT).
 Exports the scene with the add-on's operator (scene.json, rendered outside
 Blender by tools/bench_cycles_ms) and renders Cycles for each requested
 (samples, seed), timed as scene.py times its renders, each image saved as
@@ -26,7 +34,8 @@ import bpy
 from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from blender_common import cycles_settings, film_settings, render_npy  # noqa: E402
+from blender_common import (cycles_settings, film_settings, render_npy,  # noqa: E402
+                            shift_for_cycles, volume_object)
 
 with open(sys.argv[sys.argv.index("--") + 1]) as f:
     args = json.load(f)
@@ -41,9 +50,10 @@ def look_along(direction):
 
 for name in ("Cube", "Light"):
     bpy.data.objects.remove(bpy.data.objects[name])
-bpy.ops.mesh.primitive_uv_sphere_add(segments=args["segments"], ring_count=args["rings"],
-                                     radius=1.0, location=(0.0, 0.0, 0.0))
-sphere = bpy.context.active_object
+if not args.get("vdb"):
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=args["segments"], ring_count=args["rings"],
+                                         radius=1.0, location=(0.0, 0.0, 0.0))
+    sphere = bpy.context.active_object
 cam = bpy.data.objects["Camera"]
 cam.location = args["camera_location"]
 cam.rotation_euler = look_along(Vector((0.0, 0.0, 0.0)) - cam.location)
@@ -92,16 +102,29 @@ vol.inputs["Anisotropy"].default_value = g
 vol.inputs["Emission Strength"].default_value = 0.0
 vol.inputs["Blackbody Intensity"].default_value = 0.0
 nt.links.new(vol.outputs["Volume"], node_out.inputs["Volume"])
-mat.cycles.homogeneous_volume = True
-sphere.data.materials.clear()
-sphere.data.materials.append(mat)
+if args.get("vdb"):
+    bc.alpha = 0.0  # the grid is the density (docs/addon.md, Volume objects)
+    vol.inputs["Density Attribute"].default_value = "density"
+    mat.cycles.homogeneous_volume = False
+    mat.cycles.volume_interpolation = "LINEAR"
+    mat.cycles.volume_step_rate = 1.0
+    grid = volume_object(s, args["vdb"], mat)
+else:
+    mat.cycles.homogeneous_volume = True
+    sphere.data.materials.clear()
+    sphere.data.materials.append(mat)
 
 film_settings(s, args["width"], args["height"], args["threads"])
 
 bpy.ops.export_scene.bi_clouds(filepath=os.path.join(out, "scene.json"))
 
+if args.get("vdb") and args.get("cycles_shift"):
+    shift_for_cycles(grid, args["cycles_shift"])
 cy = cycles_settings(s, args["bounces"], "GAUSSIAN")
 cy.sample_clamp_direct = cy.sample_clamp_indirect = 0.0
+if args.get("vdb"):
+    cy.volume_step_rate = args["cycles_step_rate"]
+    cy.volume_max_steps = 1024
 
 
 def render(samples, seed):
