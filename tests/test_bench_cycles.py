@@ -225,5 +225,8 @@ def test_textured_option_runs_and_reuses_its_reference(tmp_path):
     for name in first:
         assert again[name][:2] == first[name][:2], name  # RMSE and mean: same images
     assert first["PATHS res 16 walks 8 order 1 lc 16"][1] > first["SINGLE"][1]
+    for run in runs:  # the CPU-time ratio beside the wall-clock one, on every variant
+        assert len(re.findall(r"; CPU: Cycles to 1 % noise / BI \d+x \(BI [0-9.]+ s\)$", run,
+                              re.M)) == 3, run
     assert (out / "textured.vdb").exists() and (out / "scene.json").exists()
     assert pic.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
