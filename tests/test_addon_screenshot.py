@@ -56,7 +56,7 @@ def test_every_panel_draws(tmp_path):
     counts = dict(kv.split("=") for kv in R.lines(out, "PANELS ")[0].split()[1:])
     ntypes = len(R.lines(out, "TEXTURE_TYPES ")[0].split()) - 1
     assert ntypes >= 11, out[-2000:]
-    assert len(counts) == 7 and all(int(v) >= 1 for v in counts.values()), counts
+    assert len(counts) == 8 and all(int(v) >= 1 for v in counts.values()), counts
     # the slot panel drew for each texture type and the empty slot
     assert int(counts["MATERIAL_PT_bi_clouds_textures.draw"]) >= ntypes + 1, counts
     assert int(counts["DATA_PT_bi_clouds_lamp.draw"]) >= 4, counts

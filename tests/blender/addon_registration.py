@@ -23,7 +23,8 @@ for panel in ("RENDER_PT_format", "RENDER_PT_output", "RENDER_PT_frame_range",
               "EEVEE_MATERIAL_PT_context_material", "WORLD_PT_context_world"):
     check("BI_CLOUDS" in getattr(bpy.types, panel).COMPAT_ENGINES, f"{panel} not shown")
 for panel in ("RENDER_PT_bi_clouds", "MATERIAL_PT_bi_clouds", "MATERIAL_PT_bi_clouds_textures",
-              "DATA_PT_bi_clouds_lamp", "DATA_PT_bi_clouds_shadow", "WORLD_PT_bi_clouds"):
+              "DATA_PT_bi_clouds_lamp", "DATA_PT_bi_clouds_shadow", "WORLD_PT_bi_clouds",
+              "WORLD_PT_bi_clouds_preview"):
     check(hasattr(bpy.types, panel), f"{panel} not registered")
 check(hasattr(bpy.types, "EXPORT_SCENE_OT_bi_clouds"), "export operator")
 

@@ -12,6 +12,7 @@ for these lines.  Errors never escape: they are reported and the render
 result is still begun and ended (Blender 3.4.1 crashes saving EXR otherwise).
 """
 
+import collections
 import ctypes
 import time
 import traceback
@@ -36,6 +37,10 @@ FALLBACK_EXTRA_PASSES = [("Cloud", 4, "RGBA", "COLOR"), ("Shadow", 3, "RGB", "CO
 # background render (blender -b) keeps the workers at full priority.
 GUI_THREAD_NICE = 10
 
+# (perf_counter, width, height) of every preview render (material, light or
+# world preview, icons) that finished: tests read it to wait for a preview
+# and to prove BI Clouds rendered it (tests/test_addon_world_preview.py).
+preview_log = collections.deque(maxlen=256)
 _extra_passes = None  # cached [(name, channels, chan_letters, type)] from the library
 # The light cache kept across renders of this Blender session (frames of an
 # animation): the library reuses it when only camera, world or frame changed.
@@ -174,6 +179,8 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             else:
                 w, h = L.RE_render_width(r), L.RE_render_height(r)
                 what = "preview rendered" if self.is_preview else "rendered"
+                if self.is_preview:
+                    preview_log.append((time.perf_counter(), w, h))
                 print(f"BI_CLOUDS: {what} {w}x{h} in {dt:.3f} s", flush=True)
             print(f"BI_CLOUDS stats: {format_stats(st, info)}", flush=True)
             if st.nonfinite_replaced:

@@ -434,6 +434,22 @@ class DATA_PT_bi_clouds_shadow(_BIPanel, Panel):
 
 
 # -- World ----------------------------------------------------------------
+class WORLD_PT_bi_clouds_preview(_BIPanel, Panel):
+    """The World tab's preview: Blender 3.4 draws only Cycles' (its
+    CYCLES_WORLD_PT_preview); template_preview asks the scene's engine
+    (bl_use_preview) to render Blender's preview scene with this world
+    (render() with is_preview): BI Clouds draws the BI sky there."""
+    bl_label = "Preview"
+    bl_context = "world"
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) and context.world is not None
+
+    def draw(self, context):
+        self.layout.template_preview(context.world)
+
+
 class WORLD_PT_bi_clouds(_BIPanel, Panel):
     bl_label = "BI World"
     bl_context = "world"
@@ -485,7 +501,7 @@ class WORLD_PT_bi_clouds_mist(_BIPanel, Panel):
 
 CLASSES = (RENDER_PT_bi_clouds, MATERIAL_PT_bi_clouds, BICLOUDS_UL_texture_slots,
            MATERIAL_PT_bi_clouds_textures, DATA_PT_bi_clouds_lamp, DATA_PT_bi_clouds_shadow,
-           WORLD_PT_bi_clouds, WORLD_PT_bi_clouds_mist)
+           WORLD_PT_bi_clouds_preview, WORLD_PT_bi_clouds, WORLD_PT_bi_clouds_mist)
 
 
 def register():
