@@ -7,9 +7,12 @@ empty frame.  Measured from the moment the cancel callback first says stop
 
 import ctypes
 import os
+import re
 import signal
 import subprocess
 import time
+
+import pytest
 
 import relib
 from test_clouds import cloud_scene, textured
@@ -181,3 +184,103 @@ def test_the_progress_moves_within_the_first_second():
     assert early, f"no progress within 1 s: {calls[:5]}"
     fr = [f for _, f in calls]
     assert fr == sorted(fr) and max(fr) < 1.0, fr
+
+
+# ------------------------------------------------- the light cache's build
+# A cancel during RE_render_new's light cache build (the render's cancel
+# callback in RE_RenderOptions): the build stops within LATENCY of the
+# callback's first stop, RE_render_new returns NULL with "render cancelled".
+MS_SOURCE = os.path.join(relib.ROOT, "source", "render", "intern", "source",
+                         "light_cache_ms.c")
+
+
+def ms_stop_check_walks():
+    """MS_STOP_CHECK_WALKS as light_cache_ms.c defines it."""
+    with open(MS_SOURCE) as f:
+        m = re.search(r"#define MS_STOP_CHECK_WALKS (\d+)", f.read())
+    assert m, "MS_STOP_CHECK_WALKS not found"
+    return int(m.group(1))
+
+
+def thick_paths_box(walks):
+    """A white (non-absorbing) box of optical half size 300 with scattering
+    PATHS on a 3^3 radiance grid: each walk diffuses through about 170
+    vertices on average, so a node of 65536 walks (the panel's most) takes
+    seconds and a row of 3 nodes several (uncancelled, the build runs
+    about a minute)."""
+    from test_multiscatter import paths
+    s = cloud_scene(16, 12, density=300.0, color=(1, 1, 1), sun=2.0)
+    return paths(s, walks=walks, res=3, lc_res=16)
+
+
+def soft_sun_cache():
+    """A soft sun's cache at resolution 256: 16 sweeps of 17 M nodes
+    (test_light_cache.py, about 10 s uncancelled)."""
+    from test_light_cache import cached, noisy_cloud
+    s = cached(noisy_cloud(w=16, h=12), res=256)
+    s["lamps"][0].update(shadow_soft_size=0.3, shadow_ray_samples=4)
+    return s
+
+
+def prepare_cancelled(scene, after):
+    """RE_render_new on `scene` with a cancel callback that says stop from
+    `after` seconds on: (render or None, the library's error, seconds from
+    the first stop to the return or None when it never said stop)."""
+    c = relib.capi()
+    L = c.lib(("scene", "render", "file"))
+    path = relib.write_json(scene)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
+    os.unlink(path)
+    assert st == 0, err.value
+    asked = []
+    t0 = time.perf_counter()
+
+    def cancel(_user):
+        now = time.perf_counter()
+        if now - t0 < after:
+            return 0
+        if not asked:
+            asked.append(now)
+        return 1
+
+    cb = c.Callbacks(cancel=c.CancelFn(cancel))
+    opt = c.RenderOptions(store=None, callbacks=ctypes.pointer(cb))
+    try:
+        r = L.RE_render_new(sp, ctypes.byref(opt))
+        t_end = time.perf_counter()
+        error = L.RE_scene_error(sp).decode()
+        if r:
+            L.RE_render_free(r)
+    finally:
+        L.RE_scene_free(sp)
+    return r, error, (t_end - asked[0]) if asked else None
+
+
+@pytest.mark.parametrize("case", ["paths_walks", "soft_sun_cache"])
+def test_a_cancel_stops_the_light_cache_build_within_half_a_second(case):
+    """Stopped 0.3 s into the build: the PATHS walks of a thick white box
+    (65536 walks a node: before the walks read the stop request, 0.6-1.5 s
+    after the stop, the rest of the caller's row of nodes), and a soft sun's
+    sweeps."""
+    scene = thick_paths_box(65536) if case == "paths_walks" else soft_sun_cache()
+    r, error, latency = prepare_cancelled(scene, CANCEL_AFTER)
+    assert latency is not None and not r, f"the build ended before the cancel: not slow ({case})"
+    assert error == "render cancelled", error
+    print(f"{case}: cancel latency {latency:.3f} s")
+    assert latency < LATENCY, f"the build took {latency:.3f} s to stop"
+
+
+def test_the_walks_read_the_stop_request_every_interval():
+    """Uncancelled, each node's walks check the stop request once per
+    MS_STOP_CHECK_WALKS walks from its first (RE_Stats.ms_stop_checks), and
+    runs all its walks: the same box with fewer and more walks than one
+    interval.  (That the checks change no picture: /tmp/bi/cmp.sh and the
+    PATHS scenes, docs/benchmarks.md.)"""
+    every = ms_stop_check_walks()
+    for walks in (every // 2, every, every + 1, 3 * every):
+        st = relib.render(thick_paths_box(walks)).stats
+        per_node = -(-walks // every)
+        assert st["ms_nodes"] > 0 and st["ms_walks"] == walks * st["ms_nodes"], st
+        assert st["ms_stop_checks"] == per_node * st["ms_nodes"], (walks, st["ms_stop_checks"])

@@ -247,6 +247,11 @@ static inline int lc_job_stopped(const Job *job)
   return __atomic_load_n(&job->stop, __ATOMIC_RELAXED);
 }
 
+/* The caller's thread only: ask the job's cancel callback, at most every
+ * LC_CANCEL_POLL_SECONDS, and set the stop request if it says stop (a
+ * long row's own checks, light_cache_ms.c; nothing without a callback). */
+void lc_job_poll(Job *job);
+
 /* The driver's JobRunFn (light_cache.c), set as job->run. */
 void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows);
 

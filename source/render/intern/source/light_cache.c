@@ -51,8 +51,9 @@ static double lc_now(void)
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void poll_cancel(Job *job)
+void lc_job_poll(Job *job)
 {
+  if (!job->cb || !job->cb->cancel) return;
   const double t = lc_now();
   if (t < job->next_poll) return;
   job->next_poll = t + LC_CANCEL_POLL_SECONDS;
@@ -76,7 +77,7 @@ static void job_worker(void *user, int thread, int row)
 static int job_poll(void *user)
 {
   Job *job = ((const JobRun *)user)->job;
-  poll_cancel(job);
+  lc_job_poll(job);
   return lc_job_stopped(job);
 }
 

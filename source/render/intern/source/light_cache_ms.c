@@ -55,6 +55,14 @@
  * so that no walk's weight grows past it (unbiased; a smaller value ends
  * walks sooner for more noise). */
 #define MS_RR_BETA 0.25f
+/* A node's walks read the stop request every MS_STOP_CHECK_WALKS walks,
+ * not only between nodes: a node of the panel's most walks (65536) in an
+ * optically thick, white cloud takes seconds (a box of optical half size
+ * 300: about 2 s, its rows of 3 nodes 7 s), so a cancel waited for the
+ * caller's row; 64 such walks take about 2 ms, a check an atomic load (and
+ * on the caller's thread the cancel callback, at most every
+ * LC_CANCEL_POLL_SECONDS).  Counted in ms_stop_checks. */
+#define MS_STOP_CHECK_WALKS 64
 /* Salts of the hashes seeding the nodes' rotations and the walks. */
 #define MS_SALT_ROTATE 0x6d73726fu
 #define MS_SALT_WALK 0x6d73776bu
@@ -106,14 +114,18 @@ static void ms_zonal(const Material *ma, float r_k[3])
 
 /* ------------------------------------------------------------ the walks */
 
-/* One thread's walking state: what the walks read, a random stream, and
- * the counters. */
+/* One thread's walking state: what the walks read, a random stream, the
+ * build's job (its stop request; polled by the caller's thread), and the
+ * counters. */
 typedef struct MsWalker {
   const RE_Render *re;
   const LightCache *lc;
   const MsGrid *g;
   uint32_t rng;
   uint64_t vertices;
+  Job *job;
+  int caller; /* the thread of the job's caller: it asks the cancel callback */
+  uint64_t stop_checks;
 } MsWalker;
 
 /* A uniform number in [0, 1) from the walker's stream (PCG's output
@@ -300,10 +312,19 @@ static int ms_node_needed(const LightCache *lc, const MsGrid *g, const float x[3
   return 0;
 }
 
+/* Whether the build was asked to stop (MS_STOP_CHECK_WALKS). */
+static int ms_stop_requested(MsWalker *w)
+{
+  w->stop_checks++;
+  if (w->caller) lc_job_poll(w->job);
+  return lc_job_stopped(w->job);
+}
+
 /* Node (i, j, k)'s coefficients r_c (nc x RGB): g->walks walks in
  * Hammersley directions rotated by the node's hash, each seeded by the
- * node and its number. */
-static void ms_node(MsWalker *w, int i, int j, int k, float *r_c)
+ * node and its number.  Returns the walks run: fewer once the build is
+ * asked to stop (the coefficients then unused). */
+static int ms_node(MsWalker *w, int i, int j, int k, float *r_c)
 {
   const MsGrid *g = w->g;
   float x[3];
@@ -313,6 +334,7 @@ static void ms_node(MsWalker *w, int i, int j, int k, float *r_c)
   const float ofs[2] = {(float)(h & 0xffffu) / 65536.0f, (float)(h >> 16) / 65536.0f};
   memset(r_c, 0, sizeof(float) * 3 * (size_t)g->nc);
   for (int s = 0; s < g->walks; s++) {
+    if (s % MS_STOP_CHECK_WALKS == 0 && ms_stop_requested(w)) return s;
     float q[2], d[3], L[3], Y[LC_MS_COEFS_MAX];
     qmc_hammersley((uint32_t)s, (uint32_t)g->walks, q);
     qmc_rotate(q, ofs, q);
@@ -325,6 +347,7 @@ static void ms_node(MsWalker *w, int i, int j, int k, float *r_c)
   }
   const float f = MS_FOUR_PI / (float)g->walks;
   for (int c = 0; c < 3 * g->nc; c++) r_c[c] *= f;
+  return g->walks;
 }
 
 /* Row `row` (along X) of the radiance grid's nodes; stops between nodes
@@ -334,17 +357,18 @@ static void ms_row(Job *job, ShadeInput *shi, int row)
   const LightCache *lc = job->lc;
   MsGrid *g = lc->ms;
   const int j = row % g->n[1], k = row / g->n[1];
-  MsWalker w = {job->re, lc, g, 0u, 0u};
+  MsWalker w = {.re = job->re, .lc = lc, .g = g, .job = job, .caller = shi == &job->caller->shi};
   for (int i = 0; i < g->n[0] && !lc_job_stopped(job); i++) {
     float x[3];
     ms_node_pos(g, i, j, k, x);
     const size_t node = ((size_t)k * g->n[1] + j) * g->n[0] + i;
     if (!ms_node_needed(lc, g, x)) continue;
-    ms_node(&w, i, j, k, &g->coef[node * 3 * (size_t)g->nc]);
+    const int walks = ms_node(&w, i, j, k, &g->coef[node * 3 * (size_t)g->nc]);
     shi->stats.ms_nodes++;
-    shi->stats.ms_walks += (uint64_t)g->walks;
+    shi->stats.ms_walks += (uint64_t)walks;
   }
   shi->stats.ms_vertices += w.vertices;
+  shi->stats.ms_stop_checks += w.stop_checks;
 }
 
 /* ------------------------------------------------------------ the build */
