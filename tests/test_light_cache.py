@@ -565,3 +565,36 @@ def test_memory_bound_widens_the_spot_texels_with_a_warning():
         tight.warnings
     assert tight.stats["light_cache_bytes"] <= 2 * 2 ** 20
     assert tight.stats["light_cache_texels"] < full.stats["light_cache_texels"]
+
+
+def soft_spot_box(soft, w=40, h=30):
+    """A homogeneous cloud cube (density 2, half size 1) in perspective, lit
+    by a Spot above it, soft with 3 x 3 Constant QMC shadow samples when
+    soft > 0."""
+    s = tc.cloud_scene(w=w, h=h, size=1.0, density=2.0, step=0.05, shad_step=0.05, ortho=False)
+    s["camera"] = {"matrix": relib.look_at((0, -5, 2.5), (0, 0, 0)), "lens": 35}
+    lamp = dict(SPOT, matrix=relib.look_at((1, -1, 4), (0, 0, 0)))
+    if soft:
+        lamp.update(shadow_soft_size=soft, shadow_ray_samples=3,
+                    shadow_ray_sample_method="CONSTANT_QMC")
+    s["lamps"] = [lamp]
+    return s
+
+
+def test_soft_spot_cached_picture_matches_the_marched_one():
+    """A soft Spot's shadows from the cache (a perspective map per shadow
+    point) against marched soft shadows on a homogeneous box: relative RMSE
+    under 2.5 % at 32 and 64 (measured 1.8 %, 1.6 %: it levels off at the
+    difference between the cache's fixed 9 disc points and the march's
+    per-sample ones), against 6.6-6.9 % for the sharp Spot's cache (the
+    penumbra of a soft lamp is in the cached picture)."""
+    ref = relib.render(soft_spot_box(0.6))
+    sharp = relib.render(cached(soft_spot_box(0.0), 64))
+    for res in (32, 64):
+        r = relib.render(cached(soft_spot_box(0.6), res))
+        tc.all_finite(r)
+        assert r.stats["light_cache_texels"] > 0 and r.stats["light_cache_lookups"] > 0, r.stats
+        err = rel_rmse(r, ref)
+        print(f"soft spot cache at {res}: relative RMSE {err:.4f} against marching")
+        assert err < 0.025, (res, err)
+        assert rel_rmse(sharp, ref) > 3 * err, (rel_rmse(sharp, ref), err)

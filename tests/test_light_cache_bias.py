@@ -340,3 +340,62 @@ def test_spot_maps_are_exact_on_homogeneous_boxes(light):
             assert len(away) > 0.3 * len(rel)
             assert np.abs(away).mean() < 1e-4, (res, np.abs(away).mean())
             assert np.abs(away).max() < 3e-3, (res, np.abs(away).max())
+
+
+def _radical_inverse2(i):
+    r, f = 0.0, 0.5
+    while i:
+        r, i, f = r + f * (i & 1), i >> 1, f * 0.5
+    return r
+
+
+def soft_spot_points(pos, centre, soft, samples):
+    """A soft Spot's shadow points as the cache takes them (light_cache.c,
+    spot_points; lamp.c, lamp_shadow_target): min(samples^2, 16) Constant
+    QMC (Hammersley) points (i / n, radical inverse base 2 of i) on the disc
+    of radius soft / 2 around the lamp facing the clouds' centre, uniform in
+    area (r = R sqrt(s0), phi = 2 pi s1), in lamp.c's basis."""
+    n = min(samples * samples, 16)
+    d = np.asarray(pos, float) - np.asarray(centre, float)
+    d /= np.linalg.norm(d)
+    a = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    u = np.cross(a, d)
+    u /= np.linalg.norm(u)
+    v = np.cross(d, u)
+    pts = []
+    for i in range(n):
+        r, phi = 0.5 * soft * np.sqrt(i / n), 2.0 * np.pi * _radical_inverse2(i)
+        pts.append(np.asarray(pos, float) + r * np.cos(phi) * u + r * np.sin(phi) * v)
+    return pts
+
+
+@pytest.mark.parametrize("soft", [0.3, 0.6])
+def test_soft_spot_maps_are_exact_on_homogeneous_boxes(soft):
+    """A soft Spot (3 x 3 shadow samples) has a perspective map per shadow
+    point, and its cached transmittance is their mean, mean_s exp(-sigma
+    L_s) (L_s the path inside the cube toward point s): away from the edges
+    of every point's shadow that closed form holds as for a sharp Spot
+    (measured: mean |error| 2e-5 at 64, 6e-6 at 128; worst 1.9e-4, 5.7e-5).
+    The lamp's centre alone is 0.6 % off on average, 9 % at worst: the
+    softness is in the cache."""
+    pos = (1.5, -1.0, 1.5)
+    pts = inside_points(CUBE, 3000, 3)
+    p = pts.astype(float)
+    for res in (64, 128):
+        s = boxes_scene(CUBE, res, ("spot", pos))
+        s["lamps"][0].update(shadow_soft_size=soft, shadow_ray_samples=3,
+                             shadow_ray_sample_method="CONSTANT_QMC")
+        r = relib.render(s, probe=probe(pts))
+        assert r.stats["light_cache_texels"] > 8 * (res - 1) ** 2, r.stats  # 9 maps
+        disc = soft_spot_points(pos, (0, 0, 0), soft, 3)
+        closed = np.mean([exact(p, ("point", tuple(q)), CUBE) for q in disc], axis=0)
+        edge = np.zeros(len(p), bool)
+        for q in disc:
+            edge |= near_edges(p, ("point", tuple(q)), CUBE, EDGE_CELLS * grid_cell(res, CUBE))
+        rel = r.probe / closed - 1.0
+        away = rel[~edge]
+        assert len(away) > 0.3 * len(rel)
+        assert np.abs(away).mean() < 1e-4, (res, np.abs(away).mean())
+        assert np.abs(away).max() < 3e-3, (res, np.abs(away).max())
+        centre_only = r.probe / exact(p, ("point", pos), CUBE) - 1.0
+        assert np.abs(centre_only).mean() > 20 * np.abs(rel).mean(), "the cache ignores softness"
