@@ -69,9 +69,36 @@ def gui_render(tmp, blend, engine, shot=None):
     r["job_end"] = min(handlers)
     seen = R.lines(out, "BI_CLOUDS: cancel seen at ")
     r["seen"] = float(seen[0].split()[-1]) if seen else None
+    ret = R.lines(out, "GUI_RENDER_RETURNED ")
+    r["returned"] = float(ret[0].split()[1]) if ret else None
+    # engine.CANCEL_STEPS: name, time pairs
+    tl = R.lines(out, "BI_CLOUDS: cancel timeline ")
+    words = tl[0].split()[3:] if tl else []
+    r["timeline"] = {k: float(v) for k, v in zip(words[0::2], words[1::2])}
     pts = [r["start"]] + r["ticks"] + [r["esc"]]
     r["intervals"] = [b - a for a, b in zip(pts, pts[1:])]
     return r
+
+
+def print_cancel_steps(runs):
+    """Where Esc to the job's end goes, run by run: Esc to the engine's cancel
+    (BI Clouds only), the engine's steps (engine.CANCEL_STEPS), render()
+    returned, the render_post/render_cancel handler, the UI's first tick
+    without the job (watch_end)."""
+    for name, rr in runs.items():
+        for r in rr:
+            steps = [("seen", r["seen"])] + [
+                (k, v) for k, v in r["timeline"].items() if k != "seen"] + [
+                ("render() returned", r["returned"]), ("handler", r["job_end"]),
+                ("UI saw the end", r["end"])]
+            prev, parts = r["esc"], []
+            for k, t in steps:
+                if t is None:
+                    continue
+                parts.append(f"{k} +{t - prev:.3f}")
+                prev = t
+            print(f"{name} cancel steps from Esc: " + ", ".join(parts) +
+                  f" (Esc to handler {r['job_end'] - r['esc']:.3f} s)")
 
 
 def late_fraction(runs):
@@ -98,6 +125,7 @@ def test_window_responsive_during_render_and_esc(tmp_path):
             runs[engine].append(gui_render(tmp_path, blend, engine,
                                            shot if engine == "BI_CLOUDS" and k == 0 else None))
     cy, bi = runs["CYCLES"], runs["BI_CLOUDS"]
+    print_cancel_steps(runs)
     for name, rr in runs.items():
         print(f"{name}: timer late {late_fraction(rr):.3f} of the time, interval p90 "
               f"{p90(rr):.3f} s, max {max(i for r in rr for i in r['intervals']):.3f} s, "

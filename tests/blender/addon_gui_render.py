@@ -18,6 +18,8 @@ Prints
                               the operator's call, the Esc key sent (X_ESCAPE),
                               the first tick that found no render job running
   GUI_HANDLER <name> <t>      render_* handlers (on the render thread)
+  GUI_RENDER_RETURNED <t>     the engine's render() returned to Blender (a
+                              wrapper around the engine class's render)
   GUI_NICE <n> <n> ...        the nice value of each thread, half way
   GUI_SHOT <path> <exists>
 """
@@ -54,6 +56,25 @@ if engine == "CYCLES":
 # the render shown in the big area of this window (no second window)
 bpy.context.preferences.view.render_display_type = "AREA"
 
+
+
+def stamp_render_return(idname):
+    """Wrap the render() of the engine class `idname`: Blender looks the method
+    up on the class at each render, so the wrapper sees when render() returns
+    (for Cycles as for BI Clouds: what Blender does after it is the same)."""
+    cls = next(c for c in bpy.types.RenderEngine.__subclasses__()
+               if getattr(c, "bl_idname", None) == idname)
+    inner = cls.render
+
+    def render(self, depsgraph):
+        try:
+            inner(self, depsgraph)
+        finally:
+            print(f"GUI_RENDER_RETURNED {time.perf_counter():.4f}", flush=True)
+    cls.render = render
+
+
+stamp_render_return(engine)
 ticks = []
 state = {"start": None, "esc": None, "end": None, "shot": False, "nice": False, "escaper": None}
 PYTHON = "/usr/bin/python3"  # the escaper needs no bpy

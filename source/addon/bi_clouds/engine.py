@@ -135,6 +135,7 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         self._begun = False
         self._callback_error = None
         self._break_seen = False
+        self._timeline = {}  # perf_counter of the cancel's steps (CancelTimeline)
         t0 = time.perf_counter()
         sc = None
         r = None
@@ -188,6 +189,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                 capi.lib(("scene",)).RE_render_free(r)
             if sc is not None:
                 sc.free()
+            if self._break_seen:
+                self._timeline["returned"] = time.perf_counter()
+                print_cancel_timeline(self._timeline)
 
     def _cancel(self, _user):
         """The library's cancel callback: Esc (test_break)."""
@@ -197,7 +201,8 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             if not self._break_seen:
                 self._break_seen = True
                 # perf_counter (CLOCK_MONOTONIC): tests time Esc against it
-                print(f"BI_CLOUDS: cancel seen at {time.perf_counter():.4f}", flush=True)
+                self._timeline["seen"] = time.perf_counter()
+                print(f"BI_CLOUDS: cancel seen at {self._timeline['seen']:.4f}", flush=True)
             return 1
         except Exception:
             return 1
@@ -248,7 +253,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         try:
             return L.RE_render_frame(r, ctypes.byref(self._cbs))
         finally:
+            self._timeline["frame_returned"] = time.perf_counter()
             updates.flush()  # every finished tile reaches Blender, cancelled or not
+            self._timeline["flushed"] = time.perf_counter()
 
 
 # Finished tiles reach Blender's render result in batches.  Every batch makes
@@ -350,6 +357,20 @@ class ResultUpdates:
                 eng.end_result(result)
         except Exception as e:
             eng._callback_error = eng._callback_error or e
+
+
+# The steps of a cancelled render, in order (perf_counter stamps of
+# BIClouds_RenderEngine._timeline): the cancel callback first answering stop,
+# RE_render_frame returning (the workers joined), the last tiles written to
+# Blender's result, render() returning to Blender.  One line per cancelled
+# render, "BI_CLOUDS: cancel timeline seen <t> frame_returned <t> ...", read by
+# tests/test_addon_gui.py to say where the time from Esc to the job's end goes.
+CANCEL_STEPS = ("seen", "frame_returned", "flushed", "returned")
+
+
+def print_cancel_timeline(tl):
+    print("BI_CLOUDS: cancel timeline " + " ".join(
+        f"{k} {tl[k]:.4f}" for k in CANCEL_STEPS if k in tl), flush=True)
 
 
 def _render_new(L, sc, scene, cbs, use_store=True):
