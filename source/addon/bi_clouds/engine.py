@@ -145,6 +145,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             if self.is_preview:
                 preview.adapt_preview_scene(sc)
             sc.set(capi.SETTINGS, 0, "thread_nice", 0 if bpy.app.background else GUI_THREAD_NICE)
+            # Blender gets only the tiles reported done (ResultUpdates): after
+            # Esc the library need not clear the rest of the passes first
+            sc.set(capi.SETTINGS, 0, "clear_unfinished", 0)
             if self.test_break():
                 self._finish_blank()
                 print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s")

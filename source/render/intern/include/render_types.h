@@ -26,6 +26,7 @@ typedef struct RenderSettings {
   int tile_x, tile_y;
   int threads;       /* 0 = all cores */
   int thread_nice;   /* worker threads this much nicer than the caller (Linux) */
+  int clear_unfinished; /* a cancelled frame's unfinished tiles get the empty values */
   int alpha_mode;    /* ALPHA_* */
   int use_shadows, use_raytrace, use_clouds, use_halo;
   int use_empty_skip;         /* skip cloud samples whose texture Alpha is provably 0 */

@@ -33,6 +33,7 @@ static const PropDef settings_defs[] = {
     {"tile_y", PROP_INT, F(RenderSettings, tile_y), {64}, 8, MAX_RESOLUTION, 0, 0, "tile height in pixels (without OSA a tile renders in bands of 8 rows that any thread takes)"},
     {"threads", PROP_INT, F(RenderSettings, threads), {0}, 0, 1024, 0, 0, "worker threads, 0 = all cores"},
     {"thread_nice", PROP_INT, F(RenderSettings, thread_nice), {0}, 0, 19, 0, 0, "the tile workers run this much nicer (lower priority) than the caller's thread, on Linux; an interactive caller (Blender's window) then keeps the CPU it needs to draw and answer Esc, while an idle one leaves the workers all of it; 0 = the caller's priority"},
+    {"clear_unfinished", PROP_BOOL, F(RenderSettings, clear_unfinished), {1}, 0, 1, 0, 0, "after a cancelled or failed frame, the tiles it did not finish hold the passes' empty values (Combined and Cloud 0, Depth 1e10, Shadow 1); off, they keep whatever was there (zero pages in a render's first frame) and the frame returns at once: for a caller that reads only the tiles it was told are done (Blender's window, where clearing a 1920 x 1080 frame's passes took 0.1-0.15 s after Esc)"},
     {"alpha_mode", PROP_ENUM, F(RenderSettings, alpha_mode), {ALPHA_SKY}, 0, 0, alpha_items, 0, "SKY: sky under the image; PREMUL: premultiplied alpha; KEY: colour divided by alpha"},
     {"use_shadows", PROP_BOOL, F(RenderSettings, use_shadows), {1}, 0, 1, 0, 0, "compute shadows"},
     {"use_raytrace", PROP_BOOL, F(RenderSettings, use_raytrace), {1}, 0, 1, 0, 0, "ray tracing (ray shadows)"},

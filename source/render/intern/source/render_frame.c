@@ -229,7 +229,8 @@ static void render_band(TileQueue *q, ShadeInput *shi, const Band *d, float *buf
 
 /* Every pixel of a finished tile is stored (render_tile); the tiles a
  * cancel or a failure left are cleared, so no pass keeps an earlier frame's
- * or uninitialised values. */
+ * or uninitialised values (unless the caller said it reads only the
+ * finished tiles: RenderSettings.clear_unfinished 0). */
 static void clear_tiles_not_done(RE_Render *re, const TileQueue *q)
 {
   unsigned char *done = calloc((size_t)q->tottile, 1);
@@ -457,7 +458,10 @@ RE_StatusCode RE_render_frame(RE_Render *re, const RE_Callbacks *cb)
   report_tiles(&q, cb);
 
   frame_stats_end(re, &q, started);
-  clear_tiles_not_done(re, &q);
+  /* clearing is a full-frame write when Esc came early: 0.1-0.15 s for
+   * 1920 x 1080 on the loaded machine, all of Esc to Blender's job end but
+   * the workers' stop (docs/benchmarks.md, "Esc: where the time goes") */
+  if (re->rs->clear_unfinished) clear_tiles_not_done(re, &q);
   re->stats.time_render = render_now_seconds() - t0;
   const int failed = q.failed, cancelled = q.cancelled;
   pthread_mutex_destroy(&q.lock);
