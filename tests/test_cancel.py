@@ -181,3 +181,49 @@ def test_the_progress_moves_within_the_first_second():
     assert early, f"no progress within 1 s: {calls[:5]}"
     fr = [f for _, f in calls]
     assert fr == sorted(fr) and max(fr) < 1.0, fr
+
+
+def cancelled_depth(clear_unfinished):
+    """The Depth pass of the slowest cloud cancelled at the first poll (no
+    tile finished), with RenderSettings.clear_unfinished as given, and the
+    frame's reported tiles."""
+    import numpy as np
+    c = relib.capi()
+    L = c.lib(("scene", "render", "file"))
+    s = slowest_scene()
+    s["settings"].update({"clear_unfinished": bool(clear_unfinished), "threads": 2})
+    path = relib.write_json(s)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
+    os.unlink(path)
+    assert st == 0, err.value
+    r = L.RE_render_new(sp, None)
+    assert r, L.RE_scene_error(sp)
+    cb = c.Callbacks(cancel=c.CancelFn(lambda _u: 1))
+    try:
+        st = L.RE_render_frame(r, ctypes.byref(cb))
+        stats = c.Stats()
+        L.RE_render_stats(r, ctypes.byref(stats))
+        n = ctypes.c_int()
+        ptr = L.RE_render_pass(r, b"Depth", ctypes.byref(n))
+        depth = np.ctypeslib.as_array(ptr, shape=(64 * 48 * n.value,)).copy()
+    finally:
+        L.RE_render_free(r)
+        L.RE_scene_free(sp)
+    assert st == c.ERROR_CANCELLED, st
+    return depth, stats.tiles
+
+
+def test_a_cancelled_frame_clears_its_unfinished_tiles_unless_told_not_to():
+    """By default the tiles a cancel left hold the empty values (Depth 1e10,
+    the sky's); with clear_unfinished 0 (the add-on: Blender gets only the
+    finished tiles, and the clear was 0.1-0.15 s of Esc at 1920x1080) the
+    frame returns without writing them: a first frame's passes stay the
+    zero pages they were, but what cancelled packets stored."""
+    depth, tiles = cancelled_depth(True)
+    assert tiles == 0
+    assert (depth == 1e10).all(), depth[depth != 1e10][:8]
+    depth, tiles = cancelled_depth(False)
+    assert tiles == 0
+    assert (depth == 0).mean() > 0.5, (depth == 0).mean()
