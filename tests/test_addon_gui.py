@@ -149,3 +149,27 @@ def test_window_responsive_during_render_and_esc(tmp_path):
     if os.environ.get("BI_CLOUDS_UPDATE_DOCS"):
         subprocess.run(["oiiotool", str(shot), "--resize", "50%", "-o",
                         os.path.join(R.REPO, "docs", "render_window.png")], check=True)
+
+
+needs_blender = pytest.mark.skipif(shutil.which(R.BLENDER) is None, reason="needs blender")
+
+
+@needs_blender
+@pytest.mark.parametrize("retries", [0, 1])
+def test_a_tile_write_that_meets_a_str_once_is_tried_again(tmp_path, retries):
+    """Issue 17 item 6 forced (tests/blender/addon_write_retry.py): the first
+    foreach_set of a tile meets a str, as the first-of-session render once did.
+    With engine.WRITE_RETRIES (1) the tile is written all the same; with 0, as
+    before, the render fails with the issue's message, which shows the forced
+    case is the issue's."""
+    _, out = R.script("addon_write_retry.py", tmp_path, retries)
+    err = R.lines(out, "WRITE_ERROR ")[0]
+    stored = dict(l.split()[1:3] for l in R.lines(out, "WRITE_STORED "))
+    if retries:
+        assert err == "WRITE_ERROR None", out[-3000:]
+        assert stored == {"Combined": "True", "Depth": "True"}, stored
+        assert "writing pass Combined failed once" in out
+    else:
+        assert ("descriptor 'foreach_set' for 'bpy_prop_array' objects doesn't apply "
+                "to a 'str' object") in err, err
+        assert stored["Combined"] == "False", stored

@@ -345,21 +345,51 @@ class ResultUpdates:
             try:
                 layer = result.layers[0]
                 for name, img in self.passes:
-                    rp = layer.passes.find_by_name(name, "") if hasattr(
-                        layer.passes, "find_by_name") else None
-                    if rp is None:
-                        rp = layer.passes.get(name)
-                    if rp is None:
-                        continue
                     # foreach_set takes the (pixels, channels) shape of rect:
                     # a copy of the tile rows, C-contiguous float32.
                     tile = np.empty((h, w, img.shape[2]), dtype=np.float32)
                     tile[...] = img[y:y + h, x:x + w, :]
-                    rp.rect.foreach_set(tile.reshape(w * h, -1))
+                    set_pass_rect(layer, name, tile.reshape(w * h, -1))
             finally:
                 eng.end_result(result)
         except Exception as e:
             eng._callback_error = eng._callback_error or e
+
+
+def find_pass(layer, name):
+    """The RenderPass `name` of a result layer, or None."""
+    passes = layer.passes
+    rp = passes.find_by_name(name, "") if hasattr(passes, "find_by_name") else None
+    return passes.get(name) if rp is None else rp
+
+
+# Issue 17 item 6: once in about 26 first renders of a Blender session at
+# 1920x1080, writing a tile failed with "descriptor 'foreach_set' for
+# 'bpy_prop_array' objects doesn't apply to a 'str' object": Python found the
+# method but the object it was called on was a str by then.  Our code hands
+# foreach_set nothing but the bpy_prop_array Blender just returned, so the
+# call is looked up again from a fresh RenderPass, once, before the tile
+# counts as failed (docs/addon.md, "A tile write that fails once").
+WRITE_RETRIES = 1
+
+
+def set_pass_rect(layer, name, rows):
+    """rows (pixels, channels) into pass `name` of `layer` (skipped if the
+    layer has no such pass); a TypeError of the call is tried again
+    WRITE_RETRIES times with the pass and its rect looked up afresh."""
+    for attempt in range(WRITE_RETRIES + 1):
+        rp = find_pass(layer, name)
+        if rp is None:
+            return
+        rect = rp.rect
+        try:
+            rect.foreach_set(rows)
+            return
+        except TypeError as e:
+            if attempt == WRITE_RETRIES:
+                raise
+            print(f"BI_CLOUDS: writing pass {name} failed once ({e}; a {type(rect).__name__}); "
+                  "trying again", flush=True)
 
 
 # The steps of a cancelled render, in order (perf_counter stamps of
