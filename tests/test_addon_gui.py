@@ -30,10 +30,16 @@ NOISE = 1.25
 # one redraw of it.
 ESC_SEEN_SECONDS = 0.5
 ESC_SEEN_WORST_SECONDS = 1.5
-# Esc to the end of the job: the workers finish the packet of 16 camera rays
-# they are marching (render.c checks the cancel flag between packets); dense
-# cloud with marched shadows makes that up to about a second here.
-ESC_END_SECONDS = 2.0
+# Esc to the end of the job (the render_post handler): the issue's bound.
+# Measured step by step (print_cancel_steps, docs/benchmarks.md "Esc: where
+# the time goes"): Blender's part after render() returns is a few ms; ours,
+# the engine's cancel to render() returning, is the workers' stop (nice 10 on
+# the loaded machine: up to a few tenths of a second when they wait for a
+# time slice) and was also a clear of the whole frame's passes (0.1-0.15 s,
+# now skipped: RenderSettings.clear_unfinished).
+ESC_END_SECONDS = 0.5
+# The engine's share of it: its cancel seen to render() returned.
+ESC_ENGINE_SECONDS = 0.3
 GUI_THREAD_NICE = 10     # engine.GUI_THREAD_NICE
 
 needs_x = pytest.mark.skipif(shutil.which("xvfb-run") is None or shutil.which(R.BLENDER) is None,
@@ -138,6 +144,7 @@ def test_window_responsive_during_render_and_esc(tmp_path):
         assert r["nice"].count(GUI_THREAD_NICE) >= 1, r["nice"]
         assert r["seen"] is not None, "the engine never saw Esc:\n" + r["out"][-3000:]
         assert r["seen"] - r["esc"] < ESC_SEEN_WORST_SECONDS, r["seen"] - r["esc"]
+        assert r["returned"] - r["seen"] < ESC_ENGINE_SECONDS, r["returned"] - r["seen"]
         assert r["job_end"] - r["esc"] < ESC_END_SECONDS, r["job_end"] - r["esc"]
     assert min(r["seen"] - r["esc"] for r in bi) < ESC_SEEN_SECONDS, [
         r["seen"] - r["esc"] for r in bi]

@@ -369,7 +369,7 @@ def find_pass(layer, name):
 # method but the object it was called on was a str by then.  Our code hands
 # foreach_set nothing but the bpy_prop_array Blender just returned, so the
 # call is looked up again from a fresh RenderPass, once, before the tile
-# counts as failed (docs/addon.md, "A tile write that fails once").
+# counts as failed (docs/design.md, "The add-on's result writes").
 WRITE_RETRIES = 1
 
 
