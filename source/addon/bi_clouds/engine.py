@@ -135,7 +135,7 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         self._begun = False
         self._callback_error = None
         self._break_seen = False
-        self._timeline = {}  # perf_counter of the cancel's steps (CancelTimeline)
+        self._timeline = {}  # perf_counter of the cancel's steps (CANCEL_STEPS)
         t0 = time.perf_counter()
         sc = None
         r = None
