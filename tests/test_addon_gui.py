@@ -3,7 +3,8 @@
 Xvfb: a 0.25 s UI timer must tick no worse during a BI Clouds render than
 during a Cycles render of the same scene in the same test run (ratios: the
 machine is shared and slow), and Esc, a real key press through the X server,
-must reach the engine within half a second.  tests/blender/addon_gui_render.py
+must reach the engine and end the job within half a second (each step from
+Esc to the job's end printed: print_cancel_steps).  tests/blender/addon_gui_render.py
 is the Blender side.  BI_CLOUDS_UPDATE_DOCS=1 refreshes docs/render_window.png."""
 import os
 import shutil
