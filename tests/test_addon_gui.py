@@ -66,6 +66,8 @@ def gui_render(tmp, blend, engine, shot=None):
     # of the foreach_set error of issue 17 item 6 (1 render in ~26 before)
     assert "GUI_ERROR" not in out and "Traceback" not in out, out[-3000:]
     assert "BI_CLOUDS error" not in out, out[-3000:]
+    for line in R.lines(out, "BI_CLOUDS: writing pass "):  # engine.set_pass_rect's retry
+        print(f"{engine}: item 6 recurred and was retried: {line}")
     r = {"out": out, "ticks": [float(t) for t in one("GUI_TICKS")],
          "nice": [int(n) for n in one("GUI_NICE")]}
     for k in ("start", "esc", "end"):
