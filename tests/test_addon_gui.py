@@ -3,7 +3,8 @@
 Xvfb: a 0.25 s UI timer must tick no worse during a BI Clouds render than
 during a Cycles render of the same scene in the same test run (ratios: the
 machine is shared and slow), and Esc, a real key press through the X server,
-must reach the engine within half a second.  tests/blender/addon_gui_render.py
+must reach the engine and end the job within half a second (each step from
+Esc to the job's end printed: print_cancel_steps).  tests/blender/addon_gui_render.py
 is the Blender side.  BI_CLOUDS_UPDATE_DOCS=1 refreshes docs/render_window.png."""
 import os
 import shutil
@@ -30,10 +31,16 @@ NOISE = 1.25
 # one redraw of it.
 ESC_SEEN_SECONDS = 0.5
 ESC_SEEN_WORST_SECONDS = 1.5
-# Esc to the end of the job: the workers finish the packet of 16 camera rays
-# they are marching (render.c checks the cancel flag between packets); dense
-# cloud with marched shadows makes that up to about a second here.
-ESC_END_SECONDS = 2.0
+# Esc to the end of the job (the render_post handler): the issue's bound.
+# Measured step by step (print_cancel_steps, docs/benchmarks.md "Esc: where
+# the time goes"): Blender's part after render() returns is a few ms; ours,
+# the engine's cancel to render() returning, is the workers' stop (nice 10 on
+# the loaded machine: up to a few tenths of a second when they wait for a
+# time slice) and was also a clear of the whole frame's passes (0.1-0.15 s,
+# now skipped: RenderSettings.clear_unfinished).
+ESC_END_SECONDS = 0.5
+# The engine's share of it: its cancel seen to render() returned.
+ESC_ENGINE_SECONDS = 0.3
 GUI_THREAD_NICE = 10     # engine.GUI_THREAD_NICE
 
 needs_x = pytest.mark.skipif(shutil.which("xvfb-run") is None or shutil.which(R.BLENDER) is None,
@@ -59,6 +66,8 @@ def gui_render(tmp, blend, engine, shot=None):
     # of the foreach_set error of issue 17 item 6 (1 render in ~26 before)
     assert "GUI_ERROR" not in out and "Traceback" not in out, out[-3000:]
     assert "BI_CLOUDS error" not in out, out[-3000:]
+    for line in R.lines(out, "BI_CLOUDS: writing pass "):  # engine.set_pass_rect's retry
+        print(f"{engine}: item 6 recurred and was retried: {line}")
     r = {"out": out, "ticks": [float(t) for t in one("GUI_TICKS")],
          "nice": [int(n) for n in one("GUI_NICE")]}
     for k in ("start", "esc", "end"):
@@ -69,9 +78,36 @@ def gui_render(tmp, blend, engine, shot=None):
     r["job_end"] = min(handlers)
     seen = R.lines(out, "BI_CLOUDS: cancel seen at ")
     r["seen"] = float(seen[0].split()[-1]) if seen else None
+    ret = R.lines(out, "GUI_RENDER_RETURNED ")
+    r["returned"] = float(ret[0].split()[1]) if ret else None
+    # engine.CANCEL_STEPS: name, time pairs
+    tl = R.lines(out, "BI_CLOUDS: cancel timeline ")
+    words = tl[0].split()[3:] if tl else []
+    r["timeline"] = {k: float(v) for k, v in zip(words[0::2], words[1::2])}
     pts = [r["start"]] + r["ticks"] + [r["esc"]]
     r["intervals"] = [b - a for a, b in zip(pts, pts[1:])]
     return r
+
+
+def print_cancel_steps(runs):
+    """Where Esc to the job's end goes, run by run: Esc to the engine's cancel
+    (BI Clouds only), the engine's steps (engine.CANCEL_STEPS), render()
+    returned, the render_post/render_cancel handler, the UI's first tick
+    without the job (watch_end)."""
+    for name, rr in runs.items():
+        for r in rr:
+            steps = [("seen", r["seen"])] + [
+                (k, v) for k, v in r["timeline"].items() if k != "seen"] + [
+                ("render() returned", r["returned"]), ("handler", r["job_end"]),
+                ("UI saw the end", r["end"])]
+            prev, parts = r["esc"], []
+            for k, t in steps:
+                if t is None:
+                    continue
+                parts.append(f"{k} +{t - prev:.3f}")
+                prev = t
+            print(f"{name} cancel steps from Esc: " + ", ".join(parts) +
+                  f" (Esc to handler {r['job_end'] - r['esc']:.3f} s)")
 
 
 def late_fraction(runs):
@@ -98,6 +134,7 @@ def test_window_responsive_during_render_and_esc(tmp_path):
             runs[engine].append(gui_render(tmp_path, blend, engine,
                                            shot if engine == "BI_CLOUDS" and k == 0 else None))
     cy, bi = runs["CYCLES"], runs["BI_CLOUDS"]
+    print_cancel_steps(runs)
     for name, rr in runs.items():
         print(f"{name}: timer late {late_fraction(rr):.3f} of the time, interval p90 "
               f"{p90(rr):.3f} s, max {max(i for r in rr for i in r['intervals']):.3f} s, "
@@ -110,6 +147,7 @@ def test_window_responsive_during_render_and_esc(tmp_path):
         assert r["nice"].count(GUI_THREAD_NICE) >= 1, r["nice"]
         assert r["seen"] is not None, "the engine never saw Esc:\n" + r["out"][-3000:]
         assert r["seen"] - r["esc"] < ESC_SEEN_WORST_SECONDS, r["seen"] - r["esc"]
+        assert r["returned"] - r["seen"] < ESC_ENGINE_SECONDS, r["returned"] - r["seen"]
         assert r["job_end"] - r["esc"] < ESC_END_SECONDS, r["job_end"] - r["esc"]
     assert min(r["seen"] - r["esc"] for r in bi) < ESC_SEEN_SECONDS, [
         r["seen"] - r["esc"] for r in bi]
@@ -121,3 +159,27 @@ def test_window_responsive_during_render_and_esc(tmp_path):
     if os.environ.get("BI_CLOUDS_UPDATE_DOCS"):
         subprocess.run(["oiiotool", str(shot), "--resize", "50%", "-o",
                         os.path.join(R.REPO, "docs", "render_window.png")], check=True)
+
+
+needs_blender = pytest.mark.skipif(shutil.which(R.BLENDER) is None, reason="needs blender")
+
+
+@needs_blender
+@pytest.mark.parametrize("retries", [0, 1])
+def test_a_tile_write_that_meets_a_str_once_is_tried_again(tmp_path, retries):
+    """Issue 17 item 6 forced (tests/blender/addon_write_retry.py): the first
+    foreach_set of a tile meets a str, as the first-of-session render once did.
+    With engine.WRITE_RETRIES (1) the tile is written all the same; with 0, as
+    before, the render fails with the issue's message, which shows the forced
+    case is the issue's."""
+    _, out = R.script("addon_write_retry.py", tmp_path, retries)
+    err = R.lines(out, "WRITE_ERROR ")[0]
+    stored = dict(l.split()[1:3] for l in R.lines(out, "WRITE_STORED "))
+    if retries:
+        assert err == "WRITE_ERROR None", out[-3000:]
+        assert stored == {"Combined": "True", "Depth": "True"}, stored
+        assert "writing pass Combined failed once" in out
+    else:
+        assert ("descriptor 'foreach_set' for 'bpy_prop_array' objects doesn't apply "
+                "to a 'str' object") in err, err
+        assert stored["Combined"] == "False", stored

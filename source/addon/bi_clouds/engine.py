@@ -140,6 +140,7 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         self._begun = False
         self._callback_error = None
         self._break_seen = False
+        self._timeline = {}  # perf_counter of the cancel's steps (CANCEL_STEPS)
         t0 = time.perf_counter()
         sc = None
         r = None
@@ -149,6 +150,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             if self.is_preview:
                 preview.adapt_preview_scene(sc)
             sc.set(capi.SETTINGS, 0, "thread_nice", 0 if bpy.app.background else GUI_THREAD_NICE)
+            # Blender gets only the tiles reported done (ResultUpdates): after
+            # Esc the library need not clear the rest of the passes first
+            sc.set(capi.SETTINGS, 0, "clear_unfinished", 0)
             if self.test_break():
                 self._finish_blank()
                 print(f"BI_CLOUDS: cancelled after {time.perf_counter() - t0:.3f} s")
@@ -195,6 +199,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
                 capi.lib(("scene",)).RE_render_free(r)
             if sc is not None:
                 sc.free()
+            if self._break_seen:
+                self._timeline["returned"] = time.perf_counter()
+                print_cancel_timeline(self._timeline)
 
     def _cancel(self, _user):
         """The library's cancel callback: Esc (test_break)."""
@@ -204,7 +211,8 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
             if not self._break_seen:
                 self._break_seen = True
                 # perf_counter (CLOCK_MONOTONIC): tests time Esc against it
-                print(f"BI_CLOUDS: cancel seen at {time.perf_counter():.4f}", flush=True)
+                self._timeline["seen"] = time.perf_counter()
+                print(f"BI_CLOUDS: cancel seen at {self._timeline['seen']:.4f}", flush=True)
             return 1
         except Exception:
             return 1
@@ -255,7 +263,9 @@ class BIClouds_RenderEngine(bpy.types.RenderEngine):
         try:
             return L.RE_render_frame(r, ctypes.byref(self._cbs))
         finally:
+            self._timeline["frame_returned"] = time.perf_counter()
             updates.flush()  # every finished tile reaches Blender, cancelled or not
+            self._timeline["flushed"] = time.perf_counter()
 
 
 # Finished tiles reach Blender's render result in batches.  Every batch makes
@@ -342,21 +352,65 @@ class ResultUpdates:
             try:
                 layer = result.layers[0]
                 for name, img in self.passes:
-                    rp = layer.passes.find_by_name(name, "") if hasattr(
-                        layer.passes, "find_by_name") else None
-                    if rp is None:
-                        rp = layer.passes.get(name)
-                    if rp is None:
-                        continue
                     # foreach_set takes the (pixels, channels) shape of rect:
                     # a copy of the tile rows, C-contiguous float32.
                     tile = np.empty((h, w, img.shape[2]), dtype=np.float32)
                     tile[...] = img[y:y + h, x:x + w, :]
-                    rp.rect.foreach_set(tile.reshape(w * h, -1))
+                    set_pass_rect(layer, name, tile.reshape(w * h, -1))
             finally:
                 eng.end_result(result)
         except Exception as e:
             eng._callback_error = eng._callback_error or e
+
+
+def find_pass(layer, name):
+    """The RenderPass `name` of a result layer, or None."""
+    passes = layer.passes
+    rp = passes.find_by_name(name, "") if hasattr(passes, "find_by_name") else None
+    return passes.get(name) if rp is None else rp
+
+
+# Issue 17 item 6: once in about 26 first renders of a Blender session at
+# 1920x1080, writing a tile failed with "descriptor 'foreach_set' for
+# 'bpy_prop_array' objects doesn't apply to a 'str' object": Python found the
+# method but the object it was called on was a str by then.  Our code hands
+# foreach_set nothing but the bpy_prop_array Blender just returned, so the
+# call is looked up again from a fresh RenderPass, once, before the tile
+# counts as failed (docs/design.md, "The add-on's result writes").
+WRITE_RETRIES = 1
+
+
+def set_pass_rect(layer, name, rows):
+    """rows (pixels, channels) into pass `name` of `layer` (skipped if the
+    layer has no such pass); a TypeError of the call is tried again
+    WRITE_RETRIES times with the pass and its rect looked up afresh."""
+    for attempt in range(WRITE_RETRIES + 1):
+        rp = find_pass(layer, name)
+        if rp is None:
+            return
+        rect = rp.rect
+        try:
+            rect.foreach_set(rows)
+            return
+        except TypeError as e:
+            if attempt == WRITE_RETRIES:
+                raise
+            print(f"BI_CLOUDS: writing pass {name} failed once ({e}; a {type(rect).__name__}); "
+                  "trying again", flush=True)
+
+
+# The steps of a cancelled render, in order (perf_counter stamps of
+# BIClouds_RenderEngine._timeline): the cancel callback first answering stop,
+# RE_render_frame returning (the workers joined), the last tiles written to
+# Blender's result, render() returning to Blender.  One line per cancelled
+# render, "BI_CLOUDS: cancel timeline seen <t> frame_returned <t> ...", read by
+# tests/test_addon_gui.py to say where the time from Esc to the job's end goes.
+CANCEL_STEPS = ("seen", "frame_returned", "flushed", "returned")
+
+
+def print_cancel_timeline(tl):
+    print("BI_CLOUDS: cancel timeline " + " ".join(
+        f"{k} {tl[k]:.4f}" for k in CANCEL_STEPS if k in tl), flush=True)
 
 
 def _render_new(L, sc, scene, cbs, use_store=True):
