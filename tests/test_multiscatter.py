@@ -226,8 +226,15 @@ def lc_shadow(r, lamp, pts):
     return out
 
 
-SLAB_HALF, SLAB_TAU = 3.0, 2.0  # a slab 6 x 6 x 1 of optical thickness 2
+# A slab 12 x 12 x 1 of optical thickness 2: wide enough (optical half
+# width 12) that the light its sides let out of the middle is 0.1-0.5 % (at
+# half width 3, 1.7 %: R + T = 0.983 there is the slab's, not the walks').
+SLAB_HALF, SLAB_TAU = 6.0, 2.0
 SUN_DIRS = {"front": (0.0, 0.0, 1.0), "oblique": (0.6, 0.0, 0.8)}  # toward the sun
+# R and T over the middle (|x|, |y| <= 1.2) of that finite slab, albedo 1,
+# isotropic: a photon Monte Carlo in numpy (3e6 photons over the top face,
+# tracked in 3D until they leave through any face; errors about 5e-4).
+SLAB_RT = {"front": (0.5147, 0.4802), "oblique": (0.5682, 0.4304)}
 
 
 def slab_scene(sun, albedo):
@@ -257,13 +264,14 @@ def net_down_flux(r, z, mu0, de_scale=1.0):
 def test_paths_white_slab_reflects_plus_transmits_its_incident_light(sun):
     """Albedo 1: the net flux above the slab (incident minus reflected) is
     the net flux below it (transmitted, direct and diffuse), i.e. R + T = 1:
-    the walks lose no energy.  The issue asks for 1 %; measured 1.8 % (R +
-    T = 0.982 front, the deficit independent of the walks: a bias of the
-    flux at the radiance grid's outer nodes, in the cached extinction's ramp
-    across the faces; docs/clouds.md, limits), so 3 % is asserted.  R is an
-    infinite slab's (0.518 at normal incidence, a photon Monte Carlo in
-    numpy, 4e5 photons) within 3 %.  With albedo 0.5 the slab absorbs (the
-    balance fails: the test can fail)."""
+    the walks lose no energy.  Within 1 % (the issue's bound; measured
+    0.2-0.7 % over walks 512-1024, grid 14-16, light cache 48-64; the
+    finite slab's own R + T is 0.995 front, 0.999 oblique).  Main before
+    session 11 measured 0.976 here: the light cache's line through the
+    slab's middle dropped the bottom face's crossing on the face diagonal
+    and left a hole in the extinction (lc_line_intervals).  R is the finite
+    slab's photon Monte Carlo's (SLAB_RT) within 3 %.  With albedo 0.5 the
+    slab absorbs (the balance fails: the test can fail)."""
     mu0 = SUN_DIRS[sun][2]
     top, bottom = 0.5 + 0.2, -0.5 - 0.2  # clamped to the grid's outer nodes
     for albedo in (1.0, 0.5):
@@ -275,12 +283,13 @@ def test_paths_white_slab_reflects_plus_transmits_its_incident_light(sun):
         E = ttm.E_SUN * mu0
         R, T = 1.0 - f_top[0] / E, f_bot[0] / E
         assert np.allclose(d_top, E, rtol=1e-3)  # above: unshadowed
+        # below: the sun's beam through optical depth 2 / mu0, exactly
+        assert abs(d_bot[0] / E - math.exp(-SLAB_TAU / mu0)) < 1e-4, d_bot[0] / E
         assert 0.1 < R < 0.6  # reflects
         if albedo == 1.0:
             assert d_bot[0] < 0.5 * T * E  # transmits mostly diffuse light
-            assert abs(R + T - 1.0) < 0.03, (sun, R, T)
-            if sun == "front":
-                assert abs(R - 0.518) < 0.03 * 0.518, R
+            assert abs(R + T - 1.0) < 0.01, (sun, R, T)
+            assert abs(R - SLAB_RT[sun][0]) < 0.03 * SLAB_RT[sun][0], (sun, R)
         else:
             assert R + T < 0.9, (sun, R, T)
 

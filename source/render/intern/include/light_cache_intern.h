@@ -264,12 +264,15 @@ void lc_surface_trans(ShadeInput *shi, const Job *job, const float p[3], const f
  * closes one). */
 #define LC_MAX_INTERVALS (RAY_MAX_HITS / 2 + 1)
 /* The inside intervals [iv[2q], iv[2q+1]) of cloud c along the line
- * o + t d (d unit) whose start is outside it, from the line's hits
- * (orientation for closed meshes, parity for open ones), the crossings
- * computed from the meshes in world space (camera-independent); returns
- * their count (at most LC_MAX_INTERVALS; the last may end at INFINITY). */
+ * o + t d (d unit), t in [0, tmax], whose start is outside it, from the
+ * line's hits over that range (orientation for closed meshes, parity for
+ * open ones), the crossings computed from the meshes in world space
+ * (camera-independent); returns their count (at most LC_MAX_INTERVALS; the
+ * last may end at INFINITY).  Hits contradicting a closed mesh (a crossing
+ * dropped on a shared edge) are replaced by those of a line nudged beside
+ * it (LC_LINE_NUDGE_REL). */
 int lc_line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, const float o[3],
-                      const float d[3], float *iv);
+                      const float d[3], float tmax, float *iv);
 /* Whether the segment p .. p + h l may cross a caster (bounds overlap):
  * of the casters' boxes listed in boxes[0..nbox-1], or of all when boxes is
  * NULL; always when the cache keeps no boxes (too many casters). */

@@ -145,7 +145,7 @@ static void coverage_line(Job *job, ShadeInput *shi, int row)
   RayHit hits[RAY_MAX_HITS];
   const int nh = ray_facelist(re->tracer, start, dir, 0.0f, tmax, pass_all, NULL, hits, NULL);
   float iv[2 * LC_MAX_INTERVALS];
-  const int niv = lc_line_intervals(re, job->cloud, hits, nh, start, dir, iv);
+  const int niv = lc_line_intervals(re, job->cloud, hits, nh, start, dir, tmax, iv);
   size_t st[3];
   lc_strides(lc, st);
   const size_t node0 = lc_node_index(lc, ijk[0], ijk[1], ijk[2]);

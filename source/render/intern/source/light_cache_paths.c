@@ -7,6 +7,7 @@
  * calls them, and both call these, never back. */
 #include <float.h>
 #include <math.h>
+#include <string.h>
 
 #include "clouds.h"
 #include "light_cache_intern.h"
@@ -138,16 +139,36 @@ static float world_crossing(const RE_Render *re, const RayHit *h, const float o[
   return (float)(dot / nd);
 }
 
-int lc_line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, const float o[3],
-                      const float d[3], float *iv)
+/* A line whose hits contradict a closed mesh (a crossing leaving it while
+ * outside, or the line still inside at its end) is traced again this far
+ * beside itself, relative to its length: the tracer can drop a crossing
+ * exactly on an edge shared by two triangles facing the same way (a cube's
+ * face diagonal: the light cache's lines through the face centres saw a
+ * slab as empty there, a hole one cell wide along the whole line that a
+ * white slab leaked 1-2 % of its light through), and a line this close
+ * crosses the same faces at the same depths to 1e-4 of the line. */
+#define LC_LINE_NUDGE_REL 1e-4f
+/* Nudged lines tried (about the line, 120 degrees apart) before the first
+ * result is kept. */
+#define LC_LINE_NUDGE_TRIES 3
+
+static int pass_any(const RayHit *h, void *user) { return 0; }
+
+/* lc_line_intervals from the hits as they are; *r_bad when a closed mesh's
+ * crossing leaves it while outside, *r_open when the line ends inside. */
+static int line_intervals_of(const RE_Render *re, int c, const RayHit *hits, int nh,
+                             const float o[3], const float d[3], float *iv, int *r_bad,
+                             int *r_open)
 {
   const CloudSet *cs = re->clouds;
   const CloudObject *co = &cs->objects[c];
   int inside = 0, n = 0;
   float t0 = 0.0f;
+  *r_bad = 0;
   for (int h = 0; h < nh; h++) {
     if (!cloud_is_boundary(re, &hits[h]) || cs->object_cloud[hits[h].object] != c) continue;
     const int now = co->closed ? hits[h].entering != co->flipped : !inside;
+    *r_bad |= co->closed && !now && !inside;
     if (now && !inside) t0 = world_crossing(re, &hits[h], o, d);
     if (!now && inside && n < LC_MAX_INTERVALS) {
       iv[2 * n] = t0;
@@ -156,10 +177,40 @@ int lc_line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, co
     }
     inside = now;
   }
+  *r_open = inside;
   if (inside && n < LC_MAX_INTERVALS) {
     iv[2 * n] = t0;
     iv[2 * n + 1] = INFINITY;
     n++;
+  }
+  return n;
+}
+
+int lc_line_intervals(const RE_Render *re, int c, const RayHit *hits, int nh, const float o[3],
+                      const float d[3], float tmax, float *iv)
+{
+  int bad, open;
+  const int n = line_intervals_of(re, c, hits, nh, o, d, iv, &bad, &open);
+  if (!re->clouds->objects[c].closed || !(bad || open)) return n;
+  /* a frame about d (Duff et al. 2017): the nudges' directions */
+  const float sg = copysignf(1.0f, d[2]), a = -1.0f / (sg + d[2]), b = d[0] * d[1] * a;
+  const float e1[3] = {1.0f + sg * d[0] * d[0] * a, sg * b, -sg * d[0]};
+  const float e2[3] = {b, sg + d[1] * d[1] * a, -d[1]};
+  const float eps = LC_LINE_NUDGE_REL * fmaxf(tmax, 1.0f);
+  RayHit h2[RAY_MAX_HITS];
+  float iv2[2 * LC_MAX_INTERVALS];
+  for (int k = 0; k < LC_LINE_NUDGE_TRIES; k++) {
+    const float ang = 2.0943951f * (float)k, cu = cosf(ang), su = sinf(ang);
+    float o2[3];
+    for (int i = 0; i < 3; i++) o2[i] = o[i] + eps * (cu * e1[i] + su * e2[i]);
+    const int nh2 = ray_facelist(re->tracer, o2, d, 0.0f, tmax, pass_any, NULL, h2, NULL);
+    int bad2, open2;
+    const int n2 = line_intervals_of(re, c, h2, nh2, o2, d, iv2, &bad2, &open2);
+    if (bad2) continue;
+    /* still inside at the end, as the line was: the line ends inside (kept) */
+    if (!bad && open2) return n;
+    memcpy(iv, iv2, sizeof(float) * 2 * (size_t)n2);
+    return n2;
   }
   return n;
 }

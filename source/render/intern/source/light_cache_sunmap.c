@@ -364,7 +364,7 @@ static int ray_events(ShadeInput *shi, const Job *job, const SunMapBuild *b, Tex
   const int ncl = ray_clouds(re, hits, nh, cl);
   float iv[2 * LC_MAX_INTERVALS];
   for (int k = 0; k < ncl; k++) {
-    const int niv = lc_line_intervals(re, cl[k], hits, nh, o, d, iv);
+    const int niv = lc_line_intervals(re, cl[k], hits, nh, o, d, b->tmax, iv);
     for (int q = 0; q < niv; q++) {
       const double ta = fmax(0.0, iv[2 * q]), tb = fmin((double)b->tmax, iv[2 * q + 1]);
       if (!interval_events(shi, w, cl[k], o, d, ta, tb, b->div)) return 0;
