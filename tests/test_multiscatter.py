@@ -299,13 +299,12 @@ def test_paths_delta_eddington_white_slab_reflects_plus_transmits():
     delta-Eddington medium (sigma' = (1 - g^2) sigma, g' = g / (1 + g)) and
     the forward fraction's light is the sun's beam through it, E mu0 T^(1 -
     g^2) (T = exp(-tau), the slab has no surfaces).  Its net flux below
-    equals the net flux above (R + T = 1) within 4.5 %: measured 0.964, the
-    isotropic slab's 1.8 % bias plus light escaping through the sides (the
-    scaled medium's mean free path is 1.4, the slab's half width 3; a slab of
-    half width 6 at grid 28 measured 0.982); counted with the
-    cache's T instead of the scaled medium's, a third of the energy is
-    missing (the split's direct term matters: the test can fail); albedo 0.5
-    absorbs."""
+    equals the net flux above (R + T = 1) within 1 %: measured 0.996-1.003
+    (walks 512-1024, grid 14-16; on the 6 x 6 slab before session 11, 0.964:
+    the scaled medium's mean free path 1.4 let light out through its sides);
+    counted with the cache's T instead of the scaled medium's, a third of the
+    energy is missing (the split's direct term matters: the test can fail);
+    albedo 0.5 absorbs."""
     mu0, scale = SUN_DIRS["front"][2], 1.0 - 0.8 ** 2
     top, bottom = 0.5 + 0.2, -0.5 - 0.2
     E = ttm.E_SUN * mu0
@@ -320,7 +319,7 @@ def test_paths_delta_eddington_white_slab_reflects_plus_transmits():
         assert abs(f_top - f_top_cache) < 1e-3 * E  # above: unshadowed either way
         assert 0.01 < R < 0.5
         if albedo == 1.0:
-            assert abs(R + T - 1.0) < 0.045, (R, T)
+            assert abs(R + T - 1.0) < 0.01, (R, T)
             assert R + f_bot_cache / E < 0.8
         else:
             assert R + T < 0.85, (R, T)
