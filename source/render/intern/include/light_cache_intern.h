@@ -44,6 +44,7 @@ typedef struct MsGrid {
   const Material *ma; /* the medium the walks scatter in (the first PATHS material) */
   float albedo[3];    /* the walks' albedo: its colour clamped to [0, 1] (delta-Eddington scaled) */
   float majorant;     /* max of the light cache's sigma: the walks' delta tracking */
+  float box_hi[3];    /* the light cache's box's far corner (lc_grid_exit's, once) */
   int walks;          /* per node */
   /* the delta-Eddington similarity of the walks (Joseph, Wiscombe &
    * Weinman 1976), Henyey-Greenstein g > 0 only: the forward fraction f,

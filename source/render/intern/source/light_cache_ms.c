@@ -29,6 +29,7 @@
  *   L_s,ms(x, v) = albedo 4 pi sum_lm k_l c_lm(x) Y_lm(v)   (BI's units),
  * c_lm trilinear between nodes.  Every random number comes from a hash of
  * the node and the walk: pictures do not depend on threads or timing. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -136,6 +137,21 @@ static void ms_sphere(float u, float v, float r_d[3])
   r_d[2] = z;
 }
 
+/* Where p + t d leaves the light cache's box (0 when outside): lc_grid_exit
+ * with the far corner g->box_hi computed once (the same floats), inlined in
+ * the walks' every segment. */
+static inline float ms_box_exit(const LightCache *lc, const MsGrid *g, const float p[3],
+                                const float d[3])
+{
+  float t = FLT_MAX;
+  for (int a = 0; a < 3; a++) {
+    if (d[a] == 0.0f) continue;
+    const float far = ((d[a] > 0.0f ? g->box_hi[a] : lc->bmin[a]) - p[a]) / d[a];
+    if (far < t) t = far;
+  }
+  return t > 0.0f ? t : 0.0f;
+}
+
 /* Delta tracking from p along unit d through the light cache's sigma with
  * majorant g->majorant: p moved to the next real collision (returns 1), or
  * 0 when the walk leaves the grid's box first. */
@@ -143,7 +159,7 @@ static int ms_track(MsWalker *w, float p[3], const float d[3])
 {
   const LightCache *lc = w->lc;
   const float scale = w->g->de_scale, maj = w->g->majorant * scale, inv = 1.0f / maj;
-  const float tmax = lc_grid_exit(lc, p, d);
+  const float tmax = ms_box_exit(lc, w->g, p, d);
   float t = 0.0f;
   for (;;) {
     t -= logf(1.0f - ms_rand(w)) * inv;
@@ -424,6 +440,7 @@ static void ms_grid_layout(const RE_Render *re, const LightCache *lc, MsGrid *g,
   ms_grid_medium(g, ma);
   g->majorant = 0.0f;
   for (size_t i = 0; i < lc->nodes; i++) g->majorant = fmaxf(g->majorant, lc->sigma[i]);
+  for (int a = 0; a < 3; a++) g->box_hi[a] = lc->bmin[a] + lc->cell[a] * (float)(lc->n[a] - 1);
   const int res0 = rs->ms_resolution > MS_MIN_NODES ? rs->ms_resolution : MS_MIN_NODES + 1;
   float res = (float)res0;
   for (;;) {
