@@ -141,7 +141,8 @@ static float world_crossing(const RE_Render *re, const RayHit *h, const float o[
 
 /* A line whose hits contradict a closed mesh (a crossing leaving it while
  * outside, or the line still inside at its end) is traced again this far
- * beside itself, relative to its length: the tracer can drop a crossing
+ * beside itself, relative to its length (lines shorter than 1 unit: 1e-4
+ * units): the tracer can drop a crossing
  * exactly on an edge shared by two triangles facing the same way (a cube's
  * face diagonal: the light cache's lines through the face centres saw a
  * slab as empty there, a hole one cell wide along the whole line that a
