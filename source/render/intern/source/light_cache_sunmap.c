@@ -79,6 +79,13 @@
  * maps blur (demo_dust at half size: RMSE 0.0085 at 2, 0.0051 at 4;
  * docs/benchmarks.md, "Light cache"). */
 #define LC_LOCALMAP_AREA_DIV 4.0f
+/* A sharp Spot's texels farther than its cone's radius on the plane plus
+ * this many texels are left empty (tau 0, S 1): no lookup reads them, as a
+ * point outside the cone gets no light from the Spot (lamp_spot_factor 0,
+ * the lookup skipped), and one inside mixes texels within sqrt 2 texels of
+ * its own point.  The square around the cone's circle is a fifth empty
+ * (demo_dust: 19 % of the texels). */
+#define LC_LOCALMAP_CONE_MARGIN 2.0f
 /* The spacing grows by this factor until the cells and the memory fit. */
 #define LC_SUNMAP_GROW 1.25f
 /* Clouds one texel ray tracks at most (further ones on the same ray are
@@ -86,6 +93,11 @@
 #define LC_SUNMAP_RAY_CLOUDS 32
 /* Cells evaluated in one medium_shadow_extinction_line call at most. */
 #define LC_SUNMAP_CHUNK 256
+/* Places an event moves on average at most in events_sort's insertion
+ * sort before qsort takes over (a texel ray through one cloud needs about
+ * 1.5: half a move for each end/start pair at a cell boundary, one for the
+ * box's entry event crossing the whole ray). */
+#define LC_SUNMAP_SORT_MOVES 4
 /* The optical depth kept at most (light_cache.c's LC_TAU_MAX). */
 #define LC_SUNMAP_TAU_MAX 100.0f
 /* A perspective map covers directions within this tangent of its axis at
@@ -126,6 +138,8 @@ typedef struct SunMapBuild {
   int div;                /* depth cells per ShadStep */
   double vol;             /* the bounds' volume (a sun's cells: vol / (dx^2 h)) */
   double path;            /* a lamp's texel ray's length in the bounds at most */
+  float cone_b, cone_r;   /* a sharp Spot's cone's radius on the plane; texels
+                           * farther out than cone_r are left empty */
 } SunMapBuild;
 
 static int grow(void **p, size_t *cap, size_t need, size_t size)
@@ -152,6 +166,30 @@ static int cmp_event(const void *a, const void *b)
   const Event *x = a, *y = b;
   if (x->t != y->t) return x->t < y->t ? -1 : 1;
   return x->drate < y->drate ? -1 : (x->drate > y->drate ? 1 : 0);
+}
+
+/* The events in cmp_event's order.  A texel ray's come nearly sorted (a
+ * cloud's cells in order, an end and the next start at the same t in the
+ * wrong drate order, the box's two rate-0 events last): an insertion sort
+ * moves each only a few places, linear in the events, where qsort was a
+ * fifth of demo_dust's Spot-map build (callgrind).  It gives up after
+ * LC_SUNMAP_SORT_MOVES moves an event (several clouds' intervals
+ * interleaved) and leaves the rest to qsort: the same order either way, as
+ * events cmp_event calls equal are equal. */
+static void events_sort(Event *ev, size_t n)
+{
+  size_t moves = 0;
+  for (size_t i = 1; i < n; i++) {
+    const Event e = ev[i];
+    size_t j = i;
+    for (; j > 0 && cmp_event(&ev[j - 1], &e) > 0; j--) ev[j] = ev[j - 1];
+    ev[j] = e;
+    moves += i - j;
+    if (moves > LC_SUNMAP_SORT_MOVES * n) {
+      qsort(ev, n, sizeof(Event), cmp_event);
+      return;
+    }
+  }
 }
 
 /* ---------------------------------------------------------------- frame */
@@ -322,6 +360,13 @@ static int ray_clouds(const RE_Render *re, const RayHit *hits, int nh, int *cl)
   return n;
 }
 
+/* A cell's end a + h, at most tb (fmin of finite values, inline: the
+ * library call was 2 % of a Spot-map build). */
+static inline double cell_end(double a, double h, double tb)
+{
+  return a + h < tb ? a + h : tb;
+}
+
 /* The extinction along o + t d over [ta, tb] of cloud c as events: ShadStep
  * cells from ta, each at its midpoint's extinction (a homogeneous medium:
  * one cell).  0 when out of memory. */
@@ -338,12 +383,12 @@ static int interval_events(ShadeInput *shi, TexelWork *w, int c, const float o[3
   for (long k0 = 0; k0 < cells; k0 += LC_SUNMAP_CHUNK) {
     const int n = cells - k0 < LC_SUNMAP_CHUNK ? (int)(cells - k0) : LC_SUNMAP_CHUNK;
     for (int k = 0; k < n; k++) {
-      const double a = ta + (double)(k0 + k) * h, b = fmin(tb, a + h);
+      const double a = ta + (double)(k0 + k) * h, b = cell_end(a, h, tb);
       t[k] = 0.5 * (a + b);
     }
     medium_shadow_extinction_line(shi, c, mr, od, dd, t, n, sig);
     for (int k = 0; k < n; k++) {
-      const double a = ta + (double)(k0 + k) * h, b = fmin(tb, a + h);
+      const double a = ta + (double)(k0 + k) * h, b = cell_end(a, h, tb);
       if (!push_event(w, a, sig[k]) || !push_event(w, b, -(double)sig[k])) return 0;
     }
   }
@@ -388,7 +433,7 @@ static int events_to_nodes(TexelWork *w)
 {
   int sorted = 1; /* one cloud's cells come in order */
   for (size_t e = 1; e < w->nev && sorted; e++) sorted = w->ev[e - 1].t <= w->ev[e].t;
-  if (!sorted) qsort(w->ev, w->nev, sizeof(Event), cmp_event);
+  if (!sorted) events_sort(w->ev, w->nev);
   w->nn = 0;
   double rate = 0.0, tau = 0.0;
   for (size_t e = 0; e < w->nev;) {
@@ -411,15 +456,61 @@ static int events_to_nodes(TexelWork *w)
   return 1;
 }
 
+/* The spans [t0, t1] of the line o + t d inside the casters' boxes it
+ * crosses (lc->caster_lo / hi, already padded), into span; returns their
+ * count, -1 when the cache keeps no boxes (a segment then always needs its
+ * ray).  A segment of the line between two nodes crosses a caster only if
+ * it overlaps one of these spans: the exact form of
+ * lc_segment_near_caster's test of the segment's bounds, and per texel ray
+ * a slab test a box instead of a bounds test a box at every node (a tenth
+ * of demo_dust's Spot-map build, callgrind). */
+static int caster_spans(const LightCache *lc, const float o[3], const float d[3],
+                        double (*span)[2])
+{
+  if (lc->ncaster_box < 0) return -1;
+  int n = 0;
+  for (int q = 0; q < lc->ncaster_box; q++) {
+    double t0 = -INFINITY, t1 = INFINITY;
+    for (int a = 0; a < 3 && t0 <= t1; a++) {
+      const double lo = lc->caster_lo[q][a], hi = lc->caster_hi[q][a];
+      if (d[a] == 0.0f) {
+        if (o[a] < lo || o[a] > hi) t0 = INFINITY;
+        continue;
+      }
+      const double ta = (lo - o[a]) / (double)d[a], tb = (hi - o[a]) / (double)d[a];
+      t0 = fmax(t0, ta < tb ? ta : tb);
+      t1 = fmin(t1, ta < tb ? tb : ta);
+    }
+    if (t0 <= t1) {
+      span[n][0] = t0;
+      span[n][1] = t1;
+      n++;
+    }
+  }
+  return n;
+}
+
+/* Whether [ta, tb] overlaps one of the n spans (n < 0: always). */
+static int spans_overlap(const double (*span)[2], int n, double ta, double tb)
+{
+  if (n < 0) return 1;
+  for (int q = 0; q < n; q++) {
+    if (ta <= span[q][1] && tb >= span[q][0]) return 1;
+  }
+  return 0;
+}
+
 /* The surfaces' transmittance at the nodes of the ray o + t d: a full
  * surface ray toward the light from the first (to the sun, or to a lamp's
  * point o), then the segment from each node back to the one before where it
- * comes near a caster. */
+ * crosses a caster's box (caster_spans). */
 static void nodes_surfaces(ShadeInput *shi, const Job *job, const SunMap *m, TexelWork *w,
                            const float o[3], const float d[3])
 {
   const LightCache *lc = job->lc;
   const float ld[3] = {-d[0], -d[1], -d[2]}; /* toward the light */
+  double span[LC_MAX_CASTER_BOXES][2];
+  const int nspan = lc->any_casters && lc->casters_inside ? caster_spans(lc, o, d, span) : 0;
   for (size_t k = 0; k < w->nn; k++) {
     double *S = &w->S[3 * k];
     S[0] = S[1] = S[2] = 1.0;
@@ -435,7 +526,7 @@ static void nodes_surfaces(ShadeInput *shi, const Job *job, const SunMap *m, Tex
     }
     const float h = (float)(w->t[k] - w->t[k - 1]);
     for (int c = 0; c < 3; c++) S[c] = S[c - 3];
-    if (lc->casters_inside && lc_segment_near_caster(lc, p, ld, h, NULL, lc->ncaster_box)) {
+    if (lc->casters_inside && spans_overlap((const double(*)[2])span, nspan, w->t[k - 1], w->t[k])) {
       float st[3];
       lc_surface_trans(shi, job, p, ld, h, st);
       for (int c = 0; c < 3; c++) S[c] *= st[c];
@@ -559,6 +650,10 @@ static void sunmap_row(Job *job, ShadeInput *shi, int j)
   const float v = m->u0[1] + m->dx * (float)j;
   for (int i = 0; i < m->n[0] && !r->failed; i++) {
     const float u = m->u0[0] + m->dx * (float)i;
+    if (b->cone_r > 0.0f && u * u + v * v > b->cone_r * b->cone_r) {
+      r->count[i] = 0; /* outside a sharp Spot's cone: never read */
+      continue;
+    }
     float o[3], d[3];
     texel_ray(b, u, v, o, d);
     w.nev = 0;
@@ -681,6 +776,39 @@ static float clouds_shad_step(const RE_Render *re)
   return isfinite(h) && h > 0.0f ? h : 1.0f;
 }
 
+/* The length of a lamp's texel rays (map b->m as laid out) inside the
+ * clouds' bounds, summed over the texels a sharp Spot's cone keeps
+ * (sunmap_row): their depth cells are this over the cell's length.  The
+ * bound of the whole box (the bounds' volume, or every texel's longest
+ * path) overcounts a cone that leaves out part of the box (demo_dust: 1.8
+ * times). */
+static double persp_path(const SunMapBuild *b)
+{
+  const SunMap *m = b->m;
+  double sum = 0.0;
+  for (int j = 0; j < m->n[1]; j++) {
+    const float v = m->u0[1] + m->dx * (float)j;
+    for (int i = 0; i < m->n[0]; i++) {
+      const float u = m->u0[0] + m->dx * (float)i;
+      if (b->cone_r > 0.0f && u * u + v * v > b->cone_r * b->cone_r) continue;
+      float o[3], d[3];
+      texel_ray(b, u, v, o, d);
+      double t0 = 0.0, t1 = INFINITY;
+      for (int a = 0; a < 3; a++) {
+        if (d[a] == 0.0f) {
+          if (o[a] < b->bmin[a] || o[a] > b->bmax[a]) t1 = -1.0;
+          continue;
+        }
+        const double ta = (b->bmin[a] - o[a]) / (double)d[a], tb = (b->bmax[a] - o[a]) / (double)d[a];
+        t0 = fmax(t0, ta < tb ? ta : tb);
+        t1 = fmin(t1, ta < tb ? tb : ta);
+      }
+      if (t1 > t0) sum += t1 - t0;
+    }
+  }
+  return sum;
+}
+
 /* The texels and depth cells of map b->m over the projected bounds lo..hi:
  * from the finest (spacing dx0, LC_SUNMAP_DEPTH_DIV cells a ShadStep h)
  * coarsened until the ndir maps' cells fit budget cells and their memory
@@ -694,13 +822,14 @@ static float sunmap_layout(SunMapBuild *b, const float lo[3], const float hi[3],
   b->div = LC_SUNMAP_DEPTH_DIV;
   for (;;) {
     sunmap_texels(b->m, lo, hi, dx);
+    if (b->cone_b > 0.0f) b->cone_r = b->cone_b + LC_LOCALMAP_CONE_MARGIN * dx;
     const double texels = (double)b->m->n[0] * (double)b->m->n[1];
     /* homogeneous clouds: a cell per interval; a lamp's rays as a sun's
      * (their spacing dx at the bounds' centre, closer before it, wider
      * after), at most each its whole path through the bounds */
     const double hc = (double)h / b->div;
     double cells = textured ? sunmap_cells(b->vol, dx, hc) : 4.0 * texels;
-    if (textured && b->m->zc > 0.0f) cells = fmin(cells, texels * b->path / hc);
+    if (textured && b->m->zc > 0.0f) cells = fmin(cells, persp_path(b) / hc + texels);
     const int fits_mem = sunmap_estimate(b->m, cells, casters) * ndir <= avail_bytes;
     if (cells * ndir <= budget && fits_mem) break;
     if (fits_mem && b->div > 1) b->div /= 2;
@@ -762,6 +891,8 @@ static int maps_build(Job *job, Worker *workers, int threads, const MapSet *set,
     float lo[3], hi[3];
     if (!map_frame(&b, set, s, lo, hi)) return 0; /* lc_localmap_fits said it would */
     b.vol = vol;
+    if (set->persp && set->axis && set->cone_tan > 0.0f && set->cone_tan <= LC_LOCALMAP_MAX_TAN)
+      b.cone_b = set->cone_tan * b.m->zc;
     b.path = fmin(sqrt(diag), (double)hi[2]) + (double)h;
     int mem_limited;
     /* no coarser than LC_SUNMAP_AREA_DIV texels to a cell of a grid of
