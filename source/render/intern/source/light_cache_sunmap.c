@@ -76,9 +76,10 @@
 #define LC_SUNMAP_AREA_DIV 2.0f
 /* ... and for a lamp's perspective maps, on the plane through the clouds'
  * centre: finer, as a Spot's shafts from surfaces are the sharp edges its
- * maps blur (demo_dust at half size: RMSE 0.0085 at 2, 0.0051 at 4;
+ * maps blur (demo_dust at half size: RMSE 0.0085 at 2, 0.0051 at 4, 0.0046
+ * at 5 with four depth cells a ShadStep, 0.0067 at 5 with two;
  * docs/benchmarks.md, "Light cache"). */
-#define LC_LOCALMAP_AREA_DIV 4.0f
+#define LC_LOCALMAP_AREA_DIV 5.0f
 /* A sharp Spot's texels farther than its cone's radius on the plane plus
  * this many texels are left empty (tau 0, S 1): no lookup reads them, as a
  * point outside the cone gets no light from the Spot (lamp_spot_factor 0,
