@@ -204,8 +204,12 @@ def test_many_casters_trace_every_segment(lamp):
     # at the grid's centre: on a node at 24 and 48 (it belongs to no face)
     ({"name": "Centre", "type": "LOCAL", "energy": 2.0, "use_shadow": True,
       "matrix": relib.translate(0, 0, 0)}, 0.65),
+    # a sharp Spot's maps (5 texels a grid cell) reach the floor a sharp sun's
+    # meet at 96 (the march's own ShadStep sampling) by 48: 0.0064, 0.0011,
+    # 0.00079, 0.00084 at 12, 24, 48, 96 (4 texels a cell: 0.0072, 0.0014,
+    # 0.00084, 0.00084)
     ({"name": "Spot", "type": "SPOT", "energy": 8.0, "distance": 8.0, "use_shadow": True,
-      "spot_size": 1.2, "matrix": relib.look_at((1, -1, 5), (0, 0, 0))}, 0.65),
+      "spot_size": 1.2, "matrix": relib.look_at((1, -1, 5), (0, 0, 0))}, 0.75),
     # 3 x 3 samples on the area, the cache's Hammersley points against the
     # march's: the error levels off at that sampling difference (0.047 at 96);
     # the soft sun's likewise (its maps: 0.090, 0.019, 0.016, 0.016 at 12, 24,
