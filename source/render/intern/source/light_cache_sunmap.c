@@ -451,7 +451,7 @@ static int events_to_nodes(TexelWork *w)
       if (!tv || !Sv) return 0;
     }
     w->t[w->nn] = t;
-    w->tau[w->nn] = fmin(tau, (double)LC_SUNMAP_TAU_MAX);
+    w->tau[w->nn] = tau < (double)LC_SUNMAP_TAU_MAX ? tau : (double)LC_SUNMAP_TAU_MAX;
     w->nn++;
   }
   return 1;
@@ -543,8 +543,11 @@ static void slope_window(const double *t, const double *v, size_t st, size_t a, 
   const double dt = t[i] - t[a];
   if (!(dt > 0.0)) return;
   const double dv = v[i * st] - v[a * st];
-  *lo = fmax(*lo, (dv - tol) / dt);
-  *hi = fmin(*hi, (dv + tol) / dt);
+  /* fmax / fmin of values never NaN, inline (the libm calls: 1 % of
+   * demo_clouds' frame at quarter size, callgrind) */
+  const double l = (dv - tol) / dt, h = (dv + tol) / dt;
+  *lo = l > *lo ? l : *lo;
+  *hi = h < *hi ? h : *hi;
 }
 
 /* Whether the slope from node a to node e lies in [lo, hi]. */
