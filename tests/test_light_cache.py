@@ -549,6 +549,37 @@ def test_spot_maps_match_marching_and_are_thread_invariant():
     assert rel_rmse(a, ref) < 0.05, rel_rmse(a, ref)
 
 
+def test_sharp_spot_maps_keep_nothing_outside_the_cone():
+    """A sharp Spot's texels more than two texels outside its cone are left
+    empty (LC_LOCALMAP_CONE_MARGIN: no lookup reads them, a point there gets
+    no light from the Spot): a point in the cloud far outside a narrow cone
+    reads 1 where a wide cone, holding it, reads the cloud's shadow; a point
+    on the axis reads the shadow in both."""
+    lib = ctypes.CDLL(relib.LIB)
+    fn = lib.RE_render_light_cache_lookup
+    fn.restype = ctypes.c_int
+    P = ctypes.POINTER(ctypes.c_float)
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, P, P]
+    pts = np.array([[0.0, 0.0, 0.0], [1.8, 1.8, 1.5]], np.float32)  # on the axis; 34 degrees off
+
+    def probe(r):
+        out = np.zeros((len(pts), 3), np.float32)
+        for i, p in enumerate(pts):
+            assert fn(r, 0, p.ctypes.data_as(P), out[i].ctypes.data_as(P)) == 1
+        return out[:, 0]
+
+    def run(size):
+        s = noisy_cloud(w=8, h=6)
+        s["lamps"] = [dict(SPOT, spot_size=size)]
+        return relib.render(cached(s, 48), probe=probe)
+
+    narrow, wide = run(0.4), run(1.6)  # half angles 11.5 and 46 degrees
+    assert narrow.stats["light_cache_texels"] > 0 and wide.stats["light_cache_texels"] > 0
+    assert narrow.probe[0] < 0.9 and wide.probe[0] < 0.9, (narrow.probe, wide.probe)
+    assert wide.probe[1] < 0.99, wide.probe
+    assert narrow.probe[1] == 1.0, narrow.probe
+
+
 def test_spot_inside_the_clouds_bounds_keeps_the_grid():
     """A Spot inside the clouds' bounds with a cone too wide for one map
     (more than LC_LOCALMAP_MAX_TAN around its axis) stays in the grid's sweep."""

@@ -85,7 +85,7 @@
  * point outside the cone gets no light from the Spot (lamp_spot_factor 0,
  * the lookup skipped), and one inside mixes texels within sqrt 2 texels of
  * its own point.  The square around the cone's circle is a fifth empty
- * (demo_dust: 19 % of the texels). */
+ * (demo_dust: 18 % fewer depth cells). */
 #define LC_LOCALMAP_CONE_MARGIN 2.0f
 /* The spacing grows by this factor until the cells and the memory fit. */
 #define LC_SUNMAP_GROW 1.25f
