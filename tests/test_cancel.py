@@ -21,6 +21,35 @@ CANCEL_AFTER = 0.3  # seconds of rendering before the cancel
 LATENCY = 0.5       # the bound the user waits at most
 
 
+def read_scene(L, scene):
+    """The library's scene of the scene dict (RE_scenefile_read of its JSON)."""
+    path = relib.write_json(scene)
+    sp = ctypes.c_void_p()
+    err = ctypes.create_string_buffer(2048)
+    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
+    os.unlink(path)
+    assert st == 0, err.value
+    return sp
+
+
+def cancel_after(c, after):
+    """(callbacks whose cancel says stop from `after` seconds on, a list that
+    gets the perf_counter time of its first stop)."""
+    asked = []
+    t0 = time.perf_counter()
+
+    def cancel(_user):
+        now = time.perf_counter()
+        if now - t0 < after:
+            return 0
+        if not asked:
+            asked.append(now)
+        return 1
+
+    # the Structure keeps the ctypes function alive (its _objects)
+    return c.Callbacks(cancel=c.CancelFn(cancel)), asked
+
+
 def slowest_scene(w=64, h=48):
     """The slowest cloud settings the panel allows: SampStep and ShadStep at
     their minimum (1e-6, widened at prepare to 10000 samples a cloud
@@ -41,26 +70,11 @@ def test_a_cancel_stops_the_slowest_cloud_within_half_a_second():
     of such samples at a time)."""
     c = relib.capi()
     L = c.lib(("scene", "render", "file"))
-    path = relib.write_json(slowest_scene())
-    sp = ctypes.c_void_p()
-    err = ctypes.create_string_buffer(2048)
-    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
-    os.unlink(path)
-    assert st == 0, err.value
+    sp = read_scene(L, slowest_scene())
     r = L.RE_render_new(sp, None)
     assert r, L.RE_scene_error(sp)
-    asked = []
     t0 = time.perf_counter()
-
-    def cancel(_user):
-        now = time.perf_counter()
-        if now - t0 < CANCEL_AFTER:
-            return 0
-        if not asked:
-            asked.append(now)
-        return 1
-
-    cb = c.Callbacks(cancel=c.CancelFn(cancel))
+    cb, asked = cancel_after(c, CANCEL_AFTER)
     try:
         st = L.RE_render_frame(r, ctypes.byref(cb))
         t_end = time.perf_counter()
@@ -104,12 +118,7 @@ def prepared(scene):
     """(warnings, stats) of RE_render_new alone (no frame rendered)."""
     c = relib.capi()
     L = c.lib(("scene", "render", "file"))
-    path = relib.write_json(scene)
-    sp = ctypes.c_void_p()
-    err = ctypes.create_string_buffer(2048)
-    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
-    os.unlink(path)
-    assert st == 0, err.value
+    sp = read_scene(L, scene)
     try:
         r = L.RE_render_new(sp, None)
         assert r, L.RE_scene_error(sp)
@@ -162,12 +171,7 @@ def test_the_progress_moves_within_the_first_second():
     estimate, not only per tile), then the render is cancelled."""
     c = relib.capi()
     L = c.lib(("scene", "render", "file"))
-    path = relib.write_json(slowest_scene())
-    sp = ctypes.c_void_p()
-    err = ctypes.create_string_buffer(2048)
-    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
-    os.unlink(path)
-    assert st == 0, err.value
+    sp = read_scene(L, slowest_scene())
     r = L.RE_render_new(sp, None)
     assert r, L.RE_scene_error(sp)
     calls = []
@@ -228,24 +232,8 @@ def prepare_cancelled(scene, after):
     the first stop to the return or None when it never said stop)."""
     c = relib.capi()
     L = c.lib(("scene", "render", "file"))
-    path = relib.write_json(scene)
-    sp = ctypes.c_void_p()
-    err = ctypes.create_string_buffer(2048)
-    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
-    os.unlink(path)
-    assert st == 0, err.value
-    asked = []
-    t0 = time.perf_counter()
-
-    def cancel(_user):
-        now = time.perf_counter()
-        if now - t0 < after:
-            return 0
-        if not asked:
-            asked.append(now)
-        return 1
-
-    cb = c.Callbacks(cancel=c.CancelFn(cancel))
+    sp = read_scene(L, scene)
+    cb, asked = cancel_after(c, after)
     opt = c.RenderOptions(store=None, callbacks=ctypes.pointer(cb))
     try:
         r = L.RE_render_new(sp, ctypes.byref(opt))
@@ -295,12 +283,7 @@ def cancelled_depth(clear_unfinished):
     L = c.lib(("scene", "render", "file"))
     s = slowest_scene()
     s["settings"].update({"clear_unfinished": bool(clear_unfinished), "threads": 2})
-    path = relib.write_json(s)
-    sp = ctypes.c_void_p()
-    err = ctypes.create_string_buffer(2048)
-    st = L.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err))
-    os.unlink(path)
-    assert st == 0, err.value
+    sp = read_scene(L, s)
     r = L.RE_render_new(sp, None)
     assert r, L.RE_scene_error(sp)
     cb = c.Callbacks(cancel=c.CancelFn(lambda _u: 1))
