@@ -11,6 +11,7 @@
 #include <pthread.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <time.h>
 
 #include "light_cache.h"
 #include "shading.h"
@@ -248,10 +249,26 @@ static inline int lc_job_stopped(const Job *job)
   return __atomic_load_n(&job->stop, __ATOMIC_RELAXED);
 }
 
+/* The caller's thread asks cb whether to stop this often at most: a row
+ * takes well under a millisecond, a Python callback (Blender's test_break)
+ * about a microsecond. */
+#define LC_CANCEL_POLL_SECONDS 0.02
+
 /* The caller's thread only: ask the job's cancel callback, at most every
- * LC_CANCEL_POLL_SECONDS, and set the stop request if it says stop (a
- * long row's own checks, light_cache_ms.c; nothing without a callback). */
-void lc_job_poll(Job *job);
+ * LC_CANCEL_POLL_SECONDS, and set the stop request if it says stop (the
+ * driver's rows, light_cache.c, and a long row's own checks,
+ * light_cache_ms.c; nothing without a callback).  Inline here so that both
+ * call it and neither calls the other (tests/test_layers.py). */
+static inline void lc_job_poll(Job *job)
+{
+  if (!job->cb || !job->cb->cancel) return;
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  const double t = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+  if (t < job->next_poll) return;
+  job->next_poll = t + LC_CANCEL_POLL_SECONDS;
+  if (job->cb->cancel(job->cb->user)) __atomic_store_n(&job->stop, 1, __ATOMIC_RELAXED);
+}
 
 /* The driver's JobRunFn (light_cache.c), set as job->run. */
 void lc_job_run(Job *job, Worker *workers, int threads, RowFn fn, int rows);

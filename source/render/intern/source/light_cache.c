@@ -5,7 +5,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "clouds.h"
 #include "light_cache_intern.h"
@@ -38,27 +37,6 @@
  * on the boundary interpolate between nodes on both sides. */
 #define LC_MARGIN_CELLS 0.5f
 /* ---------------------------------------------------------- parallel rows */
-
-/* The caller's thread asks cb whether to stop this often at most: a row
- * takes well under a millisecond, a Python callback (Blender's test_break)
- * about a microsecond. */
-#define LC_CANCEL_POLL_SECONDS 0.02
-
-static double lc_now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-void lc_job_poll(Job *job)
-{
-  if (!job->cb || !job->cb->cancel) return;
-  const double t = lc_now();
-  if (t < job->next_poll) return;
-  job->next_poll = t + LC_CANCEL_POLL_SECONDS;
-  if (job->cb->cancel(job->cb->user)) __atomic_store_n(&job->stop, 1, __ATOMIC_RELAXED);
-}
 
 /* The rows of one lc_job_run, as the task pool runs them. */
 typedef struct JobRun {
