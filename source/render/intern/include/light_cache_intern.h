@@ -26,9 +26,10 @@
  * collected over the zone, so segments in it are tested against them. */
 #define LC_RAY_ZONE_CELLS 2.0f
 
-/* Spherical-harmonics coefficients per channel a radiance node holds at
- * most (order 2: (2 + 1)^2). */
-#define LC_MS_COEFS_MAX 9
+/* The radiance nodes' spherical-harmonics order at most, and the
+ * coefficients per channel a node then holds, (order + 1)^2. */
+#define LC_MS_ORDER_MAX 4
+#define LC_MS_COEFS_MAX ((LC_MS_ORDER_MAX + 1) * (LC_MS_ORDER_MAX + 1))
 
 /* The multiply scattered radiance grid of scattering PATHS
  * (light_cache_ms.c): its own nodes over the light cache's box (coarser:
@@ -39,7 +40,7 @@ typedef struct MsGrid {
   int n[3];
   float bmin[3], cell[3], inv_cell[3];
   size_t nodes;
-  int order, nc;      /* SH order 1 or 2, coefficients per channel (order + 1)^2 */
+  int order, nc;      /* SH order 1..LC_MS_ORDER_MAX, coefficients per channel (order + 1)^2 */
   float *coef;        /* per node, nc x RGB: coef[(node nc + c) 3 + k] */
   const Material *ma; /* the medium the walks scatter in (the first PATHS material) */
   float albedo[3];    /* the walks' albedo: its colour clamped to [0, 1] (delta-Eddington scaled) */

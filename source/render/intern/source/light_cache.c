@@ -858,6 +858,10 @@ uint64_t light_cache_key(const RE_Render *re)
                       rs->ms_order};
   h = fnv(h, set, sizeof(set));
   h = fnv(h, &rs->light_cache_max_mb, sizeof(float));
+  if (rs->ms_order == 0) { /* PATHS' order 0 holds the camera's lobe: the view's own */
+    h = fnv(h, &re->cam.ortho, sizeof(int));
+    h = fnv(h, re->cam.matrix, sizeof(float) * 16);
+  }
   /* whole datablocks (zero-initialised, so padding hashes the same) */
   static const RE_DataType plain[] = {RE_DATA_TEXTURE, RE_DATA_MATERIAL, RE_DATA_LAMP};
   static const size_t sizes[] = {sizeof(Tex), sizeof(Material), sizeof(Lamp)};

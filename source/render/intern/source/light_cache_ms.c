@@ -77,9 +77,14 @@
 
 /* ------------------------------------------------------------ the basis */
 
-/* Real spherical harmonics Y_00 .. Y_22 at unit d (the first nc of them):
+/* Real spherical harmonics Y_00 .. Y_44 at unit d (the first nc of them;
+ * Sloan 2008, "Stupid Spherical Harmonics (SH) Tricks", appendix A2):
  * sqrt(1/4pi), sqrt(3/4pi) (y, z, x), sqrt(15/4pi) (xy, yz, xz),
- * sqrt(5/16pi) (3z^2 - 1), sqrt(15/16pi) (x^2 - y^2). */
+ * sqrt(5/16pi) (3z^2 - 1), sqrt(15/16pi) (x^2 - y^2), then ms_sh_band3 and
+ * ms_sh_band4.  Bands 0-2 are computed as before order 3 existed (the same
+ * floats: orders 1 and 2 keep their pictures bit for bit). */
+static void ms_sh_band3(const float d[3], float *r_y);
+static void ms_sh_band4(const float d[3], float *r_y);
 static void ms_sh_basis(const float d[3], int nc, float *r_y)
 {
   r_y[0] = 0.282095f;
@@ -93,20 +98,59 @@ static void ms_sh_basis(const float d[3], int nc, float *r_y)
   r_y[6] = 0.315392f * (3.0f * d[2] * d[2] - 1.0f);
   r_y[7] = 1.092548f * d[0] * d[2];
   r_y[8] = 0.546274f * (d[0] * d[0] - d[1] * d[1]);
+  if (nc < 16) return;
+  ms_sh_band3(d, r_y + 9);
+  if (nc < 25) return;
+  ms_sh_band4(d, r_y + 16);
 }
 
-/* The zonal coefficients k_0..k_2 of material ma's phase (of mean 1, so
- * k_0 = 1): int p(w . v) / 4pi Y_lm(w) dw = k_l Y_lm(v).  Henyey-Greenstein
- * g^l; Schlick approximates it (the same); Rayleigh 3/4 (1 + cos^2): 0 and
- * 1/10; isotropic 0. */
-static void ms_zonal(const Material *ma, float r_k[3])
+/* Band 3, m = -3..3: sqrt(35/32pi) y (3x^2 - y^2), sqrt(105/4pi) xyz,
+ * sqrt(21/32pi) y (5z^2 - 1), sqrt(7/16pi) z (5z^2 - 3), sqrt(21/32pi)
+ * x (5z^2 - 1), sqrt(105/16pi) z (x^2 - y^2), sqrt(35/32pi) x (x^2 - 3y^2). */
+static void ms_sh_band3(const float d[3], float *r_y)
+{
+  const float x = d[0], y = d[1], z = d[2], z2 = z * z;
+  r_y[0] = 0.590044f * y * (3.0f * x * x - y * y);
+  r_y[1] = 2.890611f * x * y * z;
+  r_y[2] = 0.457046f * y * (5.0f * z2 - 1.0f);
+  r_y[3] = 0.373176f * z * (5.0f * z2 - 3.0f);
+  r_y[4] = 0.457046f * x * (5.0f * z2 - 1.0f);
+  r_y[5] = 1.445306f * z * (x * x - y * y);
+  r_y[6] = 0.590044f * x * (x * x - 3.0f * y * y);
+}
+
+/* Band 4, m = -4..4: 3/4 sqrt(35/pi) xy (x^2 - y^2), 3/4 sqrt(35/2pi)
+ * yz (3x^2 - y^2), 3/4 sqrt(5/pi) xy (7z^2 - 1), 3/4 sqrt(5/2pi)
+ * yz (7z^2 - 3), 3/16 sqrt(1/pi) (35z^4 - 30z^2 + 3), 3/4 sqrt(5/2pi)
+ * xz (7z^2 - 3), 3/8 sqrt(5/pi) (x^2 - y^2)(7z^2 - 1), 3/4 sqrt(35/2pi)
+ * xz (x^2 - 3y^2), 3/16 sqrt(35/pi) (x^2 (x^2 - 3y^2) - y^2 (3x^2 - y^2)). */
+static void ms_sh_band4(const float d[3], float *r_y)
+{
+  const float x = d[0], y = d[1], z = d[2], x2 = x * x, y2 = y * y, z2 = z * z;
+  r_y[0] = 2.503343f * x * y * (x2 - y2);
+  r_y[1] = 1.770131f * y * z * (3.0f * x2 - y2);
+  r_y[2] = 0.946175f * x * y * (7.0f * z2 - 1.0f);
+  r_y[3] = 0.669047f * y * z * (7.0f * z2 - 3.0f);
+  r_y[4] = 0.105786f * (35.0f * z2 * z2 - 30.0f * z2 + 3.0f);
+  r_y[5] = 0.669047f * x * z * (7.0f * z2 - 3.0f);
+  r_y[6] = 0.473087f * (x2 - y2) * (7.0f * z2 - 1.0f);
+  r_y[7] = 1.770131f * x * z * (x2 - 3.0f * y2);
+  r_y[8] = 0.625836f * (x2 * (x2 - 3.0f * y2) - y2 * (3.0f * x2 - y2));
+}
+
+/* The zonal coefficients k_0..k_LC_MS_ORDER_MAX of material ma's phase (of
+ * mean 1, so k_0 = 1): int p(w . v) / 4pi Y_lm(w) dw = k_l Y_lm(v).
+ * Henyey-Greenstein g^l; Schlick approximates it (the same); Rayleigh
+ * 3/4 (1 + cos^2): 0 and 1/10, then 0; isotropic 0. */
+static void ms_zonal(const Material *ma, float r_k[LC_MS_ORDER_MAX + 1])
 {
   const float g = ma->asymmetry;
   r_k[0] = 1.0f;
-  r_k[1] = r_k[2] = 0.0f;
+  for (int l = 1; l <= LC_MS_ORDER_MAX; l++) r_k[l] = 0.0f;
   if (ma->phase == MA_PHASE_HG || ma->phase == MA_PHASE_SCHLICK) {
     r_k[1] = g;
     r_k[2] = g * g;
+    for (int l = 3; l <= LC_MS_ORDER_MAX; l++) r_k[l] = r_k[l - 1] * g;
   }
   else if (ma->phase == MA_PHASE_RAYLEIGH) {
     r_k[2] = 0.1f;
@@ -247,6 +291,8 @@ static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const 
   }
 }
 
+static void ms_hg_turn(float g, float u, float v, float d[3]);
+
 /* The walk's next direction from d by the medium's phase: Henyey-Greenstein
  * sampled exactly (cos = (1 + g^2 - ((1 - g^2) / (1 - g + 2 g u))^2) / 2g,
  * weight 1), any other phase uniformly (weight p, BI's phase having mean 1);
@@ -265,7 +311,14 @@ static void ms_scatter(MsWalker *w, float d[3], float beta[3])
     }
     return;
   }
-  const float g = w->g->g_walk;
+  ms_hg_turn(w->g->g_walk, u, v, d);
+}
+
+/* d turned by a Henyey-Greenstein scattering of asymmetry g at the uniform
+ * numbers (u, v): cos = (1 + g^2 - ((1 - g^2) / (1 - g + 2 g u))^2) / 2g
+ * (isotropic below MS_HG_ISOTROPIC), the azimuth 2 pi v. */
+static void ms_hg_turn(float g, float u, float v, float d[3])
+{
   float c = 1.0f - 2.0f * u;
   if (fabsf(g) >= MS_HG_ISOTROPIC) {
     const float s = (1.0f - g * g) / (1.0f - g + 2.0f * g * u);
@@ -336,10 +389,51 @@ static int ms_stop_requested(MsWalker *w)
   return lc_job_stopped(w->job);
 }
 
+/* The camera's view direction at x (unit, from the camera toward x; the
+ * view axis for an orthographic camera): the `view` its samples near x
+ * pass to light_cache_ms_eval. */
+static void ms_node_view(const MsGrid *g, const float x[3], float r_v[3])
+{
+  const CameraRen *cam = &g->re->cam;
+  if (cam->ortho) {
+    const float ax[3] = {0.0f, 0.0f, -1.0f};
+    mat4_mul_dir(r_v, cam->matrix, ax);
+  }
+  else {
+    for (int a = 0; a < 3; a++) r_v[a] = x[a] - cam->origin[a];
+  }
+  const float len = sqrtf(r_v[0] * r_v[0] + r_v[1] * r_v[1] + r_v[2] * r_v[2]);
+  if (!(len > 0.0f)) {
+    r_v[0] = r_v[1] = 0.0f;
+    r_v[2] = -1.0f;
+    return;
+  }
+  for (int a = 0; a < 3; a++) r_v[a] /= len;
+}
+
+/* Order 0's first direction of a walk from (u, v) uniform in [0, 1)^2: drawn
+ * from the camera's phase p(w . view) / 4 pi around the node's view
+ * (Henyey-Greenstein by ms_hg_turn, weight 1; any other phase uniformly on
+ * the sphere, weight p), so that the walks' mean L p / pdf is the lobe's
+ * integral int p(w . view) / 4 pi L_ms(x, w) dw.  Returns the weight. */
+static float ms_lobe_dir(const MsGrid *g, const float view[3], float u, float v, float r_d[3])
+{
+  const Material *ma = g->ma;
+  if (ma->phase == MA_PHASE_HG) {
+    for (int a = 0; a < 3; a++) r_d[a] = view[a];
+    ms_hg_turn(ma->asymmetry, u, v, r_d);
+    return 1.0f;
+  }
+  ms_sphere(u, v, r_d);
+  return medium_phase(ma, r_d[0] * view[0] + r_d[1] * view[1] + r_d[2] * view[2]);
+}
+
 /* Node (i, j, k)'s coefficients r_c (nc x RGB): g->walks walks in
  * Hammersley directions rotated by the node's hash, each seeded by the
- * node and its number.  Returns the walks run: fewer once the build is
- * asked to stop (the coefficients then unused). */
+ * node and its number.  Order 0: one value per channel, the camera's lobe
+ * int p(w . view) / 4 pi L_ms(x, w) dw, by walks from ms_lobe_dir.
+ * Returns the walks run: fewer once the build is asked to stop (the
+ * coefficients then unused). */
 static int ms_node(MsWalker *w, int i, int j, int k, float *r_c)
 {
   const MsGrid *g = w->g;
@@ -349,19 +443,26 @@ static int ms_node(MsWalker *w, int i, int j, int k, float *r_c)
   const uint32_t h = qmc_hash(node ^ MS_SALT_ROTATE);
   const float ofs[2] = {(float)(h & 0xffffu) / 65536.0f, (float)(h >> 16) / 65536.0f};
   memset(r_c, 0, sizeof(float) * 3 * (size_t)g->nc);
+  float view[3] = {0.0f, 0.0f, -1.0f};
+  if (g->order == 0) ms_node_view(g, x, view);
   for (int s = 0; s < g->walks; s++) {
     if (s % MS_STOP_CHECK_WALKS == 0 && ms_stop_requested(w)) return s;
     float q[2], d[3], L[3], Y[LC_MS_COEFS_MAX];
     qmc_hammersley((uint32_t)s, (uint32_t)g->walks, q);
     qmc_rotate(q, ofs, q);
-    ms_sphere(q[0], q[1], d);
+    if (g->order == 0) {
+      Y[0] = ms_lobe_dir(g, view, q[0], q[1], d);
+    }
+    else {
+      ms_sphere(q[0], q[1], d);
+    }
     w->rng = qmc_hash(qmc_hash(node + MS_SALT_WALK) ^ (uint32_t)s);
     ms_walk(w, x, d, L);
-    ms_sh_basis(d, g->nc, Y);
+    if (g->order > 0) ms_sh_basis(d, g->nc, Y);
     for (int c = 0; c < g->nc; c++)
       for (int ch = 0; ch < 3; ch++) r_c[3 * c + ch] += L[ch] * Y[c];
   }
-  const float f = MS_FOUR_PI / (float)g->walks;
+  const float f = (g->order == 0 ? 1.0f : MS_FOUR_PI) / (float)g->walks;
   for (int c = 0; c < 3 * g->nc; c++) r_c[c] *= f;
   return g->walks;
 }
@@ -456,7 +557,7 @@ static void ms_grid_layout(const RE_Render *re, const LightCache *lc, MsGrid *g,
                            const Material *ma, double avail)
 {
   const RenderSettings *rs = re->rs;
-  g->order = rs->ms_order >= 2 ? 2 : 1;
+  g->order = rs->ms_order < 0 ? 0 : (rs->ms_order > LC_MS_ORDER_MAX ? LC_MS_ORDER_MAX : rs->ms_order);
   g->nc = (g->order + 1) * (g->order + 1);
   g->walks = rs->ms_walks > 1 ? rs->ms_walks : 1;
   g->ma = ma;
@@ -552,14 +653,18 @@ int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co
 {
   if (!lc || !lc->ms) return 0;
   const MsGrid *g = lc->ms;
-  float c[3 * LC_MS_COEFS_MAX], Y[LC_MS_COEFS_MAX], k[3];
+  float c[3 * LC_MS_COEFS_MAX], Y[LC_MS_COEFS_MAX], k[LC_MS_ORDER_MAX + 1];
   ms_grid_sample(g, co, c);
   ms_sh_basis(view, g->nc, Y);
   ms_zonal(ma, k);
-  static const int band[LC_MS_COEFS_MAX] = {0, 1, 1, 1, 2, 2, 2, 2, 2};
   float L[3] = {0.0f, 0.0f, 0.0f};
-  for (int i = 0; i < g->nc; i++) {
-    const float f = k[band[i]] * Y[i];
+  if (g->order == 0) { /* the camera's lobe itself (ms_node) */
+    for (int ch = 0; ch < 3; ch++) L[ch] = c[ch];
+  }
+  /* coefficient i is in band l for l^2 <= i < (l + 1)^2 */
+  for (int i = 0, l = 0; i < g->nc && g->order > 0; i++) {
+    if (i == (l + 1) * (l + 1)) l++;
+    const float f = k[l] * Y[i];
     for (int ch = 0; ch < 3; ch++) L[ch] += f * c[3 * i + ch];
   }
   for (int ch = 0; ch < 3; ch++) r_L[ch] = L[ch] > 0.0f ? MS_FOUR_PI * L[ch] : 0.0f;
