@@ -52,6 +52,11 @@ typedef struct MsGrid {
    * the extinction's scale 1 - f a, the walks' asymmetry (g - f) / (1 - f);
    * f = 0, scale 1 and g itself otherwise */
   float de_f, de_scale, g_walk;
+  /* order 0 with the split: each walk's first vertex is the real medium's
+   * (ms_walk), with albedo_real (the colour clamped), and the camera adds
+   * no delta term (the walks hold the forward fraction's light) */
+  int first_real;
+  float albedo_real[3];
   const RE_Render *re; /* the render (the camera's delta term reads its lamps) */
 } MsGrid;
 

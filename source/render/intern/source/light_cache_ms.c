@@ -208,13 +208,14 @@ static inline float ms_box_exit(const LightCache *lc, const MsGrid *g, const flo
   return t > 0.0f ? t : 0.0f;
 }
 
-/* Delta tracking from p along unit d through the light cache's sigma with
- * majorant g->majorant: p moved to the next real collision (returns 1), or
- * 0 when the walk leaves the grid's box first. */
-static int ms_track(MsWalker *w, float p[3], const float d[3])
+/* Delta tracking from p along unit d through the light cache's sigma
+ * times scale (the walks' medium: g->de_scale; 1: the real one) with
+ * majorant g->majorant times scale: p moved to the next real collision
+ * (returns 1), or 0 when the walk leaves the grid's box first. */
+static int ms_track(MsWalker *w, float p[3], const float d[3], float scale)
 {
   const LightCache *lc = w->lc;
-  const float scale = w->g->de_scale, maj = w->g->majorant * scale, inv = 1.0f / maj;
+  const float maj = w->g->majorant * scale, inv = 1.0f / maj;
   const float tmax = ms_box_exit(lc, w->g, p, d);
   float t = 0.0f;
   for (;;) {
@@ -272,9 +273,10 @@ static float ms_walk_phase(const MsGrid *g, float cos_t)
 /* Next-event estimate at vertex y reached along d, weighted by wt (the
  * throughput times the albedo), added to r_L: sum over the lamps of
  *   wt E_l (T_l col + (1 - T_l) shadow_color) p(w_l . d) / 4 pi,
- * T_l as ms_lamp_light gives it in the walks' medium. */
+ * T_l as ms_lamp_light gives it in the walks' medium, p the walks' phase
+ * (real: the material's own, ms_walk's first vertex of order 0). */
 static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const float wt[3],
-                   float r_L[3])
+                   int real, float r_L[3])
 {
   const RE_Render *re = w->re;
   for (int li = 0; li < re->totlamp; li++) {
@@ -283,7 +285,8 @@ static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const 
     const float e = ms_lamp_light(re, w->lc, w->g->ma, li, y, w->g->de_scale, lv, T);
     if (e <= 0.0f) continue;
     /* the light travels along -lv, then toward the walk's start along -d */
-    const float ph = ms_walk_phase(w->g, lv[0] * d[0] + lv[1] * d[1] + lv[2] * d[2]) / MS_FOUR_PI;
+    const float cos_t = lv[0] * d[0] + lv[1] * d[1] + lv[2] * d[2];
+    const float ph = (real ? medium_phase(w->g->ma, cos_t) : ms_walk_phase(w->g, cos_t)) / MS_FOUR_PI;
     for (int c = 0; c < 3; c++) {
       const float col = T[c] * lr->col[c] + (1.0f - T[c]) * lr->la->shadow_color[c];
       r_L[c] += wt[c] * e * col * ph;
@@ -297,7 +300,7 @@ static void ms_hg_turn(float g, float u, float v, float d[3]);
  * sampled exactly (cos = (1 + g^2 - ((1 - g^2) / (1 - g + 2 g u))^2) / 2g,
  * weight 1), any other phase uniformly (weight p, BI's phase having mean 1);
  * the weight multiplies beta. */
-static void ms_scatter(MsWalker *w, float d[3], float beta[3])
+static void ms_scatter(MsWalker *w, float d[3], float beta[3], float g_hg)
 {
   const Material *ma = w->g->ma;
   const float u = ms_rand(w), v = ms_rand(w);
@@ -311,7 +314,7 @@ static void ms_scatter(MsWalker *w, float d[3], float beta[3])
     }
     return;
   }
-  ms_hg_turn(w->g->g_walk, u, v, d);
+  ms_hg_turn(g_hg, u, v, d);
 }
 
 /* d turned by a Henyey-Greenstein scattering of asymmetry g at the uniform
@@ -333,24 +336,31 @@ static void ms_hg_turn(float g, float u, float v, float d[3])
   for (int k = 0; k < 3; k++) d[k] = x * t1[k] + y * t2[k] + c * d[k];
 }
 
-/* One walk from x along d0: its estimate of L_ms(x, d0) into r_L. */
+/* One walk from x along d0: its estimate of L_ms(x, d0) into r_L.  With
+ * g->first_real (order 0 of a delta-Eddington medium) its first vertex is
+ * the real medium's (tracked through sigma, the material's albedo and
+ * phase, the lamps' light E T_l' of the scaled medium: the light a real
+ * scattering there sees, direct plus forward fraction), and it leaves it by
+ * the real phase; the rest of the walk is the scaled medium's. */
 static void ms_walk(MsWalker *w, const float x[3], const float d0[3], float r_L[3])
 {
   float p[3] = {x[0], x[1], x[2]}, d[3] = {d0[0], d0[1], d0[2]}, beta[3] = {1.0f, 1.0f, 1.0f};
-  const float *alb = w->g->albedo;
+  const MsGrid *g = w->g;
   r_L[0] = r_L[1] = r_L[2] = 0.0f;
   for (int v = 0; v < MS_MAX_VERTICES; v++) {
-    if (!ms_track(w, p, d)) return;
+    const int real = v == 0 && g->first_real;
+    if (!ms_track(w, p, d, real ? 1.0f : g->de_scale)) return;
     w->vertices++;
+    const float *alb = real ? g->albedo_real : g->albedo;
     for (int c = 0; c < 3; c++) beta[c] *= alb[c];
-    ms_nee(w, p, d, beta, r_L);
+    ms_nee(w, p, d, beta, real, r_L);
     const float q = fmaxf(beta[0], fmaxf(beta[1], beta[2]));
     if (!(q > 0.0f)) return;
     if (q < MS_RR_BETA) {
       if (ms_rand(w) * MS_RR_BETA >= q) return;
       for (int c = 0; c < 3; c++) beta[c] *= MS_RR_BETA / q;
     }
-    ms_scatter(w, d, beta);
+    ms_scatter(w, d, beta, real ? g->ma->asymmetry : g->g_walk);
   }
 }
 
@@ -538,8 +548,10 @@ static void ms_grid_medium(MsGrid *g, const Material *ma)
   float mean = 0.0f;
   for (int c = 0; c < 3; c++) {
     g->albedo[c] = fminf(1.0f, fmaxf(0.0f, ma->color[c]));
+    g->albedo_real[c] = g->albedo[c];
     mean += g->albedo[c] / 3.0f;
   }
+  g->first_real = 0;
   g->de_f = 0.0f;
   g->de_scale = 1.0f;
   g->g_walk = ma->asymmetry;
@@ -548,6 +560,7 @@ static void ms_grid_medium(MsGrid *g, const Material *ma)
   g->de_f = f;
   g->de_scale = 1.0f - f * mean;
   g->g_walk = (gg - f) / (1.0f - f);
+  g->first_real = g->order == 0;
   for (int c = 0; c < 3; c++) g->albedo[c] *= (1.0f - f) / g->de_scale;
 }
 
@@ -668,6 +681,6 @@ int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co
     for (int ch = 0; ch < 3; ch++) L[ch] += f * c[3 * i + ch];
   }
   for (int ch = 0; ch < 3; ch++) r_L[ch] = L[ch] > 0.0f ? MS_FOUR_PI * L[ch] : 0.0f;
-  if (g->de_f > 0.0f) ms_delta_term(g, lc, ma, co, view, r_L);
+  if (g->de_f > 0.0f && !g->first_real) ms_delta_term(g, lc, ma, co, view, r_L);
   return 1;
 }
