@@ -15,6 +15,7 @@ The octave method does not conserve energy (docs/clouds.md, "Multiple
 scattering"), so no slab's reflected plus transmitted light is asserted to
 be its incident light; what it promises is tested instead."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -205,7 +206,7 @@ def ms_coefs(r, pts):
     fn.restype = ctypes.c_int
     fn.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_float), ctypes.POINTER(ctypes.c_float)]
     P = ctypes.POINTER(ctypes.c_float)
-    out, nc = np.zeros((len(pts), 27), np.float32), 0
+    out, nc = np.zeros((len(pts), 75), np.float32), 0  # room for order 4: 25 x RGB
     for i, p in enumerate(np.asarray(pts, np.float32)):
         p = np.ascontiguousarray(p)
         nc = fn(r, p.ctypes.data_as(P), out[i].ctypes.data_as(P))
@@ -380,3 +381,100 @@ def test_paths_needs_the_light_cache():
     r = relib.render(s)
     same_bits(r, relib.render(cloud()))
     assert any("light cache" in w for w in r.warnings), r.warnings
+
+
+def test_paths_orders_3_and_4_extend_order_2():
+    """Orders 3 and 4 hold 16 and 25 coefficients per channel; their first 9
+    are order 2's bit for bit (the same walks, the same basis), the new
+    bands carry light (a cloud lit from one side is not band-limited to
+    order 2), and an isotropic medium's picture ignores bands above 0 (its
+    zonal factors are 0): order 3's is order 1's bit for bit."""
+    pts = np.random.default_rng(5).uniform(-0.8, 0.8, (60, 3))
+    s = with_material(cloud(w=8, h=6), **HG)
+    got = {}
+    for order in (2, 3, 4):
+        r = relib.render(paths(s, walks=32, res=8, order=order), probe=lambda h: ms_coefs(h, pts))
+        got[order] = r.probe
+    assert [got[o][1] for o in (2, 3, 4)] == [9, 16, 25]
+    for o in (3, 4):
+        assert np.array_equal(got[o][0][:, :9].view(np.uint32), got[2][0].view(np.uint32)), o
+    assert np.abs(got[4][0][:, 9:]).max() > 0.01 * np.abs(got[4][0][:, 0]).max()
+    iso = cloud(w=8, h=6)
+    same_bits(relib.render(paths(iso, walks=16, res=8, order=3)),
+              relib.render(paths(iso, walks=16, res=8, order=1)))
+
+
+def test_paths_order_0_of_an_isotropic_medium_is_band_0():
+    """Order 0 holds per node the camera's phase lobe int p(w . v) / 4 pi
+    L_ms(x, w) dw, by walks whose first direction is drawn from the phase
+    around the node's view; for an isotropic medium that is uniform, the
+    walks are order 1's, and the lobe is band 0: c_00 Y_00 (Y_00 =
+    sqrt(1 / 4 pi)), the picture order 1's to rounding."""
+    pts = np.random.default_rng(6).uniform(-0.8, 0.8, (60, 3))
+    s = cloud(w=8, h=6)
+    r0 = relib.render(paths(s, walks=32, res=8, order=0), probe=lambda h: ms_coefs(h, pts))
+    r1 = relib.render(paths(s, walks=32, res=8, order=1), probe=lambda h: ms_coefs(h, pts))
+    (c0, nc0), (c1, nc1) = r0.probe, r1.probe
+    assert (nc0, nc1) == (1, 4)
+    assert np.abs(c0).max() > 0
+    assert np.allclose(c0[:, 0], c1[:, 0] * math.sqrt(1.0 / FOUR_PI), rtol=1e-5, atol=1e-9)
+    assert np.allclose(r0.rgba, r1.rgba, rtol=1e-5, atol=1e-7)
+
+
+def test_paths_order_0_with_forward_scattering_needs_no_truncation():
+    """HG g 0.5: order 0 (the camera's lobe sampled, each walk's first
+    vertex in the real medium) and order 4 (harmonics of the
+    delta-Eddington walks, the bands above 4 weighing g^5 = 0.03 at the
+    camera) agree on the picture within 3 % (measured 0.6 %); order 1,
+    which drops the bands from 2 (g^2 = 0.25), is further off (measured 4
+    %: the test can tell the lobe from a truncated one)."""
+    s = with_material(cloud(w=12, h=9), phase="HENYEY_GREENSTEIN", asymmetry=0.5)
+    mean = {o: float(relib.render(paths(s, walks=256, res=10, order=o)).rgba[..., :3].mean())
+            for o in (0, 1, 4)}
+    single = float(relib.render(tlc.cached(s, 32)).rgba[..., :3].mean())
+    ms = {o: mean[o] - single for o in mean}
+    assert ms[4] > 0.1 * single
+    assert abs(ms[0] / ms[4] - 1.0) < 0.03, ms
+    assert abs(ms[1] / ms[4] - 1.0) > abs(ms[0] / ms[4] - 1.0), ms
+
+
+def test_paths_order_0_rebuilds_the_grid_when_the_camera_moves():
+    """Order 0's grid holds the camera's lobe for this view: an
+    RE_LightCacheStore keeps it while the camera stays and builds it again
+    when the camera moves (the light cache's key holds the camera then):
+    the picture is a fresh render's either way; order 1 keeps its cache
+    (the camera is not in its key)."""
+    import ctypes
+    lib = tlc._lib()
+    capi = relib.capi()
+    for order, reused_after_move in ((0, 0), (1, 1)):
+        s = paths(with_material(cloud(w=12, h=9), **HG), walks=16, res=6, order=order)
+        path = relib.write_json(s)
+        sp = ctypes.c_void_p()
+        err = ctypes.create_string_buffer(1024)
+        assert lib.RE_scenefile_read(path.encode(), ctypes.byref(sp), err, len(err)) == 0
+        store = lib.RE_light_cache_store_new()
+
+        def frame(st):
+            r = lib.RE_render_new(sp, ctypes.byref(capi.RenderOptions(store=st)))
+            assert r and lib.RE_render_frame(r, None) == 0
+            stats = capi.Stats()
+            lib.RE_render_stats(r, ctypes.byref(stats))
+            img = np.ctypeslib.as_array(lib.RE_render_pass(r, b"Combined", None),
+                                        shape=(9, 12, 4)).copy()
+            lib.RE_render_free(r)
+            return stats.as_dict(), img
+
+        try:
+            assert frame(store)[0]["light_cache_reused"] == 0
+            assert frame(store)[0]["light_cache_reused"] == 1
+            m = relib.look_at((2, -9, 4), (0, 0, 0))
+            a = (ctypes.c_float * 16)(*[x for row in m for x in row])
+            assert lib.RE_scene_set_floatv(sp, 1, 0, b"matrix", a, 16) == 0
+            st, img = frame(store)
+            assert st["light_cache_reused"] == reused_after_move, order
+            assert np.array_equal(img, frame(None)[1]), order
+        finally:
+            lib.RE_light_cache_store_free(store)
+            lib.RE_scene_free(sp)
+            os.unlink(path)

@@ -50,13 +50,9 @@ typedef struct MsGrid {
   /* the delta-Eddington similarity of the walks (Joseph, Wiscombe &
    * Weinman 1976), Henyey-Greenstein g > 0 only: the forward fraction f,
    * the extinction's scale 1 - f a, the walks' asymmetry (g - f) / (1 - f);
-   * f = 0, scale 1 and g itself otherwise */
+   * f = 0, scale 1 and g itself otherwise (and at order 0, whose camera
+   * lobe is sampled, not projected: its walks are the real medium's) */
   float de_f, de_scale, g_walk;
-  /* order 0 with the split: each walk's first vertex is the real medium's
-   * (ms_walk), with albedo_real (the colour clamped), and the camera adds
-   * no delta term (the walks hold the forward fraction's light) */
-  int first_real;
-  float albedo_real[3];
   const RE_Render *re; /* the render (the camera's delta term reads its lamps) */
 } MsGrid;
 

@@ -21,13 +21,17 @@
  * exactly, other phases uniformly with the weight p), and Russian roulette
  * ends walks of small throughput without bias.
  *
- * Each node projects L_ms(x, .) onto real spherical harmonics of order 1 or
- * 2 from rs->ms_walks walks in stratified directions (Hammersley points
+ * Each node projects L_ms(x, .) onto real spherical harmonics of order 1
+ * to 4 from rs->ms_walks walks in stratified directions (Hammersley points
  * rotated per node): c_lm = int L_ms Y_lm dw ~ 4 pi / N sum_i L_i Y_lm(w_i).
  * A camera sample convolves it with its phase (Funk-Hecke: int p(w . v)
  * Y_lm(w) dw = k_l Y_lm(v), k_l = g^l for Henyey-Greenstein):
  *   L_s,ms(x, v) = albedo 4 pi sum_lm k_l c_lm(x) Y_lm(v)   (BI's units),
- * c_lm trilinear between nodes.  Every random number comes from a hash of
+ * c_lm trilinear between nodes.  Order 0 holds instead the camera's lobe
+ * itself, int p(w . v) / 4 pi L_ms(x, w) dw for the view v at the node, by
+ * walks whose first directions are drawn from p around v (no truncation:
+ * a Henyey-Greenstein g of 0.8 weighs band l by 0.8^l, which no low order
+ * holds), its walks in the real medium (no delta-Eddington split).  Every random number comes from a hash of
  * the node and the walk: pictures do not depend on threads or timing. */
 #include <float.h>
 #include <math.h>
@@ -273,10 +277,9 @@ static float ms_walk_phase(const MsGrid *g, float cos_t)
 /* Next-event estimate at vertex y reached along d, weighted by wt (the
  * throughput times the albedo), added to r_L: sum over the lamps of
  *   wt E_l (T_l col + (1 - T_l) shadow_color) p(w_l . d) / 4 pi,
- * T_l as ms_lamp_light gives it in the walks' medium, p the walks' phase
- * (real: the material's own, ms_walk's first vertex of order 0). */
+ * T_l as ms_lamp_light gives it in the walks' medium. */
 static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const float wt[3],
-                   int real, float r_L[3])
+                   float r_L[3])
 {
   const RE_Render *re = w->re;
   for (int li = 0; li < re->totlamp; li++) {
@@ -285,8 +288,7 @@ static void ms_nee(const MsWalker *w, const float y[3], const float d[3], const 
     const float e = ms_lamp_light(re, w->lc, w->g->ma, li, y, w->g->de_scale, lv, T);
     if (e <= 0.0f) continue;
     /* the light travels along -lv, then toward the walk's start along -d */
-    const float cos_t = lv[0] * d[0] + lv[1] * d[1] + lv[2] * d[2];
-    const float ph = (real ? medium_phase(w->g->ma, cos_t) : ms_walk_phase(w->g, cos_t)) / MS_FOUR_PI;
+    const float ph = ms_walk_phase(w->g, lv[0] * d[0] + lv[1] * d[1] + lv[2] * d[2]) / MS_FOUR_PI;
     for (int c = 0; c < 3; c++) {
       const float col = T[c] * lr->col[c] + (1.0f - T[c]) * lr->la->shadow_color[c];
       r_L[c] += wt[c] * e * col * ph;
@@ -336,31 +338,24 @@ static void ms_hg_turn(float g, float u, float v, float d[3])
   for (int k = 0; k < 3; k++) d[k] = x * t1[k] + y * t2[k] + c * d[k];
 }
 
-/* One walk from x along d0: its estimate of L_ms(x, d0) into r_L.  With
- * g->first_real (order 0 of a delta-Eddington medium) its first vertex is
- * the real medium's (tracked through sigma, the material's albedo and
- * phase, the lamps' light E T_l' of the scaled medium: the light a real
- * scattering there sees, direct plus forward fraction), and it leaves it by
- * the real phase; the rest of the walk is the scaled medium's. */
+/* One walk from x along d0: its estimate of L_ms(x, d0) into r_L. */
 static void ms_walk(MsWalker *w, const float x[3], const float d0[3], float r_L[3])
 {
   float p[3] = {x[0], x[1], x[2]}, d[3] = {d0[0], d0[1], d0[2]}, beta[3] = {1.0f, 1.0f, 1.0f};
-  const MsGrid *g = w->g;
+  const float *alb = w->g->albedo;
   r_L[0] = r_L[1] = r_L[2] = 0.0f;
   for (int v = 0; v < MS_MAX_VERTICES; v++) {
-    const int real = v == 0 && g->first_real;
-    if (!ms_track(w, p, d, real ? 1.0f : g->de_scale)) return;
+    if (!ms_track(w, p, d, w->g->de_scale)) return;
     w->vertices++;
-    const float *alb = real ? g->albedo_real : g->albedo;
     for (int c = 0; c < 3; c++) beta[c] *= alb[c];
-    ms_nee(w, p, d, beta, real, r_L);
+    ms_nee(w, p, d, beta, r_L);
     const float q = fmaxf(beta[0], fmaxf(beta[1], beta[2]));
     if (!(q > 0.0f)) return;
     if (q < MS_RR_BETA) {
       if (ms_rand(w) * MS_RR_BETA >= q) return;
       for (int c = 0; c < 3; c++) beta[c] *= MS_RR_BETA / q;
     }
-    ms_scatter(w, d, beta, real ? g->ma->asymmetry : g->g_walk);
+    ms_scatter(w, d, beta, w->g->g_walk);
   }
 }
 
@@ -542,25 +537,26 @@ static void ms_grid_place(const LightCache *lc, MsGrid *g, float res)
  * radiance smooth enough for low-order harmonics; a is the channels' mean
  * (one extinction for the tracking).  The light the forward fraction
  * carries, T_l' - T_l of each lamp, is the camera's delta term
- * (light_cache_ms_eval). */
+ * (light_cache_ms_eval).  Order 0 walks the real medium: its camera lobe
+ * is sampled, so the radiance need not be smooth, and the split's phase
+ * (1 - f) HG(g') weighs the angles of 20-60 degrees that light scattered
+ * twice at g 0.8 mostly takes at 2/3 of HG(g)'s (docs/clouds.md, PATHS:
+ * its bias, 7-8 % on the benchmark sphere, was the floor of orders 1-4). */
 static void ms_grid_medium(MsGrid *g, const Material *ma)
 {
   float mean = 0.0f;
   for (int c = 0; c < 3; c++) {
     g->albedo[c] = fminf(1.0f, fmaxf(0.0f, ma->color[c]));
-    g->albedo_real[c] = g->albedo[c];
     mean += g->albedo[c] / 3.0f;
   }
-  g->first_real = 0;
   g->de_f = 0.0f;
   g->de_scale = 1.0f;
   g->g_walk = ma->asymmetry;
-  if (ma->phase != MA_PHASE_HG || !(ma->asymmetry > 0.0f)) return;
+  if (ma->phase != MA_PHASE_HG || !(ma->asymmetry > 0.0f) || g->order == 0) return;
   const float gg = fminf(ma->asymmetry, MS_DE_G_MAX), f = gg * gg;
   g->de_f = f;
   g->de_scale = 1.0f - f * mean;
   g->g_walk = (gg - f) / (1.0f - f);
-  g->first_real = g->order == 0;
   for (int c = 0; c < 3; c++) g->albedo[c] *= (1.0f - f) / g->de_scale;
 }
 
@@ -681,6 +677,6 @@ int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co
     for (int ch = 0; ch < 3; ch++) L[ch] += f * c[3 * i + ch];
   }
   for (int ch = 0; ch < 3; ch++) r_L[ch] = L[ch] > 0.0f ? MS_FOUR_PI * L[ch] : 0.0f;
-  if (g->de_f > 0.0f && !g->first_real) ms_delta_term(g, lc, ma, co, view, r_L);
+  if (g->de_f > 0.0f) ms_delta_term(g, lc, ma, co, view, r_L);
   return 1;
 }
