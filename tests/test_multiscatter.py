@@ -421,21 +421,21 @@ def test_paths_order_0_of_an_isotropic_medium_is_band_0():
     assert np.allclose(r0.rgba, r1.rgba, rtol=1e-5, atol=1e-7)
 
 
-def test_paths_order_0_with_forward_scattering_needs_no_truncation():
-    """HG g 0.5: order 0 (the camera's lobe sampled, each walk's first
-    vertex in the real medium) and order 4 (harmonics of the
-    delta-Eddington walks, the bands above 4 weighing g^5 = 0.03 at the
-    camera) agree on the picture within 3 % (measured 0.6 %); order 1,
-    which drops the bands from 2 (g^2 = 0.25), is further off (measured 4
-    %: the test can tell the lobe from a truncated one)."""
-    s = with_material(cloud(w=12, h=9), phase="HENYEY_GREENSTEIN", asymmetry=0.5)
-    mean = {o: float(relib.render(paths(s, walks=256, res=10, order=o)).rgba[..., :3].mean())
-            for o in (0, 1, 4)}
-    single = float(relib.render(tlc.cached(s, 32)).rgba[..., :3].mean())
-    ms = {o: mean[o] - single for o in mean}
-    assert ms[4] > 0.1 * single
-    assert abs(ms[0] / ms[4] - 1.0) < 0.03, ms
-    assert abs(ms[1] / ms[4] - 1.0) > abs(ms[0] / ms[4] - 1.0), ms
+def test_paths_order_0_samples_the_lobe_that_order_2_holds_for_rayleigh():
+    """Rayleigh's phase 3/4 (1 + cos^2) is band-limited to l = 2 (k = 1, 0,
+    1/10), so order 2's camera lobe is exact; order 0 samples the same lobe
+    with the same walks (uniform directions weighted by p, no split for
+    Rayleigh): under an orthographic camera (one view at every node and
+    sample) the two pictures agree to rounding.  Order 1, which drops band
+    2, does not (the test can fail)."""
+    s = with_material(cloud(w=12, h=9), phase="RAYLEIGH")
+    s["camera"] = {"matrix": relib.look_at((0, -9, 3), (0, 0, 0)), "type": "ORTHO",
+                   "ortho_scale": 4.0, "clip_end": 1000}
+    img = {o: relib.render(paths(s, walks=32, res=8, order=o)).rgba for o in (0, 1, 2)}
+    single = relib.render(tlc.cached(s, 32)).rgba
+    assert (img[0] - single)[..., :3].mean() > 0.1 * single[..., :3].mean()
+    assert np.allclose(img[0], img[2], rtol=2e-5, atol=1e-7)
+    assert not np.allclose(img[1], img[2], rtol=1e-3, atol=1e-5)
 
 
 def test_paths_order_0_rebuilds_the_grid_when_the_camera_moves():

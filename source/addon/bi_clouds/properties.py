@@ -512,7 +512,9 @@ class BIClouds_SceneSettings(PropertyGroup):
     ms_order: _s(
         "ms_order", name="SH Order",
         description="Multiple scattering (Paths): spherical-harmonics order of each node's "
-        "radiance (1: 4 coefficients; 2: 9, for strongly forward-scattering media)")
+        "radiance (1: 4 coefficients; 2-4: 9-25). 0: each node holds the camera's phase lobe "
+        "itself, exact for strongly forward-scattering media (Henyey-Greenstein g 0.8); about "
+        "twice the walk time, and the grid is rebuilt when the camera moves")
     light_cache_max_mb: _s(
         "light_cache_max_mb", exact=False, name="Max Memory (MiB)", soft_max=8192,
         description="Memory bound of the light cache: its grids and the memory its build works in "
