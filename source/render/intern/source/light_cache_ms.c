@@ -212,14 +212,13 @@ static inline float ms_box_exit(const LightCache *lc, const MsGrid *g, const flo
   return t > 0.0f ? t : 0.0f;
 }
 
-/* Delta tracking from p along unit d through the light cache's sigma
- * times scale (the walks' medium: g->de_scale; 1: the real one) with
- * majorant g->majorant times scale: p moved to the next real collision
- * (returns 1), or 0 when the walk leaves the grid's box first. */
-static int ms_track(MsWalker *w, float p[3], const float d[3], float scale)
+/* Delta tracking from p along unit d through the light cache's sigma with
+ * majorant g->majorant: p moved to the next real collision (returns 1), or
+ * 0 when the walk leaves the grid's box first. */
+static int ms_track(MsWalker *w, float p[3], const float d[3])
 {
   const LightCache *lc = w->lc;
-  const float maj = w->g->majorant * scale, inv = 1.0f / maj;
+  const float scale = w->g->de_scale, maj = w->g->majorant * scale, inv = 1.0f / maj;
   const float tmax = ms_box_exit(lc, w->g, p, d);
   float t = 0.0f;
   for (;;) {
@@ -302,7 +301,7 @@ static void ms_hg_turn(float g, float u, float v, float d[3]);
  * sampled exactly (cos = (1 + g^2 - ((1 - g^2) / (1 - g + 2 g u))^2) / 2g,
  * weight 1), any other phase uniformly (weight p, BI's phase having mean 1);
  * the weight multiplies beta. */
-static void ms_scatter(MsWalker *w, float d[3], float beta[3], float g_hg)
+static void ms_scatter(MsWalker *w, float d[3], float beta[3])
 {
   const Material *ma = w->g->ma;
   const float u = ms_rand(w), v = ms_rand(w);
@@ -316,7 +315,7 @@ static void ms_scatter(MsWalker *w, float d[3], float beta[3], float g_hg)
     }
     return;
   }
-  ms_hg_turn(g_hg, u, v, d);
+  ms_hg_turn(w->g->g_walk, u, v, d);
 }
 
 /* d turned by a Henyey-Greenstein scattering of asymmetry g at the uniform
@@ -345,7 +344,7 @@ static void ms_walk(MsWalker *w, const float x[3], const float d0[3], float r_L[
   const float *alb = w->g->albedo;
   r_L[0] = r_L[1] = r_L[2] = 0.0f;
   for (int v = 0; v < MS_MAX_VERTICES; v++) {
-    if (!ms_track(w, p, d, w->g->de_scale)) return;
+    if (!ms_track(w, p, d)) return;
     w->vertices++;
     for (int c = 0; c < 3; c++) beta[c] *= alb[c];
     ms_nee(w, p, d, beta, r_L);
@@ -355,7 +354,7 @@ static void ms_walk(MsWalker *w, const float x[3], const float d0[3], float r_L[
       if (ms_rand(w) * MS_RR_BETA >= q) return;
       for (int c = 0; c < 3; c++) beta[c] *= MS_RR_BETA / q;
     }
-    ms_scatter(w, d, beta, w->g->g_walk);
+    ms_scatter(w, d, beta);
   }
 }
 
