@@ -82,10 +82,11 @@ int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], 
  * albedo of material ma and in BI's units (phase of mean 1):
  *   r_L = 4 pi sum_lm k_l(ma) c_lm(co) Y_lm(view), clamped to >= 0,
  * c_lm trilinear between the nodes, k_l ma's phase's zonal coefficients
- * (Henyey-Greenstein: g^l).  Returns 0 (r_L untouched) when the cache has
- * no radiance grid. */
-int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co[3],
-                        const float view[3], float r_L[3]);
+ * (Henyey-Greenstein: g^l); the delta-Eddington term from re's lamps (the
+ * frame being rendered: the cache may be another render's).  Returns 0
+ * (r_L untouched) when the cache has no radiance grid. */
+int light_cache_ms_eval(const RE_Render *re, const LightCache *lc, const Material *ma,
+                        const float co[3], const float view[3], float r_L[3]);
 /* Whether lc holds a radiance grid (some material scatters by PATHS). */
 int light_cache_has_ms(const LightCache *lc);
 /* The radiance grid's SH coefficients of L_ms at co, trilinear (nc x RGB,

@@ -42,7 +42,7 @@ typedef struct MsGrid {
   size_t nodes;
   int order, nc;      /* SH order 1..LC_MS_ORDER_MAX, coefficients per channel (order + 1)^2 */
   float *coef;        /* per node, nc x RGB: coef[(node nc + c) 3 + k] */
-  const Material *ma; /* the medium the walks scatter in (the first PATHS material) */
+  const Material *ma; /* the medium the walks scatter in (the first PATHS material); the build's, NULL after it */
   float albedo[3];    /* the walks' albedo: its colour clamped to [0, 1] (delta-Eddington scaled) */
   float majorant;     /* max of the light cache's sigma: the walks' delta tracking */
   float box_hi[3];    /* the light cache's box's far corner (lc_grid_exit's, once) */
@@ -53,7 +53,7 @@ typedef struct MsGrid {
    * f = 0, scale 1 and g itself otherwise (and at order 0, whose camera
    * lobe is sampled, not projected: its walks are the real medium's) */
   float de_f, de_scale, g_walk;
-  const RE_Render *re; /* the render (the camera's delta term reads its lamps) */
+  const RE_Render *re; /* the render building the grid (its camera), NULL after the build */
 } MsGrid;
 
 /* A sun's light-aligned shadow store (light_cache_sunmap.c; deep shadow

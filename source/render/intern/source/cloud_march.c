@@ -568,7 +568,7 @@ static void cell_light_paths(MarchCtx *m, const SampleMix *mx, const float co[3]
     const Material *ma = m->sl->s[i].mr->ma;
     float L[3];
     if (ma->scattering != MA_SCATTER_PATHS ||
-        !light_cache_ms_eval(shi->re->light_cache, ma, co, shi->view, L))
+        !light_cache_ms_eval(shi->re, shi->re->light_cache, ma, co, shi->view, L))
       continue;
     for (int k = 0; k < 3; k++) r_var[k] += mx->w[i] * mx->m[i].col[k] * L[k];
     shi->stats.ms_lookups++;

@@ -598,8 +598,10 @@ int lc_ms_build(Job *job, Worker *workers, int threads, const Material *ma, doub
   ms_grid_layout(job->re, lc, g, ma, avail_bytes);
   g->coef = calloc(g->nodes * 3 * (size_t)g->nc, sizeof(float));
   if (!g->coef) return 0;
-  if (!(g->majorant > 0.0f) || !isfinite(g->majorant)) return 1; /* no medium: L_ms = 0 */
-  job->run(job, workers, threads, ms_row, g->n[1] * g->n[2]);
+  if (g->majorant > 0.0f && isfinite(g->majorant)) /* else no medium: L_ms = 0 */
+    job->run(job, workers, threads, ms_row, g->n[1] * g->n[2]);
+  g->re = NULL; /* the build's: a reused cache outlives its render and materials */
+  g->ma = NULL;
   return 1;
 }
 
@@ -635,29 +637,31 @@ int light_cache_ms_coefs(const LightCache *lc, const float co[3], float *r_coef)
 }
 
 /* The light the delta-Eddington forward fraction carries past the walks'
- * medium, in-scattered at co toward -view, added to r_L: for each lamp
- * E_l (T_l' - T_l) (col - shadow_color) p(w_l . v), T_l' the
+ * medium, in-scattered at co toward -view, added to r_L: for each lamp of
+ * render re E_l (T_l' - T_l) (col - shadow_color) p(w_l . v), T_l' the
  * transmittance of the scaled medium (a delta toward the lamp in the
  * radiance the walks leave out), T_l the cache's, p the material's whole
- * phase (BI's units, mean 1). */
-static void ms_delta_term(const MsGrid *g, const LightCache *lc, const Material *ma,
-                          const float co[3], const float view[3], float r_L[3])
+ * phase (BI's units, mean 1).  re and ma are the rendering frame's: a
+ * reused cache outlives the render (and the volume materials) it was
+ * built by. */
+static void ms_delta_term(const RE_Render *re, const MsGrid *g, const LightCache *lc,
+                          const Material *ma, const float co[3], const float view[3],
+                          float r_L[3])
 {
-  const RE_Render *re = g->re;
   for (int li = 0; li < re->totlamp && li < lc->totlamp; li++) {
     const LampRen *lr = &re->lamps[li];
     float lv[3], T[3], Ts[3];
-    const float e = ms_lamp_light(re, lc, g->ma, li, co, 1.0f, lv, T);
+    const float e = ms_lamp_light(re, lc, ma, li, co, 1.0f, lv, T);
     if (e <= 0.0f) continue;
-    ms_lamp_light(re, lc, g->ma, li, co, g->de_scale, lv, Ts);
+    ms_lamp_light(re, lc, ma, li, co, g->de_scale, lv, Ts);
     const float ph = medium_phase(ma, lv[0] * view[0] + lv[1] * view[1] + lv[2] * view[2]);
     for (int c = 0; c < 3; c++)
       r_L[c] += e * ph * (Ts[c] - T[c]) * (lr->col[c] - lr->la->shadow_color[c]);
   }
 }
 
-int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co[3],
-                        const float view[3], float r_L[3])
+int light_cache_ms_eval(const RE_Render *re, const LightCache *lc, const Material *ma,
+                        const float co[3], const float view[3], float r_L[3])
 {
   if (!lc || !lc->ms) return 0;
   const MsGrid *g = lc->ms;
@@ -676,6 +680,6 @@ int light_cache_ms_eval(const LightCache *lc, const Material *ma, const float co
     for (int ch = 0; ch < 3; ch++) L[ch] += f * c[3 * i + ch];
   }
   for (int ch = 0; ch < 3; ch++) r_L[ch] = L[ch] > 0.0f ? MS_FOUR_PI * L[ch] : 0.0f;
-  if (g->de_f > 0.0f) ms_delta_term(g, lc, ma, co, view, r_L);
+  if (g->de_f > 0.0f) ms_delta_term(re, g, lc, ma, co, view, r_L);
   return 1;
 }
