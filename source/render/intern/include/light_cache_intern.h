@@ -27,9 +27,10 @@
  * collected over the zone, so segments in it are tested against them. */
 #define LC_RAY_ZONE_CELLS 2.0f
 
-/* Spherical-harmonics coefficients per channel a radiance node holds at
- * most (order 2: (2 + 1)^2). */
-#define LC_MS_COEFS_MAX 9
+/* The radiance nodes' spherical-harmonics order at most, and the
+ * coefficients per channel a node then holds, (order + 1)^2. */
+#define LC_MS_ORDER_MAX 4
+#define LC_MS_COEFS_MAX ((LC_MS_ORDER_MAX + 1) * (LC_MS_ORDER_MAX + 1))
 
 /* The multiply scattered radiance grid of scattering PATHS
  * (light_cache_ms.c): its own nodes over the light cache's box (coarser:
@@ -40,9 +41,9 @@ typedef struct MsGrid {
   int n[3];
   float bmin[3], cell[3], inv_cell[3];
   size_t nodes;
-  int order, nc;      /* SH order 1 or 2, coefficients per channel (order + 1)^2 */
+  int order, nc;      /* SH order 1..LC_MS_ORDER_MAX, coefficients per channel (order + 1)^2 */
   float *coef;        /* per node, nc x RGB: coef[(node nc + c) 3 + k] */
-  const Material *ma; /* the medium the walks scatter in (the first PATHS material) */
+  const Material *ma; /* the medium the walks scatter in (the first PATHS material); the build's, NULL after it */
   float albedo[3];    /* the walks' albedo: its colour clamped to [0, 1] (delta-Eddington scaled) */
   float majorant;     /* max of the light cache's sigma: the walks' delta tracking */
   float box_hi[3];    /* the light cache's box's far corner (lc_grid_exit's, once) */
@@ -50,9 +51,10 @@ typedef struct MsGrid {
   /* the delta-Eddington similarity of the walks (Joseph, Wiscombe &
    * Weinman 1976), Henyey-Greenstein g > 0 only: the forward fraction f,
    * the extinction's scale 1 - f a, the walks' asymmetry (g - f) / (1 - f);
-   * f = 0, scale 1 and g itself otherwise */
+   * f = 0, scale 1 and g itself otherwise (and at order 0, whose camera
+   * lobe is sampled, not projected: its walks are the real medium's) */
   float de_f, de_scale, g_walk;
-  const RE_Render *re; /* the render (the camera's delta term reads its lamps) */
+  const RE_Render *re; /* the render building the grid (its camera), NULL after the build */
 } MsGrid;
 
 /* A sun's light-aligned shadow store (light_cache_sunmap.c; deep shadow
