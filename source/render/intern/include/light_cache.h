@@ -69,6 +69,38 @@ void light_cache_free(LightCache *lc);
  * (clamped to the grid).  Returns 0 (r_shadow untouched) when the lamp has
  * no grid. */
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3]);
+
+/* Texels a lookup cursor remembers: the four around a lookup in slots
+ * (i mod 4) + 4 (j mod 2) of their column i and row j, so that a quad's
+ * four never share a slot and a quad one texel over keeps the two it
+ * shares with the last (a camera ray crosses texels a few samples each). */
+#define LC_CURSOR_TEXELS 8
+
+/* One remembered texel: its index t (UINT32_MAX: none), its nodes b .. e - 1
+ * and the node k whose segment held the last depth looked up in it. */
+typedef struct LightCacheTexelHint {
+  uint32_t t, b, e, k;
+} LightCacheTexelHint;
+
+/* A lookup cursor (light_cache_lookup_cursor): where the last lookups of one
+ * lamp along a ray were in its light-aligned map, so that the next, a
+ * little farther along the ray, starts its depth searches there instead of
+ * bisecting each texel's nodes.  Only a sharp sun's or Spot's single map
+ * keeps one (a soft lamp's maps search as without).  It holds no result: a
+ * lookup returns the same bits with any cursor, a stale one included. */
+typedef struct LightCacheCursor {
+  const void *map; /* the map its texels belong to (NULL: none yet) */
+  LightCacheTexelHint tex[LC_CURSOR_TEXELS];
+} LightCacheCursor;
+
+/* Start cursor cur empty (before a ray's first lookup). */
+static inline void light_cache_cursor_init(LightCacheCursor *cur) { cur->map = NULL; }
+
+/* light_cache_lookup with a cursor (cur: one per lamp and ray, initialised
+ * by light_cache_cursor_init, updated here; NULL: none): the same value bit
+ * for bit, found faster where successive lookups fall in the same texels. */
+int light_cache_lookup_cursor(const LightCache *lc, int lamp, const float co[3],
+                              LightCacheCursor *cur, float r_shadow[3]);
 /* light_cache_lookup's two factors apart: the clouds' optical depth tau
  * into *r_tau and the surfaces' transmittance S into r_surf (1 where the
  * lamp's grid keeps none), so that light_cache_lookup's value is
@@ -76,6 +108,9 @@ int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float 
  * scale tau.  Returns 0 (outputs untouched) when the lamp has no grid. */
 int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], float *r_tau,
                              float r_surf[3]);
+/* light_cache_lookup_parts with a cursor (as light_cache_lookup_cursor's). */
+int light_cache_lookup_parts_cursor(const LightCache *lc, int lamp, const float co[3],
+                                    LightCacheCursor *cur, float *r_tau, float r_surf[3]);
 /* Multiple scattering PATHS (light_cache_ms.c): the light a Cloud sample at
  * co scatters toward the viewer (view: the camera ray's direction) from the
  * multiply scattered radiance L_ms of the cache's radiance grid, per unit

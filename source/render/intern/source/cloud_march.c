@@ -280,6 +280,9 @@ typedef struct MarchCtx {
    * and whether any slot has more (else ms_use is NULL) */
   MsOctaves ms[CLOUD_MAX_SLOTS];
   const MsOctaves *ms_use;
+  /* the plan's cached lamps' lookup cursors (light_cache.h): the ray's
+   * successive samples search their texels from the last sample's nodes */
+  LightCacheCursor cursor[CLOUD_CACHED_LAMPS];
 } MarchCtx;
 
 /* light_plan_constant's lamp lr for the octaves p->ms of material ma:
@@ -547,7 +550,8 @@ static void cell_light_cached_octaves(MarchCtx *m, const SampleMix *mx, const fl
   const MsOctaves *o = m->plan.ms;
   for (int l = 0; l < m->plan.ncached; l++) {
     float tau = 0.0f, surf[3] = {1.0f, 1.0f, 1.0f};
-    light_cache_lookup_parts(shi->re->light_cache, m->plan.cached_lamp[l], co, &tau, surf);
+    light_cache_lookup_parts_cursor(shi->re->light_cache, m->plan.cached_lamp[l], co,
+                                    &m->cursor[l], &tau, surf);
     for (int i = 0; i < o->n; i++) {
       float T[3];
       ms_octave_shadow_parts(o, i, tau, surf, T);
@@ -603,7 +607,7 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
   else if (single && m->plan.ncached > 0) {
     for (int i = 0; i < m->plan.ncached; i++) {
       float T[3];
-      light_cache_lookup(re->light_cache, m->plan.cached_lamp[i], co, T);
+      light_cache_lookup_cursor(re->light_cache, m->plan.cached_lamp[i], co, &m->cursor[i], T);
       for (int k = 0; k < 3; k++) r_var[k] += mx->m[0].col[k] * m->plan.cached_B[i][k] * T[k];
     }
     shi->stats.light_cache_lookups += (uint64_t)m->plan.ncached;
@@ -955,6 +959,7 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
                      light_cache_has_ms(re->light_cache);
   }
   light_plan_make(&m->plan, shi, sl, &m->ray[0], m->ms_use);
+  for (int l = 0; l < m->plan.ncached; l++) light_cache_cursor_init(&m->cursor[l]);
 }
 
 int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,

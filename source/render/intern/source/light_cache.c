@@ -790,10 +790,16 @@ int light_cache_has(const LightCache *lc, int lamp)
 
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3])
 {
+  return light_cache_lookup_cursor(lc, lamp, co, NULL, r_shadow);
+}
+
+int light_cache_lookup_cursor(const LightCache *lc, int lamp, const float co[3],
+                              LightCacheCursor *cur, float r_shadow[3])
+{
   if (!light_cache_has(lc, lamp)) return 0;
   float tau, grey;
   if (lc->sun[lamp]) {
-    lc_sunmap_lookup(lc->sun[lamp], co, &tau, r_shadow);
+    lc_sunmap_lookup_cursor(lc->sun[lamp], co, cur, &tau, r_shadow);
     const float k = expf(-tau);
     for (int c = 0; c < 3; c++) r_shadow[c] *= k;
     return 1;
@@ -818,9 +824,15 @@ int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float 
 int light_cache_lookup_parts(const LightCache *lc, int lamp, const float co[3], float *r_tau,
                              float r_surf[3])
 {
+  return light_cache_lookup_parts_cursor(lc, lamp, co, NULL, r_tau, r_surf);
+}
+
+int light_cache_lookup_parts_cursor(const LightCache *lc, int lamp, const float co[3],
+                                    LightCacheCursor *cur, float *r_tau, float r_surf[3])
+{
   if (!light_cache_has(lc, lamp)) return 0;
   if (lc->sun[lamp]) {
-    lc_sunmap_lookup(lc->sun[lamp], co, r_tau, r_surf);
+    lc_sunmap_lookup_cursor(lc->sun[lamp], co, cur, r_tau, r_surf);
     return 1;
   }
   lc_grid_sample(lc, lc->tau[lamp], 1, co, r_tau);

@@ -956,11 +956,61 @@ void lc_sunmap_free(SunLamp *sl)
 
 /* --------------------------------------------------------------- lookup */
 
-/* Texel t of m at depth s: tau, and S (m->sch channels) into S. */
-static inline float texel_eval(const SunMap *m, size_t t, float s, float *S)
+/* The node k of texel nodes b .. e - 1 (depths sv, non-decreasing) whose
+ * segment holds depth s, sv[k] <= s < sv[k + 1], given sv[b] < s < sv[e - 1]:
+ * one k satisfies it (the last node at or before s), so every search finds
+ * the same, and the lookup's value does not depend on how.  From hint (the
+ * last lookup's node in this texel; outside b .. e - 2: none) the search
+ * tries the hint's segment and its neighbour toward s first (a camera ray's
+ * next sample lies a fraction of a node spacing deeper or shallower: demo_clouds
+ * at SampStep 0.1 moves about a sixth of a ShadStep node), then bisects what
+ * is left. */
+static inline uint32_t node_search(const float *sv, uint32_t b, uint32_t e, float s,
+                                   uint32_t hint)
 {
-  const uint32_t b = m->start[t], e = m->start[t + 1];
+  uint32_t lo = b, hi = e - 1; /* sv[lo] <= s < sv[hi] (sv[b] < s at first) */
+  if (hint >= lo && hint < hi) {
+    if (sv[hint] <= s) {
+      lo = hint;
+      if (hi - lo > 1) {
+        if (sv[lo + 1] <= s) lo++;
+        else hi = lo + 1;
+      }
+    }
+    else { /* hint > b, as sv[b] < s */
+      hi = hint;
+      if (hi - lo > 1) {
+        if (sv[hi - 1] <= s) lo = hi - 1;
+        else hi--;
+      }
+    }
+  }
+  while (hi - lo > 1) {
+    const uint32_t mid = (lo + hi) / 2;
+    if (sv[mid] <= s) lo = mid;
+    else hi = mid;
+  }
+  return lo;
+}
+
+/* Texel t of m at depth s: tau, and S (m->sch channels) into S.  h (NULL:
+ * none) remembers texel t's node range and node (light_cache.h,
+ * LightCacheTexelHint): read when it holds t, rewritten for t. */
+static inline float texel_eval(const SunMap *m, size_t t, float s, float *S,
+                               LightCacheTexelHint *h)
+{
+  uint32_t b, e, hint = UINT32_MAX;
+  if (h && h->t == (uint32_t)t) {
+    b = h->b;
+    e = h->e;
+    hint = h->k;
+  }
+  else {
+    b = m->start[t];
+    e = m->start[t + 1];
+  }
   if (b == e) {
+    if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, b};
     for (int c = 0; c < m->sch; c++) S[c] = 1.0f;
     return 0.0f;
   }
@@ -975,15 +1025,10 @@ static inline float texel_eval(const SunMap *m, size_t t, float s, float *S)
     f = 0.0f;
   }
   else {
-    uint32_t lo = b, hi = e - 1; /* s[lo] < s < s[hi] */
-    while (hi - lo > 1) {
-      const uint32_t mid = (lo + hi) / 2;
-      if (m->s[mid] <= s) lo = mid;
-      else hi = mid;
-    }
-    k = lo;
-    f = (s - m->s[lo]) / (m->s[hi] - m->s[lo]);
+    k = node_search(m->s, b, e, s, hint);
+    f = (s - m->s[k]) / (m->s[k + 1] - m->s[k]);
   }
+  if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, k};
   const uint32_t k1 = f > 0.0f ? k + 1 : k;
   for (int c = 0; c < m->sch; c++) {
     const float *v = &m->S[(size_t)k * m->sch + c], *w = &m->S[(size_t)k1 * m->sch + c];
@@ -992,8 +1037,31 @@ static inline float texel_eval(const SunMap *m, size_t t, float s, float *S)
   return m->tau[k] + f * (m->tau[k1] - m->tau[k]);
 }
 
-/* Map m at x: tau, and S (RGB) bilinear across the four texels around x. */
-static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_S[3])
+/* The slots of cursor cur for the quad of texel (i0, j0) of map m
+ * (light_cache.h, LC_CURSOR_TEXELS), into h[0..3] in the quad's order; all
+ * NULL without a cursor or where m's texels outnumber the hints' index. */
+static inline void cursor_slots(const SunMap *m, LightCacheCursor *cur, int i0, int j0,
+                                LightCacheTexelHint *h[4])
+{
+  if (!cur || (uint64_t)m->n[0] * (uint64_t)m->n[1] >= UINT32_MAX) {
+    h[0] = h[1] = h[2] = h[3] = NULL;
+    return;
+  }
+  if (cur->map != m) { /* another map's (or none yet): forgotten */
+    cur->map = m;
+    for (int q = 0; q < LC_CURSOR_TEXELS; q++) cur->tex[q].t = UINT32_MAX;
+  }
+  const int r0 = (j0 & 1) * 4, r1 = ((j0 + 1) & 1) * 4;
+  h[0] = &cur->tex[r0 + (i0 & 3)];
+  h[1] = &cur->tex[r0 + ((i0 + 1) & 3)];
+  h[2] = &cur->tex[r1 + (i0 & 3)];
+  h[3] = &cur->tex[r1 + ((i0 + 1) & 3)];
+}
+
+/* Map m at x: tau, and S (RGB) bilinear across the four texels around x;
+ * the depth searches from cursor cur's texels (NULL: none). */
+static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur, float *r_tau,
+                       float r_S[3])
 {
   const float r[3] = {x[0] - m->C[0], x[1] - m->C[1], x[2] - m->C[2]};
   float s = -(r[0] * m->l[0] + r[1] * m->l[1] + r[2] * m->l[2]), sc = 1.0f;
@@ -1014,8 +1082,10 @@ static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_
   }
   const size_t t0 = (size_t)i0[1] * (size_t)m->n[0] + (size_t)i0[0];
   const size_t t[4] = {t0, t0 + 1, t0 + (size_t)m->n[0], t0 + (size_t)m->n[0] + 1};
+  LightCacheTexelHint *h[4];
+  cursor_slots(m, cur, i0[0], i0[1], h);
   float tau[4], S[4][3];
-  for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, t[k], s, S[k]);
+  for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, t[k], s, S[k], h[k]);
   const float a = tau[0] + w[0] * (tau[1] - tau[0]), b = tau[2] + w[0] * (tau[3] - tau[2]);
   *r_tau = a + w[1] * (b - a);
   for (int c = 0; c < m->sch; c++) {
@@ -1028,8 +1098,14 @@ static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_
 
 void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3])
 {
+  lc_sunmap_lookup_cursor(sl, co, NULL, r_tau, r_S);
+}
+
+void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
+                             float *r_tau, float r_S[3])
+{
   if (sl->ndir == 1) {
-    map_lookup(&sl->maps[0], co, r_tau, r_S);
+    map_lookup(&sl->maps[0], co, cur, r_tau, r_S);
     return;
   }
   /* the directions' transmittances averaged, then split as the grid's
@@ -1037,7 +1113,7 @@ void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float 
   double K = 0.0, T[3] = {0.0, 0.0, 0.0};
   for (int s = 0; s < sl->ndir; s++) {
     float tau, S[3];
-    map_lookup(&sl->maps[s], co, &tau, S);
+    map_lookup(&sl->maps[s], co, NULL, &tau, S);
     const double k = exp(-(double)tau);
     K += k;
     for (int c = 0; c < 3; c++) T[c] += k * S[c];
