@@ -995,9 +995,11 @@ static inline uint32_t node_search(const float *sv, uint32_t b, uint32_t e, floa
 
 /* Texel t of m at depth s: tau, and S (m->sch channels) into S.  h (NULL:
  * none) remembers texel t's node range and node (light_cache.h,
- * LightCacheTexelHint): read when it holds t, rewritten for t. */
+ * LightCacheTexelHint): read when it holds t, rewritten for t; when it
+ * holds another, the search starts at the node as far into t's list as nb's
+ * (a neighbouring texel's, just looked up) is into its own. */
 static inline float texel_eval(const SunMap *m, size_t t, float s, float *S,
-                               LightCacheTexelHint *h)
+                               LightCacheTexelHint *h, const LightCacheTexelHint *nb)
 {
   uint32_t b, e, hint = UINT32_MAX;
   if (h && h->t == (uint32_t)t) {
@@ -1008,6 +1010,7 @@ static inline float texel_eval(const SunMap *m, size_t t, float s, float *S,
   else {
     b = m->start[t];
     e = m->start[t + 1];
+    if (nb && nb->t != UINT32_MAX) hint = b + (nb->k - nb->b);
   }
   if (b == e) {
     if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, b};
@@ -1085,7 +1088,10 @@ static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur,
   LightCacheTexelHint *h[4];
   cursor_slots(m, cur, i0[0], i0[1], h);
   float tau[4], S[4][3];
-  for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, t[k], s, S[k], h[k]);
+  /* each texel's neighbour in the quad (its hint as texel_eval takes it):
+   * the first's from the last lookup, the others' from this one */
+  static const int nb[4] = {1, 0, 0, 1};
+  for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, t[k], s, S[k], h[k], h[nb[k]]);
   const float a = tau[0] + w[0] * (tau[1] - tau[0]), b = tau[2] + w[0] * (tau[3] - tau[2]);
   *r_tau = a + w[1] * (b - a);
   for (int c = 0; c < m->sch; c++) {
