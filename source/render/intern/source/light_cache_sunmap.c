@@ -959,12 +959,11 @@ void lc_sunmap_free(SunLamp *sl)
 /* The node k of texel nodes b .. e - 1 (depths sv, non-decreasing) whose
  * segment holds depth s, sv[k] <= s < sv[k + 1], given sv[b] < s < sv[e - 1]:
  * one k satisfies it (the last node at or before s), so every search finds
- * the same, and the lookup's value does not depend on how.  From hint (the
- * last lookup's node in this texel; outside b .. e - 2: none) the search
- * tries the hint's segment and its neighbour toward s first (a camera ray's
- * next sample lies a fraction of a node spacing deeper or shallower: demo_clouds
- * at SampStep 0.1 moves about a sixth of a ShadStep node), then bisects what
- * is left. */
+ * the same, and the lookup's value does not depend on how.  From hint (a
+ * guess: outside b .. e - 2, none) the search gallops toward s, 1, 2, 4 ...
+ * nodes (a camera ray's next sample lies within a node or two of the last:
+ * a sample's depth moves by at most SampStep, the nodes lie a ShadStep or
+ * more apart), then bisects the bracket it found. */
 static inline uint32_t node_search(const float *sv, uint32_t b, uint32_t e, float s,
                                    uint32_t hint)
 {
@@ -972,16 +971,22 @@ static inline uint32_t node_search(const float *sv, uint32_t b, uint32_t e, floa
   if (hint >= lo && hint < hi) {
     if (sv[hint] <= s) {
       lo = hint;
-      if (hi - lo > 1) {
-        if (sv[lo + 1] <= s) lo++;
-        else hi = lo + 1;
+      for (uint32_t d = 1; hi - lo > d; d *= 2) {
+        if (!(sv[lo + d] <= s)) {
+          hi = lo + d;
+          break;
+        }
+        lo += d;
       }
     }
     else { /* hint > b, as sv[b] < s */
       hi = hint;
-      if (hi - lo > 1) {
-        if (sv[hi - 1] <= s) lo = hi - 1;
-        else hi--;
+      for (uint32_t d = 1; hi - lo > d; d *= 2) {
+        if (sv[hi - d] <= s) {
+          lo = hi - d;
+          break;
+        }
+        hi -= d;
       }
     }
   }
@@ -1012,14 +1017,20 @@ static inline float texel_eval(const SunMap *m, size_t t, float s, float *S,
     e = m->start[t + 1];
     if (nb && nb->t != UINT32_MAX) hint = b + (nb->k - nb->b);
   }
-  if (b == e) {
+  uint32_t k;
+  float f;
+  if (hint >= b && hint < e && hint + 1 < e && m->s[hint] < s && s < m->s[hint + 1]) {
+    /* s strictly inside the hint's segment: then s[b] < s < s[e - 1], and
+     * the hint is node_search's node */
+    k = hint;
+    f = (s - m->s[k]) / (m->s[k + 1] - m->s[k]);
+  }
+  else if (b == e) {
     if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, b};
     for (int c = 0; c < m->sch; c++) S[c] = 1.0f;
     return 0.0f;
   }
-  uint32_t k;
-  float f;
-  if (!(s > m->s[b])) {
+  else if (!(s > m->s[b])) {
     k = b;
     f = 0.0f;
   }
