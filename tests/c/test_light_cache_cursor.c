@@ -46,8 +46,7 @@ static void map_make(SunMap *m, int sch)
   m->sch = sch;
   const size_t texels = (size_t)NX * NY;
   m->start = malloc((texels + 1) * sizeof(uint32_t));
-  m->s = malloc(texels * NODES_MAX * sizeof(float));
-  m->tau = malloc(texels * NODES_MAX * sizeof(float));
+  m->st = malloc(texels * NODES_MAX * 2 * sizeof(float));
   m->S = sch ? malloc(texels * NODES_MAX * (size_t)sch * sizeof(float)) : NULL;
   uint32_t at = 0;
   for (size_t t = 0; t < texels; t++) {
@@ -56,8 +55,8 @@ static void map_make(SunMap *m, int sch)
     const int n = pick < 0.1 ? 0 : (pick < 0.15 ? 1 : 2 + (int)(rnd() * (NODES_MAX - 2)));
     float s = (float)(-5.0 + 3.0 * rnd()), tau = 0.0f;
     for (int k = 0; k < n; k++, at++) {
-      m->s[at] = s;
-      m->tau[at] = tau;
+      m->st[2 * at] = s;
+      m->st[2 * at + 1] = tau;
       for (int c = 0; c < sch; c++) m->S[(size_t)at * sch + c] = (float)rnd();
       s += rnd() < (k == 0 ? 0.3 : 0.2) ? 0.0f : (float)(0.05 + 0.6 * rnd());
       tau += (float)(2.0 * rnd());
@@ -70,8 +69,7 @@ static void map_make(SunMap *m, int sch)
 static void map_free(SunMap *m)
 {
   free(m->start);
-  free(m->s);
-  free(m->tau);
+  free(m->st);
   free(m->S);
 }
 
@@ -102,7 +100,7 @@ static float node_depth(const SunMap *m, const float p[3])
   const size_t t = (size_t)j * NX + (size_t)i;
   const uint32_t b = m->start[t], e = m->start[t + 1];
   if (b == e) return p[2];
-  return -m->s[b + (uint32_t)(rnd() * (double)(e - b))];
+  return -m->st[2 * (b + (uint32_t)(rnd() * (double)(e - b)))];
 }
 
 /* RAYS rays of STEPS samples each through sl (one cursor a ray), some

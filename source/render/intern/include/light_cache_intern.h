@@ -74,7 +74,10 @@ typedef struct SunMap {
   int n[2];            /* texels per axis */
   int sch;             /* S channels per node: 0 (S = 1 everywhere), 1 (grey) or 3 */
   uint32_t *start;     /* n[0] n[1] + 1: texel (i, j)'s nodes are start[t] .. start[t + 1] - 1, t = j n[0] + i */
-  float *s, *tau, *S;  /* per node: depth, optical depth, S (sch floats) */
+  /* per node: its depth s and optical depth tau side by side (st[2 k],
+   * st[2 k + 1]: a lookup's search and interpolation read one cache line
+   * where two arrays took two), and S (sch floats) */
+  float *st, *S;
   size_t nodes;
 } SunMap;
 

@@ -631,7 +631,11 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
  * its digits (a thin cell's opacity, a thick cell's transmittance). */
 static inline void cell_opacity(double x, double *r_a, double *r_tr)
 {
-  if (x < CLOUD_SERIES_TAU) {
+  if (x == 0.0) { /* an empty cell (most of a cloud's, demo_clouds): the series' value, x */
+    *r_a = x;
+    *r_tr = 1.0;
+  }
+  else if (x < CLOUD_SERIES_TAU) {
     /* 1 - exp(-x) = x - x^2/2 + x^3/6 - ...: six terms */
     const double h = 0.5 * x;
     *r_a = x * (1.0 - h * (1.0 - x * (1.0 / 3.0) *

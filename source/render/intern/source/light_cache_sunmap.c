@@ -705,16 +705,15 @@ static int rows_gather(SunMap *m, const SunRow *rows)
   m->sch = rows_channels(rows, m->n[1]);
   m->nodes = total;
   m->start = malloc((texels + 1) * sizeof(uint32_t));
-  m->s = malloc((total + 1) * sizeof(float));
-  m->tau = malloc((total + 1) * sizeof(float));
+  m->st = malloc((total + 1) * 2 * sizeof(float)); /* s, tau interleaved */
   m->S = m->sch ? malloc((total + 1) * (size_t)m->sch * sizeof(float)) : NULL;
-  if (!m->start || !m->s || !m->tau || (m->sch && !m->S)) return 0;
+  if (!m->start || !m->st || (m->sch && !m->S)) return 0;
   size_t at = 0, t = 0;
   for (int j = 0; j < m->n[1]; j++) {
     const SunRow *r = &rows[j];
-    if (r->n > 0) { /* a row without nodes may have no arrays at all */
-      memcpy(&m->s[at], r->s, r->n * sizeof(float));
-      memcpy(&m->tau[at], r->tau, r->n * sizeof(float));
+    for (size_t k = 0; k < r->n; k++) {
+      m->st[2 * (at + k)] = r->s[k];
+      m->st[2 * (at + k) + 1] = r->tau[k];
     }
     for (size_t k = 0; k < r->n && m->sch; k++) {
       for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
@@ -946,8 +945,7 @@ void lc_sunmap_free(SunLamp *sl)
   if (!sl) return;
   for (int s = 0; s < sl->ndir && sl->maps; s++) {
     free(sl->maps[s].start);
-    free(sl->maps[s].s);
-    free(sl->maps[s].tau);
+    free(sl->maps[s].st);
     free(sl->maps[s].S);
   }
   free(sl->maps);
@@ -956,33 +954,37 @@ void lc_sunmap_free(SunLamp *sl)
 
 /* --------------------------------------------------------------- lookup */
 
-/* The node k of texel nodes b .. e - 1 (depths sv, non-decreasing) whose
- * segment holds depth s, sv[k] <= s < sv[k + 1], given sv[b] < s < sv[e - 1]:
+/* Node k's depth and optical depth in m's interleaved nodes (SunMap.st). */
+static inline float node_s(const float *st, uint32_t k) { return st[2 * (size_t)k]; }
+static inline float node_tau(const float *st, uint32_t k) { return st[2 * (size_t)k + 1]; }
+
+/* The node k of texel nodes b .. e - 1 (of st, their depths non-decreasing)
+ * whose segment holds depth s, s_k <= s < s_k+1, given s_b < s < s_e-1:
  * one k satisfies it (the last node at or before s), so every search finds
  * the same, and the lookup's value does not depend on how.  From hint (a
  * guess: outside b .. e - 2, none) the search gallops toward s, 1, 2, 4 ...
  * nodes (a camera ray's next sample lies within a node or two of the last:
  * a sample's depth moves by at most SampStep, the nodes lie a ShadStep or
  * more apart), then bisects the bracket it found. */
-static inline uint32_t node_search(const float *sv, uint32_t b, uint32_t e, float s,
+static inline uint32_t node_search(const float *st, uint32_t b, uint32_t e, float s,
                                    uint32_t hint)
 {
-  uint32_t lo = b, hi = e - 1; /* sv[lo] <= s < sv[hi] (sv[b] < s at first) */
+  uint32_t lo = b, hi = e - 1; /* s_lo <= s < s_hi (s_b < s at first) */
   if (hint >= lo && hint < hi) {
-    if (sv[hint] <= s) {
+    if (node_s(st, hint) <= s) {
       lo = hint;
       for (uint32_t d = 1; hi - lo > d; d *= 2) {
-        if (!(sv[lo + d] <= s)) {
+        if (!(node_s(st, lo + d) <= s)) {
           hi = lo + d;
           break;
         }
         lo += d;
       }
     }
-    else { /* hint > b, as sv[b] < s */
+    else { /* hint > b, as s_b < s */
       hi = hint;
       for (uint32_t d = 1; hi - lo > d; d *= 2) {
-        if (sv[hi - d] <= s) {
+        if (node_s(st, hi - d) <= s) {
           lo = hi - d;
           break;
         }
@@ -992,25 +994,44 @@ static inline uint32_t node_search(const float *sv, uint32_t b, uint32_t e, floa
   }
   while (hi - lo > 1) {
     const uint32_t mid = (lo + hi) / 2;
-    if (sv[mid] <= s) lo = mid;
+    if (node_s(st, mid) <= s) lo = mid;
     else hi = mid;
   }
   return lo;
 }
 
-/* Texel t of m at depth s: tau, and S (m->sch channels) into S.  h (NULL:
- * none) remembers texel t's node range and node (light_cache.h,
+/* Texel [b, e) of m at depth s between nodes k and k1 (k1 = k + 1, or k
+ * where f = 0) at fraction f: tau, and S (sch channels: m->sch, a constant
+ * where the caller is specialised) into S. */
+static inline float texel_mix(const SunMap *m, int sch, uint32_t k, float f, float *S)
+{
+  const uint32_t k1 = f > 0.0f ? k + 1 : k;
+  for (int c = 0; c < sch; c++) {
+    const float *v = &m->S[(size_t)k * sch + c], *w = &m->S[(size_t)k1 * sch + c];
+    S[c] = *v + f * (*w - *v);
+  }
+  return node_tau(m->st, k) + f * (node_tau(m->st, k1) - node_tau(m->st, k));
+}
+
+/* Texel t of m at depth s: tau, and S (sch channels, as texel_mix's) into
+ * S.  h (NULL: none) remembers texel t's node range and node (light_cache.h,
  * LightCacheTexelHint): read when it holds t, rewritten for t; when it
  * holds another, the search starts at the node as far into t's list as nb's
  * (a neighbouring texel's, just looked up) is into its own. */
-static inline float texel_eval(const SunMap *m, size_t t, float s, float *S,
+static inline float texel_eval(const SunMap *m, int sch, size_t t, float s, float *S,
                                LightCacheTexelHint *h, const LightCacheTexelHint *nb)
 {
+  const float *st = m->st;
   uint32_t b, e, hint = UINT32_MAX;
   if (h && h->t == (uint32_t)t) {
+    /* s strictly inside the segment of the node h holds (b <= k < e - 1):
+     * then s_b < s < s_e-1, and k is node_search's node; the usual case */
+    const uint32_t k = h->k;
+    if (k + 1 < h->e && node_s(st, k) < s && s < node_s(st, k + 1))
+      return texel_mix(m, sch, k, (s - node_s(st, k)) / (node_s(st, k + 1) - node_s(st, k)), S);
     b = h->b;
     e = h->e;
-    hint = h->k;
+    hint = k;
   }
   else {
     b = m->start[t];
@@ -1019,36 +1040,25 @@ static inline float texel_eval(const SunMap *m, size_t t, float s, float *S,
   }
   uint32_t k;
   float f;
-  if (hint >= b && hint < e && hint + 1 < e && m->s[hint] < s && s < m->s[hint + 1]) {
-    /* s strictly inside the hint's segment: then s[b] < s < s[e - 1], and
-     * the hint is node_search's node */
-    k = hint;
-    f = (s - m->s[k]) / (m->s[k + 1] - m->s[k]);
-  }
-  else if (b == e) {
+  if (b == e) {
     if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, b};
-    for (int c = 0; c < m->sch; c++) S[c] = 1.0f;
+    for (int c = 0; c < sch; c++) S[c] = 1.0f;
     return 0.0f;
   }
-  else if (!(s > m->s[b])) {
+  if (!(s > node_s(st, b))) {
     k = b;
     f = 0.0f;
   }
-  else if (!(s < m->s[e - 1])) {
+  else if (!(s < node_s(st, e - 1))) {
     k = e - 1;
     f = 0.0f;
   }
   else {
-    k = node_search(m->s, b, e, s, hint);
-    f = (s - m->s[k]) / (m->s[k + 1] - m->s[k]);
+    k = node_search(st, b, e, s, hint);
+    f = (s - node_s(st, k)) / (node_s(st, k + 1) - node_s(st, k));
   }
   if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, k};
-  const uint32_t k1 = f > 0.0f ? k + 1 : k;
-  for (int c = 0; c < m->sch; c++) {
-    const float *v = &m->S[(size_t)k * m->sch + c], *w = &m->S[(size_t)k1 * m->sch + c];
-    S[c] = *v + f * (*w - *v);
-  }
-  return m->tau[k] + f * (m->tau[k1] - m->tau[k]);
+  return texel_mix(m, sch, k, f, S);
 }
 
 /* The slots of cursor cur for the quad of texel (i0, j0) of map m
@@ -1100,9 +1110,15 @@ static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur,
   cursor_slots(m, cur, i0[0], i0[1], h);
   float tau[4], S[4][3];
   /* each texel's neighbour in the quad (its hint as texel_eval takes it):
-   * the first's from the last lookup, the others' from this one */
+   * the first's from the last lookup, the others' from this one; without
+   * S (no surfaces cast shadows: the demos' clouds) a loop of its own */
   static const int nb[4] = {1, 0, 0, 1};
-  for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, t[k], s, S[k], h[k], h[nb[k]]);
+  if (m->sch == 0) {
+    for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, 0, t[k], s, S[k], h[k], h[nb[k]]);
+  }
+  else {
+    for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, m->sch, t[k], s, S[k], h[k], h[nb[k]]);
+  }
   const float a = tau[0] + w[0] * (tau[1] - tau[0]), b = tau[2] + w[0] * (tau[3] - tau[2]);
   *r_tau = a + w[1] * (b - a);
   for (int c = 0; c < m->sch; c++) {
