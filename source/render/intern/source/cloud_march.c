@@ -667,22 +667,25 @@ static inline void cell_add(MarchCtx *m, const MarchCell *c, double W)
   }
 }
 
-/* The log-slopes of cell c's varying light toward its lit neighbours (NULL:
- * none): r_k[0] toward prev, r_k[1] toward next; returns which exist (bit 0,
- * bit 1). */
-static int cell_slopes(const MarchCell *c, const MarchCell *prev, const MarchCell *next,
-                       double r_k[2])
+/* Which of cell c's neighbours (NULL: none) its varying light has a
+ * log-slope toward: bit 0 prev, bit 1 next (both lit, both with light). */
+static inline int cell_sides(const MarchCell *c, const MarchCell *prev, const MarchCell *next)
 {
   int have = 0;
-  if (c->Ls_var_sum > 0.0f && prev && prev->lit && prev->Ls_var_sum > 0.0f && prev->t < c->t) {
-    r_k[0] = log((double)c->Ls_var_sum / prev->Ls_var_sum) / (c->t - prev->t);
+  if (c->Ls_var_sum > 0.0f && prev && prev->lit && prev->Ls_var_sum > 0.0f && prev->t < c->t)
     have |= 1;
-  }
-  if (c->Ls_var_sum > 0.0f && next && next->lit && next->Ls_var_sum > 0.0f && next->t > c->t) {
-    r_k[1] = log((double)next->Ls_var_sum / c->Ls_var_sum) / (next->t - c->t);
+  if (c->Ls_var_sum > 0.0f && next && next->lit && next->Ls_var_sum > 0.0f && next->t > c->t)
     have |= 2;
-  }
   return have;
+}
+
+/* The log-slopes of cell c's varying light toward the neighbours in sides
+ * (cell_sides' bits): r_k[0] toward prev, r_k[1] toward next. */
+static void cell_slopes(const MarchCell *c, const MarchCell *prev, const MarchCell *next,
+                        int sides, double r_k[2])
+{
+  if (sides & 1) r_k[0] = log((double)c->Ls_var_sum / prev->Ls_var_sum) / (c->t - prev->t);
+  if (sides & 2) r_k[1] = log((double)next->Ls_var_sum / c->Ls_var_sum) / (next->t - c->t);
 }
 
 static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
@@ -779,16 +782,20 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
     return;
   }
   double k[2] = {0.0, 0.0}, kappa = 0.0;
-  const int have = cell_slopes(c, prev, next, k);
+  const int have = cell_sides(c, prev, next);
+  const int weighty = c->T * c->a > CLOUD_REFINE_WEIGHT;
+  const int may_refine = c->refinable && weighty && c->level < CLOUD_REFINE_LEVELS;
+  /* the one-sided slopes where the slope is one of them, or where a bend
+   * between them may refine the cell (else only the central one: the
+   * other two logarithms of most cells skipped) */
   if (have == 3) kappa = log((double)next->Ls_var_sum / prev->Ls_var_sum) / (next->t - prev->t);
-  else if (have) kappa = k[have - 1];
+  if (have != 3 || may_refine) cell_slopes(c, prev, next, have, k);
+  if (have == 1 || have == 2) kappa = k[have - 1];
   const double len = c->hi - c->lo;
   const double change = fabs(kappa) * len;
   /* an end of the medium: the slope from one side, extrapolated to the face */
   const int end = (have == 2 && !(prev && prev->lit)) || (have == 1 && !(next && next->lit));
-  const int weighty = c->T * c->a > CLOUD_REFINE_WEIGHT;
-  const int may_refine = c->refinable && weighty && c->level < CLOUD_REFINE_LEVELS;
-  int bent = (have == 3 && fabs(k[1] - k[0]) * len > CLOUD_BEND) ||
+  int bent = (have == 3 && fabs(k[1] - k[0]) * len > CLOUD_BEND) || /* read when may_refine */
              (end && change > CLOUD_BEND);
   if (may_refine && end && !bent && change <= CLOUD_THICK_CELL)
     bent = end_bends(m, c, have, k[have - 1]);
