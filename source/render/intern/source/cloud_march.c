@@ -900,8 +900,17 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
 {
   ShadeInput *shi = m->shi;
   for (int c = 0; c < n; c++) {
-    /* the mix in a buffer the window's cells do not hold */
     const MarchCell *cur = window_cur(m), *prev = window_prev(m);
+    if (cur && !cur->lit && !(mix_sigma(med, m->sl->n, c) * m->len[c] > 0.0)) {
+      /* an empty cell after an unlit one (most of demo_clouds' camera
+       * samples): march_cell would light nothing, finish nothing and leave
+       * T, and its successor reads of its predecessor only that it is
+       * unlit, which the window's cur already is */
+      shi->stats.volume_samples++;
+      shi->stats.empty_samples_skipped++;
+      continue;
+    }
+    /* the mix in a buffer the window's cells do not hold */
     int slot = 0;
     while ((cur && cur->mix == &m->mixes[slot]) || (prev && prev->mix == &m->mixes[slot])) slot++;
     SampleMix *mx = &m->mixes[slot];
