@@ -77,7 +77,10 @@ typedef struct SunMap {
   int n[2];            /* texels per axis */
   int sch;             /* S channels per node: 0 (S = 1 everywhere), 1 (grey) or 3 */
   uint32_t *start;     /* n[0] n[1] + 1: texel (i, j)'s nodes are start[t] .. start[t + 1] - 1, t = j n[0] + i */
-  float *s, *tau, *S;  /* per node: depth, optical depth, S (sch floats) */
+  /* per node: its depth s and optical depth tau side by side (st[2 k],
+   * st[2 k + 1]: a lookup's search and interpolation read one cache line
+   * where two arrays took two), and S (sch floats) */
+  float *st, *S;
   size_t nodes;
 } SunMap;
 
@@ -341,6 +344,10 @@ int lc_localmap_build(Job *job, Worker *workers, int threads, const float (*pts)
  * texel's tau linear in depth between its nodes), S likewise; with several
  * maps, tau = -ln mean exp(-tau_m) and S = mean S_m exp(-tau_m) / exp(-tau). */
 void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3]);
+/* lc_sunmap_lookup with cursor cur (NULL: none; light_cache.h): the same bits,
+ * the depth searches started from the texels cur remembers (a single map's). */
+void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
+                             float *r_tau, float r_S[3]);
 /* The bytes of sl's maps (texel table and nodes). */
 uint64_t lc_sunmap_bytes(const SunLamp *sl);
 void lc_sunmap_free(SunLamp *sl);

@@ -280,6 +280,9 @@ typedef struct MarchCtx {
    * and whether any slot has more (else ms_use is NULL) */
   MsOctaves ms[CLOUD_MAX_SLOTS];
   const MsOctaves *ms_use;
+  /* the plan's cached lamps' lookup cursors (light_cache.h): the ray's
+   * successive samples search their texels from the last sample's nodes */
+  LightCacheCursor cursor[CLOUD_CACHED_LAMPS];
 } MarchCtx;
 
 /* light_plan_constant's lamp lr for the octaves p->ms of material ma:
@@ -547,7 +550,8 @@ static void cell_light_cached_octaves(MarchCtx *m, const SampleMix *mx, const fl
   const MsOctaves *o = m->plan.ms;
   for (int l = 0; l < m->plan.ncached; l++) {
     float tau = 0.0f, surf[3] = {1.0f, 1.0f, 1.0f};
-    light_cache_lookup_parts(shi->re->light_cache, m->plan.cached_lamp[l], co, &tau, surf);
+    light_cache_lookup_parts_cursor(shi->re->light_cache, m->plan.cached_lamp[l], co,
+                                    &m->cursor[l], &tau, surf);
     for (int i = 0; i < o->n; i++) {
       float T[3];
       ms_octave_shadow_parts(o, i, tau, surf, T);
@@ -603,7 +607,7 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
   else if (single && m->plan.ncached > 0) {
     for (int i = 0; i < m->plan.ncached; i++) {
       float T[3];
-      light_cache_lookup(re->light_cache, m->plan.cached_lamp[i], co, T);
+      light_cache_lookup_cursor(re->light_cache, m->plan.cached_lamp[i], co, &m->cursor[i], T);
       for (int k = 0; k < 3; k++) r_var[k] += mx->m[0].col[k] * m->plan.cached_B[i][k] * T[k];
     }
     shi->stats.light_cache_lookups += (uint64_t)m->plan.ncached;
@@ -627,7 +631,11 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
  * its digits (a thin cell's opacity, a thick cell's transmittance). */
 static inline void cell_opacity(double x, double *r_a, double *r_tr)
 {
-  if (x < CLOUD_SERIES_TAU) {
+  if (x == 0.0) { /* an empty cell (most of a cloud's, demo_clouds): the series' value, x */
+    *r_a = x;
+    *r_tr = 1.0;
+  }
+  else if (x < CLOUD_SERIES_TAU) {
     /* 1 - exp(-x) = x - x^2/2 + x^3/6 - ...: six terms */
     const double h = 0.5 * x;
     *r_a = x * (1.0 - h * (1.0 - x * (1.0 / 3.0) *
@@ -659,22 +667,25 @@ static inline void cell_add(MarchCtx *m, const MarchCell *c, double W)
   }
 }
 
-/* The log-slopes of cell c's varying light toward its lit neighbours (NULL:
- * none): r_k[0] toward prev, r_k[1] toward next; returns which exist (bit 0,
- * bit 1). */
-static int cell_slopes(const MarchCell *c, const MarchCell *prev, const MarchCell *next,
-                       double r_k[2])
+/* Which of cell c's neighbours (NULL: none) its varying light has a
+ * log-slope toward: bit 0 prev, bit 1 next (both lit, both with light). */
+static inline int cell_sides(const MarchCell *c, const MarchCell *prev, const MarchCell *next)
 {
   int have = 0;
-  if (c->Ls_var_sum > 0.0f && prev && prev->lit && prev->Ls_var_sum > 0.0f && prev->t < c->t) {
-    r_k[0] = log((double)c->Ls_var_sum / prev->Ls_var_sum) / (c->t - prev->t);
+  if (c->Ls_var_sum > 0.0f && prev && prev->lit && prev->Ls_var_sum > 0.0f && prev->t < c->t)
     have |= 1;
-  }
-  if (c->Ls_var_sum > 0.0f && next && next->lit && next->Ls_var_sum > 0.0f && next->t > c->t) {
-    r_k[1] = log((double)next->Ls_var_sum / c->Ls_var_sum) / (next->t - c->t);
+  if (c->Ls_var_sum > 0.0f && next && next->lit && next->Ls_var_sum > 0.0f && next->t > c->t)
     have |= 2;
-  }
   return have;
+}
+
+/* The log-slopes of cell c's varying light toward the neighbours in sides
+ * (cell_sides' bits): r_k[0] toward prev, r_k[1] toward next. */
+static void cell_slopes(const MarchCell *c, const MarchCell *prev, const MarchCell *next,
+                        int sides, double r_k[2])
+{
+  if (sides & 1) r_k[0] = log((double)c->Ls_var_sum / prev->Ls_var_sum) / (c->t - prev->t);
+  if (sides & 2) r_k[1] = log((double)next->Ls_var_sum / c->Ls_var_sum) / (next->t - c->t);
 }
 
 static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
@@ -771,16 +782,20 @@ static void cell_finish(MarchCtx *m, const MarchCell *c, const MarchCell *prev,
     return;
   }
   double k[2] = {0.0, 0.0}, kappa = 0.0;
-  const int have = cell_slopes(c, prev, next, k);
+  const int have = cell_sides(c, prev, next);
+  const int weighty = c->T * c->a > CLOUD_REFINE_WEIGHT;
+  const int may_refine = c->refinable && weighty && c->level < CLOUD_REFINE_LEVELS;
+  /* the one-sided slopes where the slope is one of them, or where a bend
+   * between them may refine the cell (else only the central one: the
+   * other two logarithms of most cells skipped) */
   if (have == 3) kappa = log((double)next->Ls_var_sum / prev->Ls_var_sum) / (next->t - prev->t);
-  else if (have) kappa = k[have - 1];
+  if (have != 3 || may_refine) cell_slopes(c, prev, next, have, k);
+  if (have == 1 || have == 2) kappa = k[have - 1];
   const double len = c->hi - c->lo;
   const double change = fabs(kappa) * len;
   /* an end of the medium: the slope from one side, extrapolated to the face */
   const int end = (have == 2 && !(prev && prev->lit)) || (have == 1 && !(next && next->lit));
-  const int weighty = c->T * c->a > CLOUD_REFINE_WEIGHT;
-  const int may_refine = c->refinable && weighty && c->level < CLOUD_REFINE_LEVELS;
-  int bent = (have == 3 && fabs(k[1] - k[0]) * len > CLOUD_BEND) ||
+  int bent = (have == 3 && fabs(k[1] - k[0]) * len > CLOUD_BEND) || /* read when may_refine */
              (end && change > CLOUD_BEND);
   if (may_refine && end && !bent && change <= CLOUD_THICK_CELL)
     bent = end_bends(m, c, have, k[have - 1]);
@@ -885,8 +900,17 @@ static int march_lit(MarchCtx *m, const MediumPoint (*med)[MEDIUM_BATCH], int n)
 {
   ShadeInput *shi = m->shi;
   for (int c = 0; c < n; c++) {
-    /* the mix in a buffer the window's cells do not hold */
     const MarchCell *cur = window_cur(m), *prev = window_prev(m);
+    if (cur && !cur->lit && !(mix_sigma(med, m->sl->n, c) * m->len[c] > 0.0)) {
+      /* an empty cell after an unlit one (most of demo_clouds' camera
+       * samples): march_cell would light nothing, finish nothing and leave
+       * T, and its successor reads of its predecessor only that it is
+       * unlit, which the window's cur already is */
+      shi->stats.volume_samples++;
+      shi->stats.empty_samples_skipped++;
+      continue;
+    }
+    /* the mix in a buffer the window's cells do not hold */
     int slot = 0;
     while ((cur && cur->mix == &m->mixes[slot]) || (prev && prev->mix == &m->mixes[slot])) slot++;
     SampleMix *mx = &m->mixes[slot];
@@ -955,6 +979,7 @@ static void march_begin(MarchCtx *m, ShadeInput *shi, const CloudSlots *sl, Clou
                      light_cache_has_ms(re->light_cache);
   }
   light_plan_make(&m->plan, shi, sl, &m->ray[0], m->ms_use);
+  for (int l = 0; l < m->plan.ncached; l++) light_cache_cursor_init(&m->cursor[l]);
 }
 
 int cloud_march(ShadeInput *shi, CloudSlots *sl, double ta, double tb, float t_stop,

@@ -705,16 +705,15 @@ static int rows_gather(SunMap *m, const SunRow *rows)
   m->sch = rows_channels(rows, m->n[1]);
   m->nodes = total;
   m->start = malloc((texels + 1) * sizeof(uint32_t));
-  m->s = malloc((total + 1) * sizeof(float));
-  m->tau = malloc((total + 1) * sizeof(float));
+  m->st = malloc((total + 1) * 2 * sizeof(float)); /* s, tau interleaved */
   m->S = m->sch ? malloc((total + 1) * (size_t)m->sch * sizeof(float)) : NULL;
-  if (!m->start || !m->s || !m->tau || (m->sch && !m->S)) return 0;
+  if (!m->start || !m->st || (m->sch && !m->S)) return 0;
   size_t at = 0, t = 0;
   for (int j = 0; j < m->n[1]; j++) {
     const SunRow *r = &rows[j];
-    if (r->n > 0) { /* a row without nodes may have no arrays at all */
-      memcpy(&m->s[at], r->s, r->n * sizeof(float));
-      memcpy(&m->tau[at], r->tau, r->n * sizeof(float));
+    for (size_t k = 0; k < r->n; k++) {
+      m->st[2 * (at + k)] = r->s[k];
+      m->st[2 * (at + k) + 1] = r->tau[k];
     }
     for (size_t k = 0; k < r->n && m->sch; k++) {
       for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
@@ -946,8 +945,7 @@ void lc_sunmap_free(SunLamp *sl)
   if (!sl) return;
   for (int s = 0; s < sl->ndir && sl->maps; s++) {
     free(sl->maps[s].start);
-    free(sl->maps[s].s);
-    free(sl->maps[s].tau);
+    free(sl->maps[s].st);
     free(sl->maps[s].S);
   }
   free(sl->maps);
@@ -956,44 +954,138 @@ void lc_sunmap_free(SunLamp *sl)
 
 /* --------------------------------------------------------------- lookup */
 
-/* Texel t of m at depth s: tau, and S (m->sch channels) into S. */
-static inline float texel_eval(const SunMap *m, size_t t, float s, float *S)
+/* Node k's depth and optical depth in m's interleaved nodes (SunMap.st). */
+static inline float node_s(const float *st, uint32_t k) { return st[2 * (size_t)k]; }
+static inline float node_tau(const float *st, uint32_t k) { return st[2 * (size_t)k + 1]; }
+
+/* The node k of texel nodes b .. e - 1 (of st, their depths non-decreasing)
+ * whose segment holds depth s, s_k <= s < s_k+1, given s_b < s < s_e-1:
+ * one k satisfies it (the last node at or before s), so every search finds
+ * the same, and the lookup's value does not depend on how.  From hint (a
+ * guess: outside b .. e - 2, none) the search gallops toward s, 1, 2, 4 ...
+ * nodes (a camera ray's next sample lies within a node or two of the last:
+ * a sample's depth moves by at most SampStep, the nodes lie a ShadStep or
+ * more apart), then bisects the bracket it found. */
+static inline uint32_t node_search(const float *st, uint32_t b, uint32_t e, float s,
+                                   uint32_t hint)
 {
-  const uint32_t b = m->start[t], e = m->start[t + 1];
-  if (b == e) {
-    for (int c = 0; c < m->sch; c++) S[c] = 1.0f;
-    return 0.0f;
+  uint32_t lo = b, hi = e - 1; /* s_lo <= s < s_hi (s_b < s at first) */
+  if (hint >= lo && hint < hi) {
+    if (node_s(st, hint) <= s) {
+      lo = hint;
+      for (uint32_t d = 1; hi - lo > d; d *= 2) {
+        if (!(node_s(st, lo + d) <= s)) {
+          hi = lo + d;
+          break;
+        }
+        lo += d;
+      }
+    }
+    else { /* hint > b, as s_b < s */
+      hi = hint;
+      for (uint32_t d = 1; hi - lo > d; d *= 2) {
+        if (node_s(st, hi - d) <= s) {
+          lo = hi - d;
+          break;
+        }
+        hi -= d;
+      }
+    }
+  }
+  while (hi - lo > 1) {
+    const uint32_t mid = (lo + hi) / 2;
+    if (node_s(st, mid) <= s) lo = mid;
+    else hi = mid;
+  }
+  return lo;
+}
+
+/* Texel [b, e) of m at depth s between nodes k and k1 (k1 = k + 1, or k
+ * where f = 0) at fraction f: tau, and S (sch channels: m->sch, a constant
+ * where the caller is specialised) into S. */
+static inline float texel_mix(const SunMap *m, int sch, uint32_t k, float f, float *S)
+{
+  const uint32_t k1 = f > 0.0f ? k + 1 : k;
+  for (int c = 0; c < sch; c++) {
+    const float *v = &m->S[(size_t)k * sch + c], *w = &m->S[(size_t)k1 * sch + c];
+    S[c] = *v + f * (*w - *v);
+  }
+  return node_tau(m->st, k) + f * (node_tau(m->st, k1) - node_tau(m->st, k));
+}
+
+/* Texel t of m at depth s: tau, and S (sch channels, as texel_mix's) into
+ * S.  h (NULL: none) remembers texel t's node range and node (light_cache.h,
+ * LightCacheTexelHint): read when it holds t, rewritten for t; when it
+ * holds another, the search starts at the node as far into t's list as nb's
+ * (a neighbouring texel's, just looked up) is into its own. */
+static inline float texel_eval(const SunMap *m, int sch, size_t t, float s, float *S,
+                               LightCacheTexelHint *h, const LightCacheTexelHint *nb)
+{
+  const float *st = m->st;
+  uint32_t b, e, hint = UINT32_MAX;
+  if (h && h->t == (uint32_t)t) {
+    /* s strictly inside the segment of the node h holds (b <= k < e - 1):
+     * then s_b < s < s_e-1, and k is node_search's node; the usual case */
+    const uint32_t k = h->k;
+    if (k + 1 < h->e && node_s(st, k) < s && s < node_s(st, k + 1))
+      return texel_mix(m, sch, k, (s - node_s(st, k)) / (node_s(st, k + 1) - node_s(st, k)), S);
+    b = h->b;
+    e = h->e;
+    hint = k;
+  }
+  else {
+    b = m->start[t];
+    e = m->start[t + 1];
+    if (nb && nb->t != UINT32_MAX) hint = b + (nb->k - nb->b);
   }
   uint32_t k;
   float f;
-  if (!(s > m->s[b])) {
+  if (b == e) {
+    if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, b};
+    for (int c = 0; c < sch; c++) S[c] = 1.0f;
+    return 0.0f;
+  }
+  if (!(s > node_s(st, b))) {
     k = b;
     f = 0.0f;
   }
-  else if (!(s < m->s[e - 1])) {
+  else if (!(s < node_s(st, e - 1))) {
     k = e - 1;
     f = 0.0f;
   }
   else {
-    uint32_t lo = b, hi = e - 1; /* s[lo] < s < s[hi] */
-    while (hi - lo > 1) {
-      const uint32_t mid = (lo + hi) / 2;
-      if (m->s[mid] <= s) lo = mid;
-      else hi = mid;
-    }
-    k = lo;
-    f = (s - m->s[lo]) / (m->s[hi] - m->s[lo]);
+    k = node_search(st, b, e, s, hint);
+    f = (s - node_s(st, k)) / (node_s(st, k + 1) - node_s(st, k));
   }
-  const uint32_t k1 = f > 0.0f ? k + 1 : k;
-  for (int c = 0; c < m->sch; c++) {
-    const float *v = &m->S[(size_t)k * m->sch + c], *w = &m->S[(size_t)k1 * m->sch + c];
-    S[c] = *v + f * (*w - *v);
-  }
-  return m->tau[k] + f * (m->tau[k1] - m->tau[k]);
+  if (h) *h = (LightCacheTexelHint){(uint32_t)t, b, e, k};
+  return texel_mix(m, sch, k, f, S);
 }
 
-/* Map m at x: tau, and S (RGB) bilinear across the four texels around x. */
-static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_S[3])
+/* The slots of cursor cur for the quad of texel (i0, j0) of map m
+ * (light_cache.h, LC_CURSOR_TEXELS), into h[0..3] in the quad's order; all
+ * NULL without a cursor or where m's texels outnumber the hints' index. */
+static inline void cursor_slots(const SunMap *m, LightCacheCursor *cur, int i0, int j0,
+                                LightCacheTexelHint *h[4])
+{
+  if (!cur || (uint64_t)m->n[0] * (uint64_t)m->n[1] >= UINT32_MAX) {
+    h[0] = h[1] = h[2] = h[3] = NULL;
+    return;
+  }
+  if (cur->map != m) { /* another map's (or none yet): forgotten */
+    cur->map = m;
+    for (int q = 0; q < LC_CURSOR_TEXELS; q++) cur->tex[q].t = UINT32_MAX;
+  }
+  const int r0 = (j0 & 1) * 4, r1 = ((j0 + 1) & 1) * 4;
+  h[0] = &cur->tex[r0 + (i0 & 3)];
+  h[1] = &cur->tex[r0 + ((i0 + 1) & 3)];
+  h[2] = &cur->tex[r1 + (i0 & 3)];
+  h[3] = &cur->tex[r1 + ((i0 + 1) & 3)];
+}
+
+/* Map m at x: tau, and S (RGB) bilinear across the four texels around x;
+ * the depth searches from cursor cur's texels (NULL: none). */
+static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur, float *r_tau,
+                       float r_S[3])
 {
   const float r[3] = {x[0] - m->C[0], x[1] - m->C[1], x[2] - m->C[2]};
   float s = -(r[0] * m->l[0] + r[1] * m->l[1] + r[2] * m->l[2]), sc = 1.0f;
@@ -1014,8 +1106,19 @@ static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_
   }
   const size_t t0 = (size_t)i0[1] * (size_t)m->n[0] + (size_t)i0[0];
   const size_t t[4] = {t0, t0 + 1, t0 + (size_t)m->n[0], t0 + (size_t)m->n[0] + 1};
+  LightCacheTexelHint *h[4];
+  cursor_slots(m, cur, i0[0], i0[1], h);
   float tau[4], S[4][3];
-  for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, t[k], s, S[k]);
+  /* each texel's neighbour in the quad (its hint as texel_eval takes it):
+   * the first's from the last lookup, the others' from this one; without
+   * S (no surfaces cast shadows: the demos' clouds) a loop of its own */
+  static const int nb[4] = {1, 0, 0, 1};
+  if (m->sch == 0) {
+    for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, 0, t[k], s, S[k], h[k], h[nb[k]]);
+  }
+  else {
+    for (int k = 0; k < 4; k++) tau[k] = texel_eval(m, m->sch, t[k], s, S[k], h[k], h[nb[k]]);
+  }
   const float a = tau[0] + w[0] * (tau[1] - tau[0]), b = tau[2] + w[0] * (tau[3] - tau[2]);
   *r_tau = a + w[1] * (b - a);
   for (int c = 0; c < m->sch; c++) {
@@ -1028,8 +1131,14 @@ static void map_lookup(const SunMap *m, const float x[3], float *r_tau, float r_
 
 void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3])
 {
+  lc_sunmap_lookup_cursor(sl, co, NULL, r_tau, r_S);
+}
+
+void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
+                             float *r_tau, float r_S[3])
+{
   if (sl->ndir == 1) {
-    map_lookup(&sl->maps[0], co, r_tau, r_S);
+    map_lookup(&sl->maps[0], co, cur, r_tau, r_S);
     return;
   }
   /* the directions' transmittances averaged, then split as the grid's
@@ -1037,7 +1146,7 @@ void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float 
   double K = 0.0, T[3] = {0.0, 0.0, 0.0};
   for (int s = 0; s < sl->ndir; s++) {
     float tau, S[3];
-    map_lookup(&sl->maps[s], co, &tau, S);
+    map_lookup(&sl->maps[s], co, NULL, &tau, S);
     const double k = exp(-(double)tau);
     K += k;
     for (int c = 0; c < 3; c++) T[c] += k * S[c];
