@@ -183,3 +183,80 @@ def test_a_tile_write_that_meets_a_str_once_is_tried_again(tmp_path, retries):
         assert ("descriptor 'foreach_set' for 'bpy_prop_array' objects doesn't apply "
                 "to a 'str' object") in err, err
         assert stored["Combined"] == "False", stored
+
+
+# Issue 17 item 6's cause (docs/design.md, "The add-on's result writes"): an
+# operator called from Python inside a context override makes Blender 3.4.1's
+# main thread use Python's allocator without the GIL while another thread's
+# Python holds it.  Python's debug allocator (PYTHONMALLOC=debug, which
+# Blender's Python reads with --python-use-system-env) aborts at the first
+# such call with this message, where the release allocator corrupts its heap.
+GIL_ABORT = "Python memory allocator called without holding the GIL"
+
+
+def debug_alloc_env(tmp):
+    """The add-on's test environment with Python's debug allocator, and no
+    Python path of ours leaking into Blender's Python."""
+    env = R.blender_env(tmp, {"PYTHONMALLOC": "debug", "PYTHONFAULTHANDLER": "1"})
+    for k in ("PYTHONPATH", "PYTHONHOME", "PYTHONSTARTUP", "PYTHONUSERBASE"):
+        env.pop(k, None)
+    return env
+
+
+@needs_blender
+@pytest.mark.parametrize("mode,aborts", [("thread,override", True), ("thread", False),
+                                         ("override", False)])
+def test_blender_uses_python_without_the_gil_in_an_overridden_operator(tmp_path, mode, aborts):
+    """The cause without the engine (tests/blender/addon_gil_probe.py): a
+    Python thread holding the GIL while the main thread runs operators inside
+    bpy.context.temp_override aborts the debug allocator on the main thread;
+    either alone does not.  Fails when a Blender without the bug is used:
+    then the tests' rule (no override while an engine's Python may run) can go."""
+    p = subprocess.run([R.BLENDER, "-b", "--factory-startup", "--python-use-system-env",
+                        "--python", os.path.join(R.BLENDER_DIR, "addon_gil_probe.py"), "--", mode],
+                       env=debug_alloc_env(tmp_path), stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=300, cwd=str(tmp_path))
+    out = p.stdout
+    assert "PROBE_ALLOC pymalloc_debug" in out, out[-3000:]  # the env reached Blender's Python
+    if aborts:
+        assert GIL_ABORT in out and p.returncode != 0 and "PROBE_DONE" not in out, out[-3000:]
+        # the main thread, inside the operator call
+        assert "Current thread" in out and "bpy/ops.py" in out.split("Current thread")[1]
+    else:
+        assert GIL_ABORT not in out and p.returncode == 0 and "PROBE_DONE" in out, out[-3000:]
+
+
+RACE_SIZE = SIZE     # the issue's resolution
+RACE_STEP = 0.1      # the Cloud's SampStep: a 1920x1080 render of 10-60 s here
+# material preview beside the render, its tiles written as soon as done, the
+# window redrawn by an operator every 0.05 s (tests/blender/addon_race_stress.py)
+RACE_OPTIONS = "material,eager,redraw"
+
+
+@needs_x
+def test_gui_render_with_operators_beside_it_keeps_python_heap_sound(tmp_path):
+    """A first render of a session at 1920x1080 in a window, the material
+    preview rendering beside it and an operator redrawing the window every
+    0.05 s, all as the GUI tests now call them (no context override), under
+    Python's debug allocator: no Python allocation without the GIL, the
+    render finishes and writes its tiles.  With the overrides the tests used
+    before (RACE_OPTIONS + ",override") the same session aborts (docs/design.md)."""
+    blend = tmp_path / "empty.blend"
+    R.run(["-b", "--factory-startup", "--python-expr",
+           f"import bpy; bpy.ops.wm.save_as_mainfile(filepath={str(blend)!r})"], tmp_path)
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", R.BLENDER, "--factory-startup",
+           "--python-use-system-env", "--addons", "bi_clouds", str(blend), "--python",
+           os.path.join(R.BLENDER_DIR, "addon_race_stress.py"), "--", str(RACE_SIZE[0]),
+           str(RACE_SIZE[1]), str(RACE_STEP), RACE_OPTIONS]
+    p = subprocess.run(cmd, env=debug_alloc_env(tmp_path), stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=400, cwd=str(tmp_path))
+    out = p.stdout
+    assert "RACE_ALLOC pymalloc_debug" in out, out[-3000:]
+    assert GIL_ABORT not in out and "Fatal Python error" not in out, out[-3000:]
+    assert "Traceback" not in out and "BI_CLOUDS error" not in out, out[-3000:]
+    assert f"BI_CLOUDS: rendered {RACE_SIZE[0]}x{RACE_SIZE[1]} " in out, out[-3000:]
+    assert R.lines(out, "RACE_DONE "), out[-3000:]
+    writes = int(R.lines(out, "RACE_WRITES ")[0].split()[1])
+    redraws = int(R.lines(out, "RACE_REDRAWS ")[0].split()[1])
+    print(f"tile writes {writes}, redraws by an operator {redraws}")
+    assert writes > 0 and redraws > 0, (writes, redraws)

@@ -78,6 +78,13 @@ stamp_render_return(engine)
 ticks = []
 state = {"start": None, "esc": None, "end": None, "shot": False, "nice": False, "escaper": None}
 PYTHON = "/usr/bin/python3"  # the escaper needs no bpy
+# Issue 17 item 6: an operator called from Python inside a context override
+# (bpy.context.temp_override or a dict) makes Blender 3.4.1's main thread use
+# Python objects without holding the GIL whenever another thread holds it,
+# here the render's Python (export, tile writes, its cancel poll): Python's
+# heap is then corrupted, as the "foreach_set ... to a 'str' object" error
+# showed.  So while the render runs, this script calls operators only with
+# the timer's own context (docs/design.md, "The add-on's result writes").
 
 
 def handler(name):
@@ -98,10 +105,6 @@ def count_draw():
 
 
 bpy.types.SpaceImageEditor.draw_handler_add(count_draw, (), "WINDOW", "POST_PIXEL")
-
-
-def big_area(win):
-    return max(win.screen.areas, key=lambda a: a.width * a.height)
 
 
 def report():
@@ -130,12 +133,12 @@ def tick():
     """The 0.25 s UI timer of the issue: records its ticks, starts the render."""
     now = time.perf_counter()
     ticks.append(now)
-    win = bpy.context.window_manager.windows[0]
     if state["start"] is None:
         if now - T0 < START_AFTER:
             return TICK
-        with bpy.context.temp_override(window=win, area=big_area(win)):
-            bpy.ops.render.render("INVOKE_DEFAULT")
+        # no context override (see PYTHON above): a timer's context has the
+        # window, and Blender shows the render in the biggest area
+        bpy.ops.render.render("INVOKE_DEFAULT")
         state["start"] = time.perf_counter()
         state["escaper"] = subprocess.Popen(
             [PYTHON, os.path.join(os.path.dirname(__file__), "x_escape.py"), str(RUN)],
@@ -147,8 +150,7 @@ def tick():
         print("GUI_NICE " + " ".join(str(n) for n in thread_nices()), flush=True)
     if shot and not state["shot"] and now - state["start"] >= SHOT_AT * RUN:
         state["shot"] = True
-        with bpy.context.temp_override(window=win):
-            bpy.ops.screen.screenshot(filepath=shot)
+        bpy.ops.screen.screenshot(filepath=shot)  # the timer's window, no override
         print(f"GUI_SHOT {shot} {os.path.exists(shot)}", flush=True)
     return None if state["end"] is not None else TICK
 
