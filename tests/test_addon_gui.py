@@ -227,31 +227,38 @@ def test_blender_uses_python_without_the_gil_in_an_overridden_operator(tmp_path,
 
 
 RACE_SIZE = SIZE     # the issue's resolution
-RACE_STEP = 0.1      # the Cloud's SampStep: a 1920x1080 render of 10-60 s here
+RACE_STEP = 0.2      # the Cloud's SampStep: a 1920x1080 render of 10-60 s here
 # material preview beside the render, its tiles written as soon as done, the
 # window redrawn by an operator every 0.05 s (tests/blender/addon_race_stress.py)
 RACE_OPTIONS = "material,eager,redraw"
 
 
 @needs_x
-def test_gui_render_with_operators_beside_it_keeps_python_heap_sound(tmp_path):
+@pytest.mark.parametrize("override", [False, True])
+def test_gui_render_with_operators_beside_it_keeps_python_heap_sound(tmp_path, override):
     """A first render of a session at 1920x1080 in a window, the material
     preview rendering beside it and an operator redrawing the window every
-    0.05 s, all as the GUI tests now call them (no context override), under
+    0.05 s, as the GUI tests now call operators (no context override), under
     Python's debug allocator: no Python allocation without the GIL, the
     render finishes and writes its tiles.  With the overrides the tests used
-    before (RACE_OPTIONS + ",override") the same session aborts (docs/design.md)."""
+    before (override=True: the render started and the redraws called inside
+    bpy.context.temp_override) the same session aborts, the main thread in the
+    operator (5 of 5 sessions; docs/design.md)."""
     blend = tmp_path / "empty.blend"
     R.run(["-b", "--factory-startup", "--python-expr",
            f"import bpy; bpy.ops.wm.save_as_mainfile(filepath={str(blend)!r})"], tmp_path)
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", R.BLENDER, "--factory-startup",
            "--python-use-system-env", "--addons", "bi_clouds", str(blend), "--python",
            os.path.join(R.BLENDER_DIR, "addon_race_stress.py"), "--", str(RACE_SIZE[0]),
-           str(RACE_SIZE[1]), str(RACE_STEP), RACE_OPTIONS]
+           str(RACE_SIZE[1]), str(RACE_STEP), RACE_OPTIONS + (",override" if override else "")]
     p = subprocess.run(cmd, env=debug_alloc_env(tmp_path), stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True, timeout=400, cwd=str(tmp_path))
+                       stderr=subprocess.STDOUT, text=True, timeout=600, cwd=str(tmp_path))
     out = p.stdout
     assert "RACE_ALLOC pymalloc_debug" in out, out[-3000:]
+    if override:
+        assert GIL_ABORT in out, out[-3000:]
+        assert "bpy/ops.py" in out.split("Current thread")[1], out[-3000:]
+        return
     assert GIL_ABORT not in out and "Fatal Python error" not in out, out[-3000:]
     assert "Traceback" not in out and "BI_CLOUDS error" not in out, out[-3000:]
     assert f"BI_CLOUDS: rendered {RACE_SIZE[0]}x{RACE_SIZE[1]} " in out, out[-3000:]

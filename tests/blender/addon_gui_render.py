@@ -136,7 +136,7 @@ def tick():
     if state["start"] is None:
         if now - T0 < START_AFTER:
             return TICK
-        # no context override (see PYTHON above): a timer's context has the
+        # no context override (the note above handler()): a timer's context has the
         # window, and Blender shows the render in the biggest area
         bpy.ops.render.render("INVOKE_DEFAULT")
         state["start"] = time.perf_counter()

@@ -17,14 +17,16 @@ Arguments: W H STEP [OPTIONS]
                that needs bad luck at 5 ms needs much less
     eager      the engine writes tiles to Blender's result as soon as they are
                done (engine.RESULT_UPDATE_* 0): many more foreach_set calls
-    density    the material's Density changes every 0.05 s while rendering
+    density    (with busy) the material's Density changes every 0.05 s while rendering
+               (a property write from the main thread)
     redraw     a 0.05 s UI timer redraws the window with an operator while the
                render runs (wm.redraw_timer, as tests/blender/addon_panels.py)
-    override   the render is started, and redraw's operator called, inside bpy.context.temp_override(window,
-               area), as tests did before: Blender 3.4.1 then runs Python's
-               allocator on the main thread without the GIL whenever another
-               thread (the material preview's or the render's Python) holds it
-               (docs/design.md, "The add-on's result writes")
+    override   the render is started, and redraw's operator called, inside
+               bpy.context.temp_override(window, area), as tests did before:
+               Blender 3.4.1 then runs Python's allocator on the main thread
+               without the GIL whenever another thread (the material preview's
+               or the render's Python) holds it (docs/design.md, "The add-on's
+               result writes"); without it operators get the timer's context
 
 Prints
   RACE_ALLOC <name>           Python's allocator (pymalloc_debug when

@@ -370,13 +370,18 @@ def find_pass(layer, name):
     return passes.get(name) if rp is None else rp
 
 
-# Issue 17 item 6: once in about 26 first renders of a Blender session at
-# 1920x1080, writing a tile failed with "descriptor 'foreach_set' for
-# 'bpy_prop_array' objects doesn't apply to a 'str' object": Python found the
-# method but the object it was called on was a str by then.  Our code hands
-# foreach_set nothing but the bpy_prop_array Blender just returned, so the
-# call is looked up again from a fresh RenderPass, once, before the tile
-# counts as failed (docs/design.md, "The add-on's result writes").
+# Issue 17 item 6: once in about 26 GUI renders, writing a tile failed with
+# "descriptor 'foreach_set' for 'bpy_prop_array' objects doesn't apply to a
+# 'str' object": the array had become a str.  The cause is Blender 3.4.1's:
+# an operator called from Python inside a context override (as test scripts
+# did, never this add-on) runs on the main thread with the GIL released and
+# then allocates Python objects without it whenever another thread, this
+# render, holds it (PyC_IsInterpreterActive asks whether any thread holds
+# the GIL), and Python's heap is corrupted (docs/design.md, "The add-on's
+# result writes").  The retry cannot mend a corrupted heap; it stays so that
+# a recurrence is printed ("writing pass ... failed once") and the tile still
+# has a chance: a recurrence means some script called an operator inside an
+# override beside a render.
 WRITE_RETRIES = 1
 
 
