@@ -5,7 +5,10 @@ during a Cycles render of the same scene in the same test run (ratios: the
 machine is shared and slow), and Esc, a real key press through the X server,
 must reach the engine and end the job within half a second (each step from
 Esc to the job's end printed: print_cancel_steps).  tests/blender/addon_gui_render.py
-is the Blender side.  BI_CLOUDS_UPDATE_DOCS=1 refreshes docs/render_window.png."""
+is the Blender side.  BI_CLOUDS_UPDATE_DOCS=1 refreshes docs/render_window.png.
+Item 6 (a tile write meeting a str): its cause, Blender 3.4.1 using Python's
+allocator without the GIL in operators called inside a context override, is
+shown by the last two tests under Python's debug allocator."""
 import os
 import shutil
 import subprocess
@@ -243,7 +246,7 @@ def test_gui_render_with_operators_beside_it_keeps_python_heap_sound(tmp_path, o
     render finishes and writes its tiles.  With the overrides the tests used
     before (override=True: the render started and the redraws called inside
     bpy.context.temp_override) the same session aborts, the main thread in the
-    operator (5 of 5 sessions; docs/design.md)."""
+    operator (7 of 7 sessions here; docs/design.md)."""
     blend = tmp_path / "empty.blend"
     R.run(["-b", "--factory-startup", "--python-expr",
            f"import bpy; bpy.ops.wm.save_as_mainfile(filepath={str(blend)!r})"], tmp_path)
