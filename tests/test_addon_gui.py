@@ -246,7 +246,7 @@ def test_gui_render_with_operators_beside_it_keeps_python_heap_sound(tmp_path, o
     render finishes and writes its tiles.  With the overrides the tests used
     before (override=True: the render started and the redraws called inside
     bpy.context.temp_override) the same session aborts, the main thread in the
-    operator (7 of 7 sessions here; docs/design.md)."""
+    operator (10 of 10 sessions here; docs/design.md)."""
     blend = tmp_path / "empty.blend"
     R.run(["-b", "--factory-startup", "--python-expr",
            f"import bpy; bpy.ops.wm.save_as_mainfile(filepath={str(blend)!r})"], tmp_path)
