@@ -68,12 +68,14 @@ def big_area():
 def show(context_name, setup=None):
     """Steps of the walk: set the Properties tab, change the data, redraw."""
     def step():
-        win, area = big_area()
+        area = big_area()[1]
         if setup:
             setup()
         area.spaces.active.context = context_name
-        with bpy.context.temp_override(window=win, area=area):
-            bpy.ops.wm.redraw_timer(type="DRAW", iterations=1)
+        # the whole window, in the timer's context: an operator inside a context
+        # override beside a material preview's Python corrupts Python's heap in
+        # Blender 3.4.1 (docs/design.md, "The add-on's result writes")
+        bpy.ops.wm.redraw_timer(type="DRAW_WIN", iterations=1)
     return step
 
 
