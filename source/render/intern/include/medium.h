@@ -37,6 +37,12 @@
  * share (docs/benchmarks.md, "Vectorised stack"; smaller first batches were
  * no faster: docs/design.md). */
 #define MEDIUM_BATCH 16
+/* ... and along a line (medium_shadow_extinction_line: the light cache's
+ * texel rays, about 20 cells each on demo_clouds): one batch a line, where
+ * batches of 16 left the second slot's kernels a few live points after the
+ * first slot's zeros (the sun maps' build 9 % faster on one thread,
+ * tools/pair_times; the same bits, as batches are) */
+#define MEDIUM_LINE_BATCH 64
 
 /* The medium of one cloud at a point. */
 typedef struct MediumPoint {
@@ -95,7 +101,7 @@ void medium_along(ShadeInput *shi, MediumRay *r, const double *t, int n, MediumP
 
 /* The shadow extinction (ShadDensity * A) of cloud `cloud` (material mr) at
  * the n points o + t[i] d (t increasing) into r_sigma[i], in batches of
- * MEDIUM_BATCH (the light cache's rows). */
+ * MEDIUM_LINE_BATCH (the light cache's rows). */
 void medium_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen *mr,
                                    const double o[3], const double d[3], const double *t, int n,
                                    float *r_sigma);

@@ -122,12 +122,15 @@ typedef struct TexelWork {
   size_t nn, cap_n;
 } TexelWork;
 
-/* A row's nodes kept (its texels' lists in order; S 3 per node). */
+/* A row's nodes kept (its texels' lists in order; S 3 per node), and
+ * where rows_gather puts them. */
 typedef struct SunRow {
   float *s, *tau, *S;
   size_t n, cap;
   uint32_t *count; /* per texel of the row */
+  int sch;         /* the S channels its nodes need (row_channels) */
   int failed;
+  size_t at;       /* its first node's index in the map (rows_gather) */
 } SunRow;
 
 /* The build's state for one map (job->sunmap). */
@@ -642,13 +645,29 @@ static void texel_ray(const SunMapBuild *b, float u, float v, float o[3], float 
   }
 }
 
+/* The S channels row r's nodes need: 0 when S = 1 at all, 1 when grey, 3
+ * (a map needs the most any row needs). */
+static int row_channels(const SunRow *r)
+{
+  int ch = 0;
+  for (size_t k = 0; k < r->n; k++) {
+    const float *S = &r->S[3 * k];
+    if (S[0] != S[1] || S[0] != S[2]) return 3;
+    if (S[0] != 1.0f) ch = 1;
+  }
+  return ch;
+}
+
 /* Row j of the current map's texels: each texel's ray built, simplified and
  * appended to the row's nodes. */
 static void sunmap_row(Job *job, ShadeInput *shi, int j)
 {
   const SunMapBuild *b = job->sunmap;
   const SunMap *m = b->m;
-  SunRow *r = &b->rows[j];
+  /* the row is built in a copy and stored at the end: the rows lie side by
+   * side, and the two threads' rows j and j + 1 shared a cache line that
+   * every node's push wrote (3 % of demo_clouds' build, tools/pair_times) */
+  SunRow row = b->rows[j], *r = &row;
   TexelWork w;
   memset(&w, 0, sizeof(w));
   const float v = m->u0[1] + m->dx * (float)j;
@@ -672,6 +691,8 @@ static void sunmap_row(Job *job, ShadeInput *shi, int j)
     if (kept < 0) r->failed = 1;
     else r->count[i] = (uint32_t)kept;
   }
+  r->sch = row_channels(r);
+  b->rows[j] = row;
   free(w.ev);
   free(w.t);
   free(w.tau);
@@ -680,52 +701,57 @@ static void sunmap_row(Job *job, ShadeInput *shi, int j)
 
 /* ---------------------------------------------------------------- build */
 
-/* The S channels m's nodes need: 0 when S = 1 at all, 1 when grey. */
-static int rows_channels(const SunRow *rows, int nrows)
+/* Row j's nodes into the current map's arrays from its offset (a task of
+ * rows_gather), its row buffers freed. */
+static void gather_row(Job *job, ShadeInput *shi, int j)
 {
-  int ch = 0;
-  for (int j = 0; j < nrows; j++) {
-    const float *S = rows[j].S;
-    for (size_t k = 0; k < rows[j].n; k++) {
-      if (S[3 * k] != S[3 * k + 1] || S[3 * k] != S[3 * k + 2]) return 3;
-      if (S[3 * k] != 1.0f) ch = 1;
-    }
+  const SunMapBuild *b = job->sunmap;
+  SunMap *m = b->m;
+  SunRow *r = &b->rows[j];
+  const size_t at = r->at;
+  for (size_t k = 0; k < r->n; k++) {
+    m->st[2 * (at + k)] = r->s[k];
+    m->st[2 * (at + k) + 1] = r->tau[k];
   }
-  return ch;
+  for (size_t k = 0; k < r->n && m->sch; k++) {
+    for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
+  }
+  size_t node = at, t = (size_t)j * (size_t)m->n[0];
+  for (int i = 0; i < m->n[0]; i++, t++) {
+    m->start[t] = (uint32_t)node;
+    node += r->count[i];
+  }
+  free(r->s);
+  free(r->tau);
+  free(r->S);
+  r->s = r->tau = r->S = NULL;
 }
 
-/* The rows' nodes gathered into m's arrays, in row order.  0 when out of
- * memory (or more nodes than the texel table indexes). */
-static int rows_gather(SunMap *m, const SunRow *rows)
+/* The rows' nodes gathered into map b->m's arrays, in row order, the rows
+ * copied on the workers (gather_row: a serial copy was 6 % of demo_clouds'
+ * build).  0 when out of memory (or more nodes than the texel table
+ * indexes); when the job stops meanwhile, the map is left part filled for
+ * the caller to free. */
+static int rows_gather(Job *job, Worker *workers, int threads, SunMapBuild *b)
 {
+  SunMap *m = b->m;
+  SunRow *rows = b->rows;
   const size_t texels = (size_t)m->n[0] * (size_t)m->n[1];
   size_t total = 0;
-  for (int j = 0; j < m->n[1]; j++) total += rows[j].n;
+  m->sch = 0;
+  for (int j = 0; j < m->n[1]; j++) {
+    rows[j].at = total;
+    total += rows[j].n;
+    if (rows[j].sch > m->sch) m->sch = rows[j].sch;
+  }
   if (total >= UINT32_MAX) return 0;
-  m->sch = rows_channels(rows, m->n[1]);
   m->nodes = total;
   m->start = malloc((texels + 1) * sizeof(uint32_t));
   m->st = malloc((total + 1) * 2 * sizeof(float)); /* s, tau interleaved */
   m->S = m->sch ? malloc((total + 1) * (size_t)m->sch * sizeof(float)) : NULL;
   if (!m->start || !m->st || (m->sch && !m->S)) return 0;
-  size_t at = 0, t = 0;
-  for (int j = 0; j < m->n[1]; j++) {
-    const SunRow *r = &rows[j];
-    for (size_t k = 0; k < r->n; k++) {
-      m->st[2 * (at + k)] = r->s[k];
-      m->st[2 * (at + k) + 1] = r->tau[k];
-    }
-    for (size_t k = 0; k < r->n && m->sch; k++) {
-      for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
-    }
-    size_t node = at;
-    for (int i = 0; i < m->n[0]; i++, t++) {
-      m->start[t] = (uint32_t)node;
-      node += r->count[i];
-    }
-    at += r->n;
-  }
-  m->start[texels] = (uint32_t)at;
+  job->run(job, workers, threads, gather_row, m->n[1]); /* nothing once stopped */
+  m->start[texels] = (uint32_t)total;
   return 1;
 }
 
@@ -753,9 +779,9 @@ static int sunmap_fill(Job *job, Worker *workers, int threads, SunMapBuild *b)
   if (ok) {
     job->sunmap = b;
     job->run(job, workers, threads, sunmap_row, m->n[1]);
-    job->sunmap = NULL;
     for (int j = 0; j < m->n[1]; j++) ok &= !b->rows[j].failed;
-    if (ok && !lc_job_stopped(job)) ok = rows_gather(m, b->rows);
+    if (ok && !lc_job_stopped(job)) ok = rows_gather(job, workers, threads, b);
+    job->sunmap = NULL;
   }
   rows_free(b->rows, m->n[1]);
   b->rows = NULL;

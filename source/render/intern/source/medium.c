@@ -104,13 +104,12 @@ static inline int medium_empty_at(MediumRay *r, double t)
   return r->cell_empty = cloud_cell_empty(r->co, ijk[0], ijk[1], ijk[2]);
 }
 
-/* The stack at the m points t[at[j]] (at[j] < MEDIUM_BATCH), their media into
- * out[at[j]]: one tex_stack_eval_n. */
-static void medium_eval(ShadeInput *shi, MediumRay *r, const double *t, const int *at, int m,
-                        MediumPoint *out)
+/* The stack at the m points t[at[j]] (at[j] < MEDIUM_LINE_BATCH), their
+ * inputs in in[j], their media into out[at[j]]: one tex_stack_eval_n. */
+static void medium_eval(ShadeInput *shi, MediumRay *r, TexInput *in, const double *t,
+                        const int *at, int m, MediumPoint *out)
 {
-  TexInput *in = r->in;
-  TexChannels ch[MEDIUM_BATCH];
+  TexChannels ch[MEDIUM_LINE_BATCH];
   for (int j = 0; j < m; j++) {
     const double tc = t[at[j]];
     in[j].orco[0] = (float)(r->orco0[0] + tc * r->orcod[0]);
@@ -140,19 +139,20 @@ static void medium_eval(ShadeInput *shi, MediumRay *r, const double *t, const in
   }
 }
 
-void medium_along(ShadeInput *shi, MediumRay *r, const double *t, int n, MediumPoint *out)
+/* medium_along with the stack's inputs in `in` (n <= MEDIUM_LINE_BATCH). */
+static void along_into(ShadeInput *shi, MediumRay *r, TexInput *in, const double *t, int n,
+                       MediumPoint *out)
 {
-  static const int every[MEDIUM_BATCH] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-  _Static_assert(MEDIUM_BATCH == 16, "every[] lists the batch");
   if (r->kind == MEDIUM_HOMOGENEOUS) {
     for (int c = 0; c < n; c++) out[c] = r->flat;
     return;
   }
+  int at[MEDIUM_LINE_BATCH], m = 0; /* the points evaluated, in[j] for t[at[j]] */
   if (r->empty == NULL) {
-    medium_eval(shi, r, t, every, n, out);
+    for (int c = 0; c < n; c++) at[c] = c;
+    medium_eval(shi, r, in, t, at, n, out);
     return;
   }
-  int at[MEDIUM_BATCH], m = 0; /* the points evaluated, in[j] for t[at[j]] */
   uint64_t empty = 0;
   for (int c = 0; c < n; c++) {
     if (medium_empty_at(r, t[c])) {
@@ -165,7 +165,12 @@ void medium_along(ShadeInput *shi, MediumRay *r, const double *t, int n, MediumP
   }
   shi->stats.samples_proven_empty += empty;
   shi->stats.empty_grid_lookups += (uint64_t)n;
-  if (m > 0) medium_eval(shi, r, t, at, m, out);
+  if (m > 0) medium_eval(shi, r, in, t, at, m, out);
+}
+
+void medium_along(ShadeInput *shi, MediumRay *r, const double *t, int n, MediumPoint *out)
+{
+  along_into(shi, r, r->in, t, n, out);
 }
 
 void medium_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen *mr,
@@ -173,12 +178,13 @@ void medium_shadow_extinction_line(ShadeInput *shi, int cloud, const MaterialRen
                                    float *r_sigma)
 {
   MediumRay r;
-  MediumPoint m[MEDIUM_BATCH];
-  memset(r.in, 0, sizeof(r.in));
+  MediumPoint m[MEDIUM_LINE_BATCH];
+  TexInput in[MEDIUM_LINE_BATCH]; /* the line's own, r.in unused */
+  memset(in, 0, sizeof(TexInput) * (size_t)(n < MEDIUM_LINE_BATCH ? n : MEDIUM_LINE_BATCH));
   medium_ray_init(shi->re, cloud, mr, o, d, 1, &r);
-  for (int b = 0; b < n; b += MEDIUM_BATCH) {
-    const int k = n - b < MEDIUM_BATCH ? n - b : MEDIUM_BATCH;
-    medium_along(shi, &r, t + b, k, m);
+  for (int b = 0; b < n; b += MEDIUM_LINE_BATCH) {
+    const int k = n - b < MEDIUM_LINE_BATCH ? n - b : MEDIUM_LINE_BATCH;
+    along_into(shi, &r, in, t + b, k, m);
     for (int i = 0; i < k; i++) r_sigma[b + i] = m[i].sigma;
   }
 }
