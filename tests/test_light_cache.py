@@ -321,6 +321,27 @@ def test_memory_bound_widens_the_sun_texels_with_a_warning():
     assert tight.stats["light_cache_texels"] < full.stats["light_cache_texels"]
 
 
+def test_no_widening_warning_where_the_budget_alone_sets_the_texels():
+    """A wide thin slab (demo_clouds' shape): the memory estimate of its
+    finest layouts exceeds 512 MB, but the cells' budget coarsens the texels
+    further than the bound would.  The texels are those of an unbounded
+    cache, so there is no warning (main warned "sun texels widened" here);
+    a bound that does widen them still warns."""
+    s = noisy_cloud(w=8, h=6)
+    for o in s["objects"]:
+        for i, f in enumerate((20, 20, 0.75)):
+            for r in range(3):
+                o["matrix"][r][i] *= f
+    free = relib.render(cached(s, 64, light_cache_max_mb=1e5))
+    at512 = relib.render(cached(s, 64, light_cache_max_mb=512))
+    assert at512.stats["light_cache_texels"] == free.stats["light_cache_texels"]
+    assert at512.stats["light_cache_steps"] == free.stats["light_cache_steps"]
+    assert not at512.warnings, at512.warnings
+    tight = relib.render(cached(s, 64, light_cache_max_mb=128))
+    assert tight.stats["light_cache_texels"] < free.stats["light_cache_texels"]
+    assert any("sun texels widened" in w for w in tight.warnings), tight.warnings
+
+
 @pytest.mark.parametrize("lamp", [INSIDE], ids=["point"])
 def test_memory_bound_counts_the_sweeps_working_memory(lamp):
     """light_cache_max_mb bounds the grids as built (sigma, and an RGB grid

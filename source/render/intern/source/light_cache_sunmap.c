@@ -870,6 +870,25 @@ static float sunmap_layout(SunMapBuild *b, const float lo[3], const float hi[3],
   return dx;
 }
 
+/* Whether the memory bound made map b's layout (spacing dx) coarser than
+ * the cells' budget alone would: sunmap_layout's search again, on copies,
+ * without the bound.  The bound is tested at every step of the search, and
+ * fails on the first steps of a big map whose budget then coarsens it as far
+ * (demo_clouds: the same 443 x 650 texels at 512 MB as without a bound, and
+ * a warning that said they were widened). */
+static int layout_mem_widened(const SunMapBuild *b, const float lo[3], const float hi[3],
+                              float dx0, float h, int ndir, double budget, int casters,
+                              int textured, float dx)
+{
+  SunMapBuild free_b = *b;
+  SunMap free_m = *b->m;
+  free_b.m = &free_m;
+  int limited;
+  const float dx_free = sunmap_layout(&free_b, lo, hi, dx0, h, ndir, budget, INFINITY, casters,
+                                      textured, &limited);
+  return dx > dx_free;
+}
+
 /* The maps of one lamp: a sun's directions v[0..n-1] (parallel), or a
  * lamp's points (perspective, with its axis and cone as persp_frame's). */
 typedef struct MapSet {
@@ -930,7 +949,9 @@ static int maps_build(Job *job, Worker *workers, int threads, const MapSet *set,
                       ((res - 1.0f) * (set->persp ? LC_LOCALMAP_AREA_DIV : LC_SUNMAP_AREA_DIV));
     const float dx = sunmap_layout(&b, lo, hi, fminf(dx0, dxa), h, ndir, budget, avail_bytes,
                                    job->lc->any_casters, clouds_textured(re), &mem_limited);
-    if (s == 0 && mem_limited) {
+    if (s == 0 && mem_limited && layout_mem_widened(&b, lo, hi, fminf(dx0, dxa), h, ndir, budget,
+                                                     job->lc->any_casters, clouds_textured(re),
+                                                     dx)) {
       scene_warning(re->scene,
                     "light cache: %s texels widened to %g to stay within light_cache_max_mb %g",
                     set->persp ? "lamp" : "sun", (double)dx, (double)re->rs->light_cache_max_mb);
