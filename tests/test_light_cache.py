@@ -654,3 +654,82 @@ def test_soft_spot_cached_picture_matches_the_marched_one():
         print(f"soft spot cache at {res}: relative RMSE {err:.4f} against marching")
         assert err < 0.025, (res, err)
         assert rel_rmse(sharp, ref) > 3 * err, (rel_rmse(sharp, ref), err)
+
+
+# -- where the maps cannot stand for marching (the hard cases) ----------------
+
+def dense_box(density=1e8, **mat):
+    """A cube of Density and ShadDensity `density` under a slanted sun, seen
+    from the side (the hard case extreme_density in small): its lit faces'
+    light lies within 1 / density of the face."""
+    s = tc.cloud_scene(w=48, h=36, density=density, step=0.05, shad_step=0.05, sun=2.0,
+                       ortho=False, **mat)
+    s["camera"] = {"matrix": relib.look_at((1.5, -6, 2.5), (0, 0, 0)), "lens": 35}
+    s["lamps"][0]["matrix"] = relib.look_at((4, -3, 8), (0, 0, 0))
+    return s
+
+
+def rmse(a, b):
+    return float(np.sqrt(np.mean((a.rgba - b.rgba) ** 2)))
+
+
+def test_a_face_too_dense_for_the_texels_is_marched():
+    """Density 1e8: the optical depth rises by the cache's clamp within 1e-6
+    of a face, between texels 0.02 apart, so the four texels of a lookup at
+    a lit face disagree (some inside, some not) and their interpolation was
+    black where marching is white (RMSE 0.37 on the hard case).  Such
+    lookups march their shadow ray (light_cache_marched); the picture is
+    marching's within the accuracy goal."""
+    s = dense_box()
+    ref = relib.render(s)
+    r = relib.render(cached(s, 64))
+    st = r.stats
+    assert st["light_cache_lookups"] > 0, st
+    assert st["light_cache_marched"] > 0.5 * st["light_cache_lookups"], st
+    assert rmse(r, ref) <= 0.005, rmse(r, ref)
+
+
+def test_ordinary_clouds_march_almost_no_cached_shadow():
+    """A textured cloud of ordinary density: its lookups' texels agree, a
+    marched shadow ray is the rare exception (demo_clouds: 0.02 %)."""
+    st = relib.render(cached(noisy_cloud(w=48, h=36), 64)).stats
+    assert st["light_cache_lookups"] > 10000, st
+    assert st["light_cache_marched"] <= 0.002 * st["light_cache_lookups"], st
+
+
+def test_an_open_mesh_gets_marched_shadows_with_a_warning():
+    """The maps pair a line's crossings as a closed mesh's, the shadow rays
+    by parity: on a box without its top (the hard case open_mesh) the cache
+    drew a bright wedge (RMSE 0.098).  The cache declines such a cloud by
+    name, and the picture is marching's, bit for bit."""
+    s = noisy_cloud(w=24, h=18)
+    m = s["meshes"][0]
+    v, tri = m["vertices"], m["triangles"]
+    m["triangles"] = [i for k in range(0, len(tri), 3) for i in tri[k:k + 3]
+                      if not all(v[3 * j + 2] > 0 for j in tri[k:k + 3])]
+    assert len(m["triangles"]) == len(tri) - 6
+    ref = relib.render(s)
+    r = relib.render(cached(s, 64))
+    assert r.stats["light_cache_nodes"] == 0, r.stats
+    assert any("'Cloud'" in w and "light cache is not used" in w and "not closed" in w
+               for w in r.warnings), r.warnings
+    assert np.array_equal(r.rgba, ref.rgba)
+
+
+def test_a_shad_step_spanning_the_cloud_gets_marched_shadows_with_a_warning():
+    """ShadStep at least the cloud's extent: the shadow march samples the
+    medium once a cloud, at its segment's middle, the maps once a line, at
+    the line's (the hard case huge_step: RMSE 0.011).  The cache declines a
+    textured cloud then, naming material and field; a homogeneous one keeps
+    it (one cell a line is exact there)."""
+    s = noisy_cloud(w=24, h=18)
+    s["materials"][0]["shad_step"] = 5.0
+    ref = relib.render(s)
+    r = relib.render(cached(s, 64))
+    assert r.stats["light_cache_nodes"] == 0, r.stats
+    assert any("material 'C'" in w and "shad_step 5" in w and "light cache is not used" in w
+               for w in r.warnings), r.warnings
+    assert np.array_equal(r.rgba, ref.rgba)
+    flat = tc.cloud_scene(w=24, h=18, density=2.0, shad_step=5.0, sun=2.0, ortho=False)
+    st = relib.render(cached(flat, 64))
+    assert st.stats["light_cache_nodes"] > 0 and not st.warnings, st.warnings

@@ -331,10 +331,11 @@ int main(int argc, char **argv)
            (double)s.voxel_bytes / 1048576.0);
   }
   if (s.light_cache_nodes > 0 || s.light_cache_reused) {
-    printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu | reused %llu\n",
+    printf("Light cache: nodes %llu | %.1f MiB | build steps %llu | lookups %llu (marched %llu) | "
+           "reused %llu\n",
            (unsigned long long)s.light_cache_nodes, (double)s.light_cache_bytes / 1048576.0,
            (unsigned long long)s.light_cache_steps, (unsigned long long)s.light_cache_lookups,
-           (unsigned long long)s.light_cache_reused);
+           (unsigned long long)s.light_cache_marched, (unsigned long long)s.light_cache_reused);
   }
   if (s.ms_nodes > 0) {
     printf("Multiple scattering: radiance nodes %llu, walks %llu, vertices %llu, lookups %llu\n",

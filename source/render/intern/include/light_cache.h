@@ -69,6 +69,12 @@ void light_cache_free(LightCache *lc);
  * (clamped to the grid).  Returns 0 (r_shadow untouched) when the lamp has
  * no grid. */
 int light_cache_lookup(const LightCache *lc, int lamp, const float co[3], float r_shadow[3]);
+/* What a lookup returns besides 1 and 0 (it and every lookup below): the
+ * shadow was read, but a sun's or Spot's map cannot place it at co (its
+ * texels there disagree: light_cache_sunmap.c, LC_SPREAD_T); the caller
+ * marches that shadow ray instead (the camera march does, counting it in
+ * light_cache_marched) or takes the value as it is. */
+#define LC_LOOKUP_MARCH 2
 
 /* Texels a lookup cursor remembers: the four around a lookup in slots
  * (i mod 4) + 4 (j mod 2) of their column i and row j, so that a quad's
@@ -97,8 +103,9 @@ typedef struct LightCacheCursor {
 static inline void light_cache_cursor_init(LightCacheCursor *cur) { cur->map = NULL; }
 
 /* light_cache_lookup with a cursor (cur: one per lamp and ray, initialised
- * by light_cache_cursor_init, updated here; NULL: none): the same value bit
- * for bit, found faster where successive lookups fall in the same texels. */
+ * by light_cache_cursor_init, updated here; NULL: none): the same value and
+ * return bit for bit, found faster where successive lookups fall in the same
+ * texels. */
 int light_cache_lookup_cursor(const LightCache *lc, int lamp, const float co[3],
                               LightCacheCursor *cur, float r_shadow[3]);
 /* light_cache_lookup's two factors apart: the clouds' optical depth tau

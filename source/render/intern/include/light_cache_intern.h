@@ -343,11 +343,14 @@ int lc_localmap_build(Job *job, Worker *workers, int threads, const float (*pts)
  * sun lamp sl's maps: each map's tau bilinear across its texels (each
  * texel's tau linear in depth between its nodes), S likewise; with several
  * maps, tau = -ln mean exp(-tau_m) and S = mean S_m exp(-tau_m) / exp(-tau). */
-void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3]);
+int lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3]);
 /* lc_sunmap_lookup with cursor cur (NULL: none; light_cache.h): the same bits,
- * the depth searches started from the texels cur remembers (a single map's). */
-void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
-                             float *r_tau, float r_S[3]);
+ * the depth searches started from the texels cur remembers (a single map's).
+ * Both return 1, or LC_LOOKUP_MARCH (light_cache.h) where a map's four
+ * texels around co disagree by LC_SPREAD_T or more in transmittance (the
+ * outputs are the interpolated values all the same). */
+int lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
+                            float *r_tau, float r_S[3]);
 /* The bytes of sl's maps (texel table and nodes). */
 uint64_t lc_sunmap_bytes(const SunLamp *sl);
 void lc_sunmap_free(SunLamp *sl);

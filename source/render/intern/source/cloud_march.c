@@ -75,7 +75,11 @@ static void sample_lighting_octaves(ShadeInput *shi, const CloudSlots *sl, const
   if (shadow_enabled(re, rcv->ma, lr)) {
     cached = light_cache_lookup_parts(re->light_cache, li, co, &tau, surf);
     if (cached) shi->stats.light_cache_lookups++;
-    else shadow_lamp(shi, lr, rcv, co, NULL, sh);
+    if (cached == LC_LOOKUP_MARCH) { /* the map cannot place it: marched */
+      cached = 0;
+      shi->stats.light_cache_marched++;
+    }
+    if (!cached) shadow_lamp(shi, lr, rcv, co, NULL, sh);
   }
   shi->stats.ms_octave_terms += (uint64_t)(o->n - 1);
   for (int i = 0; i < o->n; i++) {
@@ -136,8 +140,10 @@ static void sample_lighting(ShadeInput *shi, const CloudSlots *sl, const SampleM
     }
     float sh[3] = {1.0f, 1.0f, 1.0f};
     if (shadow_enabled(re, rcv.ma, lr)) {
-      if (light_cache_lookup(re->light_cache, li, co, sh)) shi->stats.light_cache_lookups++;
-      else shadow_lamp(shi, lr, &rcv, co, NULL, sh);
+      const int cached = light_cache_lookup(re->light_cache, li, co, sh);
+      if (cached) shi->stats.light_cache_lookups++;
+      if (cached == LC_LOOKUP_MARCH) shi->stats.light_cache_marched++;
+      if (cached != 1) shadow_lamp(shi, lr, &rcv, co, NULL, sh);
     }
     for (int k = 0; k < 3; k++) {
       const float lc = sh[k] * lr->col[k] + (1.0f - sh[k]) * lr->la->shadow_color[k];
@@ -540,6 +546,19 @@ static inline float mix_sigma(const MediumPoint (*med)[MEDIUM_BATCH], int nslots
   return s;
 }
 
+/* The shadow of cached lamp li at co marched, where its lookup said the map
+ * cannot place it (LC_LOOKUP_MARCH): a shadow ray as sample_lighting's,
+ * received by mix mx's densest medium; counted in light_cache_marched. */
+static void cached_lamp_marched(MarchCtx *m, const SampleMix *mx, int li, const float co[3],
+                                float r_sh[3])
+{
+  ShadeInput *shi = m->shi;
+  const ShadowReceiver rcv = {m->sl->s[mx->receiver].mr->ma, NULL, m->sl};
+  r_sh[0] = r_sh[1] = r_sh[2] = 1.0f;
+  shadow_lamp(shi, &shi->re->lamps[li], &rcv, co, NULL, r_sh);
+  shi->stats.light_cache_marched++;
+}
+
 /* The plan's cached lamps at co through the single medium of mix mx with
  * the octaves plan.ms, added to r_var: col sum_l sum_i ms_B[l][i] T_i, T_i
  * = S exp(-a^i tau) from the light cache's factors (cloud_ms.h). */
@@ -549,12 +568,15 @@ static void cell_light_cached_octaves(MarchCtx *m, const SampleMix *mx, const fl
   ShadeInput *shi = m->shi;
   const MsOctaves *o = m->plan.ms;
   for (int l = 0; l < m->plan.ncached; l++) {
-    float tau = 0.0f, surf[3] = {1.0f, 1.0f, 1.0f};
-    light_cache_lookup_parts_cursor(shi->re->light_cache, m->plan.cached_lamp[l], co,
-                                    &m->cursor[l], &tau, surf);
+    float tau = 0.0f, surf[3] = {1.0f, 1.0f, 1.0f}, sh[3];
+    const int marched = light_cache_lookup_parts_cursor(shi->re->light_cache, m->plan.cached_lamp[l],
+                                                        co, &m->cursor[l], &tau, surf) ==
+                        LC_LOOKUP_MARCH;
+    if (marched) cached_lamp_marched(m, mx, m->plan.cached_lamp[l], co, sh);
     for (int i = 0; i < o->n; i++) {
       float T[3];
-      ms_octave_shadow_parts(o, i, tau, surf, T);
+      if (marched) ms_octave_shadow(o, i, sh, T);
+      else ms_octave_shadow_parts(o, i, tau, surf, T);
       for (int k = 0; k < 3; k++) r_var[k] += mx->m[0].col[k] * m->plan.ms_B[l][i][k] * T[k];
     }
   }
@@ -607,7 +629,9 @@ static void cell_light(MarchCtx *m, const SampleMix *mx, double t, float r_const
   else if (single && m->plan.ncached > 0) {
     for (int i = 0; i < m->plan.ncached; i++) {
       float T[3];
-      light_cache_lookup_cursor(re->light_cache, m->plan.cached_lamp[i], co, &m->cursor[i], T);
+      if (light_cache_lookup_cursor(re->light_cache, m->plan.cached_lamp[i], co, &m->cursor[i],
+                                    T) == LC_LOOKUP_MARCH)
+        cached_lamp_marched(m, mx, m->plan.cached_lamp[i], co, T);
       for (int k = 0; k < 3; k++) r_var[k] += mx->m[0].col[k] * m->plan.cached_B[i][k] * T[k];
     }
     shi->stats.light_cache_lookups += (uint64_t)m->plan.ncached;

@@ -709,6 +709,40 @@ static int grid_fill(RE_Render *re, LightCache *lc, Job *job, int threads,
   return !failed;
 }
 
+/* Whether a cloud is one the cache cannot stand for, warned (naming the
+ * object, or the material and field) when so: then there is no cache and
+ * the shadows are marched.
+ * - An open mesh: the maps' lines pair its crossings as a closed mesh's
+ *   (lc_line_intervals), the shadow rays by parity (hard case open_mesh:
+ *   RMSE 0.098 against marching, a bright wedge);
+ * - a ShadStep of a textured cloud at least its bounds' extent: the shadow
+ *   march takes one sample of the medium a cloud (at its segment's middle),
+ *   the maps one a texel line (at the line's), so the two estimates differ
+ *   (hard case huge_step: RMSE 0.011), and marching costs as little. */
+static int cache_declined(const RE_Render *re)
+{
+  const CloudSet *cs = re->clouds;
+  for (int c = 0; cs && c < cs->totcloud; c++) {
+    const CloudObject *co = &cs->objects[c];
+    const char *name = SCENE_OBJECTS(re->scene)[co->object].name;
+    if (!co->closed) {
+      scene_warning(re->scene, "object '%s': the light cache is not used, as its Cloud mesh is "
+                    "not closed: shadows are marched", name);
+      return 1;
+    }
+    const MaterialRen *mr = cloud_material(re, c);
+    float ext = 0.0f;
+    for (int a = 0; a < 3; a++) ext = fmaxf(ext, co->bmax[a] - co->bmin[a]);
+    if (mr->stack && mr->shad_step >= ext) {
+      scene_warning(re->scene, "material '%s': the light cache is not used, as shad_step %g "
+                    "spans the whole of object '%s' (one shadow sample a cloud): shadows are "
+                    "marched", mr->ma->name, (double)mr->shad_step, name);
+      return 1;
+    }
+  }
+  return 0;
+}
+
 LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb,
                               RE_Stats *r_stats, int *r_failed, int *r_cancelled)
 {
@@ -716,7 +750,7 @@ LightCache *light_cache_build(RE_Render *re, int threads, const RE_Callbacks *cb
   *r_cancelled = 0;
   const Material *receiver = NULL;
   const int ncached = cached_lamps(re, &receiver);
-  if (ncached == 0) return NULL;
+  if (ncached == 0 || cache_declined(re)) return NULL;
   LightCache *lc = calloc(1, sizeof(*lc));
   if (!lc) goto nomem;
   if (!mark_mapped(re, lc)) goto nomem;
@@ -777,10 +811,10 @@ int light_cache_lookup_cursor(const LightCache *lc, int lamp, const float co[3],
   if (!light_cache_has(lc, lamp)) return 0;
   float tau, grey;
   if (lc->sun[lamp]) {
-    lc_sunmap_lookup_cursor(lc->sun[lamp], co, cur, &tau, r_shadow);
+    const int res = lc_sunmap_lookup_cursor(lc->sun[lamp], co, cur, &tau, r_shadow);
     const float k = expf(-tau);
     for (int c = 0; c < 3; c++) r_shadow[c] *= k;
-    return 1;
+    return res;
   }
   lc_grid_sample(lc, lc->tau[lamp], 1, co, &tau);
   const float k = expf(-tau);
@@ -809,10 +843,7 @@ int light_cache_lookup_parts_cursor(const LightCache *lc, int lamp, const float 
                                     LightCacheCursor *cur, float *r_tau, float r_surf[3])
 {
   if (!light_cache_has(lc, lamp)) return 0;
-  if (lc->sun[lamp]) {
-    lc_sunmap_lookup_cursor(lc->sun[lamp], co, cur, r_tau, r_surf);
-    return 1;
-  }
+  if (lc->sun[lamp]) return lc_sunmap_lookup_cursor(lc->sun[lamp], co, cur, r_tau, r_surf);
   lc_grid_sample(lc, lc->tau[lamp], 1, co, r_tau);
   if (lc->surf[lamp] == NULL) {
     r_surf[0] = r_surf[1] = r_surf[2] = 1.0f;

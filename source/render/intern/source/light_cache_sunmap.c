@@ -431,6 +431,24 @@ static int ray_events(ShadeInput *shi, const Job *job, const SunMapBuild *b, Tex
   return 1;
 }
 
+/* Node (t, tau) appended to w's nodes.  0 when out of memory. */
+static int node_push(TexelWork *w, double t, double tau)
+{
+  const size_t cap0 = w->cap_n;
+  if (!grow((void **)&w->t, &w->cap_n, w->nn + 1, sizeof(double))) return 0;
+  if (w->cap_n != cap0) {
+    double *tv = realloc(w->tau, w->cap_n * sizeof(double));
+    if (tv) w->tau = tv;
+    double *Sv = realloc(w->S, w->cap_n * 3 * sizeof(double));
+    if (Sv) w->S = Sv;
+    if (!tv || !Sv) return 0;
+  }
+  w->t[w->nn] = t;
+  w->tau[w->nn] = tau;
+  w->nn++;
+  return 1;
+}
+
 /* The events summed into nodes (t, tau): a node at every distinct t, tau
  * accumulated in double between them.  0 when out of memory. */
 static int events_to_nodes(TexelWork *w)
@@ -442,20 +460,21 @@ static int events_to_nodes(TexelWork *w)
   double rate = 0.0, tau = 0.0;
   for (size_t e = 0; e < w->nev;) {
     const double t = w->ev[e].t;
-    if (w->nn > 0) tau += rate * (t - w->t[w->nn - 1]);
-    for (; e < w->nev && w->ev[e].t == t; e++) rate += w->ev[e].drate;
-    const size_t cap0 = w->cap_n;
-    if (!grow((void **)&w->t, &w->cap_n, w->nn + 1, sizeof(double))) return 0;
-    if (w->cap_n != cap0) {
-      double *tv = realloc(w->tau, w->cap_n * sizeof(double));
-      if (tv) w->tau = tv;
-      double *Sv = realloc(w->S, w->cap_n * 3 * sizeof(double));
-      if (Sv) w->S = Sv;
-      if (!tv || !Sv) return 0;
+    if (w->nn > 0) {
+      const double t0 = w->t[w->nn - 1], tau0 = tau;
+      tau += rate * (t - t0);
+      /* the segment reaches the clamp inside: a node where it does, so that
+       * the clamp does not spread the rise over the segment (a homogeneous
+       * cloud's one cell a line at Density 1e8: tau 100 across the cloud
+       * where it is 100 within 1e-6 of the face) */
+      const double tc = t0 + ((double)LC_SUNMAP_TAU_MAX - tau0) / rate;
+      if (tau0 < (double)LC_SUNMAP_TAU_MAX && tau > (double)LC_SUNMAP_TAU_MAX && tc > t0 &&
+          tc < t && !node_push(w, tc, (double)LC_SUNMAP_TAU_MAX))
+        return 0;
     }
-    w->t[w->nn] = t;
-    w->tau[w->nn] = tau < (double)LC_SUNMAP_TAU_MAX ? tau : (double)LC_SUNMAP_TAU_MAX;
-    w->nn++;
+    for (; e < w->nev && w->ev[e].t == t; e++) rate += w->ev[e].drate;
+    if (!node_push(w, t, tau < (double)LC_SUNMAP_TAU_MAX ? tau : (double)LC_SUNMAP_TAU_MAX))
+      return 0;
   }
   return 1;
 }
@@ -1129,10 +1148,38 @@ static inline void cursor_slots(const SunMap *m, LightCacheCursor *cur, int i0, 
   h[3] = &cur->tex[r1 + ((i0 + 1) & 3)];
 }
 
+/* A lookup's four texels whose transmittances exp(-tau) differ by this
+ * much or more do not place the medium between them: a face where the
+ * optical depth rises by more than the interpolation can follow within a
+ * texel (Density 1e8: the whole rise within 1e-6 of the face, the texels
+ * 0.05 apart; the interpolated tau darkened the lit face to black, RMSE 0.37
+ * against marching on the hard case extreme_density).  Such a lookup asks
+ * for its shadow ray to be marched: 0.02 % of demo_clouds' lookups at
+ * SampStep 0.1 (95 % of extreme_density's); at 0.25 it would be 4 %. */
+#define LC_SPREAD_T 0.5f
+/* Below this optical depth difference across the quad the transmittances
+ * differ by less than 1 - exp(-d) < LC_SPREAD_T: no exponentials needed
+ * (ln 2, just under -ln(1 - LC_SPREAD_T)). */
+#define LC_SPREAD_TAU 0.69f
+
+/* Whether the texels' optical depths tau[0..3] differ by LC_SPREAD_T or
+ * more in transmittance. */
+static inline int quad_spread(const float tau[4])
+{
+  float lo = tau[0], hi = tau[0];
+  for (int k = 1; k < 4; k++) {
+    lo = tau[k] < lo ? tau[k] : lo;
+    hi = tau[k] > hi ? tau[k] : hi;
+  }
+  if (!(hi - lo >= LC_SPREAD_TAU)) return 0;
+  return expf(-lo) - expf(-hi) >= LC_SPREAD_T;
+}
+
 /* Map m at x: tau, and S (RGB) bilinear across the four texels around x;
- * the depth searches from cursor cur's texels (NULL: none). */
-static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur, float *r_tau,
-                       float r_S[3])
+ * the depth searches from cursor cur's texels (NULL: none).  Returns 1, or
+ * LC_LOOKUP_MARCH where the texels disagree (quad_spread). */
+static int map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur, float *r_tau,
+                      float r_S[3])
 {
   const float r[3] = {x[0] - m->C[0], x[1] - m->C[1], x[2] - m->C[2]};
   float s = -(r[0] * m->l[0] + r[1] * m->l[1] + r[2] * m->l[2]), sc = 1.0f;
@@ -1174,26 +1221,25 @@ static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur,
   }
   if (m->sch == 0) r_S[0] = 1.0f;
   if (m->sch < 3) r_S[1] = r_S[2] = r_S[0];
+  return quad_spread(tau) ? LC_LOOKUP_MARCH : 1;
 }
 
-void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3])
+int lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3])
 {
-  lc_sunmap_lookup_cursor(sl, co, NULL, r_tau, r_S);
+  return lc_sunmap_lookup_cursor(sl, co, NULL, r_tau, r_S);
 }
 
-void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
-                             float *r_tau, float r_S[3])
+int lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
+                            float *r_tau, float r_S[3])
 {
-  if (sl->ndir == 1) {
-    map_lookup(&sl->maps[0], co, cur, r_tau, r_S);
-    return;
-  }
+  if (sl->ndir == 1) return map_lookup(&sl->maps[0], co, cur, r_tau, r_S);
+  int res = 1;
   /* the directions' transmittances averaged, then split as the grid's
    * sums are (light_cache.c, split_factors) */
   double K = 0.0, T[3] = {0.0, 0.0, 0.0};
   for (int s = 0; s < sl->ndir; s++) {
     float tau, S[3];
-    map_lookup(&sl->maps[s], co, NULL, &tau, S);
+    if (map_lookup(&sl->maps[s], co, NULL, &tau, S) != 1) res = LC_LOOKUP_MARCH;
     const double k = exp(-(double)tau);
     K += k;
     for (int c = 0; c < 3; c++) T[c] += k * S[c];
@@ -1201,4 +1247,5 @@ void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCur
   K /= sl->ndir;
   *r_tau = K > 0.0 ? fminf((float)-log(K), LC_SUNMAP_TAU_MAX) : LC_SUNMAP_TAU_MAX;
   for (int c = 0; c < 3; c++) r_S[c] = K > 0.0 ? fminf(1.0f, (float)(T[c] / sl->ndir / K)) : 0.0f;
+  return res;
 }
