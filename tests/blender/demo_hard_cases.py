@@ -16,7 +16,10 @@ demos/make_demos.py) and rendered with BI Clouds:
 
 `-- OUTDIR [CASE ...]` writes OUTDIR/hard_<case>.png (the regression image)
 and OUTDIR/hard_<case>.exr (multilayer, every pass: checked for NaN / Inf),
-printing "CASE <name>" before each render's BI_CLOUDS lines."""
+printing "CASE <name>" before each render's BI_CLOUDS lines.
+`-- OUTDIR --export [CASE ...]` writes each case's scene file
+OUTDIR/hard_<case>.json instead (the add-on's export; no render), for
+tests/test_light_cache_hard_cases.py."""
 import math
 import os
 import sys
@@ -159,9 +162,16 @@ CASES = {"camera_inside": camera_inside, "overlapping": overlapping,
          "ten_slots": ten_slots}
 
 
+EXPORT = "--export" in sys.argv
+
+
 def render(outdir, name):
     s = bpy.context.scene
     print(f"CASE {name}", flush=True)
+    if EXPORT:
+        r = bpy.ops.export_scene.bi_clouds(filepath=os.path.join(outdir, f"hard_{name}.json"))
+        assert r == {"FINISHED"}, r
+        return
     bpy.ops.render.render()
     img = bpy.data.images["Render Result"]
     st = s.render.image_settings
@@ -173,6 +183,7 @@ def render(outdir, name):
 
 def main():
     argv = sys.argv[sys.argv.index("--") + 1:]
+    argv = [a for a in argv if a != "--export"]
     outdir, names = argv[0], argv[1:] or list(CASES) + ["anim"]
     os.makedirs(outdir, exist_ok=True)
     for name in names:
