@@ -432,7 +432,7 @@ static int ray_events(ShadeInput *shi, const Job *job, const SunMapBuild *b, Tex
 }
 
 /* Node (t, tau) appended to w's nodes.  0 when out of memory. */
-static int node_push(TexelWork *w, double t, double tau)
+static inline int node_push(TexelWork *w, double t, double tau)
 {
   const size_t cap0 = w->cap_n;
   if (!grow((void **)&w->t, &w->cap_n, w->nn + 1, sizeof(double))) return 0;
@@ -467,10 +467,10 @@ static int events_to_nodes(TexelWork *w)
        * the clamp does not spread the rise over the segment (a homogeneous
        * cloud's one cell a line at Density 1e8: tau 100 across the cloud
        * where it is 100 within 1e-6 of the face) */
-      const double tc = t0 + ((double)LC_SUNMAP_TAU_MAX - tau0) / rate;
-      if (tau0 < (double)LC_SUNMAP_TAU_MAX && tau > (double)LC_SUNMAP_TAU_MAX && tc > t0 &&
-          tc < t && !node_push(w, tc, (double)LC_SUNMAP_TAU_MAX))
-        return 0;
+      if (tau0 < (double)LC_SUNMAP_TAU_MAX && tau > (double)LC_SUNMAP_TAU_MAX) {
+        const double tc = t0 + ((double)LC_SUNMAP_TAU_MAX - tau0) / rate;
+        if (tc > t0 && tc < t && !node_push(w, tc, (double)LC_SUNMAP_TAU_MAX)) return 0;
+      }
     }
     for (; e < w->nev && w->ev[e].t == t; e++) rate += w->ev[e].drate;
     if (!node_push(w, t, tau < (double)LC_SUNMAP_TAU_MAX ? tau : (double)LC_SUNMAP_TAU_MAX))
