@@ -122,12 +122,15 @@ typedef struct TexelWork {
   size_t nn, cap_n;
 } TexelWork;
 
-/* A row's nodes kept (its texels' lists in order; S 3 per node). */
+/* A row's nodes kept (its texels' lists in order; S 3 per node), and
+ * where rows_gather puts them. */
 typedef struct SunRow {
   float *s, *tau, *S;
   size_t n, cap;
   uint32_t *count; /* per texel of the row */
+  int sch;         /* the S channels its nodes need (row_channels) */
   int failed;
+  size_t at;       /* its first node's index in the map (rows_gather) */
 } SunRow;
 
 /* The build's state for one map (job->sunmap). */
@@ -428,6 +431,24 @@ static int ray_events(ShadeInput *shi, const Job *job, const SunMapBuild *b, Tex
   return 1;
 }
 
+/* Node (t, tau) appended to w's nodes.  0 when out of memory. */
+static inline int node_push(TexelWork *w, double t, double tau)
+{
+  const size_t cap0 = w->cap_n;
+  if (!grow((void **)&w->t, &w->cap_n, w->nn + 1, sizeof(double))) return 0;
+  if (w->cap_n != cap0) {
+    double *tv = realloc(w->tau, w->cap_n * sizeof(double));
+    if (tv) w->tau = tv;
+    double *Sv = realloc(w->S, w->cap_n * 3 * sizeof(double));
+    if (Sv) w->S = Sv;
+    if (!tv || !Sv) return 0;
+  }
+  w->t[w->nn] = t;
+  w->tau[w->nn] = tau;
+  w->nn++;
+  return 1;
+}
+
 /* The events summed into nodes (t, tau): a node at every distinct t, tau
  * accumulated in double between them.  0 when out of memory. */
 static int events_to_nodes(TexelWork *w)
@@ -439,20 +460,21 @@ static int events_to_nodes(TexelWork *w)
   double rate = 0.0, tau = 0.0;
   for (size_t e = 0; e < w->nev;) {
     const double t = w->ev[e].t;
-    if (w->nn > 0) tau += rate * (t - w->t[w->nn - 1]);
-    for (; e < w->nev && w->ev[e].t == t; e++) rate += w->ev[e].drate;
-    const size_t cap0 = w->cap_n;
-    if (!grow((void **)&w->t, &w->cap_n, w->nn + 1, sizeof(double))) return 0;
-    if (w->cap_n != cap0) {
-      double *tv = realloc(w->tau, w->cap_n * sizeof(double));
-      if (tv) w->tau = tv;
-      double *Sv = realloc(w->S, w->cap_n * 3 * sizeof(double));
-      if (Sv) w->S = Sv;
-      if (!tv || !Sv) return 0;
+    if (w->nn > 0) {
+      const double t0 = w->t[w->nn - 1], tau0 = tau;
+      tau += rate * (t - t0);
+      /* the segment reaches the clamp inside: a node where it does, so that
+       * the clamp does not spread the rise over the segment (a homogeneous
+       * cloud's one cell a line at Density 1e8: tau 100 across the cloud
+       * where it is 100 within 1e-6 of the face) */
+      if (tau0 < (double)LC_SUNMAP_TAU_MAX && tau > (double)LC_SUNMAP_TAU_MAX) {
+        const double tc = t0 + ((double)LC_SUNMAP_TAU_MAX - tau0) / rate;
+        if (tc > t0 && tc < t && !node_push(w, tc, (double)LC_SUNMAP_TAU_MAX)) return 0;
+      }
     }
-    w->t[w->nn] = t;
-    w->tau[w->nn] = tau < (double)LC_SUNMAP_TAU_MAX ? tau : (double)LC_SUNMAP_TAU_MAX;
-    w->nn++;
+    for (; e < w->nev && w->ev[e].t == t; e++) rate += w->ev[e].drate;
+    if (!node_push(w, t, tau < (double)LC_SUNMAP_TAU_MAX ? tau : (double)LC_SUNMAP_TAU_MAX))
+      return 0;
   }
   return 1;
 }
@@ -642,13 +664,29 @@ static void texel_ray(const SunMapBuild *b, float u, float v, float o[3], float 
   }
 }
 
+/* The S channels row r's nodes need: 0 when S = 1 at all, 1 when grey, 3
+ * (a map needs the most any row needs). */
+static int row_channels(const SunRow *r)
+{
+  int ch = 0;
+  for (size_t k = 0; k < r->n; k++) {
+    const float *S = &r->S[3 * k];
+    if (S[0] != S[1] || S[0] != S[2]) return 3;
+    if (S[0] != 1.0f) ch = 1;
+  }
+  return ch;
+}
+
 /* Row j of the current map's texels: each texel's ray built, simplified and
  * appended to the row's nodes. */
 static void sunmap_row(Job *job, ShadeInput *shi, int j)
 {
   const SunMapBuild *b = job->sunmap;
   const SunMap *m = b->m;
-  SunRow *r = &b->rows[j];
+  /* the row is built in a copy and stored at the end: the rows lie side by
+   * side, and the two threads' rows j and j + 1 shared a cache line that
+   * every node's push wrote (3 % of demo_clouds' build, tools/pair_times) */
+  SunRow row = b->rows[j], *r = &row;
   TexelWork w;
   memset(&w, 0, sizeof(w));
   const float v = m->u0[1] + m->dx * (float)j;
@@ -672,6 +710,8 @@ static void sunmap_row(Job *job, ShadeInput *shi, int j)
     if (kept < 0) r->failed = 1;
     else r->count[i] = (uint32_t)kept;
   }
+  r->sch = row_channels(r);
+  b->rows[j] = row;
   free(w.ev);
   free(w.t);
   free(w.tau);
@@ -680,52 +720,57 @@ static void sunmap_row(Job *job, ShadeInput *shi, int j)
 
 /* ---------------------------------------------------------------- build */
 
-/* The S channels m's nodes need: 0 when S = 1 at all, 1 when grey. */
-static int rows_channels(const SunRow *rows, int nrows)
+/* Row j's nodes into the current map's arrays from its offset (a task of
+ * rows_gather), its row buffers freed. */
+static void gather_row(Job *job, ShadeInput *shi, int j)
 {
-  int ch = 0;
-  for (int j = 0; j < nrows; j++) {
-    const float *S = rows[j].S;
-    for (size_t k = 0; k < rows[j].n; k++) {
-      if (S[3 * k] != S[3 * k + 1] || S[3 * k] != S[3 * k + 2]) return 3;
-      if (S[3 * k] != 1.0f) ch = 1;
-    }
+  const SunMapBuild *b = job->sunmap;
+  SunMap *m = b->m;
+  SunRow *r = &b->rows[j];
+  const size_t at = r->at;
+  for (size_t k = 0; k < r->n; k++) {
+    m->st[2 * (at + k)] = r->s[k];
+    m->st[2 * (at + k) + 1] = r->tau[k];
   }
-  return ch;
+  for (size_t k = 0; k < r->n && m->sch; k++) {
+    for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
+  }
+  size_t node = at, t = (size_t)j * (size_t)m->n[0];
+  for (int i = 0; i < m->n[0]; i++, t++) {
+    m->start[t] = (uint32_t)node;
+    node += r->count[i];
+  }
+  free(r->s);
+  free(r->tau);
+  free(r->S);
+  r->s = r->tau = r->S = NULL;
 }
 
-/* The rows' nodes gathered into m's arrays, in row order.  0 when out of
- * memory (or more nodes than the texel table indexes). */
-static int rows_gather(SunMap *m, const SunRow *rows)
+/* The rows' nodes gathered into map b->m's arrays, in row order, the rows
+ * copied on the workers (gather_row: a serial copy was 6 % of demo_clouds'
+ * build).  0 when out of memory (or more nodes than the texel table
+ * indexes); when the job stops meanwhile, the map is left part filled for
+ * the caller to free. */
+static int rows_gather(Job *job, Worker *workers, int threads, SunMapBuild *b)
 {
+  SunMap *m = b->m;
+  SunRow *rows = b->rows;
   const size_t texels = (size_t)m->n[0] * (size_t)m->n[1];
   size_t total = 0;
-  for (int j = 0; j < m->n[1]; j++) total += rows[j].n;
+  m->sch = 0;
+  for (int j = 0; j < m->n[1]; j++) {
+    rows[j].at = total;
+    total += rows[j].n;
+    if (rows[j].sch > m->sch) m->sch = rows[j].sch;
+  }
   if (total >= UINT32_MAX) return 0;
-  m->sch = rows_channels(rows, m->n[1]);
   m->nodes = total;
   m->start = malloc((texels + 1) * sizeof(uint32_t));
   m->st = malloc((total + 1) * 2 * sizeof(float)); /* s, tau interleaved */
   m->S = m->sch ? malloc((total + 1) * (size_t)m->sch * sizeof(float)) : NULL;
   if (!m->start || !m->st || (m->sch && !m->S)) return 0;
-  size_t at = 0, t = 0;
-  for (int j = 0; j < m->n[1]; j++) {
-    const SunRow *r = &rows[j];
-    for (size_t k = 0; k < r->n; k++) {
-      m->st[2 * (at + k)] = r->s[k];
-      m->st[2 * (at + k) + 1] = r->tau[k];
-    }
-    for (size_t k = 0; k < r->n && m->sch; k++) {
-      for (int c = 0; c < m->sch; c++) m->S[(at + k) * (size_t)m->sch + c] = r->S[3 * k + c];
-    }
-    size_t node = at;
-    for (int i = 0; i < m->n[0]; i++, t++) {
-      m->start[t] = (uint32_t)node;
-      node += r->count[i];
-    }
-    at += r->n;
-  }
-  m->start[texels] = (uint32_t)at;
+  job->run(job, workers, threads, gather_row, m->n[1]); /* nothing once stopped */
+  m->start[texels] = (uint32_t)total;
   return 1;
 }
 
@@ -753,9 +798,9 @@ static int sunmap_fill(Job *job, Worker *workers, int threads, SunMapBuild *b)
   if (ok) {
     job->sunmap = b;
     job->run(job, workers, threads, sunmap_row, m->n[1]);
-    job->sunmap = NULL;
     for (int j = 0; j < m->n[1]; j++) ok &= !b->rows[j].failed;
-    if (ok && !lc_job_stopped(job)) ok = rows_gather(m, b->rows);
+    if (ok && !lc_job_stopped(job)) ok = rows_gather(job, workers, threads, b);
+    job->sunmap = NULL;
   }
   rows_free(b->rows, m->n[1]);
   b->rows = NULL;
@@ -844,6 +889,25 @@ static float sunmap_layout(SunMapBuild *b, const float lo[3], const float hi[3],
   return dx;
 }
 
+/* Whether the memory bound made map b's layout (spacing dx) coarser than
+ * the cells' budget alone would: sunmap_layout's search again, on copies,
+ * without the bound.  The bound is tested at every step of the search, and
+ * fails on the first steps of a big map whose budget then coarsens it as far
+ * (demo_clouds: the same 443 x 650 texels at 512 MB as without a bound, and
+ * a warning that said they were widened). */
+static int layout_mem_widened(const SunMapBuild *b, const float lo[3], const float hi[3],
+                              float dx0, float h, int ndir, double budget, int casters,
+                              int textured, float dx)
+{
+  SunMapBuild free_b = *b;
+  SunMap free_m = *b->m;
+  free_b.m = &free_m;
+  int limited;
+  const float dx_free = sunmap_layout(&free_b, lo, hi, dx0, h, ndir, budget, INFINITY, casters,
+                                      textured, &limited);
+  return dx > dx_free;
+}
+
 /* The maps of one lamp: a sun's directions v[0..n-1] (parallel), or a
  * lamp's points (perspective, with its axis and cone as persp_frame's). */
 typedef struct MapSet {
@@ -904,7 +968,9 @@ static int maps_build(Job *job, Worker *workers, int threads, const MapSet *set,
                       ((res - 1.0f) * (set->persp ? LC_LOCALMAP_AREA_DIV : LC_SUNMAP_AREA_DIV));
     const float dx = sunmap_layout(&b, lo, hi, fminf(dx0, dxa), h, ndir, budget, avail_bytes,
                                    job->lc->any_casters, clouds_textured(re), &mem_limited);
-    if (s == 0 && mem_limited) {
+    if (s == 0 && mem_limited && layout_mem_widened(&b, lo, hi, fminf(dx0, dxa), h, ndir, budget,
+                                                     job->lc->any_casters, clouds_textured(re),
+                                                     dx)) {
       scene_warning(re->scene,
                     "light cache: %s texels widened to %g to stay within light_cache_max_mb %g",
                     set->persp ? "lamp" : "sun", (double)dx, (double)re->rs->light_cache_max_mb);
@@ -1082,10 +1148,38 @@ static inline void cursor_slots(const SunMap *m, LightCacheCursor *cur, int i0, 
   h[3] = &cur->tex[r1 + ((i0 + 1) & 3)];
 }
 
+/* A lookup's four texels whose transmittances exp(-tau) differ by this
+ * much or more do not place the medium between them: a face where the
+ * optical depth rises by more than the interpolation can follow within a
+ * texel (Density 1e8: the whole rise within 1e-6 of the face, the texels
+ * 0.05 apart; the interpolated tau darkened the lit face to black, RMSE 0.37
+ * against marching on the hard case extreme_density).  Such a lookup asks
+ * for its shadow ray to be marched: 0.02 % of demo_clouds' lookups at
+ * SampStep 0.1 (95 % of extreme_density's); at 0.25 it would be 4 %. */
+#define LC_SPREAD_T 0.5f
+/* Below this optical depth difference across the quad the transmittances
+ * differ by less than 1 - exp(-d) < LC_SPREAD_T: no exponentials needed
+ * (ln 2, just under -ln(1 - LC_SPREAD_T)). */
+#define LC_SPREAD_TAU 0.69f
+
+/* Whether the texels' optical depths tau[0..3] differ by LC_SPREAD_T or
+ * more in transmittance. */
+static inline int quad_spread(const float tau[4])
+{
+  float lo = tau[0], hi = tau[0];
+  for (int k = 1; k < 4; k++) {
+    lo = tau[k] < lo ? tau[k] : lo;
+    hi = tau[k] > hi ? tau[k] : hi;
+  }
+  if (!(hi - lo >= LC_SPREAD_TAU)) return 0;
+  return expf(-lo) - expf(-hi) >= LC_SPREAD_T;
+}
+
 /* Map m at x: tau, and S (RGB) bilinear across the four texels around x;
- * the depth searches from cursor cur's texels (NULL: none). */
-static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur, float *r_tau,
-                       float r_S[3])
+ * the depth searches from cursor cur's texels (NULL: none).  Returns 1, or
+ * LC_LOOKUP_MARCH where the texels disagree (quad_spread). */
+static int map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur, float *r_tau,
+                      float r_S[3])
 {
   const float r[3] = {x[0] - m->C[0], x[1] - m->C[1], x[2] - m->C[2]};
   float s = -(r[0] * m->l[0] + r[1] * m->l[1] + r[2] * m->l[2]), sc = 1.0f;
@@ -1127,26 +1221,25 @@ static void map_lookup(const SunMap *m, const float x[3], LightCacheCursor *cur,
   }
   if (m->sch == 0) r_S[0] = 1.0f;
   if (m->sch < 3) r_S[1] = r_S[2] = r_S[0];
+  return quad_spread(tau) ? LC_LOOKUP_MARCH : 1;
 }
 
-void lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3])
+int lc_sunmap_lookup(const SunLamp *sl, const float co[3], float *r_tau, float r_S[3])
 {
-  lc_sunmap_lookup_cursor(sl, co, NULL, r_tau, r_S);
+  return lc_sunmap_lookup_cursor(sl, co, NULL, r_tau, r_S);
 }
 
-void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
-                             float *r_tau, float r_S[3])
+int lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCursor *cur,
+                            float *r_tau, float r_S[3])
 {
-  if (sl->ndir == 1) {
-    map_lookup(&sl->maps[0], co, cur, r_tau, r_S);
-    return;
-  }
+  if (sl->ndir == 1) return map_lookup(&sl->maps[0], co, cur, r_tau, r_S);
+  int res = 1;
   /* the directions' transmittances averaged, then split as the grid's
    * sums are (light_cache.c, split_factors) */
   double K = 0.0, T[3] = {0.0, 0.0, 0.0};
   for (int s = 0; s < sl->ndir; s++) {
     float tau, S[3];
-    map_lookup(&sl->maps[s], co, NULL, &tau, S);
+    if (map_lookup(&sl->maps[s], co, NULL, &tau, S) != 1) res = LC_LOOKUP_MARCH;
     const double k = exp(-(double)tau);
     K += k;
     for (int c = 0; c < 3; c++) T[c] += k * S[c];
@@ -1154,4 +1247,5 @@ void lc_sunmap_lookup_cursor(const SunLamp *sl, const float co[3], LightCacheCur
   K /= sl->ndir;
   *r_tau = K > 0.0 ? fminf((float)-log(K), LC_SUNMAP_TAU_MAX) : LC_SUNMAP_TAU_MAX;
   for (int c = 0; c < 3; c++) r_S[c] = K > 0.0 ? fminf(1.0f, (float)(T[c] / sl->ndir / K)) : 0.0f;
+  return res;
 }
