@@ -63,7 +63,10 @@ def test_sun_cache_converges_to_direct_marching():
         r = relib.render(cached(s, res))
         st = r.stats
         assert st["light_cache_lookups"] == st["lit_samples"] > 0
-        assert st["shadow_march_samples"] == 0 and st["shadow_rays"] == 0  # no surfaces to test
+        # no surfaces to test; a shadow ray (a sharp sun: one) only where a lookup's texels
+        # disagree (light_cache_marched), rare even at 12
+        assert st["shadow_rays"] == st["light_cache_marched"] <= 0.01 * st["lit_samples"], st
+        assert (st["shadow_march_samples"] == 0) == (st["shadow_rays"] == 0), st
         # clouds alone: no S in the sun's maps, the grid only its sigma
         assert st["light_cache_bytes"] == map_bytes(st, 0), st
         assert st["light_cache_nodes"] == 64  # the smallest grid: no lamp in it, no walks
@@ -109,7 +112,7 @@ def test_no_flicker_when_only_the_camera_moves():
         out = np.zeros((len(pts), 3), np.float32)
         for i, p in enumerate(pts):
             assert fn(r, 0, p.ctypes.data_as(ctypes.POINTER(ctypes.c_float)),
-                      out[i].ctypes.data_as(ctypes.POINTER(ctypes.c_float))) == 1
+                      out[i].ctypes.data_as(ctypes.POINTER(ctypes.c_float))) in (1, 2)
         return out
 
     a = cached(noisy_cloud(w=16, h=12))
@@ -292,7 +295,7 @@ def test_caster_beside_the_clouds_shadows_the_point_lamp_cache():
 
     def probe(r):
         out = np.zeros(3, np.float32)
-        assert fn(r, 0, q.ctypes.data_as(P), out.ctypes.data_as(P)) == 1
+        assert fn(r, 0, q.ctypes.data_as(P), out.ctypes.data_as(P)) in (1, 2)
         return float(out[0])
 
     free = relib.render(cached(s, 24), probe=probe).probe
@@ -586,7 +589,7 @@ def test_sharp_spot_maps_keep_nothing_outside_the_cone():
     def probe(r):
         out = np.zeros((len(pts), 3), np.float32)
         for i, p in enumerate(pts):
-            assert fn(r, 0, p.ctypes.data_as(P), out[i].ctypes.data_as(P)) == 1
+            assert fn(r, 0, p.ctypes.data_as(P), out[i].ctypes.data_as(P)) in (1, 2)
         return out[:, 0]
 
     def run(size):

@@ -52,7 +52,7 @@ def probe(pts):
     def run(r):
         out = np.zeros((len(pts), 3), np.float32)
         for i, p in enumerate(pts):
-            assert fn(r, 0, p.ctypes.data_as(P), out[i].ctypes.data_as(P)) == 1
+            assert fn(r, 0, p.ctypes.data_as(P), out[i].ctypes.data_as(P)) in (1, 2)
         return out[:, 0]
     return run
 

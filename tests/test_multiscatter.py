@@ -223,7 +223,7 @@ def lc_shadow(r, lamp, pts):
     out = np.zeros((len(pts), 3), np.float32)
     for i, p in enumerate(np.asarray(pts, np.float32)):
         p = np.ascontiguousarray(p)
-        assert fn(r, lamp, p.ctypes.data_as(P), out[i].ctypes.data_as(P)) == 1
+        assert fn(r, lamp, p.ctypes.data_as(P), out[i].ctypes.data_as(P)) in (1, 2)
     return out
 
 
