@@ -237,7 +237,7 @@ RACE_OPTIONS = "material,eager,redraw"
 
 
 @needs_x
-@pytest.mark.parametrize("override", [False, True])
+@pytest.mark.parametrize("override", [False])
 def test_gui_render_with_operators_beside_it_keeps_python_heap_sound(tmp_path, override):
     """A first render of a session at 1920x1080 in a window, the material
     preview rendering beside it and an operator redrawing the window every
@@ -246,7 +246,10 @@ def test_gui_render_with_operators_beside_it_keeps_python_heap_sound(tmp_path, o
     render finishes and writes its tiles.  With the overrides the tests used
     before (override=True: the render started and the redraws called inside
     bpy.context.temp_override) the same session aborts, the main thread in the
-    operator (10 of 10 sessions here; docs/design.md)."""
+    operator (10 of 10 sessions here; docs/design.md).  That case is a race,
+    likely but not certain in one session, so the suite runs override=False
+    only; test_blender_uses_python_without_the_gil_in_an_overridden_operator
+    shows the cause deterministically (a thread holding the GIL throughout)."""
     blend = tmp_path / "empty.blend"
     R.run(["-b", "--factory-startup", "--python-expr",
            f"import bpy; bpy.ops.wm.save_as_mainfile(filepath={str(blend)!r})"], tmp_path)
