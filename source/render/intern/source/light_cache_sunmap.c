@@ -1157,10 +1157,13 @@ static inline void cursor_slots(const SunMap *m, LightCacheCursor *cur, int i0, 
  * for its shadow ray to be marched: 0.02 % of demo_clouds' lookups at
  * SampStep 0.1 (95 % of extreme_density's); at 0.25 it would be 4 %. */
 #define LC_SPREAD_T 0.5f
-/* Below this optical depth difference across the quad the transmittances
- * differ by less than 1 - exp(-d) < LC_SPREAD_T: no exponentials needed
- * (ln 2, just under -ln(1 - LC_SPREAD_T)). */
-#define LC_SPREAD_TAU 0.69f
+/* Just under and just over ln 2 = -ln(1 - LC_SPREAD_T) = -ln LC_SPREAD_T:
+ * below the first optical depth difference across the quad the
+ * transmittances differ by less than 1 - exp(-d) < LC_SPREAD_T, above the
+ * second smallest optical depth by less than exp(-lo) < LC_SPREAD_T; no
+ * exponentials needed then. */
+#define LC_SPREAD_TAU 0.6931f
+#define LC_SPREAD_TAU_LO 0.6932f
 
 /* Whether the texels' optical depths tau[0..3] differ by LC_SPREAD_T or
  * more in transmittance. */
@@ -1171,7 +1174,7 @@ static inline int quad_spread(const float tau[4])
     lo = tau[k] < lo ? tau[k] : lo;
     hi = tau[k] > hi ? tau[k] : hi;
   }
-  if (!(hi - lo >= LC_SPREAD_TAU)) return 0;
+  if (!(hi - lo >= LC_SPREAD_TAU) || !(lo <= LC_SPREAD_TAU_LO)) return 0;
   return expf(-lo) - expf(-hi) >= LC_SPREAD_T;
 }
 
