@@ -31,16 +31,20 @@
 #include "texture.h"
 
 /* Points a march queues before asking for their media together
- * (tex_stack_eval_n: SIMD across the points, two AVX2 vectors); then it
+ * (tex_stack_eval_n: SIMD across the points, four AVX2 vectors); then it
  * composites them one by one.  A march that stops inside a batch (depth
  * cutoff, shadow optical depth) has evaluated the rest for nothing, a small
  * share (docs/benchmarks.md, "Vectorised stack"; smaller first batches were
- * no faster: docs/design.md). */
-#define MEDIUM_BATCH 16
+ * no faster: docs/design.md).  32, not 16: a stack whose first slot zeroes
+ * half the points (demo_clouds' Layout) leaves its second slot's kernels
+ * fuller lanes (tools/pair_times, the same bits: demo_clouds at SampStep 0.1
+ * cached x0.977, marched at quarter size x0.95, demo_dust marched x0.91,
+ * demo_smoke x1.00; docs/benchmarks.md, "Session 12"). */
+#define MEDIUM_BATCH 32
 /* ... and along a line (medium_shadow_extinction_line: the light cache's
  * texel rays, about 20 cells each on demo_clouds): one batch a line, where
- * batches of 16 left the second slot's kernels a few live points after the
- * first slot's zeros (the sun maps' build 9 % faster on one thread,
+ * batches of 16 (MEDIUM_BATCH then) left the second slot's kernels a few
+ * live points after the first slot's zeros (the sun maps' build 9 % faster on one thread,
  * tools/pair_times; the same bits, as batches are) */
 #define MEDIUM_LINE_BATCH 64
 
