@@ -700,6 +700,17 @@ def test_ordinary_clouds_march_almost_no_cached_shadow():
     assert st["light_cache_marched"] <= 0.002 * st["light_cache_lookups"], st
 
 
+def assert_declined(s, *words):
+    """Scene s with the cache asked for: no cache, a warning holding words,
+    marching's picture bit for bit."""
+    ref = relib.render(s)
+    r = relib.render(cached(s, 64))
+    assert r.stats["light_cache_nodes"] == 0, r.stats
+    assert any("light cache is not used" in w and all(x in w for x in words)
+               for w in r.warnings), r.warnings
+    assert np.array_equal(r.rgba, ref.rgba)
+
+
 def test_an_open_mesh_gets_marched_shadows_with_a_warning():
     """The maps pair a line's crossings as a closed mesh's, the shadow rays
     by parity: on a box without its top (the hard case open_mesh) the cache
@@ -711,12 +722,7 @@ def test_an_open_mesh_gets_marched_shadows_with_a_warning():
     m["triangles"] = [i for k in range(0, len(tri), 3) for i in tri[k:k + 3]
                       if not all(v[3 * j + 2] > 0 for j in tri[k:k + 3])]
     assert len(m["triangles"]) == len(tri) - 6
-    ref = relib.render(s)
-    r = relib.render(cached(s, 64))
-    assert r.stats["light_cache_nodes"] == 0, r.stats
-    assert any("'Cloud'" in w and "light cache is not used" in w and "not closed" in w
-               for w in r.warnings), r.warnings
-    assert np.array_equal(r.rgba, ref.rgba)
+    assert_declined(s, "'Cloud'", "not closed")
 
 
 def test_a_shad_step_spanning_the_cloud_gets_marched_shadows_with_a_warning():
@@ -727,12 +733,7 @@ def test_a_shad_step_spanning_the_cloud_gets_marched_shadows_with_a_warning():
     it (one cell a line is exact there)."""
     s = noisy_cloud(w=24, h=18)
     s["materials"][0]["shad_step"] = 5.0
-    ref = relib.render(s)
-    r = relib.render(cached(s, 64))
-    assert r.stats["light_cache_nodes"] == 0, r.stats
-    assert any("material 'C'" in w and "shad_step 5" in w and "light cache is not used" in w
-               for w in r.warnings), r.warnings
-    assert np.array_equal(r.rgba, ref.rgba)
+    assert_declined(s, "material 'C'", "shad_step 5")
     flat = tc.cloud_scene(w=24, h=18, density=2.0, shad_step=5.0, sun=2.0, ortho=False)
     st = relib.render(cached(flat, 64))
     assert st.stats["light_cache_nodes"] > 0 and not st.warnings, st.warnings

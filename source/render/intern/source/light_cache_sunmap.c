@@ -158,6 +158,20 @@ static int grow(void **p, size_t *cap, size_t need, size_t size)
   return 1;
 }
 
+/* grow's for three arrays of one count: a and b of elements of `size`
+ * bytes, c of three of them per element (a node's t, tau and S). */
+static int grow3(void **a, void **b, void **c, size_t *cap, size_t need, size_t size)
+{
+  const size_t cap0 = *cap;
+  if (!grow(a, cap, need, size)) return 0;
+  if (*cap == cap0) return 1;
+  void *nb = realloc(*b, *cap * size);
+  if (nb) *b = nb;
+  void *nc = realloc(*c, *cap * 3 * size);
+  if (nc) *c = nc;
+  return nb && nc;
+}
+
 static int push_event(TexelWork *w, double t, double drate)
 {
   if (!grow((void **)&w->ev, &w->cap_ev, w->nev + 1, sizeof(Event))) return 0;
@@ -434,15 +448,9 @@ static int ray_events(ShadeInput *shi, const Job *job, const SunMapBuild *b, Tex
 /* Node (t, tau) appended to w's nodes.  0 when out of memory. */
 static inline int node_push(TexelWork *w, double t, double tau)
 {
-  const size_t cap0 = w->cap_n;
-  if (!grow((void **)&w->t, &w->cap_n, w->nn + 1, sizeof(double))) return 0;
-  if (w->cap_n != cap0) {
-    double *tv = realloc(w->tau, w->cap_n * sizeof(double));
-    if (tv) w->tau = tv;
-    double *Sv = realloc(w->S, w->cap_n * 3 * sizeof(double));
-    if (Sv) w->S = Sv;
-    if (!tv || !Sv) return 0;
-  }
+  if (!grow3((void **)&w->t, (void **)&w->tau, (void **)&w->S, &w->cap_n, w->nn + 1,
+             sizeof(double)))
+    return 0;
   w->t[w->nn] = t;
   w->tau[w->nn] = tau;
   w->nn++;
@@ -584,15 +592,8 @@ static int slope_in(const double *t, const double *v, size_t st, size_t a, size_
 /* Node k of w appended to row r. */
 static int row_push(SunRow *r, const TexelWork *w, size_t k, float s_lo)
 {
-  const size_t cap0 = r->cap;
-  if (!grow((void **)&r->s, &r->cap, r->n + 1, sizeof(float))) return 0;
-  if (r->cap != cap0) {
-    float *tau = realloc(r->tau, r->cap * sizeof(float));
-    if (tau) r->tau = tau;
-    float *S = realloc(r->S, r->cap * 3 * sizeof(float));
-    if (S) r->S = S;
-    if (!tau || !S) return 0;
-  }
+  if (!grow3((void **)&r->s, (void **)&r->tau, (void **)&r->S, &r->cap, r->n + 1, sizeof(float)))
+    return 0;
   r->s[r->n] = s_lo + (float)w->t[k];
   r->tau[r->n] = (float)w->tau[k];
   for (int c = 0; c < 3; c++) r->S[3 * r->n + c] = (float)w->S[3 * k + c];
